@@ -1,0 +1,212 @@
+// bruce simulate: one run of a configuration (default: standing under the joint PD, pushed).
+#include "bruce/common/error.hpp"
+#include "bruce/control/joint_pd.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/version.hpp"
+#include "commands.hpp"
+#include "output.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace bruce::app {
+
+namespace {
+
+struct SimulateArgs {
+  std::string config = "data/configs/stand_push.yaml";
+  std::string out;
+  std::string plant;
+  std::string integrator;
+  double rtol = 0;
+  double duration = 0;
+  bool rigid = false;
+  bool no_push = false;
+};
+
+double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
+
+int runSimulate(const SimulateArgs& a) {
+  model::SimConfig cfg = model::loadSimConfig(a.config);
+  if (!a.plant.empty()) cfg.plant = a.plant;
+  if (!a.integrator.empty()) {
+    try {
+      cfg.integrator.type = model::integratorFromString(a.integrator);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("", "--integrator", e.what());
+    }
+  }
+  if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  if (a.duration > 0) cfg.duration = a.duration;
+  if (a.rigid) cfg.rigid = true;
+  if (a.no_push) cfg.push.enabled = false;
+
+  auto plant = model::makePlant(cfg);
+  model::placeStanding(*plant, cfg);
+  model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+  std::unique_ptr<Controller> controller;
+  if (cfg.controller.type == "pd")
+    controller = std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
+  sim.setController(controller.get());
+  sim.start();
+
+  const Observation& o0 = sim.observation();
+  const double com_z0 = o0.com_W.z();
+  const auto& jn = plant->jointNames();
+  const auto& an = plant->actuatorNames();
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "t[s],base_x[m],base_y[m],base_z[m],tilt[rad],com_x[m],com_y[m],com_z[m],com_vx[m/s],"
+         "com_vy[m/s],com_vz[m/s],zmp_x[m],zmp_y[m],zmp_valid[-],fz_r_toe[N],fz_r_heel[N],"
+         "fz_l_toe[N],fz_l_heel[N],energy[J]";
+  for (const auto& n : jn) csv << ",q_" << n << "[rad]";
+  for (const auto& n : an) csv << ",theta_" << n << "[rad]";
+  for (const auto& n : an) csv << ",tau_" << n << "[N m]";
+  csv << "\n";
+
+  const double t_push = plant->push().start;
+  bool fell = false;
+  double fell_time = -1;
+  double peak_dev = 0, peak_dev_x = 0, peak_time = -1;
+  Eigen::Vector3d com_at_push = o0.com_W;
+  bool have_push_ref = false;
+  double max_tilt = 0;
+  long row = 0;
+  const bool tty = stderrIsTerminal();
+  int last_pct = -1;
+  auto write_row = [&](const Observation& o, const Eigen::VectorXd& tau) {
+    const double tilt = tiltOf(o.base_R_W);
+    max_tilt = std::max(max_tilt, tilt);
+    if (!fell && (tilt > M_PI / 4 || o.com_W.z() < 0.5 * com_z0)) {
+      fell = true;
+      fell_time = o.t;
+    }
+    if (cfg.push.enabled) {
+      if (!have_push_ref && o.t >= t_push - 1e-12) {
+        com_at_push = o.com_W;
+        have_push_ref = true;
+      }
+      if (have_push_ref) {
+        const double d = (o.com_W - com_at_push).head<2>().norm();
+        if (d > peak_dev) {
+          peak_dev = d;
+          peak_dev_x = o.com_W.x() - com_at_push.x();
+          peak_time = o.t;
+        }
+      }
+    }
+    if (row++ % cfg.decimate == 0) {
+      csv << o.t << ',' << o.base_pos_W.x() << ',' << o.base_pos_W.y() << ',' << o.base_pos_W.z() << ','
+          << tilt << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ','
+          << o.com_vel_W.x() << ',' << o.com_vel_W.y() << ',' << o.com_vel_W.z() << ','
+          << (o.zmp_valid ? o.zmp_W.x() : std::nan("")) << ',' << (o.zmp_valid ? o.zmp_W.y() : std::nan("")) << ','
+          << (o.zmp_valid ? 1 : 0);
+      for (const auto& f : o.contact_force_W) csv << ',' << f.z();
+      csv << ',' << plant->totalEnergy();
+      for (Eigen::Index i = 0; i < o.joint_pos.size(); ++i) csv << ',' << o.joint_pos[i];
+      for (Eigen::Index i = 0; i < o.motor_pos.size(); ++i) csv << ',' << o.motor_pos[i];
+      for (Eigen::Index i = 0; i < tau.size(); ++i) csv << ',' << tau[i];
+      csv << "\n";
+    }
+    if (tty) {
+      const int pct = static_cast<int>(100.0 * o.t / cfg.duration);
+      if (pct / 10 != last_pct / 10) {
+        std::cerr << fmt::format("\rsimulate: {:3d}%  t = {:.2f} s", pct, o.t) << std::flush;
+        last_pct = pct;
+      }
+    }
+  };
+  write_row(o0, Eigen::VectorXd::Zero(plant->numActuators()));
+  const auto w0 = std::chrono::steady_clock::now();
+  sim.runUntil(cfg.duration, write_row);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  if (tty) std::cerr << "\n";
+  const Observation& of = sim.observation();
+  const model::SimulationCounters c = sim.counters();
+
+  nlohmann::json j;
+  j["command"] = "simulate";
+  j["version"] = kVersion;
+  j["seed"] = cfg.seed;
+  j["inputs"] = {{"config", a.config},
+                 {"config_fingerprint", fileFingerprint(a.config)},
+                 {"urdf", cfg.urdf},
+                 {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
+                 {"plant", cfg.plant},
+                 {"plant_fingerprint", fileFingerprint(cfg.plant)},
+                 {"rigid", cfg.rigid},
+                 {"integrator", model::toString(cfg.integrator.type)},
+                 {"rtol", cfg.integrator.rtol},
+                 {"atol", cfg.integrator.atol},
+                 {"jacobian", cfg.integrator.analytic_jacobian ? "analytic" : "difference"},
+                 {"duration", cfg.duration},
+                 {"settle", cfg.settle},
+                 {"control_dt", cfg.control_dt},
+                 {"com_height", cfg.com_height},
+                 {"controller", {{"type", cfg.controller.type}, {"kp", cfg.controller.kp}, {"kd", cfg.controller.kd}}},
+                 {"push",
+                  {{"enabled", cfg.push.enabled},
+                   {"link", cfg.push.link},
+                   {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
+                   {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
+                   {"start_time", t_push},
+                   {"duration", cfg.push.duration},
+                   {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+                   {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}};
+  j["counters"] = {{"ticks", c.ticks},
+                   {"steps", c.steps},
+                   {"rhs_evals", c.rhs_evals},
+                   {"rhs_evals_jacobian", c.rhs_evals_jacobian},
+                   {"jacobian_evals", c.jacobian_evals},
+                   {"newton_iterations", c.newton_iterations},
+                   {"newton_failures", c.newton_failures},
+                   {"error_test_failures", c.error_test_failures},
+                   {"reinits", c.reinits},
+                   {"saturated_ticks", c.saturated_ticks}};
+  j["metrics"] = {{"fell", fell},
+                  {"fell_time", fell_time},
+                  {"max_tilt_rad", max_tilt},
+                  {"peak_com_deviation_m", peak_dev},
+                  {"peak_com_deviation_x_m", peak_dev_x},
+                  {"peak_time_s", peak_time},
+                  {"final_com_offset_from_push_m", have_push_ref ? (of.com_W - com_at_push).head<2>().norm() : 0.0},
+                  {"com_height_initial_m", com_z0},
+                  {"com_height_final_m", of.com_W.z()},
+                  {"mass_kg", plant->totalMass()},
+                  {"wall_time_s", wall},
+                  {"real_time_factor", cfg.duration / wall}};
+  ensureDirectory(a.out);
+  writeFileAtomic(a.out + "/trajectory.csv", csv.str());
+  writeJsonAtomic(a.out + "/summary.json", j);
+  std::cout << fmt::format(
+      "simulate: {} s with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); {}; peak CoM deviation "
+      "after the push {:.2f} mm; {} steps, {} RHS, {} Jacobians\n  -> {}/summary.json, trajectory.csv\n",
+      cfg.duration, model::toString(cfg.integrator.type), cfg.integrator.rtol, wall, cfg.duration / wall,
+      fell ? "FELL" : "did not fall", 1e3 * peak_dev, c.steps, c.rhs_evals, c.jacobian_evals, a.out);
+  return fell ? 1 : 0;
+}
+
+}  // namespace
+
+Action addSimulate(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* sub = app.add_subcommand("simulate", "Run one configuration and write trajectory.csv and summary.json");
+  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  sub->add_option("--out,-o", args->out, "output folder")->required();
+  sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
+  sub->add_option("--integrator", args->integrator, "cvode | rkm | cpodes");
+  sub->add_option("--rtol", args->rtol, "relative tolerance");
+  sub->add_option("--duration", args->duration, "simulated time [s]");
+  sub->add_flag("--rigid", args->rigid, "make every elastic joint rigid");
+  sub->add_flag("--no-push", args->no_push, "no disturbance");
+  sub->footer("Exit code: 0 stood, 1 fell, 2 bad input, 3 integration failure.");
+  return [args] { return runSimulate(*args); };
+}
+
+}  // namespace bruce::app

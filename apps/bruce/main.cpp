@@ -1,0 +1,45 @@
+// bruce: simulation-first control of articulated-soft humanoids (BRUCE).
+// One binary, one subcommand per job; each writes a folder with summary.json and CSV files.
+#include "bruce/common/error.hpp"
+#include "bruce/model/simulation.hpp"
+#include "bruce/version.hpp"
+#include "commands.hpp"
+
+#include <fmt/core.h>
+
+#include <iostream>
+#include <map>
+
+int main(int argc, char** argv) {
+  CLI::App app{"bruce: stiff-ODE simulation and control of the BRUCE articulated-soft humanoid"};
+  app.set_version_flag("--version", bruce::kVersion);
+  app.require_subcommand(1);
+  std::map<CLI::App*, bruce::app::Action> actions;
+  auto add = [&](bruce::app::Action (*f)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    bruce::app::Action a = f(app);
+    auto subs = app.get_subcommands({});
+    if (subs.size() > before) actions[subs.back()] = a;
+  };
+  add(&bruce::app::addSimulate);
+  add(&bruce::app::addInspect);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return action();
+  } catch (const bruce::InputError& e) {
+    std::cerr << "bruce: error: " << e.what() << "\n";
+    return 2;
+  } catch (const bruce::model::SimulationError& e) {
+    std::cerr << "bruce: simulation failed: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "bruce: error: " << e.what() << "\n";
+    return 2;
+  }
+  return 2;
+}

@@ -1,0 +1,17 @@
+#pragma once
+// Output helpers shared by the subcommands: atomic file writes (temporary name, then rename),
+// so a failed run never leaves a half-written file.
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace bruce::app {
+
+void ensureDirectory(const std::string& dir);
+void writeFileAtomic(const std::string& path, const std::string& content);
+void writeJsonAtomic(const std::string& path, const nlohmann::json& j);
+/// SHA-256-free content fingerprint (FNV-1a 64) of a file, hex, for recording inputs.
+std::string fileFingerprint(const std::string& path);
+/// Whether stderr is a terminal (progress is shown only then).
+bool stderrIsTerminal();
+
+}  // namespace bruce::app

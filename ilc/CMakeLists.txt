@@ -1,0 +1,5 @@
+add_library(bruce_ilc STATIC src/lifted.cpp)
+add_library(bruce::ilc ALIAS bruce_ilc)
+target_include_directories(bruce_ilc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bruce_ilc PUBLIC bruce_common Eigen3::Eigen)
+bruce_warnings(bruce_ilc)

@@ -1,0 +1,23 @@
+#include "bruce/ilc/lifted.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+namespace bruce::ilc {
+
+Eigen::MatrixXd toeplitz(const Eigen::VectorXd& markov, int N) {
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(N, N);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j <= i && i - j < markov.size(); ++j) P(i, j) = markov[i - j];
+  return P;
+}
+
+double spectralRadius(const Eigen::MatrixXd& A) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+double maxSingularValue(const Eigen::MatrixXd& A) {
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(0);
+}
+
+}  // namespace bruce::ilc

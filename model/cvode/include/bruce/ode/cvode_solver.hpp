@@ -1,0 +1,99 @@
+// SUNDIALS CVODE (BDF, Newton, dense direct linear solver) behind a plain C++ interface.
+//
+// Solves y' = f(t, y) for a stiff system supplied through OdeSystem. The interface carries no
+// SUNDIALS types: SUNDIALS 6 is linked statically into this library with hidden visibility,
+// because Debian's libSimTKmath exports symbols of an older bundled SUNDIALS that would
+// otherwise collide (ARCHITECTURE.md, pitfalls). Only the symbols marked BRUCE_ODE_API leave it.
+//
+// Reference: Hindmarsh et al., "SUNDIALS: Suite of nonlinear and differential/algebraic equation
+// solvers", ACM TOMS 31(3), 2005; CVODE user guide v6.4.
+//
+// Example:
+//   MySystem sys;                       // implements OdeSystem
+//   bruce::ode::CvodeSolver cv(sys, {}); // rtol 1e-4, atol 1e-6 by default
+//   cv.reset(0.0, y0);
+//   cv.setStopTime(1e-3);
+//   cv.advance(1e-3, y);                // y now holds y(1 ms)
+#pragma once
+
+#include <memory>
+#include <string>
+
+#if defined(BRUCE_ODE_BUILDING)
+#define BRUCE_ODE_API __attribute__((visibility("default")))
+#else
+#define BRUCE_ODE_API
+#endif
+
+namespace bruce::ode {
+
+/// The right-hand side (and optionally the Jacobian) of y' = f(t, y).
+class BRUCE_ODE_API OdeSystem {
+public:
+  virtual ~OdeSystem() = default;
+  /// Number of states.
+  virtual int size() const = 0;
+  /// ydot = f(t, y). Return 0 on success, > 0 for a recoverable failure (CVODE retries with a
+  /// smaller step), < 0 for an unrecoverable one.
+  virtual int rhs(double t, const double* y, double* ydot) = 0;
+  /// Whether jacobian() is implemented; if not, CVODE uses difference quotients.
+  virtual bool hasJacobian() const { return false; }
+  /// df/dy at (t, y) into J, column-major n x n; fy = f(t, y) is supplied. Return as rhs().
+  virtual int jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/, double* /*J*/) {
+    return -1;
+  }
+  /// Per-state scale of the absolute tolerance (atol_i = atol * scale_i). Default 1.
+  virtual double absTolScale(int /*i*/) const { return 1.0; }
+};
+
+/// CVODE settings; every field has its default here.
+struct BRUCE_ODE_API CvodeOptions {
+  double rtol = 1e-4;          ///< relative tolerance
+  double atol = 1e-6;          ///< absolute tolerance (scaled per state by OdeSystem::absTolScale)
+  int max_order = 5;           ///< maximum BDF order (1..5)
+  double max_step = 0.0;       ///< maximum step [s]; 0 = unlimited
+  long max_num_steps = 500000; ///< maximum internal steps per advance() call
+  bool use_system_jacobian = true;  ///< use OdeSystem::jacobian() when available
+  int jacobian_every = 0;      ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
+  int lsetup_every = 0;        ///< max steps between linear-solver setups; 0 = CVODE default (20)
+};
+
+/// Cumulative solver counters (since construction).
+struct BRUCE_ODE_API CvodeCounters {
+  long steps = 0;
+  long rhs_evals = 0;           ///< RHS calls by the integrator
+  long rhs_evals_jacobian = 0;  ///< RHS calls for difference-quotient Jacobians
+  long jacobian_evals = 0;
+  long linear_setups = 0;
+  long newton_iterations = 0;
+  long newton_failures = 0;     ///< nonlinear convergence failures
+  long error_test_failures = 0;
+  long reinits = 0;
+  int last_order = 0;
+  double last_step = 0.0;
+};
+
+class BRUCE_ODE_API CvodeSolver {
+public:
+  CvodeSolver(OdeSystem& system, const CvodeOptions& options);
+  ~CvodeSolver();
+  CvodeSolver(const CvodeSolver&) = delete;
+  CvodeSolver& operator=(const CvodeSolver&) = delete;
+
+  /// Start (or restart) integration at t0 from y0: forgets all step history.
+  void reset(double t0, const double* y0);
+  /// The integrator will not step past tstop (for zero-order-hold inputs that change there).
+  void setStopTime(double tstop);
+  /// Integrate to tout (<= stop time) and write y(tout) into y. Returns 0 on success, or the
+  /// CVODE flag (< 0) on failure; errorMessage() then says why.
+  int advance(double tout, double* y);
+  double time() const;
+  CvodeCounters counters() const;
+  const std::string& errorMessage() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bruce::ode

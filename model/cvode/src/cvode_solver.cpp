@@ -1,0 +1,145 @@
+#include "bruce/ode/cvode_solver.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace bruce::ode {
+
+struct CvodeSolver::Impl {
+  OdeSystem& sys;
+  CvodeOptions opt;
+  int n = 0;
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr;
+  N_Vector abstol = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  bool initialised = false;
+  long reinits = 0;
+  std::string message;
+
+  Impl(OdeSystem& s, const CvodeOptions& o) : sys(s), opt(o), n(s.size()) {}
+
+  static int rhsCb(realtype t, N_Vector yv, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    return self->sys.rhs(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
+  }
+  static int jacCb(realtype t, N_Vector yv, N_Vector fy, SUNMatrix J, void* user, N_Vector,
+                   N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    // SUNDenseMatrix data is column-major, n x n contiguous.
+    return self->sys.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(fy),
+                              SUNDenseMatrix_Data(J));
+  }
+  static void errCb(int code, const char* module, const char* function, char* msg, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%s/%s (flag %d): %s", module, function, code, msg);
+    self->message = buf;
+  }
+
+  void check(int flag, const char* what) const {
+    if (flag < 0) throw std::runtime_error(std::string("CVODE setup failed in ") + what);
+  }
+
+  void create(double t0, const double* y0) {
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+    y = N_VNew_Serial(n, ctx);
+    abstol = N_VNew_Serial(n, ctx);
+    std::memcpy(N_VGetArrayPointer(y), y0, sizeof(double) * static_cast<size_t>(n));
+    double* a = N_VGetArrayPointer(abstol);
+    for (int i = 0; i < n; ++i) a[i] = opt.atol * sys.absTolScale(i);
+    mem = CVodeCreate(CV_BDF, ctx);
+    if (!mem) throw std::runtime_error("CVodeCreate failed");
+    check(CVodeInit(mem, rhsCb, t0, y), "CVodeInit");
+    check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+    check(CVodeSetErrHandlerFn(mem, errCb, this), "CVodeSetErrHandlerFn");
+    check(CVodeSVtolerances(mem, opt.rtol, abstol), "CVodeSVtolerances");
+    check(CVodeSetMaxOrd(mem, opt.max_order), "CVodeSetMaxOrd");
+    check(CVodeSetMaxNumSteps(mem, opt.max_num_steps), "CVodeSetMaxNumSteps");
+    if (opt.max_step > 0) check(CVodeSetMaxStep(mem, opt.max_step), "CVodeSetMaxStep");
+    A = SUNDenseMatrix(n, n, ctx);
+    LS = SUNLinSol_Dense(y, A, ctx);
+    check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+    if (opt.use_system_jacobian && sys.hasJacobian()) check(CVodeSetJacFn(mem, jacCb), "CVodeSetJacFn");
+    if (opt.jacobian_every > 0) check(CVodeSetJacEvalFrequency(mem, opt.jacobian_every), "CVodeSetJacEvalFrequency");
+    if (opt.lsetup_every > 0) check(CVodeSetLSetupFrequency(mem, opt.lsetup_every), "CVodeSetLSetupFrequency");
+    initialised = true;
+  }
+
+  ~Impl() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (abstol) N_VDestroy(abstol);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+CvodeSolver::CvodeSolver(OdeSystem& system, const CvodeOptions& options)
+    : impl_(std::make_unique<Impl>(system, options)) {
+  if (impl_->n <= 0) throw std::invalid_argument("CvodeSolver: system has no states");
+  if (!(options.rtol > 0) || !(options.atol > 0))
+    throw std::invalid_argument("CvodeSolver: tolerances must be positive");
+}
+
+CvodeSolver::~CvodeSolver() = default;
+
+void CvodeSolver::reset(double t0, const double* y0) {
+  if (!impl_->initialised) {
+    impl_->create(t0, y0);
+    return;
+  }
+  std::memcpy(N_VGetArrayPointer(impl_->y), y0, sizeof(double) * static_cast<size_t>(impl_->n));
+  impl_->check(CVodeReInit(impl_->mem, t0, impl_->y), "CVodeReInit");
+  ++impl_->reinits;
+}
+
+void CvodeSolver::setStopTime(double tstop) {
+  impl_->check(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime");
+}
+
+int CvodeSolver::advance(double tout, double* yout) {
+  double tret = 0;
+  int flag = CVode(impl_->mem, tout, impl_->y, &tret, CV_NORMAL);
+  if (flag < 0) return flag;
+  std::memcpy(yout, N_VGetArrayPointer(impl_->y), sizeof(double) * static_cast<size_t>(impl_->n));
+  return 0;
+}
+
+double CvodeSolver::time() const {
+  double t = 0;
+  CVodeGetCurrentTime(impl_->mem, &t);
+  return t;
+}
+
+CvodeCounters CvodeSolver::counters() const {
+  CvodeCounters c;
+  if (!impl_->initialised) return c;
+  void* m = impl_->mem;
+  CVodeGetNumSteps(m, &c.steps);
+  CVodeGetNumRhsEvals(m, &c.rhs_evals);
+  CVodeGetNumLinRhsEvals(m, &c.rhs_evals_jacobian);
+  CVodeGetNumJacEvals(m, &c.jacobian_evals);
+  CVodeGetNumLinSolvSetups(m, &c.linear_setups);
+  CVodeGetNumNonlinSolvIters(m, &c.newton_iterations);
+  CVodeGetNumNonlinSolvConvFails(m, &c.newton_failures);
+  CVodeGetNumErrTestFails(m, &c.error_test_failures);
+  CVodeGetLastOrder(m, &c.last_order);
+  CVodeGetLastStep(m, &c.last_step);
+  c.reinits = impl_->reinits;
+  return c;
+}
+
+const std::string& CvodeSolver::errorMessage() const { return impl_->message; }
+
+}  // namespace bruce::ode

@@ -1,0 +1,122 @@
+#pragma once
+// The BRUCE plant: a Simbody multibody model built from a URDF (urdfdom), with series-elastic leg
+// joints whose motor angle and rate are explicit states, held (servo) arm joints, compliant
+// toe/heel point contacts on a z-up ground, gravity and a torso push.
+//
+// State y = [q (nq), u (nu), z (nz)]: Simbody's generalised coordinates and speeds, then, per
+// elastic joint in actuator order, (theta, theta_dot). A floating base uses Euler angles
+// (body-fixed x-y-z), which never leave their manifold under CVODE; a standing robot is far from
+// their singularity (pitch = +-90 deg).
+//
+// The public interface carries no Simbody types (they stay inside model/).
+#include "bruce/common/observation.hpp"
+#include "bruce/model/plant_params.hpp"
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace bruce::model {
+
+/// A force on one body at a fixed point: rectangular or half-sine pulse of the same impulse.
+struct PushParams {
+  bool enabled = true;
+  std::string link = "base_link";              ///< body pushed
+  Eigen::Vector3d point = Eigen::Vector3d(0.02, 0.0, 0.06);  ///< in that link's frame [m]
+  Eigen::Vector3d force_W = Eigen::Vector3d(25.0, 0.0, 0.0); ///< rectangular amplitude [N]
+  double start = 0.0;                          ///< [s] (simulation time)
+  double duration = 0.008;                     ///< [s]
+  enum class Shape { Rectangular, HalfSine } shape = Shape::Rectangular;
+  /// Force at time t. The half-sine's peak is pi/2 times force_W, so both shapes carry the
+  /// impulse force_W * duration.
+  Eigen::Vector3d forceAt(double t) const;
+  Eigen::Vector3d impulse() const { return enabled ? Eigen::Vector3d(force_W * duration) : Eigen::Vector3d::Zero(); }
+};
+
+/// World pose and kinematics of one link (for `bruce inspect`).
+struct LinkPose {
+  std::string name;
+  Eigen::Vector3d position_W;
+  Eigen::Matrix3d R_W;
+};
+
+class Plant {
+public:
+  Plant(const std::string& urdf_path, const PlantParams& params);
+  ~Plant();
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  // --- Sizes and names -------------------------------------------------------------------
+  int nq() const;
+  int nu() const;
+  int nz() const;
+  int stateSize() const { return nq() + nu() + nz(); }
+  int numJoints() const;                         ///< revolute joints (URDF tree order)
+  int numActuators() const;
+  const std::vector<std::string>& jointNames() const;
+  const std::vector<std::string>& actuatorNames() const;
+  int jointIndex(const std::string& name) const; ///< -1 if absent
+  int jointQIndex(int joint) const;              ///< index into q of a joint
+  int jointUIndex(int joint) const;              ///< index into u of a joint
+  bool floatingBase() const;
+  double totalMass() const;
+  const PlantParams& params() const;
+  const std::string& urdfPath() const;
+
+  // --- State ------------------------------------------------------------------------------
+  double time() const;
+  void setTime(double t);
+  Eigen::VectorXd state() const;                 ///< y
+  void setState(const Eigen::VectorXd& y);
+  /// Put the robot in a pose: joint angles (numJoints, URDF order), base position and
+  /// roll-pitch-yaw; velocities zero; motor angles equal to the link angles.
+  void setPose(const Eigen::VectorXd& joint_pos, const Eigen::Vector3d& base_pos_W,
+               const Eigen::Vector3d& base_rpy);
+  /// Base height that puts the lowest contact point at its static penetration (mg/4 per point).
+  double standingBaseHeight(const Eigen::VectorXd& joint_pos, const Eigen::Vector3d& base_rpy);
+  /// Joint angles of a symmetric stance: legs bent (hip pitch h, knee k, ankle -(h+k)) so that
+  /// the CoM is com_height above the soles and above the support centre in x.
+  Eigen::VectorXd stancePose(double com_height) const;
+
+  // --- Inputs (held constant until changed: zero-order hold) ------------------------------
+  void setMotorTorques(const Eigen::VectorXd& tau);   ///< numActuators [N m], saturated by limits
+  const Eigen::VectorXd& motorTorques() const;        ///< after saturation
+  void setPush(const PushParams& push);
+  const PushParams& push() const;
+
+  // --- ODE --------------------------------------------------------------------------------
+  /// ydot = f(t, y). Returns 0, or 1 if the state is not finite (a recoverable failure).
+  int rhs(double t, const double* y, double* ydot);
+  /// An approximation of df/dy (column-major, n x n) built from the stiff terms: elastic
+  /// couplings, motor dynamics, contact stiffness and friction through the contact Jacobians,
+  /// arm servos and link damping, all through M^-1. Good enough for the Newton iteration of an
+  /// implicit integrator at a fraction of the cost of difference quotients.
+  void approximateJacobian(double t, const double* y, double* J);
+  /// Absolute-tolerance scale of each state (positions 1, speeds 10, motor rates 10).
+  double absTolScale(int i) const;
+
+  // --- Measurements ------------------------------------------------------------------------
+  /// Everything a controller may see, from the current state. `obs` must come from
+  /// makeObservation() (sizes fixed) so that this call allocates nothing.
+  void observe(Observation& obs);
+  Observation makeObservation();
+  /// Kinetic + potential (gravity, springs, contacts, servos) + motor kinetic energy [J].
+  double totalEnergy();
+  /// Power into the system from motor torques and the push [W].
+  double inputPower();
+  Eigen::Vector3d com();
+  std::vector<LinkPose> linkPoses();
+  /// Mass matrix (nu x nu) at the current state.
+  Eigen::MatrixXd massMatrix();
+
+  // --- Internals for the Simbody integrators (model/ only) --------------------------------
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bruce::model

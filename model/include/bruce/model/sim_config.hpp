@@ -1,0 +1,48 @@
+#pragma once
+// The run configuration of `bruce simulate` (and the base of every scenario command): which
+// model, the initial stance, the integrator, the controller and the push. YAML schema in
+// docs/config.md; paths are relative to the config file. Every default is the field initialiser.
+#include "bruce/model/plant.hpp"
+#include "bruce/model/plant_params.hpp"
+#include "bruce/model/simulation.hpp"
+
+#include <map>
+#include <string>
+
+namespace bruce::model {
+
+struct ControllerConfig {
+  std::string type = "pd";      ///< pd (more come with the controller issue)
+  double kp = 60.0;             ///< pd: [N m/rad]
+  double kd = 0.6;              ///< pd: [N m s/rad]
+};
+
+struct SimConfig {
+  std::string source;                       ///< the file read ("" for defaults)
+  std::string urdf = "data/bruce/bruce.urdf";
+  std::string plant = "data/bruce/plant.yaml";
+  bool rigid = false;                       ///< make every elastic joint rigid
+  // Initial stance
+  double com_height = 0.365;                ///< [m] above the soles (FACTS: manufacturer's)
+  std::map<std::string, double> joint_positions;  ///< overrides of the stance [rad]
+  Eigen::Vector3d base_rpy = Eigen::Vector3d::Zero();  ///< [rad]
+  // Run
+  double duration = 4.0;                    ///< [s]
+  double settle = 1.0;                      ///< [s] before the push; metrics start here
+  double control_dt = 1e-3;                 ///< [s]
+  IntegratorOptions integrator;
+  ControllerConfig controller;
+  PushParams push;                          ///< start is relative to the end of settle
+  int decimate = 1;                         ///< write every n-th tick to the CSV
+  unsigned long seed = 0;                   ///< recorded in outputs (no randomness yet)
+};
+
+/// Parse and validate; throws bruce::InputError naming the file and key.
+SimConfig loadSimConfig(const std::string& path);
+
+/// Build a plant from a config: loads plant.yaml and the URDF, applies `rigid`.
+std::unique_ptr<Plant> makePlant(const SimConfig& cfg);
+/// Put the plant in the configured stance, standing on the ground, at time 0.
+void placeStanding(Plant& plant, const SimConfig& cfg);
+
+}  // namespace bruce::model

@@ -1,0 +1,100 @@
+#pragma once
+// The 1 kHz zero-order-hold control loop around a Plant.
+//
+// Tick k at t_k = t_0 + k dt: observe the plant, ask the controller for motor torques, hold them
+// constant over [t_k, t_k+1) and integrate. The default integrator is SUNDIALS CVODE (BDF,
+// Newton, dense direct solver) over the whole state with CVodeSetStopTime at every tick (no
+// re-initialisation: ARCHITECTURE.md pitfalls); Simbody's RungeKuttaMerson and CPodes are
+// selectable for comparison. Push edges inside a tick are integrated to exactly.
+//
+// Example:
+//   bruce::model::Simulation sim(plant, {});   // CVODE, rtol 1e-4
+//   sim.setController(&pd);
+//   sim.start();
+//   sim.runUntil(2.0);
+#include "bruce/common/controller.hpp"
+#include "bruce/model/plant.hpp"
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace bruce::model {
+
+enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes };
+const char* toString(IntegratorType t);
+IntegratorType integratorFromString(const std::string& s);  // throws std::invalid_argument
+
+struct IntegratorOptions {
+  IntegratorType type = IntegratorType::Cvode;
+  double rtol = 1e-4;            ///< relative tolerance (Simbody: setAccuracy)
+  double atol = 1e-6;            ///< absolute tolerance, CVODE only (scaled per state)
+  bool analytic_jacobian = true; ///< CVODE: Plant::approximateJacobian instead of differences
+  double max_step = 0.0;         ///< [s]; 0 = unlimited
+  int jacobian_every = 0;        ///< CVODE: max steps between Jacobians (0 = default)
+};
+
+struct SimulationCounters {
+  long ticks = 0;
+  long steps = 0;                ///< accepted integrator steps
+  long rhs_evals = 0;            ///< right-hand-side evaluations (Simbody: realizations)
+  long rhs_evals_jacobian = 0;   ///< RHS calls spent on difference-quotient Jacobians
+  long jacobian_evals = 0;
+  long newton_iterations = 0;
+  long newton_failures = 0;
+  long error_test_failures = 0;
+  long reinits = 0;
+  long saturated_ticks = 0;      ///< ticks where a motor torque hit its limit
+};
+
+/// Everything needed to restart a run exactly: the restored run repeats, bit for bit, the run
+/// that continued after snapshot() (taking a snapshot restarts the integrator at that tick).
+struct Snapshot {
+  double t = 0;
+  long tick = 0;
+  double t0 = 0;
+  Eigen::VectorXd y;
+};
+
+class Simulation {
+public:
+  Simulation(Plant& plant, const IntegratorOptions& options, double control_dt = 1e-3);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// nullptr: zero motor torques.
+  void setController(Controller* controller);
+  /// (Re)start the integrator from the plant's current state and time; resets the controller.
+  void start();
+  /// One control tick.
+  void step();
+  /// Ticks until time >= t_end. on_tick (optional) sees each tick's observation and torques.
+  using TickCallback = std::function<void(const Observation&, const Eigen::VectorXd&)>;
+  void runUntil(double t_end, const TickCallback& on_tick = {});
+
+  double time() const;
+  double controlDt() const;
+  long tick() const;
+  const Observation& observation() const;   ///< at the current time
+  const Eigen::VectorXd& lastTorques() const;
+  SimulationCounters counters() const;
+  const IntegratorOptions& options() const;
+  Plant& plant();
+
+  Snapshot snapshot();
+  void restore(const Snapshot& s);
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Integration failed (CVODE flag or Simbody exception), with the time it happened.
+class SimulationError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace bruce::model

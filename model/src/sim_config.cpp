@@ -1,0 +1,105 @@
+#include "bruce/model/sim_config.hpp"
+
+#include "bruce/common/yaml_reader.hpp"
+
+#include <filesystem>
+
+namespace bruce::model {
+
+namespace fs = std::filesystem;
+
+static std::string resolve(const std::string& base_file, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute() || base_file.empty()) return p;
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+SimConfig loadSimConfig(const std::string& path) {
+  SimConfig c;
+  c.source = path;
+  YamlMap root = YamlMap::loadFile(path);
+  if (auto m = root.optionalMap("model")) {
+    c.urdf = resolve(path, m->string("urdf", c.urdf));
+    c.plant = resolve(path, m->string("plant", c.plant));
+    c.rigid = m->boolean("rigid", c.rigid);
+    m->finish();
+  }
+  if (auto m = root.optionalMap("initial")) {
+    c.com_height = m->positive("com_height", c.com_height, 1.0);
+    c.base_rpy = m->vec3("base_rpy", c.base_rpy);
+    if (auto jp = m->optionalMap("joint_positions")) {
+      for (const auto& k : jp->keys()) c.joint_positions[k] = jp->number(k, 0.0, -10.0, 10.0);
+      jp->finish();
+    }
+    m->finish();
+  }
+  if (auto m = root.optionalMap("simulation")) {
+    c.duration = m->positive("duration", c.duration, 3600.0);
+    c.settle = m->number("settle", c.settle, 0.0, 3600.0);
+    c.control_dt = m->positive("control_dt", c.control_dt, 0.1);
+    c.decimate = static_cast<int>(m->integer("decimate", c.decimate, 1, 100000));
+    c.seed = static_cast<unsigned long>(m->integer("seed", static_cast<long>(c.seed), 0, 1L << 62));
+    m->finish();
+  }
+  if (auto m = root.optionalMap("integrator")) {
+    const std::string t = m->string("type", toString(c.integrator.type), {"cvode", "rkm", "cpodes"});
+    c.integrator.type = integratorFromString(t);
+    c.integrator.rtol = m->positive("rtol", c.integrator.rtol, 0.1);
+    c.integrator.atol = m->positive("atol", c.integrator.atol, 1.0);
+    const std::string jac = m->string("jacobian", c.integrator.analytic_jacobian ? "analytic" : "difference",
+                                      {"analytic", "difference"});
+    c.integrator.analytic_jacobian = jac == "analytic";
+    c.integrator.max_step = m->number("max_step", c.integrator.max_step, 0.0, 1.0);
+    m->finish();
+  }
+  if (auto m = root.optionalMap("controller")) {
+    c.controller.type = m->string("type", c.controller.type, {"pd", "none"});
+    c.controller.kp = m->number("kp", c.controller.kp, 0.0, 1e4);
+    c.controller.kd = m->number("kd", c.controller.kd, 0.0, 1e3);
+    m->finish();
+  }
+  if (auto m = root.optionalMap("push")) {
+    PushParams& p = c.push;
+    p.enabled = m->boolean("enabled", p.enabled);
+    p.link = m->string("link", p.link);
+    p.point = m->vec3("point", p.point);
+    p.force_W = m->vec3("force", p.force_W);
+    p.start = m->number("start", p.start, 0.0, 3600.0);
+    p.duration = m->positive("duration", p.duration, 10.0);
+    const std::string shape = m->string("shape", p.shape == PushParams::Shape::Rectangular ? "rectangular" : "half_sine",
+                                        {"rectangular", "half_sine"});
+    p.shape = shape == "rectangular" ? PushParams::Shape::Rectangular : PushParams::Shape::HalfSine;
+    m->finish();
+  }
+  root.finish();
+  if (c.settle + c.push.start + c.push.duration > c.duration && c.push.enabled)
+    throw InputError(path, "push.start", "the push must end before simulation.duration");
+  return c;
+}
+
+std::unique_ptr<Plant> makePlant(const SimConfig& cfg) {
+  PlantParams pp = loadPlantParams(cfg.plant);
+  if (cfg.rigid) pp.makeRigid();
+  auto plant = std::make_unique<Plant>(cfg.urdf, pp);
+  PushParams push = cfg.push;
+  push.start = cfg.settle + cfg.push.start;
+  try {
+    plant->setPush(push);
+  } catch (const InputError& e) {
+    throw InputError(cfg.source, "push.link", e.what());
+  }
+  return plant;
+}
+
+void placeStanding(Plant& plant, const SimConfig& cfg) {
+  Eigen::VectorXd q = plant.stancePose(cfg.com_height);
+  for (const auto& [name, v] : cfg.joint_positions) {
+    const int j = plant.jointIndex(name);
+    if (j < 0) throw InputError(cfg.source, "initial.joint_positions." + name, "no such joint in the URDF");
+    q[j] = v;
+  }
+  const double h = plant.standingBaseHeight(q, cfg.base_rpy);
+  plant.setTime(0.0);
+  plant.setPose(q, Eigen::Vector3d(0, 0, h), cfg.base_rpy);
+}
+
+}  // namespace bruce::model

@@ -1,0 +1,246 @@
+#include "bruce/model/simulation.hpp"
+
+#include "bruce/ode/cvode_solver.hpp"
+#include "plant_impl.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace bruce::model {
+
+const char* toString(IntegratorType t) {
+  switch (t) {
+    case IntegratorType::Cvode: return "cvode";
+    case IntegratorType::RungeKuttaMerson: return "rkm";
+    case IntegratorType::CPodes: return "cpodes";
+  }
+  return "?";
+}
+
+IntegratorType integratorFromString(const std::string& s) {
+  if (s == "cvode") return IntegratorType::Cvode;
+  if (s == "rkm" || s == "rungekuttamerson") return IntegratorType::RungeKuttaMerson;
+  if (s == "cpodes") return IntegratorType::CPodes;
+  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes)");
+}
+
+namespace {
+class PlantOde : public ode::OdeSystem {
+public:
+  explicit PlantOde(Plant& p, bool jac) : plant(p), analytic(jac) {}
+  int size() const override { return plant.stateSize(); }
+  int rhs(double t, const double* y, double* ydot) override { return plant.rhs(t, y, ydot); }
+  bool hasJacobian() const override { return analytic; }
+  int jacobian(double t, const double* y, const double*, double* J) override {
+    plant.approximateJacobian(t, y, J);
+    return 0;
+  }
+  double absTolScale(int i) const override { return plant.absTolScale(i); }
+  Plant& plant;
+  bool analytic;
+};
+}  // namespace
+
+struct Simulation::Impl {
+  Plant& plant;
+  IntegratorOptions opt;
+  double dt;
+  Controller* controller = nullptr;
+  double t0 = 0;
+  long k = 0;
+  Observation obs;
+  Eigen::VectorXd tau, y;
+  SimulationCounters base_counters;  // saturations, ticks
+  // CVODE
+  std::unique_ptr<PlantOde> ode;
+  std::unique_ptr<ode::CvodeSolver> cvode;
+  // Simbody
+  std::unique_ptr<SimTK::Integrator> integ;
+  long prev_steps = 0, prev_real = 0, prev_etf = 0, prev_conv = 0, prev_iter = 0;
+  bool started = false;
+
+  Impl(Plant& p, const IntegratorOptions& o, double d) : plant(p), opt(o), dt(d) {}
+
+  double tickTime(long kk) const { return t0 + static_cast<double>(kk) * dt; }
+
+  void startIntegrator() {
+    y = plant.state();
+    const double t = plant.time();
+    if (opt.type == IntegratorType::Cvode) {
+      if (!cvode) {
+        ode = std::make_unique<PlantOde>(plant, opt.analytic_jacobian);
+        ode::CvodeOptions co;
+        co.rtol = opt.rtol;
+        co.atol = opt.atol;
+        co.max_step = opt.max_step;
+        co.jacobian_every = opt.jacobian_every;
+        cvode = std::make_unique<ode::CvodeSolver>(*ode, co);
+      }
+      cvode->reset(t, y.data());
+    } else {
+      auto& P = plant.impl();
+      if (integ) {
+        // keep statistics across restarts
+        prev_steps += integ->getNumStepsTaken();
+        prev_real += integ->getNumRealizations();
+        prev_etf += integ->getNumErrorTestFailures();
+        prev_conv += integ->getNumConvergenceTestFailures();
+        prev_iter += integ->getNumIterations();
+        ++base_counters.reinits;
+      }
+      if (opt.type == IntegratorType::RungeKuttaMerson)
+        integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(P.system);
+      else
+        integ = std::make_unique<SimTK::CPodesIntegrator>(P.system, SimTK::CPodes::BDF, SimTK::CPodes::Newton);
+      integ->setAccuracy(opt.rtol);
+      if (opt.max_step > 0) integ->setMaximumStepSize(opt.max_step);
+      integ->setReturnEveryInternalStep(false);
+      integ->initialize(P.state);
+    }
+  }
+
+  void integrateTo(double t_next) {
+    // Split at push edges inside the tick, so the discontinuity is a stop time.
+    const PushParams& push = plant.push();
+    double edges[2] = {push.start, push.start + push.duration};
+    const double t_now = plant.time();
+    for (double e : edges)
+      if (push.enabled && e > t_now + 1e-12 && e < t_next - 1e-12) integrateSegment(e);
+    integrateSegment(t_next);
+  }
+
+  void integrateSegment(double t_end) {
+    if (opt.type == IntegratorType::Cvode) {
+      cvode->setStopTime(t_end);
+      const int flag = cvode->advance(t_end, y.data());
+      if (flag < 0) {
+        std::ostringstream os;
+        os << "CVODE failed at t = " << cvode->time() << " s (flag " << flag << "): " << cvode->errorMessage();
+        throw SimulationError(os.str());
+      }
+      plant.setTime(t_end);
+      plant.setState(y);
+    } else {
+      auto& P = plant.impl();
+      try {
+        // Inputs live outside the State: tell the integrator its derivatives changed.
+        integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+        integ->reinitialize(SimTK::Stage::Dynamics, false);
+        SimTK::Integrator::SuccessfulStepStatus st;
+        do {
+          st = integ->stepTo(t_end, t_end);
+          if (st == SimTK::Integrator::EndOfSimulation) throw SimulationError("Simbody integrator ended early");
+        } while (integ->getTime() < t_end);
+      } catch (const SimTK::Exception::Base& e) {
+        throw SimulationError(std::string("Simbody integrator failed: ") + e.what());
+      }
+      const SimTK::State& s = integ->getState();
+      P.state.setTime(s.getTime());
+      P.state.updY() = s.getY();
+    }
+  }
+};
+
+Simulation::Simulation(Plant& plant, const IntegratorOptions& options, double control_dt)
+    : impl_(std::make_unique<Impl>(plant, options, control_dt)) {
+  if (!(control_dt > 0)) throw std::invalid_argument("control_dt must be positive");
+  impl_->obs = plant.makeObservation();
+  impl_->tau = Eigen::VectorXd::Zero(plant.numActuators());
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::setController(Controller* c) { impl_->controller = c; }
+
+void Simulation::start() {
+  Impl& I = *impl_;
+  I.t0 = I.plant.time();
+  I.k = 0;
+  I.startIntegrator();
+  I.plant.observe(I.obs);
+  if (I.controller) I.controller->reset(I.obs);
+  I.started = true;
+}
+
+void Simulation::step() {
+  Impl& I = *impl_;
+  if (!I.started) start();
+  I.plant.observe(I.obs);
+  if (I.controller) I.controller->compute(I.obs, I.tau);
+  else I.tau.setZero();
+  I.plant.setMotorTorques(I.tau);
+  if ((I.plant.motorTorques() - I.tau).cwiseAbs().maxCoeff() > 0) ++I.base_counters.saturated_ticks;
+  I.integrateTo(I.tickTime(I.k + 1));
+  ++I.k;
+  ++I.base_counters.ticks;
+}
+
+void Simulation::runUntil(double t_end, const TickCallback& on_tick) {
+  Impl& I = *impl_;
+  if (!I.started) start();
+  while (I.tickTime(I.k) < t_end - 1e-9 * I.dt) {
+    step();
+    if (on_tick) {
+      I.plant.observe(I.obs);
+      on_tick(I.obs, I.plant.motorTorques());
+    }
+  }
+  I.plant.observe(I.obs);
+}
+
+double Simulation::time() const { return impl_->plant.time(); }
+double Simulation::controlDt() const { return impl_->dt; }
+long Simulation::tick() const { return impl_->k; }
+const Observation& Simulation::observation() const { return impl_->obs; }
+const Eigen::VectorXd& Simulation::lastTorques() const { return impl_->plant.motorTorques(); }
+const IntegratorOptions& Simulation::options() const { return impl_->opt; }
+Plant& Simulation::plant() { return impl_->plant; }
+
+SimulationCounters Simulation::counters() const {
+  const Impl& I = *impl_;
+  SimulationCounters c = I.base_counters;
+  if (I.cvode) {
+    const ode::CvodeCounters cc = I.cvode->counters();
+    c.steps = cc.steps;
+    c.rhs_evals = cc.rhs_evals;
+    c.rhs_evals_jacobian = cc.rhs_evals_jacobian;
+    c.jacobian_evals = cc.jacobian_evals;
+    c.newton_iterations = cc.newton_iterations;
+    c.newton_failures = cc.newton_failures;
+    c.error_test_failures = cc.error_test_failures;
+    c.reinits = cc.reinits;
+  } else if (I.integ) {
+    c.steps = I.prev_steps + I.integ->getNumStepsTaken();
+    c.rhs_evals = I.prev_real + I.integ->getNumRealizations();
+    c.error_test_failures = I.prev_etf + I.integ->getNumErrorTestFailures();
+    c.newton_failures = I.prev_conv + I.integ->getNumConvergenceTestFailures();
+    c.newton_iterations = I.prev_iter + I.integ->getNumIterations();
+  }
+  return c;
+}
+
+Snapshot Simulation::snapshot() {
+  Impl& I = *impl_;
+  Snapshot s;
+  s.t = I.plant.time();
+  s.tick = I.k;
+  s.t0 = I.t0;
+  s.y = I.plant.state();
+  // Restart the integrator here so that continuing and restoring follow the same path.
+  I.startIntegrator();
+  return s;
+}
+
+void Simulation::restore(const Snapshot& s) {
+  Impl& I = *impl_;
+  I.plant.setTime(s.t);
+  I.plant.setState(s.y);
+  I.t0 = s.t0;
+  I.k = s.tick;
+  I.startIntegrator();
+  I.plant.observe(I.obs);
+  if (I.controller) I.controller->reset(I.obs);
+  I.started = true;
+}
+
+}  // namespace bruce::model
