@@ -49,6 +49,7 @@ int runInspect(const InspectArgs& a) {
   j["urdf"] = a.urdf;
   j["plant"] = a.plant;
   j["total_mass"] = plant.totalMass();
+  j["state_layout"] = {{"nq", plant.nq()}, {"nu", plant.nu()}, {"nz", plant.nz()}};
   j["com"] = vec(o.com_W);
   j["joints"] = nlohmann::json::array();
   for (int i = 0; i < plant.numJoints(); ++i)

@@ -164,6 +164,7 @@ int runSimulate(const SimulateArgs& a) {
                    {"rhs_evals", c.rhs_evals},
                    {"rhs_evals_jacobian", c.rhs_evals_jacobian},
                    {"jacobian_evals", c.jacobian_evals},
+                   {"linear_setups", c.linear_setups},
                    {"newton_iterations", c.newton_iterations},
                    {"newton_failures", c.newton_failures},
                    {"error_test_failures", c.error_test_failures},

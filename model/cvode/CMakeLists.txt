@@ -12,6 +12,6 @@ set_target_properties(bruce_ode_cvode PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_link_libraries(bruce_ode_cvode PRIVATE
   SUNDIALS::cvode_static SUNDIALS::nvecserial_static SUNDIALS::sunlinsoldense_static
-  SUNDIALS::sunmatrixdense_static)
+  SUNDIALS::sunmatrixdense_static Eigen3::Eigen)
 target_link_options(bruce_ode_cvode PRIVATE LINKER:--exclude-libs,ALL LINKER:-Bsymbolic)
 bruce_warnings(bruce_ode_cvode)

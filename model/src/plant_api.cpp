@@ -188,8 +188,8 @@ int Plant::rhs(double t, const double* y, double* ydot) {
 
 double Plant::absTolScale(int i) const {
   if (i < nq()) return 1.0;
-  if (i < nq() + nu()) return 10.0;
-  return ((i - nq() - nu()) % 2 == 0) ? 1.0 : 10.0;
+  if (i < nq() + nu()) return 100.0;
+  return ((i - nq() - nu()) % 2 == 0) ? 1.0 : 100.0;
 }
 
 void Plant::approximateJacobian(double t, const double* y, double* Jout) {

@@ -44,7 +44,7 @@ SimConfig loadSimConfig(const std::string& path) {
     const std::string t = m->string("type", toString(c.integrator.type), {"cvode", "rkm", "cpodes"});
     c.integrator.type = integratorFromString(t);
     c.integrator.rtol = m->positive("rtol", c.integrator.rtol, 0.1);
-    c.integrator.atol = m->positive("atol", c.integrator.atol, 1.0);
+    c.integrator.atol = m->number("atol", c.integrator.atol, 0.0, 1.0);
     const std::string jac = m->string("jacobian", c.integrator.analytic_jacobian ? "analytic" : "difference",
                                       {"analytic", "difference"});
     c.integrator.analytic_jacobian = jac == "analytic";

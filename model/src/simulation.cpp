@@ -4,6 +4,8 @@
 #include "plant_impl.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace bruce::model {
@@ -71,9 +73,10 @@ struct Simulation::Impl {
         ode = std::make_unique<PlantOde>(plant, opt.analytic_jacobian);
         ode::CvodeOptions co;
         co.rtol = opt.rtol;
-        co.atol = opt.atol;
+        co.atol = opt.atol > 0 ? opt.atol : opt.rtol / 100.0;
         co.max_step = opt.max_step;
         co.jacobian_every = opt.jacobian_every;
+        co.eigen_lu = opt.eigen_lu;
         cvode = std::make_unique<ode::CvodeSolver>(*ode, co);
       }
       cvode->reset(t, y.data());
@@ -173,6 +176,13 @@ void Simulation::step() {
   I.integrateTo(I.tickTime(I.k + 1));
   ++I.k;
   ++I.base_counters.ticks;
+  static std::vector<long> hist(200, 0);
+  if (std::getenv("BRUCE_DEBUG_STEPS") && I.cvode) { int c = I.cvode->dominantErrorComponent(); if (c >= 0 && c < 200) ++hist[c]; }
+  if (std::getenv("BRUCE_DEBUG_STEPS") && I.cvode && I.k % 500 == 0) {
+    for (int i = 0; i < I.plant.stateSize(); ++i) if (hist[i]) std::fprintf(stderr, "  y[%d]: %ld\n", i, hist[i]);
+    const auto cc = I.cvode->counters();
+    std::fprintf(stderr, "t=%.3f steps=%ld order=%d h=%.3g etf=%ld setups=%ld\n", I.plant.time(), cc.steps, cc.last_order, cc.last_step, cc.error_test_failures, cc.linear_setups);
+  }
 }
 
 void Simulation::runUntil(double t_end, const TickCallback& on_tick) {
@@ -205,6 +215,7 @@ SimulationCounters Simulation::counters() const {
     c.rhs_evals = cc.rhs_evals;
     c.rhs_evals_jacobian = cc.rhs_evals_jacobian;
     c.jacobian_evals = cc.jacobian_evals;
+    c.linear_setups = cc.linear_setups;
     c.newton_iterations = cc.newton_iterations;
     c.newton_failures = cc.newton_failures;
     c.error_test_failures = cc.error_test_failures;

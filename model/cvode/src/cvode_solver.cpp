@@ -6,11 +6,74 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/LU>
+
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
 namespace bruce::ode {
+
+namespace {
+
+// A matrix-based direct linear solver for CVODE's Newton systems (I - gamma J) x = b: dense LU
+// with partial pivoting from Eigen (blocked and vectorised), on the SUNDenseMatrix CVODE forms.
+// SUNDIALS' own dense LU is unblocked; for n ~ 64 the factorisation dominated the run time.
+struct EigenLu {
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::MatrixXd A;
+  sunindextype last_flag = 0;
+};
+
+SUNLinearSolver_Type eluType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID eluId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int eluInit(SUNLinearSolver) { return SUNLS_SUCCESS; }
+int eluSetup(SUNLinearSolver S, SUNMatrix M) {
+  auto* c = static_cast<EigenLu*>(S->content);
+  const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(M));
+  c->A = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(M), n, n);
+  c->lu.compute(c->A);
+  // A zero pivot makes the factor unusable: ask CVODE to retry with a smaller step.
+  const double d = c->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+  c->last_flag = (d > 0 && std::isfinite(d)) ? 0 : 1;
+  return c->last_flag ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+}
+int eluSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+  auto* c = static_cast<EigenLu*>(S->content);
+  const auto n = c->A.rows();
+  Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), n);
+  const Eigen::Map<const Eigen::VectorXd> bv(N_VGetArrayPointer(b), n);
+  xv = c->lu.solve(bv);
+  return SUNLS_SUCCESS;
+}
+sunindextype eluLastFlag(SUNLinearSolver S) { return static_cast<EigenLu*>(S->content)->last_flag; }
+int eluFree(SUNLinearSolver S) {
+  if (!S) return SUNLS_SUCCESS;
+  delete static_cast<EigenLu*>(S->content);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+
+SUNLinearSolver makeEigenLu(int n, SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = eluType;
+  S->ops->getid = eluId;
+  S->ops->initialize = eluInit;
+  S->ops->setup = eluSetup;
+  S->ops->solve = eluSolve;
+  S->ops->lastflag = eluLastFlag;
+  S->ops->free = eluFree;
+  auto* c = new EigenLu;
+  c->A.resize(n, n);
+  c->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+  S->content = c;
+  return S;
+}
+
+}  // namespace
 
 struct CvodeSolver::Impl {
   OdeSystem& sys;
@@ -67,11 +130,14 @@ struct CvodeSolver::Impl {
     check(CVodeSetMaxNumSteps(mem, opt.max_num_steps), "CVodeSetMaxNumSteps");
     if (opt.max_step > 0) check(CVodeSetMaxStep(mem, opt.max_step), "CVodeSetMaxStep");
     A = SUNDenseMatrix(n, n, ctx);
-    LS = SUNLinSol_Dense(y, A, ctx);
+    LS = opt.eigen_lu ? makeEigenLu(n, ctx) : SUNLinSol_Dense(y, A, ctx);
+    if (!LS) throw std::runtime_error("linear solver creation failed");
     check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
     if (opt.use_system_jacobian && sys.hasJacobian()) check(CVodeSetJacFn(mem, jacCb), "CVodeSetJacFn");
     if (opt.jacobian_every > 0) check(CVodeSetJacEvalFrequency(mem, opt.jacobian_every), "CVodeSetJacEvalFrequency");
     if (opt.lsetup_every > 0) check(CVodeSetLSetupFrequency(mem, opt.lsetup_every), "CVodeSetLSetupFrequency");
+    if (opt.delta_gamma_max_lsetup > 0)
+      check(CVodeSetDeltaGammaMaxLSetup(mem, opt.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
     initialised = true;
   }
 
@@ -138,6 +204,25 @@ CvodeCounters CvodeSolver::counters() const {
   CVodeGetLastStep(m, &c.last_step);
   c.reinits = impl_->reinits;
   return c;
+}
+
+int CvodeSolver::dominantErrorComponent() const {
+  if (!impl_->initialised) return -1;
+  N_Vector ele = N_VClone(impl_->y), w = N_VClone(impl_->y);
+  int best = -1;
+  if (CVodeGetEstLocalErrors(impl_->mem, ele) >= 0 && CVodeGetErrWeights(impl_->mem, w) >= 0) {
+    const double* e = N_VGetArrayPointer(ele);
+    const double* wt = N_VGetArrayPointer(w);
+    double m = -1;
+    for (int i = 0; i < impl_->n; ++i)
+      if (std::abs(e[i] * wt[i]) > m) {
+        m = std::abs(e[i] * wt[i]);
+        best = i;
+      }
+  }
+  N_VDestroy(ele);
+  N_VDestroy(w);
+  return best;
 }
 
 const std::string& CvodeSolver::errorMessage() const { return impl_->message; }

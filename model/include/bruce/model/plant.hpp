@@ -94,7 +94,9 @@ public:
   /// arm servos and link damping, all through M^-1. Good enough for the Newton iteration of an
   /// implicit integrator at a fraction of the cost of difference quotients.
   void approximateJacobian(double t, const double* y, double* J);
-  /// Absolute-tolerance scale of each state (positions 1, speeds 10, motor rates 10).
+  /// Absolute-tolerance scale of each state: positions and motor angles 1, speeds and motor rates
+  /// 100 (at the 10 ms scale of the sway and the motor loops, a rate error of 100 x atol moves a
+  /// position by about atol within one control period).
   double absTolScale(int i) const;
 
   // --- Measurements ------------------------------------------------------------------------

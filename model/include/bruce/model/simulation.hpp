@@ -29,10 +29,12 @@ IntegratorType integratorFromString(const std::string& s);  // throws std::inval
 struct IntegratorOptions {
   IntegratorType type = IntegratorType::Cvode;
   double rtol = 1e-4;            ///< relative tolerance (Simbody: setAccuracy)
-  double atol = 1e-6;            ///< absolute tolerance, CVODE only (scaled per state)
+  double atol = 0.0;             ///< CVODE absolute tolerance on positions [m, rad]; velocities
+                                 ///< get 100x (Plant::absTolScale). 0 = rtol / 100.
   bool analytic_jacobian = true; ///< CVODE: Plant::approximateJacobian instead of differences
   double max_step = 0.0;         ///< [s]; 0 = unlimited
   int jacobian_every = 0;        ///< CVODE: max steps between Jacobians (0 = default)
+  bool eigen_lu = true;          ///< CVODE: Newton systems by Eigen LU (false: SUNDIALS dense)
 };
 
 struct SimulationCounters {
@@ -41,6 +43,7 @@ struct SimulationCounters {
   long rhs_evals = 0;            ///< right-hand-side evaluations (Simbody: realizations)
   long rhs_evals_jacobian = 0;   ///< RHS calls spent on difference-quotient Jacobians
   long jacobian_evals = 0;
+  long linear_setups = 0;        ///< Newton-matrix factorisations
   long newton_iterations = 0;
   long newton_failures = 0;
   long error_test_failures = 0;

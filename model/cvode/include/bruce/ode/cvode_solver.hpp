@@ -56,6 +56,8 @@ struct BRUCE_ODE_API CvodeOptions {
   bool use_system_jacobian = true;  ///< use OdeSystem::jacobian() when available
   int jacobian_every = 0;      ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
   int lsetup_every = 0;        ///< max steps between linear-solver setups; 0 = CVODE default (20)
+  bool eigen_lu = true;        ///< Newton systems by Eigen's blocked LU (false: SUNDIALS dense LU)
+  double delta_gamma_max_lsetup = 0;  ///< gamma change forcing a setup; 0 = CVODE default (0.3)
 };
 
 /// Cumulative solver counters (since construction).
@@ -90,6 +92,9 @@ public:
   double time() const;
   CvodeCounters counters() const;
   const std::string& errorMessage() const;
+  /// Diagnostics: the state whose weighted local error estimate was largest in the last step
+  /// (the one limiting the step size), or -1.
+  int dominantErrorComponent() const;
 
 private:
   struct Impl;
