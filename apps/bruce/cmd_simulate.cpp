@@ -55,8 +55,11 @@ int runSimulate(const SimulateArgs& a) {
     controller = std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
   sim.setController(controller.get());
   sim.start();
+  const auto ws = std::chrono::steady_clock::now();
+  if (cfg.settle > 0) sim.settle(cfg.settle, cfg.settle_damping);
+  const double settle_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - ws).count();
 
-  const Observation& o0 = sim.observation();
+  const Observation o0 = sim.observation();  // after settling (a copy: the reference moves)
   const double com_z0 = o0.com_W.z();
   const auto& jn = plant->jointNames();
   const auto& an = plant->actuatorNames();
@@ -77,6 +80,7 @@ int runSimulate(const SimulateArgs& a) {
   Eigen::Vector3d com_at_push = o0.com_W;
   bool have_push_ref = false;
   double max_tilt = 0;
+  double drift_before_push = 0;
   long row = 0;
   const bool tty = stderrIsTerminal();
   int last_pct = -1;
@@ -87,6 +91,8 @@ int runSimulate(const SimulateArgs& a) {
       fell = true;
       fell_time = o.t;
     }
+    if (!cfg.push.enabled || o.t < t_push - 1e-12)
+      drift_before_push = std::max(drift_before_push, (o.com_W - o0.com_W).norm());
     if (cfg.push.enabled) {
       if (!have_push_ref && o.t >= t_push - 1e-12) {
         com_at_push = o.com_W;
@@ -124,11 +130,24 @@ int runSimulate(const SimulateArgs& a) {
   };
   write_row(o0, Eigen::VectorXd::Zero(plant->numActuators()));
   const auto w0 = std::chrono::steady_clock::now();
+  const model::SimulationCounters c_settle = sim.counters();
   sim.runUntil(cfg.duration, write_row);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   if (tty) std::cerr << "\n";
   const Observation& of = sim.observation();
-  const model::SimulationCounters c = sim.counters();
+  model::SimulationCounters c = sim.counters();
+  // Counters of the recorded run only (settling is reported apart).
+  c.ticks -= c_settle.ticks;
+  c.steps -= c_settle.steps;
+  c.rhs_evals -= c_settle.rhs_evals;
+  c.rhs_evals_jacobian -= c_settle.rhs_evals_jacobian;
+  c.jacobian_evals -= c_settle.jacobian_evals;
+  c.linear_setups -= c_settle.linear_setups;
+  c.newton_iterations -= c_settle.newton_iterations;
+  c.newton_failures -= c_settle.newton_failures;
+  c.error_test_failures -= c_settle.error_test_failures;
+  c.saturated_ticks -= c_settle.saturated_ticks;
+  const double run_time = cfg.duration - cfg.settle;
 
   nlohmann::json j;
   j["command"] = "simulate";
@@ -147,6 +166,7 @@ int runSimulate(const SimulateArgs& a) {
                  {"jacobian", cfg.integrator.analytic_jacobian ? "analytic" : "difference"},
                  {"duration", cfg.duration},
                  {"settle", cfg.settle},
+                 {"settle_damping", cfg.settle_damping},
                  {"control_dt", cfg.control_dt},
                  {"com_height", cfg.com_height},
                  {"controller", {{"type", cfg.controller.type}, {"kp", cfg.controller.kp}, {"kd", cfg.controller.kd}}},
@@ -180,15 +200,18 @@ int runSimulate(const SimulateArgs& a) {
                   {"com_height_initial_m", com_z0},
                   {"com_height_final_m", of.com_W.z()},
                   {"mass_kg", plant->totalMass()},
+                  {"com_drift_before_push_m", drift_before_push},
+                  {"settle_wall_time_s", settle_wall},
                   {"wall_time_s", wall},
-                  {"real_time_factor", cfg.duration / wall}};
+                  {"real_time_factor", run_time / wall}};
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/trajectory.csv", csv.str());
   writeJsonAtomic(a.out + "/summary.json", j);
   std::cout << fmt::format(
-      "simulate: {} s with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); {}; peak CoM deviation "
-      "after the push {:.2f} mm; {} steps, {} RHS, {} Jacobians\n  -> {}/summary.json, trajectory.csv\n",
-      cfg.duration, model::toString(cfg.integrator.type), cfg.integrator.rtol, wall, cfg.duration / wall,
+      "simulate: {:g} s (after {:g} s settling) with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); {}; "
+      "peak CoM deviation after the push {:.2f} mm; {} steps, {} RHS, {} Jacobians\n  -> {}/summary.json, "
+      "trajectory.csv\n",
+      run_time, cfg.settle, model::toString(cfg.integrator.type), cfg.integrator.rtol, wall, run_time / wall,
       fell ? "FELL" : "did not fall", 1e3 * peak_dev, c.steps, c.rhs_evals, c.jacobian_evals, a.out);
   return fell ? 1 : 0;
 }

@@ -98,6 +98,8 @@ public:
       }
       mobilityForces[j.u] += f;
     }
+    if (P.settle_damping > 0)
+      for (int i = 0; i < P.nu; ++i) mobilityForces[i] -= P.settle_damping * u[i];
     if (P.law.enabled) {
       for (const ContactInfo& c : P.contacts) {
         const SimTK::MobilizedBody& b = P.mobod(c.mobod);

@@ -174,6 +174,13 @@ void Plant::setPush(const PushParams& push) {
 
 const PushParams& Plant::push() const { return impl_->push; }
 
+void Plant::setSettleDamping(double c) {
+  impl_->settle_damping = c;
+  impl_->state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+}
+
+double Plant::settleDamping() const { return impl_->settle_damping; }
+
 int Plant::rhs(double t, const double* y, double* ydot) {
   Impl& P = *impl_;
   const int n = stateSize();
@@ -236,6 +243,7 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
       P.Ku(j.u, j.u) -= j.par.hold_kd;
     }
   }
+  for (int i = 0; i < nu_; ++i) P.Ku(i, i) -= P.settle_damping;
   if (P.law.enabled) {
     P.matter.calcStationJacobian(s, P.jac_bodies, P.jac_stations, P.JS_sim);
     for (int i = 0; i < 3 * kNumContacts; ++i)

@@ -59,6 +59,7 @@ struct Plant::Impl {
   SimTK::MobilizedBodyIndex push_body;
   SimTK::Vec3 push_station;
   double total_mass = 0;
+  double settle_damping = 0;
   int nq = 0, nu = 0, nz = 0;
   int z_offset = 0;                    ///< start of our z in the global z vector
   // Workspaces (sized once).

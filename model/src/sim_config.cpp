@@ -35,6 +35,7 @@ SimConfig loadSimConfig(const std::string& path) {
   if (auto m = root.optionalMap("simulation")) {
     c.duration = m->positive("duration", c.duration, 3600.0);
     c.settle = m->number("settle", c.settle, 0.0, 3600.0);
+    c.settle_damping = m->number("settle_damping", c.settle_damping, 0.0, 1e3);
     c.control_dt = m->positive("control_dt", c.control_dt, 0.1);
     c.decimate = static_cast<int>(m->integer("decimate", c.decimate, 1, 100000));
     c.seed = static_cast<unsigned long>(m->integer("seed", static_cast<long>(c.seed), 0, 1L << 62));

@@ -176,13 +176,6 @@ void Simulation::step() {
   I.integrateTo(I.tickTime(I.k + 1));
   ++I.k;
   ++I.base_counters.ticks;
-  static std::vector<long> hist(200, 0);
-  if (std::getenv("BRUCE_DEBUG_STEPS") && I.cvode) { int c = I.cvode->dominantErrorComponent(); if (c >= 0 && c < 200) ++hist[c]; }
-  if (std::getenv("BRUCE_DEBUG_STEPS") && I.cvode && I.k % 500 == 0) {
-    for (int i = 0; i < I.plant.stateSize(); ++i) if (hist[i]) std::fprintf(stderr, "  y[%d]: %ld\n", i, hist[i]);
-    const auto cc = I.cvode->counters();
-    std::fprintf(stderr, "t=%.3f steps=%ld order=%d h=%.3g etf=%ld setups=%ld\n", I.plant.time(), cc.steps, cc.last_order, cc.last_step, cc.error_test_failures, cc.linear_setups);
-  }
 }
 
 void Simulation::runUntil(double t_end, const TickCallback& on_tick) {
@@ -196,6 +189,21 @@ void Simulation::runUntil(double t_end, const TickCallback& on_tick) {
     }
   }
   I.plant.observe(I.obs);
+}
+
+void Simulation::restartIntegrator() {
+  impl_->startIntegrator();
+}
+
+void Simulation::settle(double duration, double c) {
+  Impl& I = *impl_;
+  if (!I.started) start();
+  const double old = I.plant.settleDamping();
+  I.plant.setSettleDamping(c);
+  restartIntegrator();
+  runUntil(time() + duration);
+  I.plant.setSettleDamping(old);
+  restartIntegrator();
 }
 
 double Simulation::time() const { return impl_->plant.time(); }

@@ -170,6 +170,13 @@ void CvodeSolver::reset(double t0, const double* y0) {
   ++impl_->reinits;
 }
 
+void CvodeSolver::restartAt(double t0, const double* y0) {
+  double h = 0;
+  CVodeGetLastStep(impl_->mem, &h);
+  reset(t0, y0);
+  if (h > 0) CVodeSetInitStep(impl_->mem, h);
+}
+
 void CvodeSolver::setStopTime(double tstop) {
   impl_->check(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime");
 }

@@ -84,6 +84,10 @@ public:
   void setMotorTorques(const Eigen::VectorXd& tau);   ///< numActuators [N m], saturated by limits
   const Eigen::VectorXd& motorTorques() const;        ///< after saturation
   void setPush(const PushParams& push);
+  /// Extra viscous damping on every generalised speed (N m s/rad or N s/m), zero by default.
+  /// Used to settle a robot into its static equilibrium, which it does not change.
+  void setSettleDamping(double c);
+  double settleDamping() const;
   const PushParams& push() const;
 
   // --- ODE --------------------------------------------------------------------------------

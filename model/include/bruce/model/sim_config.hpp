@@ -28,7 +28,8 @@ struct SimConfig {
   Eigen::Vector3d base_rpy = Eigen::Vector3d::Zero();  ///< [rad]
   // Run
   double duration = 4.0;                    ///< [s]
-  double settle = 1.0;                      ///< [s] before the push; metrics start here
+  double settle = 1.0;                      ///< [s] settling, with settle_damping, before the run
+  double settle_damping = 2.0;              ///< [N m s/rad, N s/m] on every speed while settling
   double control_dt = 1e-3;                 ///< [s]
   IntegratorOptions integrator;
   ControllerConfig controller;

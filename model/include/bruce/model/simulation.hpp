@@ -71,6 +71,12 @@ public:
   void setController(Controller* controller);
   /// (Re)start the integrator from the plant's current state and time; resets the controller.
   void start();
+  /// Restart the integrator at the current tick (after changing plant parameters), keeping the
+  /// tick count and the controller.
+  void restartIntegrator();
+  /// Settle: run `duration` with Plant::setSettleDamping(c), then switch it off and restart the
+  /// integrator. The robot reaches the static equilibrium of the undamped system.
+  void settle(double duration, double c);
   /// One control tick.
   void step();
   /// Ticks until time >= t_end. on_tick (optional) sees each tick's observation and torques.

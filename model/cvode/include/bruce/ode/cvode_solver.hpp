@@ -84,6 +84,8 @@ public:
 
   /// Start (or restart) integration at t0 from y0: forgets all step history.
   void reset(double t0, const double* y0);
+  /// reset(), but the first step tries the last step size instead of CVODE's estimate.
+  void restartAt(double t0, const double* y0);
   /// The integrator will not step past tstop (for zero-order-hold inputs that change there).
   void setStopTime(double tstop);
   /// Integrate to tout (<= stop time) and write y(tout) into y. Returns 0 on success, or the
