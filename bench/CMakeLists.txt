@@ -1,1 +1,7 @@
-
+# Benchmark programs (not tests): each run takes minutes and prints a report. BENCHMARKS.md says
+# how to run them and records the figures of one run.
+add_executable(bench_integrators bench_integrators.cpp)
+target_link_libraries(bench_integrators PRIVATE bruce_model bruce_control bruce_common
+  CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+set_target_properties(bench_integrators PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_integrators)

@@ -14,6 +14,13 @@ void JointPd::reset(const Observation& first) {
   }
 }
 
+std::vector<double> JointPd::saveState() const { return std::vector<double>(ref_.data(), ref_.data() + ref_.size()); }
+
+void JointPd::restoreState(const std::vector<double>& state) {
+  if (static_cast<Eigen::Index>(state.size()) == ref_.size())
+    ref_ = Eigen::Map<const Eigen::VectorXd>(state.data(), ref_.size());
+}
+
 void JointPd::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
   tau.noalias() = opt_.kp * (ref_ - obs.motor_pos) - opt_.kd * obs.motor_vel;
 }

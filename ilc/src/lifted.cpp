@@ -2,13 +2,14 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 
 namespace bruce::ilc {
 
 Eigen::MatrixXd toeplitz(const Eigen::VectorXd& markov, int N) {
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(N, N);
   for (int i = 0; i < N; ++i)
-    for (int j = 0; j <= i && i - j < markov.size(); ++j) P(i, j) = markov[i - j];
+    for (int j = std::max(0, i - static_cast<int>(markov.size()) + 1); j <= i; ++j) P(i, j) = markov[i - j];
   return P;
 }
 

@@ -245,6 +245,7 @@ Snapshot Simulation::snapshot() {
   s.tick = I.k;
   s.t0 = I.t0;
   s.y = I.plant.state();
+  if (I.controller) s.controller_state = I.controller->saveState();
   // Restart the integrator here so that continuing and restoring follow the same path.
   I.startIntegrator();
   return s;
@@ -258,7 +259,10 @@ void Simulation::restore(const Snapshot& s) {
   I.k = s.tick;
   I.startIntegrator();
   I.plant.observe(I.obs);
-  if (I.controller) I.controller->reset(I.obs);
+  if (I.controller) {
+    I.controller->reset(I.obs);
+    I.controller->restoreState(s.controller_state);
+  }
   I.started = true;
 }
 

@@ -5,6 +5,7 @@
 #include "bruce/common/observation.hpp"
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace bruce {
 
@@ -18,6 +19,10 @@ public:
   virtual void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept = 0;
   /// A short name for outputs ("pd", "cic", "qp").
   virtual const char* name() const noexcept = 0;
+  /// Internal state (references, integrators, filters) for snapshots; restoreState() after
+  /// reset() puts the controller back exactly. Stateless controllers keep the defaults.
+  virtual std::vector<double> saveState() const { return {}; }
+  virtual void restoreState(const std::vector<double>& /*state*/) {}
 };
 
 }  // namespace bruce

@@ -20,6 +20,8 @@ public:
   void reset(const Observation& first) override;
   void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
   const char* name() const noexcept override { return "pd"; }
+  std::vector<double> saveState() const override;
+  void restoreState(const std::vector<double>& state) override;
   const Eigen::VectorXd& reference() const { return ref_; }
 
 private:

@@ -21,7 +21,7 @@ namespace bruce::model {
 
 /// A force on one body at a fixed point: rectangular or half-sine pulse of the same impulse.
 struct PushParams {
-  bool enabled = true;
+  bool enabled = false;                        ///< a Plant has no push until one is set
   std::string link = "base_link";              ///< body pushed
   Eigen::Vector3d point = Eigen::Vector3d(0.02, 0.0, 0.06);  ///< in that link's frame [m]
   Eigen::Vector3d force_W = Eigen::Vector3d(25.0, 0.0, 0.0); ///< rectangular amplitude [N]

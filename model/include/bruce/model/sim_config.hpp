@@ -33,7 +33,14 @@ struct SimConfig {
   double control_dt = 1e-3;                 ///< [s]
   IntegratorOptions integrator;
   ControllerConfig controller;
-  PushParams push;                          ///< start is relative to the end of settle
+  PushParams push = defaultPush();          ///< start is relative to the end of settle
+  /// The paper's push: 25 N along +x for 8 ms (0.2 N s) on the torso, 0.5 s after settling.
+  static PushParams defaultPush() {
+    PushParams p;
+    p.enabled = true;
+    p.start = 0.5;
+    return p;
+  }
   int decimate = 1;                         ///< write every n-th tick to the CSV
   unsigned long seed = 0;                   ///< recorded in outputs (no randomness yet)
 };

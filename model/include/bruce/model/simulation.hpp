@@ -19,6 +19,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace bruce::model {
 
@@ -58,6 +59,7 @@ struct Snapshot {
   long tick = 0;
   double t0 = 0;
   Eigen::VectorXd y;
+  std::vector<double> controller_state;  ///< Controller::saveState() at the snapshot
 };
 
 class Simulation {

@@ -1,0 +1,95 @@
+// The `bruce` command line: outputs, exit codes, and one clear error with no partial output.
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(BRUCE_BINARY_DIR) + "/bin/bruce " + args + " 2>&1";
+  Result r;
+  FILE* f = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (f && fgets(buf.data(), buf.size(), f)) r.out += buf.data();
+  const int st = f ? pclose(f) : -1;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"simulate", "inspect"}) {
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << r.out;
+  }
+}
+
+TEST(Cli, SimulateWritesSummaryAndTrajectory) {
+  const std::string out = bruce::test::tempDir("cli_sim");
+  const Result r = run("simulate --duration 1.6 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["metrics"]["fell"], false);
+  EXPECT_GT(j["metrics"]["peak_com_deviation_m"].get<double>(), 1e-3);
+  EXPECT_TRUE(j.contains("seed"));
+  EXPECT_TRUE(j.contains("version"));
+  EXPECT_GT(j["counters"]["steps"].get<long>(), 0);
+  EXPECT_EQ(j["inputs"]["integrator"], "cvode");
+  std::ifstream csv(out + "/trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t[s],", 0), 0u);
+  long rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_GE(rows, 600);  // 0.6 s after settling at 1 kHz
+}
+
+TEST(Cli, BadInputOneErrorNoOutput) {
+  const std::string dir = bruce::test::tempDir("cli_bad");
+  const std::string cfg = dir + "/bad.yaml";
+  std::ofstream(cfg) << "integrator: {type: cvode, rtol: -1}\n";
+  const std::string out = dir + "/out";
+  const Result r = run("simulate --config " + cfg + " --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find(cfg), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("integrator.rtol"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  // A missing plant file named in the config.
+  std::ofstream(cfg) << "model: {plant: nowhere.yaml}\n";
+  const Result r2 = run("simulate --config " + cfg + " --out " + out);
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_NE(r2.out.find("nowhere.yaml"), std::string::npos) << r2.out;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, InspectReportsMassComAndJacobians) {
+  const Result r = run("inspect --q knee_pitch_r=-0.5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["total_mass"].get<double>(), 4.4497, 1e-4);
+  ASSERT_EQ(j["contacts"].size(), 4u);
+  for (const auto& c : j["contacts"]) {
+    ASSERT_EQ(c["jacobian"].size(), 3u);
+    EXPECT_EQ(c["jacobian"][0].size(), j["state_layout"]["nu"].get<std::size_t>());
+  }
+  EXPECT_EQ(j["links"].size(), 21u);  // 17 bodies + 4 contact frames
+  const Result bad = run("inspect --q kneee=1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("kneee"), std::string::npos);
+}

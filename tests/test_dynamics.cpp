@@ -1,0 +1,200 @@
+// Physical invariants and closed-form reference systems.
+#include "bruce/model/plant.hpp"
+#include "bruce/model/simulation.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+using namespace bruce::model;
+
+namespace {
+
+PlantParams bruceParams() { return loadPlantParams(bruce::test::plantYaml()); }
+
+/// Stance pose, floating, with springs deflected and the body moving.
+void perturbedStance(Plant& p, double height) {
+  const Eigen::VectorXd q = p.stancePose(0.365);
+  p.setPose(q, Eigen::Vector3d(0, 0, height), Eigen::Vector3d(0.02, -0.03, 0.01));
+  Eigen::VectorXd y = p.state();
+  for (int i = 0; i < p.nz(); i += 2) y[p.nq() + p.nu() + i] += 0.05 * ((i / 2) % 3 - 1);  // theta - q
+  for (int i = 0; i < p.nu(); ++i) y[p.nq() + i] = 0.3 * std::sin(1.7 * i);
+  for (int i = 1; i < p.nz(); i += 2) y[p.nq() + p.nu() + i] = 0.5 * std::cos(0.9 * i);
+  p.setState(y);
+}
+
+/// BDF damps undamped oscillations numerically: at rtol 1e-10 the 60-400 Hz elastic modes lose
+/// ~4e-6 of the energy in 2 s (RungeKuttaMerson loses 3e-9). 1e-12 keeps CVODE's own drift near 1e-7.
+IntegratorOptions tight(double rtol = 1e-12) {
+  IntegratorOptions o;
+  o.rtol = rtol;
+  o.atol = rtol * 1e-2;
+  return o;
+}
+
+struct OneJoint {
+  std::string dir, urdf, plant;
+  double I = 2.0e-3, K = 40.0, J = 1.5e-3;
+};
+
+/// A fixed base and one link on an elastic revolute joint (no gravity, no damping):
+/// the relative angle r = theta - q obeys r'' = -K (1/I + 1/J) r.
+OneJoint oneJoint(double motor_damping = 0.0) {
+  OneJoint s;
+  s.dir = bruce::test::tempDir("onejoint");
+  s.urdf = s.dir + "/one.urdf";
+  s.plant = s.dir + "/one.yaml";
+  std::ofstream(s.urdf) << R"(<robot name="one">
+  <link name="base_link"><inertial><origin xyz="0 0 0"/><mass value="1"/>
+    <inertia ixx="1e-2" iyy="1e-2" izz="1e-2" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><origin xyz="0 0 0"/><mass value="0.5"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz=")" << s.I << R"(" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base_link"/><child link="arm"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="10"/></joint>
+</robot>)";
+  std::ofstream(s.plant) << "gravity: 0\nfloating_base: false\njoints:\n  j1: {mode: elastic, stiffness: " << s.K
+                         << ", link_damping: 0, motor_inertia: " << s.J << ", motor_damping: " << motor_damping
+                         << "}\ncontact:\n  enabled: false\n  points:\n"
+                            "    r_toe: {frame: base_link}\n    r_heel: {frame: base_link}\n"
+                            "    l_toe: {frame: arm}\n    l_heel: {frame: arm}\n";
+  return s;
+}
+
+double relativeAngleError(IntegratorType type, double rtol) {
+  OneJoint s = oneJoint();
+  Plant p(s.urdf, loadPlantParams(s.plant));
+  const double delta = 0.1, w = std::sqrt(s.K * (1 / s.I + 1 / s.J));
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(p.stateSize());
+  y[p.nq() + p.nu()] = delta;  // theta = delta, q = 0, at rest
+  p.setState(y);
+  IntegratorOptions o;
+  o.type = type;
+  o.rtol = rtol;
+  o.atol = rtol * 1e-2;
+  Simulation sim(p, o);
+  double worst = 0;
+  sim.runUntil(0.5, [&](const bruce::Observation& obs, const Eigen::VectorXd&) {
+    const double r = obs.motor_pos[0] - obs.joint_pos[0];
+    worst = std::max(worst, std::abs(r - delta * std::cos(w * obs.t)));
+  });
+  return worst / delta;
+}
+
+}  // namespace
+
+TEST(Dynamics, SingleElasticJointNaturalFrequency) {
+  // Closed form: omega = sqrt(K (1/I + 1/J)); 0.5 s holds ~14 periods.
+  EXPECT_LT(relativeAngleError(IntegratorType::Cvode, 1e-10), 1e-6);
+}
+
+TEST(Dynamics, CvodeAndCpodesBothCorrectInOneProcess) {
+  // Debian's Simbody carries an old bundled SUNDIALS; the project links its own CVODE privately
+  // (ARCHITECTURE.md pitfalls). Both must give the closed-form answer in the same process.
+  const double cv = relativeAngleError(IntegratorType::Cvode, 1e-9);
+  const double cp = relativeAngleError(IntegratorType::CPodes, 1e-9);
+  const double cv2 = relativeAngleError(IntegratorType::Cvode, 1e-9);
+  EXPECT_LT(cv, 1e-5);
+  EXPECT_LT(cp, 1e-5);
+  EXPECT_EQ(cv, cv2);  // CPodes in between did not disturb CVODE
+}
+
+TEST(Dynamics, EnergyConservedWithoutGravityContactsOrDamping) {
+  PlantParams pp = bruceParams();
+  pp.removeDamping();
+  pp.contact.enabled = false;
+  pp.gravity = 0;
+  Plant p(bruce::test::urdf(), pp);
+  perturbedStance(p, 0.5);
+  const double e0 = p.totalEnergy();
+  ASSERT_GT(e0, 0.01);
+  Simulation sim(p, tight());
+  double worst = 0;
+  sim.runUntil(2.0, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+    worst = std::max(worst, std::abs(p.totalEnergy() - e0));
+  });
+  EXPECT_LT(worst / e0, 1e-6) << "E0 = " << e0 << " J, worst drift " << worst << " J";
+}
+
+TEST(Dynamics, EnergyConservedInFreeFall) {
+  PlantParams pp = bruceParams();
+  pp.removeDamping();
+  pp.contact.enabled = false;
+  Plant p(bruce::test::urdf(), pp);
+  perturbedStance(p, 0.5);
+  const double e0 = p.totalEnergy();
+  Simulation sim(p, tight(1e-10));
+  double worst = 0;
+  sim.runUntil(2.0, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+    worst = std::max(worst, std::abs(p.totalEnergy() - e0));
+  });
+  // Scale: the kinetic energy gained in 2 s of free fall, 1/2 m (g t)^2.
+  const double scale = 0.5 * p.totalMass() * std::pow(9.80665 * 2.0, 2);
+  EXPECT_LT(worst / scale, 1e-6);
+}
+
+TEST(Dynamics, EnergyNeverRisesWithDamping) {
+  // Dropped from 5 mm onto the compliant ground, no motor torque: joints, motors and contacts
+  // only dissipate. Allowed rise per tick: integration error at rtol 1e-9.
+  PlantParams pp = bruceParams();
+  Plant p(bruce::test::urdf(), pp);
+  const Eigen::VectorXd q = p.stancePose(0.365);
+  const double h = p.standingBaseHeight(q, Eigen::Vector3d::Zero());
+  p.setPose(q, Eigen::Vector3d(0, 0, h + 0.005), Eigen::Vector3d::Zero());
+  IntegratorOptions o;
+  o.rtol = 1e-9;
+  Simulation sim(p, o);
+  double prev = p.totalEnergy(), worst_rise = 0, total_drop = 0;
+  const double e0 = prev;
+  sim.runUntil(0.5, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+    const double e = p.totalEnergy();
+    worst_rise = std::max(worst_rise, e - prev);
+    prev = e;
+  });
+  total_drop = e0 - prev;
+  EXPECT_GT(total_drop, 1e-3);                  // it did dissipate
+  EXPECT_LT(worst_rise, 1e-7 * std::abs(e0));  // and never gained
+}
+
+TEST(Dynamics, MotorDampingDecaysTheElasticMode) {
+  OneJoint s = oneJoint(0.05);
+  Plant p(s.urdf, loadPlantParams(s.plant));
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(p.stateSize());
+  y[p.nq() + p.nu()] = 0.1;
+  p.setState(y);
+  const double e0 = p.totalEnergy();
+  Simulation sim(p, tight(1e-9));
+  sim.runUntil(0.5);
+  EXPECT_LT(p.totalEnergy(), 0.5 * e0);
+}
+
+TEST(Dynamics, ApproximateJacobianExactWhereTheModelIsLinear) {
+  Plant p(bruce::test::urdf(), bruceParams());
+  const Eigen::VectorXd q = p.stancePose(0.365);
+  p.setPose(q, Eigen::Vector3d(0, 0, p.standingBaseHeight(q, Eigen::Vector3d::Zero())), Eigen::Vector3d::Zero());
+  const int n = p.stateSize(), nq = p.nq(), nu = p.nu();
+  Eigen::VectorXd y = p.state();
+  Eigen::MatrixXd Ja(n, n), Jfd(n, n);
+  p.approximateJacobian(0.0, y.data(), Ja.data());
+  Eigen::VectorXd f1(n), f2(n);
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-7 * std::max(1.0, std::abs(y[j]));
+    Eigen::VectorXd a = y, b = y;
+    a[j] += h;
+    b[j] -= h;
+    p.rhs(0.0, a.data(), f1.data());
+    p.rhs(0.0, b.data(), f2.data());
+    Jfd.col(j) = (f1 - f2) / (2 * h);
+  }
+  // d(u_dot)/d(theta) = M^-1 K: exact (the coupling is linear in theta).
+  const auto blockErr = [&](int r0, int nr, int c0, int nc) {
+    return (Ja.block(r0, c0, nr, nc) - Jfd.block(r0, c0, nr, nc)).norm() / Jfd.block(r0, c0, nr, nc).norm();
+  };
+  EXPECT_LT(blockErr(nq, nu, nq + nu, p.nz()), 1e-5);
+  // Motor rows: exact.
+  EXPECT_LT(blockErr(nq + nu, p.nz(), 0, n), 1e-5);
+  // Whole u rows: the stiff terms dominate; what is left out (d M/d q, Coriolis, gravity) is small.
+  EXPECT_LT(blockErr(nq, nu, 0, n), 0.05);
+}

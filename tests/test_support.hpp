@@ -1,0 +1,31 @@
+#pragma once
+// Paths for tests: the bundled data, and the reference files in ../shared when present.
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+namespace bruce::test {
+
+inline std::string source(const std::string& rel) { return std::string(BRUCE_SOURCE_DIR) + "/" + rel; }
+inline std::string urdf() { return source("data/bruce/bruce.urdf"); }
+inline std::string plantYaml() { return source("data/bruce/plant.yaml"); }
+inline std::string standConfig() { return source("data/configs/stand_push.yaml"); }
+/// ../shared/reference/bruce next to the checkout, or "" when absent.
+inline std::string sharedReference(const std::string& file) {
+  namespace fs = std::filesystem;
+  for (fs::path p = fs::path(BRUCE_SOURCE_DIR); !p.empty() && p != p.root_path(); p = p.parent_path()) {
+    const fs::path cand = p.parent_path() / "shared" / "reference" / "bruce" / file;
+    if (fs::exists(cand)) return cand.string();
+  }
+  return "";
+}
+/// A fresh temporary folder.
+inline std::string tempDir(const std::string& tag) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("bruce_test_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+}  // namespace bruce::test
