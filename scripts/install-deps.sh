@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Install what the build needs from Debian 12 packages (run as root). Idempotent: it installs
+# only what is missing, and runs apt-get update only then.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake git pkg-config
+  libsimbody-dev libsundials-dev libeigen3-dev liburdfdom-dev libceres-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+fi
