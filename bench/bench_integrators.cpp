@@ -647,6 +647,8 @@ int run(const Args& a) {
     auto trialJson = [&](const PushTrial& T) {
       nlohmann::json t = variantJson(T.v);
       t["run"] = toJson(T.run);
+      if (isSimbody(T.v.opt))  // not exposed by Simbody's Integrator interface
+        for (const char* k : {"rhs_evals_jacobian", "jacobian_evals", "linear_setups"}) t["run"]["counters"][k] = nullptr;
       t["repeats"] = T.repeats;
       t["wall_time_min_s"] = T.wall_min;
       t["wall_time_max_s"] = T.wall_max;

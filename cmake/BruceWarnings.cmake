@@ -6,6 +6,11 @@ function(bruce_warnings target)
   if(BRUCE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  if(BRUCE_SANITIZE)
+    # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function)
+    # when instrumenting with -fsanitize=address: keep the warning, not as an error.
+    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+  endif()
 endfunction()
 
 # Debian's Simbody 3.7 is built without NDEBUG and its State layout depends on it

@@ -405,7 +405,7 @@ void Plant::Impl::build() {
   Ninv.resize(nu, nq);
   Jc.resize(3 * kNumContacts, nu);
   Minv_K.resize(nu, nq + nu + std::max(nz, 1));
-  llt = Eigen::LLT<Eigen::MatrixXd>(nu);
+  llt.compute(Eigen::MatrixXd::Identity(nu, nu));  // sizes the factor (no uninitialised copy)
 
 }
 

@@ -68,7 +68,7 @@ SUNLinearSolver makeEigenLu(int n, SUNContext ctx) {
   S->ops->free = eluFree;
   auto* c = new EigenLu;
   c->A.resize(n, n);
-  c->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+  c->lu.compute(Eigen::MatrixXd::Identity(n, n));  // sizes the factor
   S->content = c;
   return S;
 }
