@@ -193,6 +193,13 @@ int Plant::rhs(double t, const double* y, double* ydot) {
   return 0;
 }
 
+std::vector<int> Plant::kinematicStates() const {
+  std::vector<int> k;
+  for (int i = 0; i < nq(); ++i) k.push_back(i);
+  for (int i = 0; i < nz(); i += 2) k.push_back(nq() + nu() + i);
+  return k;
+}
+
 double Plant::absTolScale(int i) const {
   if (i < nq()) return 1.0;
   if (i < nq() + nu()) return 100.0;

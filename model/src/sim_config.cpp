@@ -50,6 +50,9 @@ SimConfig loadSimConfig(const std::string& path) {
                                       {"analytic", "difference"});
     c.integrator.analytic_jacobian = jac == "analytic";
     c.integrator.max_step = m->number("max_step", c.integrator.max_step, 0.0, 1.0);
+    const std::string tr = m->string("tick_restart", "auto", {"auto", "never", "always"});
+    c.integrator.tick_restart = tr == "auto" ? TickRestart::Auto : tr == "never" ? TickRestart::Never : TickRestart::Always;
+    c.integrator.delta_gamma_max_lsetup = m->number("delta_gamma_max_lsetup", c.integrator.delta_gamma_max_lsetup, 0.0, 100.0);
     m->finish();
   }
   if (auto m = root.optionalMap("controller")) {

@@ -38,6 +38,9 @@ public:
     return 0;
   }
   double absTolScale(int i) const override { return plant.absTolScale(i); }
+  std::vector<int> eliminableStates() const override {
+    return analytic ? plant.kinematicStates() : std::vector<int>{};
+  }
   Plant& plant;
   bool analytic;
 };
@@ -53,6 +56,7 @@ struct Simulation::Impl {
   Observation obs;
   Eigen::VectorXd tau, y;
   SimulationCounters base_counters;  // saturations, ticks
+  SimulationCounters accumulated;    // integrator counters of earlier (re)starts
   // CVODE
   std::unique_ptr<PlantOde> ode;
   std::unique_ptr<ode::CvodeSolver> cvode;
@@ -77,8 +81,21 @@ struct Simulation::Impl {
         co.max_step = opt.max_step;
         co.jacobian_every = opt.jacobian_every;
         co.eigen_lu = opt.eigen_lu;
+        co.schur = opt.schur;
+        co.lsetup_every = opt.lsetup_every;
+        co.delta_gamma_max_lsetup = opt.delta_gamma_max_lsetup;
         cvode = std::make_unique<ode::CvodeSolver>(*ode, co);
       }
+      // CVODE's counters restart with CVodeReInit: keep the totals.
+      const ode::CvodeCounters cc = cvode->counters();
+      accumulated.steps += cc.steps;
+      accumulated.rhs_evals += cc.rhs_evals;
+      accumulated.rhs_evals_jacobian += cc.rhs_evals_jacobian;
+      accumulated.jacobian_evals += cc.jacobian_evals;
+      accumulated.linear_setups += cc.linear_setups;
+      accumulated.newton_iterations += cc.newton_iterations;
+      accumulated.newton_failures += cc.newton_failures;
+      accumulated.error_test_failures += cc.error_test_failures;
       cvode->reset(t, y.data());
     } else {
       auto& P = plant.impl();
@@ -102,7 +119,10 @@ struct Simulation::Impl {
     }
   }
 
+  bool restart_next = false;  // set at a tick: the inputs just changed
+
   void integrateTo(double t_next) {
+    restart_next = true;
     // Split at push edges inside the tick, so the discontinuity is a stop time.
     const PushParams& push = plant.push();
     double edges[2] = {push.start, push.start + push.duration};
@@ -114,6 +134,15 @@ struct Simulation::Impl {
 
   void integrateSegment(double t_end) {
     if (opt.type == IntegratorType::Cvode) {
+      // Tick restart policy: when CVODE already takes several steps per control period, its
+      // multistep history across the input jump costs more (failed error tests, order cuts)
+      // than a fresh order-1 start with the last step size (measured in BENCHMARKS.md).
+      if (restart_next && opt.tick_restart != TickRestart::Never) {
+        const double h = cvode->counters().last_step;
+        if (opt.tick_restart == TickRestart::Always || (h > 0 && h < 0.25 * dt))
+          cvode->restartAt(plant.time(), y.data(), /*keep_counters=*/true);
+      }
+      restart_next = false;
       cvode->setStopTime(t_end);
       const int flag = cvode->advance(t_end, y.data());
       if (flag < 0) {
@@ -126,14 +155,18 @@ struct Simulation::Impl {
     } else {
       auto& P = plant.impl();
       try {
-        // Inputs live outside the State: tell the integrator its derivatives changed.
+        // Inputs live outside the State: invalidate the cached derivatives of the advanced
+        // state so the next step re-evaluates them with the new torques. Like CVODE with its
+        // stop time, the integrator keeps its history (no reinitialize(): for CPodes that is a
+        // restart with a fresh difference-quotient Jacobian every tick).
         integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
-        integ->reinitialize(SimTK::Stage::Dynamics, false);
         SimTK::Integrator::SuccessfulStepStatus st;
         do {
           st = integ->stepTo(t_end, t_end);
           if (st == SimTK::Integrator::EndOfSimulation) throw SimulationError("Simbody integrator ended early");
         } while (integ->getTime() < t_end);
+        if (integ->getAdvancedTime() != t_end)
+          throw SimulationError("Simbody integrator stepped past the control tick");
       } catch (const SimTK::Exception::Base& e) {
         throw SimulationError(std::string("Simbody integrator failed: ") + e.what());
       }
@@ -219,14 +252,15 @@ SimulationCounters Simulation::counters() const {
   SimulationCounters c = I.base_counters;
   if (I.cvode) {
     const ode::CvodeCounters cc = I.cvode->counters();
-    c.steps = cc.steps;
-    c.rhs_evals = cc.rhs_evals;
-    c.rhs_evals_jacobian = cc.rhs_evals_jacobian;
-    c.jacobian_evals = cc.jacobian_evals;
-    c.linear_setups = cc.linear_setups;
-    c.newton_iterations = cc.newton_iterations;
-    c.newton_failures = cc.newton_failures;
-    c.error_test_failures = cc.error_test_failures;
+    const SimulationCounters& a = I.accumulated;
+    c.steps = a.steps + cc.steps;
+    c.rhs_evals = a.rhs_evals + cc.rhs_evals;
+    c.rhs_evals_jacobian = a.rhs_evals_jacobian + cc.rhs_evals_jacobian;
+    c.jacobian_evals = a.jacobian_evals + cc.jacobian_evals;
+    c.linear_setups = a.linear_setups + cc.linear_setups;
+    c.newton_iterations = a.newton_iterations + cc.newton_iterations;
+    c.newton_failures = a.newton_failures + cc.newton_failures;
+    c.error_test_failures = a.error_test_failures + cc.error_test_failures;
     c.reinits = cc.reinits;
   } else if (I.integ) {
     c.steps = I.prev_steps + I.integ->getNumStepsTaken();

@@ -21,30 +21,69 @@ namespace {
 // with partial pivoting from Eigen (blocked and vectorised), on the SUNDenseMatrix CVODE forms.
 // SUNDIALS' own dense LU is unblocked; for n ~ 64 the factorisation dominated the run time.
 struct EigenLu {
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;   // full system, or the Schur complement
   Eigen::MatrixXd A;
+  // Schur complement on the partition P (eliminable, A_PP = I) / S (the rest).
+  std::vector<int> P, S;
+  Eigen::MatrixXd A_PS, A_SP, schur;
+  Eigen::VectorXd bS, bP, xS;
+  bool use_schur = false;
+  long schur_setups = 0;
   sunindextype last_flag = 0;
 };
 
 SUNLinearSolver_Type eluType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID eluId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
 int eluInit(SUNLinearSolver) { return SUNLS_SUCCESS; }
-int eluSetup(SUNLinearSolver S, SUNMatrix M) {
+
+bool identityOnP(const Eigen::Map<const Eigen::MatrixXd>& M, const std::vector<int>& P) {
+  for (int j : P)
+    for (int i : P)
+      if (M(i, j) != (i == j ? 1.0 : 0.0)) return false;
+  return true;
+}
+
+int eluSetup(SUNLinearSolver S, SUNMatrix Mat) {
   auto* c = static_cast<EigenLu*>(S->content);
-  const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(M));
-  c->A = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(M), n, n);
-  c->lu.compute(c->A);
+  const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(Mat));
+  const Eigen::Map<const Eigen::MatrixXd> M(SUNDenseMatrix_Data(Mat), n, n);
+  c->use_schur = !c->P.empty() && identityOnP(M, c->P);
+  double d = 0;
+  if (c->use_schur) {
+    // [I A_PS; A_SP A_SS] -> schur = A_SS - A_SP A_PS.
+    c->A_PS = M(c->P, c->S);
+    c->A_SP = M(c->S, c->P);
+    c->schur = M(c->S, c->S);
+    c->schur.noalias() -= c->A_SP * c->A_PS;
+    c->lu.compute(c->schur);
+    ++c->schur_setups;
+  } else {
+    c->A = M;
+    c->lu.compute(c->A);
+  }
   // A zero pivot makes the factor unusable: ask CVODE to retry with a smaller step.
-  const double d = c->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+  d = c->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
   c->last_flag = (d > 0 && std::isfinite(d)) ? 0 : 1;
   return c->last_flag ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
 }
-int eluSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+
+int eluSolve(SUNLinearSolver S, SUNMatrix Mat, N_Vector x, N_Vector b, realtype) {
   auto* c = static_cast<EigenLu*>(S->content);
-  const auto n = c->A.rows();
+  const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(Mat));
   Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), n);
   const Eigen::Map<const Eigen::VectorXd> bv(N_VGetArrayPointer(b), n);
-  xv = c->lu.solve(bv);
+  if (c->use_schur) {
+    // x_S = schur^-1 (b_S - A_SP b_P); x_P = b_P - A_PS x_S.
+    c->bS = bv(c->S);
+    c->bP = bv(c->P);
+    c->bS.noalias() -= c->A_SP * c->bP;
+    c->xS = c->lu.solve(c->bS);
+    c->bP.noalias() -= c->A_PS * c->xS;
+    xv(c->S) = c->xS;
+    xv(c->P) = c->bP;
+  } else {
+    xv = c->lu.solve(bv);
+  }
   return SUNLS_SUCCESS;
 }
 sunindextype eluLastFlag(SUNLinearSolver S) { return static_cast<EigenLu*>(S->content)->last_flag; }
@@ -56,7 +95,7 @@ int eluFree(SUNLinearSolver S) {
   return SUNLS_SUCCESS;
 }
 
-SUNLinearSolver makeEigenLu(int n, SUNContext ctx) {
+SUNLinearSolver makeEigenLu(int n, const std::vector<int>& eliminable, SUNContext ctx) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return nullptr;
   S->ops->gettype = eluType;
@@ -68,7 +107,11 @@ SUNLinearSolver makeEigenLu(int n, SUNContext ctx) {
   S->ops->free = eluFree;
   auto* c = new EigenLu;
   c->A.resize(n, n);
-  c->lu.compute(Eigen::MatrixXd::Identity(n, n));  // sizes the factor
+  std::vector<char> inP(static_cast<std::size_t>(n), 0);
+  for (int i : eliminable)
+    if (i >= 0 && i < n) inP[static_cast<std::size_t>(i)] = 1;
+  for (int i = 0; i < n; ++i) (inP[static_cast<std::size_t>(i)] ? c->P : c->S).push_back(i);
+  if (c->S.empty()) c->P.clear();
   S->content = c;
   return S;
 }
@@ -87,6 +130,8 @@ struct CvodeSolver::Impl {
   void* mem = nullptr;
   bool initialised = false;
   long reinits = 0;
+  long restarts = 0;
+  CvodeCounters carried;  // totals before the last counter-keeping restart
   std::string message;
 
   Impl(OdeSystem& s, const CvodeOptions& o) : sys(s), opt(o), n(s.size()) {}
@@ -130,7 +175,8 @@ struct CvodeSolver::Impl {
     check(CVodeSetMaxNumSteps(mem, opt.max_num_steps), "CVodeSetMaxNumSteps");
     if (opt.max_step > 0) check(CVodeSetMaxStep(mem, opt.max_step), "CVodeSetMaxStep");
     A = SUNDenseMatrix(n, n, ctx);
-    LS = opt.eigen_lu ? makeEigenLu(n, ctx) : SUNLinSol_Dense(y, A, ctx);
+    LS = opt.eigen_lu ? makeEigenLu(n, opt.schur ? sys.eliminableStates() : std::vector<int>{}, ctx)
+                      : SUNLinSol_Dense(y, A, ctx);
     if (!LS) throw std::runtime_error("linear solver creation failed");
     check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
     if (opt.use_system_jacobian && sys.hasJacobian()) check(CVodeSetJacFn(mem, jacCb), "CVodeSetJacFn");
@@ -167,13 +213,21 @@ void CvodeSolver::reset(double t0, const double* y0) {
   }
   std::memcpy(N_VGetArrayPointer(impl_->y), y0, sizeof(double) * static_cast<size_t>(impl_->n));
   impl_->check(CVodeReInit(impl_->mem, t0, impl_->y), "CVodeReInit");
+  impl_->carried = CvodeCounters{};  // CVODE's own counters restart here
   ++impl_->reinits;
 }
 
-void CvodeSolver::restartAt(double t0, const double* y0) {
+void CvodeSolver::restartAt(double t0, const double* y0, bool keep_counters) {
   double h = 0;
   CVodeGetLastStep(impl_->mem, &h);
+  const CvodeCounters before = counters();
+  const long reinits = impl_->reinits;
   reset(t0, y0);
+  if (keep_counters) {
+    impl_->carried = before;
+    impl_->reinits = reinits;
+    ++impl_->restarts;
+  }
   if (h > 0) CVodeSetInitStep(impl_->mem, h);
 }
 
@@ -209,7 +263,18 @@ CvodeCounters CvodeSolver::counters() const {
   CVodeGetNumErrTestFails(m, &c.error_test_failures);
   CVodeGetLastOrder(m, &c.last_order);
   CVodeGetLastStep(m, &c.last_step);
+  const CvodeCounters& k = impl_->carried;
+  c.steps += k.steps;
+  c.rhs_evals += k.rhs_evals;
+  c.rhs_evals_jacobian += k.rhs_evals_jacobian;
+  c.jacobian_evals += k.jacobian_evals;
+  c.linear_setups += k.linear_setups;
+  c.newton_iterations += k.newton_iterations;
+  c.newton_failures += k.newton_failures;
+  c.error_test_failures += k.error_test_failures;
   c.reinits = impl_->reinits;
+  c.restarts = impl_->restarts;
+  if (impl_->opt.eigen_lu && impl_->LS) c.schur_setups = static_cast<EigenLu*>(impl_->LS->content)->schur_setups;
   return c;
 }
 

@@ -98,6 +98,9 @@ public:
   /// arm servos and link damping, all through M^-1. Good enough for the Newton iteration of an
   /// implicit integrator at a fraction of the cost of difference quotients.
   void approximateJacobian(double t, const double* y, double* J);
+  /// States whose rows of approximateJacobian() vanish on their own block: q (q_dot = N u) and
+  /// the motor angles (theta_dot = omega). CVODE's linear solver eliminates them.
+  std::vector<int> kinematicStates() const;
   /// Absolute-tolerance scale of each state: positions and motor angles 1, speeds and motor rates
   /// 100 (at the 10 ms scale of the sway and the motor loops, a rate error of 100 x atol moves a
   /// position by about atol within one control period).

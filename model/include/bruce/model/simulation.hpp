@@ -24,6 +24,10 @@
 namespace bruce::model {
 
 enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes };
+/// CVODE at a control tick (where the zero-order-hold torques jump): Never keeps the multistep
+/// history (stop time only); Always restarts at order 1 with the last step size; Auto restarts
+/// only when the last step was under a quarter of the control period.
+enum class TickRestart { Auto, Never, Always };
 const char* toString(IntegratorType t);
 IntegratorType integratorFromString(const std::string& s);  // throws std::invalid_argument
 
@@ -36,6 +40,13 @@ struct IntegratorOptions {
   double max_step = 0.0;         ///< [s]; 0 = unlimited
   int jacobian_every = 0;        ///< CVODE: max steps between Jacobians (0 = default)
   bool eigen_lu = true;          ///< CVODE: Newton systems by Eigen LU (false: SUNDIALS dense)
+  bool schur = true;             ///< CVODE + Eigen LU + analytic Jacobian: eliminate q and theta
+  TickRestart tick_restart = TickRestart::Auto;
+  int lsetup_every = 0;          ///< CVODE: max steps between Newton-matrix setups (0 = 20)
+  /// CVODE: relative change of gamma = h * beta that forces a new Newton matrix. CVODE's default
+  /// 0.3 refactorises ~5 times per tick at rtol 1e-6 here; 1.0 costs a few more Newton
+  /// convergence failures and saves ~10 % (BENCHMARKS.md). 0 = CVODE's default.
+  double delta_gamma_max_lsetup = 1.0;
 };
 
 struct SimulationCounters {

@@ -18,6 +18,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #if defined(BRUCE_ODE_BUILDING)
 #define BRUCE_ODE_API __attribute__((visibility("default")))
@@ -44,6 +45,11 @@ public:
   }
   /// Per-state scale of the absolute tolerance (atol_i = atol * scale_i). Default 1.
   virtual double absTolScale(int /*i*/) const { return 1.0; }
+  /// States P whose derivatives do not depend on P itself in the Jacobian this system supplies
+  /// (kinematic rows: q_dot = N u, theta_dot = omega). Then the Newton matrix is the identity on
+  /// P x P and the linear solver eliminates P by a Schur complement, factorising only the rest.
+  /// It checks the identity block at every setup and falls back to the full LU when it fails.
+  virtual std::vector<int> eliminableStates() const { return {}; }
 };
 
 /// CVODE settings; every field has its default here.
@@ -57,6 +63,7 @@ struct BRUCE_ODE_API CvodeOptions {
   int jacobian_every = 0;      ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
   int lsetup_every = 0;        ///< max steps between linear-solver setups; 0 = CVODE default (20)
   bool eigen_lu = true;        ///< Newton systems by Eigen's blocked LU (false: SUNDIALS dense LU)
+  bool schur = true;           ///< with eigen_lu: eliminate OdeSystem::eliminableStates() first
   double delta_gamma_max_lsetup = 0;  ///< gamma change forcing a setup; 0 = CVODE default (0.3)
 };
 
@@ -71,6 +78,8 @@ struct BRUCE_ODE_API CvodeCounters {
   long newton_failures = 0;     ///< nonlinear convergence failures
   long error_test_failures = 0;
   long reinits = 0;
+  long schur_setups = 0;        ///< setups that used the Schur complement
+  long restarts = 0;            ///< restartAt() calls that kept the counters
   int last_order = 0;
   double last_step = 0.0;
 };
@@ -84,8 +93,9 @@ public:
 
   /// Start (or restart) integration at t0 from y0: forgets all step history.
   void reset(double t0, const double* y0);
-  /// reset(), but the first step tries the last step size instead of CVODE's estimate.
-  void restartAt(double t0, const double* y0);
+  /// reset(), but the first step tries the last step size instead of CVODE's estimate. With
+  /// keep_counters the counters go on accumulating (and the restart is not counted as reinit).
+  void restartAt(double t0, const double* y0, bool keep_counters = false);
   /// The integrator will not step past tstop (for zero-order-hold inputs that change there).
   void setStopTime(double tstop);
   /// Integrate to tout (<= stop time) and write y(tout) into y. Returns 0 on success, or the
