@@ -213,6 +213,7 @@ void CvodeSolver::reset(double t0, const double* y0) {
   }
   std::memcpy(N_VGetArrayPointer(impl_->y), y0, sizeof(double) * static_cast<size_t>(impl_->n));
   impl_->check(CVodeReInit(impl_->mem, t0, impl_->y), "CVodeReInit");
+  impl_->check(CVodeSetInitStep(impl_->mem, 0.0), "CVodeSetInitStep");  // estimate h0 afresh
   impl_->carried = CvodeCounters{};  // CVODE's own counters restart here
   ++impl_->reinits;
 }
