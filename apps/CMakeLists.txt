@@ -1,4 +1,6 @@
-add_executable(bruce bruce/main.cpp bruce/output.cpp bruce/cmd_simulate.cpp bruce/cmd_inspect.cpp)
+# Every apps/bruce/*.cpp is part of the CLI; subcommands register themselves (commands.hpp).
+file(GLOB BRUCE_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bruce/*.cpp)
+add_executable(bruce ${BRUCE_APP_SOURCES})
 target_include_directories(bruce PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bruce PRIVATE bruce_model bruce_control bruce_ilc bruce_identification
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

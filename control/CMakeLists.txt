@@ -1,5 +1,7 @@
-# Controllers: Eigen only, never Simbody (runs on the robot's own computer).
-add_library(bruce_control STATIC src/joint_pd.cpp)
+# Controllers: Eigen only, never Simbody (runs on the robot's own computer). Every source in src/
+# belongs to the library (so parallel work adds files without editing this list).
+file(GLOB BRUCE_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(bruce_control STATIC ${BRUCE_CONTROL_SOURCES})
 add_library(bruce::control ALIAS bruce_control)
 target_include_directories(bruce_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_control PUBLIC bruce_common Eigen3::Eigen)

@@ -1,4 +1,5 @@
-add_library(bruce_ilc STATIC src/lifted.cpp)
+file(GLOB BRUCE_ILC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(bruce_ilc STATIC ${BRUCE_ILC_SOURCES})
 add_library(bruce::ilc ALIAS bruce_ilc)
 target_include_directories(bruce_ilc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_ilc PUBLIC bruce_common Eigen3::Eigen)

@@ -21,19 +21,27 @@ function(bruce_test name)
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-bruce_test(test_model SOURCES test_model.cpp LIBS bruce_model LABELS unit)
-bruce_test(test_dynamics SOURCES test_dynamics.cpp LIBS bruce_model LABELS unit)
-bruce_test(test_integrators SOURCES test_integrators.cpp LIBS bruce_model bruce_control LABELS unit)
-bruce_test(test_standing SOURCES test_standing.cpp LIBS bruce_model bruce_control LABELS unit)
-bruce_test(test_inputs SOURCES test_inputs.cpp LIBS bruce_model bruce_identification LABELS unit)
-bruce_test(test_control SOURCES test_control.cpp LIBS bruce_control bruce_ilc LABELS unit)
-bruce_test(test_cli SOURCES test_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
+# Every tests/test_*.cpp is a test binary linked against all project libraries (label "unit";
+# files named test_scenario_*.cpp get the label "scenario" and are left out of the default run).
+file(GLOB BRUCE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${BRUCE_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  set(label unit)
+  if(name MATCHES "^test_scenario_")
+    set(label scenario)
+  elseif(name STREQUAL "test_cli")
+    set(label cli)
+  endif()
+  bruce_test(${name} SOURCES ${src} LABELS ${label}
+    LIBS bruce_model bruce_control bruce_ilc bruce_identification nlohmann_json::nlohmann_json)
+endforeach()
 add_dependencies(test_cli bruce)
 
 # control/ must build without Simbody: compile its sources with only Eigen on the include path.
+file(GLOB BRUCE_CONTROL_SYNTAX_SOURCES ${CMAKE_SOURCE_DIR}/control/src/*.cpp)
 add_test(NAME control_builds_without_simbody
   COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only
     -I${CMAKE_SOURCE_DIR}/control/include -I${CMAKE_SOURCE_DIR}/common/include
     -I${CMAKE_BINARY_DIR}/generated -isystem /usr/include/eigen3
-    ${CMAKE_SOURCE_DIR}/control/src/joint_pd.cpp)
+    ${BRUCE_CONTROL_SYNTAX_SOURCES})
 set_tests_properties(control_builds_without_simbody PROPERTIES LABELS unit)

@@ -198,3 +198,52 @@ TEST(Dynamics, ApproximateJacobianExactWhereTheModelIsLinear) {
   // Whole u rows: the stiff terms dominate; what is left out (d M/d q, Coriolis, gravity) is small.
   EXPECT_LT(blockErr(nq, nu, 0, n), 0.05);
 }
+
+TEST(Dynamics, ObservedDynamicsSatisfyTheEquationsOfMotion) {
+  // M u_dot + bias = tau_joints + sum_k J_k^T f_k, with u_dot from the plant's own RHS.
+  PlantParams pp = bruceParams();
+  Plant p(bruce::test::urdf(), pp);
+  const Eigen::VectorXd q = p.stancePose(0.365);
+  // Feet 0.5 mm deeper than static, springs deflected, everything moving.
+  const double h = p.standingBaseHeight(q, Eigen::Vector3d(0.02, -0.03, 0.01));
+  perturbedStance(p, h - 0.0005);
+  const Eigen::VectorXd y = p.state();
+  bruce::Observation o = p.makeObservation();
+  p.observeDynamics(o);
+  ASSERT_TRUE(o.has_dynamics);
+  Eigen::VectorXd yd(p.stateSize());
+  p.rhs(0.0, y.data(), yd.data());
+  const Eigen::VectorXd udot = yd.segment(p.nq(), p.nu());
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(p.nu());
+  for (int j = 0; j < p.numJoints(); ++j) {
+    const JointParams* jp = pp.find(p.jointNames()[static_cast<std::size_t>(j)]);
+    const double qj = o.joint_pos[j], uj = o.joint_vel[j];
+    double f = -jp->link_damping * uj;
+    if (jp->mode == JointMode::Held) f += jp->hold_kp * (jp->hold_position - qj) - jp->hold_kd * uj;
+    tau[p.jointUIndex(j)] += f;
+  }
+  for (int a = 0; a < p.numActuators(); ++a) {
+    const JointParams* jp = pp.find(p.actuatorNames()[static_cast<std::size_t>(a)]);
+    tau[o.actuator_u[a]] += jp->stiffness * (o.motor_pos[a] - o.joint_pos[o.actuator_joint[a]]);
+  }
+  int loaded = 0;
+  for (int k = 0; k < 4; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    tau += o.contact_jacobian[kk].transpose() * o.contact_force_W[kk];
+    loaded += o.contact_force_W[kk].z() > 0;
+  }
+  EXPECT_GT(loaded, 0);
+  const Eigen::VectorXd lhs = o.mass_matrix * udot + o.bias;
+  EXPECT_LT((lhs - tau).norm(), 1e-8 * (1.0 + tau.norm())) << (lhs - tau).transpose();
+  // J_dot u: the point acceleration is J u_dot + J_dot u; compare with a difference of velocities.
+  const double dt = 1e-7;
+  Eigen::VectorXd y2 = y + dt * yd;
+  p.setState(y2);
+  const bruce::Observation o2 = p.makeObservation();
+  for (int k = 0; k < 4; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const Eigen::Vector3d acc_fd = (o2.contact_vel_W[kk] - o.contact_vel_W[kk]) / dt;
+    const Eigen::Vector3d acc = o.contact_jacobian[kk] * udot + o.contact_bias_acc_W[kk];
+    EXPECT_LT((acc - acc_fd).norm(), 1e-3 * (1.0 + acc.norm()));
+  }
+}

@@ -98,4 +98,8 @@ Action addInspect(CLI::App& app) {
   return [args] { return runInspect(*args); };
 }
 
+namespace {
+const CommandRegistrar kRegister{"inspect", &addInspect};
+}  // namespace
+
 }  // namespace bruce::app

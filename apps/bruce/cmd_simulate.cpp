@@ -233,4 +233,8 @@ Action addSimulate(CLI::App& app) {
   return [args] { return runSimulate(*args); };
 }
 
+namespace {
+const CommandRegistrar kRegister{"simulate", &addSimulate};
+}  // namespace
+
 }  // namespace bruce::app

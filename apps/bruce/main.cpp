@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <iostream>
 #include <map>
 
@@ -15,14 +16,14 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", bruce::kVersion);
   app.require_subcommand(1);
   std::map<CLI::App*, bruce::app::Action> actions;
-  auto add = [&](bruce::app::Action (*f)(CLI::App&)) {
+  auto registry = bruce::app::commandRegistry();
+  std::sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  for (const auto& entry : registry) {
     const std::size_t before = app.get_subcommands({}).size();
-    bruce::app::Action a = f(app);
+    bruce::app::Action a = entry.add(app);
     auto subs = app.get_subcommands({});
     if (subs.size() > before) actions[subs.back()] = a;
-  };
-  add(&bruce::app::addSimulate);
-  add(&bruce::app::addInspect);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

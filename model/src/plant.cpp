@@ -369,7 +369,7 @@ void Plant::Impl::build() {
                    c.ground_height, c.enabled};
 
   if (params.gravity > 0)
-    SimTK::Force::Gravity(forces, matter, -SimTK::ZAxis, params.gravity);
+    gravity = new SimTK::Force::Gravity(forces, matter, -SimTK::ZAxis, params.gravity);
   force_impl = new BruceForces(*this);
   SimTK::Force::Custom(forces, force_impl);  // Simbody owns force_impl
 
@@ -397,6 +397,12 @@ void Plant::Impl::build() {
     jac_bodies.push_back(ci.mobod);
     jac_stations.push_back(ci.station);
   }
+  zero_mobility.resize(nu);
+  zero_mobility = 0;
+  zero_udot.resize(nu);
+  zero_udot = 0;
+  residual.resize(nu);
+  jdotu.resize(kNumContacts);
   M.resize(nu, nu);
   Kq.resize(nu, nq);
   Ku.resize(nu, nu);

@@ -26,7 +26,7 @@ Plant::Plant(const std::string& urdf_path, const PlantParams& params)
   setPush(impl_->push);
 }
 
-Plant::~Plant() = default;
+Plant::~Plant() { delete impl_->gravity; }
 
 int Plant::nq() const { return impl_->nq; }
 int Plant::nu() const { return impl_->nu; }
@@ -309,6 +309,9 @@ Observation Plant::makeObservation() {
   for (auto& v : o.contact_vel_W) v.setZero();
   for (auto& v : o.contact_force_W) v.setZero();
   o.mass = totalMass();
+  o.mass_matrix.setZero(nu(), nu());
+  o.bias.setZero(nu());
+  for (auto& v : o.contact_bias_acc_W) v.setZero();
   observe(o);
   return o;
 }
@@ -363,6 +366,27 @@ void Plant::observe(Observation& o) {
   for (const auto& f : o.contact_force_W) o.normal_force_total += f.z();
   o.zmp_valid = zmpFromContactForces(o.contact_pos_W, o.contact_force_W, o.zmp_W,
                                      0.02 * P.total_mass * P.params.gravity);
+}
+
+void Plant::observeDynamics(Observation& o) {
+  Impl& P = *impl_;
+  SimTK::State& s = P.state;
+  P.system.realize(s, SimTK::Stage::Dynamics);
+  P.matter.calcM(s, P.M_sim);
+  for (int i = 0; i < P.nu; ++i)
+    for (int j = 0; j < P.nu; ++j) o.mass_matrix(i, j) = P.M_sim(i, j);
+  // residual = M 0 + C(q, u) - f_gravity = bias.
+  if (P.gravity)
+    P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, P.gravity->getBodyForces(s), P.zero_udot,
+                                                  P.residual);
+  else {
+    SimTK::Vector_<SimTK::SpatialVec> none(P.matter.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+    P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, none, P.zero_udot, P.residual);
+  }
+  for (int i = 0; i < P.nu; ++i) o.bias[i] = P.residual[i];
+  P.matter.calcBiasForStationJacobian(s, P.jac_bodies, P.jac_stations, P.jdotu);
+  for (int k = 0; k < kNumContacts; ++k) o.contact_bias_acc_W[static_cast<std::size_t>(k)] = toE(P.jdotu[k]);
+  o.has_dynamics = true;
 }
 
 double Plant::totalEnergy() {

@@ -46,6 +46,9 @@ struct Plant::Impl {
   SimTK::GeneralForceSubsystem forces{system};
   SimTK::State state;
   BruceForces* force_impl = nullptr;   // owned by Simbody
+  SimTK::Force::Gravity* gravity = nullptr;
+  SimTK::Vector zero_mobility, residual, zero_udot;
+  SimTK::Vector_<SimTK::Vec3> jdotu;
   SimTK::MobilizedBodyIndex base;
   std::map<std::string, std::pair<SimTK::MobilizedBodyIndex, SimTK::Transform>> frames;
   std::vector<JointInfo> joints;       ///< URDF file order

@@ -139,7 +139,10 @@ struct Simulation::Impl {
       // than a fresh order-1 start with the last step size (measured in BENCHMARKS.md).
       if (restart_next && opt.tick_restart != TickRestart::Never) {
         const double h = cvode->counters().last_step;
-        if (opt.tick_restart == TickRestart::Always || (h > 0 && h < 0.25 * dt))
+        // Auto needs the analytic Jacobian: a restart costs one Jacobian, which by difference
+        // quotients is a whole RHS per state.
+        if (opt.tick_restart == TickRestart::Always ||
+            (opt.analytic_jacobian && h > 0 && h < 0.125 * dt))
           cvode->restartAt(plant.time(), y.data(), /*keep_counters=*/true);
       }
       restart_next = false;
@@ -202,6 +205,7 @@ void Simulation::step() {
   Impl& I = *impl_;
   if (!I.started) start();
   I.plant.observe(I.obs);
+  if (I.controller && I.controller->needsDynamics()) I.plant.observeDynamics(I.obs);
   if (I.controller) I.controller->compute(I.obs, I.tau);
   else I.tau.setZero();
   I.plant.setMotorTorques(I.tau);

@@ -19,6 +19,8 @@ public:
   virtual void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept = 0;
   /// A short name for outputs ("pd", "cic", "qp").
   virtual const char* name() const noexcept = 0;
+  /// Whether compute() needs Observation's mass matrix, bias forces and J_dot u.
+  virtual bool needsDynamics() const noexcept { return false; }
   /// Internal state (references, integrators, filters) for snapshots; restoreState() after
   /// reset() puts the controller back exactly. Stateless controllers keep the defaults.
   virtual std::vector<double> saveState() const { return {}; }

@@ -41,6 +41,12 @@ struct Observation {
   std::array<Eigen::Vector3d, kNumContacts> contact_vel_W;    ///< point velocities [m/s]
   std::array<Eigen::Vector3d, kNumContacts> contact_force_W;  ///< ground force ON the robot [N]
   std::array<Eigen::MatrixXd, kNumContacts> contact_jacobian; ///< 3 x nu, v_k = J_k u
+  // Rigid-body dynamics, filled only for controllers whose needsDynamics() is true -------
+  //   M(q) u_dot + bias(q, u) = tau_joints + sum_k J_k^T f_k   (f_k: ground force on the robot)
+  bool has_dynamics = false;
+  Eigen::MatrixXd mass_matrix;        ///< M(q), nu x nu [kg, kg m, kg m^2]
+  Eigen::VectorXd bias;               ///< Coriolis/centrifugal minus gravity generalised forces (nu)
+  std::array<Eigen::Vector3d, kNumContacts> contact_bias_acc_W;  ///< J_dot_k u [m/s^2]
   // ZMP from the measured contact forces (eq. 15 of the paper, flat ground z = 0) ----------
   Eigen::Vector2d zmp_W = Eigen::Vector2d::Zero();            ///< [m]
   bool zmp_valid = false;             ///< false when the feet carry (almost) no normal force

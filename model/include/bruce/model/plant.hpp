@@ -111,6 +111,9 @@ public:
   /// makeObservation() (sizes fixed) so that this call allocates nothing.
   void observe(Observation& obs);
   Observation makeObservation();
+  /// Also the mass matrix, bias forces and J_dot u (Observation::has_dynamics); no allocation
+  /// once obs came from makeObservation().
+  void observeDynamics(Observation& obs);
   /// Kinetic + potential (gravity, springs, contacts, servos) + motor kinetic energy [J].
   double totalEnergy();
   /// Power into the system from motor torques and the push [W].

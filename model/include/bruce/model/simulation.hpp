@@ -26,7 +26,8 @@ namespace bruce::model {
 enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes };
 /// CVODE at a control tick (where the zero-order-hold torques jump): Never keeps the multistep
 /// history (stop time only); Always restarts at order 1 with the last step size; Auto restarts
-/// only when the last step was under a quarter of the control period.
+/// only when the last step was under a quarter of the control period and the Jacobian is the
+/// analytic one (a restart costs one Jacobian).
 enum class TickRestart { Auto, Never, Always };
 const char* toString(IntegratorType t);
 IntegratorType integratorFromString(const std::string& s);  // throws std::invalid_argument
