@@ -5,6 +5,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "svg_plot.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -81,6 +82,7 @@ int runSimulate(const SimulateArgs& a) {
   bool have_push_ref = false;
   double max_tilt = 0;
   double drift_before_push = 0;
+  Series com_dx{"CoM x", {}, {}}, com_dy{"CoM y", {}, {}}, zmp_x{"ZMP x", {}, {}}, zmp_y{"ZMP y", {}, {}};
   long row = 0;
   const bool tty = stderrIsTerminal();
   int last_pct = -1;
@@ -107,6 +109,14 @@ int runSimulate(const SimulateArgs& a) {
         }
       }
     }
+    com_dx.x.push_back(o.t);
+    com_dx.y.push_back(1e3 * (o.com_W.x() - o0.com_W.x()));
+    com_dy.x.push_back(o.t);
+    com_dy.y.push_back(1e3 * (o.com_W.y() - o0.com_W.y()));
+    zmp_x.x.push_back(o.t);
+    zmp_x.y.push_back(o.zmp_valid ? 1e3 * (o.zmp_W.x() - o0.zmp_W.x()) : std::nan(""));
+    zmp_y.x.push_back(o.t);
+    zmp_y.y.push_back(o.zmp_valid ? 1e3 * (o.zmp_W.y() - o0.zmp_W.y()) : std::nan(""));
     if (row++ % cfg.decimate == 0) {
       csv << o.t << ',' << o.base_pos_W.x() << ',' << o.base_pos_W.y() << ',' << o.base_pos_W.z() << ','
           << tilt << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ','
@@ -207,10 +217,17 @@ int runSimulate(const SimulateArgs& a) {
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/trajectory.csv", csv.str());
   writeJsonAtomic(a.out + "/summary.json", j);
+  Figure fig;
+  fig.title = std::string("bruce simulate: ") + (cfg.controller.type) + ", " + model::toString(cfg.integrator.type) +
+              (cfg.push.enabled ? ", push at t = " + fmt::format("{:g}", t_push) + " s" : "");
+  fig.x_label = "t [s]";
+  fig.panels.push_back({"CoM displacement from the settled stance", "[mm]", {com_dx, com_dy}});
+  fig.panels.push_back({"ZMP displacement from the settled stance", "[mm]", {zmp_x, zmp_y}});
+  writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
   std::cout << fmt::format(
       "simulate: {:g} s (after {:g} s settling) with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); {}; "
       "peak CoM deviation after the push {:.2f} mm; {} steps, {} RHS, {} Jacobians\n  -> {}/summary.json, "
-      "trajectory.csv\n",
+      "trajectory.csv, figure.svg\n",
       run_time, cfg.settle, model::toString(cfg.integrator.type), cfg.integrator.rtol, wall, run_time / wall,
       fell ? "FELL" : "did not fall", 1e3 * peak_dev, c.steps, c.rhs_evals, c.jacobian_evals, a.out);
   return fell ? 1 : 0;

@@ -1,0 +1,119 @@
+#include "svg_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace bruce::app {
+
+namespace {
+
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+
+/// "Nice" tick step for a range.
+double niceStep(double range, int target) {
+  if (!(range > 0)) return 1.0;
+  const double raw = range / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double r = raw / mag;
+  return mag * (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10);
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", std::abs(v) < 1e-12 ? 0.0 : v);
+  return b;
+}
+
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+std::string renderSvg(const Figure& fig) {
+  const int W = fig.width, left = 80, right = 170, top_title = 60, gap = 50, bottom = 50;
+  const int H = top_title + static_cast<int>(fig.panels.size()) * (fig.panel_height + gap) + bottom - gap;
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << esc(fig.title) << "</text>\n";
+  // Shared x range.
+  double x0 = INFINITY, x1 = -INFINITY;
+  for (const auto& p : fig.panels)
+    for (const auto& s : p.series)
+      for (double x : s.x)
+        if (std::isfinite(x)) x0 = std::min(x0, x), x1 = std::max(x1, x);
+  if (!(x1 > x0)) x0 = 0, x1 = 1;
+  const int pw = W - left - right;
+  for (std::size_t pi = 0; pi < fig.panels.size(); ++pi) {
+    const Panel& p = fig.panels[pi];
+    const int y_top = top_title + static_cast<int>(pi) * (fig.panel_height + gap);
+    const int ph = fig.panel_height;
+    double y0 = INFINITY, y1 = -INFINITY;
+    for (const auto& s : p.series)
+      for (double y : s.y)
+        if (std::isfinite(y)) y0 = std::min(y0, y), y1 = std::max(y1, y);
+    if (!(y1 > y0)) {
+      y0 = std::isfinite(y0) ? y0 - 1 : -1;
+      y1 = y0 + 2;
+    }
+    const double pad = 0.05 * (y1 - y0);
+    y0 -= pad;
+    y1 += pad;
+    auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
+    auto Y = [&](double y) { return y_top + ph - (y - y0) / (y1 - y0) * ph; };
+    o << "<rect x=\"" << left << "\" y=\"" << y_top << "\" width=\"" << pw << "\" height=\"" << ph
+      << "\" fill=\"none\" stroke=\"#333\"/>\n";
+    o << "<text x=\"" << left << "\" y=\"" << y_top - 8 << "\" font-size=\"13\">" << esc(p.title) << "</text>\n";
+    const double ys = niceStep(y1 - y0, 5);
+    for (double t = std::ceil(y0 / ys) * ys; t <= y1; t += ys) {
+      o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << Y(t) << "\" y2=\"" << Y(t)
+        << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\"" << Y(t) + 4
+        << "\" text-anchor=\"end\">" << num(t) << "</text>\n";
+    }
+    const double xs = niceStep(x1 - x0, 8);
+    for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
+      o << "<line y1=\"" << y_top << "\" y2=\"" << y_top + ph << "\" x1=\"" << X(t) << "\" x2=\"" << X(t)
+        << "\" stroke=\"#eee\"/>\n<text x=\"" << X(t) << "\" y=\"" << y_top + ph + 16
+        << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
+    }
+    o << "<text transform=\"translate(" << 18 << "," << y_top + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+      << esc(p.y_label) << "</text>\n";
+    for (std::size_t si = 0; si < p.series.size(); ++si) {
+      const Series& s = p.series[si];
+      const char* col = kColours[si % 8];
+      std::ostringstream path;
+      bool pen = false;
+      // Decimate to at most ~2 points per pixel column.
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(2 * pw));
+      for (std::size_t i = 0; i < n; i += stride) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+          pen = false;
+          continue;
+        }
+        path << (pen ? " L" : " M") << X(s.x[i]) << "," << Y(s.y[i]);
+        pen = true;
+      }
+      o << "<path d=\"" << path.str() << "\" fill=\"none\" stroke=\"" << col << "\" stroke-width=\"1.4\"/>\n";
+      const int ly = y_top + 16 + static_cast<int>(si) * 18;
+      o << "<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly - 4 << "\" y2=\""
+        << ly - 4 << "\" stroke=\"" << col << "\" stroke-width=\"2\"/>\n<text x=\"" << left + pw + 42 << "\" y=\""
+        << ly << "\">" << esc(s.label) << "</text>\n";
+    }
+  }
+  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">" << esc(fig.x_label)
+    << "</text>\n</svg>\n";
+  return o.str();
+}
+
+}  // namespace bruce::app
