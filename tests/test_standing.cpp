@@ -71,3 +71,19 @@ TEST(Standing, HalfSinePushCarriesTheSameImpulse) {
   EXPECT_EQ(p.forceAt(0.999).norm(), 0.0);
   EXPECT_EQ(p.forceAt(1.0081).norm(), 0.0);
 }
+
+TEST(Standing, RepeatedPushesArePulsesAtTheInterval) {
+  PushParams p;
+  p.enabled = true;
+  p.start = 1.0;
+  p.duration = 0.008;
+  p.count = 3;
+  p.interval = 0.5;
+  EXPECT_EQ(p.forceAt(1.004).x(), 25.0);
+  EXPECT_EQ(p.forceAt(1.2).x(), 0.0);
+  EXPECT_EQ(p.forceAt(1.504).x(), 25.0);
+  EXPECT_EQ(p.forceAt(2.004).x(), 25.0);
+  EXPECT_EQ(p.forceAt(2.504).x(), 0.0);  // only three
+  EXPECT_DOUBLE_EQ(p.pulseStart(1.7), 1.5);
+  EXPECT_DOUBLE_EQ(p.pulseStart(9.0), 2.0);
+}

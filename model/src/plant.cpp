@@ -18,10 +18,18 @@ namespace bruce::model {
 
 // ------------------------------------------------------------------------------------------
 // Push
+double PushParams::pulseStart(double t) const {
+  if (count <= 1 || t < start) return start;
+  const double k = std::min(std::floor((t - start) / interval), static_cast<double>(count - 1));
+  return start + k * interval;
+}
+
 Eigen::Vector3d PushParams::forceAt(double t) const {
-  if (!enabled || t < start || t >= start + duration) return Eigen::Vector3d::Zero();
+  if (!enabled) return Eigen::Vector3d::Zero();
+  const double t0 = pulseStart(t);
+  if (t < t0 || t >= t0 + duration) return Eigen::Vector3d::Zero();
   if (shape == Shape::Rectangular) return force_W;
-  return force_W * (M_PI / 2.0) * std::sin(M_PI * (t - start) / duration);
+  return force_W * (M_PI / 2.0) * std::sin(M_PI * (t - t0) / duration);
 }
 
 // ------------------------------------------------------------------------------------------

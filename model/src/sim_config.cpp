@@ -72,10 +72,13 @@ SimConfig loadSimConfig(const std::string& path) {
     const std::string shape = m->string("shape", p.shape == PushParams::Shape::Rectangular ? "rectangular" : "half_sine",
                                         {"rectangular", "half_sine"});
     p.shape = shape == "rectangular" ? PushParams::Shape::Rectangular : PushParams::Shape::HalfSine;
+    p.count = static_cast<int>(m->integer("count", p.count, 1, 100000));
+    p.interval = m->positive("interval", p.interval, 3600.0);
+    if (p.count > 1 && p.interval <= p.duration) m->fail("interval", "must be longer than push.duration");
     m->finish();
   }
   root.finish();
-  if (c.settle + c.push.start + c.push.duration > c.duration && c.push.enabled)
+  if (c.settle + c.push.start + (c.push.count - 1) * c.push.interval + c.push.duration > c.duration && c.push.enabled)
     throw InputError(path, "push.start", "the push must end before simulation.duration");
   return c;
 }

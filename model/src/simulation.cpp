@@ -125,8 +125,9 @@ struct Simulation::Impl {
     restart_next = true;
     // Split at push edges inside the tick, so the discontinuity is a stop time.
     const PushParams& push = plant.push();
-    double edges[2] = {push.start, push.start + push.duration};
     const double t_now = plant.time();
+    const double p0 = push.pulseStart(t_now + 1e-12);
+    double edges[2] = {p0, p0 + push.duration};
     for (double e : edges)
       if (push.enabled && e > t_now + 1e-12 && e < t_next - 1e-12) integrateSegment(e);
     integrateSegment(t_next);

@@ -28,9 +28,14 @@ struct PushParams {
   double start = 0.0;                          ///< [s] (simulation time)
   double duration = 0.008;                     ///< [s]
   enum class Shape { Rectangular, HalfSine } shape = Shape::Rectangular;
+  int count = 1;                               ///< number of pulses (repeated impacts)
+  double interval = 1.0;                       ///< [s] start-to-start, when count > 1
+  /// Start time of the pulse active or next at t (the last one after the series).
+  double pulseStart(double t) const;
   /// Force at time t. The half-sine's peak is pi/2 times force_W, so both shapes carry the
   /// impulse force_W * duration.
   Eigen::Vector3d forceAt(double t) const;
+  /// Impulse of one pulse [N s].
   Eigen::Vector3d impulse() const { return enabled ? Eigen::Vector3d(force_W * duration) : Eigen::Vector3d::Zero(); }
 };
 
