@@ -393,6 +393,6 @@ TEST(CicMetrics, FellAndPushRecovery) {
   EXPECT_NEAR(r.peak.value, peakAbs(x.t, x.e, t0).value, 1e-15);
   EXPECT_NEAR(r.e_ss, 0.0, 1e-6);
   EXPECT_GT(r.settling_time, 0.0);
-  EXPECT_LT(r.settling_time, std::log(20.0) / s + 0.1);
+  EXPECT_LT(r.settling_time, std::log(A / (0.05 * r.peak.value)) / s + 1e-3);  // envelope bound
   EXPECT_GT(r.zmp_rms, 0.0);
 }

@@ -40,32 +40,57 @@ std::vector<Eigen::Vector2d> feet(const bruce::Observation& o) {
 }
 }  // namespace
 
-// Fix the sign: under G_comp alone (all feedback gains zero) the robot placed on its springs
-// holds still over 0.3 s; zero torque and the opposite sign (tau = +J^T f) sink.
+// The opposite sign of (14): tau = +J_c^T f_cd (a negative control).
+class FlippedCic final : public bruce::Controller {
+public:
+  explicit FlippedCic(const CicOptions& o) : cic_(o) {}
+  void reset(const bruce::Observation& first) override { cic_.reset(first); }
+  void compute(const bruce::Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
+    cic_.compute(obs, tau);
+    tau = -tau;
+  }
+  const char* name() const noexcept override { return "flipped"; }
+
+private:
+  CicController cic_;
+};
+
+// Fix the sign: under G_comp alone (every feedback gain zero) the robot, placed on unloaded
+// springs, holds still over 0.3 s (the springs load up: a few mm); zero torque and the opposite
+// sign collapse.
 TEST(CicSim, GravityCompensationAloneHoldsStill) {
-  auto sink = [](double g_sign, bool zero_torque) {
-    CicOptions opt;
-    opt.kp.setZero();
-    opt.kd.setZero();
-    opt.ki.setZero();
-    opt.kr.setZero();
-    opt.dr.setZero();
-    opt.gravity *= g_sign;  // -g flips f_cd, i.e. the sign of (14)
+  CicOptions opt;
+  opt.kp.setZero();
+  opt.kd.setZero();
+  opt.ki.setZero();
+  opt.kr.setZero();
+  opt.dr.setZero();
+  CicOptions bare = opt;  // for the flipped law: -J^T f alone (no damping, no link bias)
+  bare.motor_damping = 0;
+  bare.compensate_link_bias = false;
+  FlippedCic flipped(bare);
+  auto excursion = [&](int which) {
     CicStanding s(false, opt, false);
-    if (zero_torque) s.sim->setController(nullptr);
+    if (which == 1) s.sim->setController(nullptr);
+    if (which == 2) s.sim->setController(&flipped);
+    s.sim->start();
     const Eigen::Vector3d c0 = s.sim->observation().com_W;
     double worst = 0;
-    s.sim->runUntil(0.3, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
-      worst = std::max(worst, (o.com_W - c0).norm());
-    });
+    try {
+      s.sim->runUntil(0.3, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+        worst = std::max(worst, (o.com_W - c0).norm());
+      });
+    } catch (const SimulationError&) {
+      worst = 1.0;  // integration failed: certainly not holding still
+    }
     return worst;
   };
-  const double good = sink(1.0, false), none = sink(1.0, true), wrong = sink(-1.0, false);
+  const double good = excursion(0), none = excursion(1), wrong = excursion(2);
   std::printf("CoM excursion in 0.3 s: G_comp %.2f mm, zero torque %.2f mm, flipped sign %.2f mm\n", 1e3 * good,
               1e3 * none, 1e3 * wrong);
-  EXPECT_LT(good, 3e-3);
-  EXPECT_GT(none, 3 * good);
-  EXPECT_GT(wrong, 3 * good);
+  EXPECT_LT(good, 5e-3);
+  EXPECT_GT(none, 10 * good);
+  EXPECT_GT(wrong, 10 * good);
 }
 
 TEST(CicSim, StandsTenSeconds) {

@@ -6,7 +6,8 @@
 //   f   = Kp c_E + Kd c_E_dot + Ki int(c_E) + (0, 0, m g) + f_GD^c            force rows (11)/(21)
 //   n   = Kr e_R - Dr omega,  e_R = rotvec(R_d R^T)                            moment rows, torso
 //   f_cd = Phi_c^# [f ; n]                                                     (12)-(13)
-//   tau_a = -(sum_k J_k^T f_cd,k)[u_a] - Dm (theta_dot_a - q_dot_a)           (14) + motor damping
+//   tau_a = -(sum_k J_k^T f_cd,k)[u_a] + bias[u_a] - Dm (theta_dot_a - q_dot_a)  (14) + link
+//         gravity (Observation::bias, optional) + motor-side damping
 // int(c_E) is clamped so that |Ki int| <= integral_limit per axis (anti-windup). f_GD^c is the
 // ILC's compensation input (zero unless set). The motor-side damping Dm acts on the spring
 // deflection rate theta_dot - q_dot (both encoders are motor/joint-side measurements): it damps
@@ -50,9 +51,11 @@ struct CicOptions {
   double motor_damping = 0.6;
   double pinv_damping = 1e-3;       ///< relative Tikhonov damping of Phi_c^# (contact_map.hpp)
   double friction_mu = 0.5;         ///< friction cone for the violation count (the QP's mu)
-  /// Add the joint rows of Observation::bias (link gravity, Coriolis) to tau; needs the
-  /// dynamics in the observation (needsDynamics()). Off: the paper's law.
-  bool compensate_link_bias = false;
+  /// Add the joint rows of Observation::bias (the legs' own gravity, Coriolis) to tau, so that
+  /// tau is the exact static torque for f_cd; needs the dynamics in the observation
+  /// (needsDynamics()). Off is the paper's bare (14): the legs (2.9 of 4.45 kg) are then
+  /// uncompensated, the torso pitches ~0.015 rad and the CoM settles ~13 mm ahead (docs/cic.md).
+  bool compensate_link_bias = true;
   double nominal_dt = 1e-3;         ///< [s] integral step on the first tick or a time jump
   double min_normal_force = 1.0;    ///< [N] below it the desired ZMP is not defined
 };
