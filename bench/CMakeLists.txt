@@ -5,3 +5,9 @@ target_link_libraries(bench_integrators PRIVATE bruce_model bruce_control bruce_
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 set_target_properties(bench_integrators PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_integrators)
+
+# One CF-CIC control step (target: median <= 20 us).
+add_executable(bench_control bench_control.cpp)
+target_link_libraries(bench_control PRIVATE bruce_model bruce_control bruce_common)
+set_target_properties(bench_control PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_control)
