@@ -37,11 +37,13 @@ struct CicOptions {
   Eigen::Vector3d ki = Eigen::Vector3d(20.0, 30.0, 200.0);
   /// Anti-windup: |Ki int(c_E)| <= this per axis [N].
   Eigen::Vector3d integral_limit = Eigen::Vector3d(3.0, 3.0, 10.0);
-  /// Torso orientation stiffness Kr about world x, y, z [N m/rad]: the manufacturer's body
-  /// orientation gains [1000, 1000, 200] 1/s^2 times a centroidal inertia of about
-  /// (0.05, 0.05, 0.02) kg m^2 (docs/cic.md).
+  /// Torso orientation stiffness Kr about world x, y, z [N m/rad]. The manufacturer's body
+  /// orientation gains ([1000, 1000, 200] 1/s^2) are accelerations: times BRUCE's locked-joint
+  /// inertia about the CoM (0.12, 0.11, 0.046 kg m^2) they give (120, 110, 9). Half of that:
+  /// the same CoM response with half the spring-deflection rate in a push (docs/cic.md).
   Eigen::Vector3d kr = Eigen::Vector3d(50.0, 50.0, 4.0);
-  /// Torso orientation damping Dr [N m s/rad]: [50, 50, 20] 1/s times the same inertia.
+  /// Torso orientation damping Dr [N m s/rad] (manufacturer [50, 50, 20] 1/s x inertia / 2):
+  /// damping ratio ~0.5 about x and y.
   Eigen::Vector3d dr = Eigen::Vector3d(2.5, 2.5, 0.4);
   /// Desired CoM height above the sole plane [m]; <= 0 takes the height at reset().
   double z_vc = 0.0;

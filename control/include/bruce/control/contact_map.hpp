@@ -13,8 +13,11 @@
 // damping mu^2 = damping^2 * l_max is relative, so it only touches directions with
 // sigma < damping * sigma_max (condition above 1 / damping); below that the result is the exact
 // minimum-norm solution and reproduces the demanded wrench. condition() is
-// sigma_max / sigma_min of Phi_c (the square root of A's): about 10 for BRUCE standing, because
-// the moment about z and the toe/heel moment have lever arms of a few cm against 1 for forces.
+// sigma_max / sigma_min of Phi_c (the square root of A's): about 27 for BRUCE standing (singular
+// values 0.08, 0.15, 0.18 for the moments about y, z, x, whose lever arms are the 4-8 cm of the
+// toe/heel line and the stance width, against 2.0-2.13 for the forces), so cond(A) ~ 700 and the
+// default damping changes the weakest direction by (1e-3 * 27)^2 ~ 7e-4 (relative). Rank is lost
+// only if all four points are collinear (or a foot's two points are the only ones used).
 //
 // Example:
 //   ContactMap Phi; contactMap(obs.contact_pos_W, obs.com_W, Phi);
