@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 using namespace bruce::model;
 using bruce::control::CicController;
@@ -168,4 +169,32 @@ TEST(CicSim, RecoversTheDefaultPush) {
   std::printf("LIPM ZMP vs force ZMP after the push: RMS difference %.3f mm (ZMP RMS %.3f mm)\n", 1e3 * rms_diff,
               1e3 * rms_zmp);
   EXPECT_LT(rms_diff, 0.5 * rms_zmp);
+}
+
+// ILC trials restart from a snapshot: the controller's state (reference, torso reference,
+// integral, compensation) must come back exactly, so the restored trial repeats bit for bit.
+TEST(CicSim, SnapshotRestoreRepeatsTheTrialBitForBit) {
+  CicStanding s(false);
+  PushParams push = s.plant->push();
+  push.enabled = true;
+  push.start = s.sim->time() + 0.05;
+  s.plant->setPush(push);
+  s.sim->runUntil(s.sim->time() + 0.02);  // a non-zero integral before the snapshot
+  s.cic.setCompensation(Eigen::Vector3d(0.3, -0.1, 0.0));
+  const Snapshot snap = s.sim->snapshot();
+  auto trial = [&]() {
+    std::vector<double> out;
+    s.sim->runUntil(snap.t + 0.3, [&](const bruce::Observation& o, const Eigen::VectorXd& tau) {
+      s.cic.setCompensation(Eigen::Vector3d(0.3 + 2.0 * (o.t - snap.t), -0.1, 0.0));  // an ILC-like input
+      out.insert(out.end(), tau.data(), tau.data() + tau.size());
+      out.push_back(o.com_W.x());
+    });
+    return out;
+  };
+  const std::vector<double> a = trial();
+  s.sim->restore(snap);
+  EXPECT_EQ(s.cic.compensation().x(), 0.3);
+  const std::vector<double> b = trial();
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
 }
