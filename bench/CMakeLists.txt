@@ -5,3 +5,8 @@ target_link_libraries(bench_integrators PRIVATE bruce_model bruce_control bruce_
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 set_target_properties(bench_integrators PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_integrators)
+
+add_executable(bench_qp bench_qp.cpp)
+target_link_libraries(bench_qp PRIVATE bruce_model bruce_control bruce_common)
+set_target_properties(bench_qp PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_qp)

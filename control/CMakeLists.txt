@@ -6,3 +6,7 @@ add_library(bruce::control ALIAS bruce_control)
 target_include_directories(bruce_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_control PUBLIC bruce_common Eigen3::Eigen)
 bruce_warnings(bruce_control)
+# The QP baseline (qp_balance.cpp) solves with ALGLIB's minqp (Debian libalglib-dev, headers in
+# /usr/include/libalglib, included as <libalglib/optimization.h>); kept private behind a pimpl.
+find_package(ALGLIB REQUIRED)
+target_link_libraries(bruce_control PRIVATE ${ALGLIB_LIB})

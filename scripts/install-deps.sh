@@ -7,6 +7,7 @@ PACKAGES=(
   libsimbody-dev libsundials-dev libeigen3-dev liburdfdom-dev libceres-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libalglib-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,78 @@
+// Wall time of one QP control step (bruce::control::QpBalance::compute) on the standing robot,
+// pushed with the paper's 0.2 N s: median, p90 and max over every tick of a 3 s run, for each
+// ALGLIB minqp algorithm. Usage: bench_qp [--config FILE] [--seconds S]
+#include "bruce/control/qp_balance.hpp"
+#include "bruce/model/sim_config.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+/// Times the wrapped controller's compute() into a preallocated buffer.
+class Timed final : public bruce::Controller {
+public:
+  explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
+  void reset(const bruce::Observation& o) override { c_.reset(o); }
+  void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
+    const auto t0 = std::chrono::steady_clock::now();
+    c_.compute(o, tau);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    iters += c_.info().iterations;
+  }
+  const char* name() const noexcept override { return c_.name(); }
+  bool needsDynamics() const noexcept override { return true; }
+  std::vector<double> us;
+  long iters = 0;
+
+private:
+  bruce::control::QpBalance& c_;
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config = "data/configs/stand_push.yaml";
+  double seconds = 3.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--config")) config = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--seconds")) seconds = std::atof(argv[i + 1]);
+  }
+  const bruce::control::QpAlgorithm algos[] = {bruce::control::QpAlgorithm::DenseIpm,
+                                               bruce::control::QpAlgorithm::DenseAul,
+                                               bruce::control::QpAlgorithm::Bleic};
+  const char* names[] = {"DENSE-IPM", "DENSE-AUL", "BLEIC"};
+  std::printf("%-10s %8s %10s %10s %10s %10s %8s %6s\n", "algorithm", "ticks", "median_us", "p90_us", "max_us",
+              "iters/tick", "failed", "fell");
+  for (int a = 0; a < 3; ++a) {
+    try {
+      bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
+      auto plant = bruce::model::makePlant(cfg);
+      bruce::model::placeStanding(*plant, cfg);
+      bruce::model::Simulation sim(*plant, cfg.integrator);
+      bruce::control::QpBalanceOptions opt;
+      opt.algorithm = algos[a];
+      bruce::control::QpBalance qp(opt);
+      Timed timed(qp);
+      sim.setController(&timed);
+      sim.settle(cfg.settle, cfg.settle_damping);
+      timed.us.clear();
+      timed.iters = 0;
+      const double z0 = sim.observation().com_W.z();
+      sim.runUntil(sim.time() + seconds);
+      std::vector<double> us = timed.us;
+      std::sort(us.begin(), us.end());
+      const bool fell = sim.observation().com_W.z() < z0 - 0.01 || qp.info().stopped;
+      std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(), us[us.size() / 2],
+                  us[us.size() * 9 / 10], us.back(), static_cast<double>(timed.iters) / static_cast<double>(us.size()),
+                  qp.info().failures, fell ? "yes" : "no");
+    } catch (const std::exception& e) {
+      std::printf("%-10s failed: %s\n", names[a], e.what());
+    }
+  }
+  return 0;
+}

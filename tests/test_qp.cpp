@@ -1,0 +1,175 @@
+// The manufacturer's whole-body QP baseline on the standing robot: every solution feasible, the
+// base rows of the dynamics hold, it stands 10 s and recovers the paper's push.
+#include "bruce/control/qp_balance.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+using namespace bruce::model;
+
+namespace {
+struct QpStanding {
+  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
+  std::unique_ptr<Plant> plant;
+  std::unique_ptr<Simulation> sim;
+  bruce::control::QpBalance qp;
+  explicit QpStanding(bool push, const bruce::control::QpBalanceOptions& o = {}) : qp(o) {
+    cfg.push.enabled = push;
+    plant = makePlant(cfg);
+    placeStanding(*plant, cfg);
+    sim = std::make_unique<Simulation>(*plant, cfg.integrator);
+    sim->setController(&qp);
+    sim->settle(cfg.settle, cfg.settle_damping);
+  }
+};
+double tilt(const bruce::Observation& o) { return std::acos(std::min(1.0, o.base_R_W(2, 2))); }
+
+/// Per-tick feasibility of the QP solution, over a whole trial.
+struct Audit {
+  long ticks = 0, failed = 0, stance_lost = 0;
+  double friction = 0, bounds = 0, base = 0, base_rel = 0;
+  void add(const bruce::control::QpBalance& qp, const bruce::Observation& o) {
+    const auto& in = qp.info();
+    ++ticks;
+    failed += !in.solved;
+    for (bool s : in.stance) stance_lost += !s;
+    friction = std::max(friction, in.friction_violation);
+    bounds = std::max(bounds, in.bound_violation);
+    base = std::max(base, in.base_residual);
+    base_rel = std::max(base_rel, in.base_residual / (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff()));
+  }
+};
+// The tick callback sees the state after the tick was integrated, with the dynamics fields of the
+// tick before: bias only scales the tolerance here; exact checks use a fresh observation.
+// Tolerances: ALGLIB's DENSE-IPM stops at eps 1e-6 on scaled primal/dual infeasibility; forces
+// are O(10 N) and the base rows O(50 N): 1e-4 N and 1e-4 relative are generous but meaningful.
+constexpr double kForceTol = 1e-4;  // [N]
+constexpr double kBaseTol = 1e-4;   // relative to 1 + |bias_b|_inf
+}  // namespace
+
+TEST(Qp, StandsTenSecondsWithEverySolutionFeasible) {
+  QpStanding s(false);
+  const Eigen::Vector3d c0 = s.sim->observation().com_W;
+  Audit a;
+  double drift = 0, min_fz = 1e9, err_ref = 0;
+  s.sim->runUntil(s.sim->time() + 10.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+    a.add(s.qp, o);
+    drift = std::max(drift, (o.com_W - c0).norm());
+    err_ref = std::max(err_ref, (o.com_W - s.qp.comReference()).norm());
+    for (const auto& f : o.contact_force_W) min_fz = std::min(min_fz, f.z());
+  });
+  std::printf("10 s stand: %ld ticks, failed %ld, friction viol %.2e N, bound viol %.2e N, base residual %.2e "
+              "(rel %.2e), CoM drift %.3f mm, |c - c_ref| max %.3f mm, min measured fz %.2f N\n",
+              a.ticks, a.failed, a.friction, a.bounds, a.base, a.base_rel, 1e3 * drift, 1e3 * err_ref, min_fz);
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_EQ(a.stance_lost, 0);
+  EXPECT_FALSE(s.qp.info().stopped);
+  EXPECT_LT(a.friction, kForceTol);
+  EXPECT_LT(a.bounds, kForceTol);
+  EXPECT_LT(a.base_rel, kBaseTol);
+  EXPECT_LT(drift, 2e-3);
+  EXPECT_GT(min_fz, 0.5);
+  EXPECT_EQ(s.sim->counters().saturated_ticks, 0);
+}
+
+TEST(Qp, RecoversTheDefaultPush) {
+  QpStanding s(true);
+  const Eigen::Vector3d c0 = s.sim->observation().com_W;
+  const auto& push = s.plant->push();
+  EXPECT_NEAR(push.impulse().norm(), 0.2, 1e-12);
+  Audit a;
+  double peak = 0, worst_tilt = 0, t_peak = 0;
+  s.sim->runUntil(push.start + 4.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+    a.add(s.qp, o);
+    const double e = (o.com_W - c0).head<2>().norm();
+    if (e > peak) {
+      peak = e;
+      t_peak = o.t - push.start;
+    }
+    worst_tilt = std::max(worst_tilt, tilt(o));
+  });
+  const bruce::Observation& end = s.sim->observation();
+  const double e_end = (end.com_W - c0).head<2>().norm();
+  std::printf("push: peak CoM error %.2f mm at %.3f s after the push, end error %.3f mm, worst tilt %.4f rad, "
+              "failed %ld, stance lost %ld point-ticks, friction viol %.2e N, bound viol %.2e N, base rel %.2e, "
+              "saturated ticks %ld\n",
+              1e3 * peak, t_peak, 1e3 * e_end, worst_tilt, a.failed, a.stance_lost, a.friction, a.bounds,
+              a.base_rel, s.sim->counters().saturated_ticks);
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_FALSE(s.qp.info().stopped);
+  EXPECT_LT(a.friction, kForceTol);
+  EXPECT_LT(a.bounds, kForceTol);
+  EXPECT_LT(a.base_rel, kBaseTol);
+  EXPECT_GT(peak, 1e-3);
+  EXPECT_LT(peak, 3e-2);
+  EXPECT_LT(worst_tilt, 0.2);
+  EXPECT_GT(end.com_W.z(), c0.z() - 0.01);  // did not fall
+  EXPECT_LT(e_end, 0.2 * peak);             // and came back
+}
+
+TEST(Qp, SolutionSatisfiesTheBaseRowsOfTheDynamics) {
+  // Independent of the solver's own report: rebuild M_b u_dot + bias_b - sum J_k,b^T F_k from the
+  // observation and the returned x (arm accelerations zero).
+  QpStanding s(true);
+  const auto& push = s.plant->push();
+  s.sim->runUntil(push.start + 0.02);  // just after the push: everything moving
+  bruce::Observation o = s.plant->makeObservation();
+  s.plant->observeDynamics(o);
+  Eigen::VectorXd tau(o.actuator_u.size());
+  s.qp.compute(o, tau);
+  ASSERT_TRUE(s.qp.info().solved);
+  const Eigen::VectorXd& x = s.qp.solution();
+  const int nl = static_cast<int>(o.actuator_u.size()), nv = 6 + nl;
+  ASSERT_EQ(x.size(), nv + 12);
+  Eigen::VectorXd udot = Eigen::VectorXd::Zero(o.u.size());
+  for (int i = 0; i < 6; ++i) udot[i] = x[i];
+  for (int a = 0; a < nl; ++a) udot[o.actuator_u[a]] = x[6 + a];
+  Eigen::VectorXd r = o.mass_matrix.topRows<6>() * udot + o.bias.head<6>();
+  for (int k = 0; k < 4; ++k)
+    r -= o.contact_jacobian[static_cast<std::size_t>(k)].leftCols<6>().transpose() * x.segment<3>(nv + 3 * k);
+  EXPECT_LT(r.cwiseAbs().maxCoeff(), kBaseTol * (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff())) << r.transpose();
+  // The base rows of M u are [L about the base origin; P]: P is the total momentum m c_dot.
+  const Eigen::Vector3d l = o.mass * o.com_vel_W;
+  ASSERT_GT(l.norm(), 1e-3);
+  EXPECT_LT((s.qp.centroidalMomentum().tail<3>() - l).norm(), 1e-9 * (1.0 + l.norm()));
+  // Newton: the forces carry the weight plus the CoM acceleration the QP asks for.
+  Eigen::Vector3d fsum = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) fsum += x.segment<3>(nv + 3 * k);
+  EXPECT_NEAR(fsum.z(), o.mass * 9.80665, 0.2 * o.mass * 9.80665);
+  // And the full leg rows reproduce the torques: tau_link = M_j u_dot + bias_j - sum J_k,j^T F_k.
+  for (int a = 0; a < nl; ++a) {
+    const int ui = o.actuator_u[a];
+    double t = o.mass_matrix.row(ui).dot(udot) + o.bias[ui];
+    for (int k = 0; k < 4; ++k) t -= o.contact_jacobian[static_cast<std::size_t>(k)].col(ui).dot(x.segment<3>(nv + 3 * k));
+    EXPECT_NEAR(s.qp.linkTorques()[a], t, 1e-9);
+  }
+}
+
+TEST(Qp, ControlStepTime) {
+  // Median wall time of one compute() over 2000 ticks of the standing robot (target <= 500 us on
+  // the development machine; shared cores make the figure noisy, so only a loose bound here).
+  QpStanding s(false);
+  std::vector<double> us;
+  us.reserve(2000);
+  Eigen::VectorXd tau(s.sim->observation().actuator_u.size());
+  bruce::Observation o = s.sim->observation();
+  for (int i = 0; i < 2000; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    s.qp.compute(o, tau);
+    const auto t1 = std::chrono::steady_clock::now();
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (i % 10 == 9) {
+      s.sim->step();
+      o = s.sim->observation();
+    }
+  }
+  std::sort(us.begin(), us.end());
+  std::printf("QP control step: median %.1f us, p90 %.1f us, max %.1f us, iterations %d\n", us[us.size() / 2],
+              us[us.size() * 9 / 10], us.back(), s.qp.info().iterations);
+  EXPECT_LT(us[us.size() / 2], 5000.0);
+}
