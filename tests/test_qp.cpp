@@ -44,6 +44,24 @@ struct Audit {
     base_rel = std::max(base_rel, in.base_residual / (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff()));
   }
 };
+/// Times the wrapped controller's compute() into a preallocated buffer.
+class Timed final : public bruce::Controller {
+public:
+  explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
+  void reset(const bruce::Observation& o) override { c_.reset(o); }
+  void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
+    const auto t0 = std::chrono::steady_clock::now();
+    c_.compute(o, tau);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  const char* name() const noexcept override { return c_.name(); }
+  bool needsDynamics() const noexcept override { return true; }
+  std::vector<double> us;
+
+private:
+  bruce::control::QpBalance& c_;
+};
 // The tick callback sees the state after the tick was integrated, with the dynamics fields of the
 // tick before: bias only scales the tolerance here; exact checks use a fresh observation.
 // Tolerances: ALGLIB's DENSE-IPM stops at eps 1e-6 on scaled primal/dual infeasibility; forces
@@ -151,25 +169,94 @@ TEST(Qp, SolutionSatisfiesTheBaseRowsOfTheDynamics) {
 }
 
 TEST(Qp, ControlStepTime) {
-  // Median wall time of one compute() over 2000 ticks of the standing robot (target <= 500 us on
-  // the development machine; shared cores make the figure noisy, so only a loose bound here).
-  QpStanding s(false);
-  std::vector<double> us;
-  us.reserve(2000);
-  Eigen::VectorXd tau(s.sim->observation().actuator_u.size());
-  bruce::Observation o = s.sim->observation();
-  for (int i = 0; i < 2000; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    s.qp.compute(o, tau);
-    const auto t1 = std::chrono::steady_clock::now();
-    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    if (i % 10 == 9) {
-      s.sim->step();
-      o = s.sim->observation();
-    }
-  }
+  // Median wall time of one compute() over every tick of 2 s of the pushed robot (target
+  // <= 500 us; bench/bench_qp compares the algorithms). Shared cores make the figure noisy, so
+  // only a loose bound is asserted; the figure is printed.
+  QpStanding s(true);
+  Timed timed(s.qp);
+  s.sim->setController(&timed);
+  s.sim->runUntil(s.sim->time() + 2.0);
+  std::vector<double> us = timed.us;
+  ASSERT_GT(us.size(), 1000u);
   std::sort(us.begin(), us.end());
-  std::printf("QP control step: median %.1f us, p90 %.1f us, max %.1f us, iterations %d\n", us[us.size() / 2],
-              us[us.size() * 9 / 10], us.back(), s.qp.info().iterations);
-  EXPECT_LT(us[us.size() / 2], 5000.0);
+  std::printf("QP control step (%s): median %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us over %zu ticks\n",
+              "BLEIC", us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(), us.size());
+  EXPECT_LT(us[us.size() / 2], 2000.0);
+  EXPECT_FALSE(s.qp.info().stopped);
+}
+
+TEST(Qp, AlgorithmsAgreeOnTheSameProblem) {
+  // DENSE-IPM (tight) as the reference solution; the active-set BLEIC (the default) and DENSE-AUL must give the
+  // same torques on the observations of a pushed run (the torques are what reaches the robot).
+  using bruce::control::QpAlgorithm;
+  QpStanding s(true);
+  bruce::control::QpBalanceOptions ref_opt, b_opt, a_opt;
+  ref_opt.algorithm = QpAlgorithm::DenseIpm;
+  ref_opt.eps = 1e-10;
+  b_opt.algorithm = QpAlgorithm::Bleic;
+  a_opt.algorithm = QpAlgorithm::DenseAul;
+  bruce::control::QpBalance ref(ref_opt), bleic(b_opt), aul(a_opt);
+  const int na = static_cast<int>(s.sim->observation().actuator_u.size());
+  Eigen::VectorXd t_ref(na), t_b(na), t_a(na);
+  bool first = true;
+  double worst_b = 0, worst_a = 0, worst_bx = 0, worst_ax = 0, worst_bres = 0, worst_ares = 0, tau_scale = 0;
+  s.sim->runUntil(s.plant->push().start + 0.5, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+    if (s.sim->tick() % 10) return;
+    bruce::Observation o = s.plant->makeObservation();
+    s.plant->observeDynamics(o);
+    if (first) {
+      ref.reset(o);
+      bleic.reset(o);
+      aul.reset(o);
+      first = false;
+    }
+    ref.compute(o, t_ref);
+    bleic.compute(o, t_b);
+    aul.compute(o, t_a);
+    ASSERT_TRUE(ref.info().solved && bleic.info().solved && aul.info().solved);
+    tau_scale = std::max(tau_scale, t_ref.cwiseAbs().maxCoeff());
+    worst_b = std::max(worst_b, (t_b - t_ref).cwiseAbs().maxCoeff());
+    worst_a = std::max(worst_a, (t_a - t_ref).cwiseAbs().maxCoeff());
+    worst_bx = std::max(worst_bx, (bleic.solution() - ref.solution()).cwiseAbs().maxCoeff());
+    worst_ax = std::max(worst_ax, (aul.solution() - ref.solution()).cwiseAbs().maxCoeff());
+    worst_bres = std::max(worst_bres, bleic.info().base_residual);
+    worst_ares = std::max(worst_ares, aul.info().base_residual);
+  });
+  std::printf("vs DENSE-IPM(1e-10), max |tau| %.3f N m: BLEIC |dtau| %.2e N m |dx| %.2e base res %.2e; "
+              "DENSE-AUL |dtau| %.2e N m |dx| %.2e base res %.2e\n",
+              tau_scale, worst_b, worst_bx, worst_bres, worst_a, worst_ax, worst_ares);
+  EXPECT_LT(worst_b, 1e-3 * tau_scale);
+  EXPECT_LT(worst_a, 1e-3 * tau_scale);
+}
+
+TEST(Qp, MotorDampingQuietsTheSpringMode) {
+  // The leg joints are series-elastic with little damping (motor 0.02 N m s/rad): torques sent
+  // as motor torques excite the motor-spring mode. Measured here with and without the motor-side
+  // damping -d_m (theta_dot - q_dot): RMS spring rate over the second after the push.
+  double rms[2] = {0, 0}, peak[2] = {0, 0};
+  bool fell[2] = {false, false};
+  const double dm[2] = {0.0, bruce::control::QpBalanceOptions{}.motor_damping};
+  for (int c = 0; c < 2; ++c) {
+    bruce::control::QpBalanceOptions opt;
+    opt.motor_damping = dm[c];
+    QpStanding s(true, opt);
+    const Eigen::Vector3d c0 = s.sim->observation().com_W;
+    const double t_push = s.plant->push().start;
+    long n = 0;
+    s.sim->runUntil(t_push + 1.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+      if (o.t < t_push) return;
+      for (Eigen::Index a = 0; a < o.motor_vel.size(); ++a) {
+        const double r = o.motor_vel[a] - o.joint_vel[o.actuator_joint[a]];
+        rms[c] += r * r;
+        ++n;
+      }
+      peak[c] = std::max(peak[c], (o.com_W - c0).head<2>().norm());
+    });
+    rms[c] = std::sqrt(rms[c] / static_cast<double>(n));
+    fell[c] = s.qp.info().stopped || s.sim->observation().com_W.z() < c0.z() - 0.01;
+    std::printf("d_m %.2f N m s/rad: RMS spring rate %.4f rad/s, peak CoM error %.2f mm, fell %d\n", dm[c], rms[c],
+                1e3 * peak[c], fell[c]);
+  }
+  EXPECT_FALSE(fell[1]);
+  EXPECT_LT(rms[1], rms[0]);
 }

@@ -66,7 +66,7 @@ struct QpBalanceOptions {
   double safety_no_stance = 0.5;                   ///< [s]
   double safety_kd = 0.5;                          ///< damping on motor rates when stopped [N m s/rad]
   // Solver ------------------------------------------------------------------------------------
-  QpAlgorithm algorithm = QpAlgorithm::DenseIpm;
+  QpAlgorithm algorithm = QpAlgorithm::Bleic;
   double eps = 1e-6;                               ///< ALGLIB stopping tolerance (scaled units)
   double force_scale = 10.0;                       ///< variable scale of the forces for ALGLIB [N]
   bool warm_start = true;                          ///< start from the previous solution
