@@ -11,3 +11,9 @@ add_executable(bench_control bench_control.cpp)
 target_link_libraries(bench_control PRIVATE bruce_model bruce_control bruce_common)
 set_target_properties(bench_control PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_control)
+
+# One QP control step (target: median <= 500 us).
+add_executable(bench_qp bench_qp.cpp)
+target_link_libraries(bench_qp PRIVATE bruce_model bruce_control bruce_common)
+set_target_properties(bench_qp PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_qp)
