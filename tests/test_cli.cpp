@@ -93,3 +93,21 @@ TEST(Cli, InspectReportsMassComAndJacobians) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("kneee"), std::string::npos);
 }
+
+TEST(Cli, PushComparesControllersFromOneSnapshot) {
+  const std::string out = bruce::test::tempDir("cli_push");
+  const Result r = run("push --compare --settle 1 --pre 0.5 --window 1.5 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* c : {"pd", "qp", "cic"}) {
+    ASSERT_TRUE(j["controllers"].contains(c)) << c;
+    EXPECT_EQ(j["controllers"][c]["fell"], false) << c;
+    const double peak = j["controllers"][c]["peak_com_error_m"].get<double>();
+    EXPECT_GT(peak, 5e-4) << c;  // a 0.2 N s push moves the CoM by millimetres
+    EXPECT_LT(peak, 3e-2) << c;
+    EXPECT_TRUE(fs::exists(out + "/trial_" + std::string(c) + ".csv"));
+  }
+  EXPECT_TRUE(fs::exists(out + "/figure.svg"));
+  EXPECT_NEAR(j["inputs"]["push"]["impulse_Ns"].get<double>(), 0.2, 1e-12);
+}

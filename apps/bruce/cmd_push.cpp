@@ -1,0 +1,327 @@
+// bruce push: the paper's standing experiment. Settle once, snapshot, then per controller:
+// restore, let the controller take over, push, record the recovery; metrics of THEORY.md
+// section 6; --compare runs every controller from the same snapshot; --pushes N repeats the
+// impact (the pendulum experiment); --max-impulse bisects the largest impulse recovered.
+#include "bruce/common/error.hpp"
+#include "bruce/control/cic.hpp"
+#include "bruce/control/metrics.hpp"
+#include "bruce/control/qp_balance.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/version.hpp"
+#include "commands.hpp"
+#include "controllers.hpp"
+#include "output.hpp"
+#include "svg_plot.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace bruce::app {
+
+namespace {
+
+struct PushArgs {
+  std::string config = "data/configs/stand_push.yaml";
+  std::string out;
+  std::string controller = "cic";
+  std::string plant;
+  bool compare = false;
+  bool max_impulse = false;
+  int pushes = 1;
+  double interval = 2.0;
+  double settle = 8.0;
+  double pre = 1.0;
+  double window = 4.0;
+  double force = 0;      // override of the push amplitude along x [N]
+  double rtol = 0;
+};
+
+struct Trial {
+  std::string name;
+  std::vector<double> t, com_e, zmp_e, com_x, com_y, com_z, zmp_x, zmp_y, tilt, margin;
+  control::PushRecovery metrics;
+  double zmp_rms_run = 0, zmp_peak_rms_run = 0;
+  double wall = 0;
+  bool integration_failed = false;
+  std::string failure;
+  nlohmann::json counters;
+  bool fellOver() const { return integration_failed || metrics.fell; }
+};
+
+double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
+
+Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Snapshot& snap,
+               const std::string& type, const model::PushParams& push, double t_end) {
+  Trial tr;
+  tr.name = type;
+  std::unique_ptr<Controller> ctrl = makeController(type, cfg);
+  plant.setPush(push);
+  model::Simulation sim(plant, cfg.integrator, cfg.control_dt);
+  sim.setController(ctrl.get());
+  model::Snapshot s = snap;
+  // The snapshot was settled under the PD: the PD keeps its reference (the stance it settled
+  // to); any other controller starts fresh from the settled state.
+  if (type != "pd") s.controller_state.clear();
+  sim.restore(s);
+  Eigen::Vector3d com_ref = sim.observation().com_W;
+  Eigen::Vector2d zmp_ref = sim.observation().zmp_W;
+  bool have_ref = false;
+  const double t_push = push.start;
+  const auto w0 = std::chrono::steady_clock::now();
+  try {
+    sim.runUntil(t_end, [&](const Observation& o, const Eigen::VectorXd&) {
+      if (!have_ref && o.t >= t_push - 1e-12) {
+        com_ref = o.com_W;
+        if (o.zmp_valid) zmp_ref = o.zmp_W;
+        have_ref = true;
+      }
+      tr.t.push_back(o.t);
+      tr.com_x.push_back(o.com_W.x());
+      tr.com_y.push_back(o.com_W.y());
+      tr.com_z.push_back(o.com_W.z());
+      tr.com_e.push_back(have_ref ? o.com_W.x() - com_ref.x() : 0.0);
+      tr.zmp_x.push_back(o.zmp_valid ? o.zmp_W.x() : std::nan(""));
+      tr.zmp_y.push_back(o.zmp_valid ? o.zmp_W.y() : std::nan(""));
+      tr.zmp_e.push_back(have_ref && o.zmp_valid ? o.zmp_W.x() - zmp_ref.x() : (have_ref ? std::nan("") : 0.0));
+      tr.tilt.push_back(tiltOf(o.base_R_W));
+      std::vector<Eigen::Vector2d> pts;
+      for (int k = 0; k < kNumContacts; ++k)
+        if (o.contact_force_W[static_cast<std::size_t>(k)].z() > 0.5)
+          pts.push_back(o.contact_pos_W[static_cast<std::size_t>(k)].head<2>());
+      tr.margin.push_back(o.zmp_valid && pts.size() >= 3 ? control::supportMargin(o.zmp_W, pts) : std::nan(""));
+      if (tr.tilt.back() > M_PI / 4) throw model::SimulationError("tilt beyond pi/4 (fell)");
+    });
+  } catch (const model::SimulationError& e) {
+    tr.integration_failed = true;
+    tr.failure = e.what();
+  }
+  tr.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  // Metrics from the push on; the ZMP error series with NaN (unloaded) replaced by 0 for RMS.
+  std::vector<double> zmp_clean(tr.zmp_e.size());
+  for (std::size_t i = 0; i < zmp_clean.size(); ++i) zmp_clean[i] = std::isfinite(tr.zmp_e[i]) ? tr.zmp_e[i] : 0.0;
+  if (!tr.t.empty()) {
+    tr.metrics = control::pushRecovery(tr.t, tr.com_e, zmp_clean, tr.com_z, t_push, 1.0);
+    double mmin = INFINITY;
+    for (std::size_t i = 0; i < tr.t.size(); ++i)
+      if (tr.t[i] >= t_push && std::isfinite(tr.margin[i])) mmin = std::min(mmin, tr.margin[i]);
+    tr.metrics.min_zmp_margin = std::isfinite(mmin) ? mmin : std::nan("");
+    std::vector<double> after;
+    for (std::size_t i = 0; i < tr.t.size(); ++i)
+      if (tr.t[i] >= t_push) after.push_back(zmp_clean[i]);
+    tr.zmp_rms_run = control::rms(after);
+    tr.zmp_peak_rms_run = control::meanPeakRms(after, 1000, 10);
+  }
+  const model::SimulationCounters c = sim.counters();
+  tr.counters = {{"ticks", c.ticks}, {"steps", c.steps}, {"rhs_evals", c.rhs_evals},
+                 {"jacobian_evals", c.jacobian_evals}, {"saturated_ticks", c.saturated_ticks}};
+  if (auto* cic = dynamic_cast<control::CicController*>(ctrl.get())) {
+    tr.counters["cic_steps"] = cic->counters().steps;
+    tr.counters["cic_pulling_steps"] = cic->counters().pulling_steps;
+    tr.counters["cic_friction_steps"] = cic->counters().friction_steps;
+    tr.counters["cic_integral_clamped_steps"] = cic->counters().integral_clamped_steps;
+    tr.counters["cic_max_condition"] = cic->counters().max_condition;
+  }
+  if (auto* qp = dynamic_cast<control::QpBalance*>(ctrl.get())) tr.counters["qp_failures"] = qp->info().failures;
+  return tr;
+}
+
+nlohmann::json metricsJson(const Trial& tr) {
+  const auto& m = tr.metrics;
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"fell", tr.fellOver()},
+          {"failure", tr.failure},
+          {"peak_com_error_m", m.peak.value},
+          {"peak_time_s", m.peak.time},
+          {"steady_state_error_m", num(m.e_ss)},
+          {"settling_time_s", num(m.settling_time)},
+          {"zmp_rms_m", num(m.zmp_rms)},
+          {"zmp_peak_rms_m", num(m.zmp_peak_rms)},
+          {"min_zmp_margin_m", num(m.min_zmp_margin)},
+          {"wall_time_s", tr.wall}};
+}
+
+std::string trialCsv(const Trial& tr) {
+  std::ostringstream o;
+  o.precision(10);
+  o << "t[s],com_x[m],com_y[m],com_z[m],com_error_x[m],zmp_x[m],zmp_y[m],zmp_error_x[m],tilt[rad],zmp_margin[m]\n";
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    o << tr.t[i] << ',' << tr.com_x[i] << ',' << tr.com_y[i] << ',' << tr.com_z[i] << ',' << tr.com_e[i] << ','
+      << tr.zmp_x[i] << ',' << tr.zmp_y[i] << ',' << tr.zmp_e[i] << ',' << tr.tilt[i] << ',' << tr.margin[i] << '\n';
+  return o.str();
+}
+
+int runPush(const PushArgs& a) {
+  model::SimConfig cfg = model::loadSimConfig(a.config);
+  if (!a.plant.empty()) cfg.plant = a.plant;
+  if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  if (a.pushes < 1) throw InputError("", "--pushes", "must be at least 1");
+  if (!(a.settle >= 0) || !(a.pre > 0) || !(a.window > 0)) throw InputError("", "--settle/--pre/--window", "must be positive");
+  std::vector<std::string> types;
+  if (a.compare) types = controllerNames();
+  else {
+    if (std::find(controllerNames().begin(), controllerNames().end(), a.controller) == controllerNames().end())
+      throw InputError("", "--controller", "unknown controller '" + a.controller + "' (pd, qp, cic)");
+    types = {a.controller};
+  }
+  auto plant = model::makePlant(cfg);
+  model::placeStanding(*plant, cfg);
+  // Settle once under the joint PD with the settling damping; every trial restores this.
+  auto pd = makeController("pd", cfg);
+  model::Snapshot snap;
+  {
+    model::PushParams none = plant->push();
+    none.enabled = false;
+    plant->setPush(none);
+    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+    sim.setController(pd.get());
+    sim.start();
+    sim.settle(a.settle, cfg.settle_damping);
+    snap = sim.snapshot();
+  }
+  model::PushParams push = cfg.push;
+  push.enabled = true;
+  if (a.force != 0) push.force_W = Eigen::Vector3d(a.force, 0, 0);
+  push.start = snap.t + a.pre;
+  push.count = a.pushes;
+  push.interval = a.interval;
+  const double t_end = push.start + (a.pushes - 1) * a.interval + a.window;
+
+  const bool tty = stderrIsTerminal();
+  std::vector<Trial> trials;
+  for (const auto& type : types) {
+    if (tty) std::cerr << "push: " << type << " ..." << std::flush;
+    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end));
+    if (tty) std::cerr << fmt::format(" {:.1f} s\n", trials.back().wall);
+  }
+
+  nlohmann::json j;
+  j["command"] = "push";
+  j["version"] = kVersion;
+  j["seed"] = cfg.seed;
+  j["inputs"] = {{"config", a.config}, {"config_fingerprint", fileFingerprint(a.config)},
+                 {"plant", cfg.plant}, {"plant_fingerprint", fileFingerprint(cfg.plant)},
+                 {"integrator", model::toString(cfg.integrator.type)}, {"rtol", cfg.integrator.rtol},
+                 {"settle_s", a.settle}, {"pre_push_s", a.pre}, {"window_s", a.window},
+                 {"push", {{"force", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
+                           {"duration", push.duration}, {"impulse_Ns", push.impulse().norm()},
+                           {"start_time", push.start}, {"count", push.count}, {"interval", push.interval},
+                           {"shape", push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+                           {"link", push.link}}}};
+  j["metrics_definitions"] =
+      "com error: CoM x minus its value at the push; peak after the push; e_ss: mean over the last 1 s; "
+      "settling: last time |e - e_ss| exceeds 5 % of |peak - e_ss| (after the push); zmp_rms: RMS of the "
+      "ZMP x error (ZMP minus its value at the push) after the push; zmp_peak_rms: mean over 1000-sample "
+      "windows of the RMS of each window's 10 largest local peaks of |ZMP error|; margin: signed distance "
+      "of the ZMP to the edge of the loaded contact points' hull";
+  for (const auto& tr : trials) {
+    j["controllers"][tr.name] = metricsJson(tr);
+    j["controllers"][tr.name]["counters"] = tr.counters;
+    if (a.pushes > 1) {
+      j["controllers"][tr.name]["zmp_rms_all_pushes_m"] = tr.zmp_rms_run;
+      j["controllers"][tr.name]["zmp_peak_rms_all_pushes_m"] = tr.zmp_peak_rms_run;
+    }
+  }
+
+  // Largest impulse recovered, by bisection on the amplitude (duration fixed).
+  if (a.max_impulse) {
+    for (const auto& type : types) {
+      double lo = 0, hi = 0;
+      double amp = push.force_W.norm();
+      const Eigen::Vector3d dir = push.force_W.normalized();
+      auto recovers = [&](double f) {
+        model::PushParams p = push;
+        p.count = 1;
+        p.force_W = f * dir;
+        const Trial tr = runTrial(*plant, cfg, snap, type, p, p.start + 3.0);
+        return !tr.fellOver();
+      };
+      // Bracket: double until it falls (at most 2^6 times the default).
+      for (int i = 0; i < 7; ++i, amp *= 2) {
+        if (recovers(amp)) lo = amp;
+        else {
+          hi = amp;
+          break;
+        }
+      }
+      int iters = 0;
+      if (hi > 0)
+        for (; iters < 8; ++iters) {
+          const double mid = 0.5 * (lo + hi);
+          (recovers(mid) ? lo : hi) = mid;
+        }
+      j["controllers"][type]["max_impulse_recovered_Ns"] = lo * push.duration;
+      j["controllers"][type]["max_impulse_first_failure_Ns"] = hi > 0 ? nlohmann::json(hi * push.duration) : nlohmann::json(nullptr);
+      if (tty) std::cerr << fmt::format("push: {} recovers up to {:.3f} N s\n", type, lo * push.duration);
+    }
+  }
+
+  ensureDirectory(a.out);
+  for (const auto& tr : trials) writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
+  Figure fig;
+  fig.title = fmt::format("bruce push: {:.2f} N s at t = {:g} s{}", push.impulse().norm(), push.start,
+                          a.pushes > 1 ? fmt::format(" (x{} every {:g} s)", a.pushes, a.interval) : "");
+  fig.x_label = "t [s]";
+  Panel pc{"CoM error x (CoM minus its value at the push)", "[mm]", {}};
+  Panel pz{"ZMP error x (ZMP minus its value at the push)", "[mm]", {}};
+  for (const auto& tr : trials) {
+    Series sc{tr.name, tr.t, tr.com_e}, sz{tr.name, tr.t, tr.zmp_e};
+    for (auto& v : sc.y) v *= 1e3;
+    for (auto& v : sz.y) v *= 1e3;
+    pc.series.push_back(sc);
+    pz.series.push_back(sz);
+  }
+  fig.panels = {pc, pz};
+  writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
+  writeJsonAtomic(a.out + "/summary.json", j);
+
+  std::cout << fmt::format("push: {:.3f} N s on {} (settled {:g} s, controller takes over {:g} s before)\n",
+                           push.impulse().norm(), push.link, a.settle, a.pre);
+  std::cout << fmt::format("{:<6} {:>6} {:>12} {:>12} {:>10} {:>12} {:>14} {:>12}{}\n", "ctrl", "fell", "peak CoM [mm]",
+                           "e_ss [mm]", "settle [s]", "ZMP RMS [mm]", "ZMP pk-RMS [mm]", "margin [mm]",
+                           a.max_impulse ? "  max impulse [N s]" : "");
+  for (const auto& tr : trials) {
+    const auto& m = tr.metrics;
+    std::string mi;
+    if (a.max_impulse) mi = fmt::format("  {:.3f}", j["controllers"][tr.name]["max_impulse_recovered_Ns"].get<double>());
+    std::cout << fmt::format("{:<6} {:>6} {:>12.2f} {:>12.2f} {:>10.2f} {:>12.2f} {:>14.2f} {:>12.1f}{}\n", tr.name,
+                             tr.fellOver() ? "yes" : "no", 1e3 * m.peak.value, 1e3 * m.e_ss, m.settling_time,
+                             1e3 * (a.pushes > 1 ? tr.zmp_rms_run : m.zmp_rms),
+                             1e3 * (a.pushes > 1 ? tr.zmp_peak_rms_run : m.zmp_peak_rms), 1e3 * m.min_zmp_margin, mi);
+  }
+  std::cout << "  -> " << a.out << "/summary.json, trial_*.csv, figure.svg\n";
+  for (const auto& tr : trials)
+    if (tr.fellOver()) return 1;
+  return 0;
+}
+
+}  // namespace
+
+Action addPush(CLI::App& app) {
+  auto args = std::make_shared<PushArgs>();
+  CLI::App* sub = app.add_subcommand("push", "The standing push-recovery experiment: metrics per controller");
+  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  sub->add_option("--out,-o", args->out, "output folder")->required();
+  sub->add_option("--controller", args->controller, "pd | qp | cic")->capture_default_str();
+  sub->add_flag("--compare", args->compare, "every controller from the same settled snapshot");
+  sub->add_option("--pushes", args->pushes, "number of impacts (repeated like the pendulum experiment)")->capture_default_str();
+  sub->add_option("--interval", args->interval, "time between impacts [s]")->capture_default_str();
+  sub->add_flag("--max-impulse", args->max_impulse, "bisect the largest impulse each controller recovers from");
+  sub->add_option("--settle", args->settle, "settling time before the snapshot [s]")->capture_default_str();
+  sub->add_option("--pre", args->pre, "time the controller runs before the push [s]")->capture_default_str();
+  sub->add_option("--window", args->window, "recovery window after the (last) push [s]")->capture_default_str();
+  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
+  sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
+  sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
+  sub->footer("Exit code: 0 all recovered, 1 a controller fell, 2 bad input, 3 integration failure.");
+  return [args] { return runPush(*args); };
+}
+
+namespace {
+const CommandRegistrar kRegister{"push", &addPush};
+}  // namespace
+
+}  // namespace bruce::app
