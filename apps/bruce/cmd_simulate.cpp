@@ -4,6 +4,7 @@
 #include "bruce/model/sim_config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "controllers.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -29,6 +30,7 @@ struct SimulateArgs {
   double duration = 0;
   bool rigid = false;
   bool no_push = false;
+  std::string controller;
 };
 
 double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
@@ -47,13 +49,13 @@ int runSimulate(const SimulateArgs& a) {
   if (a.duration > 0) cfg.duration = a.duration;
   if (a.rigid) cfg.rigid = true;
   if (a.no_push) cfg.push.enabled = false;
+  if (!a.controller.empty()) cfg.controller.type = a.controller;
 
   auto plant = model::makePlant(cfg);
   model::placeStanding(*plant, cfg);
   model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
   std::unique_ptr<Controller> controller;
-  if (cfg.controller.type == "pd")
-    controller = std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
+  if (cfg.controller.type != "none") controller = makeController(cfg.controller.type, cfg);
   sim.setController(controller.get());
   sim.start();
   const auto ws = std::chrono::steady_clock::now();
@@ -246,6 +248,7 @@ Action addSimulate(CLI::App& app) {
   sub->add_option("--duration", args->duration, "simulated time [s]");
   sub->add_flag("--rigid", args->rigid, "make every elastic joint rigid");
   sub->add_flag("--no-push", args->no_push, "no disturbance");
+  sub->add_option("--controller", args->controller, "pd | cic | qp | none, overriding the config's");
   sub->footer("Exit code: 0 stood, 1 fell, 2 bad input, 3 integration failure.");
   return [args] { return runSimulate(*args); };
 }

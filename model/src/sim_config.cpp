@@ -56,7 +56,7 @@ SimConfig loadSimConfig(const std::string& path) {
     m->finish();
   }
   if (auto m = root.optionalMap("controller")) {
-    c.controller.type = m->string("type", c.controller.type, {"pd", "none"});
+    c.controller.type = m->string("type", c.controller.type, {"pd", "cic", "qp", "none"});
     c.controller.kp = m->number("kp", c.controller.kp, 0.0, 1e4);
     c.controller.kd = m->number("kd", c.controller.kd, 0.0, 1e3);
     m->finish();

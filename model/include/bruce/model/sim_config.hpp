@@ -12,7 +12,7 @@
 namespace bruce::model {
 
 struct ControllerConfig {
-  std::string type = "pd";      ///< pd (more come with the controller issue)
+  std::string type = "pd";      ///< pd | cic | qp | none (cic and qp use their documented defaults)
   double kp = 60.0;             ///< pd: [N m/rad]
   double kd = 0.6;              ///< pd: [N m s/rad]
 };
