@@ -321,6 +321,7 @@ void Plant::observe(Observation& o) {
   SimTK::State& s = P.state;
   P.system.realize(s, SimTK::Stage::Velocity);
   o.t = s.getTime();
+  o.has_dynamics = false;  // observeDynamics() refreshes M, bias and J_dot u
   const SimTK::MobilizedBody& base = P.mobod(P.base);
   const SimTK::Transform& X = base.getBodyTransform(s);
   o.base_pos_W = toE(X.p());
