@@ -5,6 +5,7 @@
 #include "bruce/model/sim_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
                                                bruce::control::QpAlgorithm::DenseAul,
                                                bruce::control::QpAlgorithm::Bleic};
   const char* names[] = {"DENSE-IPM", "DENSE-AUL", "BLEIC"};
-  std::printf("%-10s %8s %10s %10s %10s %10s %8s %6s\n", "algorithm", "ticks", "median_us", "p90_us", "max_us",
+  std::printf("%-10s %8s %10s %10s %10s %10s %10s %8s %6s\n", "algorithm", "ticks", "median_us", "p90_us", "p99_us", "max_us",
               "iters/tick", "failed", "fell");
   for (int a = 0; a < 3; ++a) {
     try {
@@ -67,11 +68,45 @@ int main(int argc, char** argv) {
       std::vector<double> us = timed.us;
       std::sort(us.begin(), us.end());
       const bool fell = sim.observation().com_W.z() < z0 - 0.01 || qp.info().stopped;
-      std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(), us[us.size() / 2],
-                  us[us.size() * 9 / 10], us.back(), static_cast<double>(timed.iters) / static_cast<double>(us.size()),
+      std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(), us[us.size() / 2],
+                  us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(), static_cast<double>(timed.iters) / static_cast<double>(us.size()),
                   qp.info().failures, fell ? "yes" : "no");
     } catch (const std::exception& e) {
       std::printf("%-10s failed: %s\n", names[a], e.what());
+    }
+  }
+  // Motor-side damping of the spring rate, -d_m (theta_dot - q_dot): RMS spring rate over the
+  // second after the push, peak horizontal CoM error, and whether it fell (BLEIC).
+  std::printf("\n%-8s %14s %12s %6s %10s\n", "d_m", "rms_rate_rad/s", "peak_mm", "fell", "saturated");
+  for (const double dm : {0.0, 0.05, 0.1, 0.2, 0.3, 0.6, 1.0}) {
+    try {
+      bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
+      auto plant = bruce::model::makePlant(cfg);
+      bruce::model::placeStanding(*plant, cfg);
+      bruce::model::Simulation sim(*plant, cfg.integrator);
+      bruce::control::QpBalanceOptions opt;
+      opt.motor_damping = dm;
+      bruce::control::QpBalance qp(opt);
+      sim.setController(&qp);
+      sim.settle(cfg.settle, cfg.settle_damping);
+      const Eigen::Vector3d c0 = sim.observation().com_W;
+      const double t_push = plant->push().start;
+      double ss = 0, peak = 0;
+      long n = 0;
+      sim.runUntil(t_push + 1.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+        peak = std::max(peak, (o.com_W - c0).head<2>().norm());
+        if (o.t < t_push) return;
+        for (Eigen::Index i = 0; i < o.motor_vel.size(); ++i) {
+          const double r = o.motor_vel[i] - o.joint_vel[o.actuator_joint[i]];
+          ss += r * r;
+          ++n;
+        }
+      });
+      const bool fell = sim.observation().com_W.z() < c0.z() - 0.01 || qp.info().stopped;
+      std::printf("%-8.2f %14.4f %12.2f %6s %10ld\n", dm, std::sqrt(ss / static_cast<double>(n)), 1e3 * peak,
+                  fell ? "yes" : "no", sim.counters().saturated_ticks);
+    } catch (const std::exception& e) {
+      std::printf("%-8.2f failed: %s\n", dm, e.what());
     }
   }
   return 0;

@@ -186,47 +186,53 @@ TEST(Qp, ControlStepTime) {
 }
 
 TEST(Qp, AlgorithmsAgreeOnTheSameProblem) {
-  // DENSE-IPM (tight) as the reference solution; the active-set BLEIC (the default) and DENSE-AUL must give the
-  // same torques on the observations of a pushed run (the torques are what reaches the robot).
+  // DENSE-IPM (tight) as the reference solution; the active-set BLEIC (the default) and DENSE-AUL
+  // must give the same torques on the observations of a pushed run (the torques are what reaches
+  // the robot), with the manufacturer's limits and with limits that bind (mu 0.03, fz <= 12 N).
   using bruce::control::QpAlgorithm;
-  QpStanding s(true);
-  bruce::control::QpBalanceOptions ref_opt, b_opt, a_opt;
-  ref_opt.algorithm = QpAlgorithm::DenseIpm;
-  ref_opt.eps = 1e-10;
-  b_opt.algorithm = QpAlgorithm::Bleic;
-  a_opt.algorithm = QpAlgorithm::DenseAul;
-  bruce::control::QpBalance ref(ref_opt), bleic(b_opt), aul(a_opt);
-  const int na = static_cast<int>(s.sim->observation().actuator_u.size());
-  Eigen::VectorXd t_ref(na), t_b(na), t_a(na);
-  bool first = true;
-  double worst_b = 0, worst_a = 0, worst_bx = 0, worst_ax = 0, worst_bres = 0, worst_ares = 0, tau_scale = 0;
-  s.sim->runUntil(s.plant->push().start + 0.5, [&](const bruce::Observation&, const Eigen::VectorXd&) {
-    if (s.sim->tick() % 10) return;
-    bruce::Observation o = s.plant->makeObservation();
-    s.plant->observeDynamics(o);
-    if (first) {
-      ref.reset(o);
-      bleic.reset(o);
-      aul.reset(o);
-      first = false;
-    }
-    ref.compute(o, t_ref);
-    bleic.compute(o, t_b);
-    aul.compute(o, t_a);
-    ASSERT_TRUE(ref.info().solved && bleic.info().solved && aul.info().solved);
-    tau_scale = std::max(tau_scale, t_ref.cwiseAbs().maxCoeff());
-    worst_b = std::max(worst_b, (t_b - t_ref).cwiseAbs().maxCoeff());
-    worst_a = std::max(worst_a, (t_a - t_ref).cwiseAbs().maxCoeff());
-    worst_bx = std::max(worst_bx, (bleic.solution() - ref.solution()).cwiseAbs().maxCoeff());
-    worst_ax = std::max(worst_ax, (aul.solution() - ref.solution()).cwiseAbs().maxCoeff());
-    worst_bres = std::max(worst_bres, bleic.info().base_residual);
-    worst_ares = std::max(worst_ares, aul.info().base_residual);
-  });
-  std::printf("vs DENSE-IPM(1e-10), max |tau| %.3f N m: BLEIC |dtau| %.2e N m |dx| %.2e base res %.2e; "
-              "DENSE-AUL |dtau| %.2e N m |dx| %.2e base res %.2e\n",
-              tau_scale, worst_b, worst_bx, worst_bres, worst_a, worst_ax, worst_ares);
-  EXPECT_LT(worst_b, 1e-3 * tau_scale);
-  EXPECT_LT(worst_a, 1e-3 * tau_scale);
+  for (const bool tight_limits : {false, true}) {
+    QpStanding s(true);
+    bruce::control::QpBalanceOptions ref_opt, b_opt, a_opt;
+    ref_opt.algorithm = QpAlgorithm::DenseIpm;
+    ref_opt.eps = 1e-10;
+    b_opt.algorithm = QpAlgorithm::Bleic;
+    a_opt.algorithm = QpAlgorithm::DenseAul;
+    if (tight_limits)
+      for (auto* p : {&ref_opt, &b_opt, &a_opt}) {
+        p->mu = 0.03;
+        p->fz_max = 12.0;
+      }
+    bruce::control::QpBalance ref(ref_opt), bleic(b_opt), aul(a_opt);
+    const int na = static_cast<int>(s.sim->observation().actuator_u.size());
+    Eigen::VectorXd t_ref(na), t_b(na), t_a(na);
+    bool first = true;
+    double worst_b = 0, worst_a = 0, worst_bres = 0, worst_ares = 0, tau_scale = 0;
+    s.sim->runUntil(s.plant->push().start + 0.5, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+      if (s.sim->tick() % 10) return;
+      bruce::Observation o = s.plant->makeObservation();
+      s.plant->observeDynamics(o);
+      if (first) {
+        ref.reset(o);
+        bleic.reset(o);
+        aul.reset(o);
+        first = false;
+      }
+      ref.compute(o, t_ref);
+      bleic.compute(o, t_b);
+      aul.compute(o, t_a);
+      ASSERT_TRUE(ref.info().solved && bleic.info().solved && aul.info().solved);
+      tau_scale = std::max(tau_scale, t_ref.cwiseAbs().maxCoeff());
+      worst_b = std::max(worst_b, (t_b - t_ref).cwiseAbs().maxCoeff());
+      worst_a = std::max(worst_a, (t_a - t_ref).cwiseAbs().maxCoeff());
+      worst_bres = std::max(worst_bres, bleic.info().base_residual);
+      worst_ares = std::max(worst_ares, aul.info().base_residual);
+    });
+    std::printf("%s limits, vs DENSE-IPM(1e-10), max |tau| %.3f N m: BLEIC |dtau| %.2e N m, base res %.2e N; "
+                "DENSE-AUL |dtau| %.2e N m, base res %.2e N\n",
+                tight_limits ? "binding" : "nominal", tau_scale, worst_b, worst_bres, worst_a, worst_ares);
+    EXPECT_LT(worst_b, 1e-3 * tau_scale);
+    EXPECT_LT(worst_a, 1e-3 * tau_scale);
+  }
 }
 
 TEST(Qp, MotorDampingQuietsTheSpringMode) {
@@ -259,4 +265,39 @@ TEST(Qp, MotorDampingQuietsTheSpringMode) {
   }
   EXPECT_FALSE(fell[1]);
   EXPECT_LT(rms[1], rms[0]);
+}
+
+TEST(Qp, ConstraintsHoldWhenTheyAreActive) {
+  // With the manufacturer's mu = 0.5 and 1..100 N the standing robot never touches a limit. Here
+  // mu = 0.03 and fz <= 12 N (m g / 4 = 10.9 N) so the pushed robot's QP runs against the
+  // pyramid and the upper bound; every solution must still be feasible.
+  bruce::control::QpBalanceOptions opt;
+  opt.mu = 0.03;
+  opt.fz_max = 12.0;
+  QpStanding s(true, opt);
+  Audit a;
+  long fric_active = 0, fz_active = 0;
+  const int nv = 6 + static_cast<int>(s.sim->observation().actuator_u.size());
+  s.sim->runUntil(s.plant->push().start + 1.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+    a.add(s.qp, o);
+    if (!s.qp.info().solved && a.failed < 5)
+      std::printf("t %.3f termination %d iterations %d stance %d%d%d%d stopped %d tilt %.3f\n", o.t, s.qp.info().termination,
+                  s.qp.info().iterations, s.qp.info().stance[0], s.qp.info().stance[1], s.qp.info().stance[2],
+                  s.qp.info().stance[3], s.qp.info().stopped, tilt(o));
+    const Eigen::VectorXd& x = s.qp.solution();
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d F = x.segment<3>(nv + 3 * k);
+      fric_active += opt.mu * F.z() - std::max(std::abs(F.x()), std::abs(F.y())) < 1e-6;
+      fz_active += opt.fz_max - F.z() < 1e-6;
+    }
+  });
+  std::printf("active: pyramid %ld point-ticks, fz_max %ld point-ticks of %ld; friction viol %.2e N, bound viol "
+              "%.2e N, base rel %.2e, failed %ld\n",
+              fric_active, fz_active, 4 * a.ticks, a.friction, a.bounds, a.base_rel, a.failed);
+  EXPECT_GT(fric_active, 10);
+  EXPECT_GT(fz_active, 10);
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_LT(a.friction, kForceTol);
+  EXPECT_LT(a.bounds, kForceTol);
+  EXPECT_LT(a.base_rel, kBaseTol);
 }

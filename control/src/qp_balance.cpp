@@ -234,13 +234,18 @@ bool QpBalance::assemble(const Observation& o) noexcept {
       for (int d = 0; d < 3; ++d) I.C(i, nv + 3 * k + d) = -o.contact_jacobian[static_cast<std::size_t>(k)](d, i);
     I.C(i, nx) = -o.bias[i];
   }
+  // A point out of stance has F fixed to 0 by its bounds; its pyramid rows get the slack rhs 1 N
+  // (instead of 0 <= 0, which BLEIC's active-set phase reported as inconsistent constraints).
   for (int k = 0; k < kNumContacts; ++k) {
     const int f = nv + 3 * k, row = Impl::kNeq + 4 * k;
+    const double rhs = info.stance[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
     for (int s = 0; s < 2; ++s) {           // x then y
       I.C(row + 2 * s, f + s) = 1.0;        //  F_s - mu F_z <= 0
       I.C(row + 2 * s, f + 2) = -opt_.mu;
+      I.C(row + 2 * s, nx) = rhs;
       I.C(row + 2 * s + 1, f + s) = -1.0;   // -F_s - mu F_z <= 0
       I.C(row + 2 * s + 1, f + 2) = -opt_.mu;
+      I.C(row + 2 * s + 1, nx) = rhs;
     }
   }
   const double inf = std::numeric_limits<double>::infinity();
