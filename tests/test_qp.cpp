@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 using namespace bruce::model;
 
@@ -102,9 +104,11 @@ TEST(Qp, RecoversTheDefaultPush) {
   EXPECT_NEAR(push.impulse().norm(), 0.2, 1e-12);
   Audit a;
   double peak = 0, worst_tilt = 0, t_peak = 0;
+  std::vector<std::pair<double, double>> err;  // (t after the push, |c_xy - c0_xy|)
   s.sim->runUntil(push.start + 4.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
     a.add(s.qp, o);
     const double e = (o.com_W - c0).head<2>().norm();
+    err.emplace_back(o.t - push.start, e);
     if (e > peak) {
       peak = e;
       t_peak = o.t - push.start;
@@ -113,6 +117,11 @@ TEST(Qp, RecoversTheDefaultPush) {
   });
   const bruce::Observation& end = s.sim->observation();
   const double e_end = (end.com_W - c0).head<2>().norm();
+  // THEORY.md 6: e_ss = the error at the end; settling = last t with |e - e_ss| > 5 % of |e_peak - e_ss|.
+  double t_settle = 0;
+  for (const auto& [t, e] : err)
+    if (std::abs(e - e_end) > 0.05 * std::abs(peak - e_end)) t_settle = t;
+  std::printf("push: settling time (5 %%) %.3f s\n", t_settle);
   std::printf("push: peak CoM error %.2f mm at %.3f s after the push, end error %.3f mm, worst tilt %.4f rad, "
               "failed %ld, stance lost %ld point-ticks, friction viol %.2e N, bound viol %.2e N, base rel %.2e, "
               "saturated ticks %ld\n",

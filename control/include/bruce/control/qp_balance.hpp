@@ -19,9 +19,12 @@
 // Torques: tau_j = M_j,x u_dot + bias_j - sum_k J_k,j^T F_k for the leg joints, sent to the motors
 // with a motor-side damping of the spring rate, - d_m (theta_dot - q_dot) (docs/qp.md).
 //
-// Solved with ALGLIB's minqp (DENSE-IPM by default), warm-started from the previous solution.
-// ALGLIB stays behind a pimpl. The ALGLIB calls allocate inside compute() (measured in
-// tests/test_qp_alloc.cpp and docs/qp.md): this controller does not yet meet the hardware rule.
+// Solved with ALGLIB's minqp (BLEIC active set by default, warm-started from the previous
+// solution; DENSE-IPM and DENSE-AUL selectable). ALGLIB stays behind a pimpl and its exceptions
+// are caught inside compute() (a failed solve holds the previous torques). The assembly is
+// allocation-free, but ALGLIB's minqpoptimize() allocates on every call (31 times per step for
+// BLEIC, measured in tests/test_qp_alloc.cpp and docs/qp.md): this controller does not yet meet
+// the hardware rule; docs/qp.md proposes the preallocated solver that would.
 //
 // Example:
 //   bruce::control::QpBalance qp;      // the manufacturer's gains
