@@ -316,7 +316,10 @@ void QpBalance::compute(const Observation& o, Eigen::Ref<Eigen::VectorXd> tau) n
   I.have_x = true;
 
   // Checks of the returned solution -----------------------------------------------------------
-  info.base_residual = (I.C.leftCols(nx).topRows<Impl::kNeq>() * I.x - I.C.col(nx).head<Impl::kNeq>()).cwiseAbs().maxCoeff();
+  Eigen::Matrix<double, Impl::kNeq, 1> res;
+  res.noalias() = I.C.topLeftCorner(Impl::kNeq, nx) * I.x;
+  res -= I.C.col(nx).head<Impl::kNeq>();
+  info.base_residual = res.cwiseAbs().maxCoeff();
   info.friction_violation = 0;
   info.bound_violation = 0;
   for (int k = 0; k < kNumContacts; ++k) {
