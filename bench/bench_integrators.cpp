@@ -113,34 +113,12 @@ std::string utcNow() {
 // ---------------------------------------------------------------------------------------------
 // Counters
 // ---------------------------------------------------------------------------------------------
-SimulationCounters minus(const SimulationCounters& a, const SimulationCounters& b) {
-  SimulationCounters c;
-  c.ticks = a.ticks - b.ticks;
-  c.steps = a.steps - b.steps;
-  c.rhs_evals = a.rhs_evals - b.rhs_evals;
-  c.rhs_evals_jacobian = a.rhs_evals_jacobian - b.rhs_evals_jacobian;
-  c.jacobian_evals = a.jacobian_evals - b.jacobian_evals;
-  c.linear_setups = a.linear_setups - b.linear_setups;
-  c.newton_iterations = a.newton_iterations - b.newton_iterations;
-  c.newton_failures = a.newton_failures - b.newton_failures;
-  c.error_test_failures = a.error_test_failures - b.error_test_failures;
-  c.reinits = a.reinits - b.reinits;
-  c.saturated_ticks = a.saturated_ticks - b.saturated_ticks;
-  return c;
-}
+SimulationCounters minus(const SimulationCounters& a, const SimulationCounters& b) { return a.since(b); }
 
 nlohmann::json toJson(const SimulationCounters& c) {
-  return {{"ticks", c.ticks},
-          {"steps", c.steps},
-          {"rhs_evals", c.rhs_evals},
-          {"rhs_evals_jacobian", c.rhs_evals_jacobian},
-          {"jacobian_evals", c.jacobian_evals},
-          {"linear_setups", c.linear_setups},
-          {"newton_iterations", c.newton_iterations},
-          {"newton_failures", c.newton_failures},
-          {"error_test_failures", c.error_test_failures},
-          {"reinits", c.reinits},
-          {"saturated_ticks", c.saturated_ticks}};
+  nlohmann::json j;
+  c.forEach([&](const char* name, long v) { j[name] = v; });
+  return j;
 }
 
 // ---------------------------------------------------------------------------------------------

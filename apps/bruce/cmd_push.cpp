@@ -115,9 +115,7 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
     tr.zmp_rms_run = control::rms(after);
     tr.zmp_peak_rms_run = control::meanPeakRms(after, 1000, 10);
   }
-  const model::SimulationCounters c = sim.counters();
-  tr.counters = {{"ticks", c.ticks}, {"steps", c.steps}, {"rhs_evals", c.rhs_evals},
-                 {"jacobian_evals", c.jacobian_evals}, {"saturated_ticks", c.saturated_ticks}};
+  tr.counters = countersJson(sim.counters());
   if (auto* cic = dynamic_cast<control::CicController*>(ctrl.get())) {
     tr.counters["cic_steps"] = cic->counters().steps;
     tr.counters["cic_pulling_steps"] = cic->counters().pulling_steps;

@@ -147,18 +147,8 @@ int runSimulate(const SimulateArgs& a) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   if (tty) std::cerr << "\n";
   const Observation& of = sim.observation();
-  model::SimulationCounters c = sim.counters();
   // Counters of the recorded run only (settling is reported apart).
-  c.ticks -= c_settle.ticks;
-  c.steps -= c_settle.steps;
-  c.rhs_evals -= c_settle.rhs_evals;
-  c.rhs_evals_jacobian -= c_settle.rhs_evals_jacobian;
-  c.jacobian_evals -= c_settle.jacobian_evals;
-  c.linear_setups -= c_settle.linear_setups;
-  c.newton_iterations -= c_settle.newton_iterations;
-  c.newton_failures -= c_settle.newton_failures;
-  c.error_test_failures -= c_settle.error_test_failures;
-  c.saturated_ticks -= c_settle.saturated_ticks;
+  const model::SimulationCounters c = sim.counters().since(c_settle);
   const double run_time = cfg.duration - cfg.settle;
 
   nlohmann::json j;
@@ -191,17 +181,7 @@ int runSimulate(const SimulateArgs& a) {
                    {"duration", cfg.push.duration},
                    {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
                    {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}};
-  j["counters"] = {{"ticks", c.ticks},
-                   {"steps", c.steps},
-                   {"rhs_evals", c.rhs_evals},
-                   {"rhs_evals_jacobian", c.rhs_evals_jacobian},
-                   {"jacobian_evals", c.jacobian_evals},
-                   {"linear_setups", c.linear_setups},
-                   {"newton_iterations", c.newton_iterations},
-                   {"newton_failures", c.newton_failures},
-                   {"error_test_failures", c.error_test_failures},
-                   {"reinits", c.reinits},
-                   {"saturated_ticks", c.saturated_ticks}};
+  j["counters"] = countersJson(c);
   j["metrics"] = {{"fell", fell},
                   {"fell_time", fell_time},
                   {"max_tilt_rad", max_tilt},

@@ -14,4 +14,12 @@ std::string fileFingerprint(const std::string& path);
 /// Whether stderr is a terminal (progress is shown only then).
 bool stderrIsTerminal();
 
+/// {"ticks": ..., "steps": ..., ...} from any counters struct with forEach(name, value).
+template <class Counters>
+nlohmann::json countersJson(const Counters& c) {
+  nlohmann::json j;
+  c.forEach([&](const char* name, long v) { j[name] = v; });
+  return j;
+}
+
 }  // namespace bruce::app

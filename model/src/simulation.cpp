@@ -56,7 +56,7 @@ struct Simulation::Impl {
   Observation obs;
   Eigen::VectorXd tau, y;
   SimulationCounters base_counters;  // saturations, ticks
-  SimulationCounters accumulated;    // integrator counters of earlier (re)starts
+  ode::CvodeCounters accumulated;    // CVODE counters of earlier re-initialisations
   // CVODE
   std::unique_ptr<PlantOde> ode;
   std::unique_ptr<ode::CvodeSolver> cvode;
@@ -87,15 +87,7 @@ struct Simulation::Impl {
         cvode = std::make_unique<ode::CvodeSolver>(*ode, co);
       }
       // CVODE's counters restart with CVodeReInit: keep the totals.
-      const ode::CvodeCounters cc = cvode->counters();
-      accumulated.steps += cc.steps;
-      accumulated.rhs_evals += cc.rhs_evals;
-      accumulated.rhs_evals_jacobian += cc.rhs_evals_jacobian;
-      accumulated.jacobian_evals += cc.jacobian_evals;
-      accumulated.linear_setups += cc.linear_setups;
-      accumulated.newton_iterations += cc.newton_iterations;
-      accumulated.newton_failures += cc.newton_failures;
-      accumulated.error_test_failures += cc.error_test_failures;
+      accumulated += cvode->counters();
       cvode->reset(t, y.data());
     } else {
       auto& P = plant.impl();
@@ -256,17 +248,18 @@ SimulationCounters Simulation::counters() const {
   const Impl& I = *impl_;
   SimulationCounters c = I.base_counters;
   if (I.cvode) {
-    const ode::CvodeCounters cc = I.cvode->counters();
-    const SimulationCounters& a = I.accumulated;
-    c.steps = a.steps + cc.steps;
-    c.rhs_evals = a.rhs_evals + cc.rhs_evals;
-    c.rhs_evals_jacobian = a.rhs_evals_jacobian + cc.rhs_evals_jacobian;
-    c.jacobian_evals = a.jacobian_evals + cc.jacobian_evals;
-    c.linear_setups = a.linear_setups + cc.linear_setups;
-    c.newton_iterations = a.newton_iterations + cc.newton_iterations;
-    c.newton_failures = a.newton_failures + cc.newton_failures;
-    c.error_test_failures = a.error_test_failures + cc.error_test_failures;
-    c.reinits = cc.reinits;
+    const ode::CvodeCounters now = I.cvode->counters();
+    ode::CvodeCounters cc = I.accumulated;
+    cc += now;
+    c.steps = cc.steps;
+    c.rhs_evals = cc.rhs_evals;
+    c.rhs_evals_jacobian = cc.rhs_evals_jacobian;
+    c.jacobian_evals = cc.jacobian_evals;
+    c.linear_setups = cc.linear_setups;
+    c.newton_iterations = cc.newton_iterations;
+    c.newton_failures = cc.newton_failures;
+    c.error_test_failures = cc.error_test_failures;
+    c.reinits = now.reinits;
   } else if (I.integ) {
     c.steps = I.prev_steps + I.integ->getNumStepsTaken();
     c.rhs_evals = I.prev_real + I.integ->getNumRealizations();

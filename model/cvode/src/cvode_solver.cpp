@@ -264,15 +264,11 @@ CvodeCounters CvodeSolver::counters() const {
   CVodeGetNumErrTestFails(m, &c.error_test_failures);
   CVodeGetLastOrder(m, &c.last_order);
   CVodeGetLastStep(m, &c.last_step);
-  const CvodeCounters& k = impl_->carried;
-  c.steps += k.steps;
-  c.rhs_evals += k.rhs_evals;
-  c.rhs_evals_jacobian += k.rhs_evals_jacobian;
-  c.jacobian_evals += k.jacobian_evals;
-  c.linear_setups += k.linear_setups;
-  c.newton_iterations += k.newton_iterations;
-  c.newton_failures += k.newton_failures;
-  c.error_test_failures += k.error_test_failures;
+  CvodeCounters k = impl_->carried;  // carried totals; last order/step are this run's
+  k.reinits = k.schur_setups = k.restarts = 0;
+  k.last_order = c.last_order;
+  k.last_step = c.last_step;
+  c += k;
   c.reinits = impl_->reinits;
   c.restarts = impl_->restarts;
   if (impl_->opt.eigen_lu && impl_->LS) c.schur_setups = static_cast<EigenLu*>(impl_->LS->content)->schur_setups;

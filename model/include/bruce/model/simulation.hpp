@@ -62,7 +62,34 @@ struct SimulationCounters {
   long error_test_failures = 0;
   long reinits = 0;
   long saturated_ticks = 0;      ///< ticks where a motor torque hit its limit
+
+  /// Calls f(name, value) for every counter (one place for reports and arithmetic).
+  template <class F>
+  void forEach(F&& f) const {
+    f("ticks", ticks);
+    f("steps", steps);
+    f("rhs_evals", rhs_evals);
+    f("rhs_evals_jacobian", rhs_evals_jacobian);
+    f("jacobian_evals", jacobian_evals);
+    f("linear_setups", linear_setups);
+    f("newton_iterations", newton_iterations);
+    f("newton_failures", newton_failures);
+    f("error_test_failures", error_test_failures);
+    f("reinits", reinits);
+    f("saturated_ticks", saturated_ticks);
+  }
+  /// Counters accumulated since `before` (field by field).
+  SimulationCounters since(const SimulationCounters& before) const {
+    SimulationCounters d = *this;
+    long* out = &d.ticks;
+    const long* b = &before.ticks;
+    for (int i = 0; i < kFields; ++i) out[i] -= b[i];
+    return d;
+  }
+  static constexpr int kFields = 11;
 };
+static_assert(sizeof(SimulationCounters) == SimulationCounters::kFields * sizeof(long),
+              "SimulationCounters: since() walks the fields as an array of long");
 
 /// Everything needed to restart a run exactly: the restored run repeats, bit for bit, the run
 /// that continued after snapshot() (taking a snapshot restarts the integrator at that tick).

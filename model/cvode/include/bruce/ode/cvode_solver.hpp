@@ -82,6 +82,23 @@ struct BRUCE_ODE_API CvodeCounters {
   long restarts = 0;            ///< restartAt() calls that kept the counters
   int last_order = 0;
   double last_step = 0.0;
+  /// Adds the event counts of o (steps ... restarts); last_order and last_step are o's.
+  CvodeCounters& operator+=(const CvodeCounters& o) {
+    steps += o.steps;
+    rhs_evals += o.rhs_evals;
+    rhs_evals_jacobian += o.rhs_evals_jacobian;
+    jacobian_evals += o.jacobian_evals;
+    linear_setups += o.linear_setups;
+    newton_iterations += o.newton_iterations;
+    newton_failures += o.newton_failures;
+    error_test_failures += o.error_test_failures;
+    reinits += o.reinits;
+    schur_setups += o.schur_setups;
+    restarts += o.restarts;
+    last_order = o.last_order;
+    last_step = o.last_step;
+    return *this;
+  }
 };
 
 class BRUCE_ODE_API CvodeSolver {
