@@ -38,6 +38,7 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
   do {
     if (!std::getline(in, line)) throw InputError(path, "", "is empty (no header line)");
     ++lineno;
+    if (!line.empty() && line[0] == '#') t.comments.push_back(line.substr(1));
   } while (line.empty() || line[0] == '#');
   for (const std::string& h : splitCsv(line)) {
     const auto a = h.find('['), b = h.rfind(']');

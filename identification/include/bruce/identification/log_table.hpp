@@ -16,6 +16,7 @@ struct LogTable {
   std::vector<std::string> names;   ///< column names without units
   std::vector<std::string> units;   ///< units as written in the header
   Eigen::MatrixXd data;             ///< rows x columns
+  std::vector<std::string> comments;  ///< '#' lines before the header, without the '#'
   int column(const std::string& name) const;  ///< -1 if absent
 };
 

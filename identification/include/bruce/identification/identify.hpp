@@ -1,0 +1,98 @@
+#pragma once
+// Joint stiffness and damping from recorded logs (`bruce identify`, docs/identification.md).
+//
+// Per elastic joint, an output-error fit of the motor side
+//   J theta_dd + D theta_d + F_c tanh(theta_d / v_s) + K (theta - q - delta) = tau_m
+// driven by the measured link angle q(t) (Hermite-interpolated with dq) and the motor torque
+// tau_m(t) (zero-order hold), predicting theta and theta_dot. Multiple shooting: the fitted part
+// of every log is cut into segments, each with its own initial state (theta, theta_dot); a
+// continuity residual ties each segment's end to the next one's start. Parameters are scaled by
+// their nominal values; K, D, J > 0 and F_c >= 0 are bounds. Residuals are normalised by the
+// noise level of each channel (re-estimated after a first pass) and passed through a Huber
+// function per sample (robust loss). Derivatives: Ceres automatic differentiation through the
+// RK4 integrator of motor_model.hpp.
+//
+// On-board filter: the motor columns are y_k = (1 - a) y_{k-1} + a x_k of the raw signal x. The
+// measurement model is y = F(x_model) + F(noise); with white raw noise the exact whitened
+// residual is F^-1(y) - x_model, so the fit applies F^-1 (x_k = (y_k - (1 - a) y_{k-1}) / a) to
+// the measured theta, theta_dot and to tau (the input), and compares with the raw model output.
+// `use_filter = false` is the ablation that takes the filtered columns as raw.
+//
+// Uncertainty: the Fisher information of the five joint parameters with the segment states
+// marginalised (Schur complement of J^T J) goes through ceres::Covariance (DENSE_SVD); a
+// parameter whose standard deviation exceeds `max_relative_sigma` of its scale, or that lies in
+// the numerical null space, is reported as not identifiable.
+//
+// Example:
+//   std::vector<MotorLog> logs{readMotorLog("data/logs/hanging_multisine.csv")};
+//   IdentifyResult r = identify(logs, model::loadPlantParams("data/bruce/plant.yaml"), {});
+#include "bruce/identification/motor_log.hpp"
+#include "bruce/model/plant_params.hpp"
+
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace bruce::identification {
+
+struct IdentifyOptions {
+  double segment = 0.25;            ///< multiple-shooting segment length [s]
+  double holdout = 0.15;            ///< fraction of each log held out at its end (NRMSE)
+  int substeps = 2;                 ///< RK4 steps per sample period
+  double v_s = 0.05;                ///< smooth-sign velocity of the Coulomb term [rad/s]
+  bool use_filter = true;           ///< false: ignore the on-board filter (ablation)
+  double huber = 3.0;               ///< Huber threshold in noise standard deviations; 0 = none
+  double continuity_weight = 3.0;   ///< continuity residual std = channel noise std / weight
+  int max_iterations = 50;
+  int threads = 2;                  ///< Ceres threads for residual evaluation
+  bool two_pass = true;             ///< re-estimate the noise levels and solve again
+  double max_relative_sigma = 0.25; ///< sigma / scale above which a parameter is not identifiable
+  double friction_scale = 0.05;     ///< [N m] scale of F_c (and its starting value = 0)
+  double offset_scale = 0.01;       ///< [rad] scale of delta
+  std::vector<std::string> joints;  ///< only these joints (empty: every joint in the logs)
+};
+
+struct ParamEstimate {
+  std::string name;          ///< stiffness, motor_damping, motor_inertia, coulomb_friction, spring_offset
+  std::string unit;
+  double value = 0;
+  double sigma = 0;          ///< standard deviation (valid when identifiable)
+  bool identifiable = false;
+};
+
+struct JointResult {
+  std::string joint;
+  bool fitted = false;
+  std::string message;                   ///< why not fitted / not identifiable
+  std::array<ParamEstimate, 5> params;   ///< K, D, J, F_c, delta
+  Eigen::Matrix<double, 5, 5> correlation = Eigen::Matrix<double, 5, 5>::Identity();
+  double condition_number = 0;           ///< of the correlation matrix (identifiable subset)
+  bool covariance_ok = false;            ///< ceres::Covariance::Compute succeeded on all five
+  double sigma_theta = 0, sigma_dtheta = 0;   ///< estimated raw noise std [rad, rad/s]
+  double nrmse_deflection = 0;           ///< held-out NRMSE of theta - q (free-run model)
+  double nrmse_rate = 0;                 ///< held-out NRMSE of theta_dot
+  double holdout_seconds = 0;
+  int iterations = 0;
+  double final_cost = 0;
+  int segments = 0;
+  long samples = 0;
+  double wall_time = 0;                  ///< [s]
+};
+
+struct IdentifyResult {
+  std::vector<JointResult> joints;
+  double wall_time = 0;
+};
+
+/// Identify every joint with link-side columns. The nominal plant gives the starting values'
+/// fallback and the scales. progress(done, total, joint) after each joint (may be empty).
+IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantParams& nominal,
+                        const IdentifyOptions& options = {},
+                        const std::function<void(int, int, const std::string&)>& progress = {});
+
+/// The nominal plant with every identifiable stiffness, motor damping and motor inertia replaced.
+model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result);
+
+}  // namespace bruce::identification

@@ -1,0 +1,491 @@
+#include "bruce/identification/identify.hpp"
+
+#include "bruce/common/error.hpp"
+#include "bruce/identification/motor_model.hpp"
+
+#include <ceres/ceres.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+namespace bruce::identification {
+
+namespace {
+
+constexpr int kNp = 5;  // K, D, J, F_c, delta
+
+/// One log's signals for one joint, as the fit uses them (raw: inverse-filtered when asked).
+struct Series {
+  std::vector<double> th, w, tau, q, dq;
+  double h = 1e-3;
+  long fit_end = 0;  ///< samples [0, fit_end) fit, [fit_end, size) held out
+  long size() const { return static_cast<long>(th.size()); }
+};
+
+struct Weights {
+  double s_th = 1e-4, s_w = 0.05;   // channel noise std
+  double huber = 3.0;
+  double cont = 3.0;
+  double v_s = 0.05;
+  int substeps = 1;
+  std::array<double, kNp> scale{};
+};
+
+inline bool finite(double v) { return std::isfinite(v); }
+template <typename T, int N>
+bool finite(const ceres::Jet<T, N>& v) {
+  return std::isfinite(v.a);
+}
+
+template <typename T>
+MotorParams<T> unscale(const T* p, const std::array<double, kNp>& s) {
+  return MotorParams<T>{p[0] * s[0], p[1] * s[1], p[2] * s[2], p[3] * s[3], p[4] * s[4]};
+}
+
+template <typename T>
+T huberTransform(const T& r, double c) {
+  if (c <= 0) return r;
+  const T ar = r < T(0) ? T(-r) : r;
+  if (ar <= T(c)) return r;
+  using std::sqrt;
+  const T v = sqrt(2.0 * c * ar - c * c);
+  return r < T(0) ? T(-v) : v;
+}
+
+/// Residuals of one segment [s, s + n): theta and theta_dot at every sample, plus (when a next
+/// segment exists) the continuity defect to its initial state.
+struct SegmentCost {
+  const Series* d;
+  const Weights* wt;
+  long s, n;
+
+  template <typename T>
+  bool run(const T* p, const T* x0, T* r) const {
+    const MotorParams<T> mp = unscale(p, wt->scale);
+    std::array<T, 2> x{x0[0], x0[1]};
+    for (long k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(s + k);
+      r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
+      r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
+      rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
+      if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
+    }
+    r[2 * n] = x[0];  // the state at sample s + n (the next segment's first)
+    r[2 * n + 1] = x[1];
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* p, const T* x0, const T* x1, T* r) const {
+    if (!run(p, x0, r)) return false;
+    r[2 * n] = (r[2 * n] - x1[0]) * (wt->cont / wt->s_th);
+    r[2 * n + 1] = (r[2 * n + 1] - x1[1]) * (wt->cont / wt->s_w);
+    return true;
+  }
+};
+
+/// The last segment of a log: no continuity residual.
+struct LastSegmentCost {
+  const Series* d;
+  const Weights* wt;
+  long s, n;
+  template <typename T>
+  bool operator()(const T* p, const T* x0, T* r) const {
+    const MotorParams<T> mp = unscale(p, wt->scale);
+    std::array<T, 2> x{x0[0], x0[1]};
+    for (long k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(s + k);
+      r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
+      r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
+      if (k + 1 < n) rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
+      if (!finite(x[0]) || !finite(x[1])) return false;
+    }
+    return true;
+  }
+};
+
+Series prepare(const MotorLog& log, const JointSeries& j, const IdentifyOptions& o) {
+  Series s;
+  s.h = log.dt;
+  const long n = static_cast<long>(j.theta.size());
+  const double a = log.filter_alpha;
+  const bool inv = o.use_filter && a < 1.0;
+  // Inverse filter: x_k = (y_k - (1 - a) y_{k-1}) / a, defined from the second sample on.
+  const long first = inv ? 1 : 0;
+  for (long k = first; k < n; ++k) {
+    auto raw = [&](const Eigen::VectorXd& y) { return inv ? (y[k] - (1 - a) * y[k - 1]) / a : y[k]; };
+    s.th.push_back(raw(j.theta));
+    s.w.push_back(raw(j.dtheta));
+    s.tau.push_back(raw(j.tau));
+    s.q.push_back(j.q[k]);
+    s.dq.push_back(j.dq[k]);
+  }
+  const long m = s.size();
+  s.fit_end = std::max<long>(2, static_cast<long>(std::lround((1.0 - o.holdout) * static_cast<double>(m))));
+  if (o.holdout <= 0) s.fit_end = m;
+  return s;
+}
+
+/// Equation-error least squares for a starting point: tau = J a + D w + F_c s(w) + K (th - q) + c.
+bool equationError(const std::vector<Series>& ss, double v_s, std::array<double, kNp>& out) {
+  Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 1> b = Eigen::Matrix<double, 5, 1>::Zero();
+  for (const Series& s : ss)
+    for (long k = 1; k + 1 < s.fit_end; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      Eigen::Matrix<double, 5, 1> phi;
+      phi << (s.w[u + 1] - s.w[u - 1]) / (2 * s.h), s.w[u], std::tanh(s.w[u] / v_s), s.th[u] - s.q[u], 1.0;
+      const double y = 0.5 * (s.tau[u - 1] + s.tau[u]);
+      A += phi * phi.transpose();
+      b += phi * y;
+    }
+  const Eigen::Matrix<double, 5, 1> d = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix<double, 5, 5> As = d.asDiagonal() * A * d.asDiagonal();
+  Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(As);
+  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
+  const Eigen::Matrix<double, 5, 1> x = d.asDiagonal() * ldlt.solve(d.asDiagonal() * b);
+  out = {x[3], x[1], x[0], x[2], x[3] != 0 ? -x[4] / x[3] : 0.0};
+  return x.allFinite();
+}
+
+/// Free-run simulation over [a, b) from the measured state at a; NRMSE of deflection and rate.
+void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt,
+                  double& sum_sq_def, double& sum_sq_w, double& var_def, double& var_w) {
+  const long a = s.fit_end, b = s.size();
+  if (b - a < 10) return;
+  std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
+  double md = 0, mw = 0;
+  for (long k = a; k < b; ++k) md += s.th[static_cast<std::size_t>(k)] - s.q[static_cast<std::size_t>(k)], mw += s.w[static_cast<std::size_t>(k)];
+  md /= static_cast<double>(b - a), mw /= static_cast<double>(b - a);
+  for (long k = a; k < b; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    const double dm = s.th[u] - s.q[u], dp = x[0] - s.q[u];
+    sum_sq_def += (dm - dp) * (dm - dp), var_def += (dm - md) * (dm - md);
+    sum_sq_w += (s.w[u] - x[1]) * (s.w[u] - x[1]), var_w += (s.w[u] - mw) * (s.w[u] - mw);
+    if (k + 1 < b) rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.h, wt.substeps, x);
+  }
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
+                     const IdentifyOptions& o) {
+  const auto w0 = std::chrono::steady_clock::now();
+  JointResult res;
+  res.joint = name;
+  const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction", "spring_offset"};
+  const char* units[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
+  for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].name = names[i], res.params[static_cast<std::size_t>(i)].unit = units[i];
+  // Start: equation error, clipped into the physical range; the nominal values as fallback.
+  const std::array<double, kNp> nominal{nom && nom->stiffness > 0 ? nom->stiffness : 200.0,
+                                        nom && nom->motor_damping > 0 ? nom->motor_damping : 0.02,
+                                        nom && nom->motor_inertia > 0 ? nom->motor_inertia : 0.00182, 0.0, 0.0};
+  std::array<double, kNp> start = nominal, ee{};
+  if (equationError(ss, o.v_s, ee)) {
+    for (int i = 0; i < 3; ++i)
+      if (std::isfinite(ee[static_cast<std::size_t>(i)]) && ee[static_cast<std::size_t>(i)] > 0.05 * nominal[static_cast<std::size_t>(i)] &&
+          ee[static_cast<std::size_t>(i)] < 20 * nominal[static_cast<std::size_t>(i)])
+        start[static_cast<std::size_t>(i)] = ee[static_cast<std::size_t>(i)];
+    if (std::isfinite(ee[3]) && ee[3] > 0 && ee[3] < 10 * o.friction_scale) start[3] = ee[3];
+    if (std::isfinite(ee[4]) && std::abs(ee[4]) < 0.2) start[4] = ee[4];
+  }
+  Weights wt;
+  wt.huber = o.huber;
+  wt.cont = o.continuity_weight;
+  wt.v_s = o.v_s;
+  wt.substeps = std::max(1, o.substeps);
+  wt.scale = {nominal[0], nominal[1], nominal[2], o.friction_scale, o.offset_scale};
+  // Noise level of each channel a priori: from the sample-to-sample differences of theta_dot
+  // (an upper bound); theta from the same scaled by the sample period.
+  {
+    std::vector<double> dw;
+    for (const Series& s : ss)
+      for (long k = 2; k < s.fit_end; ++k) {
+        const auto u = static_cast<std::size_t>(k);
+        dw.push_back(std::abs(s.w[u] - 2 * s.w[u - 1] + s.w[u - 2]));
+      }
+    wt.s_w = std::max(1e-6, 1.4826 * median(dw) / std::sqrt(6.0));
+    wt.s_th = std::max(1e-8, wt.s_w * ss.front().h);
+  }
+  std::array<double, kNp> p{};
+  for (int i = 0; i < kNp; ++i) p[static_cast<std::size_t>(i)] = start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
+  // Segments.
+  struct Seg {
+    const Series* s;
+    long a, n;
+    std::array<double, 2> x0;
+    int next;  // index of next segment of the same log, -1 for the last
+  };
+  std::vector<Seg> segs;
+  for (const Series& s : ss) {
+    const long L = std::max<long>(10, std::lround(o.segment / s.h));
+    const long first = static_cast<long>(segs.size());
+    for (long a = 0; a < s.fit_end;) {
+      long n = std::min(L, s.fit_end - a);
+      if (s.fit_end - (a + n) < L / 2) n = s.fit_end - a;  // merge a short tail
+      segs.push_back({&s, a, n, {s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]}, -1});
+      a += n;
+    }
+    for (long i = first; i + 1 < static_cast<long>(segs.size()); ++i) segs[static_cast<std::size_t>(i)].next = static_cast<int>(i + 1);
+    res.samples += s.fit_end;
+  }
+  res.segments = static_cast<int>(segs.size());
+
+  auto build = [&](ceres::Problem& prob) {
+    prob.AddParameterBlock(p.data(), kNp);
+    for (Seg& g : segs) {
+      if (g.next >= 0) {
+        auto* f = new ceres::AutoDiffCostFunction<SegmentCost, ceres::DYNAMIC, kNp, 2, 2>(
+            new SegmentCost{g.s, &wt, g.a, g.n}, static_cast<int>(2 * g.n + 2));
+        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data(), segs[static_cast<std::size_t>(g.next)].x0.data());
+      } else {
+        auto* f = new ceres::AutoDiffCostFunction<LastSegmentCost, ceres::DYNAMIC, kNp, 2>(
+            new LastSegmentCost{g.s, &wt, g.a, g.n}, static_cast<int>(2 * g.n));
+        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data());
+      }
+    }
+    for (int i = 0; i < 3; ++i) prob.SetParameterLowerBound(p.data(), i, 1e-3);
+    prob.SetParameterLowerBound(p.data(), 3, 0.0);
+  };
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = std::max(1, o.threads);
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary sum;
+  auto problem = std::make_unique<ceres::Problem>();
+  build(*problem);
+  ceres::Solve(so, problem.get(), &sum);
+  res.iterations = static_cast<int>(sum.iterations.size());
+  auto residualStd = [&]() {
+    // Robust (MAD) noise level of each channel from the raw residuals.
+    std::vector<double> rt, rw;
+    const MotorParams<double> mp = unscale(p.data(), wt.scale);
+    for (const Seg& g : segs) {
+      std::array<double, 2> x = g.x0;
+      for (long k = 0; k < g.n; ++k) {
+        const auto i = static_cast<std::size_t>(g.a + k);
+        rt.push_back(std::abs(x[0] - g.s->th[i]));
+        rw.push_back(std::abs(x[1] - g.s->w[i]));
+        if (k + 1 < g.n)
+          rk4Sample(mp, wt.v_s, g.s->tau[i], g.s->q[i], g.s->dq[i], g.s->q[i + 1], g.s->dq[i + 1], g.s->h, wt.substeps, x);
+      }
+    }
+    wt.s_th = std::max(1e-9, 1.4826 * median(rt));
+    wt.s_w = std::max(1e-7, 1.4826 * median(rw));
+  };
+  residualStd();
+  if (o.two_pass) {
+    problem = std::make_unique<ceres::Problem>();
+    build(*problem);
+    ceres::Solve(so, problem.get(), &sum);
+    res.iterations += static_cast<int>(sum.iterations.size());
+    residualStd();
+  }
+  res.final_cost = sum.final_cost;
+  res.sigma_theta = wt.s_th;
+  res.sigma_dtheta = wt.s_w;
+  const MotorParams<double> est = unscale(p.data(), wt.scale);
+  const double vals[kNp] = {est.K, est.D, est.J, est.Fc, est.delta};
+  for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].value = vals[i];
+  res.fitted = sum.IsSolutionUsable();
+  if (!res.fitted) res.message = "the solver failed: " + sum.message;
+
+  // --- Uncertainty: marginal information of the joint parameters (Schur complement) --------
+  {
+    problem = std::make_unique<ceres::Problem>();
+    build(*problem);
+    ceres::CRSMatrix jac;
+    ceres::Problem::EvaluateOptions eo;
+    eo.num_threads = so.num_threads;
+    std::vector<double*> blocks{p.data()};
+    for (Seg& g : segs) blocks.push_back(g.x0.data());
+    eo.parameter_blocks = blocks;
+    problem->Evaluate(eo, nullptr, nullptr, nullptr, &jac);
+    const int nc = jac.num_cols;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+    for (int r = 0; r < jac.num_rows; ++r)
+      for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
+        for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
+          H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
+              jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
+    const int ns = nc - kNp;
+    Eigen::Matrix<double, kNp, kNp> S = H.topLeftCorner(kNp, kNp);
+    if (ns > 0) {
+      Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(ns, ns));
+      const Eigen::MatrixXd X = ldlt.solve(H.bottomLeftCorner(ns, kNp));
+      S -= H.topRightCorner(kNp, ns) * X;
+    }
+    S = 0.5 * (S + S.transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
+    const Eigen::Matrix<double, kNp, 1> lam = es.eigenvalues().cwiseMax(0.0);
+    // A linear surrogate problem with exactly this information: r = Lambda^1/2 V^T (p - p_hat).
+    struct Surrogate final : ceres::SizedCostFunction<kNp, kNp> {
+      Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> R;
+      bool Evaluate(double const* const* x, double* r, double** jac_out) const override {
+        const Eigen::Map<const Eigen::Matrix<double, kNp, 1>> xv(x[0]);
+        Eigen::Map<Eigen::Matrix<double, kNp, 1>> rv(r);
+        rv = R * xv;
+        if (jac_out && jac_out[0]) {
+          Eigen::Map<Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor>> jv(jac_out[0]);
+          jv = R;
+        }
+        return true;
+      }
+    };
+    auto covarianceOf = [&](const std::vector<int>& idx, Eigen::MatrixXd& C) {
+      const int m = static_cast<int>(idx.size());
+      Eigen::MatrixXd Ssub(m, m);
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) Ssub(a, b) = S(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e2(Ssub);
+      auto* sur = new Surrogate;
+      sur->R.setZero();
+      const Eigen::MatrixXd Rm = e2.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * e2.eigenvectors().transpose();
+      sur->R.topLeftCorner(m, m) = Rm;
+      for (int a = m; a < kNp; ++a) sur->R(a, a) = 1.0;  // padding rows for unused slots
+      ceres::Problem cp;
+      std::array<double, kNp> z{};
+      cp.AddResidualBlock(sur, nullptr, z.data());
+      ceres::Covariance::Options co;
+      co.algorithm_type = ceres::DENSE_SVD;
+      co.null_space_rank = 0;
+      co.min_reciprocal_condition_number = 1e-12;
+      ceres::Covariance cov(co);
+      std::vector<std::pair<const double*, const double*>> pairs{{z.data(), z.data()}};
+      if (!cov.Compute(pairs, &cp)) return false;
+      Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> full;
+      if (!cov.GetCovarianceBlock(z.data(), z.data(), full.data())) return false;
+      C = full.topLeftCorner(m, m);
+      return C.allFinite();
+    };
+    std::vector<int> all{0, 1, 2, 3, 4};
+    Eigen::MatrixXd C;
+    res.covariance_ok = covarianceOf(all, C);
+    std::vector<int> ident;
+    if (res.covariance_ok) {
+      ident = all;
+    } else {
+      // Rank deficient: a Tikhonov-regularised inverse gives every parameter touching the
+      // numerical null space a huge variance; keep the others and recompute on them.
+      const double lmax = std::max(lam.maxCoeff(), 1.0);
+      const Eigen::Matrix<double, kNp, kNp> Creg =
+          (S + 1e-8 * lmax * Eigen::Matrix<double, kNp, kNp>::Identity()).inverse();
+      for (int i = 0; i < kNp; ++i)
+        if (std::sqrt(std::max(0.0, Creg(i, i))) <= o.max_relative_sigma) ident.push_back(i);
+      if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
+    }
+    // Too uncertain for the excitation: not identifiable either (then refit the covariance of the rest).
+    for (int pass = 0; pass < kNp && !ident.empty(); ++pass) {
+      std::vector<int> keep;
+      for (std::size_t a = 0; a < ident.size(); ++a)
+        if (std::sqrt(std::max(0.0, C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)))) <= o.max_relative_sigma) keep.push_back(ident[a]);
+      if (keep.size() == ident.size()) break;
+      ident = keep;
+      if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
+    }
+    for (std::size_t a = 0; a < ident.size(); ++a) {
+      ParamEstimate& pe = res.params[static_cast<std::size_t>(ident[a])];
+      pe.identifiable = true;
+      pe.sigma = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) * wt.scale[static_cast<std::size_t>(ident[a])];
+    }
+    if (!ident.empty()) {
+      const Eigen::VectorXd sd = C.diagonal().cwiseSqrt();
+      const Eigen::MatrixXd R = sd.cwiseInverse().asDiagonal() * C * sd.cwiseInverse().asDiagonal();
+      for (std::size_t a = 0; a < ident.size(); ++a)
+        for (std::size_t b = 0; b < ident.size(); ++b)
+          res.correlation(ident[a], ident[b]) = R(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> er(R);
+      res.condition_number = er.eigenvalues().maxCoeff() / std::max(er.eigenvalues().minCoeff(), 1e-300);
+    }
+    if (ident.size() < static_cast<std::size_t>(kNp)) {
+      std::string m = "not identifiable from this excitation:";
+      for (int i = 0; i < kNp; ++i)
+        if (!res.params[static_cast<std::size_t>(i)].identifiable) m += std::string(" ") + names[i];
+      res.message = res.message.empty() ? m : res.message + "; " + m;
+    }
+  }
+  // --- Held-out NRMSE ----------------------------------------------------------------------
+  double sd = 0, sw = 0, vd = 0, vw = 0;
+  for (const Series& s : ss) {
+    holdoutNrmse(s, est, wt, sd, sw, vd, vw);
+    res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
+  }
+  res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
+  res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return res;
+}
+
+}  // namespace
+
+IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantParams& nominal, const IdentifyOptions& o,
+                        const std::function<void(int, int, const std::string&)>& progress) {
+  const auto w0 = std::chrono::steady_clock::now();
+  if (logs.empty()) throw InputError("", "--log", "at least one log is required");
+  std::vector<std::string> names;
+  for (const MotorLog& l : logs)
+    for (const JointSeries& j : l.joints)
+      if (std::find(names.begin(), names.end(), j.name) == names.end()) names.push_back(j.name);
+  if (!o.joints.empty()) {
+    for (const std::string& j : o.joints)
+      if (std::find(names.begin(), names.end(), j) == names.end())
+        throw InputError(logs.front().source, "theta_" + j, "joint '" + j + "' asked for is in none of the logs");
+    names = o.joints;
+  }
+  IdentifyResult out;
+  int done = 0;
+  for (const std::string& name : names) {
+    std::vector<Series> ss;
+    bool link_missing = false;
+    for (const MotorLog& l : logs) {
+      const JointSeries* j = l.find(name);
+      if (!j) continue;
+      if (!j->has_link) {
+        link_missing = true;
+        continue;
+      }
+      if (j->theta.size() < 50) throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
+      ss.push_back(prepare(l, *j, o));
+    }
+    if (ss.empty()) {
+      JointResult r;
+      r.joint = name;
+      r.message = link_missing ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
+                               : "not in the logs";
+      out.joints.push_back(r);
+    } else {
+      const model::JointParams* jp = nominal.find(name);
+      out.joints.push_back(fitJoint(name, ss, jp, o));
+    }
+    if (progress) progress(++done, static_cast<int>(names.size()), name);
+  }
+  out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return out;
+}
+
+model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result) {
+  model::PlantParams p = nominal;
+  for (const JointResult& r : result.joints) {
+    if (!r.fitted) continue;
+    for (auto& j : p.joints) {
+      if (j.name != r.joint || j.mode != model::JointMode::Elastic) continue;
+      if (r.params[0].identifiable) j.stiffness = r.params[0].value;
+      if (r.params[1].identifiable) j.motor_damping = r.params[1].value;
+      if (r.params[2].identifiable) j.motor_inertia = r.params[2].value;
+    }
+  }
+  return p;
+}
+
+}  // namespace bruce::identification
