@@ -22,7 +22,7 @@ struct SynthJoint {
 
 inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, double duration,
                                          const identification::SensorOptions& sensor, unsigned long seed,
-                                         double v_s = 0.05) {
+                                         double v_s = 0.5) {
   using namespace bruce::identification;
   const double h = 1e-3;
   const long n = static_cast<long>(std::lround(duration / h)) + 1;

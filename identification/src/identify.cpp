@@ -8,6 +8,10 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -30,7 +34,7 @@ struct Weights {
   double s_th = 1e-4, s_w = 0.05;   // channel noise std
   double huber = 3.0;
   double cont = 3.0;
-  double v_s = 0.05;
+  double v_s = 0.5;
   int substeps = 1;
   std::array<double, kNp> scale{};
 };
@@ -56,42 +60,14 @@ T huberTransform(const T& r, double c) {
   return r < T(0) ? T(-v) : v;
 }
 
-/// Residuals of one segment [s, s + n): theta and theta_dot at every sample, plus (when a next
-/// segment exists) the continuity defect to its initial state.
-struct SegmentCost {
+/// Residuals of one segment [s, s + n): theta and theta_dot at every sample; with `next`, two
+/// more entries: the model state at sample s + n (the continuity residual is formed outside, so
+/// the automatic differentiation carries 7 partials, not 9).
+struct SegmentCore {
   const Series* d;
   const Weights* wt;
   long s, n;
-
-  template <typename T>
-  bool run(const T* p, const T* x0, T* r) const {
-    const MotorParams<T> mp = unscale(p, wt->scale);
-    std::array<T, 2> x{x0[0], x0[1]};
-    for (long k = 0; k < n; ++k) {
-      const auto i = static_cast<std::size_t>(s + k);
-      r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
-      r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
-      rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
-      if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
-    }
-    r[2 * n] = x[0];  // the state at sample s + n (the next segment's first)
-    r[2 * n + 1] = x[1];
-    return true;
-  }
-  template <typename T>
-  bool operator()(const T* p, const T* x0, const T* x1, T* r) const {
-    if (!run(p, x0, r)) return false;
-    r[2 * n] = (r[2 * n] - x1[0]) * (wt->cont / wt->s_th);
-    r[2 * n + 1] = (r[2 * n + 1] - x1[1]) * (wt->cont / wt->s_w);
-    return true;
-  }
-};
-
-/// The last segment of a log: no continuity residual.
-struct LastSegmentCost {
-  const Series* d;
-  const Weights* wt;
-  long s, n;
+  bool next;
   template <typename T>
   bool operator()(const T* p, const T* x0, T* r) const {
     const MotorParams<T> mp = unscale(p, wt->scale);
@@ -100,11 +76,51 @@ struct LastSegmentCost {
       const auto i = static_cast<std::size_t>(s + k);
       r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
       r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
-      if (k + 1 < n) rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
-      if (!finite(x[0]) || !finite(x[1])) return false;
+      if (k + 1 < n || next) {
+        rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
+        if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
+      }
+    }
+    if (next) r[2 * n] = x[0], r[2 * n + 1] = x[1];
+    return true;
+  }
+};
+
+/// A segment with a successor: the core's residuals plus the continuity defect
+/// (x_end - x0_next) * weight, parameter blocks (p, x0, x0_next).
+class SegmentCost final : public ceres::CostFunction {
+public:
+  SegmentCost(const SegmentCore& core, double c_th, double c_w)
+      : n_(core.n), c_th_(c_th), c_w_(c_w),
+        core_(new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(new SegmentCore(core),
+                                                                                   static_cast<int>(2 * core.n + 2))) {
+    set_num_residuals(static_cast<int>(2 * n_ + 2));
+    mutable_parameter_block_sizes()->assign({kNp, 2, 2});
+  }
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    double* jc[2] = {jac ? jac[0] : nullptr, jac ? jac[1] : nullptr};
+    if (!core_->Evaluate(x, r, jac ? jc : nullptr)) return false;
+    const long e = 2 * n_;
+    r[e] = (r[e] - x[2][0]) * c_th_;
+    r[e + 1] = (r[e + 1] - x[2][1]) * c_w_;
+    if (jac) {
+      if (jac[0])
+        for (int c = 0; c < kNp; ++c) jac[0][e * kNp + c] *= c_th_, jac[0][(e + 1) * kNp + c] *= c_w_;
+      if (jac[1])
+        for (int c = 0; c < 2; ++c) jac[1][e * 2 + c] *= c_th_, jac[1][(e + 1) * 2 + c] *= c_w_;
+      if (jac[2]) {
+        std::fill(jac[2], jac[2] + (e + 2) * 2, 0.0);
+        jac[2][e * 2] = -c_th_;
+        jac[2][(e + 1) * 2 + 1] = -c_w_;
+      }
     }
     return true;
   }
+
+private:
+  long n_;
+  double c_th_, c_w_;
+  std::unique_ptr<ceres::CostFunction> core_;
 };
 
 Series prepare(const MotorLog& log, const JointSeries& j, const IdentifyOptions& o) {
@@ -238,16 +254,17 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   }
   res.segments = static_cast<int>(segs.size());
 
-  auto build = [&](ceres::Problem& prob) {
+  // subset: every `stride`-th segment alone (no continuity), for the first pass.
+  auto build = [&](ceres::Problem& prob, int stride) {
     prob.AddParameterBlock(p.data(), kNp);
-    for (Seg& g : segs) {
-      if (g.next >= 0) {
-        auto* f = new ceres::AutoDiffCostFunction<SegmentCost, ceres::DYNAMIC, kNp, 2, 2>(
-            new SegmentCost{g.s, &wt, g.a, g.n}, static_cast<int>(2 * g.n + 2));
+    for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
+      Seg& g = segs[i];
+      if (g.next >= 0 && stride == 1) {
+        auto* f = new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w);
         prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data(), segs[static_cast<std::size_t>(g.next)].x0.data());
       } else {
-        auto* f = new ceres::AutoDiffCostFunction<LastSegmentCost, ceres::DYNAMIC, kNp, 2>(
-            new LastSegmentCost{g.s, &wt, g.a, g.n}, static_cast<int>(2 * g.n));
+        auto* f = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
+            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
         prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data());
       }
     }
@@ -258,20 +275,17 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o.max_iterations;
   so.num_threads = std::max(1, o.threads);
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
+  so.function_tolerance = 1e-8;
+  so.parameter_tolerance = 1e-9;
   so.gradient_tolerance = 1e-12;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary sum;
-  auto problem = std::make_unique<ceres::Problem>();
-  build(*problem);
-  ceres::Solve(so, problem.get(), &sum);
-  res.iterations = static_cast<int>(sum.iterations.size());
-  auto residualStd = [&]() {
+  auto residualStd = [&](int stride) {
     // Robust (MAD) noise level of each channel from the raw residuals.
     std::vector<double> rt, rw;
     const MotorParams<double> mp = unscale(p.data(), wt.scale);
-    for (const Seg& g : segs) {
+    for (std::size_t gi = 0; gi < segs.size(); gi += static_cast<std::size_t>(stride)) {
+      const Seg& g = segs[gi];
       std::array<double, 2> x = g.x0;
       for (long k = 0; k < g.n; ++k) {
         const auto i = static_cast<std::size_t>(g.a + k);
@@ -284,14 +298,22 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     wt.s_th = std::max(1e-9, 1.4826 * median(rt));
     wt.s_w = std::max(1e-7, 1.4826 * median(rw));
   };
-  residualStd();
+  // Pass 1 on a spread subset of the segments (about 24): starting values and noise levels.
+  const int stride = std::max(1, static_cast<int>(segs.size() / 24));
+  auto problem = std::make_unique<ceres::Problem>();
   if (o.two_pass) {
-    problem = std::make_unique<ceres::Problem>();
-    build(*problem);
+    build(*problem, stride);
     ceres::Solve(so, problem.get(), &sum);
-    res.iterations += static_cast<int>(sum.iterations.size());
-    residualStd();
+    res.iterations = static_cast<int>(sum.iterations.size());
+    residualStd(stride);
+    for (Seg& g : segs) g.x0 = {g.s->th[static_cast<std::size_t>(g.a)], g.s->w[static_cast<std::size_t>(g.a)]};
   }
+  // Pass 2: every segment, continuity on.
+  problem = std::make_unique<ceres::Problem>();
+  build(*problem, 1);
+  ceres::Solve(so, problem.get(), &sum);
+  res.iterations += static_cast<int>(sum.iterations.size());
+  residualStd(1);
   res.final_cost = sum.final_cost;
   res.sigma_theta = wt.s_th;
   res.sigma_dtheta = wt.s_w;
@@ -304,14 +326,15 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   // --- Uncertainty: marginal information of the joint parameters (Schur complement) --------
   {
     problem = std::make_unique<ceres::Problem>();
-    build(*problem);
+    build(*problem, 1);
     ceres::CRSMatrix jac;
     ceres::Problem::EvaluateOptions eo;
     eo.num_threads = so.num_threads;
     std::vector<double*> blocks{p.data()};
     for (Seg& g : segs) blocks.push_back(g.x0.data());
     eo.parameter_blocks = blocks;
-    problem->Evaluate(eo, nullptr, nullptr, nullptr, &jac);
+    std::vector<double> resid;
+    problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
     const int nc = jac.num_cols;
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
     for (int r = 0; r < jac.num_rows; ++r)
@@ -327,6 +350,35 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       S -= H.topRightCorner(kNp, ns) * X;
     }
     S = 0.5 * (S + S.transpose());
+    // Robust (sandwich) covariance of the joint parameters with segments as clusters and a
+    // Bartlett lag-1 term between neighbours: the residuals are not white when the input noise
+    // (torque from current, link encoder) drives the lightly damped motor mode.
+    Eigen::Matrix<double, kNp, kNp> Csand = Eigen::Matrix<double, kNp, kNp>::Zero();
+    bool sand_ok = false;
+    {
+      Eigen::LDLT<Eigen::MatrixXd> hl(H);
+      const Eigen::MatrixXd X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
+      if (hl.info() == Eigen::Success && X.allFinite()) {
+        std::vector<Eigen::Matrix<double, kNp, 1>> y(segs.size(), Eigen::Matrix<double, kNp, 1>::Zero());
+        int row = 0;
+        for (std::size_t c = 0; c < segs.size(); ++c) {
+          const int rows = static_cast<int>(2 * segs[c].n + (segs[c].next >= 0 ? 2 : 0));
+          for (int r = row; r < row + rows; ++r) {
+            Eigen::Matrix<double, kNp, 1> jx = Eigen::Matrix<double, kNp, 1>::Zero();
+            for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
+              jx += jac.values[static_cast<std::size_t>(a)] * X.row(jac.cols[static_cast<std::size_t>(a)]).transpose();
+            y[c] += resid[static_cast<std::size_t>(r)] * jx;
+          }
+          row += rows;
+        }
+        for (std::size_t c = 0; c < segs.size(); ++c) {
+          Csand += y[c] * y[c].transpose();
+          if (segs[c].next >= 0)
+            Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
+        }
+        sand_ok = Csand.allFinite() && row == jac.num_rows;
+      }
+    }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
     const Eigen::Matrix<double, kNp, 1> lam = es.eigenvalues().cwiseMax(0.0);
     // A linear surrogate problem with exactly this information: r = Lambda^1/2 V^T (p - p_hat).
@@ -394,10 +446,37 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       ident = keep;
       if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
     }
+    // Physical plausibility: an estimate of K, D or J beyond a factor 20 from its nominal value
+    // means the data did not pin it down (a constant input drifts the fit there); delta exists
+    // only through K (K delta is a torque offset), so it goes with K.
+    {
+      std::vector<int> keep;
+      const bool k_ok = std::find(ident.begin(), ident.end(), 0) != ident.end() && p[0] > 0.05 && p[0] < 20.0;
+      for (const int i : ident) {
+        const double v = p[static_cast<std::size_t>(i)];
+        if (i <= 2 && !(v > 0.05 && v < 20.0)) continue;
+        if (i == 4 && !k_ok) continue;
+        keep.push_back(i);
+      }
+      if (keep.size() != ident.size()) {
+        ident = keep;
+        if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
+      }
+    }
+    const bool full = ident.size() == static_cast<std::size_t>(kNp) && sand_ok;
     for (std::size_t a = 0; a < ident.size(); ++a) {
-      ParamEstimate& pe = res.params[static_cast<std::size_t>(ident[a])];
+      const int i = ident[a];
+      ParamEstimate& pe = res.params[static_cast<std::size_t>(i)];
       pe.identifiable = true;
-      pe.sigma = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) * wt.scale[static_cast<std::size_t>(ident[a])];
+      pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) * wt.scale[static_cast<std::size_t>(i)];
+      pe.sigma_robust = full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
+      pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
+    }
+    if (full) {
+      const Eigen::Matrix<double, kNp, 1> sdv = Csand.diagonal().cwiseMax(1e-300).cwiseSqrt();
+      const Eigen::Matrix<double, kNp, 1> sdm = C.diagonal().cwiseMax(1e-300).cwiseSqrt();
+      // Report the correlation of whichever covariance gives the larger spread (sandwich usually).
+      if (sdv.sum() > sdm.sum()) C = Csand;
     }
     if (!ident.empty()) {
       const Eigen::VectorXd sd = C.diagonal().cwiseSqrt();
@@ -444,32 +523,54 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
     names = o.joints;
   }
   IdentifyResult out;
-  int done = 0;
-  for (const std::string& name : names) {
-    std::vector<Series> ss;
-    bool link_missing = false;
-    for (const MotorLog& l : logs) {
-      const JointSeries* j = l.find(name);
-      if (!j) continue;
-      if (!j->has_link) {
-        link_missing = true;
-        continue;
+  out.joints.resize(names.size());
+  // Joints are independent problems: run them on `threads` workers, one Ceres thread each.
+  const int workers = std::max(1, std::min(o.threads, static_cast<int>(names.size())));
+  IdentifyOptions jo = o;
+  jo.threads = 1;
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex mu;
+  std::exception_ptr failure;
+  auto work = [&] {
+    for (std::size_t k = next++; k < names.size(); k = next++) {
+      try {
+        const std::string& name = names[k];
+        std::vector<Series> ss;
+        bool link_missing = false;
+        for (const MotorLog& l : logs) {
+          const JointSeries* j = l.find(name);
+          if (!j) continue;
+          if (!j->has_link) {
+            link_missing = true;
+            continue;
+          }
+          if (j->theta.size() < 50) throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
+          ss.push_back(prepare(l, *j, jo));
+        }
+        JointResult r;
+        if (ss.empty()) {
+          r.joint = name;
+          r.message = link_missing ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
+                                   : "not in the logs";
+        } else {
+          r = fitJoint(name, ss, nominal.find(name), jo);
+        }
+        out.joints[k] = std::move(r);
+        const int d = ++done;
+        std::lock_guard<std::mutex> lock(mu);
+        if (progress) progress(d, static_cast<int>(names.size()), name);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failure) failure = std::current_exception();
       }
-      if (j->theta.size() < 50) throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
-      ss.push_back(prepare(l, *j, o));
     }
-    if (ss.empty()) {
-      JointResult r;
-      r.joint = name;
-      r.message = link_missing ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
-                               : "not in the logs";
-      out.joints.push_back(r);
-    } else {
-      const model::JointParams* jp = nominal.find(name);
-      out.joints.push_back(fitJoint(name, ss, jp, o));
-    }
-    if (progress) progress(++done, static_cast<int>(names.size()), name);
-  }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return out;
 }

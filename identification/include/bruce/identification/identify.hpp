@@ -41,12 +41,12 @@ struct IdentifyOptions {
   double segment = 0.25;            ///< multiple-shooting segment length [s]
   double holdout = 0.15;            ///< fraction of each log held out at its end (NRMSE)
   int substeps = 2;                 ///< RK4 steps per sample period
-  double v_s = 0.05;                ///< smooth-sign velocity of the Coulomb term [rad/s]
+  double v_s = 0.5;                 ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
   bool use_filter = true;           ///< false: ignore the on-board filter (ablation)
   double huber = 3.0;               ///< Huber threshold in noise standard deviations; 0 = none
   double continuity_weight = 3.0;   ///< continuity residual std = channel noise std / weight
   int max_iterations = 50;
-  int threads = 2;                  ///< Ceres threads for residual evaluation
+  int threads = 2;                  ///< joints fitted in parallel (one Ceres thread each)
   bool two_pass = true;             ///< re-estimate the noise levels and solve again
   double max_relative_sigma = 0.25; ///< sigma / scale above which a parameter is not identifiable
   double friction_scale = 0.05;     ///< [N m] scale of F_c (and its starting value = 0)
@@ -58,7 +58,9 @@ struct ParamEstimate {
   std::string name;          ///< stiffness, motor_damping, motor_inertia, coulomb_friction, spring_offset
   std::string unit;
   double value = 0;
-  double sigma = 0;          ///< standard deviation (valid when identifiable)
+  double sigma = 0;          ///< standard deviation reported: max of the two below
+  double sigma_model = 0;    ///< from ceres::Covariance (white residuals assumed)
+  double sigma_robust = 0;   ///< sandwich over segments (coloured residuals), 0 if not computed
   bool identifiable = false;
 };
 
