@@ -100,6 +100,7 @@ void ExcitationController::compute(const Observation& obs, Eigen::Ref<Eigen::Vec
 
 // --- Recorder ----------------------------------------------------------------------------------
 Recording record(const RecordOptions& o, const std::function<void(double)>& progress) {
+  if (o.digits < 4 || o.digits > 17) throw InputError("", "digits", "must be in [4, 17]");
   const auto w0 = std::chrono::steady_clock::now();
   Recording rec;
   model::SimConfig cfg;
@@ -208,10 +209,10 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
     std::snprintf(buf, sizeof buf, "%.6f", ob.t - t_start);
     csv << buf;
     for (int i = 0; i < nl; ++i) {
-      std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g", mth[i], mw[i], mt[i]);
+      std::snprintf(buf, sizeof buf, ",%.*g,%.*g,%.*g", o.digits, mth[i], o.digits, mw[i], o.digits, mt[i]);
       csv << buf;
       if (o.link_columns) {
-        std::snprintf(buf, sizeof buf, ",%.9g,%.9g", mq[i], mdq[i]);
+        std::snprintf(buf, sizeof buf, ",%.*g,%.*g", o.digits, mq[i], o.digits, mdq[i]);
         csv << buf;
       }
     }

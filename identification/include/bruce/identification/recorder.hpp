@@ -108,6 +108,7 @@ struct RecordOptions {
   unsigned long seed = 1;                       ///< sensor noise and excitation phases
   std::vector<std::string> joints;              ///< logged joints (empty: all actuators)
   bool link_columns = true;                     ///< write q_, dq_ (external encoder)
+  int digits = 9;                               ///< significant digits of the CSV values (7: compact)
   SensorOptions sensor;
   ExcitationOptions excitation;                 ///< standing: amplitude 0.3 N m by default
   bool excite_logged_only = true;               ///< excite only the logged joints
