@@ -96,7 +96,8 @@ int runIdentify(const IdentifyArgs& a) {
      << "Logs: ";
   for (std::size_t i = 0; i < a.logs.size(); ++i) md << (i ? ", " : "") << "`" << a.logs[i] << "`";
   md << ". Estimates +- 2 sigma (sigma: the larger of the Ceres covariance and the segment sandwich); "
-        "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value). "
+        "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a joint whose fit "
+        "did not converge, listed below). "
         "NRMSE: free-run model on the held-out end of each log (deflection theta - q, rate theta_dot).\n\n"
      << "| joint | K [N m/rad] | D [N m s/rad] | J [kg m^2] | F_c [N m] | delta [rad] | NRMSE defl. | NRMSE rate | cond |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
@@ -153,9 +154,10 @@ int runIdentify(const IdentifyArgs& a) {
       jj["covariance_full_rank"] = jr.covariance_ok;
       jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
       jj["holdout"] = {{"seconds", jr.holdout_seconds}, {"nrmse_deflection", jr.nrmse_deflection}, {"nrmse_rate", jr.nrmse_rate}};
-      jj["solver"] = {{"iterations", jr.iterations}, {"final_cost", jr.final_cost}, {"segments", jr.segments},
+      jj["solver"] = {{"converged", jr.converged}, {"iterations", jr.iterations}, {"final_cost", jr.final_cost}, {"segments", jr.segments},
                       {"samples", jr.samples}, {"wall_time_s", jr.wall_time}};
       md << fmt::format(" | {:.4f} | {:.4f} | {:.3g} |\n", jr.nrmse_deflection, jr.nrmse_rate, jr.condition_number);
+      if (!jr.converged) all_identified = false;
     } else {
       md << " | - | - | - |\n";
       all_identified = false;

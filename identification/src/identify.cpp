@@ -25,6 +25,8 @@ constexpr int kNp = 5;  // K, D, J, F_c, delta
 /// One log's signals for one joint, as the fit uses them (raw: inverse-filtered when asked).
 struct Series {
   std::vector<double> th, w, tau, q, dq;
+  std::vector<double> th_log, w_log;  ///< the motor columns as logged (filtered), same indices
+  double alpha = 1.0;                 ///< on-board filter weight the fit assumes (1: none)
   double h = 1e-3;
   long fit_end = 0;  ///< samples [0, fit_end) fit, [fit_end, size) held out
   long size() const { return static_cast<long>(th.size()); }
@@ -138,7 +140,10 @@ Series prepare(const MotorLog& log, const JointSeries& j, const IdentifyOptions&
     s.tau.push_back(raw(j.tau));
     s.q.push_back(j.q[k]);
     s.dq.push_back(j.dq[k]);
+    s.th_log.push_back(j.theta[k]);
+    s.w_log.push_back(j.dtheta[k]);
   }
+  s.alpha = inv ? a : 1.0;
   const long m = s.size();
   s.fit_end = std::max<long>(2, static_cast<long>(std::lround((1.0 - o.holdout) * static_cast<double>(m))));
   if (o.holdout <= 0) s.fit_end = m;
@@ -167,20 +172,27 @@ bool equationError(const std::vector<Series>& ss, double v_s, std::array<double,
   return x.allFinite();
 }
 
-/// Free-run simulation over [a, b) from the measured state at a; NRMSE of deflection and rate.
-void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt,
-                  double& sum_sq_def, double& sum_sq_w, double& var_def, double& var_w) {
+/// Free-run simulation over the held-out samples from the measured state at their start; the
+/// model output goes through the on-board filter and is compared with the logged columns
+/// (deflection theta - q and theta_dot), so the figure is not dominated by the raw noise.
+void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt, double& sum_sq_def, double& sum_sq_w,
+                  double& var_def, double& var_w) {
   const long a = s.fit_end, b = s.size();
   if (b - a < 10) return;
   std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
   double md = 0, mw = 0;
-  for (long k = a; k < b; ++k) md += s.th[static_cast<std::size_t>(k)] - s.q[static_cast<std::size_t>(k)], mw += s.w[static_cast<std::size_t>(k)];
-  md /= static_cast<double>(b - a), mw /= static_cast<double>(b - a);
   for (long k = a; k < b; ++k) {
     const auto u = static_cast<std::size_t>(k);
-    const double dm = s.th[u] - s.q[u], dp = x[0] - s.q[u];
+    md += s.th_log[u] - s.q[u], mw += s.w_log[u];
+  }
+  md /= static_cast<double>(b - a), mw /= static_cast<double>(b - a);
+  double yth = s.th_log[static_cast<std::size_t>(a)], yw = s.w_log[static_cast<std::size_t>(a)];
+  for (long k = a; k < b; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    if (k > a) yth = (1 - s.alpha) * yth + s.alpha * x[0], yw = (1 - s.alpha) * yw + s.alpha * x[1];
+    const double dm = s.th_log[u] - s.q[u], dp = yth - s.q[u];
     sum_sq_def += (dm - dp) * (dm - dp), var_def += (dm - md) * (dm - md);
-    sum_sq_w += (s.w[u] - x[1]) * (s.w[u] - x[1]), var_w += (s.w[u] - mw) * (s.w[u] - mw);
+    sum_sq_w += (s.w_log[u] - yw) * (s.w_log[u] - yw), var_w += (s.w_log[u] - mw) * (s.w_log[u] - mw);
     if (k + 1 < b) rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.h, wt.substeps, x);
   }
 }
@@ -255,6 +267,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.segments = static_cast<int>(segs.size());
 
   // subset: every `stride`-th segment alone (no continuity), for the first pass.
+  bool fix_fc = false;
   auto build = [&](ceres::Problem& prob, int stride) {
     prob.AddParameterBlock(p.data(), kNp);
     for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
@@ -269,14 +282,16 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       }
     }
     for (int i = 0; i < 3; ++i) prob.SetParameterLowerBound(p.data(), i, 1e-3);
-    prob.SetParameterLowerBound(p.data(), 3, 0.0);
+    // F_c >= 0: solved free, and if it ends negative, fixed at the bound and solved again
+    // (Ceres' projected steps crawl along an active bound: 100 iterations instead of 15).
+    if (fix_fc) prob.SetManifold(p.data(), new ceres::SubsetManifold(kNp, {3}));
   };
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o.max_iterations;
   so.num_threads = std::max(1, o.threads);
-  so.function_tolerance = 1e-8;
-  so.parameter_tolerance = 1e-9;
+  so.function_tolerance = o.function_tolerance;
+  so.parameter_tolerance = 1e-8;
   so.gradient_tolerance = 1e-12;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary sum;
@@ -308,12 +323,27 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     residualStd(stride);
     for (Seg& g : segs) g.x0 = {g.s->th[static_cast<std::size_t>(g.a)], g.s->w[static_cast<std::size_t>(g.a)]};
   }
+  p[3] = std::max(p[3], 0.0);
   // Pass 2: every segment, continuity on.
   problem = std::make_unique<ceres::Problem>();
   build(*problem, 1);
   ceres::Solve(so, problem.get(), &sum);
   res.iterations += static_cast<int>(sum.iterations.size());
+  if (p[3] < 0) {
+    p[3] = 0;
+    fix_fc = true;
+    problem = std::make_unique<ceres::Problem>();
+    build(*problem, 1);
+    ceres::Solve(so, problem.get(), &sum);
+    res.iterations += static_cast<int>(sum.iterations.size());
+    fix_fc = false;  // the covariance below works on all five
+  }
   residualStd(1);
+  res.converged = sum.termination_type == ceres::CONVERGENCE;
+  if (!res.converged)
+    res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
+                  " iterations): the motor-side model does not fit these data well (for a hanging ankle, the link mode lies near the "
+                  "1 kHz Nyquist frequency)";
   res.final_cost = sum.final_cost;
   res.sigma_theta = wt.s_th;
   res.sigma_dtheta = wt.s_w;
@@ -578,7 +608,7 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
 model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result) {
   model::PlantParams p = nominal;
   for (const JointResult& r : result.joints) {
-    if (!r.fitted) continue;
+    if (!r.fitted || !r.converged) continue;  // a fit that did not converge is reported, not used
     for (auto& j : p.joints) {
       if (j.name != r.joint || j.mode != model::JointMode::Elastic) continue;
       if (r.params[0].identifiable) j.stiffness = r.params[0].value;

@@ -45,7 +45,8 @@ struct IdentifyOptions {
   bool use_filter = true;           ///< false: ignore the on-board filter (ablation)
   double huber = 3.0;               ///< Huber threshold in noise standard deviations; 0 = none
   double continuity_weight = 3.0;   ///< continuity residual std = channel noise std / weight
-  int max_iterations = 50;
+  int max_iterations = 30;          ///< per pass
+  double function_tolerance = 1e-6; ///< Ceres: stop when the cost changes by less (relative)
   int threads = 2;                  ///< joints fitted in parallel (one Ceres thread each)
   bool two_pass = true;             ///< re-estimate the noise levels and solve again
   double max_relative_sigma = 0.25; ///< sigma / scale above which a parameter is not identifiable
@@ -67,13 +68,14 @@ struct ParamEstimate {
 struct JointResult {
   std::string joint;
   bool fitted = false;
+  bool converged = false;                ///< Ceres reported convergence on the final pass
   std::string message;                   ///< why not fitted / not identifiable
   std::array<ParamEstimate, 5> params;   ///< K, D, J, F_c, delta
   Eigen::Matrix<double, 5, 5> correlation = Eigen::Matrix<double, 5, 5>::Identity();
   double condition_number = 0;           ///< of the correlation matrix (identifiable subset)
   bool covariance_ok = false;            ///< ceres::Covariance::Compute succeeded on all five
   double sigma_theta = 0, sigma_dtheta = 0;   ///< estimated raw noise std [rad, rad/s]
-  double nrmse_deflection = 0;           ///< held-out NRMSE of theta - q (free-run model)
+  double nrmse_deflection = 0;           ///< held-out NRMSE of theta - q (free-run model, filtered as logged)
   double nrmse_rate = 0;                 ///< held-out NRMSE of theta_dot
   double holdout_seconds = 0;
   int iterations = 0;
