@@ -53,7 +53,7 @@ int runRecord(const RecordArgs& a) {
   o.joints = a.joints;
   o.link_columns = !a.no_link;
   o.digits = a.digits;
-  o.excitation.amplitude = a.amplitude > 0 ? a.amplitude : (o.experiment == id::Experiment::Hanging ? 1.0 : 0.3);
+  o.excitation.amplitude = a.amplitude > 0 ? a.amplitude : (o.experiment == id::Experiment::Hanging ? 1.0 : 0.8);
   if (a.noise_free) {
     o.sensor.noise = false;
     o.sensor.quantise = false;
@@ -92,7 +92,7 @@ Action addRecord(CLI::App& app) {
   sub->add_option("--name", args->name, "file stem (default: the experiment)");
   sub->add_option("--duration", args->duration, "recorded time [s]")->capture_default_str();
   sub->add_option("--seed", args->seed, "sensor noise and excitation phases")->capture_default_str();
-  sub->add_option("--amplitude", args->amplitude, "multisine peak per joint [N m] (default 1.0 hanging, 0.3 standing)");
+  sub->add_option("--amplitude", args->amplitude, "multisine peak per joint [N m] (default 1.0 hanging, 0.8 standing)");
   sub->add_option("--joint", args->joints, "log (and excite) only this joint; repeatable (default: all leg joints)");
   sub->add_option("--plant", args->plant, "truth plant parameters (YAML)")->capture_default_str();
   sub->add_option("--urdf", args->urdf, "URDF")->capture_default_str();

@@ -501,6 +501,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) * wt.scale[static_cast<std::size_t>(i)];
       pe.sigma_robust = full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
       pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
+      // The robust sigma may exceed the limit where the white-noise one did not.
+      if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)]) pe.identifiable = false, pe.sigma = 0;
     }
     if (full) {
       const Eigen::Matrix<double, kNp, 1> sdv = Csand.diagonal().cwiseMax(1e-300).cwiseSqrt();
@@ -517,7 +519,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> er(R);
       res.condition_number = er.eigenvalues().maxCoeff() / std::max(er.eigenvalues().minCoeff(), 1e-300);
     }
-    if (ident.size() < static_cast<std::size_t>(kNp)) {
+    if (std::any_of(res.params.begin(), res.params.end(), [](const ParamEstimate& q) { return !q.identifiable; })) {
       std::string m = "not identifiable from this excitation:";
       for (int i = 0; i < kNp; ++i)
         if (!res.params[static_cast<std::size_t>(i)].identifiable) m += std::string(" ") + names[i];

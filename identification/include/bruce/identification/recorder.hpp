@@ -110,7 +110,7 @@ struct RecordOptions {
   bool link_columns = true;                     ///< write q_, dq_ (external encoder)
   int digits = 9;                               ///< significant digits of the CSV values (7: compact)
   SensorOptions sensor;
-  ExcitationOptions excitation;                 ///< standing: amplitude 0.3 N m by default
+  ExcitationOptions excitation;                 ///< `bruce record` standing: amplitude 0.8 N m
   bool excite_logged_only = true;               ///< excite only the logged joints
   /// Optional change of the truth plant before simulating (tests: other stiffnesses).
   std::function<void(model::PlantParams&)> modify;

@@ -1,0 +1,66 @@
+// `bruce identify` end to end on the bundled sample log: exit codes, outputs, and the identified
+// plant.yaml read back by the model's loader (so every --plant takes it).
+#include "bruce/model/plant_params.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(BRUCE_BINARY_DIR) + "/bin/bruce " + args + " 2>&1";
+  Result r;
+  FILE* f = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (f && fgets(buf.data(), buf.size(), f)) r.out += buf.data();
+  const int st = f ? pclose(f) : -1;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST(IdentCli, SampleLogToPlantFile) {
+  const std::string out = bruce::test::tempDir("ident_cli") + "/id";
+  const std::string log = bruce::test::source("data/logs/hanging_multisine.csv");
+  const Result r = run("identify --log " + log + " --joint knee_pitch_r --truth " +
+                       bruce::test::source("data/logs/hanging_multisine.truth.yaml") + " --plant " + bruce::test::plantYaml() +
+                       " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto p = bruce::model::loadPlantParams(out + "/plant.yaml");
+  EXPECT_NEAR(p.find("knee_pitch_r")->stiffness, 250.0, 2.5);
+  EXPECT_NEAR(p.find("knee_pitch_r")->motor_inertia, 0.00182, 0.02 * 0.00182);
+  EXPECT_TRUE(p.floating_base);  // the nominal plant's, not the experiment's
+  std::ifstream in(out + "/report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const auto& k = j["joints"][0]["parameters"]["stiffness"];
+  EXPECT_TRUE(k["identifiable"].get<bool>());
+  EXPECT_LT(std::abs(k["z"].get<double>()), 3.0);
+  EXPECT_TRUE(fs::exists(out + "/report.md"));
+}
+
+TEST(IdentCli, BadInputIsOneErrorAndExitTwo) {
+  const std::string d = bruce::test::tempDir("ident_cli_bad");
+  std::ofstream(d + "/nan.csv") << "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N m],q_k[rad],dq_k[rad/s]\n0,0,0,0,0,0\n0.001,0,nan,0,0,0\n";
+  Result r = run("identify --log " + d + "/nan.csv --out " + d + "/out");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("'dtheta_k'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d + "/out"));
+  std::ofstream(d + "/motor.csv") << "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N m]\n0,0,0,0\n0.001,0,0,0\n";
+  r = run("identify --log " + d + "/motor.csv --out " + d + "/out");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("link-side"), std::string::npos) << r.out;
+}
