@@ -342,8 +342,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.converged = sum.termination_type == ceres::CONVERGENCE;
   if (!res.converged)
     res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
-                  " iterations): the motor-side model does not fit these data well (for a hanging ankle, the link mode lies near the "
-                  "1 kHz Nyquist frequency)";
+                  " iterations): the estimates are not used (a small spring deflection against the link-encoder noise, as for a "
+                  "hanging ankle, does this; docs/identification.md)";
   res.final_cost = sum.final_cost;
   res.sigma_theta = wt.s_th;
   res.sigma_dtheta = wt.s_w;
