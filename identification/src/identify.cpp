@@ -72,6 +72,7 @@ struct SegmentCore {
   bool next;
   template <typename T>
   bool operator()(const T* p, const T* x0, T* r) const {
+    if (!(p[0] > T(1e-3) && p[1] > T(1e-3) && p[2] > T(1e-3))) return false;  // K, D, J > 0
     const MotorParams<T> mp = unscale(p, wt->scale);
     std::array<T, 2> x{x0[0], x0[1]};
     for (long k = 0; k < n; ++k) {
@@ -281,7 +282,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
         prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data());
       }
     }
-    for (int i = 0; i < 3; ++i) prob.SetParameterLowerBound(p.data(), i, 1e-3);
+    // Positivity: K, D, J > 0 is enforced by the cost functions (a trial step leaving the domain
+    // is an invalid step, which shrinks the trust region), not by Ceres bounds: bounds make
+    // every iteration pay a projected line search (one more Jacobian evaluation, +30 % time).
     // F_c >= 0: solved free, and if it ends negative, fixed at the bound and solved again
     // (Ceres' projected steps crawl along an active bound: 100 iterations instead of 15).
     if (fix_fc) prob.SetManifold(p.data(), new ceres::SubsetManifold(kNp, {3}));
@@ -373,11 +376,28 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
           H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
               jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
     const int ns = nc - kNp;
+    // One Cholesky factorisation of the whole information matrix gives both the marginal
+    // information of the joint parameters, S = ((H^-1)_gg)^-1, and H^-1 E_g for the sandwich.
+    // Where H is not positive definite (nothing excited), the Schur complement over the states.
     Eigen::Matrix<double, kNp, kNp> S = H.topLeftCorner(kNp, kNp);
-    if (ns > 0) {
+    Eigen::MatrixXd X;
+    bool have_x = false;
+    {
+      Eigen::LLT<Eigen::MatrixXd> hl(H);
+      if (hl.info() == Eigen::Success) {
+        X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
+        const Eigen::Matrix<double, kNp, kNp> Cg = 0.5 * (X.topRows(kNp) + X.topRows(kNp).transpose());
+        Eigen::LLT<Eigen::Matrix<double, kNp, kNp>> cl(Cg);
+        if (X.allFinite() && cl.info() == Eigen::Success) {
+          S = cl.solve(Eigen::Matrix<double, kNp, kNp>::Identity());
+          have_x = true;
+        }
+      }
+    }
+    if (!have_x && ns > 0) {
       Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(ns, ns));
-      const Eigen::MatrixXd X = ldlt.solve(H.bottomLeftCorner(ns, kNp));
-      S -= H.topRightCorner(kNp, ns) * X;
+      const Eigen::MatrixXd Y = ldlt.solve(H.bottomLeftCorner(ns, kNp));
+      S -= H.topRightCorner(kNp, ns) * Y;
     }
     S = 0.5 * (S + S.transpose());
     // Robust (sandwich) covariance of the joint parameters with segments as clusters and a
@@ -386,9 +406,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     Eigen::Matrix<double, kNp, kNp> Csand = Eigen::Matrix<double, kNp, kNp>::Zero();
     bool sand_ok = false;
     {
-      Eigen::LDLT<Eigen::MatrixXd> hl(H);
-      const Eigen::MatrixXd X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
-      if (hl.info() == Eigen::Success && X.allFinite()) {
+      if (have_x) {
         std::vector<Eigen::Matrix<double, kNp, 1>> y(segs.size(), Eigen::Matrix<double, kNp, 1>::Zero());
         int row = 0;
         for (std::size_t c = 0; c < segs.size(); ++c) {
@@ -485,7 +503,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       for (const int i : ident) {
         const double v = p[static_cast<std::size_t>(i)];
         if (i <= 2 && !(v > 0.05 && v < 20.0)) continue;
-        if (i == 4 && !k_ok) continue;
+        // Conservative: without K the rest is only a conditional estimate (K fixed at a value
+        // the data did not determine), so nothing is reported.
+        if (!k_ok) continue;
         keep.push_back(i);
       }
       if (keep.size() != ident.size()) {
