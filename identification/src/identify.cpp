@@ -1,0 +1,644 @@
+#include "bruce/identification/identify.hpp"
+
+#include "bruce/common/error.hpp"
+#include "bruce/identification/motor_model.hpp"
+
+#include <ceres/ceres.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+namespace bruce::identification {
+
+namespace {
+
+constexpr int kNp = 5;  // K, D, J, F_c, delta
+
+/// One log's signals for one joint, as the fit uses them (raw: inverse-filtered when asked).
+struct Series {
+  std::vector<double> th, w, tau, q, dq;
+  std::vector<double> th_log, w_log;  ///< the motor columns as logged (filtered), same indices
+  double alpha = 1.0;                 ///< on-board filter weight the fit assumes (1: none)
+  double h = 1e-3;
+  long fit_end = 0;  ///< samples [0, fit_end) fit, [fit_end, size) held out
+  long size() const { return static_cast<long>(th.size()); }
+};
+
+struct Weights {
+  double s_th = 1e-4, s_w = 0.05;   // channel noise std
+  double huber = 3.0;
+  double cont = 3.0;
+  double v_s = 0.5;
+  int substeps = 1;
+  std::array<double, kNp> scale{};
+};
+
+inline bool finite(double v) { return std::isfinite(v); }
+template <typename T, int N>
+bool finite(const ceres::Jet<T, N>& v) {
+  return std::isfinite(v.a);
+}
+
+template <typename T>
+MotorParams<T> unscale(const T* p, const std::array<double, kNp>& s) {
+  return MotorParams<T>{p[0] * s[0], p[1] * s[1], p[2] * s[2], p[3] * s[3], p[4] * s[4]};
+}
+
+template <typename T>
+T huberTransform(const T& r, double c) {
+  if (c <= 0) return r;
+  const T ar = r < T(0) ? T(-r) : r;
+  if (ar <= T(c)) return r;
+  using std::sqrt;
+  const T v = sqrt(2.0 * c * ar - c * c);
+  return r < T(0) ? T(-v) : v;
+}
+
+/// Residuals of one segment [s, s + n): theta and theta_dot at every sample; with `next`, two
+/// more entries: the model state at sample s + n (the continuity residual is formed outside, so
+/// the automatic differentiation carries 7 partials, not 9).
+struct SegmentCore {
+  const Series* d;
+  const Weights* wt;
+  long s, n;
+  bool next;
+  template <typename T>
+  bool operator()(const T* p, const T* x0, T* r) const {
+    if (!(p[0] > T(1e-3) && p[1] > T(1e-3) && p[2] > T(1e-3))) return false;  // K, D, J > 0
+    const MotorParams<T> mp = unscale(p, wt->scale);
+    std::array<T, 2> x{x0[0], x0[1]};
+    for (long k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(s + k);
+      r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
+      r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
+      if (k + 1 < n || next) {
+        rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
+        if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
+      }
+    }
+    if (next) r[2 * n] = x[0], r[2 * n + 1] = x[1];
+    return true;
+  }
+};
+
+/// A segment with a successor: the core's residuals plus the continuity defect
+/// (x_end - x0_next) * weight, parameter blocks (p, x0, x0_next).
+class SegmentCost final : public ceres::CostFunction {
+public:
+  SegmentCost(const SegmentCore& core, double c_th, double c_w)
+      : n_(core.n), c_th_(c_th), c_w_(c_w),
+        core_(new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(new SegmentCore(core),
+                                                                                   static_cast<int>(2 * core.n + 2))) {
+    set_num_residuals(static_cast<int>(2 * n_ + 2));
+    mutable_parameter_block_sizes()->assign({kNp, 2, 2});
+  }
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    double* jc[2] = {jac ? jac[0] : nullptr, jac ? jac[1] : nullptr};
+    if (!core_->Evaluate(x, r, jac ? jc : nullptr)) return false;
+    const long e = 2 * n_;
+    r[e] = (r[e] - x[2][0]) * c_th_;
+    r[e + 1] = (r[e + 1] - x[2][1]) * c_w_;
+    if (jac) {
+      if (jac[0])
+        for (int c = 0; c < kNp; ++c) jac[0][e * kNp + c] *= c_th_, jac[0][(e + 1) * kNp + c] *= c_w_;
+      if (jac[1])
+        for (int c = 0; c < 2; ++c) jac[1][e * 2 + c] *= c_th_, jac[1][(e + 1) * 2 + c] *= c_w_;
+      if (jac[2]) {
+        std::fill(jac[2], jac[2] + (e + 2) * 2, 0.0);
+        jac[2][e * 2] = -c_th_;
+        jac[2][(e + 1) * 2 + 1] = -c_w_;
+      }
+    }
+    return true;
+  }
+
+private:
+  long n_;
+  double c_th_, c_w_;
+  std::unique_ptr<ceres::CostFunction> core_;
+};
+
+Series prepare(const MotorLog& log, const JointSeries& j, const IdentifyOptions& o) {
+  Series s;
+  s.h = log.dt;
+  const long n = static_cast<long>(j.theta.size());
+  const double a = log.filter_alpha;
+  const bool inv = o.use_filter && a < 1.0;
+  // Inverse filter: x_k = (y_k - (1 - a) y_{k-1}) / a, defined from the second sample on.
+  const long first = inv ? 1 : 0;
+  for (long k = first; k < n; ++k) {
+    auto raw = [&](const Eigen::VectorXd& y) { return inv ? (y[k] - (1 - a) * y[k - 1]) / a : y[k]; };
+    s.th.push_back(raw(j.theta));
+    s.w.push_back(raw(j.dtheta));
+    s.tau.push_back(raw(j.tau));
+    s.q.push_back(j.q[k]);
+    s.dq.push_back(j.dq[k]);
+    s.th_log.push_back(j.theta[k]);
+    s.w_log.push_back(j.dtheta[k]);
+  }
+  s.alpha = inv ? a : 1.0;
+  const long m = s.size();
+  s.fit_end = std::max<long>(2, static_cast<long>(std::lround((1.0 - o.holdout) * static_cast<double>(m))));
+  if (o.holdout <= 0) s.fit_end = m;
+  return s;
+}
+
+/// Equation-error least squares for a starting point: tau = J a + D w + F_c s(w) + K (th - q) + c.
+bool equationError(const std::vector<Series>& ss, double v_s, std::array<double, kNp>& out) {
+  Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 1> b = Eigen::Matrix<double, 5, 1>::Zero();
+  for (const Series& s : ss)
+    for (long k = 1; k + 1 < s.fit_end; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      Eigen::Matrix<double, 5, 1> phi;
+      phi << (s.w[u + 1] - s.w[u - 1]) / (2 * s.h), s.w[u], std::tanh(s.w[u] / v_s), s.th[u] - s.q[u], 1.0;
+      const double y = 0.5 * (s.tau[u - 1] + s.tau[u]);
+      A += phi * phi.transpose();
+      b += phi * y;
+    }
+  const Eigen::Matrix<double, 5, 1> d = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix<double, 5, 5> As = d.asDiagonal() * A * d.asDiagonal();
+  Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(As);
+  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
+  const Eigen::Matrix<double, 5, 1> x = d.asDiagonal() * ldlt.solve(d.asDiagonal() * b);
+  out = {x[3], x[1], x[0], x[2], x[3] != 0 ? -x[4] / x[3] : 0.0};
+  return x.allFinite();
+}
+
+/// Free-run simulation over the held-out samples from the measured state at their start; the
+/// model output goes through the on-board filter and is compared with the logged columns
+/// (deflection theta - q and theta_dot), so the figure is not dominated by the raw noise.
+void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt, double& sum_sq_def, double& sum_sq_w,
+                  double& var_def, double& var_w) {
+  const long a = s.fit_end, b = s.size();
+  if (b - a < 10) return;
+  std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
+  double md = 0, mw = 0;
+  for (long k = a; k < b; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    md += s.th_log[u] - s.q[u], mw += s.w_log[u];
+  }
+  md /= static_cast<double>(b - a), mw /= static_cast<double>(b - a);
+  double yth = s.th_log[static_cast<std::size_t>(a)], yw = s.w_log[static_cast<std::size_t>(a)];
+  for (long k = a; k < b; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    if (k > a) yth = (1 - s.alpha) * yth + s.alpha * x[0], yw = (1 - s.alpha) * yw + s.alpha * x[1];
+    const double dm = s.th_log[u] - s.q[u], dp = yth - s.q[u];
+    sum_sq_def += (dm - dp) * (dm - dp), var_def += (dm - md) * (dm - md);
+    sum_sq_w += (s.w_log[u] - yw) * (s.w_log[u] - yw), var_w += (s.w_log[u] - mw) * (s.w_log[u] - mw);
+    if (k + 1 < b) rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.h, wt.substeps, x);
+  }
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
+                     const IdentifyOptions& o) {
+  const auto w0 = std::chrono::steady_clock::now();
+  JointResult res;
+  res.joint = name;
+  const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction", "spring_offset"};
+  const char* units[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
+  for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].name = names[i], res.params[static_cast<std::size_t>(i)].unit = units[i];
+  // Start: equation error, clipped into the physical range; the nominal values as fallback.
+  const std::array<double, kNp> nominal{nom && nom->stiffness > 0 ? nom->stiffness : 200.0,
+                                        nom && nom->motor_damping > 0 ? nom->motor_damping : 0.02,
+                                        nom && nom->motor_inertia > 0 ? nom->motor_inertia : 0.00182, 0.0, 0.0};
+  std::array<double, kNp> start = nominal, ee{};
+  if (equationError(ss, o.v_s, ee)) {
+    for (int i = 0; i < 3; ++i)
+      if (std::isfinite(ee[static_cast<std::size_t>(i)]) && ee[static_cast<std::size_t>(i)] > 0.05 * nominal[static_cast<std::size_t>(i)] &&
+          ee[static_cast<std::size_t>(i)] < 20 * nominal[static_cast<std::size_t>(i)])
+        start[static_cast<std::size_t>(i)] = ee[static_cast<std::size_t>(i)];
+    if (std::isfinite(ee[3]) && ee[3] > 0 && ee[3] < 10 * o.friction_scale) start[3] = ee[3];
+    if (std::isfinite(ee[4]) && std::abs(ee[4]) < 0.2) start[4] = ee[4];
+  }
+  Weights wt;
+  wt.huber = o.huber;
+  wt.cont = o.continuity_weight;
+  wt.v_s = o.v_s;
+  wt.substeps = std::max(1, o.substeps);
+  wt.scale = {nominal[0], nominal[1], nominal[2], o.friction_scale, o.offset_scale};
+  // Noise level of each channel a priori: from the sample-to-sample differences of theta_dot
+  // (an upper bound); theta from the same scaled by the sample period.
+  {
+    std::vector<double> dw;
+    for (const Series& s : ss)
+      for (long k = 2; k < s.fit_end; ++k) {
+        const auto u = static_cast<std::size_t>(k);
+        dw.push_back(std::abs(s.w[u] - 2 * s.w[u - 1] + s.w[u - 2]));
+      }
+    wt.s_w = std::max(1e-6, 1.4826 * median(dw) / std::sqrt(6.0));
+    wt.s_th = std::max(1e-8, wt.s_w * ss.front().h);
+  }
+  std::array<double, kNp> p{};
+  for (int i = 0; i < kNp; ++i) p[static_cast<std::size_t>(i)] = start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
+  // Segments.
+  struct Seg {
+    const Series* s;
+    long a, n;
+    std::array<double, 2> x0;
+    int next;  // index of next segment of the same log, -1 for the last
+  };
+  std::vector<Seg> segs;
+  for (const Series& s : ss) {
+    const long L = std::max<long>(10, std::lround(o.segment / s.h));
+    const long first = static_cast<long>(segs.size());
+    for (long a = 0; a < s.fit_end;) {
+      long n = std::min(L, s.fit_end - a);
+      if (s.fit_end - (a + n) < L / 2) n = s.fit_end - a;  // merge a short tail
+      segs.push_back({&s, a, n, {s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]}, -1});
+      a += n;
+    }
+    for (long i = first; i + 1 < static_cast<long>(segs.size()); ++i) segs[static_cast<std::size_t>(i)].next = static_cast<int>(i + 1);
+    res.samples += s.fit_end;
+  }
+  res.segments = static_cast<int>(segs.size());
+
+  // subset: every `stride`-th segment alone (no continuity), for the first pass.
+  bool fix_fc = false;
+  auto build = [&](ceres::Problem& prob, int stride) {
+    prob.AddParameterBlock(p.data(), kNp);
+    for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
+      Seg& g = segs[i];
+      if (g.next >= 0 && stride == 1) {
+        auto* f = new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w);
+        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data(), segs[static_cast<std::size_t>(g.next)].x0.data());
+      } else {
+        auto* f = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
+            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
+        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data());
+      }
+    }
+    // Positivity: K, D, J > 0 is enforced by the cost functions (a trial step leaving the domain
+    // is an invalid step, which shrinks the trust region), not by Ceres bounds: bounds make
+    // every iteration pay a projected line search (one more Jacobian evaluation, +30 % time).
+    // F_c >= 0: solved free, and if it ends negative, fixed at the bound and solved again
+    // (Ceres' projected steps crawl along an active bound: 100 iterations instead of 15).
+    if (fix_fc) prob.SetManifold(p.data(), new ceres::SubsetManifold(kNp, {3}));
+  };
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = std::max(1, o.threads);
+  so.function_tolerance = o.function_tolerance;
+  so.parameter_tolerance = 1e-8;
+  so.gradient_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary sum;
+  auto residualStd = [&](int stride) {
+    // Robust (MAD) noise level of each channel from the raw residuals.
+    std::vector<double> rt, rw;
+    const MotorParams<double> mp = unscale(p.data(), wt.scale);
+    for (std::size_t gi = 0; gi < segs.size(); gi += static_cast<std::size_t>(stride)) {
+      const Seg& g = segs[gi];
+      std::array<double, 2> x = g.x0;
+      for (long k = 0; k < g.n; ++k) {
+        const auto i = static_cast<std::size_t>(g.a + k);
+        rt.push_back(std::abs(x[0] - g.s->th[i]));
+        rw.push_back(std::abs(x[1] - g.s->w[i]));
+        if (k + 1 < g.n)
+          rk4Sample(mp, wt.v_s, g.s->tau[i], g.s->q[i], g.s->dq[i], g.s->q[i + 1], g.s->dq[i + 1], g.s->h, wt.substeps, x);
+      }
+    }
+    wt.s_th = std::max(1e-9, 1.4826 * median(rt));
+    wt.s_w = std::max(1e-7, 1.4826 * median(rw));
+  };
+  // Pass 1 on a spread subset of the segments (about 24): starting values and noise levels.
+  const int stride = std::max(1, static_cast<int>(segs.size() / 24));
+  auto problem = std::make_unique<ceres::Problem>();
+  if (o.two_pass) {
+    build(*problem, stride);
+    ceres::Solve(so, problem.get(), &sum);
+    res.iterations = static_cast<int>(sum.iterations.size());
+    residualStd(stride);
+    for (Seg& g : segs) g.x0 = {g.s->th[static_cast<std::size_t>(g.a)], g.s->w[static_cast<std::size_t>(g.a)]};
+  }
+  p[3] = std::max(p[3], 0.0);
+  // Pass 2: every segment, continuity on.
+  problem = std::make_unique<ceres::Problem>();
+  build(*problem, 1);
+  ceres::Solve(so, problem.get(), &sum);
+  res.iterations += static_cast<int>(sum.iterations.size());
+  if (p[3] < 0) {
+    p[3] = 0;
+    fix_fc = true;
+    problem = std::make_unique<ceres::Problem>();
+    build(*problem, 1);
+    ceres::Solve(so, problem.get(), &sum);
+    res.iterations += static_cast<int>(sum.iterations.size());
+    fix_fc = false;  // the covariance below works on all five
+  }
+  residualStd(1);
+  res.converged = sum.termination_type == ceres::CONVERGENCE;
+  if (!res.converged)
+    res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
+                  " iterations): the estimates are not used (a small spring deflection against the link-encoder noise, as for a "
+                  "hanging ankle, does this; docs/identification.md)";
+  res.final_cost = sum.final_cost;
+  res.sigma_theta = wt.s_th;
+  res.sigma_dtheta = wt.s_w;
+  const MotorParams<double> est = unscale(p.data(), wt.scale);
+  const double vals[kNp] = {est.K, est.D, est.J, est.Fc, est.delta};
+  for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].value = vals[i];
+  res.fitted = sum.IsSolutionUsable();
+  if (!res.fitted) res.message = "the solver failed: " + sum.message;
+
+  // --- Uncertainty: marginal information of the joint parameters (Schur complement) --------
+  {
+    problem = std::make_unique<ceres::Problem>();
+    build(*problem, 1);
+    ceres::CRSMatrix jac;
+    ceres::Problem::EvaluateOptions eo;
+    eo.num_threads = so.num_threads;
+    std::vector<double*> blocks{p.data()};
+    for (Seg& g : segs) blocks.push_back(g.x0.data());
+    eo.parameter_blocks = blocks;
+    std::vector<double> resid;
+    problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
+    const int nc = jac.num_cols;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+    for (int r = 0; r < jac.num_rows; ++r)
+      for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
+        for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
+          H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
+              jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
+    const int ns = nc - kNp;
+    // One Cholesky factorisation of the whole information matrix gives both the marginal
+    // information of the joint parameters, S = ((H^-1)_gg)^-1, and H^-1 E_g for the sandwich.
+    // Where H is not positive definite (nothing excited), the Schur complement over the states.
+    Eigen::Matrix<double, kNp, kNp> S = H.topLeftCorner(kNp, kNp);
+    Eigen::MatrixXd X;
+    bool have_x = false;
+    {
+      Eigen::LLT<Eigen::MatrixXd> hl(H);
+      if (hl.info() == Eigen::Success) {
+        X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
+        const Eigen::Matrix<double, kNp, kNp> Cg = 0.5 * (X.topRows(kNp) + X.topRows(kNp).transpose());
+        Eigen::LLT<Eigen::Matrix<double, kNp, kNp>> cl(Cg);
+        if (X.allFinite() && cl.info() == Eigen::Success) {
+          S = cl.solve(Eigen::Matrix<double, kNp, kNp>::Identity());
+          have_x = true;
+        }
+      }
+    }
+    if (!have_x && ns > 0) {
+      Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(ns, ns));
+      const Eigen::MatrixXd Y = ldlt.solve(H.bottomLeftCorner(ns, kNp));
+      S -= H.topRightCorner(kNp, ns) * Y;
+    }
+    S = 0.5 * (S + S.transpose());
+    // Robust (sandwich) covariance of the joint parameters with segments as clusters and a
+    // Bartlett lag-1 term between neighbours: the residuals are not white when the input noise
+    // (torque from current, link encoder) drives the lightly damped motor mode.
+    Eigen::Matrix<double, kNp, kNp> Csand = Eigen::Matrix<double, kNp, kNp>::Zero();
+    bool sand_ok = false;
+    {
+      if (have_x) {
+        std::vector<Eigen::Matrix<double, kNp, 1>> y(segs.size(), Eigen::Matrix<double, kNp, 1>::Zero());
+        int row = 0;
+        for (std::size_t c = 0; c < segs.size(); ++c) {
+          const int rows = static_cast<int>(2 * segs[c].n + (segs[c].next >= 0 ? 2 : 0));
+          for (int r = row; r < row + rows; ++r) {
+            Eigen::Matrix<double, kNp, 1> jx = Eigen::Matrix<double, kNp, 1>::Zero();
+            for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
+              jx += jac.values[static_cast<std::size_t>(a)] * X.row(jac.cols[static_cast<std::size_t>(a)]).transpose();
+            y[c] += resid[static_cast<std::size_t>(r)] * jx;
+          }
+          row += rows;
+        }
+        for (std::size_t c = 0; c < segs.size(); ++c) {
+          Csand += y[c] * y[c].transpose();
+          if (segs[c].next >= 0)
+            Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
+        }
+        sand_ok = Csand.allFinite() && row == jac.num_rows;
+      }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
+    const Eigen::Matrix<double, kNp, 1> lam = es.eigenvalues().cwiseMax(0.0);
+    // A linear surrogate problem with exactly this information: r = Lambda^1/2 V^T (p - p_hat).
+    struct Surrogate final : ceres::SizedCostFunction<kNp, kNp> {
+      Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> R;
+      bool Evaluate(double const* const* x, double* r, double** jac_out) const override {
+        const Eigen::Map<const Eigen::Matrix<double, kNp, 1>> xv(x[0]);
+        Eigen::Map<Eigen::Matrix<double, kNp, 1>> rv(r);
+        rv = R * xv;
+        if (jac_out && jac_out[0]) {
+          Eigen::Map<Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor>> jv(jac_out[0]);
+          jv = R;
+        }
+        return true;
+      }
+    };
+    auto covarianceOf = [&](const std::vector<int>& idx, Eigen::MatrixXd& C) {
+      const int m = static_cast<int>(idx.size());
+      Eigen::MatrixXd Ssub(m, m);
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) Ssub(a, b) = S(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e2(Ssub);
+      auto* sur = new Surrogate;
+      sur->R.setZero();
+      const Eigen::MatrixXd Rm = e2.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * e2.eigenvectors().transpose();
+      sur->R.topLeftCorner(m, m) = Rm;
+      for (int a = m; a < kNp; ++a) sur->R(a, a) = 1.0;  // padding rows for unused slots
+      ceres::Problem cp;
+      std::array<double, kNp> z{};
+      cp.AddResidualBlock(sur, nullptr, z.data());
+      ceres::Covariance::Options co;
+      co.algorithm_type = ceres::DENSE_SVD;
+      co.null_space_rank = 0;
+      co.min_reciprocal_condition_number = 1e-12;
+      ceres::Covariance cov(co);
+      std::vector<std::pair<const double*, const double*>> pairs{{z.data(), z.data()}};
+      if (!cov.Compute(pairs, &cp)) return false;
+      Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> full;
+      if (!cov.GetCovarianceBlock(z.data(), z.data(), full.data())) return false;
+      C = full.topLeftCorner(m, m);
+      return C.allFinite();
+    };
+    std::vector<int> all{0, 1, 2, 3, 4};
+    Eigen::MatrixXd C;
+    res.covariance_ok = covarianceOf(all, C);
+    std::vector<int> ident;
+    if (res.covariance_ok) {
+      ident = all;
+    } else {
+      // Rank deficient: a Tikhonov-regularised inverse gives every parameter touching the
+      // numerical null space a huge variance; keep the others and recompute on them.
+      const double lmax = std::max(lam.maxCoeff(), 1.0);
+      const Eigen::Matrix<double, kNp, kNp> Creg =
+          (S + 1e-8 * lmax * Eigen::Matrix<double, kNp, kNp>::Identity()).inverse();
+      for (int i = 0; i < kNp; ++i)
+        if (std::sqrt(std::max(0.0, Creg(i, i))) <= o.max_relative_sigma) ident.push_back(i);
+      if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
+    }
+    // Too uncertain for the excitation: not identifiable either (then refit the covariance of the rest).
+    for (int pass = 0; pass < kNp && !ident.empty(); ++pass) {
+      std::vector<int> keep;
+      for (std::size_t a = 0; a < ident.size(); ++a)
+        if (std::sqrt(std::max(0.0, C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)))) <= o.max_relative_sigma) keep.push_back(ident[a]);
+      if (keep.size() == ident.size()) break;
+      ident = keep;
+      if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
+    }
+    // Physical plausibility: an estimate of K, D or J beyond a factor 20 from its nominal value
+    // means the data did not pin it down (a constant input drifts the fit there); delta exists
+    // only through K (K delta is a torque offset), so it goes with K.
+    {
+      std::vector<int> keep;
+      const bool k_ok = std::find(ident.begin(), ident.end(), 0) != ident.end() && p[0] > 0.05 && p[0] < 20.0;
+      for (const int i : ident) {
+        const double v = p[static_cast<std::size_t>(i)];
+        if (i <= 2 && !(v > 0.05 && v < 20.0)) continue;
+        // Conservative: without K the rest is only a conditional estimate (K fixed at a value
+        // the data did not determine), so nothing is reported.
+        if (!k_ok) continue;
+        keep.push_back(i);
+      }
+      if (keep.size() != ident.size()) {
+        ident = keep;
+        if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
+      }
+    }
+    const bool full = ident.size() == static_cast<std::size_t>(kNp) && sand_ok;
+    for (std::size_t a = 0; a < ident.size(); ++a) {
+      const int i = ident[a];
+      ParamEstimate& pe = res.params[static_cast<std::size_t>(i)];
+      pe.identifiable = true;
+      pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) * wt.scale[static_cast<std::size_t>(i)];
+      pe.sigma_robust = full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
+      pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
+      // The robust sigma may exceed the limit where the white-noise one did not.
+      if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)]) pe.identifiable = false, pe.sigma = 0;
+    }
+    if (full) {
+      const Eigen::Matrix<double, kNp, 1> sdv = Csand.diagonal().cwiseMax(1e-300).cwiseSqrt();
+      const Eigen::Matrix<double, kNp, 1> sdm = C.diagonal().cwiseMax(1e-300).cwiseSqrt();
+      // Report the correlation of whichever covariance gives the larger spread (sandwich usually).
+      if (sdv.sum() > sdm.sum()) C = Csand;
+    }
+    if (!ident.empty()) {
+      const Eigen::VectorXd sd = C.diagonal().cwiseSqrt();
+      const Eigen::MatrixXd R = sd.cwiseInverse().asDiagonal() * C * sd.cwiseInverse().asDiagonal();
+      for (std::size_t a = 0; a < ident.size(); ++a)
+        for (std::size_t b = 0; b < ident.size(); ++b)
+          res.correlation(ident[a], ident[b]) = R(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> er(R);
+      res.condition_number = er.eigenvalues().maxCoeff() / std::max(er.eigenvalues().minCoeff(), 1e-300);
+    }
+    if (std::any_of(res.params.begin(), res.params.end(), [](const ParamEstimate& q) { return !q.identifiable; })) {
+      std::string m = "not identifiable from this excitation:";
+      for (int i = 0; i < kNp; ++i)
+        if (!res.params[static_cast<std::size_t>(i)].identifiable) m += std::string(" ") + names[i];
+      res.message = res.message.empty() ? m : res.message + "; " + m;
+    }
+  }
+  // --- Held-out NRMSE ----------------------------------------------------------------------
+  double sd = 0, sw = 0, vd = 0, vw = 0;
+  for (const Series& s : ss) {
+    holdoutNrmse(s, est, wt, sd, sw, vd, vw);
+    res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
+  }
+  res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
+  res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return res;
+}
+
+}  // namespace
+
+IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantParams& nominal, const IdentifyOptions& o,
+                        const std::function<void(int, int, const std::string&)>& progress) {
+  const auto w0 = std::chrono::steady_clock::now();
+  if (logs.empty()) throw InputError("", "--log", "at least one log is required");
+  std::vector<std::string> names;
+  for (const MotorLog& l : logs)
+    for (const JointSeries& j : l.joints)
+      if (std::find(names.begin(), names.end(), j.name) == names.end()) names.push_back(j.name);
+  if (!o.joints.empty()) {
+    for (const std::string& j : o.joints)
+      if (std::find(names.begin(), names.end(), j) == names.end())
+        throw InputError(logs.front().source, "theta_" + j, "joint '" + j + "' asked for is in none of the logs");
+    names = o.joints;
+  }
+  IdentifyResult out;
+  out.joints.resize(names.size());
+  // Joints are independent problems: run them on `threads` workers, one Ceres thread each.
+  const int workers = std::max(1, std::min(o.threads, static_cast<int>(names.size())));
+  IdentifyOptions jo = o;
+  jo.threads = 1;
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex mu;
+  std::exception_ptr failure;
+  auto work = [&] {
+    for (std::size_t k = next++; k < names.size(); k = next++) {
+      try {
+        const std::string& name = names[k];
+        std::vector<Series> ss;
+        bool link_missing = false;
+        for (const MotorLog& l : logs) {
+          const JointSeries* j = l.find(name);
+          if (!j) continue;
+          if (!j->has_link) {
+            link_missing = true;
+            continue;
+          }
+          if (j->theta.size() < 50) throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
+          ss.push_back(prepare(l, *j, jo));
+        }
+        JointResult r;
+        if (ss.empty()) {
+          r.joint = name;
+          r.message = link_missing ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
+                                   : "not in the logs";
+        } else {
+          r = fitJoint(name, ss, nominal.find(name), jo);
+        }
+        out.joints[k] = std::move(r);
+        const int d = ++done;
+        std::lock_guard<std::mutex> lock(mu);
+        if (progress) progress(d, static_cast<int>(names.size()), name);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return out;
+}
+
+model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result) {
+  model::PlantParams p = nominal;
+  for (const JointResult& r : result.joints) {
+    if (!r.fitted || !r.converged) continue;  // a fit that did not converge is reported, not used
+    for (auto& j : p.joints) {
+      if (j.name != r.joint || j.mode != model::JointMode::Elastic) continue;
+      if (r.params[0].identifiable) j.stiffness = r.params[0].value;
+      if (r.params[1].identifiable) j.motor_damping = r.params[1].value;
+      if (r.params[2].identifiable) j.motor_inertia = r.params[2].value;
+    }
+  }
+  return p;
+}
+
+}  // namespace bruce::identification
