@@ -4,3 +4,11 @@ add_library(bruce::ilc ALIAS bruce_ilc)
 target_include_directories(bruce_ilc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_ilc PUBLIC bruce_common Eigen3::Eigen)
 bruce_warnings(bruce_ilc)
+
+# The trainer runs trials on the simulated robot: it needs model/ and control/, so it is a
+# separate target and the core above stays Eigen-only (Simbody-free).
+add_library(bruce_ilc_trainer STATIC ${CMAKE_CURRENT_SOURCE_DIR}/trainer/src/trainer.cpp)
+add_library(bruce::ilc_trainer ALIAS bruce_ilc_trainer)
+target_include_directories(bruce_ilc_trainer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/trainer/include)
+target_link_libraries(bruce_ilc_trainer PUBLIC bruce_ilc bruce_model bruce_control PRIVATE fmt::fmt)
+bruce_warnings(bruce_ilc_trainer)

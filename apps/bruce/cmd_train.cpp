@@ -1,0 +1,246 @@
+// bruce train: CF-IL-CIC, iterative learning of the CIC's force-rows compensation over repeated
+// identical push trials (ilc/trainer.hpp, THEORY.md section 5). Writes summary.json,
+// iterations.csv, compensation.csv (+ compensation.json metadata) and figure.svg.
+#include "bruce/common/error.hpp"
+#include "bruce/ilc/trainer.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/version.hpp"
+#include "commands.hpp"
+#include "output.hpp"
+#include "svg_plot.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace bruce::app {
+
+namespace {
+
+struct TrainArgs {
+  std::string config = "data/configs/stand_push.yaml";
+  std::string plant;
+  std::string out;
+  std::string error = "tracking";
+  int iterations = 20;
+  int lead = -1;
+  double rtol = 0;
+  double window = 1.5;
+  double tail = 1.0;
+  double pre = 0.05;
+  double settle = 8.0;
+  double warmup = 1.0;
+  double gamma = 0.5;
+  double d_fraction = 0.3;
+  int q_order = 2;
+  double q_cutoff = 20.0;
+  double tol = 1e-3;
+  double divergence = 3.0;
+  double delta = 1.0;
+  int markov_length = 300;
+};
+
+nlohmann::json matJson(const Eigen::MatrixXd& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    j.push_back(row);
+  }
+  return j;
+}
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json rowJson(const ilc::IterationRow& r) {
+  return {{"iteration", r.j},          {"e_norm2_m", num(r.e_norm)},   {"e_rms_m", num(r.e_rms)},
+          {"e_peak_m", num(r.e_peak)}, {"ratio", num(r.ratio)},        {"com_peak_m", num(r.com_peak)},
+          {"settling_time_s", num(r.settling)}, {"steady_state_error_m", num(r.e_ss)},
+          {"zmp_rms_m", num(r.zmp_rms)}, {"u_peak_N", num(r.u_peak)}, {"fell", r.fell}, {"wall_s", r.wall}};
+}
+
+nlohmann::json qJson(const ilc::QFilter& q) {
+  if (q.identity()) return {{"type", "identity"}};
+  nlohmann::json s = nlohmann::json::array();
+  for (const auto& b : q.sections()) s.push_back({b.b0, b.b1, b.b2, 1.0, b.a1, b.a2});
+  return {{"type", "butterworth low-pass, forward-backward (zero phase)"}, {"order", q.order()},
+          {"cutoff_hz", q.cutoffHz()}, {"sample_time_s", q.dt()}, {"padding", "zero"},
+          {"pad_samples", q.padLength()}, {"sos_b0_b1_b2_a0_a1_a2", s}};
+}
+
+int runTrain(const TrainArgs& a) {
+  model::SimConfig cfg = model::loadSimConfig(a.config);
+  if (!a.plant.empty()) cfg.plant = a.plant;
+  if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  if (a.iterations < 0) throw InputError("", "--iterations", "must be >= 0");
+  if (a.error != "tracking" && a.error != "regulation") throw InputError("", "--error", "tracking | regulation");
+  ilc::TrainerOptions o;
+  o.error = a.error;
+  o.lead = a.lead;
+  o.iterations = a.iterations;
+  o.settle = a.settle;
+  o.warmup = a.warmup;
+  o.pre_push = a.pre;
+  o.window = a.window;
+  o.tail = a.tail;
+  o.gamma = a.gamma;
+  o.d_fraction = a.d_fraction;
+  o.q_order = a.q_order;
+  o.q_cutoff = a.q_cutoff;
+  o.tol = a.tol;
+  o.divergence = a.divergence;
+  o.delta = a.delta;
+  o.markov_length = a.markov_length;
+  const auto w0 = std::chrono::steady_clock::now();
+  ilc::Trainer trainer(cfg, o);
+  const double wall_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  trainer.setProgress([](const std::string& s) { std::cout << s << '\n' << std::flush; });
+  const ilc::TrainResult r = trainer.run();
+  const double wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+
+  const auto& P1 = r.markov.empty() ? Eigen::MatrixXd() : r.markov[0];
+  nlohmann::json j;
+  j["command"] = "train";
+  j["version"] = kVersion;
+  j["seed"] = cfg.seed;
+  j["inputs"] = {{"config", a.config}, {"config_fingerprint", fileFingerprint(a.config)}, {"plant", cfg.plant},
+                 {"plant_fingerprint", fileFingerprint(cfg.plant)}, {"integrator", model::toString(cfg.integrator.type)},
+                 {"rtol", cfg.integrator.rtol}, {"control_dt_s", cfg.control_dt}, {"settle_s", a.settle},
+                 {"cic_warmup_s", a.warmup}, {"pre_push_s", a.pre}, {"window_s", a.window}, {"tail_s", a.tail},
+                 {"push", {{"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
+                           {"duration_s", cfg.push.duration}, {"link", cfg.push.link}}},
+                 {"iterations", a.iterations}, {"tol", a.tol}, {"divergence", a.divergence}};
+  j["error_signal"] = {{"name", a.error},
+                       {"definition", a.error == "tracking" ? "e = zmp_d - zmp: CIC desired ZMP of f_cd minus measured ZMP, same tick"
+                                                            : "e = zmp(push) - zmp: measured ZMP against its value at the push"},
+                       {"lead_samples", r.lead}, {"units", "m"}};
+  j["law"] = {{"form", "u_{j+1}(k) = Q[u_j(k) + P_l e_l(k) + D_l (e_l(k) - e_l(k-1))], e_l(k) = e(k + lead)"},
+              {"P_l_N_per_m", matJson(r.law.P)}, {"D_l_N_per_m", matJson(r.law.D)},
+              {"gamma", a.gamma}, {"d_fraction", a.d_fraction}};
+  j["q_filter"] = qJson(r.q);
+  j["estimate"] = {{"delta_N", a.delta}, {"P1_m_per_N", matJson(P1)},
+                   {"zmp_measured_markov_0_m_per_N", r.markov_zmp.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp[0])},
+                   {"zmp_measured_markov_1_m_per_N", r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : matJson(r.markov_zmp[1])},
+                   {"zmp_desired_markov_0_m_per_N", r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp_d[0])},
+                   {"markov_blocks", r.markov.size()}};
+  j["predicted"] = {{"horizon_samples", r.markov.size()}, {"rho", r.predicted.rho}, {"sigma_max", r.predicted.sigma_max},
+                    {"rho_I_minus_L0P1", r.predicted.rho_first}, {"stable", r.predicted.stable()},
+                    {"monotonic", r.predicted.monotonic()}};
+  j["iterations"] = nlohmann::json::array();
+  for (const auto& row : r.rows) j["iterations"].push_back(rowJson(row));
+  const auto& r1 = r.rows.front();
+  const auto& rb = r.rows[static_cast<std::size_t>(r.best)];
+  const double J = static_cast<double>(r.rows.size() - 1);
+  j["result"] = {{"stop_reason", r.stop_reason}, {"converged", r.converged}, {"diverged", r.diverged},
+                 {"best_iteration", r.best}, {"improvement", num(r.improvement)},
+                 {"improvement_definition", "(peak_1 - peak_best) / (peak_1 - e_ss_1), CoM x error, the paper's 16.85 %"},
+                 {"com_peak_first_m", r1.com_peak}, {"com_peak_best_m", rb.com_peak},
+                 {"rate", J > 0 ? num(std::pow(r.rows.back().e_norm / r1.e_norm, 1.0 / J)) : nlohmann::json(nullptr)},
+                 {"wall_setup_s", wall_setup}, {"wall_estimation_s", r.wall_estimation},
+                 {"wall_analysis_s", r.wall_analysis}, {"wall_learning_s", r.wall_learning}, {"wall_total_s", wall_total}};
+  double transient = 0;
+  bool monotone = true;
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    transient = std::max(transient, r.rows[i].e_norm / r1.e_norm);
+    if (i > 0 && r.rows[i].e_norm > r.rows[i - 1].e_norm) monotone = false;
+  }
+  j["result"]["monotone"] = monotone;
+  j["result"]["learning_transient"] = transient;
+
+  ensureDirectory(a.out);
+  {
+    std::ostringstream s;
+    s.precision(10);
+    s << "iteration,e_norm2[m],e_rms[m],e_peak[m],ratio,com_peak[m],settling_time[s],steady_state_error[m],zmp_rms[m],u_peak[N],fell,wall[s]\n";
+    for (const auto& row : r.rows)
+      s << row.j << ',' << row.e_norm << ',' << row.e_rms << ',' << row.e_peak << ',' << row.ratio << ',' << row.com_peak
+        << ',' << row.settling << ',' << row.e_ss << ',' << row.zmp_rms << ',' << row.u_peak << ',' << (row.fell ? 1 : 0)
+        << ',' << row.wall << '\n';
+    writeFileAtomic(a.out + "/iterations.csv", s.str());
+  }
+  {
+    std::ostringstream s;
+    s.precision(10);
+    s << "t_from_push[s],f_x[N],f_y[N],f_z[N]\n";
+    for (Eigen::Index k = 0; k < r.u_best.rows(); ++k)
+      s << static_cast<double>(k) * r.dt << ',' << r.u_best(k, 0) << ',' << r.u_best(k, 1) << ',' << r.u_best(k, 2) << '\n';
+    writeFileAtomic(a.out + "/compensation.csv", s.str());
+    nlohmann::json m = {{"what", "learned CIC compensation f_GD^c (force rows), applied with setCompensation() per tick"},
+                        {"units", "N"}, {"sample_time_s", r.dt}, {"samples", r.u_best.rows()},
+                        {"window_start_relative_to_push_s", 0.0}, {"iteration", r.best},
+                        {"columns", {"t_from_push[s]", "f_x[N]", "f_y[N]", "f_z[N]"}},
+                        {"gains", j["law"]}, {"q_filter", j["q_filter"]}, {"version", kVersion},
+                        {"plant", cfg.plant}, {"push", j["inputs"]["push"]}};
+    writeJsonAtomic(a.out + "/compensation.json", m);
+  }
+  Figure fig;
+  fig.title = fmt::format("bruce train: CoM error, iteration 0 vs best ({})", r.best);
+  fig.x_label = "t from push [s]";
+  const double tp = r.t_push_rel;
+  auto series = [&](const std::string& label, const ilc::TrialRecord& tr) {
+    Series s{label, {}, {}};
+    if (tr.t.empty()) return s;
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+      s.x.push_back(tr.t[i] - tr.t.front() - tp);
+      s.y.push_back(1e3 * tr.com_e[i]);
+    }
+    return s;
+  };
+  Panel pc{"CoM error x (CoM minus its value at the push)", "[mm]",
+           {series("iteration 0", r.first), series(fmt::format("iteration {}", r.best), r.best_trial)}};
+  Panel pe{"|e|_2 per iteration", "[mm]", {}};
+  Series se{"|e|_2", {}, {}};
+  for (const auto& row : r.rows) {
+    se.x.push_back(row.j);
+    se.y.push_back(1e3 * row.e_norm);
+  }
+  pe.series.push_back(se);
+  fig.panels = {pc, pe};
+  writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
+  writeJsonAtomic(a.out + "/summary.json", j);
+
+  std::cout << fmt::format("train: {} ({}), best iteration {}: CoM peak {:.3f} -> {:.3f} mm, improvement {:.2f} %\n",
+                           r.stop_reason, a.error, r.best, 1e3 * r1.com_peak, 1e3 * rb.com_peak, 100 * r.improvement);
+  std::cout << fmt::format("train: wall {:.1f} s (setup {:.1f}, estimation {:.1f}, learning {:.1f}) at rtol {:g}\n", wall_total,
+                           wall_setup, r.wall_estimation, r.wall_learning, cfg.integrator.rtol);
+  std::cout << "  -> " << a.out << "/summary.json, iterations.csv, compensation.csv/.json, figure.svg\n";
+  return r.diverged ? 1 : 0;
+}
+
+}  // namespace
+
+Action addTrain(CLI::App& app) {
+  auto args = std::make_shared<TrainArgs>();
+  CLI::App* sub = app.add_subcommand("train", "CF-IL-CIC: learn the CIC compensation over repeated push trials");
+  sub->add_option("--out,-o", args->out, "output folder")->required();
+  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
+  sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
+  sub->add_option("--error", args->error, "tracking (zmp_d - zmp) | regulation (zmp_push - zmp)")->capture_default_str();
+  sub->add_option("--lead", args->lead, "relative degree used by the law (-1: 0 tracking, 1 regulation)")->capture_default_str();
+  sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the config's)");
+  sub->add_option("--window", args->window, "learning window from the push [s]")->capture_default_str();
+  sub->add_option("--tail", args->tail, "recorded after the window, for the metrics [s]")->capture_default_str();
+  sub->add_option("--pre", args->pre, "snapshot to push [s]")->capture_default_str();
+  sub->add_option("--settle", args->settle, "PD settling before the CIC takes over [s]")->capture_default_str();
+  sub->add_option("--warmup", args->warmup, "CIC time before the snapshot [s]")->capture_default_str();
+  sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")->capture_default_str();
+  sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")->capture_default_str();
+  sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")->capture_default_str();
+  sub->add_option("--q-cutoff", args->q_cutoff, "Q-filter cutoff [Hz]")->capture_default_str();
+  sub->add_option("--tol", args->tol, "convergence: relative change of |e|_2")->capture_default_str();
+  sub->add_option("--divergence", args->divergence, "stop when |e|_2 exceeds this times |e_0|_2")->capture_default_str();
+  sub->add_option("--delta", args->delta, "perturbation for the P_1 estimate [N]")->capture_default_str();
+  sub->add_option("--markov-length", args->markov_length, "Markov blocks estimated = analysis horizon")->capture_default_str();
+  sub->footer("Exit code: 0 learned, 1 diverged (best iteration kept), 2 bad input, 3 integration failure.");
+  return [args] { return runTrain(*args); };
+}
+
+namespace {
+const CommandRegistrar kRegister{"train", &addTrain};
+}  // namespace
+
+}  // namespace bruce::app

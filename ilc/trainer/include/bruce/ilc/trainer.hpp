@@ -1,0 +1,119 @@
+#pragma once
+// The CF-IL-CIC trainer: iterative learning of the CIC's force-rows compensation f_GD^c over
+// repeated identical push trials on the simulated BRUCE (THEORY.md sections 5-6).
+//
+// Flow (the same settle -> snapshot -> restore -> push -> record as `bruce push`):
+//   1. settle under the joint PD (settle s, settling damping), switch to CF-CIC, let it run
+//      warmup s, snapshot (plant + CIC state);
+//   2. trial j: restore the snapshot, push at snapshot + pre_push, play u_j back through
+//      CicController::setCompensation() tick by tick (time-indexed, preallocated), record the
+//      2-D ZMP error e_j(k) over the learning window [push, push + window) and the CoM for the
+//      push-recovery metrics until push + window + tail;
+//   3. u_{j+1} = Q [u_j + L e_j,l] (pd_law.hpp), e_l(k) = e(k + lead).
+// Error signals: "tracking" e = zmp_d - zmp (the CIC's desired ZMP of f_cd minus the measured
+// ZMP, both at the same tick; u enters zmp_d at once, so lead = 0) or "regulation"
+// e = zmp_push - zmp (measured ZMP against its value at the push; lead = 1).
+// P_1 (and the following Markov blocks) are estimated by perturbation trials: u = delta at one
+// sample, one trial per force axis, differenced against the unperturbed trial.
+// Stops on convergence (relative change of |e|_2 under tol), divergence (|e|_2 beyond
+// divergence x |e_0|_2, a fall or an integration failure: the best iteration is kept) or the
+// iteration count.
+#include "bruce/ilc/pd_law.hpp"
+#include "bruce/ilc/qfilter.hpp"
+#include "bruce/model/sim_config.hpp"
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace bruce::ilc {
+
+struct TrainerOptions {
+  std::string error = "tracking";  ///< tracking | regulation
+  int lead = -1;                   ///< relative degree used by the law; -1: 0 tracking, 1 regulation
+  int iterations = 20;             ///< learning trials after the first (u = 0) one
+  double settle = 8.0;             ///< [s] under the joint PD
+  double warmup = 1.0;             ///< [s] of CF-CIC before the snapshot
+  double pre_push = 0.05;          ///< [s] snapshot to push
+  double window = 1.5;             ///< [s] learning window from the push
+  double tail = 1.0;               ///< [s] recorded after the window (metrics only)
+  /// Gains: if P and D are empty they are derived from the estimated P_1 (x, y inputs):
+  /// L_0 = gamma pinv(P_1,xy), P_l = (1 - d_fraction) L_0, D_l = d_fraction L_0 (z row zero),
+  /// so that rho(I - L_0 P_1) = 1 - gamma on the estimate.
+  Eigen::MatrixXd P, D;            ///< 3 x 2 each when given
+  double gamma = 0.5;
+  double d_fraction = 0.3;
+  int q_order = 2;                 ///< 0: no Q-filter
+  double q_cutoff = 20.0;          ///< [Hz]
+  double tol = 1e-3;               ///< convergence: | |e_j| - |e_j-1| | / |e_j-1| < tol
+  double divergence = 3.0;         ///< stop if |e_j| > divergence |e_0|
+  double delta = 1.0;              ///< [N] perturbation for the Markov estimate
+  int markov_length = 300;         ///< Markov blocks estimated (and lifted-analysis horizon)
+  bool estimate = true;            ///< run the perturbation trials (needed for derived gains)
+};
+
+/// One trial's record.
+struct TrialRecord {
+  std::vector<double> t, com_e, zmp_e_x, com_z;   ///< whole trial (snapshot to end)
+  Eigen::MatrixXd e;         ///< ZMP error over the window (+lead) [m], rows = samples, cols x, y
+  Eigen::MatrixXd zmp_meas;  ///< measured ZMP over the window [m]
+  Eigen::MatrixXd zmp_des;   ///< CIC desired ZMP over the window [m]
+  bool failed = false;
+  std::string failure;
+  double wall = 0;
+};
+
+struct IterationRow {
+  int j = 0;
+  double e_norm = 0, e_rms = 0, e_peak = 0;   ///< of e_l over the window [m]
+  double ratio = 0;                           ///< |e_j| / |e_j-1| (0 for j = 0)
+  double com_peak = 0, e_ss = 0, settling = 0, zmp_rms = 0;  ///< push-recovery metrics [m, s]
+  double u_peak = 0;                          ///< max |u_j| [N]
+  bool fell = false;
+  double wall = 0;
+};
+
+struct TrainResult {
+  std::vector<IterationRow> rows;
+  int best = 0;                    ///< iteration with the smallest |e|_2
+  bool converged = false, diverged = false;
+  std::string stop_reason;
+  PdLaw law;
+  QFilter q;
+  int lead = 0;
+  double dt = 1e-3;
+  double t_push_rel = 0;           ///< push time relative to the snapshot [s]
+  std::vector<Eigen::MatrixXd> markov;       ///< of the chosen error signal, from P_1 (lead)
+  std::vector<Eigen::MatrixXd> markov_zmp;   ///< measured ZMP, from the perturbed sample
+  std::vector<Eigen::MatrixXd> markov_zmp_d; ///< desired ZMP, from the perturbed sample
+  Analysis predicted;              ///< rho, sigma_max of Q (I - L P) from the estimate
+  Eigen::MatrixXd u_best;          ///< the compensation applied in the best trial [N] (N x 3)
+  TrialRecord first, last, best_trial;
+  double wall_estimation = 0, wall_learning = 0, wall_analysis = 0;
+  double improvement = 0;          ///< (peak_1 - peak_best) / (peak_1 - e_ss_1)
+};
+
+class Trainer {
+public:
+  Trainer(const model::SimConfig& cfg, const TrainerOptions& opt);
+  ~Trainer();
+  /// Progress callback (one call per iteration row, and for the estimation stage).
+  void setProgress(std::function<void(const std::string&)> cb) { progress_ = std::move(cb); }
+  TrainResult run();
+  /// One trial with the given compensation (N x 3, window samples); public for tests.
+  TrialRecord trial(const Eigen::MatrixXd& u);
+  int windowSamples() const { return N_; }
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  model::SimConfig cfg_;
+  TrainerOptions opt_;
+  int N_ = 0;
+  std::function<void(const std::string&)> progress_;
+  void prepare();
+};
+
+}  // namespace bruce::ilc

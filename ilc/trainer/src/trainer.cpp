@@ -1,0 +1,281 @@
+#include "bruce/ilc/trainer.hpp"
+
+#include "bruce/control/cic.hpp"
+#include "bruce/control/joint_pd.hpp"
+#include "bruce/control/metrics.hpp"
+#include "bruce/model/plant.hpp"
+#include "bruce/model/simulation.hpp"
+
+#include <Eigen/LU>
+#include <chrono>
+#include <cmath>
+#include <fmt/core.h>
+#include <stdexcept>
+
+namespace bruce::ilc {
+
+namespace {
+double seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+}  // namespace
+
+struct Trainer::Impl {
+  std::unique_ptr<model::Plant> plant;
+  std::unique_ptr<model::Simulation> sim;
+  control::CicController cic;
+  model::Snapshot snap;
+  model::PushParams push;
+  long tick_push = 0;
+  double t_end = 0;
+};
+
+Trainer::Trainer(const model::SimConfig& cfg, const TrainerOptions& opt) : impl_(std::make_unique<Impl>()), cfg_(cfg), opt_(opt) {
+  if (opt_.error != "tracking" && opt_.error != "regulation")
+    throw std::invalid_argument("trainer: error must be tracking or regulation");
+  if (opt_.lead < 0) opt_.lead = opt_.error == "tracking" ? 0 : 1;
+  if (!(opt_.window > 0) || !(opt_.pre_push >= 0) || !(opt_.tail >= 0) || opt_.iterations < 0)
+    throw std::invalid_argument("trainer: window, pre_push, tail, iterations must be positive");
+  N_ = static_cast<int>(std::lround(opt_.window / cfg_.control_dt));
+  prepare();
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::prepare() {
+  Impl& I = *impl_;
+  I.plant = model::makePlant(cfg_);
+  model::placeStanding(*I.plant, cfg_);
+  model::PushParams none = I.plant->push();
+  none.enabled = false;
+  I.plant->setPush(none);
+  control::JointPd pd(control::JointPdOptions{cfg_.controller.kp, cfg_.controller.kd});
+  I.sim = std::make_unique<model::Simulation>(*I.plant, cfg_.integrator, cfg_.control_dt);
+  I.sim->setController(&pd);
+  I.sim->start();
+  I.sim->settle(opt_.settle, cfg_.settle_damping);
+  // Hand over to CF-CIC (reset from the settled state) and let its transient pass.
+  model::Snapshot s = I.sim->snapshot();
+  s.controller_state.clear();
+  I.sim->setController(&I.cic);
+  I.sim->restore(s);
+  I.sim->runUntil(I.sim->time() + opt_.warmup);
+  I.snap = I.sim->snapshot();
+  I.push = cfg_.push;
+  I.push.enabled = true;
+  I.push.count = 1;
+  const long pre_ticks = std::lround(opt_.pre_push / cfg_.control_dt);
+  I.push.start = I.snap.t + static_cast<double>(pre_ticks) * cfg_.control_dt;
+  I.tick_push = I.snap.tick + pre_ticks;
+  I.t_end = I.push.start + opt_.window + opt_.tail;
+  I.plant->setPush(I.push);
+}
+
+TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
+  Impl& I = *impl_;
+  if (u.rows() != N_ || u.cols() != 3) throw std::invalid_argument("trainer: u must be N x 3");
+  TrialRecord tr;
+  const int lead = opt_.lead;
+  const int Ne = N_ + lead;
+  tr.e = Eigen::MatrixXd::Zero(N_, 2);
+  Eigen::MatrixXd e_raw = Eigen::MatrixXd::Zero(Ne, 2);
+  tr.zmp_meas = Eigen::MatrixXd::Zero(Ne, 2);
+  tr.zmp_des = Eigen::MatrixXd::Zero(Ne, 2);
+  const std::size_t cap = static_cast<std::size_t>(std::lround((I.t_end - I.snap.t) / cfg_.control_dt)) + 2;
+  tr.t.reserve(cap);
+  tr.com_e.reserve(cap);
+  tr.zmp_e_x.reserve(cap);
+  tr.com_z.reserve(cap);
+  I.sim->restore(I.snap);
+  I.cic.resetCounters();
+  I.cic.setCompensation(Eigen::Vector3d::Zero());
+  // The observation the next compute() sees (restore observed the plant).
+  Observation prev = I.sim->observation();
+  Eigen::Vector3d com_ref = prev.com_W;
+  Eigen::Vector2d zmp_ref = prev.zmp_W;
+  const bool tracking = opt_.error == "tracking";
+  auto setComp = [&](long tick) {
+    const long i = tick - I.tick_push;
+    if (i >= 0 && i < N_) I.cic.setCompensation(u.row(i).transpose());
+    else I.cic.setCompensation(Eigen::Vector3d::Zero());
+  };
+  setComp(I.snap.tick);
+  const auto w0 = std::chrono::steady_clock::now();
+  try {
+    I.sim->runUntil(I.t_end, [&](const Observation& o, const Eigen::VectorXd&) {
+      // The tick just computed: k = tick() - 1, observed as `prev`, desired ZMP from its f_cd.
+      const long k = I.sim->tick() - 1;
+      const long i = k - I.tick_push;
+      if (i == 0) {
+        com_ref = prev.com_W;
+        if (prev.zmp_valid) zmp_ref = prev.zmp_W;
+      }
+      Eigen::Vector2d zd = zmp_ref;
+      const bool have_d = I.cic.desiredZmp(zd);
+      const Eigen::Vector2d zm = prev.zmp_valid ? Eigen::Vector2d(prev.zmp_W) : zmp_ref;
+      if (i >= 0 && i < Ne) {
+        tr.zmp_meas.row(i) = zm.transpose();
+        tr.zmp_des.row(i) = zd.transpose();
+        Eigen::Vector2d e = zmp_ref - zm;
+        if (tracking) e = have_d ? Eigen::Vector2d(zd - zm) : Eigen::Vector2d::Zero();
+        e_raw.row(i) = e.transpose();
+      }
+      tr.t.push_back(prev.t);
+      tr.com_e.push_back(i >= 0 ? prev.com_W.x() - com_ref.x() : 0.0);
+      tr.zmp_e_x.push_back(i >= 0 ? zm.x() - zmp_ref.x() : 0.0);
+      tr.com_z.push_back(prev.com_W.z());
+      prev = o;
+      setComp(k + 1);
+      if (o.base_R_W(2, 2) < std::cos(M_PI / 4)) throw model::SimulationError("tilt beyond pi/4 (fell)");
+    });
+  } catch (const model::SimulationError& ex) {
+    tr.failed = true;
+    tr.failure = ex.what();
+  }
+  tr.wall = seconds(w0);
+  tr.e = shiftLead(e_raw, lead).topRows(N_);
+  return tr;
+}
+
+namespace {
+
+IterationRow rowOf(int j, const TrialRecord& tr, const Eigen::MatrixXd& u, double t_push, double prev_norm) {
+  IterationRow r;
+  r.j = j;
+  r.e_norm = tr.e.norm();
+  r.e_rms = r.e_norm / std::sqrt(static_cast<double>(std::max<Eigen::Index>(1, tr.e.rows())));
+  r.e_peak = tr.e.rowwise().norm().maxCoeff();
+  r.ratio = prev_norm > 0 ? r.e_norm / prev_norm : 0.0;
+  r.u_peak = u.cwiseAbs().maxCoeff();
+  r.wall = tr.wall;
+  if (!tr.t.empty()) {
+    const control::PushRecovery m = control::pushRecovery(tr.t, tr.com_e, tr.zmp_e_x, tr.com_z, t_push, 1.0);
+    r.com_peak = m.peak.value;
+    r.e_ss = m.e_ss;
+    r.settling = m.settling_time;
+    r.zmp_rms = m.zmp_rms;
+    r.fell = m.fell || tr.failed;
+  } else {
+    r.fell = true;
+  }
+  return r;
+}
+
+}  // namespace
+
+TrainResult Trainer::run() {
+  Impl& I = *impl_;
+  TrainResult res;
+  res.dt = cfg_.control_dt;
+  res.lead = opt_.lead;
+  res.t_push_rel = I.push.start - I.snap.t;
+  res.q = opt_.q_order > 0 ? QFilter(opt_.q_order, opt_.q_cutoff, cfg_.control_dt) : QFilter();
+  const auto say = [&](const std::string& s) {
+    if (progress_) progress_(s);
+  };
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(N_, 3);
+
+  // Unperturbed trial (iteration 0) and the perturbation trials for the Markov blocks.
+  auto t0 = std::chrono::steady_clock::now();
+  TrialRecord base = trial(zero);
+  if (base.failed) throw std::runtime_error("trainer: the unperturbed trial failed: " + base.failure);
+  const int M = std::min(opt_.markov_length, N_ - opt_.lead);
+  if (opt_.estimate) {
+    // Raw error e(k) (before the lead shift) is e_l(k - lead); perturb sample 0 of u.
+    res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
+    res.markov_zmp.assign(static_cast<std::size_t>(M + 1), Eigen::MatrixXd::Zero(2, 3));
+    res.markov_zmp_d.assign(static_cast<std::size_t>(M + 1), Eigen::MatrixXd::Zero(2, 3));
+    for (int ax = 0; ax < 3; ++ax) {
+      Eigen::MatrixXd up = zero;
+      up(0, ax) = opt_.delta;
+      const TrialRecord tp = trial(up);
+      if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
+      for (int i = 0; i < M; ++i)
+        res.markov[static_cast<std::size_t>(i)].col(ax) = (tp.e.row(i) - base.e.row(i)).transpose() / opt_.delta;
+      for (int i = 0; i <= M && i < tp.zmp_meas.rows(); ++i) {
+        res.markov_zmp[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_meas.row(i) - base.zmp_meas.row(i)).transpose() / opt_.delta;
+        res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_des.row(i) - base.zmp_des.row(i)).transpose() / opt_.delta;
+      }
+      say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
+    }
+  }
+  res.wall_estimation = seconds(t0);
+
+  // Gains.
+  if (opt_.P.size() > 0 || opt_.D.size() > 0) {
+    res.law.P = opt_.P.size() > 0 ? opt_.P : Eigen::MatrixXd::Zero(3, 2);
+    res.law.D = opt_.D.size() > 0 ? opt_.D : Eigen::MatrixXd::Zero(3, 2);
+    if (res.law.P.rows() != 3 || res.law.P.cols() != 2 || res.law.D.rows() != 3 || res.law.D.cols() != 2)
+      throw std::invalid_argument("trainer: gains must be 3 x 2");
+  } else {
+    if (!opt_.estimate) throw std::invalid_argument("trainer: derived gains need the estimate");
+    const Eigen::Matrix2d P1 = res.markov[0].leftCols(2);
+    if (std::abs(P1.determinant()) < 1e-12 * std::pow(P1.norm(), 2) || P1.norm() == 0)
+      throw std::runtime_error("trainer: estimated P_1 (x, y) is singular; give the gains");
+    const Eigen::Matrix2d L0 = opt_.gamma * P1.inverse();
+    res.law.P = Eigen::MatrixXd::Zero(3, 2);
+    res.law.D = Eigen::MatrixXd::Zero(3, 2);
+    res.law.P.topRows(2) = (1.0 - opt_.d_fraction) * L0;
+    res.law.D.topRows(2) = opt_.d_fraction * L0;
+  }
+  if (opt_.estimate) {
+    t0 = std::chrono::steady_clock::now();
+    res.predicted = analyse(res.markov, res.law, res.q, M);
+    res.wall_analysis = seconds(t0);
+    say(fmt::format("predicted (horizon {} samples): rho {:.4f}, sigma_max {:.4f}, rho(I - L0 P1) {:.4f}", M,
+                    res.predicted.rho, res.predicted.sigma_max, res.predicted.rho_first));
+    if (!res.predicted.stable()) say("warning: the estimated plant violates rho < 1 for these gains");
+  }
+
+  // Learning.
+  t0 = std::chrono::steady_clock::now();
+  Eigen::MatrixXd u = zero;
+  TrialRecord tr = base;
+  res.rows.push_back(rowOf(0, tr, u, I.push.start, 0.0));
+  res.first = tr;
+  res.best_trial = tr;
+  res.u_best = u;
+  res.stop_reason = "iteration limit";
+  const auto report = [&](const IterationRow& r) {
+    say(fmt::format("{:>3} {:>10.4f} {:>9.4f} {:>9.4f} {:>7.4f} {:>10.3f} {:>9.3f} {:>9.3f} {:>8.2f}", r.j, 1e3 * r.e_norm,
+                    1e3 * r.e_rms, 1e3 * r.e_peak, r.ratio, 1e3 * r.com_peak, r.settling, 1e3 * r.e_ss, r.u_peak));
+  };
+  say(fmt::format("{:>3} {:>10} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9} {:>8}", "j", "|e|2[mm]", "RMS[mm]", "peak[mm]",
+                  "ratio", "CoMpk[mm]", "settle[s]", "e_ss[mm]", "|u|[N]"));
+  report(res.rows.back());
+  const double e0 = res.rows[0].e_norm;
+  for (int j = 1; j <= opt_.iterations; ++j) {
+    u = res.law.update(u, tr.e, res.q);
+    tr = trial(u);
+    IterationRow r = rowOf(j, tr, u, I.push.start, res.rows.back().e_norm);
+    res.rows.push_back(r);
+    report(r);
+    res.last = tr;
+    if (r.fell || !std::isfinite(r.e_norm) || r.e_norm > opt_.divergence * e0) {
+      res.diverged = true;
+      res.stop_reason = r.fell ? fmt::format("diverged at iteration {}: the robot fell ({})", j, tr.failure)
+                               : fmt::format("diverged at iteration {}: |e| = {:.3g} mm > {:g} x |e_0|", j,
+                                             1e3 * r.e_norm, opt_.divergence);
+      break;
+    }
+    if (r.e_norm < res.rows[static_cast<std::size_t>(res.best)].e_norm) {
+      res.best = j;
+      res.best_trial = tr;
+      res.u_best = u;
+    }
+    const double prev = res.rows[res.rows.size() - 2].e_norm;
+    if (std::abs(r.e_norm - prev) < opt_.tol * prev) {
+      res.converged = true;
+      res.stop_reason = fmt::format("converged at iteration {}: relative change of |e| under {:g}", j, opt_.tol);
+      break;
+    }
+  }
+  if (res.rows.size() == 1) res.last = res.first;
+  res.wall_learning = seconds(t0);
+  const IterationRow& r1 = res.rows.front();
+  const IterationRow& rb = res.rows[static_cast<std::size_t>(res.best)];
+  res.improvement = control::improvement(r1.com_peak, rb.com_peak, r1.e_ss);
+  return res;
+}
+
+}  // namespace bruce::ilc
