@@ -24,7 +24,8 @@ struct TrainArgs {
   std::string config = "data/configs/stand_push.yaml";
   std::string plant;
   std::string out;
-  std::string error = "tracking";
+  std::string error = "reference";
+  std::string law = "pd";
   int iterations = 20;
   int lead = -1;
   double rtol = 0;
@@ -76,10 +77,12 @@ int runTrain(const TrainArgs& a) {
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
   if (a.iterations < 0) throw InputError("", "--iterations", "must be >= 0");
-  if (a.error != "tracking" && a.error != "regulation") throw InputError("", "--error", "tracking | regulation");
+  if (a.error != "tracking" && a.error != "regulation" && a.error != "reference")
+    throw InputError("", "--error", "reference | tracking | regulation");
   ilc::TrainerOptions o;
   o.error = a.error;
   o.lead = a.lead;
+  o.law = a.law;
   o.iterations = a.iterations;
   o.settle = a.settle;
   o.warmup = a.warmup;
@@ -114,18 +117,30 @@ int runTrain(const TrainArgs& a) {
                            {"duration_s", cfg.push.duration}, {"link", cfg.push.link}}},
                  {"iterations", a.iterations}, {"tol", a.tol}, {"divergence", a.divergence}};
   j["error_signal"] = {{"name", a.error},
-                       {"definition", a.error == "tracking" ? "e = zmp_d - zmp: CIC desired ZMP of f_cd minus measured ZMP, same tick"
-                                                            : "e = zmp(push) - zmp: measured ZMP against its value at the push"},
+                       {"definition", a.error == "tracking"    ? "e = zmp_d,j - zmp_j: CIC desired ZMP of f_cd minus measured ZMP, same tick"
+                                      : a.error == "reference" ? "e = zmp_d,0 - zmp_j: desired ZMP of the unperturbed trial 0 minus measured ZMP"
+                                                               : "e = zmp(push) - zmp: measured ZMP against its value at the push"},
                        {"lead_samples", r.lead}, {"units", "m"}};
   j["law"] = {{"form", "u_{j+1}(k) = Q[u_j(k) + P_l e_l(k) + D_l (e_l(k) - e_l(k-1))], e_l(k) = e(k + lead)"},
               {"P_l_N_per_m", matJson(r.law.P)}, {"D_l_N_per_m", matJson(r.law.D)},
-              {"gamma", a.gamma}, {"d_fraction", a.d_fraction}};
+              {"gamma", a.gamma}, {"d_fraction", a.d_fraction}, {"type", r.law_type},
+              {"gradient_step", r.gradient_step},
+              {"gradient_form", "u_xy,{j+1} = Q[u_xy,j + (gamma / sigma_max(P)^2) P^T e_l,j], P the estimated lifted plant"}};
   j["q_filter"] = qJson(r.q);
   j["estimate"] = {{"delta_N", a.delta}, {"P1_m_per_N", matJson(P1)},
                    {"zmp_measured_markov_0_m_per_N", r.markov_zmp.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp[0])},
                    {"zmp_measured_markov_1_m_per_N", r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : matJson(r.markov_zmp[1])},
                    {"zmp_desired_markov_0_m_per_N", r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp_d[0])},
                    {"markov_blocks", r.markov.size()}};
+  {
+    nlohmann::json xx = nlohmann::json::array(), yy = nlohmann::json::array();
+    for (const auto& m : r.markov_zmp) {
+      xx.push_back(m(0, 0));
+      yy.push_back(m(1, 1));
+    }
+    j["estimate"]["zmp_measured_response_xx_m_per_N"] = xx;  // d zmp_x(k) / d f_x(0), k = 0, 1, ...
+    j["estimate"]["zmp_measured_response_yy_m_per_N"] = yy;
+  }
   j["predicted"] = {{"horizon_samples", r.markov.size()}, {"rho", r.predicted.rho}, {"sigma_max", r.predicted.sigma_max},
                     {"rho_I_minus_L0P1", r.predicted.rho_first}, {"stable", r.predicted.stable()},
                     {"monotonic", r.predicted.monotonic()}};
@@ -138,6 +153,8 @@ int runTrain(const TrainArgs& a) {
                  {"best_iteration", r.best}, {"improvement", num(r.improvement)},
                  {"improvement_definition", "(peak_1 - peak_best) / (peak_1 - e_ss_1), CoM x error, the paper's 16.85 %"},
                  {"com_peak_first_m", r1.com_peak}, {"com_peak_best_m", rb.com_peak},
+                 {"best_com_peak_iteration", r.best_com}, {"improvement_at_best_com_peak", num(r.improvement_com)},
+                 {"com_peak_at_best_com_iteration_m", r.rows[static_cast<std::size_t>(r.best_com)].com_peak},
                  {"rate", J > 0 ? num(std::pow(r.rows.back().e_norm / r1.e_norm, 1.0 / J)) : nlohmann::json(nullptr)},
                  {"wall_setup_s", wall_setup}, {"wall_estimation_s", r.wall_estimation},
                  {"wall_analysis_s", r.wall_analysis}, {"wall_learning_s", r.wall_learning}, {"wall_total_s", wall_total}};
@@ -204,6 +221,8 @@ int runTrain(const TrainArgs& a) {
 
   std::cout << fmt::format("train: {} ({}), best iteration {}: CoM peak {:.3f} -> {:.3f} mm, improvement {:.2f} %\n",
                            r.stop_reason, a.error, r.best, 1e3 * r1.com_peak, 1e3 * rb.com_peak, 100 * r.improvement);
+  std::cout << fmt::format("train: smallest CoM peak at iteration {}: {:.3f} mm, improvement {:.2f} % (not the learning objective)\n",
+                           r.best_com, 1e3 * r.rows[static_cast<std::size_t>(r.best_com)].com_peak, 100 * r.improvement_com);
   std::cout << fmt::format("train: wall {:.1f} s (setup {:.1f}, estimation {:.1f}, learning {:.1f}) at rtol {:g}\n", wall_total,
                            wall_setup, r.wall_estimation, r.wall_learning, cfg.integrator.rtol);
   std::cout << "  -> " << a.out << "/summary.json, iterations.csv, compensation.csv/.json, figure.svg\n";
@@ -219,14 +238,15 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
   sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
-  sub->add_option("--error", args->error, "tracking (zmp_d - zmp) | regulation (zmp_push - zmp)")->capture_default_str();
-  sub->add_option("--lead", args->lead, "relative degree used by the law (-1: 0 tracking, 1 regulation)")->capture_default_str();
+  sub->add_option("--error", args->error, "reference (zmp_d,0 - zmp_j) | tracking (zmp_d,j - zmp_j) | regulation (zmp_push - zmp_j)")->capture_default_str();
+  sub->add_option("--lead", args->lead, "relative degree used by the law (-1: auto; 0 tracking, 1 regulation)")->capture_default_str();
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the config's)");
   sub->add_option("--window", args->window, "learning window from the push [s]")->capture_default_str();
   sub->add_option("--tail", args->tail, "recorded after the window, for the metrics [s]")->capture_default_str();
   sub->add_option("--pre", args->pre, "snapshot to push [s]")->capture_default_str();
   sub->add_option("--settle", args->settle, "PD settling before the CIC takes over [s]")->capture_default_str();
   sub->add_option("--warmup", args->warmup, "CIC time before the snapshot [s]")->capture_default_str();
+  sub->add_option("--law", args->law, "pd (the paper's (18)) | gradient (P^T e with the estimated P)")->capture_default_str();
   sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")->capture_default_str();
   sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")->capture_default_str();
   sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")->capture_default_str();

@@ -1,6 +1,7 @@
 #include "bruce/ilc/trainer.hpp"
 
 #include "bruce/control/cic.hpp"
+#include "bruce/ilc/lifted.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/metrics.hpp"
 #include "bruce/model/plant.hpp"
@@ -28,14 +29,16 @@ struct Trainer::Impl {
   model::PushParams push;
   long tick_push = 0;
   double t_end = 0;
+  Eigen::MatrixXd ref;  // reference ZMP (error "reference"), N + kMaxLead rows
 };
 
 Trainer::Trainer(const model::SimConfig& cfg, const TrainerOptions& opt) : impl_(std::make_unique<Impl>()), cfg_(cfg), opt_(opt) {
-  if (opt_.error != "tracking" && opt_.error != "regulation")
-    throw std::invalid_argument("trainer: error must be tracking or regulation");
-  if (opt_.lead < 0) opt_.lead = opt_.error == "tracking" ? 0 : 1;
-  if (!(opt_.window > 0) || !(opt_.pre_push >= 0) || !(opt_.tail >= 0) || opt_.iterations < 0)
-    throw std::invalid_argument("trainer: window, pre_push, tail, iterations must be positive");
+  if (opt_.error != "tracking" && opt_.error != "regulation" && opt_.error != "reference")
+    throw std::invalid_argument("trainer: error must be reference, tracking or regulation");
+  if (opt_.lead > kMaxLead) throw std::invalid_argument("trainer: lead beyond kMaxLead");
+  lead_ = opt_.lead >= 0 ? opt_.lead : (opt_.error == "tracking" ? 0 : 1);
+  if (!(opt_.window > 0) || !(opt_.pre_push >= 0) || !(opt_.tail >= 0.1) || opt_.iterations < 0)
+    throw std::invalid_argument("trainer: window, pre_push, iterations must be positive, tail >= 0.1 s");
   N_ = static_cast<int>(std::lround(opt_.window / cfg_.control_dt));
   prepare();
 }
@@ -75,8 +78,7 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
   Impl& I = *impl_;
   if (u.rows() != N_ || u.cols() != 3) throw std::invalid_argument("trainer: u must be N x 3");
   TrialRecord tr;
-  const int lead = opt_.lead;
-  const int Ne = N_ + lead;
+  const int Ne = N_ + kMaxLead;
   tr.e = Eigen::MatrixXd::Zero(N_, 2);
   Eigen::MatrixXd e_raw = Eigen::MatrixXd::Zero(Ne, 2);
   tr.zmp_meas = Eigen::MatrixXd::Zero(Ne, 2);
@@ -94,6 +96,7 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
   Eigen::Vector3d com_ref = prev.com_W;
   Eigen::Vector2d zmp_ref = prev.zmp_W;
   const bool tracking = opt_.error == "tracking";
+  const bool reference = opt_.error == "reference" && I.ref.rows() == Ne;
   auto setComp = [&](long tick) {
     const long i = tick - I.tick_push;
     if (i >= 0 && i < N_) I.cic.setCompensation(u.row(i).transpose());
@@ -118,6 +121,7 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
         tr.zmp_des.row(i) = zd.transpose();
         Eigen::Vector2d e = zmp_ref - zm;
         if (tracking) e = have_d ? Eigen::Vector2d(zd - zm) : Eigen::Vector2d::Zero();
+        if (reference) e = I.ref.row(i).transpose() - zm;
         e_raw.row(i) = e.transpose();
       }
       tr.t.push_back(prev.t);
@@ -133,7 +137,8 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
     tr.failure = ex.what();
   }
   tr.wall = seconds(w0);
-  tr.e = shiftLead(e_raw, lead).topRows(N_);
+  tr.e_raw = e_raw;
+  tr.e = shiftLead(e_raw, lead_).topRows(N_);
   return tr;
 }
 
@@ -167,7 +172,6 @@ TrainResult Trainer::run() {
   Impl& I = *impl_;
   TrainResult res;
   res.dt = cfg_.control_dt;
-  res.lead = opt_.lead;
   res.t_push_rel = I.push.start - I.snap.t;
   res.q = opt_.q_order > 0 ? QFilter(opt_.q_order, opt_.q_cutoff, cfg_.control_dt) : QFilter();
   const auto say = [&](const std::string& s) {
@@ -179,26 +183,50 @@ TrainResult Trainer::run() {
   auto t0 = std::chrono::steady_clock::now();
   TrialRecord base = trial(zero);
   if (base.failed) throw std::runtime_error("trainer: the unperturbed trial failed: " + base.failure);
-  const int M = std::min(opt_.markov_length, N_ - opt_.lead);
+  if (opt_.error == "reference") {
+    // The fixed reference: the desired ZMP of trial 0.
+    I.ref = base.zmp_des;
+    base.e_raw = I.ref - base.zmp_meas;
+  }
+  const int M = std::min(opt_.markov_length, N_);
+  std::vector<TrialRecord> pert;
   if (opt_.estimate) {
-    // Raw error e(k) (before the lead shift) is e_l(k - lead); perturb sample 0 of u.
-    res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
-    res.markov_zmp.assign(static_cast<std::size_t>(M + 1), Eigen::MatrixXd::Zero(2, 3));
-    res.markov_zmp_d.assign(static_cast<std::size_t>(M + 1), Eigen::MatrixXd::Zero(2, 3));
+    // Perturb sample 0 of u, one trial per axis; difference against trial 0.
+    res.markov_zmp.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
+    res.markov_zmp_d.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
     for (int ax = 0; ax < 3; ++ax) {
       Eigen::MatrixXd up = zero;
       up(0, ax) = opt_.delta;
       const TrialRecord tp = trial(up);
       if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
-      for (int i = 0; i < M; ++i)
-        res.markov[static_cast<std::size_t>(i)].col(ax) = (tp.e.row(i) - base.e.row(i)).transpose() / opt_.delta;
-      for (int i = 0; i <= M && i < tp.zmp_meas.rows(); ++i) {
+      pert.push_back(tp);
+      for (int i = 0; i < M + kMaxLead; ++i) {
         res.markov_zmp[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_meas.row(i) - base.zmp_meas.row(i)).transpose() / opt_.delta;
         res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_des.row(i) - base.zmp_des.row(i)).transpose() / opt_.delta;
       }
       say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
     }
+    if (opt_.lead < 0 && opt_.error == "reference") {
+      // Auto lead: first sample where the measured-ZMP response (x, y block) reaches half its peak.
+      double peak = 0;
+      for (int i = 0; i < kMaxLead; ++i) peak = std::max(peak, res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm());
+      lead_ = 1;
+      for (int i = 1; i < kMaxLead; ++i)
+        if (res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm() >= 0.5 * peak) {
+          lead_ = i;
+          break;
+        }
+    }
+    res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
+    for (int ax = 0; ax < 3; ++ax)
+      for (int i = 0; i < M; ++i)
+        res.markov[static_cast<std::size_t>(i)].col(ax) =
+            (pert[static_cast<std::size_t>(ax)].e_raw.row(lead_ + i) - base.e_raw.row(lead_ + i)).transpose() / opt_.delta;
+    say(fmt::format("estimate: lead {} samples, P_1 (x, y) = [{:.4g} {:.4g}; {:.4g} {:.4g}] mm/N", lead_,
+                    1e3 * res.markov[0](0, 0), 1e3 * res.markov[0](0, 1), 1e3 * res.markov[0](1, 0), 1e3 * res.markov[0](1, 1)));
   }
+  res.lead = lead_;
+  base.e = shiftLead(base.e_raw, lead_).topRows(N_);
   res.wall_estimation = seconds(t0);
 
   // Gains.
@@ -218,7 +246,30 @@ TrainResult Trainer::run() {
     res.law.P.topRows(2) = (1.0 - opt_.d_fraction) * L0;
     res.law.D.topRows(2) = opt_.d_fraction * L0;
   }
-  if (opt_.estimate) {
+  res.law_type = opt_.law;
+  Eigen::MatrixXd Pg;  // lifted x, y plant over the window (gradient law)
+  if (opt_.law == "gradient") {
+    if (!opt_.estimate) throw std::invalid_argument("trainer: the gradient law needs the estimate");
+    std::vector<Eigen::MatrixXd> mxy;
+    for (const auto& m : res.markov) mxy.push_back(m.leftCols(2));
+    t0 = std::chrono::steady_clock::now();
+    const Eigen::MatrixXd PM = blockToeplitz(mxy, M);
+    const double s = maxSingularValue(PM);
+    res.gradient_step = opt_.gamma / (s * s);
+    const Eigen::MatrixXd IM = Eigen::MatrixXd::Identity(PM.cols(), PM.cols());
+    Eigen::MatrixXd T = IM - res.gradient_step * PM.transpose() * PM;
+    if (!res.q.identity()) T = liftedFilter(res.q, M, 2) * T;
+    res.predicted.rho = spectralRadius(T);
+    res.predicted.sigma_max = maxSingularValue(T);
+    res.predicted.rho_first = std::abs(1.0 - opt_.gamma);
+    res.predicted.active_inputs = 2;
+    res.wall_analysis = seconds(t0);
+    Pg = blockToeplitz(mxy, N_);
+    say(fmt::format("gradient law: step {:.4g}, predicted (horizon {} samples): rho {:.4f}, sigma_max {:.4f}",
+                    res.gradient_step, M, res.predicted.rho, res.predicted.sigma_max));
+  } else if (opt_.law != "pd") {
+    throw std::invalid_argument("trainer: law must be pd or gradient");
+  } else if (opt_.estimate) {
     t0 = std::chrono::steady_clock::now();
     res.predicted = analyse(res.markov, res.law, res.q, M);
     res.wall_analysis = seconds(t0);
@@ -245,7 +296,13 @@ TrainResult Trainer::run() {
   report(res.rows.back());
   const double e0 = res.rows[0].e_norm;
   for (int j = 1; j <= opt_.iterations; ++j) {
-    u = res.law.update(u, tr.e, res.q);
+    if (opt_.law == "gradient") {
+      Eigen::MatrixXd v = u;
+      v.leftCols(2) += unliftSignal(res.gradient_step * (Pg.transpose() * liftSignal(tr.e)), 2);
+      u = res.q.filtfiltColumns(v);
+    } else {
+      u = res.law.update(u, tr.e, res.q);
+    }
     tr = trial(u);
     IterationRow r = rowOf(j, tr, u, I.push.start, res.rows.back().e_norm);
     res.rows.push_back(r);
@@ -275,6 +332,11 @@ TrainResult Trainer::run() {
   const IterationRow& r1 = res.rows.front();
   const IterationRow& rb = res.rows[static_cast<std::size_t>(res.best)];
   res.improvement = control::improvement(r1.com_peak, rb.com_peak, r1.e_ss);
+  for (std::size_t i = 0; i < res.rows.size(); ++i)
+    if (!res.rows[i].fell && res.rows[i].com_peak < res.rows[static_cast<std::size_t>(res.best_com)].com_peak)
+      res.best_com = static_cast<int>(i);
+  res.improvement_com =
+      control::improvement(r1.com_peak, res.rows[static_cast<std::size_t>(res.best_com)].com_peak, r1.e_ss);
   return res;
 }
 

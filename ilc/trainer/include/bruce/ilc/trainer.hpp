@@ -10,9 +10,16 @@
 //      2-D ZMP error e_j(k) over the learning window [push, push + window) and the CoM for the
 //      push-recovery metrics until push + window + tail;
 //   3. u_{j+1} = Q [u_j + L e_j,l] (pd_law.hpp), e_l(k) = e(k + lead).
-// Error signals: "tracking" e = zmp_d - zmp (the CIC's desired ZMP of f_cd minus the measured
-// ZMP, both at the same tick; u enters zmp_d at once, so lead = 0) or "regulation"
-// e = zmp_push - zmp (measured ZMP against its value at the push; lead = 1).
+// Error signals:
+//   "reference" (default): e = zmp_d,0 - zmp_j, the measured ZMP of trial j against the desired
+//     ZMP (of f_cd) that the CIC asked for in the unperturbed trial 0: a fixed reference, the
+//     ZMP the rigid-contact design expects; the learning makes the series-elastic robot realise
+//     it. u reaches the measured ZMP through the springs: lead = the first sample where the
+//     measured-ZMP response reaches half its peak (auto), at most kMaxLead.
+//   "tracking": e = zmp_d,j - zmp_j (same tick; u enters zmp_d at once: lead 0). Not a fixed
+//     reference: u moves its own target. Measured: diverges (docs/ilc.md).
+//   "regulation": e = zmp_push - zmp (lead 1). Drives the ZMP back under the push point, which
+//     opposes recovery; P_1 is tiny (the springs) so the derived gains are huge: flagged, falls.
 // P_1 (and the following Markov blocks) are estimated by perturbation trials: u = delta at one
 // sample, one trial per force axis, differenced against the unperturbed trial.
 // Stops on convergence (relative change of |e|_2 under tol), divergence (|e|_2 beyond
@@ -30,9 +37,11 @@
 
 namespace bruce::ilc {
 
+constexpr int kMaxLead = 100;
+
 struct TrainerOptions {
-  std::string error = "tracking";  ///< tracking | regulation
-  int lead = -1;                   ///< relative degree used by the law; -1: 0 tracking, 1 regulation
+  std::string error = "reference";  ///< reference | tracking | regulation
+  int lead = -1;                   ///< relative degree used by the law; -1: auto (see above)
   int iterations = 20;             ///< learning trials after the first (u = 0) one
   double settle = 8.0;             ///< [s] under the joint PD
   double warmup = 1.0;             ///< [s] of CF-CIC before the snapshot
@@ -43,6 +52,10 @@ struct TrainerOptions {
   /// L_0 = gamma pinv(P_1,xy), P_l = (1 - d_fraction) L_0, D_l = d_fraction L_0 (z row zero),
   /// so that rho(I - L_0 P_1) = 1 - gamma on the estimate.
   Eigen::MatrixXd P, D;            ///< 3 x 2 each when given
+  /// "pd": the PD-type law (18). "gradient": u_xy += (gamma / sigma_max(P)^2) P^T e_l with P the
+  /// estimated lifted plant (Markov blocks truncated at markov_length): non-causal in time,
+  /// monotonic on the estimate for 0 < gamma < 2 whatever the sign structure of the response.
+  std::string law = "pd";
   double gamma = 0.5;
   double d_fraction = 0.3;
   int q_order = 2;                 ///< 0: no Q-filter
@@ -57,7 +70,8 @@ struct TrainerOptions {
 /// One trial's record.
 struct TrialRecord {
   std::vector<double> t, com_e, zmp_e_x, com_z;   ///< whole trial (snapshot to end)
-  Eigen::MatrixXd e;         ///< ZMP error over the window (+lead) [m], rows = samples, cols x, y
+  Eigen::MatrixXd e;         ///< e_l(k) = e(k + lead) over the window [m], rows = samples, cols x, y
+  Eigen::MatrixXd e_raw;     ///< e(k) over the window + kMaxLead samples [m]
   Eigen::MatrixXd zmp_meas;  ///< measured ZMP over the window [m]
   Eigen::MatrixXd zmp_des;   ///< CIC desired ZMP over the window [m]
   bool failed = false;
@@ -81,6 +95,8 @@ struct TrainResult {
   bool converged = false, diverged = false;
   std::string stop_reason;
   PdLaw law;
+  std::string law_type = "pd";
+  double gradient_step = 0;        ///< gamma / sigma_max(P)^2 [N/m / (m/N)] (law "gradient")
   QFilter q;
   int lead = 0;
   double dt = 1e-3;
@@ -92,7 +108,9 @@ struct TrainResult {
   Eigen::MatrixXd u_best;          ///< the compensation applied in the best trial [N] (N x 3)
   TrialRecord first, last, best_trial;
   double wall_estimation = 0, wall_learning = 0, wall_analysis = 0;
-  double improvement = 0;          ///< (peak_1 - peak_best) / (peak_1 - e_ss_1)
+  double improvement = 0;          ///< (peak_1 - peak_best) / (peak_1 - e_ss_1), best by |e|_2
+  int best_com = 0;                ///< iteration with the smallest CoM peak (not fallen)
+  double improvement_com = 0;      ///< the same with peak_best of best_com
 };
 
 class Trainer {
@@ -105,6 +123,7 @@ public:
   /// One trial with the given compensation (N x 3, window samples); public for tests.
   TrialRecord trial(const Eigen::MatrixXd& u);
   int windowSamples() const { return N_; }
+  int lead() const { return lead_; }
 
 private:
   struct Impl;
@@ -112,6 +131,7 @@ private:
   model::SimConfig cfg_;
   TrainerOptions opt_;
   int N_ = 0;
+  int lead_ = 0;
   std::function<void(const std::string&)> progress_;
   void prepare();
 };

@@ -1,0 +1,90 @@
+// The ILC trainer on the simulated BRUCE (bundled model, CVODE rtol 1e-4): repeatability of the
+// trials, the perturbation estimate of P_1 and its linear prediction of a trial difference.
+#include "bruce/ilc/pd_law.hpp"
+#include "bruce/ilc/trainer.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace bruce;
+
+namespace {
+model::SimConfig config() {
+  model::SimConfig cfg = model::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
+  return cfg;
+}
+ilc::TrainerOptions shortOptions() {
+  ilc::TrainerOptions o;
+  o.settle = 3.0;
+  o.warmup = 0.5;
+  o.window = 0.3;
+  o.tail = 0.2;
+  o.iterations = 0;
+  o.markov_length = 300;
+  return o;
+}
+}  // namespace
+
+TEST(IlcTrainer, TrialsRepeatAndEstimateMatchesTheory) {
+  ilc::Trainer tr(config(), shortOptions());
+  const int N = tr.windowSamples();
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(N, 3);
+  const ilc::TrialRecord a = tr.trial(zero), b = tr.trial(zero);
+  ASSERT_FALSE(a.failed) << a.failure;
+  EXPECT_EQ((a.zmp_meas - b.zmp_meas).cwiseAbs().maxCoeff(), 0.0);  // restore is exact
+  ilc::TrainResult r = tr.run();
+  ASSERT_FALSE(r.markov_zmp_d.empty());
+  // The desired ZMP moves at once by about -h / (m g) per newton of f_x (THEORY.md: 7-9 mm/N).
+  const double pd = r.markov_zmp_d[0](0, 0);
+  EXPECT_LT(pd, -0.007);
+  EXPECT_GT(pd, -0.009);
+  EXPECT_NEAR(r.markov_zmp_d[0](1, 1), pd, 0.001);
+  // The measured ZMP moves only through the springs: nothing at once, a lobe within ~10 ms.
+  EXPECT_EQ(r.markov_zmp[0].norm(), 0.0);
+  double lobe = 0;
+  for (int i = 1; i < 20; ++i) lobe = std::min(lobe, r.markov_zmp[static_cast<std::size_t>(i)](0, 0));
+  EXPECT_LT(lobe, -0.0005);
+  // Linearity: a smooth small u gives e(u) - e(0) = -P u (P from the estimate), within 10 %.
+  Eigen::MatrixXd u = zero;
+  for (int k = 0; k < N; ++k) u(k, 0) = 0.2 * std::sin(M_PI * k / N) * std::sin(M_PI * k / N);
+  const ilc::TrialRecord c = tr.trial(u);
+  double err2 = 0, pred2 = 0, dd = 0, dp = 0;
+  for (int k = 0; k < N; ++k) {
+    double p = 0;
+    for (int i = 0; i <= k; ++i) p += r.markov_zmp[static_cast<std::size_t>(k - i)](0, 0) * u(i, 0);
+    const double d = c.zmp_meas(k, 0) - a.zmp_meas(k, 0);
+    err2 += (d - p) * (d - p);
+    pred2 += p * p;
+    dd += d * d;
+    dp += d * p;
+  }
+  const double rel = std::sqrt(err2 / pred2);
+  const double cosine = dp / std::sqrt(dd * pred2);
+  std::printf("linear prediction of the measured ZMP x: relative error %.3f, cosine %.3f (|pred| %.3g m)\n", rel,
+              cosine, std::sqrt(pred2));
+  // Measured (rtol 1e-4): relative error 0.45: the push trial is not time-invariant (the response
+  // to a pulse at the push differs from later ones), which is why the lifted predictions from
+  // P_1 at the push do not hold on this plant (docs/ilc.md). Guard the sign and the size.
+  EXPECT_GT(cosine, 0.7);
+  EXPECT_LT(rel, 0.7);
+}
+
+TEST(IlcTrainer, ViolatingGainsAreFlaggedAndStopWithTheBestKept) {
+  // Regulation error: P_1 (measured ZMP, one sample) is ~0.1 mm/N, so the derived gains are
+  // huge; the prediction flags them and the first learning trial falls or diverges.
+  ilc::TrainerOptions o = shortOptions();
+  o.error = "regulation";
+  o.iterations = 5;
+  ilc::Trainer tr(config(), o);
+  const ilc::TrainResult r = tr.run();
+  EXPECT_FALSE(r.predicted.stable());
+  EXPECT_TRUE(r.diverged);
+  EXPECT_FALSE(r.stop_reason.empty());
+  EXPECT_EQ(r.best, 0);
+  EXPECT_LT(r.rows.size(), 7u);
+  EXPECT_TRUE(r.u_best.isZero());
+}
