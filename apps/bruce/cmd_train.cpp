@@ -34,14 +34,15 @@ struct TrainArgs {
   double pre = 0.05;
   double settle = 8.0;
   double warmup = 1.0;
-  double gamma = 0.5;
+  double gamma = 0.1;
   double d_fraction = 0.3;
   int q_order = 2;
-  double q_cutoff = 20.0;
+  double q_cutoff = 10.0;
   double tol = 1e-3;
   double divergence = 3.0;
   double delta = 1.0;
   int markov_length = 300;
+  int perturb_at = 0;
 };
 
 nlohmann::json matJson(const Eigen::MatrixXd& m) {
@@ -97,6 +98,7 @@ int runTrain(const TrainArgs& a) {
   o.divergence = a.divergence;
   o.delta = a.delta;
   o.markov_length = a.markov_length;
+  o.perturb_at = a.perturb_at;
   const auto w0 = std::chrono::steady_clock::now();
   ilc::Trainer trainer(cfg, o);
   const double wall_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -127,7 +129,7 @@ int runTrain(const TrainArgs& a) {
               {"gradient_step", r.gradient_step},
               {"gradient_form", "u_xy,{j+1} = Q[u_xy,j + (gamma / sigma_max(P)^2) P^T e_l,j], P the estimated lifted plant"}};
   j["q_filter"] = qJson(r.q);
-  j["estimate"] = {{"delta_N", a.delta}, {"P1_m_per_N", matJson(P1)},
+  j["estimate"] = {{"delta_N", a.delta}, {"perturb_at_sample", a.perturb_at}, {"P1_m_per_N", matJson(P1)},
                    {"zmp_measured_markov_0_m_per_N", r.markov_zmp.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp[0])},
                    {"zmp_measured_markov_1_m_per_N", r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : matJson(r.markov_zmp[1])},
                    {"zmp_desired_markov_0_m_per_N", r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp_d[0])},
@@ -254,6 +256,7 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--tol", args->tol, "convergence: relative change of |e|_2")->capture_default_str();
   sub->add_option("--divergence", args->divergence, "stop when |e|_2 exceeds this times |e_0|_2")->capture_default_str();
   sub->add_option("--delta", args->delta, "perturbation for the P_1 estimate [N]")->capture_default_str();
+  sub->add_option("--perturb-at", args->perturb_at, "window sample of the P_1 perturbation (0: the push)")->capture_default_str();
   sub->add_option("--markov-length", args->markov_length, "Markov blocks estimated = analysis horizon")->capture_default_str();
   sub->footer("Exit code: 0 learned, 1 diverged (best iteration kept), 2 bad input, 3 integration failure.");
   return [args] { return runTrain(*args); };

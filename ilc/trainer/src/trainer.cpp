@@ -188,7 +188,9 @@ TrainResult Trainer::run() {
     I.ref = base.zmp_des;
     base.e_raw = I.ref - base.zmp_meas;
   }
-  const int M = std::min(opt_.markov_length, N_);
+  const int k0 = opt_.perturb_at;
+  if (k0 < 0 || k0 >= N_) throw std::invalid_argument("trainer: perturb_at outside the window");
+  const int M = std::min(opt_.markov_length, N_ - k0);
   std::vector<TrialRecord> pert;
   if (opt_.estimate) {
     // Perturb sample 0 of u, one trial per axis; difference against trial 0.
@@ -196,13 +198,13 @@ TrainResult Trainer::run() {
     res.markov_zmp_d.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
     for (int ax = 0; ax < 3; ++ax) {
       Eigen::MatrixXd up = zero;
-      up(0, ax) = opt_.delta;
+      up(k0, ax) = opt_.delta;
       const TrialRecord tp = trial(up);
       if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
       pert.push_back(tp);
       for (int i = 0; i < M + kMaxLead; ++i) {
-        res.markov_zmp[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_meas.row(i) - base.zmp_meas.row(i)).transpose() / opt_.delta;
-        res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_des.row(i) - base.zmp_des.row(i)).transpose() / opt_.delta;
+        res.markov_zmp[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_meas.row(k0 + i) - base.zmp_meas.row(k0 + i)).transpose() / opt_.delta;
+        res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_des.row(k0 + i) - base.zmp_des.row(k0 + i)).transpose() / opt_.delta;
       }
       say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
     }
@@ -217,11 +219,12 @@ TrainResult Trainer::run() {
           break;
         }
     }
+    // THEORY.md's convention: e = y_d - y with y = P u + d, so P = dy/du = -de/du.
     res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
     for (int ax = 0; ax < 3; ++ax)
       for (int i = 0; i < M; ++i)
         res.markov[static_cast<std::size_t>(i)].col(ax) =
-            (pert[static_cast<std::size_t>(ax)].e_raw.row(lead_ + i) - base.e_raw.row(lead_ + i)).transpose() / opt_.delta;
+            -(pert[static_cast<std::size_t>(ax)].e_raw.row(k0 + lead_ + i) - base.e_raw.row(k0 + lead_ + i)).transpose() / opt_.delta;
     say(fmt::format("estimate: lead {} samples, P_1 (x, y) = [{:.4g} {:.4g}; {:.4g} {:.4g}] mm/N", lead_,
                     1e3 * res.markov[0](0, 0), 1e3 * res.markov[0](0, 1), 1e3 * res.markov[0](1, 0), 1e3 * res.markov[0](1, 1)));
   }

@@ -56,14 +56,15 @@ struct TrainerOptions {
   /// estimated lifted plant (Markov blocks truncated at markov_length): non-causal in time,
   /// monotonic on the estimate for 0 < gamma < 2 whatever the sign structure of the response.
   std::string law = "pd";
-  double gamma = 0.5;
+  double gamma = 0.1;
   double d_fraction = 0.3;
   int q_order = 2;                 ///< 0: no Q-filter
-  double q_cutoff = 20.0;          ///< [Hz]
+  double q_cutoff = 10.0;          ///< [Hz]
   double tol = 1e-3;               ///< convergence: | |e_j| - |e_j-1| | / |e_j-1| < tol
   double divergence = 3.0;         ///< stop if |e_j| > divergence |e_0|
   double delta = 1.0;              ///< [N] perturbation for the Markov estimate
   int markov_length = 300;         ///< Markov blocks estimated (and lifted-analysis horizon)
+  int perturb_at = 0;              ///< window sample of the perturbation (0: at the push)
   bool estimate = true;            ///< run the perturbation trials (needed for derived gains)
 };
 
@@ -101,7 +102,7 @@ struct TrainResult {
   int lead = 0;
   double dt = 1e-3;
   double t_push_rel = 0;           ///< push time relative to the snapshot [s]
-  std::vector<Eigen::MatrixXd> markov;       ///< of the chosen error signal, from P_1 (lead)
+  std::vector<Eigen::MatrixXd> markov;       ///< P = -de/du (e = y_d - P u - d), from P_1 (lead)
   std::vector<Eigen::MatrixXd> markov_zmp;   ///< measured ZMP, from the perturbed sample
   std::vector<Eigen::MatrixXd> markov_zmp_d; ///< desired ZMP, from the perturbed sample
   Analysis predicted;              ///< rho, sigma_max of Q (I - L P) from the estimate
