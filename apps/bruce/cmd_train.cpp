@@ -24,8 +24,9 @@ struct TrainArgs {
   std::string config = "data/configs/stand_push.yaml";
   std::string plant;
   std::string out;
-  std::string error = "reference";
+  std::string error = "dcm";
   std::string law = "pd";
+  double k_dcm = 1.0;
   int iterations = 20;
   int lead = -1;
   double rtol = 0;
@@ -78,12 +79,13 @@ int runTrain(const TrainArgs& a) {
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
   if (a.iterations < 0) throw InputError("", "--iterations", "must be >= 0");
-  if (a.error != "tracking" && a.error != "regulation" && a.error != "reference")
-    throw InputError("", "--error", "reference | tracking | regulation");
+  if (a.error != "tracking" && a.error != "regulation" && a.error != "reference" && a.error != "dcm")
+    throw InputError("", "--error", "dcm | reference | tracking | regulation");
   ilc::TrainerOptions o;
   o.error = a.error;
   o.lead = a.lead;
   o.law = a.law;
+  o.k_dcm = a.k_dcm;
   o.iterations = a.iterations;
   o.settle = a.settle;
   o.warmup = a.warmup;
@@ -121,8 +123,9 @@ int runTrain(const TrainArgs& a) {
   j["error_signal"] = {{"name", a.error},
                        {"definition", a.error == "tracking"    ? "e = zmp_d,j - zmp_j: CIC desired ZMP of f_cd minus measured ZMP, same tick"
                                       : a.error == "reference" ? "e = zmp_d,0 - zmp_j: desired ZMP of the unperturbed trial 0 minus measured ZMP"
+                                      : a.error == "dcm"       ? "e = p_d + (1 + k_dcm)(p_j - p_d) - zmp_j, p = c + b c_dot (x, y)"
                                                                : "e = zmp(push) - zmp: measured ZMP against its value at the push"},
-                       {"lead_samples", r.lead}, {"units", "m"}};
+                       {"lead_samples", r.lead}, {"units", "m"}, {"k_dcm", a.k_dcm}};
   j["law"] = {{"form", "u_{j+1}(k) = Q[u_j(k) + P_l e_l(k) + D_l (e_l(k) - e_l(k-1))], e_l(k) = e(k + lead)"},
               {"P_l_N_per_m", matJson(r.law.P)}, {"D_l_N_per_m", matJson(r.law.D)},
               {"gamma", a.gamma}, {"d_fraction", a.d_fraction}, {"type", r.law_type},
@@ -240,7 +243,7 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
   sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
-  sub->add_option("--error", args->error, "reference (zmp_d,0 - zmp_j) | tracking (zmp_d,j - zmp_j) | regulation (zmp_push - zmp_j)")->capture_default_str();
+  sub->add_option("--error", args->error, "reference (zmp_d,0 - zmp_j) | tracking (zmp_d,j - zmp_j) | regulation (zmp_push - zmp_j) | dcm")->capture_default_str();
   sub->add_option("--lead", args->lead, "relative degree used by the law (-1: auto; 0 tracking, 1 regulation)")->capture_default_str();
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the config's)");
   sub->add_option("--window", args->window, "learning window from the push [s]")->capture_default_str();
@@ -249,6 +252,7 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--settle", args->settle, "PD settling before the CIC takes over [s]")->capture_default_str();
   sub->add_option("--warmup", args->warmup, "CIC time before the snapshot [s]")->capture_default_str();
   sub->add_option("--law", args->law, "pd (the paper's (18)) | gradient (P^T e with the estimated P)")->capture_default_str();
+  sub->add_option("--k-dcm", args->k_dcm, "error dcm: DCM convergence gain")->capture_default_str();
   sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")->capture_default_str();
   sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")->capture_default_str();
   sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")->capture_default_str();

@@ -33,8 +33,9 @@ struct Trainer::Impl {
 };
 
 Trainer::Trainer(const model::SimConfig& cfg, const TrainerOptions& opt) : impl_(std::make_unique<Impl>()), cfg_(cfg), opt_(opt) {
-  if (opt_.error != "tracking" && opt_.error != "regulation" && opt_.error != "reference")
-    throw std::invalid_argument("trainer: error must be reference, tracking or regulation");
+  if (opt_.error != "tracking" && opt_.error != "regulation" && opt_.error != "reference" &&
+      opt_.error != "dcm")
+    throw std::invalid_argument("trainer: error must be reference, tracking, regulation or dcm");
   if (opt_.lead > kMaxLead) throw std::invalid_argument("trainer: lead beyond kMaxLead");
   lead_ = opt_.lead >= 0 ? opt_.lead : (opt_.error == "tracking" ? 0 : 1);
   if (!(opt_.window > 0) || !(opt_.pre_push >= 0) || !(opt_.tail >= 0.1) || opt_.iterations < 0)
@@ -97,6 +98,7 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
   Eigen::Vector2d zmp_ref = prev.zmp_W;
   const bool tracking = opt_.error == "tracking";
   const bool reference = opt_.error == "reference" && I.ref.rows() == Ne;
+  const bool dcm = opt_.error == "dcm";
   auto setComp = [&](long tick) {
     const long i = tick - I.tick_push;
     if (i >= 0 && i < N_) I.cic.setCompensation(u.row(i).transpose());
@@ -122,6 +124,11 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
         Eigen::Vector2d e = zmp_ref - zm;
         if (tracking) e = have_d ? Eigen::Vector2d(zd - zm) : Eigen::Vector2d::Zero();
         if (reference) e = I.ref.row(i).transpose() - zm;
+        if (dcm) {
+          const Eigen::Vector2d p = (prev.com_W + I.cic.b() * prev.com_vel_W).head<2>();
+          const Eigen::Vector2d pd = I.cic.dcmReference().head<2>();
+          e = pd + (1.0 + opt_.k_dcm) * (p - pd) - zm;
+        }
         e_raw.row(i) = e.transpose();
       }
       tr.t.push_back(prev.t);
@@ -208,7 +215,7 @@ TrainResult Trainer::run() {
       }
       say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
     }
-    if (opt_.lead < 0 && opt_.error == "reference") {
+    if (opt_.lead < 0 && (opt_.error == "reference" || opt_.error == "dcm")) {
       // Auto lead: first sample where the measured-ZMP response (x, y block) reaches half its peak.
       double peak = 0;
       for (int i = 0; i < kMaxLead; ++i) peak = std::max(peak, res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm());

@@ -11,13 +11,16 @@
 //      push-recovery metrics until push + window + tail;
 //   3. u_{j+1} = Q [u_j + L e_j,l] (pd_law.hpp), e_l(k) = e(k + lead).
 // Error signals:
-//   "reference" (default): e = zmp_d,0 - zmp_j, the measured ZMP of trial j against the desired
+//   "reference": e = zmp_d,0 - zmp_j, the measured ZMP of trial j against the desired
 //     ZMP (of f_cd) that the CIC asked for in the unperturbed trial 0: a fixed reference, the
 //     ZMP the rigid-contact design expects; the learning makes the series-elastic robot realise
 //     it. u reaches the measured ZMP through the springs: lead = the first sample where the
 //     measured-ZMP response reaches half its peak (auto), at most kMaxLead.
 //   "tracking": e = zmp_d,j - zmp_j (same tick; u enters zmp_d at once: lead 0). Not a fixed
 //     reference: u moves its own target. Measured: diverges (docs/ilc.md).
+//   "dcm" (default): e = p_d + (1 + k_dcm) (p_j - p_d) - zmp_j (x, y), p = c + b c_dot the DCM of trial j:
+//     the ZMP that would bring the DCM back at rate k_dcm / b (LIPM), minus the measured ZMP.
+//     State-dependent (like tracking), lead auto as for reference.
 //   "regulation": e = zmp_push - zmp (lead 1). Drives the ZMP back under the push point, which
 //     opposes recovery; P_1 is tiny (the springs) so the derived gains are huge: flagged, falls.
 // P_1 (and the following Markov blocks) are estimated by perturbation trials: u = delta at one
@@ -40,7 +43,8 @@ namespace bruce::ilc {
 constexpr int kMaxLead = 100;
 
 struct TrainerOptions {
-  std::string error = "reference";  ///< reference | tracking | regulation
+  std::string error = "dcm";  ///< reference | tracking | regulation | dcm
+  double k_dcm = 1.0;              ///< error "dcm": DCM convergence gain
   int lead = -1;                   ///< relative degree used by the law; -1: auto (see above)
   int iterations = 20;             ///< learning trials after the first (u = 0) one
   double settle = 8.0;             ///< [s] under the joint PD
