@@ -88,3 +88,25 @@ TEST(IlcTrainer, ViolatingGainsAreFlaggedAndStopWithTheBestKept) {
   EXPECT_LT(r.rows.size(), 7u);
   EXPECT_TRUE(r.u_best.isZero());
 }
+
+TEST(IlcTrainer, DcmErrorLearnsAndLowersTheComPeak) {
+  // Short settle and window (measured with the CLI equivalent: |e|_2 101 -> 71 -> 59 -> 56 mm,
+  // CoM peak 5.99 -> 4.62 mm; the default 8 s settle / 1.5 s window gives 17.7 %, docs/ilc.md).
+  ilc::TrainerOptions o = shortOptions();
+  o.error = "dcm";
+  o.window = 0.5;
+  o.tail = 0.5;
+  o.iterations = 3;
+  o.tol = 0;
+  ilc::Trainer tr(config(), o);
+  const ilc::TrainResult r = tr.run();
+  ASSERT_EQ(r.rows.size(), 4u);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_TRUE(r.predicted.stable());
+  for (std::size_t j = 1; j < r.rows.size(); ++j) EXPECT_LT(r.rows[j].e_norm, r.rows[j - 1].e_norm) << j;
+  EXPECT_LT(r.rows.back().e_norm, 0.7 * r.rows.front().e_norm);
+  EXPECT_LT(r.rows.back().com_peak, 0.9 * r.rows.front().com_peak);
+  EXPECT_GT(r.improvement, 0.15);
+  EXPECT_EQ(r.u_best.rows(), tr.windowSamples());
+  EXPECT_TRUE(r.u_best.col(2).isZero());  // the z row of L is zero
+}
