@@ -90,8 +90,8 @@ TEST(IlcTrainer, ViolatingGainsAreFlaggedAndStopWithTheBestKept) {
 }
 
 TEST(IlcTrainer, DcmErrorLearnsAndLowersTheComPeak) {
-  // Short settle and window (measured with the CLI equivalent: |e|_2 101 -> 71 -> 59 -> 56 mm,
-  // CoM peak 5.99 -> 4.62 mm; the default 8 s settle / 1.5 s window gives 17.7 %, docs/ilc.md).
+  // Short settle and window, default gains (k_dcm 1.5, gamma 0.05); the default 8 s settle /
+  // 1.5 s window gives 30 % (docs/ilc.md).
   ilc::TrainerOptions o = shortOptions();
   o.error = "dcm";
   o.window = 0.5;

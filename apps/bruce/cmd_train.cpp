@@ -26,7 +26,7 @@ struct TrainArgs {
   std::string out;
   std::string error = "dcm";
   std::string law = "pd";
-  double k_dcm = 1.0;
+  double k_dcm = 1.5;
   int iterations = 20;
   int lead = -1;
   double rtol = 0;
@@ -35,7 +35,7 @@ struct TrainArgs {
   double pre = 0.05;
   double settle = 8.0;
   double warmup = 1.0;
-  double gamma = 0.1;
+  double gamma = 0.05;
   double d_fraction = 0.3;
   int q_order = 2;
   double q_cutoff = 10.0;

@@ -18,7 +18,8 @@
 //     measured-ZMP response reaches half its peak (auto), at most kMaxLead.
 //   "tracking": e = zmp_d,j - zmp_j (same tick; u enters zmp_d at once: lead 0). Not a fixed
 //     reference: u moves its own target. Measured: diverges (docs/ilc.md).
-//   "dcm" (default): e = p_d + (1 + k_dcm) (p_j - p_d) - zmp_j (x, y), p = c + b c_dot the DCM of trial j:
+//   "dcm" (default): e = p_d + (1 + k_dcm) (p_j - p_d) - zmp_j (x, y), p = c + b c_dot the DCM of trial j
+//     (k_dcm = 1.5):
 //     the ZMP that would bring the DCM back at rate k_dcm / b (LIPM), minus the measured ZMP.
 //     State-dependent (like tracking), lead auto as for reference.
 //   "regulation": e = zmp_push - zmp (lead 1). Drives the ZMP back under the push point, which
@@ -44,7 +45,7 @@ constexpr int kMaxLead = 100;
 
 struct TrainerOptions {
   std::string error = "dcm";  ///< reference | tracking | regulation | dcm
-  double k_dcm = 1.0;              ///< error "dcm": DCM convergence gain
+  double k_dcm = 1.5;              ///< error "dcm": DCM convergence gain
   int lead = -1;                   ///< relative degree used by the law; -1: auto (see above)
   int iterations = 20;             ///< learning trials after the first (u = 0) one
   double settle = 8.0;             ///< [s] under the joint PD
@@ -60,7 +61,7 @@ struct TrainerOptions {
   /// estimated lifted plant (Markov blocks truncated at markov_length): non-causal in time,
   /// monotonic on the estimate for 0 < gamma < 2 whatever the sign structure of the response.
   std::string law = "pd";
-  double gamma = 0.1;
+  double gamma = 0.05;
   double d_fraction = 0.3;
   int q_order = 2;                 ///< 0: no Q-filter
   double q_cutoff = 10.0;          ///< [Hz]
