@@ -13,25 +13,8 @@
 
 namespace fs = std::filesystem;
 
-namespace {
-
-struct Result {
-  int code = -1;
-  std::string out;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(BRUCE_BINARY_DIR) + "/bin/bruce " + args + " 2>&1";
-  Result r;
-  FILE* f = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (f && fgets(buf.data(), buf.size(), f)) r.out += buf.data();
-  const int st = f ? pclose(f) : -1;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-}  // namespace
+using bruce::test::Result;
+using bruce::test::run;
 
 TEST(IdentCli, SampleLogToPlantFile) {
   const std::string out = bruce::test::tempDir("ident_cli") + "/id";

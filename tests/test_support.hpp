@@ -1,5 +1,9 @@
 #pragma once
 // Paths for tests: the bundled data, and the reference files in ../shared when present.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -26,6 +30,22 @@ inline std::string tempDir(const std::string& tag) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
+}
+
+/// Exit code and combined stdout + stderr of `bruce ARGS` (the CLI under test).
+struct Result {
+  int code = -1;
+  std::string out;
+};
+inline Result run(const std::string& args) {
+  const std::string cmd = std::string(BRUCE_BINARY_DIR) + "/bin/bruce " + args + " 2>&1";
+  Result r;
+  FILE* f = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (f && fgets(buf.data(), static_cast<int>(buf.size()), f)) r.out += buf.data();
+  const int st = f ? pclose(f) : -1;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
 }
 
 }  // namespace bruce::test
