@@ -24,9 +24,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 void report(const char* what, std::vector<double>& ns) {
   std::sort(ns.begin(), ns.end());
-  auto q = [&](double p) { return ns[static_cast<std::size_t>(p * static_cast<double>(ns.size() - 1))] * 1e-3; };
-  std::printf("%-28s n=%zu  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", what, ns.size(), q(0.5), q(0.9),
-              q(0.99), ns.back() * 1e-3);
+  auto q = [&](double p) {
+    return ns[static_cast<std::size_t>(p * static_cast<double>(ns.size() - 1))] * 1e-3;
+  };
+  std::printf("%-28s n=%zu  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", what, ns.size(), q(0.5),
+              q(0.9), q(0.99), ns.back() * 1e-3);
 }
 }  // namespace
 
@@ -66,8 +68,10 @@ int main(int argc, char** argv) {
         pinv.update(Phi);
         const auto d = Clock::now();
         sink += tau[0] + pinv.condition();
-        t_step.push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count()));
-        t_pinv.push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(d - c).count()));
+        t_step.push_back(
+            static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count()));
+        t_pinv.push_back(
+            static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(d - c).count()));
       }
     }
     std::printf("bench_control: %zu observations x %d passes (nu = %ld, %d actuators)\n", obs.size(), passes,

@@ -23,9 +23,9 @@
 #include "bruce/model/simulation.hpp"
 #include "bruce/version.hpp"
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <sched.h>
@@ -131,12 +131,12 @@ struct Variant {
 
 struct TickLoopResult {
   double t_begin = 0, t_reached = 0;
-  double wall = 0;           ///< [s] spent inside Simulation::step() only
+  double wall = 0;  ///< [s] spent inside Simulation::step() only
   bool budget_hit = false;
   bool failed = false;
   std::string error;
   SimulationCounters counters;  ///< of this trial only
-  double max_time_lead = 0;  ///< max (plant time - tick time) after a tick [s]
+  double max_time_lead = 0;     ///< max (plant time - tick time) after a tick [s]
   double simulated() const { return t_reached - t_begin; }
   double rtf() const { return wall > 0 ? simulated() / wall : 0.0; }
 };
@@ -187,7 +187,7 @@ struct PushTrial {
   double wall_min = 0, wall_max = 0;  ///< over repeats (equal to run.wall if one)
   int repeats = 1;
   bool push_reached = false;
-  double peak_dev = std::numeric_limits<double>::quiet_NaN();   ///< [m] horizontal, after the push
+  double peak_dev = std::numeric_limits<double>::quiet_NaN();       ///< [m] horizontal, after the push
   double final_com_err = std::numeric_limits<double>::quiet_NaN();  ///< [m] at the last tick reached
   double max_com_err = std::numeric_limits<double>::quiet_NaN();    ///< [m] over the trial
   Eigen::Vector3d final_com = Eigen::Vector3d::Zero();
@@ -203,9 +203,8 @@ struct Setup {
   double settle_rtol = 1e-8;
 };
 
-PushTrial runPushTrial(Setup& S, const Variant& v, double budget,
-                       const std::vector<Eigen::Vector3d>* ref_com, std::vector<Eigen::Vector3d>* com_out,
-                       bool instrument = false) {
+PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const std::vector<Eigen::Vector3d>* ref_com,
+                       std::vector<Eigen::Vector3d>* com_out, bool instrument = false) {
   PushTrial T;
   T.v = v;
   Plant& plant = *S.plant;
@@ -379,15 +378,15 @@ int run(const Args& a) {
   bruce::model::placeStanding(plant, S.cfg);
 
   const int ncpu = nproc();
-  std::cout << "# bench_integrators\n\n"
-            << fmt::format("- version: {}\n- machine: {} CPUs (nproc), {}; load average at start {}\n- date: {}\n",
-                           bruce::kVersion, ncpu, cpuModel(), load_start, utcNow())
-            << fmt::format("- config: {} (elastic legs: {}, {} states, {} actuators, mass {:.3f} kg)\n",
-                           a.config, S.cfg.rigid ? "no" : "yes", plant.stateSize(), plant.numActuators(),
-                           plant.totalMass())
-            << fmt::format("- budget: {:g} s wall per trial; CVODE trials repeated {} x (min wall reported)\n\n",
-                           a.budget, a.repeat)
-            << std::flush;
+  std::cout
+      << "# bench_integrators\n\n"
+      << fmt::format("- version: {}\n- machine: {} CPUs (nproc), {}; load average at start {}\n- date: {}\n",
+                     bruce::kVersion, ncpu, cpuModel(), load_start, utcNow())
+      << fmt::format("- config: {} (elastic legs: {}, {} states, {} actuators, mass {:.3f} kg)\n", a.config,
+                     S.cfg.rigid ? "no" : "yes", plant.stateSize(), plant.numActuators(), plant.totalMass())
+      << fmt::format("- budget: {:g} s wall per trial; CVODE trials repeated {} x (min wall reported)\n\n",
+                     a.budget, a.repeat)
+      << std::flush;
 
   // --- Settle once ---------------------------------------------------------------------------
   {
@@ -414,13 +413,13 @@ int run(const Args& a) {
     push_note = "moved to snapshot + 0.5 s";
   }
   S.t_push = push.start;
-  std::cout << fmt::format(
-                   "Settled {:g} s (damping {:g}) with CVODE rtol {:g} in {:.2f} s wall; snapshot at t = {:g} s. "
-                   "Push: {:g} N x {:g} ms at t = {:g} s ({}), trial window [{:g}, {:g}] s.\n\n",
-                   S.cfg.settle, S.cfg.settle_damping, S.settle_rtol, S.settle_wall, S.snap.t,
-                   push.force_W.norm(), 1e3 * push.duration, push.start, push_note, S.snap.t,
-                   S.snap.t + kTrialDuration)
-            << std::flush;
+  std::cout
+      << fmt::format(
+             "Settled {:g} s (damping {:g}) with CVODE rtol {:g} in {:.2f} s wall; snapshot at t = {:g} s. "
+             "Push: {:g} N x {:g} ms at t = {:g} s ({}), trial window [{:g}, {:g}] s.\n\n",
+             S.cfg.settle, S.cfg.settle_damping, S.settle_rtol, S.settle_wall, S.snap.t, push.force_W.norm(),
+             1e3 * push.duration, push.start, push_note, S.snap.t, S.snap.t + kTrialDuration)
+      << std::flush;
 
   // --- Reference -----------------------------------------------------------------------------
   std::vector<Eigen::Vector3d> ref_com;
@@ -452,7 +451,8 @@ int run(const Args& a) {
   for (const Variant& v : variants) {
     std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.rtol) << std::flush;
     const bool instrument =
-        !a.callgrind.empty() && a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.rtol) &&
+        !a.callgrind.empty() &&
+        a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.rtol) &&
         v.opt.analytic_jacobian && v.opt.eigen_lu;
     PushTrial T = runPushTrial(S, v, a.budget, &ref_com, nullptr, instrument);
     // Cheap trials are repeated: the machine is shared, the minimum is the least disturbed.
@@ -466,7 +466,8 @@ int run(const Args& a) {
       }
       T.run.wall = T.wall_min;
     }
-    std::cerr << fmt::format(" {:.2f} s wall, x{:.3f} real time {}\n", T.run.wall, T.run.rtf(), noteOf(T.run));
+    std::cerr << fmt::format(" {:.2f} s wall, x{:.3f} real time {}\n", T.run.wall, T.run.rtf(),
+                             noteOf(T.run));
     trials.push_back(std::move(T));
   }
 
@@ -485,13 +486,15 @@ int run(const Args& a) {
     perturbPassive(*passive, S.cfg);
     const Eigen::VectorXd y0 = passive->state();
     for (double rt : rtols)
-      for (IntegratorType t : {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
+      for (IntegratorType t :
+           {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
         if (wanted(a, t)) {
           const Variant v = makeVariant(t, rt);
           std::cerr << fmt::format("bench: energy {} rtol {:g} ...", v.name, rt) << std::flush;
           energy.push_back(runEnergyTrial(*passive, S.cfg, y0, v, a.budget));
           const EnergyTrial& E = energy.back();
-          std::cerr << fmt::format(" {:.2f} s wall, drift {:.3g} J {}\n", E.run.wall, E.max_drift, noteOf(E.run));
+          std::cerr << fmt::format(" {:.2f} s wall, drift {:.3g} J {}\n", E.run.wall, E.max_drift,
+                                   noteOf(E.run));
         }
   }
   const std::string load_end = loadAverage();
@@ -499,8 +502,8 @@ int run(const Args& a) {
   // --- Ratios --------------------------------------------------------------------------------
   auto find = [&](IntegratorType t, double rt, bool an, bool eig) -> const PushTrial* {
     for (const PushTrial& T : trials)
-      if (T.v.opt.type == t && T.v.opt.rtol == rt && T.v.opt.analytic_jacobian == an && T.v.opt.eigen_lu == eig &&
-          !T.run.failed && T.run.simulated() > 0)
+      if (T.v.opt.type == t && T.v.opt.rtol == rt && T.v.opt.analytic_jacobian == an &&
+          T.v.opt.eigen_lu == eig && !T.run.failed && T.run.simulated() > 0)
         return &T;
     return nullptr;
   };
@@ -522,15 +525,19 @@ int run(const Args& a) {
       r["best_simbody_partial"] = best->run.budget_hit;
       ratios_md << fmt::format("- rtol {:g}: CVODE / best Simbody integrator ({}{}) = **{:.1f}x**\n", rt,
                                best->v.name, best->run.budget_hit ? ", partial run" : "", s);
-      jtargets.push_back({{"target", fmt::format("CVODE >= 3x faster than the better Simbody integrator at rtol {:g}", rt)},
-                          {"measured", s}, {"met", s >= 3.0}});
-      targets_md << fmt::format("- CVODE >= 3x the better of RKM/CPodes at rtol {:g}: measured {:.1f}x -> **{}**\n",
-                                rt, s, s >= 3.0 ? "met" : "NOT met");
+      jtargets.push_back(
+          {{"target", fmt::format("CVODE >= 3x faster than the better Simbody integrator at rtol {:g}", rt)},
+           {"measured", s},
+           {"met", s >= 3.0}});
+      targets_md << fmt::format(
+          "- CVODE >= 3x the better of RKM/CPodes at rtol {:g}: measured {:.1f}x -> **{}**\n", rt, s,
+          s >= 3.0 ? "met" : "NOT met");
     }
     if (cv && dq) {
       const double s = cv->run.rtf() / dq->run.rtf();
       r["analytic_over_dq_jacobian"] = s;
-      ratios_md << fmt::format("- rtol {:g}: CVODE analytic / difference-quotient Jacobian = **{:.2f}x**\n", rt, s);
+      ratios_md << fmt::format("- rtol {:g}: CVODE analytic / difference-quotient Jacobian = **{:.2f}x**\n",
+                               rt, s);
     }
     if (cv && sl) {
       const double s = cv->run.rtf() / sl->run.rtf();
@@ -540,9 +547,10 @@ int run(const Args& a) {
     if (cv && (rt == 1e-4 || rt == 1e-6)) {
       const double need = rt == 1e-4 ? 4.0 : 2.0;
       jtargets.push_back({{"target", fmt::format("CVODE real-time factor >= {:g} at rtol {:g}", need, rt)},
-                          {"measured", cv->run.rtf()}, {"met", cv->run.rtf() >= need}});
-      targets_md << fmt::format("- CVODE real-time factor >= {:g} at rtol {:g}: measured {:.2f} -> **{}**\n", need, rt,
-                                cv->run.rtf(), cv->run.rtf() >= need ? "met" : "NOT met");
+                          {"measured", cv->run.rtf()},
+                          {"met", cv->run.rtf() >= need}});
+      targets_md << fmt::format("- CVODE real-time factor >= {:g} at rtol {:g}: measured {:.2f} -> **{}**\n",
+                                need, rt, cv->run.rtf(), cv->run.rtf() >= need ? "met" : "NOT met");
     }
     jratios.push_back(r);
   }
@@ -558,43 +566,47 @@ int run(const Args& a) {
     const SimulationCounters& c = T.run.counters;
     std::string note = noteOf(T.run);
     if (T.repeats > 1)
-      note += fmt::format("{}wall min of {} ({:.2f}-{:.2f} s)", note.empty() ? "" : "; ", T.repeats, T.wall_min,
-                          T.wall_max);
+      note += fmt::format("{}wall min of {} ({:.2f}-{:.2f} s)", note.empty() ? "" : "; ", T.repeats,
+                          T.wall_min, T.wall_max);
     if (T.run.max_time_lead > 1e-9)
-      note += fmt::format("{}state up to {:.3g} ms past the tick", note.empty() ? "" : "; ", 1e3 * T.run.max_time_lead);
-    std::cout << fmt::format("| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | "
-                             "{} | {} | {} | {} |\n",
-                             T.v.name, T.v.opt.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall,
-                             T.run.rtf(), c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb),
-                             cnt(c.jacobian_evals, !sb), cnt(c.linear_setups, !sb), c.newton_iterations,
-                             c.newton_failures, c.error_test_failures, fmtOrDash(1e3 * T.peak_dev, "{:.3f}"),
-                             fmtOrDash(1e3 * T.final_com_err, "{:.2e}"), fmtOrDash(1e3 * T.max_com_err, "{:.2e}"),
-                             note);
+      note += fmt::format("{}state up to {:.3g} ms past the tick", note.empty() ? "" : "; ",
+                          1e3 * T.run.max_time_lead);
+    std::cout << fmt::format(
+        "| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | "
+        "{} | {} | {} | {} |\n",
+        T.v.name, T.v.opt.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall, T.run.rtf(),
+        c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb), cnt(c.jacobian_evals, !sb),
+        cnt(c.linear_setups, !sb), c.newton_iterations, c.newton_failures, c.error_test_failures,
+        fmtOrDash(1e3 * T.peak_dev, "{:.3f}"), fmtOrDash(1e3 * T.final_com_err, "{:.2e}"),
+        fmtOrDash(1e3 * T.max_com_err, "{:.2e}"), note);
   };
   if (ref) row(*ref);
   for (const PushTrial& T : trials) row(T);
-  std::cout << "\nRTF = simulated time / wall time inside Simulation::step(). CoM errors are against the reference "
-               "at the same tick. n/a: Simbody's Integrator interface does not expose the count.\n\n";
+  std::cout
+      << "\nRTF = simulated time / wall time inside Simulation::step(). CoM errors are against the reference "
+         "at the same tick. n/a: Simbody's Integrator interface does not expose the count.\n\n";
 
   std::cout << "## Ratios (real-time factors at equal tolerance)\n\n" << ratios_md.str() << "\n";
   std::cout << "## Targets\n\n" << targets_md.str() << "\n";
 
   if (!energy.empty()) {
     std::cout << "## Energy drift (passive: no contacts, no damping, no controller, gravity on, 2 s)\n\n"
-              << fmt::format("E(0) = {:.4f} J, of which {:.4f} J kinetic + elastic + servo (E(0) - m g z_com); "
-                             "scale = max(|E(0)|, 1/2 m (g 2 s)^2) = {:.2f} J (the robot falls freely).\n\n",
-                             energy.front().e0, energy.front().e_int0, energy.front().scale)
+              << fmt::format(
+                     "E(0) = {:.4f} J, of which {:.4f} J kinetic + elastic + servo (E(0) - m g z_com); "
+                     "scale = max(|E(0)|, 1/2 m (g 2 s)^2) = {:.2f} J (the robot falls freely).\n\n",
+                     energy.front().e0, energy.front().e_int0, energy.front().scale)
               << "| integrator | rtol | sim. t [s] | wall [s] | RTF | steps | RHS | max abs(E - E0) [J] | "
                  "drift / scale | drift / (E0 - m g z) | note |\n"
               << "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const EnergyTrial& E : energy)
-      std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {:.3e} | {:.2e} | {:.2e} | {} |\n",
-                               E.v.name, E.v.opt.rtol, E.run.simulated(), E.run.wall, E.run.rtf(), E.run.counters.steps,
-                               E.run.counters.rhs_evals, E.max_drift, E.rel(),
-                               E.max_drift / std::abs(E.e_int0), noteOf(E.run));
+      std::cout << fmt::format(
+          "| {} | {:g} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {:.3e} | {:.2e} | {:.2e} | {} |\n", E.v.name,
+          E.v.opt.rtol, E.run.simulated(), E.run.wall, E.run.rtf(), E.run.counters.steps,
+          E.run.counters.rhs_evals, E.max_drift, E.rel(), E.max_drift / std::abs(E.e_int0), noteOf(E.run));
     std::cout << "\n";
   }
-  std::cout << fmt::format("Load average at start {}, at end {} ({} logical CPUs).\n", load_start, load_end, ncpu);
+  std::cout << fmt::format("Load average at start {}, at end {} ({} logical CPUs).\n", load_start, load_end,
+                           ncpu);
 
   // --- JSON ----------------------------------------------------------------------------------
   if (!a.json.empty()) {
@@ -616,17 +628,23 @@ int run(const Args& a) {
                    {"trial_duration_s", kTrialDuration},
                    {"control_dt_s", S.cfg.control_dt},
                    {"controller", {{"type", "pd"}, {"kp", S.cfg.controller.kp}, {"kd", S.cfg.controller.kd}}},
-                   {"settle", {{"duration_s", S.cfg.settle}, {"damping", S.cfg.settle_damping},
-                               {"rtol", S.settle_rtol}, {"wall_time_s", S.settle_wall}}},
+                   {"settle",
+                    {{"duration_s", S.cfg.settle},
+                     {"damping", S.cfg.settle_damping},
+                     {"rtol", S.settle_rtol},
+                     {"wall_time_s", S.settle_wall}}},
                    {"snapshot_time_s", S.snap.t},
-                   {"push", {{"start_s", push.start}, {"duration_s", push.duration},
-                             {"force_N", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
-                             {"source", push_note}}}};
+                   {"push",
+                    {{"start_s", push.start},
+                     {"duration_s", push.duration},
+                     {"force_N", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
+                     {"source", push_note}}}};
     auto trialJson = [&](const PushTrial& T) {
       nlohmann::json t = variantJson(T.v);
       t["run"] = toJson(T.run);
       if (isSimbody(T.v.opt))  // not exposed by Simbody's Integrator interface
-        for (const char* k : {"rhs_evals_jacobian", "jacobian_evals", "linear_setups"}) t["run"]["counters"][k] = nullptr;
+        for (const char* k : {"rhs_evals_jacobian", "jacobian_evals", "linear_setups"})
+          t["run"]["counters"][k] = nullptr;
       t["repeats"] = T.repeats;
       t["wall_time_min_s"] = T.wall_min;
       t["wall_time_max_s"] = T.wall_max;
@@ -671,11 +689,14 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Cost and accuracy of CVODE, RungeKuttaMerson and CPodes on the standard 2 s push trial, "
-               "and energy drift of a passive run"};
+  CLI::App app{
+      "Cost and accuracy of CVODE, RungeKuttaMerson and CPodes on the standard 2 s push trial, "
+      "and energy drift of a passive run"};
   Args a;
   app.add_option("--config,-c", a.config, "run configuration (YAML)")->capture_default_str();
-  app.add_option("--budget", a.budget, "wall-time budget per trial [s]")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--budget", a.budget, "wall-time budget per trial [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--json", a.json, "write the figures as JSON to this file");
   app.add_option("--only", a.only, "integrators to run (cvode, rkm, cpodes); default all")
       ->delimiter(',')
@@ -683,10 +704,14 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", a.repeat, "repeats of each cheap CVODE trial (min wall reported)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
-  app.add_option("--ref-rtol", a.ref_rtol, "rtol of the settling and reference CVODE runs")->capture_default_str();
+  app.add_option("--ref-rtol", a.ref_rtol, "rtol of the settling and reference CVODE runs")
+      ->capture_default_str();
   app.add_flag("--no-energy", a.no_energy, "skip the passive energy-drift runs");
-  app.add_option("--rtols", a.rtols, "relative tolerances of the trials")->delimiter(',')->capture_default_str();
-  app.add_flag("--no-baselines", a.no_baselines, "skip CVODE's difference-quotient Jacobian and SUNDIALS-LU runs");
+  app.add_option("--rtols", a.rtols, "relative tolerances of the trials")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_flag("--no-baselines", a.no_baselines,
+               "skip CVODE's difference-quotient Jacobian and SUNDIALS-LU runs");
   app.add_flag("--no-reference", a.no_reference, "skip the reference run (no accuracy columns)");
   app.add_option("--callgrind", a.callgrind,
                  "instrument this trial only, e.g. cvode:1e-06 (run under valgrind --tool=callgrind "

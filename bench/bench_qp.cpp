@@ -5,8 +5,8 @@
 #include "bruce/model/sim_config.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,7 +16,7 @@
 namespace {
 /// Times the wrapped controller's compute() into a preallocated buffer.
 class Timed final : public bruce::Controller {
-public:
+ public:
   explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
   void reset(const bruce::Observation& o) override { c_.reset(o); }
   void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
@@ -31,7 +31,7 @@ public:
   std::vector<double> us;
   long iters = 0;
 
-private:
+ private:
   bruce::control::QpBalance& c_;
 };
 }  // namespace
@@ -40,15 +40,17 @@ int main(int argc, char** argv) {
   std::string config = "data/configs/stand_push.yaml";
   double seconds = 3.0;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--config")) config = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--seconds")) seconds = std::atof(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--config"))
+      config = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--seconds"))
+      seconds = std::atof(argv[i + 1]);
   }
   const bruce::control::QpAlgorithm algos[] = {bruce::control::QpAlgorithm::DenseIpm,
                                                bruce::control::QpAlgorithm::DenseAul,
                                                bruce::control::QpAlgorithm::Bleic};
   const char* names[] = {"DENSE-IPM", "DENSE-AUL", "BLEIC"};
-  std::printf("%-10s %8s %10s %10s %10s %10s %10s %8s %6s\n", "algorithm", "ticks", "median_us", "p90_us", "p99_us", "max_us",
-              "iters/tick", "failed", "fell");
+  std::printf("%-10s %8s %10s %10s %10s %10s %10s %8s %6s\n", "algorithm", "ticks", "median_us", "p90_us",
+              "p99_us", "max_us", "iters/tick", "failed", "fell");
   for (int a = 0; a < 3; ++a) {
     try {
       bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
@@ -68,9 +70,10 @@ int main(int argc, char** argv) {
       std::vector<double> us = timed.us;
       std::sort(us.begin(), us.end());
       const bool fell = sim.observation().com_W.z() < z0 - 0.01 || qp.info().stopped;
-      std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(), us[us.size() / 2],
-                  us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(), static_cast<double>(timed.iters) / static_cast<double>(us.size()),
-                  qp.info().failures, fell ? "yes" : "no");
+      std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(),
+                  us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(),
+                  static_cast<double>(timed.iters) / static_cast<double>(us.size()), qp.info().failures,
+                  fell ? "yes" : "no");
     } catch (const std::exception& e) {
       std::printf("%-10s failed: %s\n", names[a], e.what());
     }

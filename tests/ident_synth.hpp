@@ -16,8 +16,8 @@ namespace bruce::test {
 struct SynthJoint {
   std::string name = "knee_pitch_r";
   identification::MotorParams<double> p{250.0, 0.02, 0.00182, 0.05, 0.004};
-  double amplitude = 1.5;   ///< torque multisine peak [N m]
-  bool constant = false;    ///< constant torque, still link: nothing to identify
+  double amplitude = 1.5;  ///< torque multisine peak [N m]
+  bool constant = false;   ///< constant torque, still link: nothing to identify
 };
 
 inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, double duration,
@@ -39,8 +39,11 @@ inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, 
     const SynthJoint& sj = joints[static_cast<std::size_t>(j)];
     const int m = 20;
     std::vector<double> f(m), ph(m), fq(3), phq(3);
-    for (int k = 0; k < m; ++k) f[static_cast<std::size_t>(k)] = 2 * M_PI * 0.5 * std::pow(160.0, k / (m - 1.0)), ph[static_cast<std::size_t>(k)] = u(rng);
-    for (int k = 0; k < 3; ++k) fq[static_cast<std::size_t>(k)] = 2 * M_PI * (0.3 + 0.9 * k), phq[static_cast<std::size_t>(k)] = u(rng);
+    for (int k = 0; k < m; ++k)
+      f[static_cast<std::size_t>(k)] = 2 * M_PI * 0.5 * std::pow(160.0, k / (m - 1.0)),
+      ph[static_cast<std::size_t>(k)] = u(rng);
+    for (int k = 0; k < 3; ++k)
+      fq[static_cast<std::size_t>(k)] = 2 * M_PI * (0.3 + 0.9 * k), phq[static_cast<std::size_t>(k)] = u(rng);
     auto qa = [&](double t, double& q, double& dq) {
       q = 0.1, dq = 0;
       if (sj.constant) return;
@@ -53,7 +56,9 @@ inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, 
     auto tau_at = [&](long i) {
       if (sj.constant) return 0.8;
       double v = 0;
-      for (int k = 0; k < m; ++k) v += std::sin(f[static_cast<std::size_t>(k)] * static_cast<double>(i) * h + ph[static_cast<std::size_t>(k)]);
+      for (int k = 0; k < m; ++k)
+        v += std::sin(f[static_cast<std::size_t>(k)] * static_cast<double>(i) * h +
+                      ph[static_cast<std::size_t>(k)]);
       return sj.amplitude * v / 8.0;
     };
     double q0, dq0;

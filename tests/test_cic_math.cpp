@@ -74,8 +74,8 @@ TEST(CicContactMap, PseudoInverseIsARightInverseAtFullRank) {
   ASSERT_TRUE(exact.update(Phi));
   EXPECT_LT((Phi * exact.matrix() - Eigen::Matrix<double, 6, 6>::Identity()).cwiseAbs().maxCoeff(), 1e-12);
   const Vector6d& sv = pinv.singularValues();
-  std::printf("cond(Phi_c) standing = %.2f; singular values %.4f %.4f %.4f %.4f %.4f %.4f\n", pinv.condition(),
-              sv[0], sv[1], sv[2], sv[3], sv[4], sv[5]);
+  std::printf("cond(Phi_c) standing = %.2f; singular values %.4f %.4f %.4f %.4f %.4f %.4f\n",
+              pinv.condition(), sv[0], sv[1], sv[2], sv[3], sv[4], sv[5]);
 }
 
 TEST(CicContactMap, DistributedForcesReproduceTheWrench) {
@@ -142,7 +142,7 @@ TEST(CicContactMap, ZmpAtTheCentreUnderSymmetricForces) {
 
 TEST(CicContactMap, ViolationCounting) {
   Vector12d f;
-  f << 0, 0, 10,  6, 0, 10,  0, 0, -1,  0, 0, 0;  // ok, outside the cone, pulling, unloaded (ok)
+  f << 0, 0, 10, 6, 0, 10, 0, 0, -1, 0, 0, 0;  // ok, outside the cone, pulling, unloaded (ok)
   const ForceViolations v = checkContactForces(f, 0.5);
   EXPECT_EQ(v.pulling, 1);
   EXPECT_EQ(v.friction, 1);
@@ -212,7 +212,8 @@ TEST(CicController, LawAndSign) {
   // tau = -J^T f_cd on the actuated columns, minus the motor-side damping.
   Eigen::VectorXd Jtf = Eigen::VectorXd::Zero(o.u.size());
   for (int k = 0; k < 4; ++k)
-    Jtf += o.contact_jacobian[static_cast<std::size_t>(k)].transpose() * cic.contactForces().segment<3>(3 * k);
+    Jtf +=
+        o.contact_jacobian[static_cast<std::size_t>(k)].transpose() * cic.contactForces().segment<3>(3 * k);
   for (int a = 0; a < 10; ++a) EXPECT_NEAR(tau[a], -Jtf[6 + a] - opt.motor_damping * 0.2, 1e-12);
   // The ILC input adds to the force rows.
   bruce::Observation o2 = o;
@@ -221,7 +222,10 @@ TEST(CicController, LawAndSign) {
   cic.setCompensation(Eigen::Vector3d(1.0, -2.0, 0.5));
   cic.compute(o2, tau);
   const Eigen::Vector3d integ_step = cE * 1e-3;
-  EXPECT_LT((cic.wrench().head<3>() - before - Eigen::Vector3d(1.0, -2.0, 0.5) - opt.ki.cwiseProduct(integ_step)).norm(), 1e-9);
+  EXPECT_LT(
+      (cic.wrench().head<3>() - before - Eigen::Vector3d(1.0, -2.0, 0.5) - opt.ki.cwiseProduct(integ_step))
+          .norm(),
+      1e-9);
 }
 
 TEST(CicController, OrientationRowsRestoreTheTorso) {
@@ -359,7 +363,8 @@ TEST(CicMetrics, RmsAndPeakRms) {
   for (double v : pr) EXPECT_NEAR(v, A, 1e-3 * A);
   // A decaying envelope A exp(-t): in window [0, 1) the 10 largest peaks are the first 10 of
   // |sin|'s 14, at t_i = (i + 1/2) / 14 (phase 0, 7 Hz), times the envelope.
-  const Series y = sample(0, 1.999, 1e-3, [&](double t) { return A * std::exp(-t) * std::sin(2 * M_PI * f * t); });
+  const Series y =
+      sample(0, 1.999, 1e-3, [&](double t) { return A * std::exp(-t) * std::sin(2 * M_PI * f * t); });
   double s2 = 0;
   for (int i = 0; i < 10; ++i) s2 += std::pow(A * std::exp(-(i + 0.5) / 14.0), 2);
   EXPECT_NEAR(peakRms(y.e, 1000, 10)[0], std::sqrt(s2 / 10), 2e-3 * A);
@@ -371,8 +376,8 @@ TEST(CicMetrics, SupportMarginIsTheSignedDistanceToTheHull) {
   EXPECT_EQ(convexHull(pts).size(), 4u);
   EXPECT_NEAR(supportMargin({0.0075, 0.0}, pts), 0.0425, 1e-15);  // nearest edges: toe and heel lines
   EXPECT_NEAR(supportMargin({0.0075, 0.07}, pts), 0.01, 1e-15);
-  EXPECT_NEAR(supportMargin({0.06, 0.0}, pts), -0.01, 1e-15);     // 1 cm ahead of the toes
-  EXPECT_NEAR(supportMargin({0.08, 0.12}, pts), -0.05, 1e-15);    // beyond a corner (3-4-5)
+  EXPECT_NEAR(supportMargin({0.06, 0.0}, pts), -0.01, 1e-15);   // 1 cm ahead of the toes
+  EXPECT_NEAR(supportMargin({0.08, 0.12}, pts), -0.05, 1e-15);  // beyond a corner (3-4-5)
   // A point inside the hull but not a vertex does not change it.
   std::vector<Eigen::Vector2d> more = pts;
   more.push_back({0.0, 0.0});
@@ -386,7 +391,9 @@ TEST(CicMetrics, FellAndPushRecovery) {
   EXPECT_TRUE(fell({0.36, 0.30}));
   EXPECT_TRUE(fell({0.36, std::nan("")}));
   const double A = 0.01, s = 3.0, w = 10.0, t0 = 0.5;
-  const Series x = sample(0, 5, 1e-3, [&](double t) { return t < t0 ? 0.0 : A * std::exp(-s * (t - t0)) * std::sin(w * (t - t0)); });
+  const Series x = sample(0, 5, 1e-3, [&](double t) {
+    return t < t0 ? 0.0 : A * std::exp(-s * (t - t0)) * std::sin(w * (t - t0));
+  });
   const std::vector<double> z(x.t.size(), 0.36);
   const PushRecovery r = pushRecovery(x.t, x.e, x.e, z, t0);
   EXPECT_FALSE(r.fell);

@@ -28,8 +28,10 @@ struct CicStanding {
     placeStanding(*plant, cfg);
     sim = std::make_unique<Simulation>(*plant, cfg.integrator);
     sim->setController(&cic);
-    if (settle) sim->settle(cfg.settle, cfg.settle_damping);
-    else sim->start();
+    if (settle)
+      sim->settle(cfg.settle, cfg.settle_damping);
+    else
+      sim->start();
     cic.resetCounters();
   }
 };
@@ -43,7 +45,7 @@ std::vector<Eigen::Vector2d> feet(const bruce::Observation& o) {
 
 // The opposite sign of (14): tau = +J_c^T f_cd (a negative control).
 class FlippedCic final : public bruce::Controller {
-public:
+ public:
   explicit FlippedCic(const CicOptions& o) : cic_(o) {}
   void reset(const bruce::Observation& first) override { cic_.reset(first); }
   void compute(const bruce::Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
@@ -52,7 +54,7 @@ public:
   }
   const char* name() const noexcept override { return "flipped"; }
 
-private:
+ private:
   CicController cic_;
 };
 
@@ -87,8 +89,8 @@ TEST(CicSim, GravityCompensationAloneHoldsStill) {
     return worst;
   };
   const double good = excursion(0), none = excursion(1), wrong = excursion(2);
-  std::printf("CoM excursion in 0.3 s: G_comp %.2f mm, zero torque %.2f mm, flipped sign %.2f mm\n", 1e3 * good,
-              1e3 * none, 1e3 * wrong);
+  std::printf("CoM excursion in 0.3 s: G_comp %.2f mm, zero torque %.2f mm, flipped sign %.2f mm\n",
+              1e3 * good, 1e3 * none, 1e3 * wrong);
   EXPECT_LT(good, 5e-3);
   EXPECT_GT(none, 10 * good);
   EXPECT_GT(wrong, 10 * good);
@@ -104,10 +106,11 @@ TEST(CicSim, StandsTenSeconds) {
     for (const auto& f : o.contact_force_W) min_fz = std::min(min_fz, f.z());
   });
   const auto& k = s.cic.counters();
-  std::printf("10 s standing: CoM drift %.3f mm, min fz %.2f N, tilt %.4f rad, cond(Phi) <= %.2f, pulling %ld, "
-              "friction %ld, clamped %ld of %ld steps\n",
-              1e3 * drift, min_fz, worst_tilt, k.max_condition, k.pulling_steps, k.friction_steps,
-              k.integral_clamped_steps, k.steps);
+  std::printf(
+      "10 s standing: CoM drift %.3f mm, min fz %.2f N, tilt %.4f rad, cond(Phi) <= %.2f, pulling %ld, "
+      "friction %ld, clamped %ld of %ld steps\n",
+      1e3 * drift, min_fz, worst_tilt, k.max_condition, k.pulling_steps, k.friction_steps,
+      k.integral_clamped_steps, k.steps);
   EXPECT_LT(drift, 2e-3);
   EXPECT_GT(min_fz, 1.0);
   EXPECT_EQ(k.pulling_steps, 0);
@@ -143,16 +146,17 @@ TEST(CicSim, RecoversTheDefaultPush) {
   });
   const auto r = bruce::control::pushRecovery(t, ex, zx, cz, push.start);
   const auto& k = s.cic.counters();
-  std::printf("push 0.2 N s: peak CoM error %.2f mm at +%.3f s, e_ss %.3f mm, settling %.3f s, ZMP RMS %.2f mm, "
-              "ZMP 10-peak RMS %.2f mm, min ZMP margin %.2f mm, tilt %.4f rad, fell %d; pulling %ld, friction %ld "
-              "of %ld steps\n",
-              1e3 * r.peak.value, r.peak.time - push.start, 1e3 * r.e_ss, r.settling_time, 1e3 * r.zmp_rms,
-              1e3 * r.zmp_peak_rms, 1e3 * min_margin, worst_tilt, r.fell, k.pulling_steps, k.friction_steps, k.steps);
+  std::printf(
+      "push 0.2 N s: peak CoM error %.2f mm at +%.3f s, e_ss %.3f mm, settling %.3f s, ZMP RMS %.2f mm, "
+      "ZMP 10-peak RMS %.2f mm, min ZMP margin %.2f mm, tilt %.4f rad, fell %d; pulling %ld, friction %ld "
+      "of %ld steps\n",
+      1e3 * r.peak.value, r.peak.time - push.start, 1e3 * r.e_ss, r.settling_time, 1e3 * r.zmp_rms,
+      1e3 * r.zmp_peak_rms, 1e3 * min_margin, worst_tilt, r.fell, k.pulling_steps, k.friction_steps, k.steps);
   EXPECT_FALSE(r.fell);
   EXPECT_GT(r.peak.value, 1e-3);
   EXPECT_LT(r.peak.value, 3e-2);
   EXPECT_LT(worst_tilt, 0.2);
-  EXPECT_GT(min_margin, 0.0);  // the ZMP never reached the support edge
+  EXPECT_GT(min_margin, 0.0);                          // the ZMP never reached the support edge
   EXPECT_LT(std::abs(ex.back()), 0.2 * r.peak.value);  // came back
   EXPECT_FALSE(std::isnan(r.settling_time));
 
@@ -166,8 +170,8 @@ TEST(CicSim, RecoversTheDefaultPush) {
     ++n;
   }
   const double rms_diff = std::sqrt(d2 / n), rms_zmp = std::sqrt(z2 / n);
-  std::printf("LIPM ZMP vs force ZMP after the push: RMS difference %.3f mm (ZMP RMS %.3f mm)\n", 1e3 * rms_diff,
-              1e3 * rms_zmp);
+  std::printf("LIPM ZMP vs force ZMP after the push: RMS difference %.3f mm (ZMP RMS %.3f mm)\n",
+              1e3 * rms_diff, 1e3 * rms_zmp);
   EXPECT_LT(rms_diff, 0.5 * rms_zmp);
 }
 

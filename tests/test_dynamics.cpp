@@ -50,13 +50,15 @@ OneJoint oneJoint(double motor_damping = 0.0) {
   <link name="base_link"><inertial><origin xyz="0 0 0"/><mass value="1"/>
     <inertia ixx="1e-2" iyy="1e-2" izz="1e-2" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <link name="arm"><inertial><origin xyz="0 0 0"/><mass value="0.5"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz=")" << s.I << R"(" ixy="0" ixz="0" iyz="0"/></inertial></link>
+    <inertia ixx="1e-3" iyy="1e-3" izz=")"
+                        << s.I << R"(" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <joint name="j1" type="revolute"><parent link="base_link"/><child link="arm"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
     <limit lower="-3" upper="3" effort="10" velocity="10"/></joint>
 </robot>)";
-  std::ofstream(s.plant) << "gravity: 0\nfloating_base: false\njoints:\n  j1: {mode: elastic, stiffness: " << s.K
-                         << ", link_damping: 0, motor_inertia: " << s.J << ", motor_damping: " << motor_damping
+  std::ofstream(s.plant) << "gravity: 0\nfloating_base: false\njoints:\n  j1: {mode: elastic, stiffness: "
+                         << s.K << ", link_damping: 0, motor_inertia: " << s.J
+                         << ", motor_damping: " << motor_damping
                          << "}\ncontact:\n  enabled: false\n  points:\n"
                             "    r_toe: {frame: base_link}\n    r_heel: {frame: base_link}\n"
                             "    l_toe: {frame: arm}\n    l_heel: {frame: arm}\n";
@@ -154,7 +156,7 @@ TEST(Dynamics, EnergyNeverRisesWithDamping) {
     prev = e;
   });
   total_drop = e0 - prev;
-  EXPECT_GT(total_drop, 1e-3);                  // it did dissipate
+  EXPECT_GT(total_drop, 1e-3);                 // it did dissipate
   EXPECT_LT(worst_rise, 1e-7 * std::abs(e0));  // and never gained
 }
 
@@ -173,7 +175,8 @@ TEST(Dynamics, MotorDampingDecaysTheElasticMode) {
 TEST(Dynamics, ApproximateJacobianExactWhereTheModelIsLinear) {
   Plant p(bruce::test::urdf(), bruceParams());
   const Eigen::VectorXd q = p.stancePose(0.365);
-  p.setPose(q, Eigen::Vector3d(0, 0, p.standingBaseHeight(q, Eigen::Vector3d::Zero())), Eigen::Vector3d::Zero());
+  p.setPose(q, Eigen::Vector3d(0, 0, p.standingBaseHeight(q, Eigen::Vector3d::Zero())),
+            Eigen::Vector3d::Zero());
   const int n = p.stateSize(), nq = p.nq(), nu = p.nu();
   Eigen::VectorXd y = p.state();
   Eigen::MatrixXd Ja(n, n), Jfd(n, n);

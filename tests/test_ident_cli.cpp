@@ -20,8 +20,8 @@ TEST(IdentCli, SampleLogToPlantFile) {
   const std::string out = bruce::test::tempDir("ident_cli") + "/id";
   const std::string log = bruce::test::source("data/logs/hanging_multisine.csv");
   const Result r = run("identify --log " + log + " --joint knee_pitch_r --truth " +
-                       bruce::test::source("data/logs/hanging_multisine.truth.yaml") + " --plant " + bruce::test::plantYaml() +
-                       " --out " + out);
+                       bruce::test::source("data/logs/hanging_multisine.truth.yaml") + " --plant " +
+                       bruce::test::plantYaml() + " --out " + out);
   ASSERT_EQ(r.code, 0) << r.out;
   const auto p = bruce::model::loadPlantParams(out + "/plant.yaml");
   EXPECT_NEAR(p.find("knee_pitch_r")->stiffness, 250.0, 2.5);
@@ -37,12 +37,14 @@ TEST(IdentCli, SampleLogToPlantFile) {
 
 TEST(IdentCli, BadInputIsOneErrorAndExitTwo) {
   const std::string d = bruce::test::tempDir("ident_cli_bad");
-  std::ofstream(d + "/nan.csv") << "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N m],q_k[rad],dq_k[rad/s]\n0,0,0,0,0,0\n0.001,0,nan,0,0,0\n";
+  std::ofstream(d + "/nan.csv") << "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N "
+                                   "m],q_k[rad],dq_k[rad/s]\n0,0,0,0,0,0\n0.001,0,nan,0,0,0\n";
   Result r = run("identify --log " + d + "/nan.csv --out " + d + "/out");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("'dtheta_k'"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d + "/out"));
-  std::ofstream(d + "/motor.csv") << "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N m]\n0,0,0,0\n0.001,0,0,0\n";
+  std::ofstream(d + "/motor.csv")
+      << "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N m]\n0,0,0,0\n0.001,0,0,0\n";
   r = run("identify --log " + d + "/motor.csv --out " + d + "/out");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("link-side"), std::string::npos) << r.out;

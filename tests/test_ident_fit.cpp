@@ -22,11 +22,12 @@ void print(const JointResult& r, const MotorParams<double>& t) {
   const double tv[5] = {t.K, t.D, t.J, t.Fc, t.delta};
   for (int i = 0; i < 5; ++i) {
     const auto& p = r.params[static_cast<std::size_t>(i)];
-    std::printf("  %-16s truth %-10.6g est %-10.6g sigma %-10.3g (%s) err %.3g %%  z %.2f\n", p.name.c_str(), tv[i], p.value,
-                p.sigma, p.identifiable ? "ident" : "NOT", 100 * relErr(p.value, tv[i]), p.sigma > 0 ? (p.value - tv[i]) / p.sigma : 0.0);
+    std::printf("  %-16s truth %-10.6g est %-10.6g sigma %-10.3g (%s) err %.3g %%  z %.2f\n", p.name.c_str(),
+                tv[i], p.value, p.sigma, p.identifiable ? "ident" : "NOT", 100 * relErr(p.value, tv[i]),
+                p.sigma > 0 ? (p.value - tv[i]) / p.sigma : 0.0);
   }
-  std::printf("  cond %.3g, nrmse deflection %.4f rate %.4f, %d it, %.2f s\n", r.condition_number, r.nrmse_deflection,
-              r.nrmse_rate, r.iterations, r.wall_time);
+  std::printf("  cond %.3g, nrmse deflection %.4f rate %.4f, %d it, %.2f s\n", r.condition_number,
+              r.nrmse_deflection, r.nrmse_rate, r.iterations, r.wall_time);
 }
 
 }  // namespace
@@ -59,7 +60,9 @@ TEST(IdentFit, NoisyWithinFivePercentAndThreeSigma) {
     print(jr, j.p);
     ASSERT_TRUE(jr.fitted) << jr.message;
     const double tv[5] = {j.p.K, j.p.D, j.p.J, j.p.Fc, j.p.delta};
-    for (int i = 0; i < 3; ++i) EXPECT_LT(relErr(jr.params[static_cast<std::size_t>(i)].value, tv[i]), 0.05) << jr.params[static_cast<std::size_t>(i)].name;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LT(relErr(jr.params[static_cast<std::size_t>(i)].value, tv[i]), 0.05)
+          << jr.params[static_cast<std::size_t>(i)].name;
     for (int i = 0; i < 5; ++i) {
       const auto& p = jr.params[static_cast<std::size_t>(i)];
       if (!p.identifiable) continue;
@@ -82,8 +85,10 @@ TEST(IdentFit, IgnoringTheFilterBiasesTheEstimate) {
   print(with, j.p);
   std::printf("ignoring the filter:\n");
   print(without, j.p);
-  const double e_with = relErr(with.params[0].value, j.p.K) + relErr(with.params[2].value, j.p.J) + relErr(with.params[1].value, j.p.D);
-  const double e_without = relErr(without.params[0].value, j.p.K) + relErr(without.params[2].value, j.p.J) + relErr(without.params[1].value, j.p.D);
+  const double e_with = relErr(with.params[0].value, j.p.K) + relErr(with.params[2].value, j.p.J) +
+                        relErr(with.params[1].value, j.p.D);
+  const double e_without = relErr(without.params[0].value, j.p.K) + relErr(without.params[2].value, j.p.J) +
+                           relErr(without.params[1].value, j.p.D);
   EXPECT_GT(e_without, 0.05);
   EXPECT_GT(e_without, 10 * e_with);
 }

@@ -30,9 +30,11 @@ TEST(IdentSpeed, TenJointsSixtySeconds) {
   std::printf("10 joints x 60 s: %.2f s wall\n", wall);
   for (std::size_t i = 0; i < r.joints.size(); ++i) {
     const auto& jr = r.joints[i];
-    std::printf("  %-14s K %.3f (truth %.1f) +- %.3f  D %.5f +- %.5f  J %.6f +- %.2g  Fc %.4f  %d it %.2f s\n", jr.joint.c_str(),
-                jr.params[0].value, js[i].p.K, jr.params[0].sigma, jr.params[1].value, jr.params[1].sigma, jr.params[2].value,
-                jr.params[2].sigma, jr.params[3].value, jr.iterations, jr.wall_time);
+    std::printf(
+        "  %-14s K %.3f (truth %.1f) +- %.3f  D %.5f +- %.5f  J %.6f +- %.2g  Fc %.4f  %d it %.2f s\n",
+        jr.joint.c_str(), jr.params[0].value, js[i].p.K, jr.params[0].sigma, jr.params[1].value,
+        jr.params[1].sigma, jr.params[2].value, jr.params[2].sigma, jr.params[3].value, jr.iterations,
+        jr.wall_time);
     EXPECT_TRUE(jr.fitted);
     EXPECT_NEAR(jr.params[0].value, js[i].p.K, 0.05 * js[i].p.K);
   }

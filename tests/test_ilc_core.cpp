@@ -4,10 +4,10 @@
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/qfilter.hpp"
 
-#include <Eigen/LU>
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include <cmath>
 #include <random>
@@ -113,8 +113,8 @@ TEST(IlcPdLaw, CausalUpdateEqualsLiftedForm) {
   // Per sample (Q = I): u(k) + P e(k) + D (e(k) - e(k-1)).
   const Eigen::MatrixXd u2 = law.update(u, e, QFilter());
   for (int k = 1; k < N; ++k) {
-    const Eigen::VectorXd ref = u.row(k).transpose() + law.P * e.row(k).transpose() +
-                                law.D * (e.row(k) - e.row(k - 1)).transpose();
+    const Eigen::VectorXd ref =
+        u.row(k).transpose() + law.P * e.row(k).transpose() + law.D * (e.row(k) - e.row(k - 1)).transpose();
     EXPECT_LT((u2.row(k).transpose() - ref).norm(), 1e-12);
   }
   // L = (P + D) I - D S.
@@ -194,7 +194,8 @@ TEST(IlcPdLaw, QFilterRateMatchesRhoAndConvergedError) {
   Eigen::MatrixXd u = Eigen::MatrixXd::Zero(N, 1);
   const Eigen::MatrixXd T = iterationMatrix(markov, law, q, N);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
-  const Eigen::VectorXd uinf = (I - T).partialPivLu().solve(liftedFilter(q, N, 1) * law.lifted(N) * liftSignal(yd));
+  const Eigen::VectorXd uinf =
+      (I - T).partialPivLu().solve(liftedFilter(q, N, 1) * law.lifted(N) * liftSignal(yd));
   std::vector<double> du;
   for (int j = 0; j < 400; ++j) {
     du.push_back((liftSignal(u) - uinf).norm());

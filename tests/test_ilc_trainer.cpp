@@ -14,7 +14,8 @@ using namespace bruce;
 
 namespace {
 model::SimConfig config() {
-  model::SimConfig cfg = model::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
+  model::SimConfig cfg =
+      model::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
   return cfg;
 }
 ilc::TrainerOptions shortOptions() {
@@ -64,8 +65,8 @@ TEST(IlcTrainer, TrialsRepeatAndEstimateMatchesTheory) {
   }
   const double rel = std::sqrt(err2 / pred2);
   const double cosine = dp / std::sqrt(dd * pred2);
-  std::printf("linear prediction of the measured ZMP x: relative error %.3f, cosine %.3f (|pred| %.3g m)\n", rel,
-              cosine, std::sqrt(pred2));
+  std::printf("linear prediction of the measured ZMP x: relative error %.3f, cosine %.3f (|pred| %.3g m)\n",
+              rel, cosine, std::sqrt(pred2));
   // Measured (rtol 1e-4): relative error 0.45: the push trial is not time-invariant (the response
   // to a pulse at the push differs from later ones), which is why the lifted predictions from
   // P_1 at the push do not hold on this plant (docs/ilc.md). Guard the sign and the size.

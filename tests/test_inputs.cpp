@@ -32,9 +32,9 @@ std::string write(const std::string& name, const std::string& text) {
 /// The bundled plant.yaml with one regex replacement.
 std::string plantWith(const std::string& name, const std::string& from, const std::string& to,
                       bool all = false) {
-  const std::string text = std::regex_replace(slurp(bruce::test::plantYaml()), std::regex(from), to,
-                                              all ? std::regex_constants::format_default
-                                                  : std::regex_constants::format_first_only);
+  const std::string text = std::regex_replace(
+      slurp(bruce::test::plantYaml()), std::regex(from), to,
+      all ? std::regex_constants::format_default : std::regex_constants::format_first_only);
   EXPECT_NE(text, slurp(bruce::test::plantYaml())) << "pattern not found: " << from;
   return write(name, text);
 }
@@ -71,7 +71,8 @@ TEST(Inputs, UnknownKeyAndWrongTypeAreErrors) {
   EXPECT_HAS(e, "number");
   e = errorOf([&] { loadPlantParams(plantWith("nan.yaml", "friction: 0.8", "friction: .nan")); });
   EXPECT_HAS(e, "finite");
-  e = errorOf([&] { loadPlantParams(plantWith("mode.yaml", "mode: held, position: 0.0}", "mode: floppy}")); });
+  e = errorOf(
+      [&] { loadPlantParams(plantWith("mode.yaml", "mode: held, position: 0.0}", "mode: floppy}")); });
   EXPECT_HAS(e, "mode");
   EXPECT_HAS(e, "floppy");
 }
@@ -91,7 +92,8 @@ TEST(Inputs, MissingFile) {
 }
 
 TEST(Inputs, MalformedUrdf) {
-  const std::string f = write("bad.urdf", "<robot name=\"x\"><link name=\"a\"><inertial><mass value=\"1\"/></link></robot>");
+  const std::string f =
+      write("bad.urdf", "<robot name=\"x\"><link name=\"a\"><inertial><mass value=\"1\"/></link></robot>");
   const std::string e = errorOf([&] { Plant p(f, loadPlantParams(bruce::test::plantYaml())); });
   EXPECT_HAS(e, f);
   EXPECT_HAS(e, "URDF");
@@ -159,7 +161,8 @@ TEST(Inputs, LogReaderRefusesBadLogs) {
   EXPECT_HAS(e, "missing");
   e = errorOf([&] { readLogCsv(write("unit.csv", "time[ms],q[rad]\n0,1\n1,1\n")); });
   EXPECT_HAS(e, "unit");
-  e = errorOf([&] { readLogCsv(write("gap.csv", "time[s],q[rad]\n0,1\n0.001,1\n0.002,1\n0.1,1\n0.101,1\n")); });
+  e = errorOf(
+      [&] { readLogCsv(write("gap.csv", "time[s],q[rad]\n0,1\n0.001,1\n0.002,1\n0.1,1\n0.101,1\n")); });
   EXPECT_HAS(e, "gap");
   e = errorOf([&] { readLogCsv(write("hdr.csv", "time,q\n0,1\n0.001,1\n")); });
   EXPECT_HAS(e, "name[unit]");

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
+using bruce::model::loadPlantParams;
 using bruce::model::Plant;
 using bruce::model::PlantParams;
-using bruce::model::loadPlantParams;
 
 namespace {
 
@@ -35,7 +35,8 @@ TEST(Model, ReferenceUrdfGivesSameMassAndCom) {
   if (ref.empty()) GTEST_SKIP() << "../shared/reference/bruce/bruce.urdf not present";
   // The reference file has no contact frames: name the ankle links with offsets instead.
   PlantParams pp = loadPlantParams(bruce::test::plantYaml());
-  const char* links[4] = {"ankle_pitch_link_r", "ankle_pitch_link_r", "ankle_pitch_link_l", "ankle_pitch_link_l"};
+  const char* links[4] = {"ankle_pitch_link_r", "ankle_pitch_link_r", "ankle_pitch_link_l",
+                          "ankle_pitch_link_l"};
   const double y[4] = {0.050, -0.035, 0.050, -0.035};
   for (int k = 0; k < 4; ++k) {
     pp.contact.points[static_cast<std::size_t>(k)].frame = links[k];
@@ -51,16 +52,18 @@ TEST(Model, ReferenceUrdfGivesSameMassAndCom) {
   EXPECT_LT((a.com() - b.com()).norm(), 1e-12);
   const auto oa = a.makeObservation(), ob = b.makeObservation();
   for (int k = 0; k < 4; ++k)
-    EXPECT_LT((oa.contact_pos_W[static_cast<std::size_t>(k)] - ob.contact_pos_W[static_cast<std::size_t>(k)]).norm(), 1e-12);
+    EXPECT_LT((oa.contact_pos_W[static_cast<std::size_t>(k)] - ob.contact_pos_W[static_cast<std::size_t>(k)])
+                  .norm(),
+              1e-12);
 }
 
 TEST(Model, JointOrderFollowsTheFile) {
   Plant p = makeBruce();
   const std::vector<std::string> expect = {
-      "hip_yaw_r", "hip_pitch_r", "hip_roll_r", "knee_pitch_r", "ankle_pitch_r",
-      "hip_yaw_l", "hip_pitch_l", "hip_roll_l", "knee_pitch_l", "ankle_pitch_l",
-      "shoulder_pitch_r", "shoulder_roll_r", "elbow_pitch_r",
-      "shoulder_pitch_l", "shoulder_roll_l", "elbow_pitch_l"};
+      "hip_yaw_r",     "hip_pitch_r",      "hip_roll_r",       "knee_pitch_r",
+      "ankle_pitch_r", "hip_yaw_l",        "hip_pitch_l",      "hip_roll_l",
+      "knee_pitch_l",  "ankle_pitch_l",    "shoulder_pitch_r", "shoulder_roll_r",
+      "elbow_pitch_r", "shoulder_pitch_l", "shoulder_roll_l",  "elbow_pitch_l"};
   EXPECT_EQ(p.jointNames(), expect);
   EXPECT_EQ(p.numActuators(), 10);
   EXPECT_EQ(p.nz(), 20);  // (theta, theta_dot) per elastic leg joint
@@ -69,7 +72,7 @@ TEST(Model, JointOrderFollowsTheFile) {
 TEST(Model, JointSignsMoveTheFootTheRightWay) {
   Plant p = makeBruce();
   const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(p.numJoints());
-  const Eigen::Vector3d toe0 = contactAt(p, q0, 0);   // right toe
+  const Eigen::Vector3d toe0 = contactAt(p, q0, 0);  // right toe
   auto moved = [&](const char* joint, double angle, int k) {
     Eigen::VectorXd q = q0;
     q[p.jointIndex(joint)] = angle;
@@ -134,7 +137,9 @@ TEST(Model, StancePutsComAboveSupportCentre) {
   Plant p = makeBruce();
   const Eigen::VectorXd q = p.stancePose(0.365);
   EXPECT_LT(q[p.jointIndex("knee_pitch_r")], -0.3);  // bent knees
-  EXPECT_NEAR(q[p.jointIndex("hip_pitch_r")] + q[p.jointIndex("knee_pitch_r")] + q[p.jointIndex("ankle_pitch_r")], 0.0, 1e-12);
+  EXPECT_NEAR(
+      q[p.jointIndex("hip_pitch_r")] + q[p.jointIndex("knee_pitch_r")] + q[p.jointIndex("ankle_pitch_r")],
+      0.0, 1e-12);
   p.setPose(q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   const bruce::Observation o = p.makeObservation();
   double mid_x = 0, sole_z = 0;

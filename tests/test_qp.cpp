@@ -48,7 +48,7 @@ struct Audit {
 };
 /// Times the wrapped controller's compute() into a preallocated buffer.
 class Timed final : public bruce::Controller {
-public:
+ public:
   explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
   void reset(const bruce::Observation& o) override { c_.reset(o); }
   void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
@@ -61,7 +61,7 @@ public:
   bool needsDynamics() const noexcept override { return true; }
   std::vector<double> us;
 
-private:
+ private:
   bruce::control::QpBalance& c_;
 };
 // The tick callback sees the state after the tick was integrated, with the dynamics fields of the
@@ -83,9 +83,10 @@ TEST(Qp, StandsTenSecondsWithEverySolutionFeasible) {
     err_ref = std::max(err_ref, (o.com_W - s.qp.comReference()).norm());
     for (const auto& f : o.contact_force_W) min_fz = std::min(min_fz, f.z());
   });
-  std::printf("10 s stand: %ld ticks, failed %ld, friction viol %.2e N, bound viol %.2e N, base residual %.2e "
-              "(rel %.2e), CoM drift %.3f mm, |c - c_ref| max %.3f mm, min measured fz %.2f N\n",
-              a.ticks, a.failed, a.friction, a.bounds, a.base, a.base_rel, 1e3 * drift, 1e3 * err_ref, min_fz);
+  std::printf(
+      "10 s stand: %ld ticks, failed %ld, friction viol %.2e N, bound viol %.2e N, base residual %.2e "
+      "(rel %.2e), CoM drift %.3f mm, |c - c_ref| max %.3f mm, min measured fz %.2f N\n",
+      a.ticks, a.failed, a.friction, a.bounds, a.base, a.base_rel, 1e3 * drift, 1e3 * err_ref, min_fz);
   EXPECT_EQ(a.failed, 0);
   EXPECT_EQ(a.stance_lost, 0);
   EXPECT_FALSE(s.qp.info().stopped);
@@ -122,11 +123,12 @@ TEST(Qp, RecoversTheDefaultPush) {
   for (const auto& [t, e] : err)
     if (std::abs(e - e_end) > 0.05 * std::abs(peak - e_end)) t_settle = t;
   std::printf("push: settling time (5 %%) %.3f s\n", t_settle);
-  std::printf("push: peak CoM error %.2f mm at %.3f s after the push, end error %.3f mm, worst tilt %.4f rad, "
-              "failed %ld, stance lost %ld point-ticks, friction viol %.2e N, bound viol %.2e N, base rel %.2e, "
-              "saturated ticks %ld\n",
-              1e3 * peak, t_peak, 1e3 * e_end, worst_tilt, a.failed, a.stance_lost, a.friction, a.bounds,
-              a.base_rel, s.sim->counters().saturated_ticks);
+  std::printf(
+      "push: peak CoM error %.2f mm at %.3f s after the push, end error %.3f mm, worst tilt %.4f rad, "
+      "failed %ld, stance lost %ld point-ticks, friction viol %.2e N, bound viol %.2e N, base rel %.2e, "
+      "saturated ticks %ld\n",
+      1e3 * peak, t_peak, 1e3 * e_end, worst_tilt, a.failed, a.stance_lost, a.friction, a.bounds, a.base_rel,
+      s.sim->counters().saturated_ticks);
   EXPECT_EQ(a.failed, 0);
   EXPECT_FALSE(s.qp.info().stopped);
   EXPECT_LT(a.friction, kForceTol);
@@ -159,7 +161,8 @@ TEST(Qp, SolutionSatisfiesTheBaseRowsOfTheDynamics) {
   Eigen::VectorXd r = o.mass_matrix.topRows<6>() * udot + o.bias.head<6>();
   for (int k = 0; k < 4; ++k)
     r -= o.contact_jacobian[static_cast<std::size_t>(k)].leftCols<6>().transpose() * x.segment<3>(nv + 3 * k);
-  EXPECT_LT(r.cwiseAbs().maxCoeff(), kBaseTol * (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff())) << r.transpose();
+  EXPECT_LT(r.cwiseAbs().maxCoeff(), kBaseTol * (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff()))
+      << r.transpose();
   // The base rows of M u are [L about the base origin; P]: P is the total momentum m c_dot.
   const Eigen::Vector3d l = o.mass * o.com_vel_W;
   ASSERT_GT(l.norm(), 1e-3);
@@ -172,7 +175,8 @@ TEST(Qp, SolutionSatisfiesTheBaseRowsOfTheDynamics) {
   for (int a = 0; a < nl; ++a) {
     const int ui = o.actuator_u[a];
     double t = o.mass_matrix.row(ui).dot(udot) + o.bias[ui];
-    for (int k = 0; k < 4; ++k) t -= o.contact_jacobian[static_cast<std::size_t>(k)].col(ui).dot(x.segment<3>(nv + 3 * k));
+    for (int k = 0; k < 4; ++k)
+      t -= o.contact_jacobian[static_cast<std::size_t>(k)].col(ui).dot(x.segment<3>(nv + 3 * k));
     EXPECT_NEAR(s.qp.linkTorques()[a], t, 1e-9);
   }
 }
@@ -189,7 +193,8 @@ TEST(Qp, ControlStepTime) {
   ASSERT_GT(us.size(), 1000u);
   std::sort(us.begin(), us.end());
   std::printf("QP control step (%s): median %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us over %zu ticks\n",
-              "BLEIC", us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(), us.size());
+              "BLEIC", us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(),
+              us.size());
   EXPECT_LT(us[us.size() / 2], 2000.0);
   EXPECT_FALSE(s.qp.info().stopped);
 }
@@ -236,9 +241,10 @@ TEST(Qp, AlgorithmsAgreeOnTheSameProblem) {
       worst_bres = std::max(worst_bres, bleic.info().base_residual);
       worst_ares = std::max(worst_ares, aul.info().base_residual);
     });
-    std::printf("%s limits, vs DENSE-IPM(1e-10), max |tau| %.3f N m: BLEIC |dtau| %.2e N m, base res %.2e N; "
-                "DENSE-AUL |dtau| %.2e N m, base res %.2e N\n",
-                tight_limits ? "binding" : "nominal", tau_scale, worst_b, worst_bres, worst_a, worst_ares);
+    std::printf(
+        "%s limits, vs DENSE-IPM(1e-10), max |tau| %.3f N m: BLEIC |dtau| %.2e N m, base res %.2e N; "
+        "DENSE-AUL |dtau| %.2e N m, base res %.2e N\n",
+        tight_limits ? "binding" : "nominal", tau_scale, worst_b, worst_bres, worst_a, worst_ares);
     EXPECT_LT(worst_b, 1e-3 * tau_scale);
     EXPECT_LT(worst_a, 1e-3 * tau_scale);
   }
@@ -269,8 +275,8 @@ TEST(Qp, MotorDampingQuietsTheSpringMode) {
     });
     rms[c] = std::sqrt(rms[c] / static_cast<double>(n));
     fell[c] = s.qp.info().stopped || s.sim->observation().com_W.z() < c0.z() - 0.01;
-    std::printf("d_m %.2f N m s/rad: RMS spring rate %.4f rad/s, peak CoM error %.2f mm, fell %d\n", dm[c], rms[c],
-                1e3 * peak[c], fell[c]);
+    std::printf("d_m %.2f N m s/rad: RMS spring rate %.4f rad/s, peak CoM error %.2f mm, fell %d\n", dm[c],
+                rms[c], 1e3 * peak[c], fell[c]);
   }
   EXPECT_FALSE(fell[1]);
   EXPECT_LT(rms[1], rms[0]);
@@ -290,9 +296,10 @@ TEST(Qp, ConstraintsHoldWhenTheyAreActive) {
   s.sim->runUntil(s.plant->push().start + 1.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
     a.add(s.qp, o);
     if (!s.qp.info().solved && a.failed < 5)
-      std::printf("t %.3f termination %d iterations %d stance %d%d%d%d stopped %d tilt %.3f\n", o.t, s.qp.info().termination,
-                  s.qp.info().iterations, s.qp.info().stance[0], s.qp.info().stance[1], s.qp.info().stance[2],
-                  s.qp.info().stance[3], s.qp.info().stopped, tilt(o));
+      std::printf("t %.3f termination %d iterations %d stance %d%d%d%d stopped %d tilt %.3f\n", o.t,
+                  s.qp.info().termination, s.qp.info().iterations, s.qp.info().stance[0],
+                  s.qp.info().stance[1], s.qp.info().stance[2], s.qp.info().stance[3], s.qp.info().stopped,
+                  tilt(o));
     const Eigen::VectorXd& x = s.qp.solution();
     for (int k = 0; k < 4; ++k) {
       const Eigen::Vector3d F = x.segment<3>(nv + 3 * k);
@@ -300,9 +307,10 @@ TEST(Qp, ConstraintsHoldWhenTheyAreActive) {
       fz_active += opt.fz_max - F.z() < 1e-6;
     }
   });
-  std::printf("active: pyramid %ld point-ticks, fz_max %ld point-ticks of %ld; friction viol %.2e N, bound viol "
-              "%.2e N, base rel %.2e, failed %ld\n",
-              fric_active, fz_active, 4 * a.ticks, a.friction, a.bounds, a.base_rel, a.failed);
+  std::printf(
+      "active: pyramid %ld point-ticks, fz_max %ld point-ticks of %ld; friction viol %.2e N, bound viol "
+      "%.2e N, base rel %.2e, failed %ld\n",
+      fric_active, fz_active, 4 * a.ticks, a.friction, a.bounds, a.base_rel, a.failed);
   EXPECT_GT(fric_active, 10);
   EXPECT_GT(fz_active, 10);
   EXPECT_EQ(a.failed, 0);

@@ -51,7 +51,7 @@ TEST(QpAlloc, AssemblyAllocatesNothing) {
 namespace {
 /// Counts the heap allocations inside the wrapped controller's compute() over a simulated run.
 class Counted final : public bruce::Controller {
-public:
+ public:
   explicit Counted(bruce::control::QpBalance& c) : c_(c) {}
   void reset(const bruce::Observation& o) override { c_.reset(o); }
   void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
@@ -66,7 +66,7 @@ public:
   bool needsDynamics() const noexcept override { return true; }
   long allocs = 0, worst = 0, calls = 0;
 
-private:
+ private:
   bruce::control::QpBalance& c_;
 };
 
@@ -101,8 +101,8 @@ TEST(QpAlloc, AlglibMinqpoptimizeAllocatesEveryStep) {
     bruce::control::QpBalance qp(opt);
     const Counted c = pushedRun(qp);
     const double per = static_cast<double>(c.allocs) / static_cast<double>(c.calls);
-    std::printf("%s: %.1f allocations per control step over %ld steps of a pushed run (worst step %ld)\n", names[i],
-                per, c.calls, c.worst);
+    std::printf("%s: %.1f allocations per control step over %ld steps of a pushed run (worst step %ld)\n",
+                names[i], per, c.calls, c.worst);
     EXPECT_GT(c.calls, 1000);
     EXPECT_FALSE(qp.info().stopped) << names[i];
     EXPECT_GE(per, 1.0) << names[i] << ": ALGLIB no longer allocates per step: update docs/qp.md";

@@ -2,11 +2,11 @@
 // Paths for tests: the bundled data, and the reference files in ../shared when present.
 #include <sys/wait.h>
 
+#include <unistd.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 namespace bruce::test {
 

@@ -37,7 +37,9 @@ struct IdentifyArgs {
   bool ignore_filter = false;
 };
 
-nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json numberOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 int runIdentify(const IdentifyArgs& a) {
   namespace id = bruce::identification;
@@ -66,11 +68,15 @@ int runIdentify(const IdentifyArgs& a) {
     for (const auto& j : l.joints) any_link = any_link || j.has_link;
   if (!any_link)
     throw InputError(a.logs.front(), "q_<joint>",
-                     "no joint has link-side columns (q_J[rad], dq_J[rad/s]); the motor-side fit needs q(t) (docs/logs.md)");
+                     "no joint has link-side columns (q_J[rad], dq_J[rad/s]); the motor-side fit needs q(t) "
+                     "(docs/logs.md)");
   const double read_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  const id::IdentifyResult r = id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
-    if (tty) std::cerr << fmt::format("\ridentify: {}/{} joints ({})            ", done, total, joint) << std::flush;
-  });
+  const id::IdentifyResult r =
+      id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
+        if (tty)
+          std::cerr << fmt::format("\ridentify: {}/{} joints ({})            ", done, total, joint)
+                    << std::flush;
+      });
   if (tty) std::cerr << "\n";
 
   nlohmann::json j;
@@ -86,20 +92,28 @@ int runIdentify(const IdentifyArgs& a) {
     if (auto it = logs[i].meta.find("seed"); it != logs[i].meta.end()) li["seed"] = it->second;
     in.push_back(li);
   }
-  j["inputs"] = {{"logs", in}, {"plant", a.plant}, {"plant_fingerprint", fileFingerprint(a.plant)}, {"truth", a.truth}};
-  j["options"] = {{"segment_s", o.segment},        {"holdout_fraction", o.holdout}, {"substeps", o.substeps},
-                  {"smooth_sign_velocity", o.v_s}, {"use_onboard_filter", o.use_filter}, {"huber_sigmas", o.huber},
-                  {"continuity_weight", o.continuity_weight}, {"max_relative_sigma", o.max_relative_sigma},
+  j["inputs"] = {
+      {"logs", in}, {"plant", a.plant}, {"plant_fingerprint", fileFingerprint(a.plant)}, {"truth", a.truth}};
+  j["options"] = {{"segment_s", o.segment},
+                  {"holdout_fraction", o.holdout},
+                  {"substeps", o.substeps},
+                  {"smooth_sign_velocity", o.v_s},
+                  {"use_onboard_filter", o.use_filter},
+                  {"huber_sigmas", o.huber},
+                  {"continuity_weight", o.continuity_weight},
+                  {"max_relative_sigma", o.max_relative_sigma},
                   {"threads", o.threads}};
   std::ostringstream md;
   md << "# Identification report\n\n"
      << "Logs: ";
   for (std::size_t i = 0; i < a.logs.size(); ++i) md << (i ? ", " : "") << "`" << a.logs[i] << "`";
   md << ". Estimates +- 2 sigma (sigma: the larger of the Ceres covariance and the segment sandwich); "
-        "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a joint whose fit "
+        "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a "
+        "joint whose fit "
         "did not converge, listed below). "
         "NRMSE: free-run model on the held-out end of each log (deflection theta - q, rate theta_dot).\n\n"
-     << "| joint | K [N m/rad] | D [N m s/rad] | J [kg m^2] | F_c [N m] | delta [rad] | NRMSE defl. | NRMSE rate | cond |\n"
+     << "| joint | K [N m/rad] | D [N m s/rad] | J [kg m^2] | F_c [N m] | delta [rad] | NRMSE defl. | NRMSE "
+        "rate | cond |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json joints = nlohmann::json::array();
   bool all_identified = true;
@@ -110,8 +124,8 @@ int runIdentify(const IdentifyArgs& a) {
     if (jr.fitted) ++fitted;
     const model::JointParams* tj = truth ? truth->find(jr.joint) : nullptr;
     const double nan = std::nan("");
-    const double tv[5] = {tj ? tj->stiffness : nan, tj ? tj->motor_damping : nan, tj ? tj->motor_inertia : nan, tj ? 0.0 : nan,
-                          tj ? 0.0 : nan};
+    const double tv[5] = {tj ? tj->stiffness : nan, tj ? tj->motor_damping : nan,
+                          tj ? tj->motor_inertia : nan, tj ? 0.0 : nan, tj ? 0.0 : nan};
     nlohmann::json params = nlohmann::json::object();
     for (int i = 0; i < 5; ++i) {
       const id::ParamEstimate& p = jr.params[static_cast<std::size_t>(i)];
@@ -143,20 +157,26 @@ int runIdentify(const IdentifyArgs& a) {
       for (int x = 0; x < 5; ++x) {
         nlohmann::json row = nlohmann::json::array();
         for (int y = 0; y < 5; ++y)
-          row.push_back(jr.params[static_cast<std::size_t>(x)].identifiable && jr.params[static_cast<std::size_t>(y)].identifiable
+          row.push_back(jr.params[static_cast<std::size_t>(x)].identifiable &&
+                                jr.params[static_cast<std::size_t>(y)].identifiable
                             ? numberOrNull(jr.correlation(x, y))
                             : nlohmann::json(nullptr));
         corr.push_back(row);
       }
       jj["correlation"] = corr;
-      jj["correlation_order"] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction", "spring_offset"};
+      jj["correlation_order"] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
+                                 "spring_offset"};
       jj["condition_number"] = jr.condition_number;
       jj["covariance_full_rank"] = jr.covariance_ok;
       jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
-      jj["holdout"] = {{"seconds", jr.holdout_seconds}, {"nrmse_deflection", jr.nrmse_deflection}, {"nrmse_rate", jr.nrmse_rate}};
-      jj["solver"] = {{"converged", jr.converged}, {"iterations", jr.iterations}, {"final_cost", jr.final_cost}, {"segments", jr.segments},
-                      {"samples", jr.samples}, {"wall_time_s", jr.wall_time}};
-      md << fmt::format(" | {:.4f} | {:.4f} | {:.3g} |\n", jr.nrmse_deflection, jr.nrmse_rate, jr.condition_number);
+      jj["holdout"] = {{"seconds", jr.holdout_seconds},
+                       {"nrmse_deflection", jr.nrmse_deflection},
+                       {"nrmse_rate", jr.nrmse_rate}};
+      jj["solver"] = {{"converged", jr.converged},   {"iterations", jr.iterations},
+                      {"final_cost", jr.final_cost}, {"segments", jr.segments},
+                      {"samples", jr.samples},       {"wall_time_s", jr.wall_time}};
+      md << fmt::format(" | {:.4f} | {:.4f} | {:.3g} |\n", jr.nrmse_deflection, jr.nrmse_rate,
+                        jr.condition_number);
       if (!jr.converged) all_identified = false;
     } else {
       md << " | - | - | - |\n";
@@ -167,10 +187,12 @@ int runIdentify(const IdentifyArgs& a) {
   for (const id::JointResult& jr : r.joints)
     if (!jr.message.empty()) md << "\n- " << jr.joint << ": " << jr.message;
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  md << fmt::format("\n\nTiming: reading {:.2f} s, fit {:.2f} s, total {:.2f} s wall.\n", read_wall, r.wall_time, total);
+  md << fmt::format("\n\nTiming: reading {:.2f} s, fit {:.2f} s, total {:.2f} s wall.\n", read_wall,
+                    r.wall_time, total);
   j["joints"] = joints;
   j["timing"] = {{"read_s", read_wall}, {"fit_s", r.wall_time}, {"total_s", total}};
-  if (fitted == 0) throw InputError(a.logs.front(), "", "no joint could be fitted: " + r.joints.front().message);
+  if (fitted == 0)
+    throw InputError(a.logs.front(), "", "no joint could be fitted: " + r.joints.front().message);
 
   ensureDirectory(a.out);
   const model::PlantParams out = id::applyResult(nominal, r);
@@ -182,10 +204,12 @@ int runIdentify(const IdentifyArgs& a) {
   if (ec) throw InputError(plant_path, "", "cannot rename the temporary file into place");
   writeJsonAtomic(a.out + "/report.json", j);
   writeFileAtomic(a.out + "/report.md", md.str());
-  std::cout << fmt::format("identify: {} of {} joints fitted from {} log(s) in {:.2f} s wall (fit {:.2f} s){}\n  -> {}/plant.yaml, "
-                           "report.json, report.md\n",
-                           fitted, r.joints.size(), logs.size(), total, r.wall_time,
-                           all_identified ? "" : "; some parameters are NOT identifiable (see report.md)", a.out);
+  std::cout << fmt::format(
+      "identify: {} of {} joints fitted from {} log(s) in {:.2f} s wall (fit {:.2f} s){}\n  -> "
+      "{}/plant.yaml, "
+      "report.json, report.md\n",
+      fitted, r.joints.size(), logs.size(), total, r.wall_time,
+      all_identified ? "" : "; some parameters are NOT identifiable (see report.md)", a.out);
   return all_identified ? 0 : 1;
 }
 
@@ -193,18 +217,25 @@ int runIdentify(const IdentifyArgs& a) {
 
 Action addIdentify(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();
-  CLI::App* sub = app.add_subcommand("identify", "Identify joint stiffness and damping from logs (Ceres); write plant.yaml and a report");
-  sub->add_option("--log,-l", args->logs, "a log (docs/logs.md); repeatable, the joints share their parameters")->required();
+  CLI::App* sub = app.add_subcommand(
+      "identify", "Identify joint stiffness and damping from logs (Ceres); write plant.yaml and a report");
+  sub->add_option("--log,-l", args->logs,
+                  "a log (docs/logs.md); repeatable, the joints share their parameters")
+      ->required();
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--plant", args->plant, "nominal plant (starting values; copied with the identified fields replaced)")
+  sub->add_option("--plant", args->plant,
+                  "nominal plant (starting values; copied with the identified fields replaced)")
       ->capture_default_str();
-  sub->add_option("--truth", args->truth, "a truth plant.yaml (simulated logs): errors and z-scores in the report");
+  sub->add_option("--truth", args->truth,
+                  "a truth plant.yaml (simulated logs): errors and z-scores in the report");
   sub->add_option("--joint", args->joints, "only this joint; repeatable");
   sub->add_option("--segment", args->segment, "multiple-shooting segment length [s] (default 0.25)");
   sub->add_option("--holdout", args->holdout, "fraction of each log held out for the NRMSE (default 0.15)");
   sub->add_option("--threads", args->threads, "joints fitted in parallel")->capture_default_str();
-  sub->add_flag("--ignore-filter", args->ignore_filter, "treat the on-board filtered columns as raw (ablation: biased)");
-  sub->footer("Exit code: 0 every K, D, J identified; 1 some not identifiable (report.md says which); 2 bad input.");
+  sub->add_flag("--ignore-filter", args->ignore_filter,
+                "treat the on-board filtered columns as raw (ablation: biased)");
+  sub->footer(
+      "Exit code: 0 every K, D, J identified; 1 some not identifiable (report.md says which); 2 bad input.");
   return [args] { return runIdentify(*args); };
 }
 

@@ -42,7 +42,8 @@ int runInspect(const InspectArgs& a) {
     }
   }
   if (a.base.size() != 6) throw InputError("", "--base", "expects x y z roll pitch yaw");
-  plant.setPose(q, Eigen::Vector3d(a.base[0], a.base[1], a.base[2]), Eigen::Vector3d(a.base[3], a.base[4], a.base[5]));
+  plant.setPose(q, Eigen::Vector3d(a.base[0], a.base[1], a.base[2]),
+                Eigen::Vector3d(a.base[3], a.base[4], a.base[5]));
   Observation o = plant.makeObservation();
   nlohmann::json j;
   j["version"] = kVersion;
@@ -53,14 +54,17 @@ int runInspect(const InspectArgs& a) {
   j["com"] = vec(o.com_W);
   j["joints"] = nlohmann::json::array();
   for (int i = 0; i < plant.numJoints(); ++i)
-    j["joints"].push_back({{"name", plant.jointNames()[static_cast<std::size_t>(i)]}, {"q", q[i]},
-                           {"u_index", plant.jointUIndex(i)},
-                           {"mode", model::toString(pp.find(plant.jointNames()[static_cast<std::size_t>(i)])
-                                                        ? pp.find(plant.jointNames()[static_cast<std::size_t>(i)])->mode
-                                                        : model::JointMode::Passive)}});
-  j["u_layout"] = plant.floatingBase()
-                      ? "[base angular velocity (world, 3), base origin velocity (world, 3), joints by u_index]"
-                      : "[joints by u_index]";
+    j["joints"].push_back(
+        {{"name", plant.jointNames()[static_cast<std::size_t>(i)]},
+         {"q", q[i]},
+         {"u_index", plant.jointUIndex(i)},
+         {"mode", model::toString(pp.find(plant.jointNames()[static_cast<std::size_t>(i)])
+                                      ? pp.find(plant.jointNames()[static_cast<std::size_t>(i)])->mode
+                                      : model::JointMode::Passive)}});
+  j["u_layout"] =
+      plant.floatingBase()
+          ? "[base angular velocity (world, 3), base origin velocity (world, 3), joints by u_index]"
+          : "[joints by u_index]";
   j["links"] = nlohmann::json::array();
   for (const auto& l : plant.linkPoses()) {
     nlohmann::json R = nlohmann::json::array();
@@ -77,10 +81,14 @@ int runInspect(const InspectArgs& a) {
       for (int c = 0; c < Jk.cols(); ++c) row.push_back(Jk(r, c));
       J.push_back(row);
     }
-    j["contacts"].push_back({{"name", names[k]}, {"position", vec(o.contact_pos_W[static_cast<std::size_t>(k)])}, {"jacobian", J}});
+    j["contacts"].push_back({{"name", names[k]},
+                             {"position", vec(o.contact_pos_W[static_cast<std::size_t>(k)])},
+                             {"jacobian", J}});
   }
-  if (a.out.empty()) std::cout << j.dump(2) << "\n";
-  else writeJsonAtomic(a.out, j);
+  if (a.out.empty())
+    std::cout << j.dump(2) << "\n";
+  else
+    writeJsonAtomic(a.out, j);
   return 0;
 }
 
@@ -88,9 +96,11 @@ int runInspect(const InspectArgs& a) {
 
 Action addInspect(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
-  CLI::App* sub = app.add_subcommand("inspect", "Mass, CoM, link poses, contact points and Jacobians as JSON");
+  CLI::App* sub =
+      app.add_subcommand("inspect", "Mass, CoM, link poses, contact points and Jacobians as JSON");
   sub->add_option("--urdf", args->urdf, "robot description")->capture_default_str();
-  sub->add_option("--plant", args->plant, "plant parameters (contact points, joint modes)")->capture_default_str();
+  sub->add_option("--plant", args->plant, "plant parameters (contact points, joint modes)")
+      ->capture_default_str();
   sub->add_option("--q", args->q, "joint angle, name=value [rad] (repeatable)");
   sub->add_option("--stance", args->stance, "start from the bent-knee stance with this CoM height [m]");
   sub->add_option("--base", args->base, "base pose: x y z roll pitch yaw")->expected(6);

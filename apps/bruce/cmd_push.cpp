@@ -36,7 +36,7 @@ struct PushArgs {
   double settle = 8.0;
   double pre = 1.0;
   double window = 4.0;
-  double force = 0;      // override of the push amplitude along x [N]
+  double force = 0;  // override of the push amplitude along x [N]
   double rtol = 0;
 };
 
@@ -86,13 +86,15 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
       tr.com_e.push_back(have_ref ? o.com_W.x() - com_ref.x() : 0.0);
       tr.zmp_x.push_back(o.zmp_valid ? o.zmp_W.x() : std::nan(""));
       tr.zmp_y.push_back(o.zmp_valid ? o.zmp_W.y() : std::nan(""));
-      tr.zmp_e.push_back(have_ref && o.zmp_valid ? o.zmp_W.x() - zmp_ref.x() : (have_ref ? std::nan("") : 0.0));
+      tr.zmp_e.push_back(have_ref && o.zmp_valid ? o.zmp_W.x() - zmp_ref.x()
+                                                 : (have_ref ? std::nan("") : 0.0));
       tr.tilt.push_back(tiltOf(o.base_R_W));
       std::vector<Eigen::Vector2d> pts;
       for (int k = 0; k < kNumContacts; ++k)
         if (o.contact_force_W[static_cast<std::size_t>(k)].z() > 0.5)
           pts.push_back(o.contact_pos_W[static_cast<std::size_t>(k)].head<2>());
-      tr.margin.push_back(o.zmp_valid && pts.size() >= 3 ? control::supportMargin(o.zmp_W, pts) : std::nan(""));
+      tr.margin.push_back(o.zmp_valid && pts.size() >= 3 ? control::supportMargin(o.zmp_W, pts)
+                                                         : std::nan(""));
       if (tr.tilt.back() > M_PI / 4) throw model::SimulationError("tilt beyond pi/4 (fell)");
     });
   } catch (const model::SimulationError& e) {
@@ -102,7 +104,8 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
   tr.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   // Metrics from the push on; the ZMP error series with NaN (unloaded) replaced by 0 for RMS.
   std::vector<double> zmp_clean(tr.zmp_e.size());
-  for (std::size_t i = 0; i < zmp_clean.size(); ++i) zmp_clean[i] = std::isfinite(tr.zmp_e[i]) ? tr.zmp_e[i] : 0.0;
+  for (std::size_t i = 0; i < zmp_clean.size(); ++i)
+    zmp_clean[i] = std::isfinite(tr.zmp_e[i]) ? tr.zmp_e[i] : 0.0;
   if (!tr.t.empty()) {
     tr.metrics = control::pushRecovery(tr.t, tr.com_e, zmp_clean, tr.com_z, t_push, 1.0);
     double mmin = INFINITY;
@@ -123,7 +126,8 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
     tr.counters["cic_integral_clamped_steps"] = cic->counters().integral_clamped_steps;
     tr.counters["cic_max_condition"] = cic->counters().max_condition;
   }
-  if (auto* qp = dynamic_cast<control::QpBalance*>(ctrl.get())) tr.counters["qp_failures"] = qp->info().failures;
+  if (auto* qp = dynamic_cast<control::QpBalance*>(ctrl.get()))
+    tr.counters["qp_failures"] = qp->info().failures;
   return tr;
 }
 
@@ -145,10 +149,12 @@ nlohmann::json metricsJson(const Trial& tr) {
 std::string trialCsv(const Trial& tr) {
   std::ostringstream o;
   o.precision(10);
-  o << "t[s],com_x[m],com_y[m],com_z[m],com_error_x[m],zmp_x[m],zmp_y[m],zmp_error_x[m],tilt[rad],zmp_margin[m]\n";
+  o << "t[s],com_x[m],com_y[m],com_z[m],com_error_x[m],zmp_x[m],zmp_y[m],zmp_error_x[m],tilt[rad],zmp_margin["
+       "m]\n";
   for (std::size_t i = 0; i < tr.t.size(); ++i)
-    o << tr.t[i] << ',' << tr.com_x[i] << ',' << tr.com_y[i] << ',' << tr.com_z[i] << ',' << tr.com_e[i] << ','
-      << tr.zmp_x[i] << ',' << tr.zmp_y[i] << ',' << tr.zmp_e[i] << ',' << tr.tilt[i] << ',' << tr.margin[i] << '\n';
+    o << tr.t[i] << ',' << tr.com_x[i] << ',' << tr.com_y[i] << ',' << tr.com_z[i] << ',' << tr.com_e[i]
+      << ',' << tr.zmp_x[i] << ',' << tr.zmp_y[i] << ',' << tr.zmp_e[i] << ',' << tr.tilt[i] << ','
+      << tr.margin[i] << '\n';
   return o.str();
 }
 
@@ -157,11 +163,14 @@ int runPush(const PushArgs& a) {
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
   if (a.pushes < 1) throw InputError("", "--pushes", "must be at least 1");
-  if (!(a.settle >= 0) || !(a.pre > 0) || !(a.window > 0)) throw InputError("", "--settle/--pre/--window", "must be positive");
+  if (!(a.settle >= 0) || !(a.pre > 0) || !(a.window > 0))
+    throw InputError("", "--settle/--pre/--window", "must be positive");
   std::vector<std::string> types;
-  if (a.compare) types = controllerNames();
+  if (a.compare)
+    types = controllerNames();
   else {
-    if (std::find(controllerNames().begin(), controllerNames().end(), a.controller) == controllerNames().end())
+    if (std::find(controllerNames().begin(), controllerNames().end(), a.controller) ==
+        controllerNames().end())
       throw InputError("", "--controller", "unknown controller '" + a.controller + "' (pd, qp, cic)");
     types = {a.controller};
   }
@@ -200,15 +209,25 @@ int runPush(const PushArgs& a) {
   j["command"] = "push";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
-  j["inputs"] = {{"config", a.config}, {"config_fingerprint", fileFingerprint(a.config)},
-                 {"plant", cfg.plant}, {"plant_fingerprint", fileFingerprint(cfg.plant)},
-                 {"integrator", model::toString(cfg.integrator.type)}, {"rtol", cfg.integrator.rtol},
-                 {"settle_s", a.settle}, {"pre_push_s", a.pre}, {"window_s", a.window},
-                 {"push", {{"force", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
-                           {"duration", push.duration}, {"impulse_Ns", push.impulse().norm()},
-                           {"start_time", push.start}, {"count", push.count}, {"interval", push.interval},
-                           {"shape", push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
-                           {"link", push.link}}}};
+  j["inputs"] = {
+      {"config", a.config},
+      {"config_fingerprint", fileFingerprint(a.config)},
+      {"plant", cfg.plant},
+      {"plant_fingerprint", fileFingerprint(cfg.plant)},
+      {"integrator", model::toString(cfg.integrator.type)},
+      {"rtol", cfg.integrator.rtol},
+      {"settle_s", a.settle},
+      {"pre_push_s", a.pre},
+      {"window_s", a.window},
+      {"push",
+       {{"force", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
+        {"duration", push.duration},
+        {"impulse_Ns", push.impulse().norm()},
+        {"start_time", push.start},
+        {"count", push.count},
+        {"interval", push.interval},
+        {"shape", push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+        {"link", push.link}}}};
   j["metrics_definitions"] =
       "com error: CoM x minus its value at the push; peak after the push; e_ss: mean over the last 1 s; "
       "settling: last time |e - e_ss| exceeds 5 % of |peak - e_ss| (after the push); zmp_rms: RMS of the "
@@ -239,7 +258,8 @@ int runPush(const PushArgs& a) {
       };
       // Bracket: double until it falls (at most 2^6 times the default).
       for (int i = 0; i < 7; ++i, amp *= 2) {
-        if (recovers(amp)) lo = amp;
+        if (recovers(amp))
+          lo = amp;
         else {
           hi = amp;
           break;
@@ -252,7 +272,8 @@ int runPush(const PushArgs& a) {
           (recovers(mid) ? lo : hi) = mid;
         }
       j["controllers"][type]["max_impulse_recovered_Ns"] = lo * push.duration;
-      j["controllers"][type]["max_impulse_first_failure_Ns"] = hi > 0 ? nlohmann::json(hi * push.duration) : nlohmann::json(nullptr);
+      j["controllers"][type]["max_impulse_first_failure_Ns"] =
+          hi > 0 ? nlohmann::json(hi * push.duration) : nlohmann::json(nullptr);
       if (tty) std::cerr << fmt::format("push: {} recovers up to {:.3f} N s\n", type, lo * push.duration);
     }
   }
@@ -278,17 +299,19 @@ int runPush(const PushArgs& a) {
 
   std::cout << fmt::format("push: {:.3f} N s on {} (settled {:g} s, controller takes over {:g} s before)\n",
                            push.impulse().norm(), push.link, a.settle, a.pre);
-  std::cout << fmt::format("{:<6} {:>6} {:>12} {:>12} {:>10} {:>12} {:>14} {:>12}{}\n", "ctrl", "fell", "peak CoM [mm]",
-                           "e_ss [mm]", "settle [s]", "ZMP RMS [mm]", "ZMP pk-RMS [mm]", "margin [mm]",
-                           a.max_impulse ? "  max impulse [N s]" : "");
+  std::cout << fmt::format("{:<6} {:>6} {:>12} {:>12} {:>10} {:>12} {:>14} {:>12}{}\n", "ctrl", "fell",
+                           "peak CoM [mm]", "e_ss [mm]", "settle [s]", "ZMP RMS [mm]", "ZMP pk-RMS [mm]",
+                           "margin [mm]", a.max_impulse ? "  max impulse [N s]" : "");
   for (const auto& tr : trials) {
     const auto& m = tr.metrics;
     std::string mi;
-    if (a.max_impulse) mi = fmt::format("  {:.3f}", j["controllers"][tr.name]["max_impulse_recovered_Ns"].get<double>());
-    std::cout << fmt::format("{:<6} {:>6} {:>12.2f} {:>12.2f} {:>10.2f} {:>12.2f} {:>14.2f} {:>12.1f}{}\n", tr.name,
-                             tr.fellOver() ? "yes" : "no", 1e3 * m.peak.value, 1e3 * m.e_ss, m.settling_time,
-                             1e3 * (a.pushes > 1 ? tr.zmp_rms_run : m.zmp_rms),
-                             1e3 * (a.pushes > 1 ? tr.zmp_peak_rms_run : m.zmp_peak_rms), 1e3 * m.min_zmp_margin, mi);
+    if (a.max_impulse)
+      mi = fmt::format("  {:.3f}", j["controllers"][tr.name]["max_impulse_recovered_Ns"].get<double>());
+    std::cout << fmt::format("{:<6} {:>6} {:>12.2f} {:>12.2f} {:>10.2f} {:>12.2f} {:>14.2f} {:>12.1f}{}\n",
+                             tr.name, tr.fellOver() ? "yes" : "no", 1e3 * m.peak.value, 1e3 * m.e_ss,
+                             m.settling_time, 1e3 * (a.pushes > 1 ? tr.zmp_rms_run : m.zmp_rms),
+                             1e3 * (a.pushes > 1 ? tr.zmp_peak_rms_run : m.zmp_peak_rms),
+                             1e3 * m.min_zmp_margin, mi);
   }
   std::cout << "  -> " << a.out << "/summary.json, trial_*.csv, figure.svg\n";
   for (const auto& tr : trials)
@@ -305,12 +328,15 @@ Action addPush(CLI::App& app) {
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--controller", args->controller, "pd | qp | cic")->capture_default_str();
   sub->add_flag("--compare", args->compare, "every controller from the same settled snapshot");
-  sub->add_option("--pushes", args->pushes, "number of impacts (repeated like the pendulum experiment)")->capture_default_str();
+  sub->add_option("--pushes", args->pushes, "number of impacts (repeated like the pendulum experiment)")
+      ->capture_default_str();
   sub->add_option("--interval", args->interval, "time between impacts [s]")->capture_default_str();
-  sub->add_flag("--max-impulse", args->max_impulse, "bisect the largest impulse each controller recovers from");
+  sub->add_flag("--max-impulse", args->max_impulse,
+                "bisect the largest impulse each controller recovers from");
   sub->add_option("--settle", args->settle, "settling time before the snapshot [s]")->capture_default_str();
   sub->add_option("--pre", args->pre, "time the controller runs before the push [s]")->capture_default_str();
-  sub->add_option("--window", args->window, "recovery window after the (last) push [s]")->capture_default_str();
+  sub->add_option("--window", args->window, "recovery window after the (last) push [s]")
+      ->capture_default_str();
   sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance");

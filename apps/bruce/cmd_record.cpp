@@ -53,7 +53,8 @@ int runRecord(const RecordArgs& a) {
   o.joints = a.joints;
   o.link_columns = !a.no_link;
   o.digits = a.digits;
-  o.excitation.amplitude = a.amplitude > 0 ? a.amplitude : (o.experiment == id::Experiment::Hanging ? 1.0 : 0.8);
+  o.excitation.amplitude =
+      a.amplitude > 0 ? a.amplitude : (o.experiment == id::Experiment::Hanging ? 1.0 : 0.8);
   if (a.noise_free) {
     o.sensor.noise = false;
     o.sensor.quantise = false;
@@ -62,7 +63,8 @@ int runRecord(const RecordArgs& a) {
   int last = -1;
   const id::Recording r = id::record(o, [&](double f) {
     const int pct = static_cast<int>(100 * f);
-    if (tty && pct / 5 != last / 5) std::cerr << fmt::format("\rrecord: {:3d}%", pct) << std::flush, last = pct;
+    if (tty && pct / 5 != last / 5)
+      std::cerr << fmt::format("\rrecord: {:3d}%", pct) << std::flush, last = pct;
   });
   if (tty) std::cerr << "\n";
   const std::string name = a.name.empty() ? a.experiment : a.name;
@@ -70,14 +72,16 @@ int runRecord(const RecordArgs& a) {
   const std::string log = a.out + "/" + name + ".csv";
   const std::string truth = a.out + "/" + name + ".truth.yaml";
   // The header names the truth file; written atomically like every output.
-  writeFileAtomic(log, "# truth: " + name + ".truth.yaml\n# version: " + std::string(kVersion) + "\n" + r.csv);
+  writeFileAtomic(log,
+                  "# truth: " + name + ".truth.yaml\n# version: " + std::string(kVersion) + "\n" + r.csv);
   const std::string tmp = truth + ".tmp." + std::to_string(::getpid());
   model::savePlantParams(r.truth, tmp);
   std::error_code ec;
   std::filesystem::rename(tmp, truth, ec);
   if (ec) throw InputError(truth, "", "cannot rename the temporary file into place");
-  std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n", a.experiment, a.duration,
-                           a.seed, r.ticks, r.wall_time, r.fell ? "; the robot FELL" : "", log, truth);
+  std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n",
+                           a.experiment, a.duration, a.seed, r.ticks, r.wall_time,
+                           r.fell ? "; the robot FELL" : "", log, truth);
   return r.fell ? 1 : 0;
 }
 
@@ -85,20 +89,28 @@ int runRecord(const RecordArgs& a) {
 
 Action addRecord(CLI::App& app) {
   auto args = std::make_shared<RecordArgs>();
-  CLI::App* sub = app.add_subcommand("record", "Simulate an identification experiment and write a log (docs/logs.md) and its truth plant.yaml");
-  sub->add_option("--experiment,-e", args->experiment, "hanging (fixed base, multisine torques) | standing (joint PD + small multisine)")
+  CLI::App* sub = app.add_subcommand(
+      "record",
+      "Simulate an identification experiment and write a log (docs/logs.md) and its truth plant.yaml");
+  sub->add_option("--experiment,-e", args->experiment,
+                  "hanging (fixed base, multisine torques) | standing (joint PD + small multisine)")
       ->capture_default_str();
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--name", args->name, "file stem (default: the experiment)");
   sub->add_option("--duration", args->duration, "recorded time [s]")->capture_default_str();
   sub->add_option("--seed", args->seed, "sensor noise and excitation phases")->capture_default_str();
-  sub->add_option("--amplitude", args->amplitude, "multisine peak per joint [N m] (default 1.0 hanging, 0.8 standing)");
-  sub->add_option("--joint", args->joints, "log (and excite) only this joint; repeatable (default: all leg joints)");
+  sub->add_option("--amplitude", args->amplitude,
+                  "multisine peak per joint [N m] (default 1.0 hanging, 0.8 standing)");
+  sub->add_option("--joint", args->joints,
+                  "log (and excite) only this joint; repeatable (default: all leg joints)");
   sub->add_option("--plant", args->plant, "truth plant parameters (YAML)")->capture_default_str();
   sub->add_option("--urdf", args->urdf, "URDF")->capture_default_str();
-  sub->add_option("--config", args->config, "standing: run configuration (stance, PD gains)")->capture_default_str();
-  sub->add_flag("--noise-free", args->noise_free, "no sensor noise and no quantisation (the on-board filter stays)");
-  sub->add_option("--digits", args->digits, "significant digits in the CSV (7 keeps sample logs small)")->capture_default_str();
+  sub->add_option("--config", args->config, "standing: run configuration (stance, PD gains)")
+      ->capture_default_str();
+  sub->add_flag("--noise-free", args->noise_free,
+                "no sensor noise and no quantisation (the on-board filter stays)");
+  sub->add_option("--digits", args->digits, "significant digits in the CSV (7 keeps sample logs small)")
+      ->capture_default_str();
   sub->add_flag("--no-link", args->no_link, "omit the link-side columns (as BRUCE itself logs)");
   sub->footer("Exit code: 0 ok, 1 the standing robot fell, 2 bad input, 3 integration failure.");
   return [args] { return runRecord(*args); };

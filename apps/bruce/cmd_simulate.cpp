@@ -121,10 +121,10 @@ int runSimulate(const SimulateArgs& a) {
     zmp_y.y.push_back(o.zmp_valid ? 1e3 * (o.zmp_W.y() - o0.zmp_W.y()) : std::nan(""));
     if (row++ % cfg.decimate == 0) {
       csv << o.t << ',' << o.base_pos_W.x() << ',' << o.base_pos_W.y() << ',' << o.base_pos_W.z() << ','
-          << tilt << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ','
-          << o.com_vel_W.x() << ',' << o.com_vel_W.y() << ',' << o.com_vel_W.z() << ','
-          << (o.zmp_valid ? o.zmp_W.x() : std::nan("")) << ',' << (o.zmp_valid ? o.zmp_W.y() : std::nan("")) << ','
-          << (o.zmp_valid ? 1 : 0);
+          << tilt << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ',' << o.com_vel_W.x()
+          << ',' << o.com_vel_W.y() << ',' << o.com_vel_W.z() << ','
+          << (o.zmp_valid ? o.zmp_W.x() : std::nan("")) << ',' << (o.zmp_valid ? o.zmp_W.y() : std::nan(""))
+          << ',' << (o.zmp_valid ? 1 : 0);
       for (const auto& f : o.contact_force_W) csv << ',' << f.z();
       csv << ',' << plant->totalEnergy();
       for (Eigen::Index i = 0; i < o.joint_pos.size(); ++i) csv << ',' << o.joint_pos[i];
@@ -155,59 +155,63 @@ int runSimulate(const SimulateArgs& a) {
   j["command"] = "simulate";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
-  j["inputs"] = {{"config", a.config},
-                 {"config_fingerprint", fileFingerprint(a.config)},
-                 {"urdf", cfg.urdf},
-                 {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
-                 {"plant", cfg.plant},
-                 {"plant_fingerprint", fileFingerprint(cfg.plant)},
-                 {"rigid", cfg.rigid},
-                 {"integrator", model::toString(cfg.integrator.type)},
-                 {"rtol", cfg.integrator.rtol},
-                 {"atol", cfg.integrator.atol},
-                 {"jacobian", cfg.integrator.analytic_jacobian ? "analytic" : "difference"},
-                 {"duration", cfg.duration},
-                 {"settle", cfg.settle},
-                 {"settle_damping", cfg.settle_damping},
-                 {"control_dt", cfg.control_dt},
-                 {"com_height", cfg.com_height},
-                 {"controller", {{"type", cfg.controller.type}, {"kp", cfg.controller.kp}, {"kd", cfg.controller.kd}}},
-                 {"push",
-                  {{"enabled", cfg.push.enabled},
-                   {"link", cfg.push.link},
-                   {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
-                   {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
-                   {"start_time", t_push},
-                   {"duration", cfg.push.duration},
-                   {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
-                   {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}};
+  j["inputs"] = {
+      {"config", a.config},
+      {"config_fingerprint", fileFingerprint(a.config)},
+      {"urdf", cfg.urdf},
+      {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
+      {"plant", cfg.plant},
+      {"plant_fingerprint", fileFingerprint(cfg.plant)},
+      {"rigid", cfg.rigid},
+      {"integrator", model::toString(cfg.integrator.type)},
+      {"rtol", cfg.integrator.rtol},
+      {"atol", cfg.integrator.atol},
+      {"jacobian", cfg.integrator.analytic_jacobian ? "analytic" : "difference"},
+      {"duration", cfg.duration},
+      {"settle", cfg.settle},
+      {"settle_damping", cfg.settle_damping},
+      {"control_dt", cfg.control_dt},
+      {"com_height", cfg.com_height},
+      {"controller", {{"type", cfg.controller.type}, {"kp", cfg.controller.kp}, {"kd", cfg.controller.kd}}},
+      {"push",
+       {{"enabled", cfg.push.enabled},
+        {"link", cfg.push.link},
+        {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
+        {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
+        {"start_time", t_push},
+        {"duration", cfg.push.duration},
+        {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+        {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}};
   j["counters"] = countersJson(c);
-  j["metrics"] = {{"fell", fell},
-                  {"fell_time", fell_time},
-                  {"max_tilt_rad", max_tilt},
-                  {"peak_com_deviation_m", peak_dev},
-                  {"peak_com_deviation_x_m", peak_dev_x},
-                  {"peak_time_s", peak_time},
-                  {"final_com_offset_from_push_m", have_push_ref ? (of.com_W - com_at_push).head<2>().norm() : 0.0},
-                  {"com_height_initial_m", com_z0},
-                  {"com_height_final_m", of.com_W.z()},
-                  {"mass_kg", plant->totalMass()},
-                  {"com_drift_before_push_m", drift_before_push},
-                  {"settle_wall_time_s", settle_wall},
-                  {"wall_time_s", wall},
-                  {"real_time_factor", run_time / wall}};
+  j["metrics"] = {
+      {"fell", fell},
+      {"fell_time", fell_time},
+      {"max_tilt_rad", max_tilt},
+      {"peak_com_deviation_m", peak_dev},
+      {"peak_com_deviation_x_m", peak_dev_x},
+      {"peak_time_s", peak_time},
+      {"final_com_offset_from_push_m", have_push_ref ? (of.com_W - com_at_push).head<2>().norm() : 0.0},
+      {"com_height_initial_m", com_z0},
+      {"com_height_final_m", of.com_W.z()},
+      {"mass_kg", plant->totalMass()},
+      {"com_drift_before_push_m", drift_before_push},
+      {"settle_wall_time_s", settle_wall},
+      {"wall_time_s", wall},
+      {"real_time_factor", run_time / wall}};
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/trajectory.csv", csv.str());
   writeJsonAtomic(a.out + "/summary.json", j);
   Figure fig;
-  fig.title = std::string("bruce simulate: ") + (cfg.controller.type) + ", " + model::toString(cfg.integrator.type) +
+  fig.title = std::string("bruce simulate: ") + (cfg.controller.type) + ", " +
+              model::toString(cfg.integrator.type) +
               (cfg.push.enabled ? ", push at t = " + fmt::format("{:g}", t_push) + " s" : "");
   fig.x_label = "t [s]";
   fig.panels.push_back({"CoM displacement from the settled stance", "[mm]", {com_dx, com_dy}});
   fig.panels.push_back({"ZMP displacement from the settled stance", "[mm]", {zmp_x, zmp_y}});
   writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
   std::cout << fmt::format(
-      "simulate: {:g} s (after {:g} s settling) with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); {}; "
+      "simulate: {:g} s (after {:g} s settling) with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); "
+      "{}; "
       "peak CoM deviation after the push {:.2f} mm; {} steps, {} RHS, {} Jacobians\n  -> {}/summary.json, "
       "trajectory.csv, figure.svg\n",
       run_time, cfg.settle, model::toString(cfg.integrator.type), cfg.integrator.rtol, wall, run_time / wall,
@@ -219,7 +223,8 @@ int runSimulate(const SimulateArgs& a) {
 
 Action addSimulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* sub = app.add_subcommand("simulate", "Run one configuration and write trajectory.csv and summary.json");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "Run one configuration and write trajectory.csv and summary.json");
   sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");

@@ -59,19 +59,31 @@ nlohmann::json matJson(const Eigen::MatrixXd& m) {
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json rowJson(const ilc::IterationRow& r) {
-  return {{"iteration", r.j},          {"e_norm2_m", num(r.e_norm)},   {"e_rms_m", num(r.e_rms)},
-          {"e_peak_m", num(r.e_peak)}, {"ratio", num(r.ratio)},        {"com_peak_m", num(r.com_peak)},
-          {"settling_time_s", num(r.settling)}, {"steady_state_error_m", num(r.e_ss)},
-          {"zmp_rms_m", num(r.zmp_rms)}, {"u_peak_N", num(r.u_peak)}, {"fell", r.fell}, {"wall_s", r.wall}};
+  return {{"iteration", r.j},
+          {"e_norm2_m", num(r.e_norm)},
+          {"e_rms_m", num(r.e_rms)},
+          {"e_peak_m", num(r.e_peak)},
+          {"ratio", num(r.ratio)},
+          {"com_peak_m", num(r.com_peak)},
+          {"settling_time_s", num(r.settling)},
+          {"steady_state_error_m", num(r.e_ss)},
+          {"zmp_rms_m", num(r.zmp_rms)},
+          {"u_peak_N", num(r.u_peak)},
+          {"fell", r.fell},
+          {"wall_s", r.wall}};
 }
 
 nlohmann::json qJson(const ilc::QFilter& q) {
   if (q.identity()) return {{"type", "identity"}};
   nlohmann::json s = nlohmann::json::array();
   for (const auto& b : q.sections()) s.push_back({b.b0, b.b1, b.b2, 1.0, b.a1, b.a2});
-  return {{"type", "butterworth low-pass, forward-backward (zero phase)"}, {"order", q.order()},
-          {"cutoff_hz", q.cutoffHz()}, {"sample_time_s", q.dt()}, {"padding", "zero"},
-          {"pad_samples", q.padLength()}, {"sos_b0_b1_b2_a0_a1_a2", s}};
+  return {{"type", "butterworth low-pass, forward-backward (zero phase)"},
+          {"order", q.order()},
+          {"cutoff_hz", q.cutoffHz()},
+          {"sample_time_s", q.dt()},
+          {"padding", "zero"},
+          {"pad_samples", q.padLength()},
+          {"sos_b0_b1_b2_a0_a1_a2", s}};
 }
 
 int runTrain(const TrainArgs& a) {
@@ -113,29 +125,55 @@ int runTrain(const TrainArgs& a) {
   j["command"] = "train";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
-  j["inputs"] = {{"config", a.config}, {"config_fingerprint", fileFingerprint(a.config)}, {"plant", cfg.plant},
-                 {"plant_fingerprint", fileFingerprint(cfg.plant)}, {"integrator", model::toString(cfg.integrator.type)},
-                 {"rtol", cfg.integrator.rtol}, {"control_dt_s", cfg.control_dt}, {"settle_s", a.settle},
-                 {"cic_warmup_s", a.warmup}, {"pre_push_s", a.pre}, {"window_s", a.window}, {"tail_s", a.tail},
-                 {"push", {{"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
-                           {"duration_s", cfg.push.duration}, {"link", cfg.push.link}}},
-                 {"iterations", a.iterations}, {"tol", a.tol}, {"divergence", a.divergence}};
-  j["error_signal"] = {{"name", a.error},
-                       {"definition", a.error == "tracking"    ? "e = zmp_d,j - zmp_j: CIC desired ZMP of f_cd minus measured ZMP, same tick"
-                                      : a.error == "reference" ? "e = zmp_d,0 - zmp_j: desired ZMP of the unperturbed trial 0 minus measured ZMP"
-                                      : a.error == "dcm"       ? "e = p_d + (1 + k_dcm)(p_j - p_d) - zmp_j, p = c + b c_dot (x, y)"
-                                                               : "e = zmp(push) - zmp: measured ZMP against its value at the push"},
-                       {"lead_samples", r.lead}, {"units", "m"}, {"k_dcm", a.k_dcm}};
+  j["inputs"] = {{"config", a.config},
+                 {"config_fingerprint", fileFingerprint(a.config)},
+                 {"plant", cfg.plant},
+                 {"plant_fingerprint", fileFingerprint(cfg.plant)},
+                 {"integrator", model::toString(cfg.integrator.type)},
+                 {"rtol", cfg.integrator.rtol},
+                 {"control_dt_s", cfg.control_dt},
+                 {"settle_s", a.settle},
+                 {"cic_warmup_s", a.warmup},
+                 {"pre_push_s", a.pre},
+                 {"window_s", a.window},
+                 {"tail_s", a.tail},
+                 {"push",
+                  {{"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
+                   {"duration_s", cfg.push.duration},
+                   {"link", cfg.push.link}}},
+                 {"iterations", a.iterations},
+                 {"tol", a.tol},
+                 {"divergence", a.divergence}};
+  j["error_signal"] = {
+      {"name", a.error},
+      {"definition", a.error == "tracking"
+                         ? "e = zmp_d,j - zmp_j: CIC desired ZMP of f_cd minus measured ZMP, same tick"
+                     : a.error == "reference"
+                         ? "e = zmp_d,0 - zmp_j: desired ZMP of the unperturbed trial 0 minus measured ZMP"
+                     : a.error == "dcm" ? "e = p_d + (1 + k_dcm)(p_j - p_d) - zmp_j, p = c + b c_dot (x, y)"
+                                        : "e = zmp(push) - zmp: measured ZMP against its value at the push"},
+      {"lead_samples", r.lead},
+      {"units", "m"},
+      {"k_dcm", a.k_dcm}};
   j["law"] = {{"form", "u_{j+1}(k) = Q[u_j(k) + P_l e_l(k) + D_l (e_l(k) - e_l(k-1))], e_l(k) = e(k + lead)"},
-              {"P_l_N_per_m", matJson(r.law.P)}, {"D_l_N_per_m", matJson(r.law.D)},
-              {"gamma", a.gamma}, {"d_fraction", a.d_fraction}, {"type", r.law_type},
+              {"P_l_N_per_m", matJson(r.law.P)},
+              {"D_l_N_per_m", matJson(r.law.D)},
+              {"gamma", a.gamma},
+              {"d_fraction", a.d_fraction},
+              {"type", r.law_type},
               {"gradient_step", r.gradient_step},
-              {"gradient_form", "u_xy,{j+1} = Q[u_xy,j + (gamma / sigma_max(P)^2) P^T e_l,j], P the estimated lifted plant"}};
+              {"gradient_form",
+               "u_xy,{j+1} = Q[u_xy,j + (gamma / sigma_max(P)^2) P^T e_l,j], P the estimated lifted plant"}};
   j["q_filter"] = qJson(r.q);
-  j["estimate"] = {{"delta_N", a.delta}, {"perturb_at_sample", a.perturb_at}, {"P1_m_per_N", matJson(P1)},
-                   {"zmp_measured_markov_0_m_per_N", r.markov_zmp.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp[0])},
-                   {"zmp_measured_markov_1_m_per_N", r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : matJson(r.markov_zmp[1])},
-                   {"zmp_desired_markov_0_m_per_N", r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp_d[0])},
+  j["estimate"] = {{"delta_N", a.delta},
+                   {"perturb_at_sample", a.perturb_at},
+                   {"P1_m_per_N", matJson(P1)},
+                   {"zmp_measured_markov_0_m_per_N",
+                    r.markov_zmp.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp[0])},
+                   {"zmp_measured_markov_1_m_per_N",
+                    r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : matJson(r.markov_zmp[1])},
+                   {"zmp_desired_markov_0_m_per_N",
+                    r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp_d[0])},
                    {"markov_blocks", r.markov.size()}};
   {
     nlohmann::json xx = nlohmann::json::array(), yy = nlohmann::json::array();
@@ -146,23 +184,33 @@ int runTrain(const TrainArgs& a) {
     j["estimate"]["zmp_measured_response_xx_m_per_N"] = xx;  // d zmp_x(k) / d f_x(0), k = 0, 1, ...
     j["estimate"]["zmp_measured_response_yy_m_per_N"] = yy;
   }
-  j["predicted"] = {{"horizon_samples", r.markov.size()}, {"rho", r.predicted.rho}, {"sigma_max", r.predicted.sigma_max},
-                    {"rho_I_minus_L0P1", r.predicted.rho_first}, {"stable", r.predicted.stable()},
-                    {"monotonic", r.predicted.monotonic()}};
+  j["predicted"] = {{"horizon_samples", r.markov.size()}, {"rho", r.predicted.rho},
+                    {"sigma_max", r.predicted.sigma_max}, {"rho_I_minus_L0P1", r.predicted.rho_first},
+                    {"stable", r.predicted.stable()},     {"monotonic", r.predicted.monotonic()}};
   j["iterations"] = nlohmann::json::array();
   for (const auto& row : r.rows) j["iterations"].push_back(rowJson(row));
   const auto& r1 = r.rows.front();
   const auto& rb = r.rows[static_cast<std::size_t>(r.best)];
   const double J = static_cast<double>(r.rows.size() - 1);
-  j["result"] = {{"stop_reason", r.stop_reason}, {"converged", r.converged}, {"diverged", r.diverged},
-                 {"best_iteration", r.best}, {"improvement", num(r.improvement)},
-                 {"improvement_definition", "(peak_1 - peak_best) / (peak_1 - e_ss_1), CoM x error, the paper's 16.85 %"},
-                 {"com_peak_first_m", r1.com_peak}, {"com_peak_best_m", rb.com_peak},
-                 {"best_com_peak_iteration", r.best_com}, {"improvement_at_best_com_peak", num(r.improvement_com)},
-                 {"com_peak_at_best_com_iteration_m", r.rows[static_cast<std::size_t>(r.best_com)].com_peak},
-                 {"rate", J > 0 ? num(std::pow(r.rows.back().e_norm / r1.e_norm, 1.0 / J)) : nlohmann::json(nullptr)},
-                 {"wall_setup_s", wall_setup}, {"wall_estimation_s", r.wall_estimation},
-                 {"wall_analysis_s", r.wall_analysis}, {"wall_learning_s", r.wall_learning}, {"wall_total_s", wall_total}};
+  j["result"] = {
+      {"stop_reason", r.stop_reason},
+      {"converged", r.converged},
+      {"diverged", r.diverged},
+      {"best_iteration", r.best},
+      {"improvement", num(r.improvement)},
+      {"improvement_definition",
+       "(peak_1 - peak_best) / (peak_1 - e_ss_1), CoM x error, the paper's 16.85 %"},
+      {"com_peak_first_m", r1.com_peak},
+      {"com_peak_best_m", rb.com_peak},
+      {"best_com_peak_iteration", r.best_com},
+      {"improvement_at_best_com_peak", num(r.improvement_com)},
+      {"com_peak_at_best_com_iteration_m", r.rows[static_cast<std::size_t>(r.best_com)].com_peak},
+      {"rate", J > 0 ? num(std::pow(r.rows.back().e_norm / r1.e_norm, 1.0 / J)) : nlohmann::json(nullptr)},
+      {"wall_setup_s", wall_setup},
+      {"wall_estimation_s", r.wall_estimation},
+      {"wall_analysis_s", r.wall_analysis},
+      {"wall_learning_s", r.wall_learning},
+      {"wall_total_s", wall_total}};
   double transient = 0;
   bool monotone = true;
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
@@ -176,11 +224,12 @@ int runTrain(const TrainArgs& a) {
   {
     std::ostringstream s;
     s.precision(10);
-    s << "iteration,e_norm2[m],e_rms[m],e_peak[m],ratio,com_peak[m],settling_time[s],steady_state_error[m],zmp_rms[m],u_peak[N],fell,wall[s]\n";
+    s << "iteration,e_norm2[m],e_rms[m],e_peak[m],ratio,com_peak[m],settling_time[s],steady_state_error[m],"
+         "zmp_rms[m],u_peak[N],fell,wall[s]\n";
     for (const auto& row : r.rows)
-      s << row.j << ',' << row.e_norm << ',' << row.e_rms << ',' << row.e_peak << ',' << row.ratio << ',' << row.com_peak
-        << ',' << row.settling << ',' << row.e_ss << ',' << row.zmp_rms << ',' << row.u_peak << ',' << (row.fell ? 1 : 0)
-        << ',' << row.wall << '\n';
+      s << row.j << ',' << row.e_norm << ',' << row.e_rms << ',' << row.e_peak << ',' << row.ratio << ','
+        << row.com_peak << ',' << row.settling << ',' << row.e_ss << ',' << row.zmp_rms << ',' << row.u_peak
+        << ',' << (row.fell ? 1 : 0) << ',' << row.wall << '\n';
     writeFileAtomic(a.out + "/iterations.csv", s.str());
   }
   {
@@ -188,14 +237,22 @@ int runTrain(const TrainArgs& a) {
     s.precision(10);
     s << "t_from_push[s],f_x[N],f_y[N],f_z[N]\n";
     for (Eigen::Index k = 0; k < r.u_best.rows(); ++k)
-      s << static_cast<double>(k) * r.dt << ',' << r.u_best(k, 0) << ',' << r.u_best(k, 1) << ',' << r.u_best(k, 2) << '\n';
+      s << static_cast<double>(k) * r.dt << ',' << r.u_best(k, 0) << ',' << r.u_best(k, 1) << ','
+        << r.u_best(k, 2) << '\n';
     writeFileAtomic(a.out + "/compensation.csv", s.str());
-    nlohmann::json m = {{"what", "learned CIC compensation f_GD^c (force rows), applied with setCompensation() per tick"},
-                        {"units", "N"}, {"sample_time_s", r.dt}, {"samples", r.u_best.rows()},
-                        {"window_start_relative_to_push_s", 0.0}, {"iteration", r.best},
-                        {"columns", {"t_from_push[s]", "f_x[N]", "f_y[N]", "f_z[N]"}},
-                        {"gains", j["law"]}, {"q_filter", j["q_filter"]}, {"version", kVersion},
-                        {"plant", cfg.plant}, {"push", j["inputs"]["push"]}};
+    nlohmann::json m = {
+        {"what", "learned CIC compensation f_GD^c (force rows), applied with setCompensation() per tick"},
+        {"units", "N"},
+        {"sample_time_s", r.dt},
+        {"samples", r.u_best.rows()},
+        {"window_start_relative_to_push_s", 0.0},
+        {"iteration", r.best},
+        {"columns", {"t_from_push[s]", "f_x[N]", "f_y[N]", "f_z[N]"}},
+        {"gains", j["law"]},
+        {"q_filter", j["q_filter"]},
+        {"version", kVersion},
+        {"plant", cfg.plant},
+        {"push", j["inputs"]["push"]}};
     writeJsonAtomic(a.out + "/compensation.json", m);
   }
   Figure fig;
@@ -211,7 +268,8 @@ int runTrain(const TrainArgs& a) {
     }
     return s;
   };
-  Panel pc{"CoM error x (CoM minus its value at the push)", "[mm]",
+  Panel pc{"CoM error x (CoM minus its value at the push)",
+           "[mm]",
            {series("iteration 0", r.first), series(fmt::format("iteration {}", r.best), r.best_trial)}};
   Panel pe{"|e|_2 per iteration", "[mm]", {}};
   Series se{"|e|_2", {}, {}};
@@ -224,12 +282,16 @@ int runTrain(const TrainArgs& a) {
   writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
   writeJsonAtomic(a.out + "/summary.json", j);
 
-  std::cout << fmt::format("train: {} ({}), best iteration {}: CoM peak {:.3f} -> {:.3f} mm, improvement {:.2f} %\n",
-                           r.stop_reason, a.error, r.best, 1e3 * r1.com_peak, 1e3 * rb.com_peak, 100 * r.improvement);
-  std::cout << fmt::format("train: smallest CoM peak at iteration {}: {:.3f} mm, improvement {:.2f} % (not the learning objective)\n",
-                           r.best_com, 1e3 * r.rows[static_cast<std::size_t>(r.best_com)].com_peak, 100 * r.improvement_com);
-  std::cout << fmt::format("train: wall {:.1f} s (setup {:.1f}, estimation {:.1f}, learning {:.1f}) at rtol {:g}\n", wall_total,
-                           wall_setup, r.wall_estimation, r.wall_learning, cfg.integrator.rtol);
+  std::cout << fmt::format(
+      "train: {} ({}), best iteration {}: CoM peak {:.3f} -> {:.3f} mm, improvement {:.2f} %\n",
+      r.stop_reason, a.error, r.best, 1e3 * r1.com_peak, 1e3 * rb.com_peak, 100 * r.improvement);
+  std::cout << fmt::format(
+      "train: smallest CoM peak at iteration {}: {:.3f} mm, improvement {:.2f} % (not the learning "
+      "objective)\n",
+      r.best_com, 1e3 * r.rows[static_cast<std::size_t>(r.best_com)].com_peak, 100 * r.improvement_com);
+  std::cout << fmt::format(
+      "train: wall {:.1f} s (setup {:.1f}, estimation {:.1f}, learning {:.1f}) at rtol {:g}\n", wall_total,
+      wall_setup, r.wall_estimation, r.wall_learning, cfg.integrator.rtol);
   std::cout << "  -> " << a.out << "/summary.json, iterations.csv, compensation.csv/.json, figure.svg\n";
   return r.diverged ? 1 : 0;
 }
@@ -238,30 +300,45 @@ int runTrain(const TrainArgs& a) {
 
 Action addTrain(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
-  CLI::App* sub = app.add_subcommand("train", "CF-IL-CIC: learn the CIC compensation over repeated push trials");
+  CLI::App* sub =
+      app.add_subcommand("train", "CF-IL-CIC: learn the CIC compensation over repeated push trials");
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
-  sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
+  sub->add_option("--plant", args->plant,
+                  "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
   sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
-  sub->add_option("--error", args->error, "reference (zmp_d,0 - zmp_j) | tracking (zmp_d,j - zmp_j) | regulation (zmp_push - zmp_j) | dcm")->capture_default_str();
-  sub->add_option("--lead", args->lead, "relative degree used by the law (-1: auto; 0 tracking, 1 regulation)")->capture_default_str();
+  sub->add_option(
+         "--error", args->error,
+         "reference (zmp_d,0 - zmp_j) | tracking (zmp_d,j - zmp_j) | regulation (zmp_push - zmp_j) | dcm")
+      ->capture_default_str();
+  sub->add_option("--lead", args->lead,
+                  "relative degree used by the law (-1: auto; 0 tracking, 1 regulation)")
+      ->capture_default_str();
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the config's)");
   sub->add_option("--window", args->window, "learning window from the push [s]")->capture_default_str();
-  sub->add_option("--tail", args->tail, "recorded after the window, for the metrics [s]")->capture_default_str();
+  sub->add_option("--tail", args->tail, "recorded after the window, for the metrics [s]")
+      ->capture_default_str();
   sub->add_option("--pre", args->pre, "snapshot to push [s]")->capture_default_str();
-  sub->add_option("--settle", args->settle, "PD settling before the CIC takes over [s]")->capture_default_str();
+  sub->add_option("--settle", args->settle, "PD settling before the CIC takes over [s]")
+      ->capture_default_str();
   sub->add_option("--warmup", args->warmup, "CIC time before the snapshot [s]")->capture_default_str();
-  sub->add_option("--law", args->law, "pd (the paper's (18)) | gradient (P^T e with the estimated P)")->capture_default_str();
+  sub->add_option("--law", args->law, "pd (the paper's (18)) | gradient (P^T e with the estimated P)")
+      ->capture_default_str();
   sub->add_option("--k-dcm", args->k_dcm, "error dcm: DCM convergence gain")->capture_default_str();
   sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")->capture_default_str();
-  sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")->capture_default_str();
-  sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")->capture_default_str();
+  sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")
+      ->capture_default_str();
+  sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")
+      ->capture_default_str();
   sub->add_option("--q-cutoff", args->q_cutoff, "Q-filter cutoff [Hz]")->capture_default_str();
   sub->add_option("--tol", args->tol, "convergence: relative change of |e|_2")->capture_default_str();
-  sub->add_option("--divergence", args->divergence, "stop when |e|_2 exceeds this times |e_0|_2")->capture_default_str();
+  sub->add_option("--divergence", args->divergence, "stop when |e|_2 exceeds this times |e_0|_2")
+      ->capture_default_str();
   sub->add_option("--delta", args->delta, "perturbation for the P_1 estimate [N]")->capture_default_str();
-  sub->add_option("--perturb-at", args->perturb_at, "window sample of the P_1 perturbation (0: the push)")->capture_default_str();
-  sub->add_option("--markov-length", args->markov_length, "Markov blocks estimated = analysis horizon")->capture_default_str();
+  sub->add_option("--perturb-at", args->perturb_at, "window sample of the P_1 perturbation (0: the push)")
+      ->capture_default_str();
+  sub->add_option("--markov-length", args->markov_length, "Markov blocks estimated = analysis horizon")
+      ->capture_default_str();
   sub->footer("Exit code: 0 learned, 1 diverged (best iteration kept), 2 bad input, 3 integration failure.");
   return [args] { return runTrain(*args); };
 }

@@ -13,7 +13,8 @@ const std::vector<std::string>& controllerNames() {
 }
 
 std::unique_ptr<Controller> makeController(const std::string& type, const model::SimConfig& cfg) {
-  if (type == "pd") return std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
+  if (type == "pd")
+    return std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
   if (type == "cic") return std::make_unique<control::CicController>();
   if (type == "qp") return std::make_unique<control::QpBalance>();
   throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic)");

@@ -9,7 +9,8 @@ namespace bruce::app {
 
 namespace {
 
-const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                          "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
 
 /// "Nice" tick step for a range.
 double niceStep(double range, int target) {
@@ -29,10 +30,14 @@ std::string num(double v) {
 std::string esc(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else
+      o += c;
   }
   return o;
 }
@@ -44,8 +49,10 @@ std::string renderSvg(const Figure& fig) {
   const int H = top_title + static_cast<int>(fig.panels.size()) * (fig.panel_height + gap) + bottom - gap;
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << esc(fig.title) << "</text>\n";
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
+       "fill=\"white\"/>\n";
+  o << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << esc(fig.title)
+    << "</text>\n";
   // Shared x range.
   double x0 = INFINITY, x1 = -INFINITY;
   for (const auto& p : fig.panels)
@@ -73,7 +80,8 @@ std::string renderSvg(const Figure& fig) {
     auto Y = [&](double y) { return y_top + ph - (y - y0) / (y1 - y0) * ph; };
     o << "<rect x=\"" << left << "\" y=\"" << y_top << "\" width=\"" << pw << "\" height=\"" << ph
       << "\" fill=\"none\" stroke=\"#333\"/>\n";
-    o << "<text x=\"" << left << "\" y=\"" << y_top - 8 << "\" font-size=\"13\">" << esc(p.title) << "</text>\n";
+    o << "<text x=\"" << left << "\" y=\"" << y_top - 8 << "\" font-size=\"13\">" << esc(p.title)
+      << "</text>\n";
     const double ys = niceStep(y1 - y0, 5);
     for (double t = std::ceil(y0 / ys) * ys; t <= y1; t += ys) {
       o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << Y(t) << "\" y2=\"" << Y(t)
@@ -86,8 +94,8 @@ std::string renderSvg(const Figure& fig) {
         << "\" stroke=\"#eee\"/>\n<text x=\"" << X(t) << "\" y=\"" << y_top + ph + 16
         << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
     }
-    o << "<text transform=\"translate(" << 18 << "," << y_top + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << esc(p.y_label) << "</text>\n";
+    o << "<text transform=\"translate(" << 18 << "," << y_top + ph / 2
+      << ") rotate(-90)\" text-anchor=\"middle\">" << esc(p.y_label) << "</text>\n";
     for (std::size_t si = 0; si < p.series.size(); ++si) {
       const Series& s = p.series[si];
       const char* col = kColours[si % 8];
@@ -106,13 +114,13 @@ std::string renderSvg(const Figure& fig) {
       }
       o << "<path d=\"" << path.str() << "\" fill=\"none\" stroke=\"" << col << "\" stroke-width=\"1.4\"/>\n";
       const int ly = y_top + 16 + static_cast<int>(si) * 18;
-      o << "<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly - 4 << "\" y2=\""
-        << ly - 4 << "\" stroke=\"" << col << "\" stroke-width=\"2\"/>\n<text x=\"" << left + pw + 42 << "\" y=\""
-        << ly << "\">" << esc(s.label) << "</text>\n";
+      o << "<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly - 4
+        << "\" y2=\"" << ly - 4 << "\" stroke=\"" << col << "\" stroke-width=\"2\"/>\n<text x=\""
+        << left + pw + 42 << "\" y=\"" << ly << "\">" << esc(s.label) << "</text>\n";
     }
   }
-  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">" << esc(fig.x_label)
-    << "</text>\n</svg>\n";
+  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">"
+    << esc(fig.x_label) << "</text>\n</svg>\n";
   return o.str();
 }
 

@@ -14,8 +14,7 @@ YamlMap YamlMap::loadFile(const std::string& path) {
     root = YAML::Load(in);
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
-    os << "not valid YAML (line " << e.mark.line + 1 << ", column " << e.mark.column + 1
-       << "): " << e.msg;
+    os << "not valid YAML (line " << e.mark.line + 1 << ", column " << e.mark.column + 1 << "): " << e.msg;
     throw InputError(path, "", os.str());
   }
   if (!root.IsMap()) throw InputError(path, "", "the top level must be a map of keys");
@@ -27,9 +26,7 @@ YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
   if (!node_.IsMap()) throw InputError(file_, path_, "must be a map of keys");
 }
 
-std::string YamlMap::keyPath(const std::string& key) const {
-  return path_.empty() ? key : path_ + "." + key;
-}
+std::string YamlMap::keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
 void YamlMap::fail(const std::string& key, const std::string& what) const {
   throw InputError(file_, keyPath(key), what);
@@ -66,8 +63,7 @@ double YamlMap::number(const std::string& key, double def, double lo, double hi)
   const YAML::Node n = get(key);
   if (!n) return def;
   const double v = parseNumber(n, *this, key);
-  if (v < lo || v > hi)
-    fail(key, "must be in [" + fmtNum(lo) + ", " + fmtNum(hi) + "], got " + fmtNum(v));
+  if (v < lo || v > hi) fail(key, "must be in [" + fmtNum(lo) + ", " + fmtNum(hi) + "], got " + fmtNum(v));
   return v;
 }
 
@@ -91,8 +87,8 @@ long YamlMap::integer(const std::string& key, long def, long lo, long hi) {
     fail(key, "must be an integer");
   }
   if (v < lo || v > hi)
-    fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                  std::to_string(v));
+    fail(key,
+         "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
   return v;
 }
 
@@ -141,8 +137,7 @@ Eigen::Vector3d YamlMap::vec3(const std::string& key, const Eigen::Vector3d& def
   return vector(key, def, 3);
 }
 
-std::vector<std::string> YamlMap::stringList(const std::string& key,
-                                             const std::vector<std::string>& def) {
+std::vector<std::string> YamlMap::stringList(const std::string& key, const std::vector<std::string>& def) {
   const YAML::Node n = get(key);
   if (!n) return def;
   if (!n.IsSequence()) fail(key, "must be a list of names");

@@ -19,7 +19,8 @@ Eigen::Vector3d standingDcmReference(const std::array<Eigen::Vector3d, kNumConta
   return p_d;
 }
 
-ComError comError(const Eigen::Vector3d& p_d, const Eigen::Vector3d& c, const Eigen::Vector3d& c_dot, double b) {
+ComError comError(const Eigen::Vector3d& p_d, const Eigen::Vector3d& c, const Eigen::Vector3d& c_dot,
+                  double b) {
   ComError e;
   e.p = dcm(c, c_dot, b);
   e.c_d = p_d - b * c_dot;

@@ -100,7 +100,8 @@ void CicController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   // Joint torques (14): tau = -J_c^T f_cd on the actuated joints, plus motor-side damping.
   tau_u_.setZero();
   for (int k = 0; k < kNumContacts; ++k)
-    tau_u_.noalias() += obs.contact_jacobian[static_cast<std::size_t>(k)].transpose() * f_cd_.segment<3>(3 * k);
+    tau_u_.noalias() +=
+        obs.contact_jacobian[static_cast<std::size_t>(k)].transpose() * f_cd_.segment<3>(3 * k);
   const bool bias = opt_.compensate_link_bias && obs.has_dynamics && obs.bias.size() == tau_u_.size();
   for (Eigen::Index a = 0; a < tau.size(); ++a) {
     const int iu = obs.actuator_u[a];

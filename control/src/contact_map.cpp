@@ -6,7 +6,8 @@
 
 namespace bruce::control {
 
-void contactMap(const std::array<Eigen::Vector3d, kNumContacts>& p, const Eigen::Vector3d& c, ContactMap& Phi) {
+void contactMap(const std::array<Eigen::Vector3d, kNumContacts>& p, const Eigen::Vector3d& c,
+                ContactMap& Phi) {
   for (int k = 0; k < kNumContacts; ++k) {
     Phi.block<3, 3>(0, 3 * k).setIdentity();
     Phi.block<3, 3>(3, 3 * k) = hat(p[static_cast<std::size_t>(k)] - c);
@@ -44,8 +45,10 @@ ForceViolations checkContactForces(const Vector12d& f, double mu) {
   ForceViolations v;
   for (int k = 0; k < kNumContacts; ++k) {
     const Eigen::Vector3d fk = f.segment<3>(3 * k);
-    if (fk.z() < 0) ++v.pulling;
-    else if (fk.head<2>().norm() > mu * fk.z()) ++v.friction;
+    if (fk.z() < 0)
+      ++v.pulling;
+    else if (fk.head<2>().norm() > mu * fk.z())
+      ++v.friction;
   }
   return v;
 }

@@ -14,7 +14,9 @@ void JointPd::reset(const Observation& first) {
   }
 }
 
-std::vector<double> JointPd::saveState() const { return std::vector<double>(ref_.data(), ref_.data() + ref_.size()); }
+std::vector<double> JointPd::saveState() const {
+  return std::vector<double>(ref_.data(), ref_.data() + ref_.size());
+}
 
 void JointPd::restoreState(const std::vector<double>& state) {
   if (static_cast<Eigen::Index>(state.size()) == ref_.size())

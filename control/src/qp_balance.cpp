@@ -12,7 +12,7 @@
 namespace bruce::control {
 
 namespace {
-constexpr int kNb = 6;        // base velocity coordinates
+constexpr int kNb = 6;  // base velocity coordinates
 constexpr double kGravity = 9.80665;
 
 Eigen::Matrix3d hat(const Eigen::Vector3d& v) {
@@ -26,19 +26,19 @@ struct QpBalance::Impl {
   // Sizes (fixed at reset)
   int nu = 0, nl = 0, nv = 0, nx = 0, nrows = 0;
   static constexpr int kNeq = 6, kNfric = 16, kNcon = kNeq + kNfric;
-  Eigen::VectorXi vidx;          // u index of each acceleration variable (base, then legs)
-  Eigen::VectorXi is_var;        // per u index: position in x, or -1 (arms)
+  Eigen::VectorXi vidx;    // u index of each acceleration variable (base, then legs)
+  Eigen::VectorXi is_var;  // per u index: position in x, or -1 (arms)
   // Assembly workspace
-  Eigen::MatrixXd A;             // stacked, weighted task rows (nrows x nx)
-  Eigen::VectorXd b;             // (nrows)
-  Eigen::MatrixXd H;             // A^T A + regularisation (nx x nx)
-  Eigen::VectorXd g;             // -A^T b (nx)
+  Eigen::MatrixXd A;  // stacked, weighted task rows (nrows x nx)
+  Eigen::VectorXd b;  // (nrows)
+  Eigen::MatrixXd H;  // A^T A + regularisation (nx x nx)
+  Eigen::VectorXd g;  // -A^T b (nx)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C;  // [C | rhs]
-  Eigen::VectorXd lo, hi;        // variable bounds
-  Eigen::VectorXd x;             // solution (nx)
-  Eigen::VectorXd udot;          // full u_dot (arms zero) (nu)
-  Eigen::VectorXd tau_link;      // (nl)
-  Eigen::VectorXd tau_prev;      // last good motor torques (nl)
+  Eigen::VectorXd lo, hi;                                                    // variable bounds
+  Eigen::VectorXd x;                                                         // solution (nx)
+  Eigen::VectorXd udot;                                                      // full u_dot (arms zero) (nu)
+  Eigen::VectorXd tau_link;                                                  // (nl)
+  Eigen::VectorXd tau_prev;                                                  // last good motor torques (nl)
   Eigen::Matrix<double, 6, 1> h = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Vector3d com_ref = Eigen::Vector3d::Zero();
   // ALGLIB
@@ -103,9 +103,15 @@ void QpBalance::reset(const Observation& first) {
   alglib::minqpcreate(I.nx, I.state);
   alglib::minqpsetscale(I.state, I.a_scale);
   switch (opt_.algorithm) {
-    case QpAlgorithm::DenseIpm: alglib::minqpsetalgodenseipm(I.state, opt_.eps); break;
-    case QpAlgorithm::DenseAul: alglib::minqpsetalgodenseaul(I.state, opt_.eps, 1e4, 10); break;
-    case QpAlgorithm::Bleic: alglib::minqpsetalgobleic(I.state, 0.0, 0.0, opt_.eps, 0); break;
+    case QpAlgorithm::DenseIpm:
+      alglib::minqpsetalgodenseipm(I.state, opt_.eps);
+      break;
+    case QpAlgorithm::DenseAul:
+      alglib::minqpsetalgodenseaul(I.state, opt_.eps, 1e4, 10);
+      break;
+    case QpAlgorithm::Bleic:
+      alglib::minqpsetalgobleic(I.state, 0.0, 0.0, opt_.eps, 0);
+      break;
   }
 
   const Eigen::Matrix3d& R = first.base_R_W;
@@ -167,7 +173,8 @@ bool QpBalance::assemble(const Observation& o) noexcept {
   }
   if (nstance > 0) I.last_stance_t = o.t;
   const double tilt = std::acos(std::clamp(o.base_R_W(2, 2), -1.0, 1.0));
-  if (tilt > opt_.safety_tilt || o.t - I.last_stance_t > opt_.safety_no_stance || !o.has_dynamics) I.stopped = true;
+  if (tilt > opt_.safety_tilt || o.t - I.last_stance_t > opt_.safety_no_stance || !o.has_dynamics)
+    I.stopped = true;
   info.stopped = I.stopped;
   if (I.stopped) {
     info.solved = false;
@@ -190,7 +197,8 @@ bool QpBalance::assemble(const Observation& o) noexcept {
   int r = 0;
   // Angular momentum rate: sum_k (p_k - c) x F_k = -Kd k
   for (int k = 0; k < kNumContacts; ++k)
-    I.A.block<3, 3>(r, nv + 3 * k) = std::sqrt(opt_.w_angular) * hat(o.contact_pos_W[static_cast<std::size_t>(k)] - o.com_W);
+    I.A.block<3, 3>(r, nv + 3 * k) =
+        std::sqrt(opt_.w_angular) * hat(o.contact_pos_W[static_cast<std::size_t>(k)] - o.com_W);
   I.b.segment<3>(r) = std::sqrt(opt_.w_angular) * (-opt_.kd_angular.cwiseProduct(k_G));
   r += 3;
   // Linear momentum rate: sum_k F_k - m g e_z = m (Kp (c_des - c) + Kd (0 - v))
@@ -231,7 +239,8 @@ bool QpBalance::assemble(const Observation& o) noexcept {
   for (int i = 0; i < kNb; ++i) {
     for (int j = 0; j < nv; ++j) I.C(i, j) = o.mass_matrix(i, I.vidx[j]);
     for (int k = 0; k < kNumContacts; ++k)
-      for (int d = 0; d < 3; ++d) I.C(i, nv + 3 * k + d) = -o.contact_jacobian[static_cast<std::size_t>(k)](d, i);
+      for (int d = 0; d < 3; ++d)
+        I.C(i, nv + 3 * k + d) = -o.contact_jacobian[static_cast<std::size_t>(k)](d, i);
     I.C(i, nx) = -o.bias[i];
   }
   // A point out of stance has F fixed to 0 by its bounds; its pyramid rows get the slack rhs 1 N
@@ -239,11 +248,11 @@ bool QpBalance::assemble(const Observation& o) noexcept {
   for (int k = 0; k < kNumContacts; ++k) {
     const int f = nv + 3 * k, row = Impl::kNeq + 4 * k;
     const double rhs = info.stance[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
-    for (int s = 0; s < 2; ++s) {           // x then y
-      I.C(row + 2 * s, f + s) = 1.0;        //  F_s - mu F_z <= 0
+    for (int s = 0; s < 2; ++s) {     // x then y
+      I.C(row + 2 * s, f + s) = 1.0;  //  F_s - mu F_z <= 0
       I.C(row + 2 * s, f + 2) = -opt_.mu;
       I.C(row + 2 * s, nx) = rhs;
-      I.C(row + 2 * s + 1, f + s) = -1.0;   // -F_s - mu F_z <= 0
+      I.C(row + 2 * s + 1, f + s) = -1.0;  // -F_s - mu F_z <= 0
       I.C(row + 2 * s + 1, f + 2) = -opt_.mu;
       I.C(row + 2 * s + 1, nx) = rhs;
     }
@@ -325,8 +334,8 @@ void QpBalance::compute(const Observation& o, Eigen::Ref<Eigen::VectorXd> tau) n
   for (int k = 0; k < kNumContacts; ++k) {
     const Eigen::Vector3d F = I.x.segment<3>(nv + 3 * k);
     if (info.stance[static_cast<std::size_t>(k)]) {
-      info.friction_violation = std::max({info.friction_violation, std::abs(F.x()) - opt_.mu * F.z(),
-                                          std::abs(F.y()) - opt_.mu * F.z()});
+      info.friction_violation = std::max(
+          {info.friction_violation, std::abs(F.x()) - opt_.mu * F.z(), std::abs(F.y()) - opt_.mu * F.z()});
       info.bound_violation = std::max({info.bound_violation, opt_.fz_min - F.z(), F.z() - opt_.fz_max});
     } else {
       info.bound_violation = std::max(info.bound_violation, F.cwiseAbs().maxCoeff());

@@ -9,12 +9,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 namespace bruce::identification {
 
@@ -33,7 +33,7 @@ struct Series {
 };
 
 struct Weights {
-  double s_th = 1e-4, s_w = 0.05;   // channel noise std
+  double s_th = 1e-4, s_w = 0.05;  // channel noise std
   double huber = 3.0;
   double cont = 3.0;
   double v_s = 0.5;
@@ -80,7 +80,8 @@ struct SegmentCore {
       r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
       r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
       if (k + 1 < n || next) {
-        rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps, x);
+        rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps,
+                  x);
         if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
       }
     }
@@ -92,11 +93,13 @@ struct SegmentCore {
 /// A segment with a successor: the core's residuals plus the continuity defect
 /// (x_end - x0_next) * weight, parameter blocks (p, x0, x0_next).
 class SegmentCost final : public ceres::CostFunction {
-public:
+ public:
   SegmentCost(const SegmentCore& core, double c_th, double c_w)
-      : n_(core.n), c_th_(c_th), c_w_(c_w),
-        core_(new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(new SegmentCore(core),
-                                                                                   static_cast<int>(2 * core.n + 2))) {
+      : n_(core.n),
+        c_th_(c_th),
+        c_w_(c_w),
+        core_(new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
+            new SegmentCore(core), static_cast<int>(2 * core.n + 2))) {
     set_num_residuals(static_cast<int>(2 * n_ + 2));
     mutable_parameter_block_sizes()->assign({kNp, 2, 2});
   }
@@ -120,7 +123,7 @@ public:
     return true;
   }
 
-private:
+ private:
   long n_;
   double c_th_, c_w_;
   std::unique_ptr<ceres::CostFunction> core_;
@@ -176,8 +179,8 @@ bool equationError(const std::vector<Series>& ss, double v_s, std::array<double,
 /// Free-run simulation over the held-out samples from the measured state at their start; the
 /// model output goes through the on-board filter and is compared with the logged columns
 /// (deflection theta - q and theta_dot), so the figure is not dominated by the raw noise.
-void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt, double& sum_sq_def, double& sum_sq_w,
-                  double& var_def, double& var_w) {
+void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt, double& sum_sq_def,
+                  double& sum_sq_w, double& var_def, double& var_w) {
   const long a = s.fit_end, b = s.size();
   if (b - a < 10) return;
   std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
@@ -194,7 +197,8 @@ void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& 
     const double dm = s.th_log[u] - s.q[u], dp = yth - s.q[u];
     sum_sq_def += (dm - dp) * (dm - dp), var_def += (dm - md) * (dm - md);
     sum_sq_w += (s.w_log[u] - yw) * (s.w_log[u] - yw), var_w += (s.w_log[u] - mw) * (s.w_log[u] - mw);
-    if (k + 1 < b) rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.h, wt.substeps, x);
+    if (k + 1 < b)
+      rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.h, wt.substeps, x);
   }
 }
 
@@ -209,17 +213,22 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   const auto w0 = std::chrono::steady_clock::now();
   JointResult res;
   res.joint = name;
-  const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction", "spring_offset"};
+  const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
+                            "spring_offset"};
   const char* units[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
-  for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].name = names[i], res.params[static_cast<std::size_t>(i)].unit = units[i];
+  for (int i = 0; i < kNp; ++i)
+    res.params[static_cast<std::size_t>(i)].name = names[i],
+    res.params[static_cast<std::size_t>(i)].unit = units[i];
   // Start: equation error, clipped into the physical range; the nominal values as fallback.
   const std::array<double, kNp> nominal{nom && nom->stiffness > 0 ? nom->stiffness : 200.0,
                                         nom && nom->motor_damping > 0 ? nom->motor_damping : 0.02,
-                                        nom && nom->motor_inertia > 0 ? nom->motor_inertia : 0.00182, 0.0, 0.0};
+                                        nom && nom->motor_inertia > 0 ? nom->motor_inertia : 0.00182, 0.0,
+                                        0.0};
   std::array<double, kNp> start = nominal, ee{};
   if (equationError(ss, o.v_s, ee)) {
     for (int i = 0; i < 3; ++i)
-      if (std::isfinite(ee[static_cast<std::size_t>(i)]) && ee[static_cast<std::size_t>(i)] > 0.05 * nominal[static_cast<std::size_t>(i)] &&
+      if (std::isfinite(ee[static_cast<std::size_t>(i)]) &&
+          ee[static_cast<std::size_t>(i)] > 0.05 * nominal[static_cast<std::size_t>(i)] &&
           ee[static_cast<std::size_t>(i)] < 20 * nominal[static_cast<std::size_t>(i)])
         start[static_cast<std::size_t>(i)] = ee[static_cast<std::size_t>(i)];
     if (std::isfinite(ee[3]) && ee[3] > 0 && ee[3] < 10 * o.friction_scale) start[3] = ee[3];
@@ -244,7 +253,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     wt.s_th = std::max(1e-8, wt.s_w * ss.front().h);
   }
   std::array<double, kNp> p{};
-  for (int i = 0; i < kNp; ++i) p[static_cast<std::size_t>(i)] = start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
+  for (int i = 0; i < kNp; ++i)
+    p[static_cast<std::size_t>(i)] =
+        start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
   // Segments.
   struct Seg {
     const Series* s;
@@ -262,7 +273,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       segs.push_back({&s, a, n, {s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]}, -1});
       a += n;
     }
-    for (long i = first; i + 1 < static_cast<long>(segs.size()); ++i) segs[static_cast<std::size_t>(i)].next = static_cast<int>(i + 1);
+    for (long i = first; i + 1 < static_cast<long>(segs.size()); ++i)
+      segs[static_cast<std::size_t>(i)].next = static_cast<int>(i + 1);
     res.samples += s.fit_end;
   }
   res.segments = static_cast<int>(segs.size());
@@ -275,7 +287,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       Seg& g = segs[i];
       if (g.next >= 0 && stride == 1) {
         auto* f = new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w);
-        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data(), segs[static_cast<std::size_t>(g.next)].x0.data());
+        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data(),
+                              segs[static_cast<std::size_t>(g.next)].x0.data());
       } else {
         auto* f = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
             new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
@@ -310,7 +323,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
         rt.push_back(std::abs(x[0] - g.s->th[i]));
         rw.push_back(std::abs(x[1] - g.s->w[i]));
         if (k + 1 < g.n)
-          rk4Sample(mp, wt.v_s, g.s->tau[i], g.s->q[i], g.s->dq[i], g.s->q[i + 1], g.s->dq[i + 1], g.s->h, wt.substeps, x);
+          rk4Sample(mp, wt.v_s, g.s->tau[i], g.s->q[i], g.s->dq[i], g.s->q[i + 1], g.s->dq[i + 1], g.s->h,
+                    wt.substeps, x);
       }
     }
     wt.s_th = std::max(1e-9, 1.4826 * median(rt));
@@ -324,7 +338,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     ceres::Solve(so, problem.get(), &sum);
     res.iterations = static_cast<int>(sum.iterations.size());
     residualStd(stride);
-    for (Seg& g : segs) g.x0 = {g.s->th[static_cast<std::size_t>(g.a)], g.s->w[static_cast<std::size_t>(g.a)]};
+    for (Seg& g : segs)
+      g.x0 = {g.s->th[static_cast<std::size_t>(g.a)], g.s->w[static_cast<std::size_t>(g.a)]};
   }
   p[3] = std::max(p[3], 0.0);
   // Pass 2: every segment, continuity on.
@@ -345,7 +360,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.converged = sum.termination_type == ceres::CONVERGENCE;
   if (!res.converged)
     res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
-                  " iterations): the estimates are not used (a small spring deflection against the link-encoder noise, as for a "
+                  " iterations): the estimates are not used (a small spring deflection against the "
+                  "link-encoder noise, as for a "
                   "hanging ankle, does this; docs/identification.md)";
   res.final_cost = sum.final_cost;
   res.sigma_theta = wt.s_th;
@@ -372,7 +388,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
     for (int r = 0; r < jac.num_rows; ++r)
       for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
-        for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
+        for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1];
+             ++b)
           H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
               jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
     const int ns = nc - kNp;
@@ -413,16 +430,17 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
           const int rows = static_cast<int>(2 * segs[c].n + (segs[c].next >= 0 ? 2 : 0));
           for (int r = row; r < row + rows; ++r) {
             Eigen::Matrix<double, kNp, 1> jx = Eigen::Matrix<double, kNp, 1>::Zero();
-            for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
-              jx += jac.values[static_cast<std::size_t>(a)] * X.row(jac.cols[static_cast<std::size_t>(a)]).transpose();
+            for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1];
+                 ++a)
+              jx += jac.values[static_cast<std::size_t>(a)] *
+                    X.row(jac.cols[static_cast<std::size_t>(a)]).transpose();
             y[c] += resid[static_cast<std::size_t>(r)] * jx;
           }
           row += rows;
         }
         for (std::size_t c = 0; c < segs.size(); ++c) {
           Csand += y[c] * y[c].transpose();
-          if (segs[c].next >= 0)
-            Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
+          if (segs[c].next >= 0) Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
         }
         sand_ok = Csand.allFinite() && row == jac.num_rows;
       }
@@ -447,11 +465,13 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       const int m = static_cast<int>(idx.size());
       Eigen::MatrixXd Ssub(m, m);
       for (int a = 0; a < m; ++a)
-        for (int b = 0; b < m; ++b) Ssub(a, b) = S(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
+        for (int b = 0; b < m; ++b)
+          Ssub(a, b) = S(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e2(Ssub);
       auto* sur = new Surrogate;
       sur->R.setZero();
-      const Eigen::MatrixXd Rm = e2.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * e2.eigenvectors().transpose();
+      const Eigen::MatrixXd Rm =
+          e2.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * e2.eigenvectors().transpose();
       sur->R.topLeftCorner(m, m) = Rm;
       for (int a = m; a < kNp; ++a) sur->R(a, a) = 1.0;  // padding rows for unused slots
       ceres::Problem cp;
@@ -489,7 +509,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     for (int pass = 0; pass < kNp && !ident.empty(); ++pass) {
       std::vector<int> keep;
       for (std::size_t a = 0; a < ident.size(); ++a)
-        if (std::sqrt(std::max(0.0, C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)))) <= o.max_relative_sigma) keep.push_back(ident[a]);
+        if (std::sqrt(std::max(0.0, C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)))) <=
+            o.max_relative_sigma)
+          keep.push_back(ident[a]);
       if (keep.size() == ident.size()) break;
       ident = keep;
       if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
@@ -518,11 +540,14 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       const int i = ident[a];
       ParamEstimate& pe = res.params[static_cast<std::size_t>(i)];
       pe.identifiable = true;
-      pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) * wt.scale[static_cast<std::size_t>(i)];
-      pe.sigma_robust = full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
+      pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) *
+                       wt.scale[static_cast<std::size_t>(i)];
+      pe.sigma_robust =
+          full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
       pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
       // The robust sigma may exceed the limit where the white-noise one did not.
-      if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)]) pe.identifiable = false, pe.sigma = 0;
+      if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)])
+        pe.identifiable = false, pe.sigma = 0;
     }
     if (full) {
       const Eigen::Matrix<double, kNp, 1> sdv = Csand.diagonal().cwiseMax(1e-300).cwiseSqrt();
@@ -539,7 +564,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> er(R);
       res.condition_number = er.eigenvalues().maxCoeff() / std::max(er.eigenvalues().minCoeff(), 1e-300);
     }
-    if (std::any_of(res.params.begin(), res.params.end(), [](const ParamEstimate& q) { return !q.identifiable; })) {
+    if (std::any_of(res.params.begin(), res.params.end(),
+                    [](const ParamEstimate& q) { return !q.identifiable; })) {
       std::string m = "not identifiable from this excitation:";
       for (int i = 0; i < kNp; ++i)
         if (!res.params[static_cast<std::size_t>(i)].identifiable) m += std::string(" ") + names[i];
@@ -560,7 +586,8 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
 
 }  // namespace
 
-IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantParams& nominal, const IdentifyOptions& o,
+IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantParams& nominal,
+                        const IdentifyOptions& o,
                         const std::function<void(int, int, const std::string&)>& progress) {
   const auto w0 = std::chrono::steady_clock::now();
   if (logs.empty()) throw InputError("", "--log", "at least one log is required");
@@ -571,7 +598,8 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   if (!o.joints.empty()) {
     for (const std::string& j : o.joints)
       if (std::find(names.begin(), names.end(), j) == names.end())
-        throw InputError(logs.front().source, "theta_" + j, "joint '" + j + "' asked for is in none of the logs");
+        throw InputError(logs.front().source, "theta_" + j,
+                         "joint '" + j + "' asked for is in none of the logs");
     names = o.joints;
   }
   IdentifyResult out;
@@ -597,14 +625,16 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
             link_missing = true;
             continue;
           }
-          if (j->theta.size() < 50) throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
+          if (j->theta.size() < 50)
+            throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
           ss.push_back(prepare(l, *j, jo));
         }
         JointResult r;
         if (ss.empty()) {
           r.joint = name;
-          r.message = link_missing ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
-                                   : "not in the logs";
+          r.message = link_missing
+                          ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
+                          : "not in the logs";
         } else {
           r = fitJoint(name, ss, nominal.find(name), jo);
         }

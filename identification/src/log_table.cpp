@@ -50,7 +50,8 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
   const int tc = t.column(opt.time_column);
   if (tc < 0) throw InputError(path, opt.time_column, "required column is missing");
   if (t.units[static_cast<std::size_t>(tc)] != "s")
-    throw InputError(path, opt.time_column, "unit must be s, got '" + t.units[static_cast<std::size_t>(tc)] + "'");
+    throw InputError(path, opt.time_column,
+                     "unit must be s, got '" + t.units[static_cast<std::size_t>(tc)] + "'");
   std::vector<double> values;
   long rows = 0;
   const std::size_t nc = t.names.size();
@@ -59,17 +60,22 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
     if (line.empty() || line[0] == '#') continue;
     const auto cells = splitCsv(line);
     if (cells.size() != nc)
-      throw InputError(path, "line " + std::to_string(lineno),
-                       "has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(nc));
+      throw InputError(
+          path, "line " + std::to_string(lineno),
+          "has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(nc));
     for (std::size_t c = 0; c < nc; ++c) {
       const char* s = cells[c].c_str();
       char* end = nullptr;
       errno = 0;
       const double v = std::strtod(s, &end);
       if (cells[c].empty() || end == s || *end != '\0')
-        throw InputError(path, t.names[c], "row " + std::to_string(rows + 1) + " (line " + std::to_string(lineno) + "): not a number: '" + cells[c] + "'");
+        throw InputError(path, t.names[c],
+                         "row " + std::to_string(rows + 1) + " (line " + std::to_string(lineno) +
+                             "): not a number: '" + cells[c] + "'");
       if (!std::isfinite(v))
-        throw InputError(path, t.names[c], "row " + std::to_string(rows + 1) + " (line " + std::to_string(lineno) + "): " + cells[c] + " is not finite");
+        throw InputError(path, t.names[c],
+                         "row " + std::to_string(rows + 1) + " (line " + std::to_string(lineno) +
+                             "): " + cells[c] + " is not finite");
       values.push_back(v);
     }
     ++rows;
@@ -89,8 +95,9 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
   const double median = sorted[sorted.size() / 2];
   for (std::size_t r = 0; r < steps.size(); ++r)
     if (steps[r] > opt.max_gap_factor * median)
-      throw InputError(path, opt.time_column, "row " + std::to_string(r + 2) + ": gap of " + std::to_string(steps[r]) +
-                       " s (median step " + std::to_string(median) + " s)");
+      throw InputError(path, opt.time_column,
+                       "row " + std::to_string(r + 2) + ": gap of " + std::to_string(steps[r]) +
+                           " s (median step " + std::to_string(median) + " s)");
   return t;
 }
 

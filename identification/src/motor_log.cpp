@@ -7,7 +7,8 @@
 namespace bruce::identification {
 
 const std::vector<std::string>& knownUnits() {
-  static const std::vector<std::string> u = {"s", "rad", "rad/s", "rad/s^2", "N m", "A", "V", "degC", "m", "m/s", "N", "-"};
+  static const std::vector<std::string> u = {"s", "rad",  "rad/s", "rad/s^2", "N m", "A",
+                                             "V", "degC", "m",     "m/s",     "N",   "-"};
   return u;
 }
 
@@ -43,7 +44,8 @@ MotorLog motorLogFromTable(const LogTable& t) {
     char* end = nullptr;
     const double a = std::strtod(it->second.c_str(), &end);
     if (end == it->second.c_str() || *end != '\0' || !(a > 0 && a <= 1))
-      throw InputError(f, "# onboard_filter", "must be a number in (0, 1] (weight of the raw sample), got '" + it->second + "'");
+      throw InputError(f, "# onboard_filter",
+                       "must be a number in (0, 1] (weight of the raw sample), got '" + it->second + "'");
     log.filter_alpha = a;
   }
   // Units: every column known; joint columns the right one.
@@ -51,14 +53,16 @@ MotorLog motorLogFromTable(const LogTable& t) {
     const char* prefix;
     const char* unit;
   };
-  static const Kind kinds[] = {{"theta_", "rad"}, {"dtheta_", "rad/s"}, {"tau_", "N m"}, {"q_", "rad"}, {"dq_", "rad/s"}};
+  static const Kind kinds[] = {
+      {"theta_", "rad"}, {"dtheta_", "rad/s"}, {"tau_", "N m"}, {"q_", "rad"}, {"dq_", "rad/s"}};
   const auto& ku = knownUnits();
   std::vector<std::string> joint_order;
   for (std::size_t c = 0; c < t.names.size(); ++c) {
     const std::string& n = t.names[c];
     const std::string& u = t.units[c];
     if (std::find(ku.begin(), ku.end(), u) == ku.end())
-      throw InputError(f, n, "unknown unit '" + u + "' (known: s, rad, rad/s, N m, A, V, degC, m, m/s, N, -)");
+      throw InputError(f, n,
+                       "unknown unit '" + u + "' (known: s, rad, rad/s, N m, A, V, degC, m, m/s, N, -)");
     for (const Kind& k : kinds)
       if (startsWith(n, k.prefix) && n.size() > std::string(k.prefix).size()) {
         if (u != k.unit) throw InputError(f, n, std::string("unit must be ") + k.unit + ", got '" + u + "'");
@@ -78,14 +82,19 @@ MotorLog motorLogFromTable(const LogTable& t) {
         const std::string j = n.substr(std::string(k.prefix).size());
         if (std::find(named.begin(), named.end(), j) == named.end()) named.push_back(j);
       }
-  if (named.empty()) throw InputError(f, "theta_<joint>", "no joint columns (need theta_J[rad], dtheta_J[rad/s], tau_J[N m] per joint)");
+  if (named.empty())
+    throw InputError(f, "theta_<joint>",
+                     "no joint columns (need theta_J[rad], dtheta_J[rad/s], tau_J[N m] per joint)");
   for (const std::string& j : named) {
     for (const char* req : {"theta_", "dtheta_", "tau_"})
       if (t.column(req + j) < 0)
-        throw InputError(f, req + j, "required column is missing (joint '" + j + "' needs theta_, dtheta_ and tau_ columns)");
+        throw InputError(
+            f, req + j,
+            "required column is missing (joint '" + j + "' needs theta_, dtheta_ and tau_ columns)");
     const bool hq = t.column("q_" + j) >= 0, hdq = t.column("dq_" + j) >= 0;
     if (hq != hdq)
-      throw InputError(f, (hq ? "dq_" : "q_") + j, "required column is missing (link-side columns come as a pair q_, dq_)");
+      throw InputError(f, (hq ? "dq_" : "q_") + j,
+                       "required column is missing (link-side columns come as a pair q_, dq_)");
   }
   for (const std::string& j : joint_order) {
     JointSeries s;
@@ -105,8 +114,10 @@ MotorLog motorLogFromTable(const LogTable& t) {
   for (Eigen::Index r = 1; r < rows; ++r) {
     const double d = log.time(r) - log.time(r - 1);
     if (std::abs(d - log.dt) > 0.01 * log.dt)
-      throw InputError(f, "time", "row " + std::to_string(r + 1) + ": step " + std::to_string(d) +
-                                      " s differs from the mean period " + std::to_string(log.dt) + " s by more than 1 %");
+      throw InputError(f, "time",
+                       "row " + std::to_string(r + 1) + ": step " + std::to_string(d) +
+                           " s differs from the mean period " + std::to_string(log.dt) +
+                           " s by more than 1 %");
   }
   return log;
 }

@@ -21,12 +21,15 @@ SensorModel::SensorModel(const SensorOptions& options, int joints, unsigned long
 
 double SensorModel::noise(double sigma) { return opt_.noise ? sigma * n01_(rng_) : 0.0; }
 
-void SensorModel::measure(const Eigen::VectorXd& theta, const Eigen::VectorXd& dtheta, const Eigen::VectorXd& tau,
-                          const Eigen::VectorXd& q, const Eigen::VectorXd& dq, Eigen::VectorXd& m_theta,
-                          Eigen::VectorXd& m_dtheta, Eigen::VectorXd& m_tau, Eigen::VectorXd& m_q, Eigen::VectorXd& m_dq) {
+void SensorModel::measure(const Eigen::VectorXd& theta, const Eigen::VectorXd& dtheta,
+                          const Eigen::VectorXd& tau, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                          Eigen::VectorXd& m_theta, Eigen::VectorXd& m_dtheta, Eigen::VectorXd& m_tau,
+                          Eigen::VectorXd& m_q, Eigen::VectorXd& m_dq) {
   const Eigen::Index n = theta.size();
   m_theta.resize(n), m_dtheta.resize(n), m_tau.resize(n), m_q.resize(n), m_dq.resize(n);
-  auto quant = [&](double v, double step) { return opt_.quantise && step > 0 ? step * std::round(v / step) : v; };
+  auto quant = [&](double v, double step) {
+    return opt_.quantise && step > 0 ? step * std::round(v / step) : v;
+  };
   const double a = opt_.filter_alpha;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double rt = quant(theta[i] + noise(opt_.sigma_theta), opt_.motor_step);
@@ -47,7 +50,8 @@ void SensorModel::measure(const Eigen::VectorXd& theta, const Eigen::VectorXd& d
 }
 
 // --- Excitation --------------------------------------------------------------------------------
-ExcitationController::ExcitationController(const ExcitationOptions& options, unsigned long seed, Controller* inner)
+ExcitationController::ExcitationController(const ExcitationOptions& options, unsigned long seed,
+                                           Controller* inner)
     : opt_(options), seed_(seed), inner_(inner) {}
 
 void ExcitationController::reset(const Observation& first) {
@@ -58,7 +62,9 @@ void ExcitationController::reset(const Observation& first) {
   const int m = std::max(1, opt_.components);
   freq_.resize(m);
   for (int k = 0; k < m; ++k) {
-    const double f = m == 1 ? opt_.f_min : opt_.f_min * std::pow(opt_.f_max / opt_.f_min, static_cast<double>(k) / (m - 1));
+    const double f = m == 1
+                         ? opt_.f_min
+                         : opt_.f_min * std::pow(opt_.f_max / opt_.f_min, static_cast<double>(k) / (m - 1));
     freq_[k] = 2 * M_PI * f;
   }
   std::mt19937_64 rng(seed_ ^ 0x9e3779b97f4a7c15ULL);
@@ -105,7 +111,8 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   Recording rec;
   model::SimConfig cfg;
   if (o.experiment == Experiment::Standing) cfg = model::loadSimConfig(o.config);
-  model::PlantParams pp = model::loadPlantParams(o.experiment == Experiment::Standing && o.plant.empty() ? cfg.plant : o.plant);
+  model::PlantParams pp =
+      model::loadPlantParams(o.experiment == Experiment::Standing && o.plant.empty() ? cfg.plant : o.plant);
   if (o.experiment == Experiment::Hanging) {
     pp.floating_base = false;
     pp.contact.enabled = false;
@@ -120,14 +127,16 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   } else {
     for (const auto& j : o.joints) {
       const auto it = std::find(an.begin(), an.end(), j);
-      if (it == an.end()) throw InputError("", "--joint", "'" + j + "' is not an actuated joint of the plant");
+      if (it == an.end())
+        throw InputError("", "--joint", "'" + j + "' is not an actuated joint of the plant");
       logged.push_back(static_cast<int>(it - an.begin()));
     }
   }
   for (const int a : logged) {
     const model::JointParams* jp = pp.find(an[static_cast<std::size_t>(a)]);
     if (!jp || jp->mode != model::JointMode::Elastic)
-      throw InputError(pp.source, "joints." + an[static_cast<std::size_t>(a)], "logged joints must be elastic");
+      throw InputError(pp.source, "joints." + an[static_cast<std::size_t>(a)],
+                       "logged joints must be elastic");
   }
   if (o.experiment == Experiment::Standing) {
     cfg.push.enabled = false;
@@ -176,13 +185,14 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   SensorModel sensor(o.sensor, nl, o.seed);
   std::ostringstream csv;
   csv << "# bruce-log: 1\n# experiment: " << (o.experiment == Experiment::Hanging ? "hanging" : "standing")
-      << "\n# seed: " << o.seed << "\n# onboard_filter: " << o.sensor.filter_alpha
-      << "\n# sensor: noise " << (o.sensor.noise ? "on" : "off") << ", quantise " << (o.sensor.quantise ? "on" : "off")
-      << ", motor_step " << o.sensor.motor_step << " rad, link_step " << o.sensor.link_step << " rad, sigma_theta "
-      << o.sensor.sigma_theta << " rad, sigma_dtheta " << o.sensor.sigma_dtheta << " rad/s, sigma_current "
-      << o.sensor.sigma_current << " A, sigma_q " << o.sensor.sigma_q << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
-      << "# excitation: multisine amplitude " << eo.amplitude << " N m, " << eo.f_min << "-" << eo.f_max << " Hz, "
-      << eo.components << " components\n";
+      << "\n# seed: " << o.seed << "\n# onboard_filter: " << o.sensor.filter_alpha << "\n# sensor: noise "
+      << (o.sensor.noise ? "on" : "off") << ", quantise " << (o.sensor.quantise ? "on" : "off")
+      << ", motor_step " << o.sensor.motor_step << " rad, link_step " << o.sensor.link_step
+      << " rad, sigma_theta " << o.sensor.sigma_theta << " rad, sigma_dtheta " << o.sensor.sigma_dtheta
+      << " rad/s, sigma_current " << o.sensor.sigma_current << " A, sigma_q " << o.sensor.sigma_q
+      << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
+      << "# excitation: multisine amplitude " << eo.amplitude << " N m, " << eo.f_min << "-" << eo.f_max
+      << " Hz, " << eo.components << " components\n";
   csv << "time[s]";
   for (const int a : logged) {
     const std::string& n = an[static_cast<std::size_t>(a)];

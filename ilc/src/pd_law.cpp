@@ -11,7 +11,8 @@ namespace bruce::ilc {
 
 namespace {
 bool inImpact(const PdLaw& law, int k) {
-  return !law.impact.empty() && k < static_cast<int>(law.impact.size()) && law.impact[static_cast<std::size_t>(k)];
+  return !law.impact.empty() && k < static_cast<int>(law.impact.size()) &&
+         law.impact[static_cast<std::size_t>(k)];
 }
 }  // namespace
 
@@ -40,7 +41,8 @@ Eigen::MatrixXd PdLaw::apply(const Eigen::MatrixXd& e_l) const {
 }
 
 Eigen::MatrixXd PdLaw::update(const Eigen::MatrixXd& u, const Eigen::MatrixXd& e_l, const QFilter& q) const {
-  if (u.rows() != e_l.rows() || u.cols() != P.rows()) throw std::invalid_argument("PdLaw: u and e sizes differ");
+  if (u.rows() != e_l.rows() || u.cols() != P.rows())
+    throw std::invalid_argument("PdLaw: u and e sizes differ");
   return q.filtfiltColumns(u + apply(e_l));
 }
 
@@ -114,7 +116,8 @@ PdLaw restrictLaw(const PdLaw& law, const std::vector<int>& a) {
   return r;
 }
 
-std::vector<Eigen::MatrixXd> restrictMarkov(const std::vector<Eigen::MatrixXd>& markov, const std::vector<int>& a) {
+std::vector<Eigen::MatrixXd> restrictMarkov(const std::vector<Eigen::MatrixXd>& markov,
+                                            const std::vector<int>& a) {
   std::vector<Eigen::MatrixXd> r;
   for (const auto& M : markov) {
     Eigen::MatrixXd R(M.rows(), static_cast<Eigen::Index>(a.size()));
@@ -125,8 +128,8 @@ std::vector<Eigen::MatrixXd> restrictMarkov(const std::vector<Eigen::MatrixXd>& 
 }
 }  // namespace
 
-Eigen::MatrixXd iterationMatrix(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q,
-                                int N, std::vector<int>* active) {
+Eigen::MatrixXd iterationMatrix(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law,
+                                const QFilter& q, int N, std::vector<int>* active) {
   const std::vector<int> a = activeInputs(law);
   if (active) *active = a;
   if (a.empty()) throw std::invalid_argument("iterationMatrix: L is zero");
@@ -147,7 +150,8 @@ Analysis analyse(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, c
   r.sigma_max = maxSingularValue(T);
   const PdLaw lr = restrictLaw(law, a);
   const Eigen::MatrixXd P1 = restrictMarkov(markov, a)[0];
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(a.size()), static_cast<Eigen::Index>(a.size()));
+  const Eigen::MatrixXd I =
+      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(a.size()), static_cast<Eigen::Index>(a.size()));
   r.rho_first = spectralRadius(I - lr.diagonal(0) * P1);
   if (q.identity()) {
     // I - L P is block lower-triangular: its eigenvalues are those of the diagonal blocks
@@ -168,7 +172,8 @@ Eigen::VectorXd convergedError(const std::vector<Eigen::MatrixXd>& markov, const
   const Eigen::MatrixXd P = blockToeplitz(restrictMarkov(markov, a), N);
   const Eigen::MatrixXd L = lr.lifted(N);
   const Eigen::MatrixXd T = iterationMatrix(markov, law, q, N);
-  const Eigen::MatrixXd Q = q.identity() ? Eigen::MatrixXd::Identity(T.rows(), T.cols()) : liftedFilter(q, N, static_cast<int>(a.size()));
+  const Eigen::MatrixXd Q = q.identity() ? Eigen::MatrixXd::Identity(T.rows(), T.cols())
+                                         : liftedFilter(q, N, static_cast<int>(a.size()));
   const Eigen::MatrixXd Ie = Eigen::MatrixXd::Identity(P.rows(), P.rows());
   const Eigen::MatrixXd It = Eigen::MatrixXd::Identity(T.rows(), T.cols());
   return (Ie - P * (It - T).partialPivLu().solve(Q * L)) * yd_minus_d;

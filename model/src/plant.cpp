@@ -49,8 +49,8 @@ double ContactLaw::potential(const Eigen::Vector3d& p) const {
   return k * std::pow(d, e + 1.0) / (e + 1.0);
 }
 
-void ContactLaw::derivatives(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
-                             Eigen::Vector3d& dfdpz, Eigen::Matrix3d& dfdv) const {
+void ContactLaw::derivatives(const Eigen::Vector3d& p, const Eigen::Vector3d& v, Eigen::Vector3d& dfdpz,
+                             Eigen::Matrix3d& dfdv) const {
   dfdpz.setZero();
   dfdv.setZero();
   const double d = ground - p.z();
@@ -75,7 +75,7 @@ void ContactLaw::derivatives(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
 // ------------------------------------------------------------------------------------------
 // Custom force: elastic couplings, motor dynamics (z states), servos, damping, contacts, push.
 class BruceForces : public SimTK::Force::Custom::Implementation {
-public:
+ public:
   explicit BruceForces(Plant::Impl& p) : P(p) {}
 
   void realizeTopology(SimTK::State& s) const override {
@@ -120,8 +120,8 @@ public:
     if (P.push.enabled) {
       const Eigen::Vector3d f = P.push.forceAt(s.getTime());
       if (f.squaredNorm() > 0)
-        P.mobod(P.push_body).applyForceToBodyPoint(s, P.push_station,
-                                                   SimTK::Vec3(f.x(), f.y(), f.z()), bodyForces);
+        P.mobod(P.push_body)
+            .applyForceToBodyPoint(s, P.push_station, SimTK::Vec3(f.x(), f.y(), f.z()), bodyForces);
     }
   }
 
@@ -135,8 +135,8 @@ public:
       const int i = P.z_offset + 2 * j.elastic;
       const double th = z[i], thd = z[i + 1];
       zd[i] = thd;
-      zd[i + 1] = (P.tau[j.actuator] - j.par.motor_damping * thd -
-                   j.par.stiffness * (th - q[j.q])) / j.par.motor_inertia;
+      zd[i + 1] = (P.tau[j.actuator] - j.par.motor_damping * thd - j.par.stiffness * (th - q[j.q])) /
+                  j.par.motor_inertia;
     }
   }
 
@@ -162,7 +162,7 @@ public:
 
   bool dependsOnlyOnPositions() const override { return false; }
 
-private:
+ private:
   Plant::Impl& P;
 };
 
@@ -172,7 +172,7 @@ namespace {
 
 /// Captures urdfdom's console_bridge messages so the error names what the parser said.
 class CaptureLog : public console_bridge::OutputHandler {
-public:
+ public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
       if (!messages.empty()) messages += "; ";
@@ -231,9 +231,9 @@ void Plant::Impl::build() {
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path);
   console_bridge::restorePreviousOutputHandler();
   if (!model)
-    throw InputError(urdf_path, "", "not a valid URDF" +
-                                        (capture.messages.empty() ? std::string()
-                                                                  : ": " + capture.messages));
+    throw InputError(
+        urdf_path, "",
+        "not a valid URDF" + (capture.messages.empty() ? std::string() : ": " + capture.messages));
   const std::vector<std::string> order = jointFileOrder(urdf_path);
   auto rank = [&](const std::string& n) {
     auto it = std::find(order.begin(), order.end(), n);
@@ -255,8 +255,7 @@ void Plant::Impl::build() {
   // Gather links welded to `link` (through fixed joints) and their poses.
   std::function<void(const urdf::LinkConstSharedPtr&, const SimTK::Transform&, SimTK::MassProperties&,
                      std::vector<std::pair<urdf::JointConstSharedPtr, SimTK::Transform>>&)>
-      gather = [&](const urdf::LinkConstSharedPtr& l, const SimTK::Transform& X_BL,
-                   SimTK::MassProperties& mp,
+      gather = [&](const urdf::LinkConstSharedPtr& l, const SimTK::Transform& X_BL, SimTK::MassProperties& mp,
                    std::vector<std::pair<urdf::JointConstSharedPtr, SimTK::Transform>>& movable) {
         frames[l->name] = {SimTK::MobilizedBodyIndex(), X_BL};
         mp = addMass(mp, linkMassProps(*l).calcTransformedMassProps(~X_BL));
@@ -328,13 +327,13 @@ void Plant::Impl::build() {
     for (auto& [k, X] : kids) queue.emplace_back(k, X, idx);
   }
   // Joints in file order.
-  std::sort(joints.begin(), joints.end(), [&](const JointInfo& a, const JointInfo& b) {
-    return rank(a.name) < rank(b.name);
-  });
+  std::sort(joints.begin(), joints.end(),
+            [&](const JointInfo& a, const JointInfo& b) { return rank(a.name) < rank(b.name); });
 
   // Parameters per joint.
   for (const auto& jp : params.joints) {
-    auto it = std::find_if(joints.begin(), joints.end(), [&](const JointInfo& j) { return j.name == jp.name; });
+    auto it =
+        std::find_if(joints.begin(), joints.end(), [&](const JointInfo& j) { return j.name == jp.name; });
     if (it == joints.end())
       throw InputError(params.source, "joints." + jp.name,
                        "names a joint that the URDF " + urdf_path + " does not have");
@@ -351,7 +350,8 @@ void Plant::Impl::build() {
   for (std::size_t a = 0; a < params.actuators.size(); ++a) {
     const auto it = std::find(joint_names.begin(), joint_names.end(), params.actuators[a]);
     if (it == joint_names.end())
-      throw InputError(params.source, "actuators", "names joint '" + params.actuators[a] + "', which the URDF lacks");
+      throw InputError(params.source, "actuators",
+                       "names joint '" + params.actuators[a] + "', which the URDF lacks");
     JointInfo& j = joints[static_cast<std::size_t>(it - joint_names.begin())];
     j.actuator = static_cast<int>(a);
     if (j.par.mode == JointMode::Elastic) j.elastic = ne++;
@@ -373,11 +373,10 @@ void Plant::Impl::build() {
         it->second.second * SimTK::Vec3(cp.position.x(), cp.position.y(), cp.position.z());
   }
   const ContactParams& c = params.contact;
-  law = ContactLaw{c.stiffness, c.exponent, 1.5 * c.dissipation, c.friction, c.slip_velocity,
+  law = ContactLaw{c.stiffness,     c.exponent, 1.5 * c.dissipation, c.friction, c.slip_velocity,
                    c.ground_height, c.enabled};
 
-  if (params.gravity > 0)
-    gravity = new SimTK::Force::Gravity(forces, matter, -SimTK::ZAxis, params.gravity);
+  if (params.gravity > 0) gravity = new SimTK::Force::Gravity(forces, matter, -SimTK::ZAxis, params.gravity);
   force_impl = new BruceForces(*this);
   SimTK::Force::Custom(forces, force_impl);  // Simbody owns force_impl
 
@@ -420,7 +419,6 @@ void Plant::Impl::build() {
   Jc.resize(3 * kNumContacts, nu);
   Minv_K.resize(nu, nq + nu + std::max(nz, 1));
   llt.compute(Eigen::MatrixXd::Identity(nu, nu));  // sizes the factor (no uninitialised copy)
-
 }
 
 void Plant::Impl::setY(double t, const double* y) {

@@ -18,8 +18,7 @@ inline Eigen::Matrix3d toE(const SimTK::Rotation& R) {
 }
 }  // namespace
 
-Plant::Plant(const std::string& urdf_path, const PlantParams& params)
-    : impl_(std::make_unique<Impl>()) {
+Plant::Plant(const std::string& urdf_path, const PlantParams& params) : impl_(std::make_unique<Impl>()) {
   impl_->urdf_path = urdf_path;
   impl_->params = params;
   impl_->build();
@@ -113,7 +112,8 @@ Eigen::VectorXd Plant::stancePose(double com_height) const {
                        "stancePose needs hip_pitch_*, knee_pitch_* and ankle_pitch_* joints");
   Eigen::VectorXd q = Eigen::VectorXd::Zero(const_cast<Plant*>(this)->numJoints());
   for (std::size_t i = 0; i < P.joints.size(); ++i)
-    if (P.joints[i].par.mode == JointMode::Held) q[static_cast<Eigen::Index>(i)] = P.joints[i].par.hold_position;
+    if (P.joints[i].par.mode == JointMode::Held)
+      q[static_cast<Eigen::Index>(i)] = P.joints[i].par.hold_position;
   SimTK::State s = P.state;
   auto residual = [&](double h, double k) {
     for (int i = 0; i < 2; ++i) {
@@ -122,11 +122,13 @@ Eigen::VectorXd Plant::stancePose(double com_height) const {
       q[an[i]] = -(h + k);
     }
     s.updQ() = 0;
-    for (std::size_t i = 0; i < P.joints.size(); ++i) s.updQ()[P.joints[i].q] = q[static_cast<Eigen::Index>(i)];
+    for (std::size_t i = 0; i < P.joints.size(); ++i)
+      s.updQ()[P.joints[i].q] = q[static_cast<Eigen::Index>(i)];
     P.system.realize(s, SimTK::Stage::Position);
     const SimTK::Vec3 c = P.matter.calcSystemMassCenterLocationInGround(s);
     SimTK::Vec3 mid(0);
-    for (const ContactInfo& ci : P.contacts) mid += P.mobod(ci.mobod).findStationLocationInGround(s, ci.station) / 4.0;
+    for (const ContactInfo& ci : P.contacts)
+      mid += P.mobod(ci.mobod).findStationLocationInGround(s, ci.station) / 4.0;
     return Eigen::Vector2d(c[0] - mid[0], c[2] - mid[2] - com_height);
   };
   double h = 0.5, k = -1.0;
@@ -143,15 +145,17 @@ Eigen::VectorXd Plant::stancePose(double com_height) const {
   }
   const Eigen::Vector2d r = residual(h, k);
   if (!(r.norm() < 1e-9) || k > 0)
-    throw InputError(P.params.source, "com_height",
-                     "no bent-knee stance puts the CoM at that height (residual " + std::to_string(r.norm()) + " m)");
+    throw InputError(
+        P.params.source, "com_height",
+        "no bent-knee stance puts the CoM at that height (residual " + std::to_string(r.norm()) + " m)");
   return q;
 }
 
 void Plant::setMotorTorques(const Eigen::VectorXd& tau) {
   Impl& P = *impl_;
   for (Eigen::Index a = 0; a < P.tau.size(); ++a) {
-    const double lim = P.joints[static_cast<std::size_t>(P.actuator_joint[static_cast<std::size_t>(a)])].par.torque_limit;
+    const double lim =
+        P.joints[static_cast<std::size_t>(P.actuator_joint[static_cast<std::size_t>(a)])].par.torque_limit;
     double t = tau[a];
     if (lim > 0) t = std::clamp(t, -lim, lim);
     P.tau[a] = t;
@@ -378,10 +382,11 @@ void Plant::observeDynamics(Observation& o) {
     for (int j = 0; j < P.nu; ++j) o.mass_matrix(i, j) = P.M_sim(i, j);
   // residual = M 0 + C(q, u) - f_gravity = bias.
   if (P.gravity)
-    P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, P.gravity->getBodyForces(s), P.zero_udot,
-                                                  P.residual);
+    P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, P.gravity->getBodyForces(s),
+                                                  P.zero_udot, P.residual);
   else {
-    SimTK::Vector_<SimTK::SpatialVec> none(P.matter.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+    SimTK::Vector_<SimTK::SpatialVec> none(P.matter.getNumBodies(),
+                                           SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
     P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, none, P.zero_udot, P.residual);
   }
   for (int i = 0; i < P.nu; ++i) o.bias[i] = P.residual[i];
@@ -416,7 +421,8 @@ double Plant::inputPower() {
     pw += P.tau[static_cast<Eigen::Index>(a)] * rate;
   }
   const Eigen::Vector3d f = P.push.forceAt(s.getTime());
-  if (f.squaredNorm() > 0) pw += f.dot(toE(P.mobod(P.push_body).findStationVelocityInGround(s, P.push_station)));
+  if (f.squaredNorm() > 0)
+    pw += f.dot(toE(P.mobod(P.push_body).findStationVelocityInGround(s, P.push_station)));
   return pw;
 }
 

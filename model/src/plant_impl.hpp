@@ -25,15 +25,15 @@ struct ContactLaw {
 struct JointInfo {
   std::string name;
   SimTK::MobilizedBodyIndex mobod;
-  int q = 0, u = 0;          ///< indices into q and u
+  int q = 0, u = 0;  ///< indices into q and u
   JointParams par;
-  int actuator = -1;         ///< index into the actuator vector, or -1
-  int elastic = -1;          ///< index of its (theta, theta_dot) pair in z, or -1
+  int actuator = -1;  ///< index into the actuator vector, or -1
+  int elastic = -1;   ///< index of its (theta, theta_dot) pair in z, or -1
 };
 
 struct ContactInfo {
   SimTK::MobilizedBodyIndex mobod;
-  SimTK::Vec3 station;       ///< in the body frame
+  SimTK::Vec3 station;  ///< in the body frame
 };
 
 class BruceForces;
@@ -45,26 +45,26 @@ struct Plant::Impl {
   SimTK::SimbodyMatterSubsystem matter{system};
   SimTK::GeneralForceSubsystem forces{system};
   SimTK::State state;
-  BruceForces* force_impl = nullptr;   // owned by Simbody
+  BruceForces* force_impl = nullptr;  // owned by Simbody
   SimTK::Force::Gravity* gravity = nullptr;
   SimTK::Vector zero_mobility, residual, zero_udot;
   SimTK::Vector_<SimTK::Vec3> jdotu;
   SimTK::MobilizedBodyIndex base;
   std::map<std::string, std::pair<SimTK::MobilizedBodyIndex, SimTK::Transform>> frames;
-  std::vector<JointInfo> joints;       ///< URDF file order
+  std::vector<JointInfo> joints;  ///< URDF file order
   std::vector<std::string> joint_names;
-  std::vector<int> actuator_joint;     ///< joint index of each actuator
+  std::vector<int> actuator_joint;  ///< joint index of each actuator
   std::vector<std::string> actuator_names;
   std::array<ContactInfo, kNumContacts> contacts;
   ContactLaw law{};
-  Eigen::VectorXd tau;                 ///< saturated motor torques (actuator order)
+  Eigen::VectorXd tau;  ///< saturated motor torques (actuator order)
   PushParams push;
   SimTK::MobilizedBodyIndex push_body;
   SimTK::Vec3 push_station;
   double total_mass = 0;
   double settle_damping = 0;
   int nq = 0, nu = 0, nz = 0;
-  int z_offset = 0;                    ///< start of our z in the global z vector
+  int z_offset = 0;  ///< start of our z in the global z vector
   // Workspaces (sized once).
   SimTK::Matrix M_sim, JS_sim;
   SimTK::Vector tmp_in, tmp_out;
@@ -75,9 +75,7 @@ struct Plant::Impl {
 
   void build();
   void setY(double t, const double* y);
-  const SimTK::MobilizedBody& mobod(SimTK::MobilizedBodyIndex i) const {
-    return matter.getMobilizedBody(i);
-  }
+  const SimTK::MobilizedBody& mobod(SimTK::MobilizedBodyIndex i) const { return matter.getMobilizedBody(i); }
 };
 
 }  // namespace bruce::model

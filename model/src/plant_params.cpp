@@ -10,10 +10,14 @@ namespace bruce::model {
 
 const char* toString(JointMode m) {
   switch (m) {
-    case JointMode::Elastic: return "elastic";
-    case JointMode::Rigid: return "rigid";
-    case JointMode::Held: return "held";
-    case JointMode::Passive: return "passive";
+    case JointMode::Elastic:
+      return "elastic";
+    case JointMode::Rigid:
+      return "rigid";
+    case JointMode::Held:
+      return "held";
+    case JointMode::Passive:
+      return "passive";
   }
   return "?";
 }
@@ -88,8 +92,7 @@ PlantParams loadPlantParams(const std::string& path) {
   YamlMap joints = root.map("joints");
   for (const std::string& name : joints.keys()) {
     YamlMap jm = joints.map(name);
-    const std::string mode =
-        jm.string("mode", "", {"elastic", "rigid", "held", "passive"});
+    const std::string mode = jm.string("mode", "", {"elastic", "rigid", "held", "passive"});
     if (mode.empty()) jm.fail("mode", "is required (elastic, rigid, held or passive)");
     JointParams j;
     if (mode == "elastic" || mode == "rigid") {
@@ -145,8 +148,7 @@ PlantParams loadPlantParams(const std::string& path) {
     cp.points[static_cast<std::size_t>(k)].name = names[k];
     cp.points[static_cast<std::size_t>(k)].frame = pm.string("frame", "");
     if (cp.points[static_cast<std::size_t>(k)].frame.empty()) pm.fail("frame", "is required");
-    cp.points[static_cast<std::size_t>(k)].position =
-        pm.vec3("position", Eigen::Vector3d::Zero());
+    cp.points[static_cast<std::size_t>(k)].position = pm.vec3("position", Eigen::Vector3d::Zero());
     pm.finish();
   }
   pts.finish();
@@ -161,8 +163,8 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
   os << "# BRUCE plant parameters (schema: docs/plant.md)\n";
   os << "gravity: " << p.gravity << "\n";
   os << "floating_base: " << (p.floating_base ? "true" : "false") << "\n";
-  os << "fixed_base_position: [" << p.fixed_base_position.x() << ", "
-     << p.fixed_base_position.y() << ", " << p.fixed_base_position.z() << "]\n";
+  os << "fixed_base_position: [" << p.fixed_base_position.x() << ", " << p.fixed_base_position.y() << ", "
+     << p.fixed_base_position.z() << "]\n";
   os << "joints:\n";
   for (const auto& j : p.joints) {
     os << "  " << j.name << ": {mode: " << toString(j.mode);
@@ -181,13 +183,13 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
   for (std::size_t i = 0; i < p.actuators.size(); ++i) os << (i ? ", " : "") << p.actuators[i];
   os << "]\n";
   const ContactParams& c = p.contact;
-  os << "contact:\n  enabled: " << (c.enabled ? "true" : "false") << "\n  stiffness: "
-     << c.stiffness << "\n  exponent: " << c.exponent << "\n  dissipation: " << c.dissipation
+  os << "contact:\n  enabled: " << (c.enabled ? "true" : "false") << "\n  stiffness: " << c.stiffness
+     << "\n  exponent: " << c.exponent << "\n  dissipation: " << c.dissipation
      << "\n  friction: " << c.friction << "\n  slip_velocity: " << c.slip_velocity
      << "\n  ground_height: " << c.ground_height << "\n  points:\n";
   for (const auto& pt : c.points)
-    os << "    " << pt.name << ": {frame: " << pt.frame << ", position: [" << pt.position.x()
-       << ", " << pt.position.y() << ", " << pt.position.z() << "]}\n";
+    os << "    " << pt.name << ": {frame: " << pt.frame << ", position: [" << pt.position.x() << ", "
+       << pt.position.y() << ", " << pt.position.z() << "]}\n";
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);

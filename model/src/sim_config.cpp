@@ -51,8 +51,11 @@ SimConfig loadSimConfig(const std::string& path) {
     c.integrator.analytic_jacobian = jac == "analytic";
     c.integrator.max_step = m->number("max_step", c.integrator.max_step, 0.0, 1.0);
     const std::string tr = m->string("tick_restart", "auto", {"auto", "never", "always"});
-    c.integrator.tick_restart = tr == "auto" ? TickRestart::Auto : tr == "never" ? TickRestart::Never : TickRestart::Always;
-    c.integrator.delta_gamma_max_lsetup = m->number("delta_gamma_max_lsetup", c.integrator.delta_gamma_max_lsetup, 0.0, 100.0);
+    c.integrator.tick_restart = tr == "auto"    ? TickRestart::Auto
+                                : tr == "never" ? TickRestart::Never
+                                                : TickRestart::Always;
+    c.integrator.delta_gamma_max_lsetup =
+        m->number("delta_gamma_max_lsetup", c.integrator.delta_gamma_max_lsetup, 0.0, 100.0);
     m->finish();
   }
   if (auto m = root.optionalMap("controller")) {
@@ -69,8 +72,9 @@ SimConfig loadSimConfig(const std::string& path) {
     p.force_W = m->vec3("force", p.force_W);
     p.start = m->number("start", p.start, 0.0, 3600.0);
     p.duration = m->positive("duration", p.duration, 10.0);
-    const std::string shape = m->string("shape", p.shape == PushParams::Shape::Rectangular ? "rectangular" : "half_sine",
-                                        {"rectangular", "half_sine"});
+    const std::string shape =
+        m->string("shape", p.shape == PushParams::Shape::Rectangular ? "rectangular" : "half_sine",
+                  {"rectangular", "half_sine"});
     p.shape = shape == "rectangular" ? PushParams::Shape::Rectangular : PushParams::Shape::HalfSine;
     p.count = static_cast<int>(m->integer("count", p.count, 1, 100000));
     p.interval = m->positive("interval", p.interval, 3600.0);
@@ -78,7 +82,8 @@ SimConfig loadSimConfig(const std::string& path) {
     m->finish();
   }
   root.finish();
-  if (c.settle + c.push.start + (c.push.count - 1) * c.push.interval + c.push.duration > c.duration && c.push.enabled)
+  if (c.settle + c.push.start + (c.push.count - 1) * c.push.interval + c.push.duration > c.duration &&
+      c.push.enabled)
     throw InputError(path, "push.start", "the push must end before simulation.duration");
   return c;
 }

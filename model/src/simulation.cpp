@@ -12,9 +12,12 @@ namespace bruce::model {
 
 const char* toString(IntegratorType t) {
   switch (t) {
-    case IntegratorType::Cvode: return "cvode";
-    case IntegratorType::RungeKuttaMerson: return "rkm";
-    case IntegratorType::CPodes: return "cpodes";
+    case IntegratorType::Cvode:
+      return "cvode";
+    case IntegratorType::RungeKuttaMerson:
+      return "rkm";
+    case IntegratorType::CPodes:
+      return "cpodes";
   }
   return "?";
 }
@@ -28,7 +31,7 @@ IntegratorType integratorFromString(const std::string& s) {
 
 namespace {
 class PlantOde : public ode::OdeSystem {
-public:
+ public:
   explicit PlantOde(Plant& p, bool jac) : plant(p), analytic(jac) {}
   int size() const override { return plant.stateSize(); }
   int rhs(double t, const double* y, double* ydot) override { return plant.rhs(t, y, ydot); }
@@ -103,7 +106,8 @@ struct Simulation::Impl {
       if (opt.type == IntegratorType::RungeKuttaMerson)
         integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(P.system);
       else
-        integ = std::make_unique<SimTK::CPodesIntegrator>(P.system, SimTK::CPodes::BDF, SimTK::CPodes::Newton);
+        integ =
+            std::make_unique<SimTK::CPodesIntegrator>(P.system, SimTK::CPodes::BDF, SimTK::CPodes::Newton);
       integ->setAccuracy(opt.rtol);
       if (opt.max_step > 0) integ->setMaximumStepSize(opt.max_step);
       integ->setReturnEveryInternalStep(false);
@@ -134,8 +138,7 @@ struct Simulation::Impl {
         const double h = cvode->counters().last_step;
         // Auto needs the analytic Jacobian: a restart costs one Jacobian, which by difference
         // quotients is a whole RHS per state.
-        if (opt.tick_restart == TickRestart::Always ||
-            (opt.analytic_jacobian && h > 0 && h < 0.125 * dt))
+        if (opt.tick_restart == TickRestart::Always || (opt.analytic_jacobian && h > 0 && h < 0.125 * dt))
           cvode->restartAt(plant.time(), y.data(), /*keep_counters=*/true);
       }
       restart_next = false;
@@ -143,7 +146,8 @@ struct Simulation::Impl {
       const int flag = cvode->advance(t_end, y.data());
       if (flag < 0) {
         std::ostringstream os;
-        os << "CVODE failed at t = " << cvode->time() << " s (flag " << flag << "): " << cvode->errorMessage();
+        os << "CVODE failed at t = " << cvode->time() << " s (flag " << flag
+           << "): " << cvode->errorMessage();
         throw SimulationError(os.str());
       }
       plant.setTime(t_end);
@@ -159,7 +163,8 @@ struct Simulation::Impl {
         SimTK::Integrator::SuccessfulStepStatus st;
         do {
           st = integ->stepTo(t_end, t_end);
-          if (st == SimTK::Integrator::EndOfSimulation) throw SimulationError("Simbody integrator ended early");
+          if (st == SimTK::Integrator::EndOfSimulation)
+            throw SimulationError("Simbody integrator ended early");
         } while (integ->getTime() < t_end);
         if (integ->getAdvancedTime() != t_end)
           throw SimulationError("Simbody integrator stepped past the control tick");
@@ -199,8 +204,10 @@ void Simulation::step() {
   if (!I.started) start();
   I.plant.observe(I.obs);
   if (I.controller && I.controller->needsDynamics()) I.plant.observeDynamics(I.obs);
-  if (I.controller) I.controller->compute(I.obs, I.tau);
-  else I.tau.setZero();
+  if (I.controller)
+    I.controller->compute(I.obs, I.tau);
+  else
+    I.tau.setZero();
   I.plant.setMotorTorques(I.tau);
   if ((I.plant.motorTorques() - I.tau).cwiseAbs().maxCoeff() > 0) ++I.base_counters.saturated_ticks;
   I.integrateTo(I.tickTime(I.k + 1));
@@ -221,9 +228,7 @@ void Simulation::runUntil(double t_end, const TickCallback& on_tick) {
   I.plant.observe(I.obs);
 }
 
-void Simulation::restartIntegrator() {
-  impl_->startIntegrator();
-}
+void Simulation::restartIntegrator() { impl_->startIntegrator(); }
 
 void Simulation::settle(double duration, double c) {
   Impl& I = *impl_;

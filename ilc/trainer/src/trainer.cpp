@@ -1,16 +1,16 @@
 #include "bruce/ilc/trainer.hpp"
 
 #include "bruce/control/cic.hpp"
-#include "bruce/ilc/lifted.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/metrics.hpp"
+#include "bruce/ilc/lifted.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 
+#include <fmt/core.h>
 #include <Eigen/LU>
 #include <chrono>
 #include <cmath>
-#include <fmt/core.h>
 #include <stdexcept>
 
 namespace bruce::ilc {
@@ -32,7 +32,8 @@ struct Trainer::Impl {
   Eigen::MatrixXd ref;  // reference ZMP (error "reference"), N + kMaxLead rows
 };
 
-Trainer::Trainer(const model::SimConfig& cfg, const TrainerOptions& opt) : impl_(std::make_unique<Impl>()), cfg_(cfg), opt_(opt) {
+Trainer::Trainer(const model::SimConfig& cfg, const TrainerOptions& opt)
+    : impl_(std::make_unique<Impl>()), cfg_(cfg), opt_(opt) {
   if (opt_.error != "tracking" && opt_.error != "regulation" && opt_.error != "reference" &&
       opt_.error != "dcm")
     throw std::invalid_argument("trainer: error must be reference, tracking, regulation or dcm");
@@ -101,8 +102,10 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
   const bool dcm = opt_.error == "dcm";
   auto setComp = [&](long tick) {
     const long i = tick - I.tick_push;
-    if (i >= 0 && i < N_) I.cic.setCompensation(u.row(i).transpose());
-    else I.cic.setCompensation(Eigen::Vector3d::Zero());
+    if (i >= 0 && i < N_)
+      I.cic.setCompensation(u.row(i).transpose());
+    else
+      I.cic.setCompensation(Eigen::Vector3d::Zero());
   };
   setComp(I.snap.tick);
   const auto w0 = std::chrono::steady_clock::now();
@@ -210,15 +213,18 @@ TrainResult Trainer::run() {
       if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
       pert.push_back(tp);
       for (int i = 0; i < M + kMaxLead; ++i) {
-        res.markov_zmp[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_meas.row(k0 + i) - base.zmp_meas.row(k0 + i)).transpose() / opt_.delta;
-        res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) = (tp.zmp_des.row(k0 + i) - base.zmp_des.row(k0 + i)).transpose() / opt_.delta;
+        res.markov_zmp[static_cast<std::size_t>(i)].col(ax) =
+            (tp.zmp_meas.row(k0 + i) - base.zmp_meas.row(k0 + i)).transpose() / opt_.delta;
+        res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) =
+            (tp.zmp_des.row(k0 + i) - base.zmp_des.row(k0 + i)).transpose() / opt_.delta;
       }
       say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
     }
     if (opt_.lead < 0 && (opt_.error == "reference" || opt_.error == "dcm")) {
       // Auto lead: first sample where the measured-ZMP response (x, y block) reaches half its peak.
       double peak = 0;
-      for (int i = 0; i < kMaxLead; ++i) peak = std::max(peak, res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm());
+      for (int i = 0; i < kMaxLead; ++i)
+        peak = std::max(peak, res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm());
       lead_ = 1;
       for (int i = 1; i < kMaxLead; ++i)
         if (res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm() >= 0.5 * peak) {
@@ -231,9 +237,12 @@ TrainResult Trainer::run() {
     for (int ax = 0; ax < 3; ++ax)
       for (int i = 0; i < M; ++i)
         res.markov[static_cast<std::size_t>(i)].col(ax) =
-            -(pert[static_cast<std::size_t>(ax)].e_raw.row(k0 + lead_ + i) - base.e_raw.row(k0 + lead_ + i)).transpose() / opt_.delta;
+            -(pert[static_cast<std::size_t>(ax)].e_raw.row(k0 + lead_ + i) - base.e_raw.row(k0 + lead_ + i))
+                 .transpose() /
+            opt_.delta;
     say(fmt::format("estimate: lead {} samples, P_1 (x, y) = [{:.4g} {:.4g}; {:.4g} {:.4g}] mm/N", lead_,
-                    1e3 * res.markov[0](0, 0), 1e3 * res.markov[0](0, 1), 1e3 * res.markov[0](1, 0), 1e3 * res.markov[0](1, 1)));
+                    1e3 * res.markov[0](0, 0), 1e3 * res.markov[0](0, 1), 1e3 * res.markov[0](1, 0),
+                    1e3 * res.markov[0](1, 1)));
   }
   res.lead = lead_;
   base.e = shiftLead(base.e_raw, lead_).topRows(N_);
@@ -298,11 +307,12 @@ TrainResult Trainer::run() {
   res.u_best = u;
   res.stop_reason = "iteration limit";
   const auto report = [&](const IterationRow& r) {
-    say(fmt::format("{:>3} {:>10.4f} {:>9.4f} {:>9.4f} {:>7.4f} {:>10.3f} {:>9.3f} {:>9.3f} {:>8.2f}", r.j, 1e3 * r.e_norm,
-                    1e3 * r.e_rms, 1e3 * r.e_peak, r.ratio, 1e3 * r.com_peak, r.settling, 1e3 * r.e_ss, r.u_peak));
+    say(fmt::format("{:>3} {:>10.4f} {:>9.4f} {:>9.4f} {:>7.4f} {:>10.3f} {:>9.3f} {:>9.3f} {:>8.2f}", r.j,
+                    1e3 * r.e_norm, 1e3 * r.e_rms, 1e3 * r.e_peak, r.ratio, 1e3 * r.com_peak, r.settling,
+                    1e3 * r.e_ss, r.u_peak));
   };
-  say(fmt::format("{:>3} {:>10} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9} {:>8}", "j", "|e|2[mm]", "RMS[mm]", "peak[mm]",
-                  "ratio", "CoMpk[mm]", "settle[s]", "e_ss[mm]", "|u|[N]"));
+  say(fmt::format("{:>3} {:>10} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9} {:>8}", "j", "|e|2[mm]", "RMS[mm]",
+                  "peak[mm]", "ratio", "CoMpk[mm]", "settle[s]", "e_ss[mm]", "|u|[N]"));
   report(res.rows.back());
   const double e0 = res.rows[0].e_norm;
   for (int j = 1; j <= opt_.iterations; ++j) {
@@ -333,7 +343,8 @@ TrainResult Trainer::run() {
     const double prev = res.rows[res.rows.size() - 2].e_norm;
     if (std::abs(r.e_norm - prev) < opt_.tol * prev) {
       res.converged = true;
-      res.stop_reason = fmt::format("converged at iteration {}: relative change of |e| under {:g}", j, opt_.tol);
+      res.stop_reason =
+          fmt::format("converged at iteration {}: relative change of |e| under {:g}", j, opt_.tol);
       break;
     }
   }

@@ -8,8 +8,8 @@
 
 #include <Eigen/LU>
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -21,7 +21,7 @@ namespace {
 // with partial pivoting from Eigen (blocked and vectorised), on the SUNDenseMatrix CVODE forms.
 // SUNDIALS' own dense LU is unblocked; for n ~ 64 the factorisation dominated the run time.
 struct EigenLu {
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;   // full system, or the Schur complement
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;  // full system, or the Schur complement
   Eigen::MatrixXd A;
   // Schur complement on the partition P (eliminable, A_PP = I) / S (the rest).
   std::vector<int> P, S;
@@ -140,12 +140,11 @@ struct CvodeSolver::Impl {
     auto* self = static_cast<Impl*>(user);
     return self->sys.rhs(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
   }
-  static int jacCb(realtype t, N_Vector yv, N_Vector fy, SUNMatrix J, void* user, N_Vector,
-                   N_Vector, N_Vector) {
+  static int jacCb(realtype t, N_Vector yv, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector,
+                   N_Vector) {
     auto* self = static_cast<Impl*>(user);
     // SUNDenseMatrix data is column-major, n x n contiguous.
-    return self->sys.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(fy),
-                              SUNDenseMatrix_Data(J));
+    return self->sys.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(fy), SUNDenseMatrix_Data(J));
   }
   static void errCb(int code, const char* module, const char* function, char* msg, void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -180,8 +179,10 @@ struct CvodeSolver::Impl {
     if (!LS) throw std::runtime_error("linear solver creation failed");
     check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
     if (opt.use_system_jacobian && sys.hasJacobian()) check(CVodeSetJacFn(mem, jacCb), "CVodeSetJacFn");
-    if (opt.jacobian_every > 0) check(CVodeSetJacEvalFrequency(mem, opt.jacobian_every), "CVodeSetJacEvalFrequency");
-    if (opt.lsetup_every > 0) check(CVodeSetLSetupFrequency(mem, opt.lsetup_every), "CVodeSetLSetupFrequency");
+    if (opt.jacobian_every > 0)
+      check(CVodeSetJacEvalFrequency(mem, opt.jacobian_every), "CVodeSetJacEvalFrequency");
+    if (opt.lsetup_every > 0)
+      check(CVodeSetLSetupFrequency(mem, opt.lsetup_every), "CVodeSetLSetupFrequency");
     if (opt.delta_gamma_max_lsetup > 0)
       check(CVodeSetDeltaGammaMaxLSetup(mem, opt.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
     initialised = true;
@@ -214,7 +215,7 @@ void CvodeSolver::reset(double t0, const double* y0) {
   std::memcpy(N_VGetArrayPointer(impl_->y), y0, sizeof(double) * static_cast<size_t>(impl_->n));
   impl_->check(CVodeReInit(impl_->mem, t0, impl_->y), "CVodeReInit");
   impl_->check(CVodeSetInitStep(impl_->mem, 0.0), "CVodeSetInitStep");  // estimate h0 afresh
-  impl_->carried = CvodeCounters{};  // CVODE's own counters restart here
+  impl_->carried = CvodeCounters{};                                     // CVODE's own counters restart here
   ++impl_->reinits;
 }
 
@@ -271,7 +272,8 @@ CvodeCounters CvodeSolver::counters() const {
   c += k;
   c.reinits = impl_->reinits;
   c.restarts = impl_->restarts;
-  if (impl_->opt.eigen_lu && impl_->LS) c.schur_setups = static_cast<EigenLu*>(impl_->LS->content)->schur_setups;
+  if (impl_->opt.eigen_lu && impl_->LS)
+    c.schur_setups = static_cast<EigenLu*>(impl_->LS->content)->schur_setups;
   return c;
 }
 

@@ -10,7 +10,7 @@
 namespace bruce {
 
 class Controller {
-public:
+ public:
   virtual ~Controller() = default;
   /// Called once before the first tick (and after a snapshot restore) with the first
   /// observation; sizes every buffer. May allocate.

@@ -7,16 +7,14 @@
 namespace bruce {
 
 class InputError : public std::runtime_error {
-public:
+ public:
   InputError(std::string file, std::string field, const std::string& what)
-      : std::runtime_error(compose(file, field, what)), file_(std::move(file)),
-        field_(std::move(field)) {}
+      : std::runtime_error(compose(file, field, what)), file_(std::move(file)), field_(std::move(field)) {}
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
 
-private:
-  static std::string compose(const std::string& file, const std::string& field,
-                             const std::string& what) {
+ private:
+  static std::string compose(const std::string& file, const std::string& field, const std::string& what) {
     std::string s = file.empty() ? std::string("<input>") : file;
     if (!field.empty()) s += ": '" + field + "'";
     return s + ": " + what;

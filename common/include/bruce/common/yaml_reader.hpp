@@ -4,37 +4,34 @@
 // the value lands in; call sites pass that struct's current value as the default.
 #include "bruce/common/error.hpp"
 
+#include <yaml-cpp/yaml.h>
 #include <Eigen/Core>
 #include <limits>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
-#include <yaml-cpp/yaml.h>
 
 namespace bruce {
 
 class YamlMap {
-public:
+ public:
   /// Parse a whole file; throws InputError on a syntax error or a non-map top level.
   static YamlMap loadFile(const std::string& path);
   YamlMap(YAML::Node node, std::string file, std::string path);
 
   bool has(const std::string& key) const;
-  double number(const std::string& key, double def,
-                double lo = -std::numeric_limits<double>::infinity(),
+  double number(const std::string& key, double def, double lo = -std::numeric_limits<double>::infinity(),
                 double hi = std::numeric_limits<double>::infinity());
   /// Like number() but the value must be > lo (strict) and <= hi.
-  double positive(const std::string& key, double def,
-                  double hi = std::numeric_limits<double>::infinity());
+  double positive(const std::string& key, double def, double hi = std::numeric_limits<double>::infinity());
   long integer(const std::string& key, long def, long lo, long hi);
   bool boolean(const std::string& key, bool def);
   std::string string(const std::string& key, const std::string& def,
                      const std::vector<std::string>& allowed = {});
   Eigen::VectorXd vector(const std::string& key, const Eigen::VectorXd& def, int size = -1);
   Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def);
-  std::vector<std::string> stringList(const std::string& key,
-                                      const std::vector<std::string>& def);
+  std::vector<std::string> stringList(const std::string& key, const std::vector<std::string>& def);
   /// A required nested map.
   YamlMap map(const std::string& key);
   std::optional<YamlMap> optionalMap(const std::string& key);
@@ -47,7 +44,7 @@ public:
   std::string keyPath(const std::string& key) const;
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
-private:
+ private:
   YAML::Node node_;
   std::string file_;
   std::string path_;

@@ -51,16 +51,17 @@ Eigen::Vector3d standingDcmReference(const std::array<Eigen::Vector3d, kNumConta
 
 /// The CoM errors of CF-CIC.
 struct ComError {
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();      ///< measured DCM [m]
-  Eigen::Vector3d c_d = Eigen::Vector3d::Zero();    ///< desired CoM from (10) [m]
-  Eigen::Vector3d c_E = Eigen::Vector3d::Zero();    ///< c_d - c = p_d - p [m]
-  Eigen::Vector3d c_E_dot = Eigen::Vector3d::Zero();///< error rate [m/s], see comError()
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();        ///< measured DCM [m]
+  Eigen::Vector3d c_d = Eigen::Vector3d::Zero();      ///< desired CoM from (10) [m]
+  Eigen::Vector3d c_E = Eigen::Vector3d::Zero();      ///< c_d - c = p_d - p [m]
+  Eigen::Vector3d c_E_dot = Eigen::Vector3d::Zero();  ///< error rate [m/s], see comError()
 };
 
 /// c_d = p_d - b c_dot (measured c_dot), c_E = c_d - c, and c_E_dot = p_d_dot - c_dot with the
 /// reference at rest (p_d_dot = 0): the exact derivative of c_d also holds -b c_ddot, which
 /// needs an acceleration the robot does not measure; with the paper's Kd (1-5 N s/m) that term
 /// would change the force by under 0.25 N per m/s^2 and is dropped.
-ComError comError(const Eigen::Vector3d& p_d, const Eigen::Vector3d& c, const Eigen::Vector3d& c_dot, double b);
+ComError comError(const Eigen::Vector3d& p_d, const Eigen::Vector3d& c, const Eigen::Vector3d& c_dot,
+                  double b);
 
 }  // namespace bruce::control

@@ -47,19 +47,19 @@ struct CicOptions {
   Eigen::Vector3d dr = Eigen::Vector3d(2.5, 2.5, 0.4);
   /// Desired CoM height above the sole plane [m]; <= 0 takes the height at reset().
   double z_vc = 0.0;
-  double gravity = 9.80665;         ///< [m/s^2]
+  double gravity = 9.80665;  ///< [m/s^2]
   /// Motor-side damping on theta_dot - q_dot [N m s/rad]: damping ratio 0.4-0.6 of the motor
   /// mode (2 zeta sqrt(K J) with K = 120-250 N m/rad, J = 0.00182 kg m^2).
   double motor_damping = 0.6;
-  double pinv_damping = 1e-3;       ///< relative Tikhonov damping of Phi_c^# (contact_map.hpp)
-  double friction_mu = 0.5;         ///< friction cone for the violation count (the QP's mu)
+  double pinv_damping = 1e-3;  ///< relative Tikhonov damping of Phi_c^# (contact_map.hpp)
+  double friction_mu = 0.5;    ///< friction cone for the violation count (the QP's mu)
   /// Add the joint rows of Observation::bias (the legs' own gravity, Coriolis) to tau, so that
   /// tau is the exact static torque for f_cd; needs the dynamics in the observation
   /// (needsDynamics()). Off is the paper's bare (14): the legs (2.9 of 4.45 kg) are then
   /// uncompensated, the torso pitches ~0.015 rad and the CoM settles ~13 mm ahead (docs/cic.md).
   bool compensate_link_bias = true;
-  double nominal_dt = 1e-3;         ///< [s] integral step on the first tick or a time jump
-  double min_normal_force = 1.0;    ///< [N] below it the desired ZMP is not defined
+  double nominal_dt = 1e-3;       ///< [s] integral step on the first tick or a time jump
+  double min_normal_force = 1.0;  ///< [N] below it the desired ZMP is not defined
 };
 
 /// Per-trial counters (resetCounters() starts a trial).
@@ -72,7 +72,7 @@ struct CicCounters {
 };
 
 class CicController final : public Controller {
-public:
+ public:
   explicit CicController(const CicOptions& options = {});
   void reset(const Observation& first) override;
   void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
@@ -94,14 +94,14 @@ public:
   double b() const noexcept { return b_; }
   const Eigen::Vector3d& dcmReference() const noexcept { return p_d_; }
   const ComError& comErrors() const noexcept { return err_; }
-  const Vector6d& wrench() const noexcept { return f_gd_; }         ///< f_GD [N, N m]
+  const Vector6d& wrench() const noexcept { return f_gd_; }          ///< f_GD [N, N m]
   const Vector12d& contactForces() const noexcept { return f_cd_; }  ///< f_cd (on the robot) [N]
   double condition() const noexcept { return pinv_.condition(); }
   /// ZMP of f_cd (eq. 15); false when its normal force is below min_normal_force.
   bool desiredZmp(Eigen::Vector2d& zmp) const noexcept;
   const Eigen::Vector3d& integral() const noexcept { return integral_; }  ///< int c_E [m s]
 
-private:
+ private:
   CicOptions opt_;
   double b_ = 0;
   double mass_ = 0;
@@ -117,7 +117,7 @@ private:
   Vector6d f_gd_ = Vector6d::Zero();
   Vector12d f_cd_ = Vector12d::Zero();
   std::array<Eigen::Vector3d, kNumContacts> pos_{};  ///< contact points of the last tick
-  Eigen::VectorXd tau_u_;  ///< sum_k J_k^T f_k (nu), sized in reset()
+  Eigen::VectorXd tau_u_;                            ///< sum_k J_k^T f_k (nu), sized in reset()
   CicCounters counters_;
 };
 

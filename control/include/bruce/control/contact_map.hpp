@@ -42,11 +42,12 @@ inline Eigen::Matrix3d hat(const Eigen::Vector3d& a) {
 }
 
 /// Phi_c for contact points p_k and CoM c.
-void contactMap(const std::array<Eigen::Vector3d, kNumContacts>& p, const Eigen::Vector3d& c, ContactMap& Phi);
+void contactMap(const std::array<Eigen::Vector3d, kNumContacts>& p, const Eigen::Vector3d& c,
+                ContactMap& Phi);
 
 /// Damped pseudo-inverse of Phi_c with its condition number; no allocation.
 class ContactPinv {
-public:
+ public:
   /// damping: relative Tikhonov factor (mu = damping * sigma_max). Default 1e-3.
   explicit ContactPinv(double damping = 1e-3) : damping_(damping) {}
   /// Recompute from Phi. Returns false (and a zero matrix) when Phi is zero or not finite.
@@ -58,7 +59,7 @@ public:
   const Vector6d& singularValues() const { return sigma_; }
   double damping() const { return damping_; }
 
-private:
+ private:
   double damping_;
   ContactMapPinv pinv_ = ContactMapPinv::Zero();
   Vector6d sigma_ = Vector6d::Zero();

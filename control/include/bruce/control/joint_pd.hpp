@@ -8,12 +8,12 @@
 namespace bruce::control {
 
 struct JointPdOptions {
-  double kp = 60.0;   ///< [N m/rad]
-  double kd = 0.6;    ///< [N m s/rad]
+  double kp = 60.0;  ///< [N m/rad]
+  double kd = 0.6;   ///< [N m s/rad]
 };
 
 class JointPd final : public Controller {
-public:
+ public:
   explicit JointPd(const JointPdOptions& options = {}) : opt_(options) {}
   /// Hold this pose (actuator order) instead of the pose at reset().
   void setReference(const Eigen::VectorXd& theta_ref);
@@ -24,7 +24,7 @@ public:
   void restoreState(const std::vector<double>& state) override;
   const Eigen::VectorXd& reference() const { return ref_; }
 
-private:
+ private:
   JointPdOptions opt_;
   Eigen::VectorXd ref_;
   bool fixed_ref_ = false;

@@ -22,10 +22,10 @@
 namespace bruce::control {
 
 struct Peak {
-  double value = 0;     ///< max |e| (>= 0)
+  double value = 0;         ///< max |e| (>= 0)
   double signed_value = 0;  ///< e at the peak
-  double time = 0;      ///< [s]
-  long index = -1;      ///< -1 when no sample has t >= t_from
+  double time = 0;          ///< [s]
+  long index = -1;          ///< -1 when no sample has t >= t_from
 };
 Peak peakAbs(const std::vector<double>& t, const std::vector<double>& e, double t_from);
 
@@ -64,11 +64,11 @@ bool fell(const std::vector<double>& com_z, double drop = 0.05);
 
 /// The metrics of one push trial.
 struct PushRecovery {
-  Peak peak;                        ///< of the CoM error after the push [m]
-  double e_ss = 0;                  ///< steady-state CoM error [m]
-  double settling_time = 0;         ///< [s] after the push (NaN: not settled)
-  double zmp_rms = 0;               ///< RMS of the ZMP error after the push [m]
-  double zmp_peak_rms = 0;          ///< meanPeakRms of the ZMP error after the push [m]
+  Peak peak;                 ///< of the CoM error after the push [m]
+  double e_ss = 0;           ///< steady-state CoM error [m]
+  double settling_time = 0;  ///< [s] after the push (NaN: not settled)
+  double zmp_rms = 0;        ///< RMS of the ZMP error after the push [m]
+  double zmp_peak_rms = 0;   ///< meanPeakRms of the ZMP error after the push [m]
   double min_zmp_margin = std::numeric_limits<double>::quiet_NaN();  ///< [m] (NaN: none given)
   bool fell = false;
 };

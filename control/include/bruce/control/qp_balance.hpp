@@ -41,38 +41,38 @@ enum class QpAlgorithm { DenseIpm, DenseAul, Bleic };
 
 struct QpBalanceOptions {
   // Tasks (FACTS.md, the manufacturer's values) -------------------------------------------
-  Eigen::Vector3d kd_angular{10, 10, 1};          ///< angular momentum damping [1/s]
-  double w_angular = 1.0;                          ///< weight of the angular-momentum-rate task
-  Eigen::Vector3d kp_com{50, 50, 100};             ///< CoM stiffness per unit mass [1/s^2]
-  Eigen::Vector3d kd_com{10, 10, 10};              ///< CoM damping per unit mass [1/s]
-  Eigen::Vector3d w_linear{50, 50, 100};           ///< weights of the linear-momentum-rate task
-  Eigen::Vector3d kp_orient{1000, 1000, 200};      ///< base orientation stiffness [1/s^2]
-  Eigen::Vector3d kd_orient{50, 50, 20};           ///< base orientation damping [1/s]
-  double w_orient = 10.0;                          ///< weight of the orientation task
-  double w_contact = 1e3;                          ///< weight of the stance point accelerations
-  double reg_acc = 1e-4;                           ///< regularisation on u_dot
-  double reg_force = 1e-3;                         ///< regularisation on F
+  Eigen::Vector3d kd_angular{10, 10, 1};       ///< angular momentum damping [1/s]
+  double w_angular = 1.0;                      ///< weight of the angular-momentum-rate task
+  Eigen::Vector3d kp_com{50, 50, 100};         ///< CoM stiffness per unit mass [1/s^2]
+  Eigen::Vector3d kd_com{10, 10, 10};          ///< CoM damping per unit mass [1/s]
+  Eigen::Vector3d w_linear{50, 50, 100};       ///< weights of the linear-momentum-rate task
+  Eigen::Vector3d kp_orient{1000, 1000, 200};  ///< base orientation stiffness [1/s^2]
+  Eigen::Vector3d kd_orient{50, 50, 20};       ///< base orientation damping [1/s]
+  double w_orient = 10.0;                      ///< weight of the orientation task
+  double w_contact = 1e3;                      ///< weight of the stance point accelerations
+  double reg_acc = 1e-4;                       ///< regularisation on u_dot
+  double reg_force = 1e-3;                     ///< regularisation on F
   // Constraints ---------------------------------------------------------------------------
-  double mu = 0.5;                                 ///< friction pyramid coefficient
-  double fz_min = 1.0;                             ///< [N] on stance points
-  double fz_max = 100.0;                           ///< [N] on stance points
+  double mu = 0.5;        ///< friction pyramid coefficient
+  double fz_min = 1.0;    ///< [N] on stance points
+  double fz_max = 100.0;  ///< [N] on stance points
   // Reference ------------------------------------------------------------------------------
-  double com_height = 0.365;                       ///< CoM above the mean of the sole points [m]
+  double com_height = 0.365;  ///< CoM above the mean of the sole points [m]
   // Stance detection: a point is in stance while its measured normal force exceeds stance_force
   // or it is within stance_height of the lowest sole height seen at reset().
-  double stance_force = 0.5;                       ///< [N]
-  double stance_height = 2e-3;                     ///< [m]
+  double stance_force = 0.5;    ///< [N]
+  double stance_height = 2e-3;  ///< [m]
   // Actuation --------------------------------------------------------------------------------
-  double motor_damping = 0.3;                      ///< d_m on (theta_dot - q_dot) [N m s/rad]
+  double motor_damping = 0.3;  ///< d_m on (theta_dot - q_dot) [N m s/rad]
   // Safety (FACTS.md): damp and stop when the tilt exceeds this or stance is lost this long.
-  double safety_tilt = 0.78539816339744831;        ///< [rad]
-  double safety_no_stance = 0.5;                   ///< [s]
-  double safety_kd = 0.5;                          ///< damping on motor rates when stopped [N m s/rad]
+  double safety_tilt = 0.78539816339744831;  ///< [rad]
+  double safety_no_stance = 0.5;             ///< [s]
+  double safety_kd = 0.5;                    ///< damping on motor rates when stopped [N m s/rad]
   // Solver ------------------------------------------------------------------------------------
   QpAlgorithm algorithm = QpAlgorithm::Bleic;
-  double eps = 1e-6;                               ///< ALGLIB stopping tolerance (scaled units)
-  double force_scale = 10.0;                       ///< variable scale of the forces for ALGLIB [N]
-  bool warm_start = true;                          ///< start from the previous solution
+  double eps = 1e-6;          ///< ALGLIB stopping tolerance (scaled units)
+  double force_scale = 10.0;  ///< variable scale of the forces for ALGLIB [N]
+  bool warm_start = true;     ///< start from the previous solution
 };
 
 /// What the last compute() did (for tests, logs and benchmarks).
@@ -89,7 +89,7 @@ struct QpSolveInfo {
 };
 
 class QpBalance final : public Controller {
-public:
+ public:
   explicit QpBalance(const QpBalanceOptions& options = {});
   ~QpBalance() override;
   QpBalance(const QpBalance&) = delete;
@@ -125,7 +125,7 @@ public:
   /// The centroidal momentum [k (about the CoM); l] of the last tick, from M's base rows.
   const Eigen::Matrix<double, 6, 1>& centroidalMomentum() const;
 
-private:
+ private:
   struct Impl;
   QpBalanceOptions opt_;
   std::unique_ptr<Impl> impl_;

@@ -38,51 +38,51 @@
 namespace bruce::identification {
 
 struct IdentifyOptions {
-  double segment = 0.25;            ///< multiple-shooting segment length [s]
-  double holdout = 0.15;            ///< fraction of each log held out at its end (NRMSE)
-  int substeps = 2;                 ///< RK4 steps per sample period
-  double v_s = 0.5;                 ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
-  bool use_filter = true;           ///< false: ignore the on-board filter (ablation)
-  double huber = 3.0;               ///< Huber threshold in noise standard deviations; 0 = none
-  double continuity_weight = 3.0;   ///< continuity residual std = channel noise std / weight
-  int max_iterations = 30;          ///< per pass
-  double function_tolerance = 1e-6; ///< Ceres: stop when the cost changes by less (relative)
-  int threads = 2;                  ///< joints fitted in parallel (one Ceres thread each)
-  bool two_pass = true;             ///< re-estimate the noise levels and solve again
-  double max_relative_sigma = 0.25; ///< sigma / scale above which a parameter is not identifiable
-  double friction_scale = 0.05;     ///< [N m] scale of F_c (and its starting value = 0)
-  double offset_scale = 0.01;       ///< [rad] scale of delta
-  std::vector<std::string> joints;  ///< only these joints (empty: every joint in the logs)
+  double segment = 0.25;   ///< multiple-shooting segment length [s]
+  double holdout = 0.15;   ///< fraction of each log held out at its end (NRMSE)
+  int substeps = 2;        ///< RK4 steps per sample period
+  double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
+  bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
+  double huber = 3.0;      ///< Huber threshold in noise standard deviations; 0 = none
+  double continuity_weight = 3.0;    ///< continuity residual std = channel noise std / weight
+  int max_iterations = 30;           ///< per pass
+  double function_tolerance = 1e-6;  ///< Ceres: stop when the cost changes by less (relative)
+  int threads = 2;                   ///< joints fitted in parallel (one Ceres thread each)
+  bool two_pass = true;              ///< re-estimate the noise levels and solve again
+  double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
+  double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
+  double offset_scale = 0.01;        ///< [rad] scale of delta
+  std::vector<std::string> joints;   ///< only these joints (empty: every joint in the logs)
 };
 
 struct ParamEstimate {
-  std::string name;          ///< stiffness, motor_damping, motor_inertia, coulomb_friction, spring_offset
+  std::string name;  ///< stiffness, motor_damping, motor_inertia, coulomb_friction, spring_offset
   std::string unit;
   double value = 0;
-  double sigma = 0;          ///< standard deviation reported: max of the two below
-  double sigma_model = 0;    ///< from ceres::Covariance (white residuals assumed)
-  double sigma_robust = 0;   ///< sandwich over segments (coloured residuals), 0 if not computed
+  double sigma = 0;         ///< standard deviation reported: max of the two below
+  double sigma_model = 0;   ///< from ceres::Covariance (white residuals assumed)
+  double sigma_robust = 0;  ///< sandwich over segments (coloured residuals), 0 if not computed
   bool identifiable = false;
 };
 
 struct JointResult {
   std::string joint;
   bool fitted = false;
-  bool converged = false;                ///< Ceres reported convergence on the final pass
-  std::string message;                   ///< why not fitted / not identifiable
-  std::array<ParamEstimate, 5> params;   ///< K, D, J, F_c, delta
+  bool converged = false;               ///< Ceres reported convergence on the final pass
+  std::string message;                  ///< why not fitted / not identifiable
+  std::array<ParamEstimate, 5> params;  ///< K, D, J, F_c, delta
   Eigen::Matrix<double, 5, 5> correlation = Eigen::Matrix<double, 5, 5>::Identity();
-  double condition_number = 0;           ///< of the correlation matrix (identifiable subset)
-  bool covariance_ok = false;            ///< ceres::Covariance::Compute succeeded on all five
-  double sigma_theta = 0, sigma_dtheta = 0;   ///< estimated raw noise std [rad, rad/s]
-  double nrmse_deflection = 0;           ///< held-out NRMSE of theta - q (free-run model, filtered as logged)
-  double nrmse_rate = 0;                 ///< held-out NRMSE of theta_dot
+  double condition_number = 0;               ///< of the correlation matrix (identifiable subset)
+  bool covariance_ok = false;                ///< ceres::Covariance::Compute succeeded on all five
+  double sigma_theta = 0, sigma_dtheta = 0;  ///< estimated raw noise std [rad, rad/s]
+  double nrmse_deflection = 0;  ///< held-out NRMSE of theta - q (free-run model, filtered as logged)
+  double nrmse_rate = 0;        ///< held-out NRMSE of theta_dot
   double holdout_seconds = 0;
   int iterations = 0;
   double final_cost = 0;
   int segments = 0;
   long samples = 0;
-  double wall_time = 0;                  ///< [s]
+  double wall_time = 0;  ///< [s]
 };
 
 struct IdentifyResult {

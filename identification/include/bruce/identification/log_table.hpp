@@ -13,16 +13,16 @@ namespace bruce::identification {
 
 struct LogTable {
   std::string source;
-  std::vector<std::string> names;   ///< column names without units
-  std::vector<std::string> units;   ///< units as written in the header
-  Eigen::MatrixXd data;             ///< rows x columns
-  std::vector<std::string> comments;  ///< '#' lines before the header, without the '#'
+  std::vector<std::string> names;             ///< column names without units
+  std::vector<std::string> units;             ///< units as written in the header
+  Eigen::MatrixXd data;                       ///< rows x columns
+  std::vector<std::string> comments;          ///< '#' lines before the header, without the '#'
   int column(const std::string& name) const;  ///< -1 if absent
 };
 
 struct LogReadOptions {
   std::string time_column = "time";
-  double max_gap_factor = 5.0;      ///< a step longer than this times the median step is a gap
+  double max_gap_factor = 5.0;  ///< a step longer than this times the median step is a gap
 };
 
 LogTable readLogCsv(const std::string& path, const LogReadOptions& options = {});

@@ -22,19 +22,19 @@ namespace bruce::identification {
 const std::vector<std::string>& knownUnits();
 
 struct JointSeries {
-  std::string name;          ///< URDF joint name
-  Eigen::VectorXd theta;     ///< motor angle at the joint [rad] (as logged: on-board filtered)
-  Eigen::VectorXd dtheta;    ///< motor rate [rad/s] (filtered)
-  Eigen::VectorXd tau;       ///< motor torque from current [N m] (filtered)
-  bool has_link = false;     ///< link-side columns present
-  Eigen::VectorXd q;         ///< link angle [rad] (external encoder, not filtered)
-  Eigen::VectorXd dq;        ///< link rate [rad/s]
+  std::string name;        ///< URDF joint name
+  Eigen::VectorXd theta;   ///< motor angle at the joint [rad] (as logged: on-board filtered)
+  Eigen::VectorXd dtheta;  ///< motor rate [rad/s] (filtered)
+  Eigen::VectorXd tau;     ///< motor torque from current [N m] (filtered)
+  bool has_link = false;   ///< link-side columns present
+  Eigen::VectorXd q;       ///< link angle [rad] (external encoder, not filtered)
+  Eigen::VectorXd dq;      ///< link rate [rad/s]
 };
 
 struct MotorLog {
   std::string source;
-  Eigen::VectorXd time;      ///< [s]
-  double dt = 0;             ///< sample period [s] (uniform within 1 %)
+  Eigen::VectorXd time;  ///< [s]
+  double dt = 0;         ///< sample period [s] (uniform within 1 %)
   /// Weight of the raw sample in the on-board low-pass new = (1 - a) old + a raw on the motor
   /// columns (`# onboard_filter: a`); 1 = unfiltered. Default 0.1 (BRUCE, FACTS.md).
   double filter_alpha = 0.1;

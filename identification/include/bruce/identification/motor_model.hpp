@@ -28,8 +28,11 @@ struct MotorParams {
 /// Cubic Hermite interpolation on [0, h] at s in [0, 1].
 inline void hermite(double q0, double dq0, double q1, double dq1, double h, double s, double& q, double& dq) {
   const double s2 = s * s, s3 = s2 * s;
-  q = (2 * s3 - 3 * s2 + 1) * q0 + (s3 - 2 * s2 + s) * h * dq0 + (-2 * s3 + 3 * s2) * q1 + (s3 - s2) * h * dq1;
-  dq = ((6 * s2 - 6 * s) * q0 + (3 * s2 - 4 * s + 1) * h * dq0 + (-6 * s2 + 6 * s) * q1 + (3 * s2 - 2 * s) * h * dq1) / h;
+  q = (2 * s3 - 3 * s2 + 1) * q0 + (s3 - 2 * s2 + s) * h * dq0 + (-2 * s3 + 3 * s2) * q1 +
+      (s3 - s2) * h * dq1;
+  dq = ((6 * s2 - 6 * s) * q0 + (3 * s2 - 4 * s + 1) * h * dq0 + (-6 * s2 + 6 * s) * q1 +
+        (3 * s2 - 2 * s) * h * dq1) /
+       h;
 }
 
 template <typename T>
@@ -41,8 +44,8 @@ inline T motorAccel(const MotorParams<T>& p, double v_s, double tau, double q, c
 /// Advance x = (theta, theta_dot) by one sample period h with `substeps` RK4 steps. The link
 /// angle inside the period comes from Hermite interpolation of (q0, dq0) -> (q1, dq1).
 template <typename T>
-inline void rk4Sample(const MotorParams<T>& p, double v_s, double tau, double q0, double dq0, double q1, double dq1,
-                      double h, int substeps, std::array<T, 2>& x) {
+inline void rk4Sample(const MotorParams<T>& p, double v_s, double tau, double q0, double dq0, double q1,
+                      double dq1, double h, int substeps, std::array<T, 2>& x) {
   const double hs = h / substeps;
   double qa, qm, qb, dummy;
   hermite(q0, dq0, q1, dq1, h, 0.0, qa, dummy);

@@ -28,29 +28,30 @@
 namespace bruce::identification {
 
 struct SensorOptions {
-  bool noise = true;                     ///< add the noises below
-  bool quantise = true;                  ///< encoder quantisation
-  double filter_alpha = 0.1;             ///< on-board low-pass weight of the raw sample; 1 = none
-  double motor_step = 4.2610e-5;         ///< [rad] at the joint: 2 pi / (2^14 counts x gear 9)
-  double link_step = 4.7937e-5;          ///< [rad]: 2 pi / 2^17 (17-bit absolute test-rig encoder)
-  double sigma_theta = 2e-5;             ///< [rad] motor angle noise
-  double sigma_dtheta = 0.01;            ///< [rad/s] motor rate noise
-  double sigma_current = 0.03;           ///< [A] current noise
-  double torque_constant = 0.35;         ///< [N m/A] at the output (FACTS.md)
-  double sigma_q = 1e-5;                 ///< [rad] link angle noise
-  double sigma_dq = 0.005;               ///< [rad/s] link rate noise
+  bool noise = true;              ///< add the noises below
+  bool quantise = true;           ///< encoder quantisation
+  double filter_alpha = 0.1;      ///< on-board low-pass weight of the raw sample; 1 = none
+  double motor_step = 4.2610e-5;  ///< [rad] at the joint: 2 pi / (2^14 counts x gear 9)
+  double link_step = 4.7937e-5;   ///< [rad]: 2 pi / 2^17 (17-bit absolute test-rig encoder)
+  double sigma_theta = 2e-5;      ///< [rad] motor angle noise
+  double sigma_dtheta = 0.01;     ///< [rad/s] motor rate noise
+  double sigma_current = 0.03;    ///< [A] current noise
+  double torque_constant = 0.35;  ///< [N m/A] at the output (FACTS.md)
+  double sigma_q = 1e-5;          ///< [rad] link angle noise
+  double sigma_dq = 0.005;        ///< [rad/s] link rate noise
 };
 
 /// One tick of true signals in, measured signals out (filter state kept inside).
 class SensorModel {
-public:
+ public:
   SensorModel(const SensorOptions& options, int joints, unsigned long seed);
   /// All vectors of size `joints`; outputs overwrite the last five.
   void measure(const Eigen::VectorXd& theta, const Eigen::VectorXd& dtheta, const Eigen::VectorXd& tau,
-               const Eigen::VectorXd& q, const Eigen::VectorXd& dq, Eigen::VectorXd& m_theta, Eigen::VectorXd& m_dtheta,
-               Eigen::VectorXd& m_tau, Eigen::VectorXd& m_q, Eigen::VectorXd& m_dq);
+               const Eigen::VectorXd& q, const Eigen::VectorXd& dq, Eigen::VectorXd& m_theta,
+               Eigen::VectorXd& m_dtheta, Eigen::VectorXd& m_tau, Eigen::VectorXd& m_q,
+               Eigen::VectorXd& m_dq);
 
-private:
+ private:
   SensorOptions opt_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};
@@ -60,19 +61,19 @@ private:
 };
 
 struct ExcitationOptions {
-  double amplitude = 1.0;        ///< peak of each joint's multisine [N m]
-  double f_min = 0.5;            ///< [Hz]
-  double f_max = 80.0;           ///< [Hz]
-  int components = 24;           ///< sines per joint
-  double ramp = 0.2;             ///< [s] cosine fade-in
-  double kp = 20.0;              ///< hold PD on the motor angle [N m/rad] (hanging)
-  double kd = 0.2;               ///< [N m s/rad]
+  double amplitude = 1.0;  ///< peak of each joint's multisine [N m]
+  double f_min = 0.5;      ///< [Hz]
+  double f_max = 80.0;     ///< [Hz]
+  int components = 24;     ///< sines per joint
+  double ramp = 0.2;       ///< [s] cosine fade-in
+  double kp = 20.0;        ///< hold PD on the motor angle [N m/rad] (hanging)
+  double kd = 0.2;         ///< [N m s/rad]
 };
 
 /// Multisine excitation on top of a motor-side PD (or on top of another controller).
 /// Eigen only; no allocation in compute().
 class ExcitationController final : public Controller {
-public:
+ public:
   /// inner: nullptr = own PD holding the pose at reset(); else its torque plus the excitation.
   ExcitationController(const ExcitationOptions& options, unsigned long seed, Controller* inner = nullptr);
   void reset(const Observation& first) override;
@@ -83,14 +84,14 @@ public:
   /// Only these actuators are excited (default all).
   void setExcited(const std::vector<bool>& excited) { excited_ = excited; }
 
-private:
+ private:
   ExcitationOptions opt_;
   unsigned long seed_;
   Controller* inner_;
   Eigen::VectorXd ref_;
-  Eigen::VectorXd freq_;                 ///< [rad/s]
-  Eigen::MatrixXd phase_;                ///< actuators x components
-  Eigen::VectorXd scale_;                ///< per actuator, so the peak is `amplitude`
+  Eigen::VectorXd freq_;   ///< [rad/s]
+  Eigen::MatrixXd phase_;  ///< actuators x components
+  Eigen::VectorXd scale_;  ///< per actuator, so the peak is `amplitude`
   std::vector<bool> excited_;
   double t0_ = 0;
 };
@@ -100,28 +101,28 @@ enum class Experiment { Hanging, Standing };
 struct RecordOptions {
   Experiment experiment = Experiment::Hanging;
   std::string urdf = "data/bruce/bruce.urdf";
-  std::string plant = "data/bruce/plant.yaml";   ///< nominal; hanging sets floating_base false
+  std::string plant = "data/bruce/plant.yaml";          ///< nominal; hanging sets floating_base false
   std::string config = "data/configs/stand_push.yaml";  ///< standing: stance and PD gains
-  double duration = 10.0;                       ///< recorded time [s] (after settling)
-  double settle = 0.5;                          ///< [s] settling with damping 2 before recording
-  double rtol = 1e-6;                           ///< CVODE relative tolerance
-  unsigned long seed = 1;                       ///< sensor noise and excitation phases
-  std::vector<std::string> joints;              ///< logged joints (empty: all actuators)
-  bool link_columns = true;                     ///< write q_, dq_ (external encoder)
-  int digits = 9;                               ///< significant digits of the CSV values (7: compact)
+  double duration = 10.0;                               ///< recorded time [s] (after settling)
+  double settle = 0.5;                                  ///< [s] settling with damping 2 before recording
+  double rtol = 1e-6;                                   ///< CVODE relative tolerance
+  unsigned long seed = 1;                               ///< sensor noise and excitation phases
+  std::vector<std::string> joints;                      ///< logged joints (empty: all actuators)
+  bool link_columns = true;                             ///< write q_, dq_ (external encoder)
+  int digits = 9;                                       ///< significant digits of the CSV values (7: compact)
   SensorOptions sensor;
-  ExcitationOptions excitation;                 ///< `bruce record` standing: amplitude 0.8 N m
-  bool excite_logged_only = true;               ///< excite only the logged joints
+  ExcitationOptions excitation;    ///< `bruce record` standing: amplitude 0.8 N m
+  bool excite_logged_only = true;  ///< excite only the logged joints
   /// Optional change of the truth plant before simulating (tests: other stiffnesses).
   std::function<void(model::PlantParams&)> modify;
 };
 
 struct Recording {
-  std::string csv;                   ///< the log
-  model::PlantParams truth;          ///< the plant that made it (save with savePlantParams)
-  double wall_time = 0;              ///< [s]
+  std::string csv;           ///< the log
+  model::PlantParams truth;  ///< the plant that made it (save with savePlantParams)
+  double wall_time = 0;      ///< [s]
   long ticks = 0;
-  bool fell = false;                 ///< standing: base tilt beyond pi/4
+  bool fell = false;  ///< standing: base tilt beyond pi/4
 };
 
 /// Run the experiment. progress(fraction) is called every 1 % (may be empty).

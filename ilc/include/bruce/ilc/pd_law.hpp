@@ -59,20 +59,20 @@ Eigen::MatrixXd liftedFilter(const QFilter& q, int N, int channels);
 
 /// Convergence analysis of u_{j+1} = Q (u_j + L e_j), e_j = y_d - P u_j - d.
 struct Analysis {
-  double rho = 0;            ///< spectral radius of Q (I - L P): asymptotic stability iff < 1
-  double sigma_max = 0;      ///< largest singular value: monotonic (2-norm) convergence iff < 1
-  double rho_first = 0;      ///< rho(I - L_0 P_1), the causal first-block condition
+  double rho = 0;        ///< spectral radius of Q (I - L P): asymptotic stability iff < 1
+  double sigma_max = 0;  ///< largest singular value: monotonic (2-norm) convergence iff < 1
+  double rho_first = 0;  ///< rho(I - L_0 P_1), the causal first-block condition
   bool stable() const { return rho < 1.0; }
   bool monotonic() const { return sigma_max < 1.0; }
-  int active_inputs = 0;     ///< inputs with a nonzero row of L (the others never change)
+  int active_inputs = 0;  ///< inputs with a nonzero row of L (the others never change)
 };
 /// Lifted analysis over a window of N samples. Inputs whose rows of L are all zero are dropped
 /// (their u stays at its initial value), so a 2-D error with 3-D input is analysed on the two
 /// inputs that learn. With Q = I and time-invariant blocks, rho = rho_first.
 Analysis analyse(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q, int N);
 /// Iteration matrix Q (I - L P) of the analysis (active inputs only); `active` receives them.
-Eigen::MatrixXd iterationMatrix(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q,
-                                int N, std::vector<int>* active = nullptr);
+Eigen::MatrixXd iterationMatrix(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law,
+                                const QFilter& q, int N, std::vector<int>* active = nullptr);
 /// Converged error e_inf = [I - P (I - Q (I - L P))^-1 Q L] (y_d - d), lifted (zero when Q = I).
 Eigen::VectorXd convergedError(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q,
                                int N, const Eigen::VectorXd& yd_minus_d);

@@ -31,7 +31,7 @@ struct Biquad {
 enum class Padding { Zero, OddReflection };
 
 class QFilter {
-public:
+ public:
   /// Identity filter (Q = I).
   QFilter() = default;
   /// Butterworth low-pass: order 1..8 (2-4 recommended), cutoff [Hz] below Nyquist, dt [s].
@@ -56,7 +56,7 @@ public:
   /// Lifted matrix (N x N) of filtfilt on records of length N.
   Eigen::MatrixXd lifted(int N) const;
 
-private:
+ private:
   int order_ = 0;
   double cutoff_ = 0;
   double dt_ = 0;

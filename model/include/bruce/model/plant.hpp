@@ -21,22 +21,24 @@ namespace bruce::model {
 
 /// A force on one body at a fixed point: rectangular or half-sine pulse of the same impulse.
 struct PushParams {
-  bool enabled = false;                        ///< a Plant has no push until one is set
-  std::string link = "base_link";              ///< body pushed
-  Eigen::Vector3d point = Eigen::Vector3d(0.02, 0.0, 0.06);  ///< in that link's frame [m]
-  Eigen::Vector3d force_W = Eigen::Vector3d(25.0, 0.0, 0.0); ///< rectangular amplitude [N]
-  double start = 0.0;                          ///< [s] (simulation time)
-  double duration = 0.008;                     ///< [s]
+  bool enabled = false;                                       ///< a Plant has no push until one is set
+  std::string link = "base_link";                             ///< body pushed
+  Eigen::Vector3d point = Eigen::Vector3d(0.02, 0.0, 0.06);   ///< in that link's frame [m]
+  Eigen::Vector3d force_W = Eigen::Vector3d(25.0, 0.0, 0.0);  ///< rectangular amplitude [N]
+  double start = 0.0;                                         ///< [s] (simulation time)
+  double duration = 0.008;                                    ///< [s]
   enum class Shape { Rectangular, HalfSine } shape = Shape::Rectangular;
-  int count = 1;                               ///< number of pulses (repeated impacts)
-  double interval = 1.0;                       ///< [s] start-to-start, when count > 1
+  int count = 1;          ///< number of pulses (repeated impacts)
+  double interval = 1.0;  ///< [s] start-to-start, when count > 1
   /// Start time of the pulse active or next at t (the last one after the series).
   double pulseStart(double t) const;
   /// Force at time t. The half-sine's peak is pi/2 times force_W, so both shapes carry the
   /// impulse force_W * duration.
   Eigen::Vector3d forceAt(double t) const;
   /// Impulse of one pulse [N s].
-  Eigen::Vector3d impulse() const { return enabled ? Eigen::Vector3d(force_W * duration) : Eigen::Vector3d::Zero(); }
+  Eigen::Vector3d impulse() const {
+    return enabled ? Eigen::Vector3d(force_W * duration) : Eigen::Vector3d::Zero();
+  }
 };
 
 /// World pose and kinematics of one link (for `bruce inspect`).
@@ -47,7 +49,7 @@ struct LinkPose {
 };
 
 class Plant {
-public:
+ public:
   Plant(const std::string& urdf_path, const PlantParams& params);
   ~Plant();
   Plant(const Plant&) = delete;
@@ -58,13 +60,13 @@ public:
   int nu() const;
   int nz() const;
   int stateSize() const { return nq() + nu() + nz(); }
-  int numJoints() const;                         ///< revolute joints (URDF tree order)
+  int numJoints() const;  ///< revolute joints (URDF tree order)
   int numActuators() const;
   const std::vector<std::string>& jointNames() const;
   const std::vector<std::string>& actuatorNames() const;
-  int jointIndex(const std::string& name) const; ///< -1 if absent
-  int jointQIndex(int joint) const;              ///< index into q of a joint
-  int jointUIndex(int joint) const;              ///< index into u of a joint
+  int jointIndex(const std::string& name) const;  ///< -1 if absent
+  int jointQIndex(int joint) const;               ///< index into q of a joint
+  int jointUIndex(int joint) const;               ///< index into u of a joint
   bool floatingBase() const;
   double totalMass() const;
   const PlantParams& params() const;
@@ -73,7 +75,7 @@ public:
   // --- State ------------------------------------------------------------------------------
   double time() const;
   void setTime(double t);
-  Eigen::VectorXd state() const;                 ///< y
+  Eigen::VectorXd state() const;  ///< y
   void setState(const Eigen::VectorXd& y);
   /// Put the robot in a pose: joint angles (numJoints, URDF order), base position and
   /// roll-pitch-yaw; velocities zero; motor angles equal to the link angles.
@@ -86,8 +88,8 @@ public:
   Eigen::VectorXd stancePose(double com_height) const;
 
   // --- Inputs (held constant until changed: zero-order hold) ------------------------------
-  void setMotorTorques(const Eigen::VectorXd& tau);   ///< numActuators [N m], saturated by limits
-  const Eigen::VectorXd& motorTorques() const;        ///< after saturation
+  void setMotorTorques(const Eigen::VectorXd& tau);  ///< numActuators [N m], saturated by limits
+  const Eigen::VectorXd& motorTorques() const;       ///< after saturation
   void setPush(const PushParams& push);
   /// Extra viscous damping on every generalised speed (N m s/rad or N s/m), zero by default.
   /// Used to settle a robot into its static equilibrium, which it does not change.
@@ -132,7 +134,7 @@ public:
   struct Impl;
   Impl& impl() { return *impl_; }
 
-private:
+ private:
   std::unique_ptr<Impl> impl_;
 };
 

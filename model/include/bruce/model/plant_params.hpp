@@ -17,47 +17,47 @@ namespace bruce::model {
 enum class JointMode { Elastic, Rigid, Held, Passive };
 
 struct JointParams {
-  std::string name;           ///< URDF joint name
+  std::string name;  ///< URDF joint name
   JointMode mode = JointMode::Passive;
   // Elastic / rigid (actuated) joints
-  double stiffness = 0;       ///< K [N m/rad] (elastic only)
-  double link_damping = 0;    ///< N [N m s/rad], viscous on the link side
-  double motor_inertia = 0;   ///< J [kg m^2], reflected to the joint (elastic only)
-  double motor_damping = 0;   ///< D [N m s/rad] (elastic only)
-  double torque_limit = 0;    ///< |tau_m| limit [N m]; 0 = unlimited
+  double stiffness = 0;      ///< K [N m/rad] (elastic only)
+  double link_damping = 0;   ///< N [N m s/rad], viscous on the link side
+  double motor_inertia = 0;  ///< J [kg m^2], reflected to the joint (elastic only)
+  double motor_damping = 0;  ///< D [N m s/rad] (elastic only)
+  double torque_limit = 0;   ///< |tau_m| limit [N m]; 0 = unlimited
   // Held joints (arms: a position servo holds a pose)
-  double hold_position = 0;   ///< [rad]
-  double hold_kp = 0;         ///< [N m/rad]
-  double hold_kd = 0;         ///< [N m s/rad]
+  double hold_position = 0;  ///< [rad]
+  double hold_kp = 0;        ///< [N m/rad]
+  double hold_kd = 0;        ///< [N m s/rad]
 };
 
 struct ContactPointParams {
-  std::string name;                                  ///< e.g. "r_toe"
-  std::string frame;                                 ///< URDF link the point is fixed to
-  Eigen::Vector3d position = Eigen::Vector3d::Zero(); ///< in that link's frame [m]
+  std::string name;                                    ///< e.g. "r_toe"
+  std::string frame;                                   ///< URDF link the point is fixed to
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< in that link's frame [m]
 };
 
 /// Compliant point contact with a z-up ground plane at height ground_height.
 ///   normal:   f_n = max(0, k d^e (1 + 1.5 c d_dot)), d = penetration [m] (Hunt-Crossley)
 ///   friction: f_t = -mu f_n v_t / sqrt(|v_t|^2 + v_s^2)  (regularised Coulomb)
 struct ContactParams {
-  double stiffness = 2.0e6;      ///< k [N/m^e]
-  double exponent = 1.5;         ///< e [-]
-  double dissipation = 2.0;      ///< c [s/m]
-  double friction = 0.8;         ///< mu [-]
-  double slip_velocity = 1e-4;   ///< v_s [m/s]
-  double ground_height = 0.0;    ///< [m]
+  double stiffness = 2.0e6;     ///< k [N/m^e]
+  double exponent = 1.5;        ///< e [-]
+  double dissipation = 2.0;     ///< c [s/m]
+  double friction = 0.8;        ///< mu [-]
+  double slip_velocity = 1e-4;  ///< v_s [m/s]
+  double ground_height = 0.0;   ///< [m]
   bool enabled = true;
   std::array<ContactPointParams, 4> points;  ///< right toe, right heel, left toe, left heel
 };
 
 struct PlantParams {
-  std::string source;            ///< file it was read from (for messages and outputs)
-  double gravity = 9.80665;      ///< [m/s^2], along -z
-  bool floating_base = true;     ///< false: the root link is welded to the world (hanging robot)
+  std::string source;         ///< file it was read from (for messages and outputs)
+  double gravity = 9.80665;   ///< [m/s^2], along -z
+  bool floating_base = true;  ///< false: the root link is welded to the world (hanging robot)
   Eigen::Vector3d fixed_base_position = Eigen::Vector3d(0, 0, 1.0);  ///< [m], fixed base only
-  std::vector<JointParams> joints;          ///< one entry per URDF revolute joint named
-  std::vector<std::string> actuators;       ///< actuated joints in controller torque order
+  std::vector<JointParams> joints;     ///< one entry per URDF revolute joint named
+  std::vector<std::string> actuators;  ///< actuated joints in controller torque order
   ContactParams contact;
 
   const JointParams* find(const std::string& joint) const;

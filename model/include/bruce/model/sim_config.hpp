@@ -12,28 +12,28 @@
 namespace bruce::model {
 
 struct ControllerConfig {
-  std::string type = "pd";      ///< pd | cic | qp | none (cic and qp use their documented defaults)
-  double kp = 60.0;             ///< pd: [N m/rad]
-  double kd = 0.6;              ///< pd: [N m s/rad]
+  std::string type = "pd";  ///< pd | cic | qp | none (cic and qp use their documented defaults)
+  double kp = 60.0;         ///< pd: [N m/rad]
+  double kd = 0.6;          ///< pd: [N m s/rad]
 };
 
 struct SimConfig {
-  std::string source;                       ///< the file read ("" for defaults)
+  std::string source;  ///< the file read ("" for defaults)
   std::string urdf = "data/bruce/bruce.urdf";
   std::string plant = "data/bruce/plant.yaml";
-  bool rigid = false;                       ///< make every elastic joint rigid
+  bool rigid = false;  ///< make every elastic joint rigid
   // Initial stance
-  double com_height = 0.365;                ///< [m] above the soles (FACTS: manufacturer's)
-  std::map<std::string, double> joint_positions;  ///< overrides of the stance [rad]
+  double com_height = 0.365;                           ///< [m] above the soles (FACTS: manufacturer's)
+  std::map<std::string, double> joint_positions;       ///< overrides of the stance [rad]
   Eigen::Vector3d base_rpy = Eigen::Vector3d::Zero();  ///< [rad]
   // Run
-  double duration = 4.0;                    ///< [s]
-  double settle = 1.0;                      ///< [s] settling, with settle_damping, before the run
-  double settle_damping = 2.0;              ///< [N m s/rad, N s/m] on every speed while settling
-  double control_dt = 1e-3;                 ///< [s]
+  double duration = 4.0;        ///< [s]
+  double settle = 1.0;          ///< [s] settling, with settle_damping, before the run
+  double settle_damping = 2.0;  ///< [N m s/rad, N s/m] on every speed while settling
+  double control_dt = 1e-3;     ///< [s]
   IntegratorOptions integrator;
   ControllerConfig controller;
-  PushParams push = defaultPush();          ///< start is relative to the end of settle
+  PushParams push = defaultPush();  ///< start is relative to the end of settle
   /// The paper's push: 25 N along +x for 8 ms (0.2 N s) on the torso, 0.5 s after settling.
   static PushParams defaultPush() {
     PushParams p;
@@ -41,8 +41,8 @@ struct SimConfig {
     p.start = 0.5;
     return p;
   }
-  int decimate = 1;                         ///< write every n-th tick to the CSV
-  unsigned long seed = 0;                   ///< recorded in outputs (no randomness yet)
+  int decimate = 1;        ///< write every n-th tick to the CSV
+  unsigned long seed = 0;  ///< recorded in outputs (no randomness yet)
 };
 
 /// Parse and validate; throws bruce::InputError naming the file and key.

@@ -34,16 +34,16 @@ IntegratorType integratorFromString(const std::string& s);  // throws std::inval
 
 struct IntegratorOptions {
   IntegratorType type = IntegratorType::Cvode;
-  double rtol = 1e-4;            ///< relative tolerance (Simbody: setAccuracy)
-  double atol = 0.0;             ///< CVODE absolute tolerance on positions [m, rad]; velocities
-                                 ///< get 100x (Plant::absTolScale). 0 = rtol / 100.
-  bool analytic_jacobian = true; ///< CVODE: Plant::approximateJacobian instead of differences
-  double max_step = 0.0;         ///< [s]; 0 = unlimited
-  int jacobian_every = 0;        ///< CVODE: max steps between Jacobians (0 = default)
-  bool eigen_lu = true;          ///< CVODE: Newton systems by Eigen LU (false: SUNDIALS dense)
-  bool schur = true;             ///< CVODE + Eigen LU + analytic Jacobian: eliminate q and theta
+  double rtol = 1e-4;             ///< relative tolerance (Simbody: setAccuracy)
+  double atol = 0.0;              ///< CVODE absolute tolerance on positions [m, rad]; velocities
+                                  ///< get 100x (Plant::absTolScale). 0 = rtol / 100.
+  bool analytic_jacobian = true;  ///< CVODE: Plant::approximateJacobian instead of differences
+  double max_step = 0.0;          ///< [s]; 0 = unlimited
+  int jacobian_every = 0;         ///< CVODE: max steps between Jacobians (0 = default)
+  bool eigen_lu = true;           ///< CVODE: Newton systems by Eigen LU (false: SUNDIALS dense)
+  bool schur = true;              ///< CVODE + Eigen LU + analytic Jacobian: eliminate q and theta
   TickRestart tick_restart = TickRestart::Auto;
-  int lsetup_every = 0;          ///< CVODE: max steps between Newton-matrix setups (0 = 20)
+  int lsetup_every = 0;  ///< CVODE: max steps between Newton-matrix setups (0 = 20)
   /// CVODE: relative change of gamma = h * beta that forces a new Newton matrix. CVODE's default
   /// 0.3 refactorises ~5 times per tick at rtol 1e-6 here; 1.0 costs a few more Newton
   /// convergence failures and saves ~10 % (BENCHMARKS.md). 0 = CVODE's default.
@@ -52,16 +52,16 @@ struct IntegratorOptions {
 
 struct SimulationCounters {
   long ticks = 0;
-  long steps = 0;                ///< accepted integrator steps
-  long rhs_evals = 0;            ///< right-hand-side evaluations (Simbody: realizations)
-  long rhs_evals_jacobian = 0;   ///< RHS calls spent on difference-quotient Jacobians
+  long steps = 0;               ///< accepted integrator steps
+  long rhs_evals = 0;           ///< right-hand-side evaluations (Simbody: realizations)
+  long rhs_evals_jacobian = 0;  ///< RHS calls spent on difference-quotient Jacobians
   long jacobian_evals = 0;
-  long linear_setups = 0;        ///< Newton-matrix factorisations
+  long linear_setups = 0;  ///< Newton-matrix factorisations
   long newton_iterations = 0;
   long newton_failures = 0;
   long error_test_failures = 0;
   long reinits = 0;
-  long saturated_ticks = 0;      ///< ticks where a motor torque hit its limit
+  long saturated_ticks = 0;  ///< ticks where a motor torque hit its limit
 
   /// Calls f(name, value) for every counter (one place for reports and arithmetic).
   template <class F>
@@ -102,7 +102,7 @@ struct Snapshot {
 };
 
 class Simulation {
-public:
+ public:
   Simulation(Plant& plant, const IntegratorOptions& options, double control_dt = 1e-3);
   ~Simulation();
   Simulation(const Simulation&) = delete;
@@ -127,7 +127,7 @@ public:
   double time() const;
   double controlDt() const;
   long tick() const;
-  const Observation& observation() const;   ///< at the current time
+  const Observation& observation() const;  ///< at the current time
   const Eigen::VectorXd& lastTorques() const;
   SimulationCounters counters() const;
   const IntegratorOptions& options() const;
@@ -136,14 +136,14 @@ public:
   Snapshot snapshot();
   void restore(const Snapshot& s);
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
 /// Integration failed (CVODE flag or Simbody exception), with the time it happened.
 class SimulationError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 

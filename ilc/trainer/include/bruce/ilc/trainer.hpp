@@ -45,37 +45,37 @@ constexpr int kMaxLead = 100;
 
 struct TrainerOptions {
   std::string error = "dcm";  ///< reference | tracking | regulation | dcm
-  double k_dcm = 1.5;              ///< error "dcm": DCM convergence gain
-  int lead = -1;                   ///< relative degree used by the law; -1: auto (see above)
-  int iterations = 20;             ///< learning trials after the first (u = 0) one
-  double settle = 8.0;             ///< [s] under the joint PD
-  double warmup = 1.0;             ///< [s] of CF-CIC before the snapshot
-  double pre_push = 0.05;          ///< [s] snapshot to push
-  double window = 1.5;             ///< [s] learning window from the push
-  double tail = 1.0;               ///< [s] recorded after the window (metrics only)
+  double k_dcm = 1.5;         ///< error "dcm": DCM convergence gain
+  int lead = -1;              ///< relative degree used by the law; -1: auto (see above)
+  int iterations = 20;        ///< learning trials after the first (u = 0) one
+  double settle = 8.0;        ///< [s] under the joint PD
+  double warmup = 1.0;        ///< [s] of CF-CIC before the snapshot
+  double pre_push = 0.05;     ///< [s] snapshot to push
+  double window = 1.5;        ///< [s] learning window from the push
+  double tail = 1.0;          ///< [s] recorded after the window (metrics only)
   /// Gains: if P and D are empty they are derived from the estimated P_1 (x, y inputs):
   /// L_0 = gamma pinv(P_1,xy), P_l = (1 - d_fraction) L_0, D_l = d_fraction L_0 (z row zero),
   /// so that rho(I - L_0 P_1) = 1 - gamma on the estimate.
-  Eigen::MatrixXd P, D;            ///< 3 x 2 each when given
+  Eigen::MatrixXd P, D;  ///< 3 x 2 each when given
   /// "pd": the PD-type law (18). "gradient": u_xy += (gamma / sigma_max(P)^2) P^T e_l with P the
   /// estimated lifted plant (Markov blocks truncated at markov_length): non-causal in time,
   /// monotonic on the estimate for 0 < gamma < 2 whatever the sign structure of the response.
   std::string law = "pd";
   double gamma = 0.05;
   double d_fraction = 0.3;
-  int q_order = 2;                 ///< 0: no Q-filter
-  double q_cutoff = 10.0;          ///< [Hz]
-  double tol = 1e-3;               ///< convergence: | |e_j| - |e_j-1| | / |e_j-1| < tol
-  double divergence = 3.0;         ///< stop if |e_j| > divergence |e_0|
-  double delta = 1.0;              ///< [N] perturbation for the Markov estimate
-  int markov_length = 300;         ///< Markov blocks estimated (and lifted-analysis horizon)
-  int perturb_at = 0;              ///< window sample of the perturbation (0: at the push)
-  bool estimate = true;            ///< run the perturbation trials (needed for derived gains)
+  int q_order = 2;          ///< 0: no Q-filter
+  double q_cutoff = 10.0;   ///< [Hz]
+  double tol = 1e-3;        ///< convergence: | |e_j| - |e_j-1| | / |e_j-1| < tol
+  double divergence = 3.0;  ///< stop if |e_j| > divergence |e_0|
+  double delta = 1.0;       ///< [N] perturbation for the Markov estimate
+  int markov_length = 300;  ///< Markov blocks estimated (and lifted-analysis horizon)
+  int perturb_at = 0;       ///< window sample of the perturbation (0: at the push)
+  bool estimate = true;     ///< run the perturbation trials (needed for derived gains)
 };
 
 /// One trial's record.
 struct TrialRecord {
-  std::vector<double> t, com_e, zmp_e_x, com_z;   ///< whole trial (snapshot to end)
+  std::vector<double> t, com_e, zmp_e_x, com_z;  ///< whole trial (snapshot to end)
   Eigen::MatrixXd e;         ///< e_l(k) = e(k + lead) over the window [m], rows = samples, cols x, y
   Eigen::MatrixXd e_raw;     ///< e(k) over the window + kMaxLead samples [m]
   Eigen::MatrixXd zmp_meas;  ///< measured ZMP over the window [m]
@@ -87,40 +87,40 @@ struct TrialRecord {
 
 struct IterationRow {
   int j = 0;
-  double e_norm = 0, e_rms = 0, e_peak = 0;   ///< of e_l over the window [m]
-  double ratio = 0;                           ///< |e_j| / |e_j-1| (0 for j = 0)
+  double e_norm = 0, e_rms = 0, e_peak = 0;                  ///< of e_l over the window [m]
+  double ratio = 0;                                          ///< |e_j| / |e_j-1| (0 for j = 0)
   double com_peak = 0, e_ss = 0, settling = 0, zmp_rms = 0;  ///< push-recovery metrics [m, s]
-  double u_peak = 0;                          ///< max |u_j| [N]
+  double u_peak = 0;                                         ///< max |u_j| [N]
   bool fell = false;
   double wall = 0;
 };
 
 struct TrainResult {
   std::vector<IterationRow> rows;
-  int best = 0;                    ///< iteration with the smallest |e|_2
+  int best = 0;  ///< iteration with the smallest |e|_2
   bool converged = false, diverged = false;
   std::string stop_reason;
   PdLaw law;
   std::string law_type = "pd";
-  double gradient_step = 0;        ///< gamma / sigma_max(P)^2 [N/m / (m/N)] (law "gradient")
+  double gradient_step = 0;  ///< gamma / sigma_max(P)^2 [N/m / (m/N)] (law "gradient")
   QFilter q;
   int lead = 0;
   double dt = 1e-3;
-  double t_push_rel = 0;           ///< push time relative to the snapshot [s]
-  std::vector<Eigen::MatrixXd> markov;       ///< P = -de/du (e = y_d - P u - d), from P_1 (lead)
-  std::vector<Eigen::MatrixXd> markov_zmp;   ///< measured ZMP, from the perturbed sample
-  std::vector<Eigen::MatrixXd> markov_zmp_d; ///< desired ZMP, from the perturbed sample
-  Analysis predicted;              ///< rho, sigma_max of Q (I - L P) from the estimate
-  Eigen::MatrixXd u_best;          ///< the compensation applied in the best trial [N] (N x 3)
+  double t_push_rel = 0;                      ///< push time relative to the snapshot [s]
+  std::vector<Eigen::MatrixXd> markov;        ///< P = -de/du (e = y_d - P u - d), from P_1 (lead)
+  std::vector<Eigen::MatrixXd> markov_zmp;    ///< measured ZMP, from the perturbed sample
+  std::vector<Eigen::MatrixXd> markov_zmp_d;  ///< desired ZMP, from the perturbed sample
+  Analysis predicted;                         ///< rho, sigma_max of Q (I - L P) from the estimate
+  Eigen::MatrixXd u_best;                     ///< the compensation applied in the best trial [N] (N x 3)
   TrialRecord first, last, best_trial;
   double wall_estimation = 0, wall_learning = 0, wall_analysis = 0;
-  double improvement = 0;          ///< (peak_1 - peak_best) / (peak_1 - e_ss_1), best by |e|_2
-  int best_com = 0;                ///< iteration with the smallest CoM peak (not fallen)
-  double improvement_com = 0;      ///< the same with peak_best of best_com
+  double improvement = 0;      ///< (peak_1 - peak_best) / (peak_1 - e_ss_1), best by |e|_2
+  int best_com = 0;            ///< iteration with the smallest CoM peak (not fallen)
+  double improvement_com = 0;  ///< the same with peak_best of best_com
 };
 
 class Trainer {
-public:
+ public:
   Trainer(const model::SimConfig& cfg, const TrainerOptions& opt);
   ~Trainer();
   /// Progress callback (one call per iteration row, and for the estimation stage).
@@ -131,7 +131,7 @@ public:
   int windowSamples() const { return N_; }
   int lead() const { return lead_; }
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   model::SimConfig cfg_;

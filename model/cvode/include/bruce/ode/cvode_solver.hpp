@@ -30,7 +30,7 @@ namespace bruce::ode {
 
 /// The right-hand side (and optionally the Jacobian) of y' = f(t, y).
 class BRUCE_ODE_API OdeSystem {
-public:
+ public:
   virtual ~OdeSystem() = default;
   /// Number of states.
   virtual int size() const = 0;
@@ -40,9 +40,7 @@ public:
   /// Whether jacobian() is implemented; if not, CVODE uses difference quotients.
   virtual bool hasJacobian() const { return false; }
   /// df/dy at (t, y) into J, column-major n x n; fy = f(t, y) is supplied. Return as rhs().
-  virtual int jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/, double* /*J*/) {
-    return -1;
-  }
+  virtual int jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/, double* /*J*/) { return -1; }
   /// Per-state scale of the absolute tolerance (atol_i = atol * scale_i). Default 1.
   virtual double absTolScale(int /*i*/) const { return 1.0; }
   /// States P whose derivatives do not depend on P itself in the Jacobian this system supplies
@@ -54,16 +52,16 @@ public:
 
 /// CVODE settings; every field has its default here.
 struct BRUCE_ODE_API CvodeOptions {
-  double rtol = 1e-4;          ///< relative tolerance
-  double atol = 1e-6;          ///< absolute tolerance (scaled per state by OdeSystem::absTolScale)
-  int max_order = 5;           ///< maximum BDF order (1..5)
-  double max_step = 0.0;       ///< maximum step [s]; 0 = unlimited
-  long max_num_steps = 500000; ///< maximum internal steps per advance() call
-  bool use_system_jacobian = true;  ///< use OdeSystem::jacobian() when available
-  int jacobian_every = 0;      ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
-  int lsetup_every = 0;        ///< max steps between linear-solver setups; 0 = CVODE default (20)
-  bool eigen_lu = true;        ///< Newton systems by Eigen's blocked LU (false: SUNDIALS dense LU)
-  bool schur = true;           ///< with eigen_lu: eliminate OdeSystem::eliminableStates() first
+  double rtol = 1e-4;                 ///< relative tolerance
+  double atol = 1e-6;                 ///< absolute tolerance (scaled per state by OdeSystem::absTolScale)
+  int max_order = 5;                  ///< maximum BDF order (1..5)
+  double max_step = 0.0;              ///< maximum step [s]; 0 = unlimited
+  long max_num_steps = 500000;        ///< maximum internal steps per advance() call
+  bool use_system_jacobian = true;    ///< use OdeSystem::jacobian() when available
+  int jacobian_every = 0;             ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
+  int lsetup_every = 0;               ///< max steps between linear-solver setups; 0 = CVODE default (20)
+  bool eigen_lu = true;               ///< Newton systems by Eigen's blocked LU (false: SUNDIALS dense LU)
+  bool schur = true;                  ///< with eigen_lu: eliminate OdeSystem::eliminableStates() first
   double delta_gamma_max_lsetup = 0;  ///< gamma change forcing a setup; 0 = CVODE default (0.3)
 };
 
@@ -75,11 +73,11 @@ struct BRUCE_ODE_API CvodeCounters {
   long jacobian_evals = 0;
   long linear_setups = 0;
   long newton_iterations = 0;
-  long newton_failures = 0;     ///< nonlinear convergence failures
+  long newton_failures = 0;  ///< nonlinear convergence failures
   long error_test_failures = 0;
   long reinits = 0;
-  long schur_setups = 0;        ///< setups that used the Schur complement
-  long restarts = 0;            ///< restartAt() calls that kept the counters
+  long schur_setups = 0;  ///< setups that used the Schur complement
+  long restarts = 0;      ///< restartAt() calls that kept the counters
   int last_order = 0;
   double last_step = 0.0;
   /// Adds the event counts of o (steps ... restarts); last_order and last_step are o's.
@@ -102,7 +100,7 @@ struct BRUCE_ODE_API CvodeCounters {
 };
 
 class BRUCE_ODE_API CvodeSolver {
-public:
+ public:
   CvodeSolver(OdeSystem& system, const CvodeOptions& options);
   ~CvodeSolver();
   CvodeSolver(const CvodeSolver&) = delete;
@@ -125,7 +123,7 @@ public:
   /// (the one limiting the step size), or -1.
   int dominantErrorComponent() const;
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
