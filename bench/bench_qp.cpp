@@ -1,6 +1,7 @@
 // Wall time of one QP control step (bruce::control::QpBalance::compute) on the standing robot,
 // pushed with the paper's 0.2 N s: median, p90 and max over every tick of a 3 s run, for each
-// ALGLIB minqp algorithm. Usage: bench_qp [--config FILE] [--seconds S]
+// solver: the preallocated Goldfarb-Idnani (the default) and each ALGLIB minqp algorithm. Usage: bench_qp
+// [--config FILE] [--seconds S]
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/model/sim_config.hpp"
 
@@ -45,13 +46,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--seconds"))
       seconds = std::atof(argv[i + 1]);
   }
-  const bruce::control::QpAlgorithm algos[] = {bruce::control::QpAlgorithm::DenseIpm,
-                                               bruce::control::QpAlgorithm::DenseAul,
-                                               bruce::control::QpAlgorithm::Bleic};
-  const char* names[] = {"DENSE-IPM", "DENSE-AUL", "BLEIC"};
+  const bruce::control::QpAlgorithm algos[] = {
+      bruce::control::QpAlgorithm::GoldfarbIdnani, bruce::control::QpAlgorithm::DenseIpm,
+      bruce::control::QpAlgorithm::DenseAul, bruce::control::QpAlgorithm::Bleic};
+  const char* names[] = {"G-I", "DENSE-IPM", "DENSE-AUL", "BLEIC"};
   std::printf("%-10s %8s %10s %10s %10s %10s %10s %8s %6s\n", "algorithm", "ticks", "median_us", "p90_us",
               "p99_us", "max_us", "iters/tick", "failed", "fell");
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < 4; ++a) {
     try {
       bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
       auto plant = bruce::model::makePlant(cfg);
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
     }
   }
   // Motor-side damping of the spring rate, -d_m (theta_dot - q_dot): RMS spring rate over the
-  // second after the push, peak horizontal CoM error, and whether it fell (BLEIC).
+  // second after the push, peak horizontal CoM error, and whether it fell (default solver).
   std::printf("\n%-8s %14s %12s %6s %10s\n", "d_m", "rms_rate_rad/s", "peak_mm", "fell", "saturated");
   for (const double dm : {0.0, 0.05, 0.1, 0.2, 0.3, 0.6, 1.0}) {
     try {

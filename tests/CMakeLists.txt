@@ -45,3 +45,6 @@ add_test(NAME control_builds_without_simbody
     -I${CMAKE_BINARY_DIR}/generated -isystem /usr/include/eigen3
     ${BRUCE_CONTROL_SYNTAX_SOURCES})
 set_tests_properties(control_builds_without_simbody PROPERTIES LABELS unit)
+
+# The dense QP test compares against ALGLIB's minqp directly.
+target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIB})

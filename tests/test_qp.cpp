@@ -193,34 +193,41 @@ TEST(Qp, ControlStepTime) {
   ASSERT_GT(us.size(), 1000u);
   std::sort(us.begin(), us.end());
   std::printf("QP control step (%s): median %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us over %zu ticks\n",
-              "BLEIC", us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(),
-              us.size());
+              "Goldfarb-Idnani", us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100],
+              us.back(), us.size());
   EXPECT_LT(us[us.size() / 2], 2000.0);
   EXPECT_FALSE(s.qp.info().stopped);
 }
 
 TEST(Qp, AlgorithmsAgreeOnTheSameProblem) {
-  // DENSE-IPM (tight) as the reference solution; the active-set BLEIC (the default) and DENSE-AUL
-  // must give the same torques on the observations of a pushed run (the torques are what reaches
-  // the robot), with the manufacturer's limits and with limits that bind (mu 0.03, fz <= 12 N).
+  // DENSE-IPM (tight) as the reference solution; Goldfarb-Idnani (the default), ALGLIB's active-set
+  // BLEIC and DENSE-AUL must give the same torques on the observations of a pushed run (the torques
+  // are what reaches the robot), with the manufacturer's limits and with limits that bind (mu 0.03,
+  // fz <= 12 N), within 1e-3 of the torque scale (the IPM's own accuracy: the three active-set
+  // solutions sit 1e-4 N m from it and on top of each other). Goldfarb-Idnani returns the exact
+  // minimiser, so its objective on the assembled problem is never above BLEIC's (feasible to
+  // 1e-13) by more than rounding.
   using bruce::control::QpAlgorithm;
   for (const bool tight_limits : {false, true}) {
     QpStanding s(true);
-    bruce::control::QpBalanceOptions ref_opt, b_opt, a_opt;
+    bruce::control::QpBalanceOptions ref_opt, b_opt, a_opt, gi_opt;
     ref_opt.algorithm = QpAlgorithm::DenseIpm;
     ref_opt.eps = 1e-10;
     b_opt.algorithm = QpAlgorithm::Bleic;
     a_opt.algorithm = QpAlgorithm::DenseAul;
     if (tight_limits)
-      for (auto* p : {&ref_opt, &b_opt, &a_opt}) {
+      for (auto* p : {&ref_opt, &b_opt, &a_opt, &gi_opt}) {
         p->mu = 0.03;
         p->fz_max = 12.0;
       }
-    bruce::control::QpBalance ref(ref_opt), bleic(b_opt), aul(a_opt);
+    bruce::control::QpBalance ref(ref_opt), bleic(b_opt), aul(a_opt), gi(gi_opt);
     const int na = static_cast<int>(s.sim->observation().actuator_u.size());
-    Eigen::VectorXd t_ref(na), t_b(na), t_a(na);
+    Eigen::VectorXd t_ref(na), t_b(na), t_a(na), t_g(na);
     bool first = true;
-    double worst_b = 0, worst_a = 0, worst_bres = 0, worst_ares = 0, tau_scale = 0;
+    double worst_b = 0, worst_a = 0, worst_g = 0, worst_bres = 0, worst_ares = 0, worst_gres = 0,
+           tau_scale = 0;
+    int gi_iters = 0;
+    double worst_gb = 0;
     s.sim->runUntil(s.plant->push().start + 0.5, [&](const bruce::Observation&, const Eigen::VectorXd&) {
       if (s.sim->tick() % 10) return;
       bruce::Observation o = s.plant->makeObservation();
@@ -229,12 +236,27 @@ TEST(Qp, AlgorithmsAgreeOnTheSameProblem) {
         ref.reset(o);
         bleic.reset(o);
         aul.reset(o);
+        gi.reset(o);
         first = false;
       }
       ref.compute(o, t_ref);
       bleic.compute(o, t_b);
       aul.compute(o, t_a);
-      ASSERT_TRUE(ref.info().solved && bleic.info().solved && aul.info().solved);
+      gi.compute(o, t_g);
+      ASSERT_TRUE(ref.info().solved && bleic.info().solved && aul.info().solved && gi.info().solved);
+      worst_g = std::max(worst_g, (t_g - t_ref).cwiseAbs().maxCoeff());
+      worst_gres = std::max(worst_gres, gi.info().base_residual);
+      gi_iters = std::max(gi_iters, gi.info().iterations);
+      {
+        const Eigen::MatrixXd& H = gi.hessian();
+        const Eigen::VectorXd& g = gi.gradient();
+        const auto f = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(H * x) + g.dot(x); };
+        const double fg = f(gi.solution()), fb = f(bleic.solution());
+        EXPECT_LE(fg, fb + 1e-9 * (1.0 + std::abs(fb)));
+        worst_gb = std::max(worst_gb, (t_g - t_b).cwiseAbs().maxCoeff());
+      }
+      EXPECT_LT(gi.info().friction_violation, 1e-9);
+      EXPECT_LT(gi.info().bound_violation, 1e-9);
       tau_scale = std::max(tau_scale, t_ref.cwiseAbs().maxCoeff());
       worst_b = std::max(worst_b, (t_b - t_ref).cwiseAbs().maxCoeff());
       worst_a = std::max(worst_a, (t_a - t_ref).cwiseAbs().maxCoeff());
@@ -243,8 +265,12 @@ TEST(Qp, AlgorithmsAgreeOnTheSameProblem) {
     });
     std::printf(
         "%s limits, vs DENSE-IPM(1e-10), max |tau| %.3f N m: BLEIC |dtau| %.2e N m, base res %.2e N; "
-        "DENSE-AUL |dtau| %.2e N m, base res %.2e N\n",
-        tight_limits ? "binding" : "nominal", tau_scale, worst_b, worst_bres, worst_a, worst_ares);
+        "DENSE-AUL |dtau| %.2e N m, base res %.2e N; Goldfarb-Idnani |dtau| %.2e N m, base res %.2e N, "
+        "max %d active-set changes; |tau_GI - tau_BLEIC| %.2e N m\n",
+        tight_limits ? "binding" : "nominal", tau_scale, worst_b, worst_bres, worst_a, worst_ares, worst_g,
+        worst_gres, gi_iters, worst_gb);
+    EXPECT_LT(worst_g, 1e-3 * tau_scale);
+    EXPECT_LT(worst_gres, 1e-9);
     EXPECT_LT(worst_b, 1e-3 * tau_scale);
     EXPECT_LT(worst_a, 1e-3 * tau_scale);
   }

@@ -1,6 +1,7 @@
 // Heap allocations inside one QP control step (the hardware-grade rule for control/: none).
-// The Eigen assembly is allocation-free; so is ALGLIB's BLEIC (the default); DENSE-IPM and
-// DENSE-AUL are not, measured and documented here and in docs/qp.md.
+// The Eigen assembly and the default solver (Goldfarb-Idnani, control/dense_qp.hpp) are
+// allocation-free; ALGLIB's minqp is not (every algorithm allocates inside minqpoptimize()),
+// measured and documented here and in docs/qp.md.
 #include "alloc_counter.hpp"
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/model/sim_config.hpp"
@@ -94,7 +95,7 @@ TEST(QpAlloc, AlglibMinqpoptimizeAllocatesEveryStep) {
   const bruce::control::QpAlgorithm algos[] = {bruce::control::QpAlgorithm::Bleic,
                                                bruce::control::QpAlgorithm::DenseIpm,
                                                bruce::control::QpAlgorithm::DenseAul};
-  const char* names[] = {"BLEIC (default)", "DENSE-IPM", "DENSE-AUL"};
+  const char* names[] = {"BLEIC", "DENSE-IPM", "DENSE-AUL"};
   for (int i = 0; i < 3; ++i) {
     bruce::control::QpBalanceOptions opt;
     opt.algorithm = algos[i];
@@ -109,12 +110,15 @@ TEST(QpAlloc, AlglibMinqpoptimizeAllocatesEveryStep) {
   }
 }
 
-// The hardware-grade rule itself. Disabled (gtest reports it as a disabled test on every run)
-// until the QP is solved without heap allocation: docs/qp.md proposes the preallocated dense
-// active-set solver that would make it pass.
-TEST(QpAlloc, DISABLED_ComputeAllocatesNothing) {
+// The hardware-grade rule itself, with the default solver: no allocation in any compute() of a
+// pushed run (the active set changes through the push), and every solve succeeds.
+TEST(QpAlloc, ComputeAllocatesNothing) {
   if (!bruce::test::kCountingAllocations) GTEST_SKIP() << "allocation counting is off under ASan";
   bruce::control::QpBalance qp;
+  ASSERT_EQ(qp.options().algorithm, bruce::control::QpAlgorithm::GoldfarbIdnani);
   const Counted c = pushedRun(qp);
+  EXPECT_GT(c.calls, 1000);
   EXPECT_EQ(c.allocs, 0);
+  EXPECT_EQ(qp.info().failures, 0);
+  EXPECT_FALSE(qp.info().stopped);
 }

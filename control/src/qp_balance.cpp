@@ -1,6 +1,9 @@
 // Whole-body QP balance (the manufacturer's baseline): problem assembly in Eigen (preallocated),
-// solve with ALGLIB minqp. See qp_balance.hpp and docs/qp.md.
+// solve with the preallocated Goldfarb-Idnani solver (default) or ALGLIB minqp. See
+// qp_balance.hpp and docs/qp.md.
 #include "bruce/control/qp_balance.hpp"
+
+#include "bruce/control/dense_qp.hpp"
 
 #include <libalglib/optimization.h>
 
@@ -41,6 +44,10 @@ struct QpBalance::Impl {
   Eigen::VectorXd tau_prev;                                                  // last good motor torques (nl)
   Eigen::Matrix<double, 6, 1> h = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Vector3d com_ref = Eigen::Vector3d::Zero();
+  // Goldfarb-Idnani: E x = e (base rows, fixed variables), G x >= h (pyramid, finite bounds)
+  DenseQp gi;
+  Eigen::MatrixXd E, G;
+  Eigen::VectorXd e, hv;
   // ALGLIB
   alglib::minqpstate state;
   alglib::minqpreport rep;
@@ -90,6 +97,11 @@ void QpBalance::reset(const Observation& first) {
   I.tau_prev = Eigen::VectorXd::Zero(I.nl);
   for (int k = 0; k < kNumContacts; ++k) I.x[I.nv + 3 * k + 2] = first.mass * kGravity / kNumContacts;
 
+  I.gi.reserve(I.nx, Impl::kNeq + I.nx, Impl::kNfric + 2 * I.nx);
+  I.E.setZero(Impl::kNeq + I.nx, I.nx);
+  I.e.setZero(Impl::kNeq + I.nx);
+  I.G.setZero(Impl::kNfric + 2 * I.nx, I.nx);
+  I.hv.setZero(Impl::kNfric + 2 * I.nx);
   I.a_H.setlength(I.nx, I.nx);
   I.a_C.setlength(Impl::kNcon, I.nx + 1);
   I.a_g.setlength(I.nx);
@@ -110,6 +122,7 @@ void QpBalance::reset(const Observation& first) {
       alglib::minqpsetalgodenseaul(I.state, opt_.eps, 1e4, 10);
       break;
     case QpAlgorithm::Bleic:
+    case QpAlgorithm::GoldfarbIdnani:  // the ALGLIB state is set up but unused
       alglib::minqpsetalgobleic(I.state, 0.0, 0.0, opt_.eps, 0);
       break;
   }
@@ -288,7 +301,47 @@ void QpBalance::compute(const Observation& o, Eigen::Ref<Eigen::VectorXd> tau) n
 
   // Solve -----------------------------------------------------------------------------------
   bool ok = I.H.allFinite() && I.g.allFinite() && I.C.allFinite();
-  if (ok) {
+  if (ok && opt_.algorithm == QpAlgorithm::GoldfarbIdnani) {
+    // E x = e: the base rows, then variables fixed by equal bounds (forces off stance).
+    // G x >= h: the pyramid rows of stance points (-C x >= -rhs), then every finite bound.
+    int me = 0, mi = 0;
+    for (int r = 0; r < Impl::kNeq; ++r, ++me) {
+      I.E.row(me) = I.C.row(r).head(nx);
+      I.e[me] = I.C(r, nx);
+    }
+    for (int i = 0; i < nx; ++i)
+      if (I.lo[i] == I.hi[i]) {
+        I.E.row(me).setZero();
+        I.E(me, i) = 1.0;
+        I.e[me++] = I.lo[i];
+      }
+    for (int k = 0; k < kNumContacts; ++k) {
+      if (!info.stance[static_cast<std::size_t>(k)]) continue;
+      for (int r = Impl::kNeq + 4 * k; r < Impl::kNeq + 4 * k + 4; ++r, ++mi) {
+        I.G.row(mi) = -I.C.row(r).head(nx);
+        I.hv[mi] = -I.C(r, nx);
+      }
+    }
+    for (int i = 0; i < nx; ++i) {
+      if (I.lo[i] == I.hi[i]) continue;
+      if (std::isfinite(I.lo[i])) {
+        I.G.row(mi).setZero();
+        I.G(mi, i) = 1.0;
+        I.hv[mi++] = I.lo[i];
+      }
+      if (std::isfinite(I.hi[i])) {
+        I.G.row(mi).setZero();
+        I.G(mi, i) = -1.0;
+        I.hv[mi++] = -I.hi[i];
+      }
+    }
+    const DenseQpStatus st =
+        I.gi.solve(I.H, I.g, I.E.topRows(me), I.e.head(me), I.G.topRows(mi), I.hv.head(mi));
+    info.termination = static_cast<int>(st);
+    info.iterations = I.gi.iterations();
+    ok = st == DenseQpStatus::Solved;
+    if (ok) I.x = I.gi.x();
+  } else if (ok) {
     try {
       for (int i = 0; i < nx; ++i) {
         for (int j = 0; j < nx; ++j) I.a_H(i, j) = I.H(i, j);

@@ -19,12 +19,13 @@
 // Torques: tau_j = M_j,x u_dot + bias_j - sum_k J_k,j^T F_k for the leg joints, sent to the motors
 // with a motor-side damping of the spring rate, - d_m (theta_dot - q_dot) (docs/qp.md).
 //
-// Solved with ALGLIB's minqp (BLEIC active set by default, warm-started from the previous
-// solution; DENSE-IPM and DENSE-AUL selectable). ALGLIB stays behind a pimpl and its exceptions
-// are caught inside compute() (a failed solve holds the previous torques). The assembly is
-// allocation-free, but ALGLIB's minqpoptimize() allocates on every call (31 times per step for
-// BLEIC, measured in tests/test_qp_alloc.cpp and docs/qp.md): this controller does not yet meet
-// the hardware rule; docs/qp.md proposes the preallocated solver that would.
+// Solved by default with the Goldfarb-Idnani dual active-set method of control/dense_qp.hpp
+// (preallocated at reset(); compute() allocates nothing, tests/test_qp_alloc.cpp). ALGLIB's minqp
+// (BLEIC active set warm-started from the previous solution, DENSE-IPM, DENSE-AUL) stays
+// selectable as the reference: its minqpoptimize() allocates on every call (31 times per step for
+// BLEIC, measured), and tests/test_qp.cpp checks that both give the same torques. ALGLIB stays
+// behind a pimpl and its exceptions are caught inside compute(); a failed solve of either holds the
+// previous torques.
 //
 // Example:
 //   bruce::control::QpBalance qp;      // the manufacturer's gains
@@ -37,7 +38,10 @@
 
 namespace bruce::control {
 
-enum class QpAlgorithm { DenseIpm, DenseAul, Bleic };
+/// GoldfarbIdnani: control/dense_qp.hpp, preallocated, allocation-free (the default, the
+/// control loop's solver). The ALGLIB ones (Debian's libalglib) are the reference it is tested
+/// against; they allocate inside every solve.
+enum class QpAlgorithm { GoldfarbIdnani, DenseIpm, DenseAul, Bleic };
 
 struct QpBalanceOptions {
   // Tasks (FACTS.md, the manufacturer's values) -------------------------------------------
@@ -69,17 +73,18 @@ struct QpBalanceOptions {
   double safety_no_stance = 0.5;             ///< [s]
   double safety_kd = 0.5;                    ///< damping on motor rates when stopped [N m s/rad]
   // Solver ------------------------------------------------------------------------------------
-  QpAlgorithm algorithm = QpAlgorithm::Bleic;
+  QpAlgorithm algorithm = QpAlgorithm::GoldfarbIdnani;
   double eps = 1e-6;          ///< ALGLIB stopping tolerance (scaled units)
   double force_scale = 10.0;  ///< variable scale of the forces for ALGLIB [N]
-  bool warm_start = true;     ///< start from the previous solution
+  bool warm_start = true;     ///< ALGLIB: start from the previous solution (Goldfarb-Idnani, a dual
+                              ///< method, always starts from the unconstrained minimum)
 };
 
 /// What the last compute() did (for tests, logs and benchmarks).
 struct QpSolveInfo {
   bool solved = false;            ///< the QP returned a solution (termination type > 0)
-  int termination = 0;            ///< ALGLIB termination type
-  int iterations = 0;             ///< ALGLIB inner iterations
+  int termination = 0;            ///< ALGLIB termination type, or the DenseQpStatus value
+  int iterations = 0;             ///< ALGLIB inner iterations, or active-set changes
   bool stopped = false;           ///< the safety stop is latched (damping only)
   std::array<bool, 4> stance{};   ///< stance flags used
   double base_residual = 0;       ///< |M_b u_dot + bias_b - sum J_k,b^T F_k|_inf [N, N m]
