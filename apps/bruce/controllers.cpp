@@ -16,7 +16,15 @@ std::unique_ptr<Controller> makeController(const std::string& type, const model:
   if (type == "pd")
     return std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
   if (type == "cic") return std::make_unique<control::CicController>();
-  if (type == "qp") return std::make_unique<control::QpBalance>();
+  if (type == "qp") {
+    control::QpBalanceOptions o;
+    const std::string& s = cfg.controller.qp_solver;
+    o.algorithm = s == "bleic"       ? control::QpAlgorithm::Bleic
+                  : s == "dense-ipm" ? control::QpAlgorithm::DenseIpm
+                  : s == "dense-aul" ? control::QpAlgorithm::DenseAul
+                                     : control::QpAlgorithm::GoldfarbIdnani;
+    return std::make_unique<control::QpBalance>(o);
+  }
   throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic)");
 }
 

@@ -62,6 +62,8 @@ SimConfig loadSimConfig(const std::string& path) {
     c.controller.type = m->string("type", c.controller.type, {"pd", "cic", "qp", "none"});
     c.controller.kp = m->number("kp", c.controller.kp, 0.0, 1e4);
     c.controller.kd = m->number("kd", c.controller.kd, 0.0, 1e3);
+    c.controller.qp_solver = m->string("qp_solver", c.controller.qp_solver,
+                                       {"goldfarb-idnani", "bleic", "dense-ipm", "dense-aul"});
     m->finish();
   }
   if (auto m = root.optionalMap("push")) {

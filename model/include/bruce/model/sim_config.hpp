@@ -15,6 +15,8 @@ struct ControllerConfig {
   std::string type = "pd";  ///< pd | cic | qp | none (cic and qp use their documented defaults)
   double kp = 60.0;         ///< pd: [N m/rad]
   double kd = 0.6;          ///< pd: [N m s/rad]
+  /// qp: goldfarb-idnani (preallocated, the default) | bleic | dense-ipm | dense-aul (ALGLIB)
+  std::string qp_solver = "goldfarb-idnani";
 };
 
 struct SimConfig {
