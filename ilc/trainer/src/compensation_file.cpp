@@ -1,0 +1,329 @@
+#include "bruce/ilc/compensation_file.hpp"
+
+#include "bruce/common/error.hpp"
+
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace bruce::ilc {
+
+namespace {
+
+const char* const kCsvHeader = "t_from_window_start[s],f_x[N],f_y[N],f_z[N]";
+const char* const kTriggerDefinition =
+    "sqrt(c_dot_x^2 + c_dot_y^2): the horizontal (x, y) norm of the CoM error rate e_E_dot = -c_dot (CIC), "
+    "c_dot the world-frame CoM velocity of the observation at the control tick; fires when it is strictly "
+    "greater than the threshold for debounce consecutive samples, after the player was armed by "
+    "rearm_quiet consecutive samples at or below it; after the window, holdoff samples of zero output "
+    "before it can arm again";
+
+std::string g17(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+nlohmann::json matJson(const Eigen::MatrixXd& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    j.push_back(row);
+  }
+  return j;
+}
+
+void writeAtomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw InputError(path, "", "cannot write the file");
+    out << content;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw InputError(path, "", "write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw InputError(path, "", "cannot rename the temporary file into place");
+  }
+}
+
+// Typed access with the dotted field name in every error.
+class Fields {
+ public:
+  Fields(const nlohmann::json& root, std::string file) : root_(root), file_(std::move(file)) {}
+  const nlohmann::json& at(const std::string& dotted) const {
+    const nlohmann::json* j = &root_;
+    std::size_t pos = 0;
+    while (pos <= dotted.size()) {
+      const std::size_t dot = dotted.find('.', pos);
+      const std::string key = dotted.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+      if (!j->is_object() || !j->contains(key)) throw InputError(file_, dotted, "missing");
+      j = &(*j)[key];
+      if (dot == std::string::npos) break;
+      pos = dot + 1;
+    }
+    return *j;
+  }
+  double number(const std::string& f) const {
+    const nlohmann::json& j = at(f);
+    if (!j.is_number()) throw InputError(file_, f, "must be a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) throw InputError(file_, f, "must be finite");
+    return v;
+  }
+  double positive(const std::string& f) const {
+    const double v = number(f);
+    if (!(v > 0)) throw InputError(file_, f, "must be positive");
+    return v;
+  }
+  long long integer(const std::string& f, long long lo, long long hi) const {
+    const nlohmann::json& j = at(f);
+    if (!j.is_number_integer()) throw InputError(file_, f, "must be an integer");
+    const long long v = j.get<long long>();
+    if (v < lo || v > hi)
+      throw InputError(file_, f, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  }
+  std::string string(const std::string& f) const {
+    const nlohmann::json& j = at(f);
+    if (!j.is_string()) throw InputError(file_, f, "must be a string");
+    return j.get<std::string>();
+  }
+  Eigen::MatrixXd matrix(const std::string& f, int rows, int cols) const {
+    const nlohmann::json& j = at(f);
+    const std::string what =
+        "must be a " + std::to_string(rows) + " x " + std::to_string(cols) + " array of numbers";
+    if (!j.is_array() || j.size() != static_cast<std::size_t>(rows)) throw InputError(file_, f, what);
+    Eigen::MatrixXd m(rows, cols);
+    for (int r = 0; r < rows; ++r) {
+      const nlohmann::json& row = j[static_cast<std::size_t>(r)];
+      if (!row.is_array() || row.size() != static_cast<std::size_t>(cols)) throw InputError(file_, f, what);
+      for (int c = 0; c < cols; ++c) {
+        const nlohmann::json& v = row[static_cast<std::size_t>(c)];
+        if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(file_, f, what);
+        m(r, c) = v.get<double>();
+      }
+    }
+    return m;
+  }
+
+ private:
+  const nlohmann::json& root_;
+  std::string file_;
+};
+
+bool parseDouble(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  // ERANGE with a finite result is a subnormal (exact as printed by %.17g); overflow gives inf.
+  return (errno == 0 || errno == ERANGE) && end == s.c_str() + s.size() && std::isfinite(v);
+}
+
+}  // namespace
+
+int CompensationExport::startOffset() const {
+  return static_cast<int>(std::lround(window_start_relative_to_trigger / dt));
+}
+
+std::string compensationCsv(const CompensationExport& c) {
+  std::string s = std::string(kCsvHeader) + "\n";
+  s.reserve(static_cast<std::size_t>(c.u.rows()) * 80 + 64);
+  for (Eigen::Index k = 0; k < c.u.rows(); ++k)
+    s += g17(static_cast<double>(k) * c.dt) + "," + g17(c.u(k, 0)) + "," + g17(c.u(k, 1)) + "," +
+         g17(c.u(k, 2)) + "\n";
+  return s;
+}
+
+nlohmann::json compensationJson(const CompensationExport& c) {
+  nlohmann::json j;
+  j["format"] = kCompensationFormat;
+  j["format_version"] = kCompensationFormatVersion;
+  j["what"] =
+      "learned CF-IL-CIC compensation f_GD^c (the force rows of the CIC wrench), one row per control sample, "
+      "applied with CicController::setCompensation() from the window start on";
+  j["csv"] = "compensation.csv";
+  j["columns"] = {"t_from_window_start[s]", "f_x[N]", "f_y[N]", "f_z[N]"};
+  j["units"] = {{"force", "N"}, {"time", "s"}, {"trigger_quantity", "m/s"}, {"gains", "N/m"}};
+  j["sample_time_s"] = c.dt;
+  j["samples"] = c.u.rows();
+  j["window_start_relative_to_trigger_s"] = c.window_start_relative_to_trigger;
+  j["window_start_relative_to_push_s"] = c.window_start_relative_to_push;
+  j["trigger"] = {{"quantity", kTriggerQuantity},
+                  {"definition", kTriggerDefinition},
+                  {"comparison", ">"},
+                  {"threshold_m_per_s", c.trigger.threshold},
+                  {"debounce_samples", c.trigger.debounce},
+                  {"holdoff_samples", c.trigger.holdoff},
+                  {"rearm_quiet_samples", c.trigger.rearm_quiet},
+                  {"delay_samples_in_training", c.trigger_delay}};
+  j["gains"] = {{"law", c.law},
+                {"error_signal", c.error_signal},
+                {"lead_samples", c.lead},
+                {"gamma", c.gamma},
+                {"d_fraction", c.d_fraction},
+                {"k_dcm", c.k_dcm},
+                {"P_l_N_per_m", matJson(c.P)},
+                {"D_l_N_per_m", matJson(c.D)}};
+  j["q_filter"] = {
+      {"order", c.q_order},
+      {"cutoff_hz", c.q_cutoff},
+      {"type", c.q_order > 0 ? "butterworth low-pass, forward-backward (zero phase), zero padding" : "none"}};
+  j["model"] = {{"hash", c.model_hash},
+                {"hash_definition",
+                 "FNV-1a 64 of the canonical text of the PlantParams (ilc/trainer/include/bruce/ilc/"
+                 "plant_hash.hpp, docs/ilc.md)"},
+                {"plant_file", c.model_plant},
+                {"source", c.model_source}};
+  j["setup"] = {
+      {"config", c.config},   {"settle_s", c.settle}, {"warmup_s", c.warmup}, {"pre_push_s", c.pre_push},
+      {"window_s", c.window}, {"tail_s", c.tail},     {"rtol", c.rtol}};
+  j["version"] = c.version;
+  j["seed"] = c.seed;
+  j["training"] = c.training;
+  return j;
+}
+
+void writeCompensation(const std::string& dir, const CompensationExport& c) {
+  if (c.u.cols() != 3 || c.u.rows() < 1) throw std::invalid_argument("writeCompensation: u must be N x 3");
+  if (c.P.rows() != 3 || c.P.cols() != 2 || c.D.rows() != 3 || c.D.cols() != 2)
+    throw std::invalid_argument("writeCompensation: gains must be 3 x 2");
+  writeAtomic(dir + "/compensation.csv", compensationCsv(c));
+  writeAtomic(dir + "/compensation.json", compensationJson(c).dump(2) + "\n");
+}
+
+CompensationExport readCompensation(const std::string& dir) {
+  const std::string jpath = dir + "/compensation.json";
+  std::ifstream in(jpath, std::ios::binary);
+  if (!in) throw InputError(jpath, "", "cannot read the file");
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(jpath, "", std::string("not valid JSON: ") + e.what());
+  }
+  const Fields f(root, jpath);
+  if (f.string("format") != kCompensationFormat)
+    throw InputError(jpath, "format", std::string("must be \"") + kCompensationFormat + "\"");
+  if (f.integer("format_version", 1, 1000) != kCompensationFormatVersion)
+    throw InputError(jpath, "format_version", "unsupported (this build reads version 1)");
+  if (f.string("units.force") != "N") throw InputError(jpath, "units.force", "must be \"N\"");
+  if (f.string("units.time") != "s") throw InputError(jpath, "units.time", "must be \"s\"");
+  if (f.string("units.trigger_quantity") != "m/s")
+    throw InputError(jpath, "units.trigger_quantity", "must be \"m/s\"");
+  CompensationExport c;
+  c.dt = f.positive("sample_time_s");
+  const long long n = f.integer("samples", 1, 100000000);
+  c.window_start_relative_to_trigger = f.number("window_start_relative_to_trigger_s");
+  const double off = c.window_start_relative_to_trigger / c.dt;
+  if (std::abs(off - std::round(off)) > 1e-6)
+    throw InputError(jpath, "window_start_relative_to_trigger_s", "must be a multiple of sample_time_s");
+  c.window_start_relative_to_push = f.number("window_start_relative_to_push_s");
+  if (f.string("trigger.quantity") != kTriggerQuantity)
+    throw InputError(jpath, "trigger.quantity", std::string("must be \"") + kTriggerQuantity + "\"");
+  if (f.string("trigger.comparison") != ">") throw InputError(jpath, "trigger.comparison", "must be \">\"");
+  c.trigger.threshold = f.number("trigger.threshold_m_per_s");
+  if (!(c.trigger.threshold >= 0)) throw InputError(jpath, "trigger.threshold_m_per_s", "must be >= 0");
+  c.trigger.debounce = static_cast<int>(f.integer("trigger.debounce_samples", 1, 1000000));
+  c.trigger.holdoff = static_cast<int>(f.integer("trigger.holdoff_samples", 0, 100000000));
+  c.trigger.rearm_quiet = static_cast<int>(f.integer("trigger.rearm_quiet_samples", 1, 1000000));
+  c.trigger_delay = static_cast<int>(f.integer("trigger.delay_samples_in_training", 0, 1000000));
+  c.law = f.string("gains.law");
+  c.error_signal = f.string("gains.error_signal");
+  c.lead = static_cast<int>(f.integer("gains.lead_samples", 0, 1000000));
+  c.gamma = f.number("gains.gamma");
+  c.d_fraction = f.number("gains.d_fraction");
+  c.k_dcm = f.number("gains.k_dcm");
+  c.P = f.matrix("gains.P_l_N_per_m", 3, 2);
+  c.D = f.matrix("gains.D_l_N_per_m", 3, 2);
+  c.q_order = static_cast<int>(f.integer("q_filter.order", 0, 8));
+  c.q_cutoff = f.number("q_filter.cutoff_hz");
+  c.config = f.string("setup.config");
+  c.settle = f.number("setup.settle_s");
+  c.warmup = f.number("setup.warmup_s");
+  c.pre_push = f.number("setup.pre_push_s");
+  c.window = f.positive("setup.window_s");
+  c.tail = f.number("setup.tail_s");
+  c.rtol = f.positive("setup.rtol");
+  if (c.settle < 0 || c.warmup < 0 || c.pre_push < 0 || c.tail < 0.1)
+    throw InputError(jpath, "setup", "settle_s, warmup_s, pre_push_s must be >= 0 and tail_s >= 0.1");
+  if (std::abs(c.window / c.dt - static_cast<double>(n)) > 0.5)
+    throw InputError(jpath, "setup.window_s", "must be samples x sample_time_s");
+  c.model_hash = f.string("model.hash");
+  {
+    const std::string& h = c.model_hash;
+    bool ok = h.size() == 24 && h.compare(0, 8, "fnv1a64:") == 0;
+    for (std::size_t i = 8; ok && i < h.size(); ++i)
+      ok = std::isxdigit(static_cast<unsigned char>(h[i])) != 0;
+    if (!ok) throw InputError(jpath, "model.hash", "must be \"fnv1a64:\" and 16 hex digits");
+  }
+  c.model_plant = f.string("model.plant_file");
+  c.model_source = f.string("model.source");
+  c.version = f.string("version");
+  if (c.version.empty()) throw InputError(jpath, "version", "must not be empty");
+  {
+    const nlohmann::json& s = f.at("seed");
+    if (!s.is_number_unsigned() && !(s.is_number_integer() && s.get<long long>() >= 0))
+      throw InputError(jpath, "seed", "must be a non-negative integer");
+    c.seed = s.get<unsigned long long>();
+  }
+  c.training = f.at("training");
+  if (!c.training.is_object()) throw InputError(jpath, "training", "must be an object");
+  const std::string csv_name = f.string("csv");
+  if (csv_name.empty() || csv_name.find('/') != std::string::npos)
+    throw InputError(jpath, "csv", "must be a file name in the same folder");
+
+  const std::string cpath = dir + "/" + csv_name;
+  std::ifstream cin(cpath, std::ios::binary);
+  if (!cin) throw InputError(cpath, "", "cannot read the file (named by " + jpath + ": 'csv')");
+  std::string line;
+  if (!std::getline(cin, line) || line != kCsvHeader)
+    throw InputError(cpath, "header", std::string("must be \"") + kCsvHeader + "\"");
+  c.u.resize(n, 3);
+  long long k = 0;
+  static const char* const names[4] = {"t_from_window_start[s]", "f_x[N]", "f_y[N]", "f_z[N]"};
+  while (std::getline(cin, line)) {
+    if (line.empty()) continue;
+    const std::string where = "row " + std::to_string(k + 1);
+    if (k >= n)
+      throw InputError(cpath, where, "more rows than 'samples' (" + std::to_string(n) + ") in " + jpath);
+    double v[4];
+    std::size_t pos = 0;
+    for (int col = 0; col < 4; ++col) {
+      const std::size_t comma = line.find(',', pos);
+      if ((col < 3) != (comma != std::string::npos))
+        throw InputError(cpath, where, "must have 4 comma-separated columns");
+      const std::string cell = line.substr(pos, col < 3 ? comma - pos : std::string::npos);
+      if (!parseDouble(cell, v[col]))
+        throw InputError(cpath, where + ", " + names[col], "not a finite number: '" + cell + "'");
+      pos = comma + 1;
+    }
+    const double t = static_cast<double>(k) * c.dt;
+    if (std::abs(v[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
+      throw InputError(cpath, where + ", " + names[0], "must be row index x sample_time_s (" + g17(t) + ")");
+    c.u.row(k) << v[1], v[2], v[3];
+    ++k;
+  }
+  if (k != n)
+    throw InputError(cpath, "",
+                     std::to_string(k) + " rows, but 'samples' in " + jpath + " says " + std::to_string(n));
+  return c;
+}
+
+}  // namespace bruce::ilc
