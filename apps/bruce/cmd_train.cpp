@@ -2,7 +2,11 @@
 // identical push trials (ilc/trainer.hpp, THEORY.md section 5). Writes summary.json,
 // iterations.csv, compensation.csv (+ compensation.json metadata) and figure.svg.
 #include "bruce/common/error.hpp"
+#include "bruce/ilc/compensation_file.hpp"
+#include "bruce/ilc/evaluate.hpp"
+#include "bruce/ilc/plant_hash.hpp"
 #include "bruce/ilc/trainer.hpp"
+#include "bruce/model/plant_params.hpp"
 #include "bruce/model/sim_config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
@@ -23,6 +27,7 @@ namespace {
 struct TrainArgs {
   std::string config = "data/configs/stand_push.yaml";
   std::string plant;
+  std::string plant_elastic;
   std::string out;
   std::string error = "dcm";
   std::string law = "pd";
@@ -44,6 +49,9 @@ struct TrainArgs {
   double delta = 1.0;
   int markov_length = 300;
   int perturb_at = 0;
+  double trigger_threshold = 0.006;
+  int debounce = 1;
+  double holdoff = 0.5;
 };
 
 nlohmann::json matJson(const Eigen::MatrixXd& m) {
@@ -90,6 +98,21 @@ int runTrain(const TrainArgs& a) {
   model::SimConfig cfg = model::loadSimConfig(a.config);
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  if (!(a.trigger_threshold > 0)) throw InputError("", "--trigger-threshold", "must be positive");
+  if (a.debounce < 1) throw InputError("", "--debounce", "must be >= 1");
+  if (!(a.holdoff >= 0)) throw InputError("", "--holdoff", "must be >= 0");
+  // The model trained on: the plant file, or the standing plant with identified elastic joints.
+  model::PlantParams trained = model::loadPlantParams(cfg.plant);
+  std::string model_source = cfg.plant;
+  if (!a.plant_elastic.empty()) {
+    trained = ilc::withElasticJoints(trained, model::loadPlantParams(a.plant_elastic), a.plant_elastic);
+    model_source = cfg.plant + " with the elastic joints of " + a.plant_elastic;
+  }
+  if (!trained.floating_base)
+    throw InputError(
+        cfg.plant, "floating_base",
+        "is false: a hanging (fixed-base) plant, but training pushes the standing robot; give the "
+        "standing plant (--plant) and take the identified joints from this file with --plant-elastic");
   if (a.iterations < 0) throw InputError("", "--iterations", "must be >= 0");
   if (a.error != "tracking" && a.error != "regulation" && a.error != "reference" && a.error != "dcm")
     throw InputError("", "--error", "dcm | reference | tracking | regulation");
@@ -113,6 +136,15 @@ int runTrain(const TrainArgs& a) {
   o.delta = a.delta;
   o.markov_length = a.markov_length;
   o.perturb_at = a.perturb_at;
+  // Write the trained plant into the output folder and train on that file (savePlantParams prints
+  // every number with 17 digits: the reloaded parameters are the same doubles; the hash is taken
+  // from the reloaded file, what the trainer really uses).
+  ensureDirectory(a.out);
+  const std::string plant_file = a.out + "/plant_trained.yaml";
+  model::savePlantParams(trained, plant_file);
+  const std::string plant_given = cfg.plant;
+  cfg.plant = plant_file;
+  const std::string model_hash = ilc::plantHash(model::loadPlantParams(plant_file));
   const auto w0 = std::chrono::steady_clock::now();
   ilc::Trainer trainer(cfg, o);
   const double wall_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -127,8 +159,13 @@ int runTrain(const TrainArgs& a) {
   j["seed"] = cfg.seed;
   j["inputs"] = {{"config", a.config},
                  {"config_fingerprint", fileFingerprint(a.config)},
-                 {"plant", cfg.plant},
-                 {"plant_fingerprint", fileFingerprint(cfg.plant)},
+                 {"plant", plant_given},
+                 {"plant_fingerprint", fileFingerprint(plant_given)},
+                 {"plant_elastic", a.plant_elastic},
+                 {"plant_elastic_fingerprint",
+                  a.plant_elastic.empty() ? std::string() : fileFingerprint(a.plant_elastic)},
+                 {"plant_trained", plant_file},
+                 {"model_hash", model_hash},
                  {"integrator", model::toString(cfg.integrator.type)},
                  {"rtol", cfg.integrator.rtol},
                  {"control_dt_s", cfg.control_dt},
@@ -220,7 +257,6 @@ int runTrain(const TrainArgs& a) {
   j["result"]["monotone"] = monotone;
   j["result"]["learning_transient"] = transient;
 
-  ensureDirectory(a.out);
   {
     std::ostringstream s;
     s.precision(10);
@@ -233,27 +269,57 @@ int runTrain(const TrainArgs& a) {
     writeFileAtomic(a.out + "/iterations.csv", s.str());
   }
   {
-    std::ostringstream s;
-    s.precision(10);
-    s << "t_from_push[s],f_x[N],f_y[N],f_z[N]\n";
-    for (Eigen::Index k = 0; k < r.u_best.rows(); ++k)
-      s << static_cast<double>(k) * r.dt << ',' << r.u_best(k, 0) << ',' << r.u_best(k, 1) << ','
-        << r.u_best(k, 2) << '\n';
-    writeFileAtomic(a.out + "/compensation.csv", s.str());
-    nlohmann::json m = {
-        {"what", "learned CIC compensation f_GD^c (force rows), applied with setCompensation() per tick"},
-        {"units", "N"},
-        {"sample_time_s", r.dt},
-        {"samples", r.u_best.rows()},
-        {"window_start_relative_to_push_s", 0.0},
-        {"iteration", r.best},
-        {"columns", {"t_from_push[s]", "f_x[N]", "f_y[N]", "f_z[N]"}},
-        {"gains", j["law"]},
-        {"q_filter", j["q_filter"]},
-        {"version", kVersion},
-        {"plant", cfg.plant},
-        {"push", j["inputs"]["push"]}};
-    writeJsonAtomic(a.out + "/compensation.json", m);
+    ilc::CompensationExport c;
+    c.u = r.u_best;
+    c.dt = r.dt;
+    c.window_start_relative_to_push = 0.0;
+    c.trigger.threshold = a.trigger_threshold;
+    c.trigger.debounce = a.debounce;
+    c.trigger.holdoff = static_cast<int>(std::lround(a.holdoff / r.dt));
+    c.trigger.rearm_quiet = 1;
+    // Where the trigger fires in the unperturbed trial 0 (no compensation yet: on the robot the
+    // playback cannot start before the trigger, so it cannot move it either).
+    const long delay = ilc::triggerSample(r.first, c.trigger);
+    if (delay < 0)
+      std::cerr << "train: warning: the trigger (|c_dot_xy| > " << a.trigger_threshold
+                << " m/s) never fired in trial 0; the export's window start is the trigger itself\n";
+    c.trigger_delay = delay < 0 ? 0 : static_cast<int>(delay);
+    c.window_start_relative_to_trigger = -static_cast<double>(c.trigger_delay) * r.dt;
+    c.law = r.law_type;
+    c.error_signal = a.error;
+    c.lead = r.lead;
+    c.gamma = a.gamma;
+    c.d_fraction = a.d_fraction;
+    c.k_dcm = a.k_dcm;
+    c.P = r.law.P;
+    c.D = r.law.D;
+    c.q_order = r.q.identity() ? 0 : r.q.order();
+    c.q_cutoff = r.q.identity() ? 0.0 : r.q.cutoffHz();
+    c.model_hash = model_hash;
+    c.model_plant = "plant_trained.yaml";
+    c.model_source = model_source;
+    c.version = kVersion;
+    c.seed = cfg.seed;
+    c.config = a.config;
+    c.settle = a.settle;
+    c.warmup = a.warmup;
+    c.pre_push = a.pre;
+    c.window = a.window;
+    c.tail = a.tail;
+    c.rtol = cfg.integrator.rtol;
+    c.training = {{"iteration", r.best},
+                  {"improvement", num(r.improvement)},
+                  {"com_peak_first_m", num(r1.com_peak)},
+                  {"com_peak_best_m", num(rb.com_peak)},
+                  {"steady_state_error_first_m", num(r1.e_ss)},
+                  {"settling_time_first_s", num(r1.settling)},
+                  {"settling_time_best_s", num(rb.settling)},
+                  {"stop_reason", r.stop_reason},
+                  {"push", j["inputs"]["push"]},
+                  {"wall_total_s", wall_total}};
+    j["export"] = {{"trigger_delay_samples", c.trigger_delay},
+                   {"window_start_relative_to_trigger_s", c.window_start_relative_to_trigger}};
+    ilc::writeCompensation(a.out, c);
   }
   Figure fig;
   fig.title = fmt::format("bruce train: CoM error, iteration 0 vs best ({})", r.best);
@@ -292,7 +358,9 @@ int runTrain(const TrainArgs& a) {
   std::cout << fmt::format(
       "train: wall {:.1f} s (setup {:.1f}, estimation {:.1f}, learning {:.1f}) at rtol {:g}\n", wall_total,
       wall_setup, r.wall_estimation, r.wall_learning, cfg.integrator.rtol);
-  std::cout << "  -> " << a.out << "/summary.json, iterations.csv, compensation.csv/.json, figure.svg\n";
+  std::cout << "  -> " << a.out
+            << "/summary.json, iterations.csv, compensation.csv/.json (the export), plant_trained.yaml, "
+               "figure.svg\n";
   return r.diverged ? 1 : 0;
 }
 
@@ -306,6 +374,16 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
   sub->add_option("--plant", args->plant,
                   "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
+  sub->add_option("--plant-elastic", args->plant_elastic,
+                  "take every elastic joint's parameters from this plant.yaml (e.g. bruce identify's, from a "
+                  "hanging log) onto the standing plant");
+  sub->add_option("--trigger-threshold", args->trigger_threshold,
+                  "export: the player fires when |c_dot_xy| exceeds this [m/s]")
+      ->capture_default_str();
+  sub->add_option("--debounce", args->debounce, "export: samples above the threshold to fire")
+      ->capture_default_str();
+  sub->add_option("--holdoff", args->holdoff, "export: zero output after the window before re-arming [s]")
+      ->capture_default_str();
   sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
   sub->add_option(
          "--error", args->error,

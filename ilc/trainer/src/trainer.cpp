@@ -77,19 +77,46 @@ void Trainer::prepare() {
 }
 
 TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
-  Impl& I = *impl_;
   if (u.rows() != N_ || u.cols() != 3) throw std::invalid_argument("trainer: u must be N x 3");
+  const int N = N_;
+  return runTrial(
+      [&u, N](long i, const Observation&) -> Eigen::Vector3d {
+        if (i >= 0 && i < N) return u.row(i).transpose();
+        return Eigen::Vector3d::Zero();
+      },
+      impl_->push.start, impl_->tick_push);
+}
+
+TrialRecord Trainer::trialWith(const CompensationSource& source, double push_delay) {
+  if (!(push_delay >= 0)) throw std::invalid_argument("trainer: push_delay must be >= 0");
+  const Impl& I = *impl_;
+  const double start = I.snap.t + push_delay;
+  // First tick at or after the push start (1e-9 of a tick absorbs the rounding of t_k).
+  const long ticks = static_cast<long>(std::ceil(push_delay / cfg_.control_dt - 1e-9));
+  return runTrial(source, start, I.snap.tick + ticks);
+}
+
+TrialRecord Trainer::runTrial(const CompensationSource& source, double push_start, long push_tick) {
+  Impl& I = *impl_;
   TrialRecord tr;
   const int Ne = N_ + kMaxLead;
+  const double t_end = push_start + opt_.window + opt_.tail;
+  model::PushParams push = I.push;
+  push.start = push_start;
+  I.plant->setPush(push);
+  tr.t_push = push_start;
+  tr.push_tick = push_tick;
+  tr.first_tick = I.snap.tick;
   tr.e = Eigen::MatrixXd::Zero(N_, 2);
   Eigen::MatrixXd e_raw = Eigen::MatrixXd::Zero(Ne, 2);
   tr.zmp_meas = Eigen::MatrixXd::Zero(Ne, 2);
   tr.zmp_des = Eigen::MatrixXd::Zero(Ne, 2);
-  const std::size_t cap = static_cast<std::size_t>(std::lround((I.t_end - I.snap.t) / cfg_.control_dt)) + 2;
+  const std::size_t cap = static_cast<std::size_t>(std::lround((t_end - I.snap.t) / cfg_.control_dt)) + 2;
   tr.t.reserve(cap);
   tr.com_e.reserve(cap);
   tr.zmp_e_x.reserve(cap);
   tr.com_z.reserve(cap);
+  tr.com_rate.reserve(cap);
   I.sim->restore(I.snap);
   I.cic.resetCounters();
   I.cic.setCompensation(Eigen::Vector3d::Zero());
@@ -100,20 +127,14 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
   const bool tracking = opt_.error == "tracking";
   const bool reference = opt_.error == "reference" && I.ref.rows() == Ne;
   const bool dcm = opt_.error == "dcm";
-  auto setComp = [&](long tick) {
-    const long i = tick - I.tick_push;
-    if (i >= 0 && i < N_)
-      I.cic.setCompensation(u.row(i).transpose());
-    else
-      I.cic.setCompensation(Eigen::Vector3d::Zero());
-  };
-  setComp(I.snap.tick);
+  auto setComp = [&](long tick, const Observation& o) { I.cic.setCompensation(source(tick - push_tick, o)); };
+  setComp(I.snap.tick, prev);
   const auto w0 = std::chrono::steady_clock::now();
   try {
-    I.sim->runUntil(I.t_end, [&](const Observation& o, const Eigen::VectorXd&) {
+    I.sim->runUntil(t_end, [&](const Observation& o, const Eigen::VectorXd&) {
       // The tick just computed: k = tick() - 1, observed as `prev`, desired ZMP from its f_cd.
       const long k = I.sim->tick() - 1;
-      const long i = k - I.tick_push;
+      const long i = k - push_tick;
       if (i == 0) {
         com_ref = prev.com_W;
         if (prev.zmp_valid) zmp_ref = prev.zmp_W;
@@ -138,8 +159,9 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
       tr.com_e.push_back(i >= 0 ? prev.com_W.x() - com_ref.x() : 0.0);
       tr.zmp_e_x.push_back(i >= 0 ? zm.x() - zmp_ref.x() : 0.0);
       tr.com_z.push_back(prev.com_W.z());
+      tr.com_rate.push_back(prev.com_vel_W.head<2>().norm());
       prev = o;
-      setComp(k + 1);
+      setComp(k + 1, o);
       if (o.base_R_W(2, 2) < std::cos(M_PI / 4)) throw model::SimulationError("tilt beyond pi/4 (fell)");
     });
   } catch (const model::SimulationError& ex) {
@@ -154,7 +176,8 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
 
 namespace {
 
-IterationRow rowOf(int j, const TrialRecord& tr, const Eigen::MatrixXd& u, double t_push, double prev_norm) {
+IterationRow rowOf(int j, const TrialRecord& tr, const Eigen::MatrixXd& u, double prev_norm) {
+  const double t_push = tr.t_push;
   IterationRow r;
   r.j = j;
   r.e_norm = tr.e.norm();
@@ -177,6 +200,10 @@ IterationRow rowOf(int j, const TrialRecord& tr, const Eigen::MatrixXd& u, doubl
 }
 
 }  // namespace
+
+IterationRow Trainer::metrics(const TrialRecord& tr, int j) {
+  return rowOf(j, tr, Eigen::MatrixXd::Zero(1, 3), 0.0);
+}
 
 TrainResult Trainer::run() {
   Impl& I = *impl_;
@@ -301,7 +328,7 @@ TrainResult Trainer::run() {
   t0 = std::chrono::steady_clock::now();
   Eigen::MatrixXd u = zero;
   TrialRecord tr = base;
-  res.rows.push_back(rowOf(0, tr, u, I.push.start, 0.0));
+  res.rows.push_back(rowOf(0, tr, u, 0.0));
   res.first = tr;
   res.best_trial = tr;
   res.u_best = u;
@@ -324,7 +351,7 @@ TrainResult Trainer::run() {
       u = res.law.update(u, tr.e, res.q);
     }
     tr = trial(u);
-    IterationRow r = rowOf(j, tr, u, I.push.start, res.rows.back().e_norm);
+    IterationRow r = rowOf(j, tr, u, res.rows.back().e_norm);
     res.rows.push_back(r);
     report(r);
     res.last = tr;

@@ -76,14 +76,23 @@ struct TrainerOptions {
 /// One trial's record.
 struct TrialRecord {
   std::vector<double> t, com_e, zmp_e_x, com_z;  ///< whole trial (snapshot to end)
-  Eigen::MatrixXd e;         ///< e_l(k) = e(k + lead) over the window [m], rows = samples, cols x, y
-  Eigen::MatrixXd e_raw;     ///< e(k) over the window + kMaxLead samples [m]
-  Eigen::MatrixXd zmp_meas;  ///< measured ZMP over the window [m]
-  Eigen::MatrixXd zmp_des;   ///< CIC desired ZMP over the window [m]
+  Eigen::MatrixXd e;             ///< e_l(k) = e(k + lead) over the window [m], rows = samples, cols x, y
+  Eigen::MatrixXd e_raw;         ///< e(k) over the window + kMaxLead samples [m]
+  Eigen::MatrixXd zmp_meas;      ///< measured ZMP over the window [m]
+  Eigen::MatrixXd zmp_des;       ///< CIC desired ZMP over the window [m]
+  std::vector<double> com_rate;  ///< |c_dot_xy| of each tick's observation (the player's trigger quantity)
+  double t_push = 0;             ///< push start [s] (simulation time)
+  long push_tick = 0;            ///< first tick at or after the push start (window sample 0)
+  long first_tick = 0;           ///< tick of t[0]
   bool failed = false;
   std::string failure;
   double wall = 0;
 };
+
+/// Per-tick compensation: called once per control tick, before that tick's compute(), with the
+/// tick index relative to the push tick (window sample i) and the observation compute() will
+/// see; returns f_GD^c [N] for that tick.
+using CompensationSource = std::function<Eigen::Vector3d(long i, const Observation& obs)>;
 
 struct IterationRow {
   int j = 0;
@@ -128,6 +137,14 @@ class Trainer {
   TrainResult run();
   /// One trial with the given compensation (N x 3, window samples); public for tests.
   TrialRecord trial(const Eigen::MatrixXd& u);
+  /// One trial with the push at snapshot + push_delay [s] (any time, not only a tick: the
+  /// integrator stops at the push edges) and the compensation from `source`; the window starts
+  /// at the first tick at or after the push. trial(u) is trialWith(time-indexed u, pre_push).
+  TrialRecord trialWith(const CompensationSource& source, double push_delay);
+  /// Push-recovery row of a trial (the metrics of bruce train's iterations).
+  static IterationRow metrics(const TrialRecord& tr, int j = 0);
+  double prePush() const { return opt_.pre_push; }
+  double controlDt() const { return cfg_.control_dt; }
   int windowSamples() const { return N_; }
   int lead() const { return lead_; }
 
@@ -140,6 +157,7 @@ class Trainer {
   int lead_ = 0;
   std::function<void(const std::string&)> progress_;
   void prepare();
+  TrialRecord runTrial(const CompensationSource& source, double push_start, long push_tick);
 };
 
 }  // namespace bruce::ilc

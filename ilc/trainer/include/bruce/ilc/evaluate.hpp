@@ -1,0 +1,42 @@
+#pragma once
+// Replaying an exported compensation on a (possibly different) simulated plant: `bruce evaluate`
+// and the hardware-like random-push check (docs/ilc.md, "Evaluation").
+//
+// Per push: three trials from the same settled snapshot with the same push,
+//   baseline      no compensation (peak_1 and e_ss of the improvement)
+//   time-indexed  u(i) at window sample i = ticks since the push tick (the player knows the push)
+//   triggered     a CompensationPlayer fed |c_dot_xy| of every observation; it is not told the
+//                 push time and starts playback when its trigger fires (from sample -offset)
+// improvement = (peak_1 - peak) / (peak_1 - e_ss_1) (THEORY.md section 6), CoM x error.
+#include "bruce/ilc/compensation_file.hpp"
+#include "bruce/ilc/trainer.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace bruce::ilc {
+
+/// Window sample (relative to the push tick) at which `rule` fires on a trial's recorded trigger
+/// quantity, running the CompensationPlayer state machine from the trial's first tick; -1 if never.
+long triggerSample(const TrialRecord& tr, const TriggerRule& rule);
+
+struct PushEvaluation {
+  double push_delay = 0;  ///< [s] snapshot to push start
+  IterationRow baseline, time_indexed, triggered;
+  double improvement_time = 0, improvement_triggered = 0;
+  long trigger_sample = -1;  ///< window sample where the player's trigger fired (-1: never)
+  long triggers = 0;         ///< windows the player started during the trial
+  TrialRecord baseline_trial, time_trial, triggered_trial;
+};
+
+/// The three trials for one push at snapshot + push_delay.
+PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay);
+
+/// Trainer options that repeat the export's training setup (iterations 0, no estimate).
+TrainerOptions replayOptions(const CompensationExport& c);
+
+/// n push delays in [lo, hi) [s] from a seeded mt19937_64 (53-bit mantissa of each draw, so the
+/// sequence is the same with every standard library).
+std::vector<double> randomPushDelays(int n, std::uint64_t seed, double lo, double hi);
+
+}  // namespace bruce::ilc

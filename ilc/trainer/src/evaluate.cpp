@@ -1,0 +1,82 @@
+#include "bruce/ilc/evaluate.hpp"
+
+#include "bruce/control/metrics.hpp"
+
+#include <random>
+#include <stdexcept>
+
+namespace bruce::ilc {
+
+long triggerSample(const TrialRecord& tr, const TriggerRule& rule) {
+  CompensationPlayer p(Eigen::MatrixXd::Zero(1, 3), rule, 0);
+  for (std::size_t k = 0; k < tr.com_rate.size(); ++k) {
+    p.step(tr.com_rate[k]);
+    if (p.triggers() > 0) return tr.first_tick + static_cast<long>(k) - tr.push_tick;
+  }
+  return -1;
+}
+
+TrainerOptions replayOptions(const CompensationExport& c) {
+  TrainerOptions o;
+  o.iterations = 0;
+  o.estimate = false;
+  o.settle = c.settle;
+  o.warmup = c.warmup;
+  o.pre_push = c.pre_push;
+  o.window = c.window;
+  o.tail = c.tail;
+  o.error = c.error_signal;
+  o.k_dcm = c.k_dcm;
+  o.lead = c.lead;
+  return o;
+}
+
+PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay) {
+  if (c.u.rows() != trainer.windowSamples())
+    throw std::invalid_argument("evaluatePush: the series length differs from the trainer's window");
+  PushEvaluation ev;
+  ev.push_delay = push_delay;
+  ev.baseline_trial =
+      trainer.trialWith([](long, const Observation&) { return Eigen::Vector3d::Zero(); }, push_delay);
+  const Eigen::MatrixXd& u = c.u;
+  const long N = u.rows();
+  ev.time_trial = trainer.trialWith(
+      [&u, N](long i, const Observation&) -> Eigen::Vector3d {
+        if (i >= 0 && i < N) return u.row(i).transpose();
+        return Eigen::Vector3d::Zero();
+      },
+      push_delay);
+  CompensationPlayer player(c.u, c.trigger, c.startOffset());
+  long fired = -1;
+  ev.triggered_trial = trainer.trialWith(
+      [&player, &fired](long i, const Observation& o) -> Eigen::Vector3d {
+        const long before = player.triggers();
+        const Eigen::Vector3d f = player.step(CompensationPlayer::triggerQuantity(o));
+        if (player.triggers() > before && fired < 0) fired = i;
+        return f;
+      },
+      push_delay);
+  ev.trigger_sample = fired;
+  ev.triggers = player.triggers();
+  ev.baseline = Trainer::metrics(ev.baseline_trial, 0);
+  ev.time_indexed = Trainer::metrics(ev.time_trial, 1);
+  ev.triggered = Trainer::metrics(ev.triggered_trial, 2);
+  ev.improvement_time =
+      control::improvement(ev.baseline.com_peak, ev.time_indexed.com_peak, ev.baseline.e_ss);
+  ev.improvement_triggered =
+      control::improvement(ev.baseline.com_peak, ev.triggered.com_peak, ev.baseline.e_ss);
+  return ev;
+}
+
+std::vector<double> randomPushDelays(int n, std::uint64_t seed, double lo, double hi) {
+  if (n < 0 || !(hi >= lo)) throw std::invalid_argument("randomPushDelays: n >= 0, hi >= lo");
+  std::mt19937_64 g(seed);
+  std::vector<double> d;
+  for (int i = 0; i < n; ++i) {
+    const double x = static_cast<double>(g() >> 11) * 0x1.0p-53;  // [0, 1)
+    d.push_back(lo + x * (hi - lo));
+  }
+  return d;
+}
+
+}  // namespace bruce::ilc
