@@ -100,6 +100,15 @@ TEST(IlcCli, TrainExportEvaluateReplaysExactlyAndChecksTheModel) {
     EXPECT_TRUE(ts == 1 || ts == 2) << ts;
   }
   EXPECT_GE(rp["retention"].get<double>(), 0.8);
+  // The standing robot is not at rest at the snapshot (|c_dot_xy| up to ~4 mm/s): with 3 mm/s of
+  // estimator noise per axis the player (debounce 1) fires before the push.
+  EXPECT_LT(rp["pushes"][0]["trigger_quantity_max_before_push_m_per_s"].get<double>(), 0.006);
+  r = run("evaluate --compensation " + d + "/tr --plant " + bruce::test::plantYaml() +
+          " --skip-model --random-push 1 --seed 5 --trigger-noise 0.003 --out " + d + "/evn");
+  ASSERT_EQ(r.code, 1) << r.out;  // the check fails (exit 1), the outputs are written
+  const nlohmann::json evn = readJson(d + "/evn/summary.json");
+  EXPECT_EQ(evn["random_push"]["trigger_noise_m_per_s"].get<double>(), 0.003);
+  EXPECT_LT(evn["random_push"]["pushes"][0]["trigger_sample"].get<long>(), 0) << r.out;
   EXPECT_TRUE(fs::exists(d + "/ev/figure.svg"));
   EXPECT_TRUE(fs::exists(d + "/ev/pushes.csv"));
 

@@ -37,6 +37,7 @@ struct EvaluateArgs {
   double push_max = 0.55;
   double min_retention = 0.8;
   bool skip_model = false;
+  double trigger_noise = 0;
 };
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -55,8 +56,12 @@ nlohmann::json pushJson(const ilc::PushEvaluation& e) {
           {"triggered", rowJson(e.triggered)},
           {"improvement_time_indexed", num(e.improvement_time)},
           {"improvement_triggered", num(e.improvement_triggered)},
-          {"trigger_sample", e.trigger_sample},
+          {"trigger_sample", e.fired ? nlohmann::json(e.trigger_sample) : nlohmann::json(nullptr)},
+          {"trigger_sample_definition",
+           "window sample (ticks after the push tick) of the player's first trigger; "
+           "negative: it fired before the push; null: never"},
           {"player_windows", e.triggers},
+          {"trigger_quantity_max_before_push_m_per_s", e.quiet_max},
           {"settling_change_time_indexed_s", num(e.time_indexed.settling - e.baseline.settling)},
           {"settling_change_triggered_s", num(e.triggered.settling - e.baseline.settling)}};
 }
@@ -86,6 +91,7 @@ int runEvaluate(const EvaluateArgs& a) {
     throw InputError(jpath, "sample_time_s",
                      fmt::format("{} s differs from the config's control_dt {} s", c.dt, cfg.control_dt));
   if (a.random_push < 0) throw InputError("", "--random-push", "must be >= 0");
+  if (!(a.trigger_noise >= 0)) throw InputError("", "--trigger-noise", "must be >= 0");
   if (!(a.push_min >= 0) || !(a.push_max > a.push_min))
     throw InputError("", "--push-min/--push-max", "need 0 <= min < max");
   const model::PlantParams truth = model::loadPlantParams(a.plant);
@@ -174,7 +180,8 @@ int runEvaluate(const EvaluateArgs& a) {
     const std::vector<double> delays = ilc::randomPushDelays(a.random_push, a.seed, a.push_min, a.push_max);
     double sum_t = 0, sum_g = 0, min_ratio = INFINITY;
     for (std::size_t i = 0; i < delays.size(); ++i) {
-      rp.push_back(ilc::evaluatePush(tt, c, delays[i]));
+      rp.push_back(ilc::evaluatePush(tt, c, delays[i],
+                                     ilc::TriggerNoise{a.trigger_noise, a.seed + 1000003 * (i + 1)}));
       const auto& e = rp.back();
       sum_t += e.improvement_time;
       sum_g += e.improvement_triggered;
@@ -183,7 +190,7 @@ int runEvaluate(const EvaluateArgs& a) {
                        "evaluate: random push {}/{} at snapshot + {:.4f} s: improvement time-indexed {}, "
                        "triggered {} (trigger at sample {})\n",
                        i + 1, delays.size(), delays[i], pct(e.improvement_time), pct(e.improvement_triggered),
-                       e.trigger_sample)
+                       e.fired ? std::to_string(e.trigger_sample) : std::string("never"))
                 << std::flush;
     }
     const double n = static_cast<double>(delays.size());
@@ -199,6 +206,11 @@ int runEvaluate(const EvaluateArgs& a) {
         {"rng", "mt19937_64, delay = min + (draw >> 11) 2^-53 (max - min)"},
         {"push_delay_range_s", {a.push_min, a.push_max}},
         {"push_delay_reference", "after the settled snapshot (CF-CIC running); the player is not told"},
+        {"trigger_noise_m_per_s", a.trigger_noise},
+        {"trigger_noise_definition",
+         "N(0, sigma) on c_dot_x and c_dot_y of the triggered player's input, Box-Muller on mt19937_64 "
+         "seeded "
+         "seed + 1000003 (push + 1), push = 0, 1, ...; the time-indexed trials see no noise"},
         {"mean_improvement_time_indexed", num(mean_t)},
         {"mean_improvement_triggered", num(mean_g)},
         {"retention", num(retention)},
@@ -218,12 +230,13 @@ int runEvaluate(const EvaluateArgs& a) {
     std::ostringstream s;
     s.precision(10);
     s << "push,delay[s],com_peak_baseline[m],com_peak_time_indexed[m],com_peak_triggered[m],e_ss_baseline[m],"
-         "improvement_time_indexed,improvement_triggered,trigger_sample\n";
+         "improvement_time_indexed,improvement_triggered,trigger_sample,player_windows\n";
     for (std::size_t i = 0; i < rp.size(); ++i) {
       const auto& e = rp[i];
       s << i << ',' << e.push_delay << ',' << e.baseline.com_peak << ',' << e.time_indexed.com_peak << ','
         << e.triggered.com_peak << ',' << e.baseline.e_ss << ',' << e.improvement_time << ','
-        << e.improvement_triggered << ',' << e.trigger_sample << '\n';
+        << e.improvement_triggered << ',' << (e.fired ? std::to_string(e.trigger_sample) : std::string())
+        << ',' << e.triggers << '\n';
     }
     writeFileAtomic(a.out + "/pushes.csv", s.str());
   }
@@ -295,6 +308,9 @@ Action addEvaluate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--min-retention", args->min_retention,
                   "random pushes: required triggered / time-indexed improvement")
+      ->capture_default_str();
+  sub->add_option("--trigger-noise", args->trigger_noise,
+                  "random pushes: estimator noise on the player's c_dot_x, c_dot_y [m/s, per axis]")
       ->capture_default_str();
   sub->add_flag("--skip-model", args->skip_model, "do not replay on the training model (no transfer gap)");
   sub->footer(

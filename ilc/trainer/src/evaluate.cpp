@@ -2,6 +2,8 @@
 
 #include "bruce/control/metrics.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -31,7 +33,8 @@ TrainerOptions replayOptions(const CompensationExport& c) {
   return o;
 }
 
-PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay) {
+PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay,
+                            const TriggerNoise& noise) {
   if (c.u.rows() != trainer.windowSamples())
     throw std::invalid_argument("evaluatePush: the series length differs from the trainer's window");
   PushEvaluation ev;
@@ -47,16 +50,35 @@ PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, doubl
       },
       push_delay);
   CompensationPlayer player(c.u, c.trigger, c.startOffset());
-  long fired = -1;
+  bool fired = false;
+  long fired_at = 0;
+  std::mt19937_64 g(noise.seed);
+  const double two_pi = 2.0 * std::acos(-1.0);
+  auto gauss2 = [&g, two_pi]() {  // two independent N(0, 1) (Box-Muller)
+    const double u1 = (static_cast<double>(g() >> 11) + 1.0) * 0x1.0p-53;  // (0, 1]
+    const double u2 = static_cast<double>(g() >> 11) * 0x1.0p-53;
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    return Eigen::Vector2d(r * std::cos(two_pi * u2), r * std::sin(two_pi * u2));
+  };
+  const double sigma = noise.sigma;
   ev.triggered_trial = trainer.trialWith(
-      [&player, &fired](long i, const Observation& o) -> Eigen::Vector3d {
+      [&player, &fired, &fired_at, &gauss2, sigma](long i, const Observation& o) -> Eigen::Vector3d {
         const long before = player.triggers();
-        const Eigen::Vector3d f = player.step(CompensationPlayer::triggerQuantity(o));
-        if (player.triggers() > before && fired < 0) fired = i;
+        double q = CompensationPlayer::triggerQuantity(o);
+        if (sigma > 0) q = (o.com_vel_W.head<2>() + sigma * gauss2()).norm();
+        const Eigen::Vector3d f = player.step(q);
+        if (player.triggers() > before && !fired) {
+          fired = true;
+          fired_at = i;
+        }
         return f;
       },
       push_delay);
-  ev.trigger_sample = fired;
+  ev.fired = fired;
+  for (std::size_t k = 0; k < ev.baseline_trial.com_rate.size(); ++k)
+    if (ev.baseline_trial.first_tick + static_cast<long>(k) < ev.baseline_trial.push_tick)
+      ev.quiet_max = std::max(ev.quiet_max, ev.baseline_trial.com_rate[k]);
+  ev.trigger_sample = fired_at;
   ev.triggers = player.triggers();
   ev.baseline = Trainer::metrics(ev.baseline_trial, 0);
   ev.time_indexed = Trainer::metrics(ev.time_trial, 1);

@@ -24,13 +24,23 @@ struct PushEvaluation {
   double push_delay = 0;  ///< [s] snapshot to push start
   IterationRow baseline, time_indexed, triggered;
   double improvement_time = 0, improvement_triggered = 0;
-  long trigger_sample = -1;  ///< window sample where the player's trigger fired (-1: never)
-  long triggers = 0;         ///< windows the player started during the trial
+  double quiet_max = 0;     ///< max |c_dot_xy| before the push tick in the baseline trial [m/s]
+  bool fired = false;       ///< the player's trigger fired during the trial
+  long trigger_sample = 0;  ///< window sample of its first trigger (negative: before the push tick)
+  long triggers = 0;        ///< windows the player started during the trial
   TrialRecord baseline_trial, time_trial, triggered_trial;
 };
 
+/// Estimator noise on the triggered player's input: N(0, sigma) added to c_dot_x and c_dot_y of
+/// every observation before the norm (Box-Muller on mt19937_64 draws, seeded). sigma 0: exact.
+struct TriggerNoise {
+  double sigma = 0;  ///< [m/s] per axis
+  std::uint64_t seed = 0;
+};
+
 /// The three trials for one push at snapshot + push_delay.
-PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay);
+PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay,
+                            const TriggerNoise& noise = {});
 
 /// Trainer options that repeat the export's training setup (iterations 0, no estimate).
 TrainerOptions replayOptions(const CompensationExport& c);
