@@ -50,6 +50,10 @@ TEST(IlcCli, TrainRefusesAHangingPlantAndMissingElasticJoints) {
   EXPECT_NE(r.out.find("partial.yaml: 'joints'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("hip_yaw_l"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d + "/out"));
+  r = run("pipeline --truth " + hanging + " --out " + d + "/pipe");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("'floating_base'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d + "/pipe"));
   r = run("evaluate --compensation " + d + "/nothing --out " + d + "/ev");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("compensation.json"), std::string::npos) << r.out;

@@ -6,6 +6,8 @@
 // and a summary table. Each stage is the subcommand itself, run in-process with the same
 // arguments a user would type (printed), into DIR/identify, DIR/train, DIR/evaluate.
 #include "bruce/common/error.hpp"
+#include "bruce/model/plant_params.hpp"
+#include "bruce/model/sim_config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
@@ -81,7 +83,13 @@ int runPipeline(const PipelineArgs& a) {
   };
   if (a.iterations < 1) throw InputError("", "--iterations", "must be >= 1");
   if (a.random_push < 1) throw InputError("", "--random-push", "must be >= 1");
-  ensureDirectory(a.out);
+  // Bad input fails here, before any stage writes (each stage validates its own inputs again).
+  if (!std::ifstream(a.log)) throw InputError(a.log, "", "cannot read the log");
+  (void)model::loadSimConfig(a.config);
+  if (!model::loadPlantParams(a.standing).floating_base)
+    throw InputError(a.standing, "floating_base", "is false: --standing must be the standing plant");
+  if (!model::loadPlantParams(a.truth).floating_base)
+    throw InputError(a.truth, "floating_base", "is false: --truth must be a standing plant");
   const std::string d_id = a.out + "/identify", d_tr = a.out + "/train", d_ev = a.out + "/evaluate";
 
   auto t = std::chrono::steady_clock::now();
