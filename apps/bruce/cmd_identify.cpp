@@ -29,6 +29,7 @@ struct IdentifyArgs {
   std::vector<std::string> logs;
   std::string out;
   std::string plant = "data/bruce/plant.yaml";
+  std::string urdf = "data/bruce/bruce.urdf";
   std::string truth;
   std::vector<std::string> joints;
   double segment = 0;
@@ -57,6 +58,7 @@ int runIdentify(const IdentifyArgs& a) {
   o.threads = a.threads;
   o.use_filter = !a.ignore_filter;
   o.joints = a.joints;
+  o.link.urdf = a.urdf;
   const bool tty = stderrIsTerminal();
   std::vector<id::MotorLog> logs;
   for (const std::string& f : a.logs) {
@@ -102,7 +104,14 @@ int runIdentify(const IdentifyArgs& a) {
                   {"huber_sigmas", o.huber},
                   {"continuity_weight", o.continuity_weight},
                   {"max_relative_sigma", o.max_relative_sigma},
-                  {"threads", o.threads}};
+                  {"threads", o.threads},
+                  {"link_damping",
+                   {{"urdf", o.link.urdf},
+                    {"zero_phase_cutoff_hz", o.link.cutoff_hz},
+                    {"filter", "2nd-order Butterworth forward-backward, 5-point central differences"},
+                    {"trim_s", o.link.trim},
+                    {"decimate", o.link.decimate},
+                    {"max_relative_sigma", o.link.max_relative_sigma}}}};
   std::ostringstream md;
   md << "# Identification report\n\n"
      << "Logs: ";
@@ -112,9 +121,10 @@ int runIdentify(const IdentifyArgs& a) {
         "joint whose fit "
         "did not converge, listed below). "
         "NRMSE: free-run model on the held-out end of each log (deflection theta - q, rate theta_dot).\n\n"
-     << "| joint | K [N m/rad] | D [N m s/rad] | J [kg m^2] | F_c [N m] | delta [rad] | NRMSE defl. | NRMSE "
-        "rate | cond |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| joint | K [N m/rad] | D [N m s/rad] | J [kg m^2] | F_c [N m] | delta [rad] | N [N m s/rad] | "
+        "NRMSE "
+        "defl. | NRMSE rate | cond |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json joints = nlohmann::json::array();
   bool all_identified = true;
   int fitted = 0;
@@ -125,7 +135,7 @@ int runIdentify(const IdentifyArgs& a) {
     const model::JointParams* tj = truth ? truth->find(jr.joint) : nullptr;
     const double nan = std::nan("");
     const double tv[5] = {tj ? tj->stiffness : nan, tj ? tj->motor_damping : nan,
-                          tj ? tj->motor_inertia : nan, tj ? 0.0 : nan, tj ? 0.0 : nan};
+                          tj ? tj->motor_inertia : nan, tj ? tj->motor_coulomb : nan, tj ? 0.0 : nan};
     nlohmann::json params = nlohmann::json::object();
     for (int i = 0; i < 5; ++i) {
       const id::ParamEstimate& p = jr.params[static_cast<std::size_t>(i)];
@@ -150,6 +160,34 @@ int runIdentify(const IdentifyArgs& a) {
         }
       }
       params[p.name] = pj;
+    }
+    md << " | "
+       << (jr.link_damping.identifiable
+               ? fmt::format("{:.3g} +- {:.2g}", jr.link_damping.value, 2 * jr.link_damping.sigma)
+               : std::string("n/i"));
+    {
+      const id::LinkDampingEstimate& n = jr.link_damping;
+      nlohmann::json nj = {
+          {"unit", "N m s/rad"}, {"identifiable", n.identifiable}, {"attempted", n.attempted}};
+      nj["value"] = n.identifiable ? nlohmann::json(n.value) : nlohmann::json(nullptr);
+      if (n.attempted) {
+        nj["estimate_unconstrained"] = n.raw_value;
+        nj["sigma"] = n.sigma;
+        nj["sigma_model"] = n.sigma_model;
+        nj["sigma_robust"] = n.sigma_robust;
+        nj["link_side_stiffness"] = n.link_stiffness;
+        nj["link_side_stiffness_sigma"] = n.link_stiffness_sigma;
+        nj["rms_link_rate"] = n.rms_rate;
+        nj["rms_inverse_dynamics_torque"] = n.rms_id_torque;
+        nj["rms_residual"] = n.rms_residual;
+        nj["samples"] = n.samples;
+      }
+      if (tj) {
+        nj["truth"] = tj->link_damping;
+        if (n.attempted && n.sigma > 0) nj["z"] = (n.raw_value - tj->link_damping) / n.sigma;
+      }
+      if (!n.message.empty()) nj["message"] = n.message;
+      params["link_damping"] = nj;
     }
     jj["parameters"] = params;
     if (jr.fitted) {
@@ -184,8 +222,10 @@ int runIdentify(const IdentifyArgs& a) {
     }
     joints.push_back(jj);
   }
-  for (const id::JointResult& jr : r.joints)
+  for (const id::JointResult& jr : r.joints) {
     if (!jr.message.empty()) md << "\n- " << jr.joint << ": " << jr.message;
+    if (!jr.link_damping.message.empty()) md << "\n- " << jr.joint << ": " << jr.link_damping.message;
+  }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   md << fmt::format("\n\nTiming: reading {:.2f} s, fit {:.2f} s, total {:.2f} s wall.\n", read_wall,
                     r.wall_time, total);
@@ -225,6 +265,8 @@ Action addIdentify(CLI::App& app) {
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--plant", args->plant,
                   "nominal plant (starting values; copied with the identified fields replaced)")
+      ->capture_default_str();
+  sub->add_option("--urdf", args->urdf, "robot model for the link-side inverse dynamics (link damping N)")
       ->capture_default_str();
   sub->add_option("--truth", args->truth,
                   "a truth plant.yaml (simulated logs): errors and z-scores in the report");

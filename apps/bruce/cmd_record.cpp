@@ -29,6 +29,7 @@ struct RecordArgs {
   double duration = 10.0;
   unsigned long seed = 1;
   double amplitude = 0;
+  double f_max = 0;
   std::vector<std::string> joints;
   bool noise_free = false;
   bool no_link = false;
@@ -53,6 +54,12 @@ int runRecord(const RecordArgs& a) {
   o.joints = a.joints;
   o.link_columns = !a.no_link;
   o.digits = a.digits;
+  if (a.f_max != 0) {
+    if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))
+      throw InputError("", "--f-max",
+                       "must lie between the lowest excitation frequency and 500 Hz (Nyquist)");
+    o.excitation.f_max = a.f_max;
+  }
   o.excitation.amplitude =
       a.amplitude > 0 ? a.amplitude : (o.experiment == id::Experiment::Hanging ? 1.0 : 0.8);
   if (a.noise_free) {
@@ -101,6 +108,7 @@ Action addRecord(CLI::App& app) {
   sub->add_option("--seed", args->seed, "sensor noise and excitation phases")->capture_default_str();
   sub->add_option("--amplitude", args->amplitude,
                   "multisine peak per joint [N m] (default 1.0 hanging, 0.8 standing)");
+  sub->add_option("--f-max", args->f_max, "highest multisine frequency [Hz] (default 80)");
   sub->add_option("--joint", args->joints,
                   "log (and excite) only this joint; repeatable (default: all leg joints)");
   sub->add_option("--plant", args->plant, "truth plant parameters (YAML)")->capture_default_str();

@@ -213,6 +213,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   const auto w0 = std::chrono::steady_clock::now();
   JointResult res;
   res.joint = name;
+  res.smooth_sign_velocity = o.v_s;
   const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
                             "spring_offset"};
   const char* units[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
@@ -653,6 +654,21 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   work();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+  if (!o.link.urdf.empty()) {
+    // The motor-side K (where its fit converged) fixes the spring torque of the link-side balance.
+    std::vector<std::pair<double, double>> k_known(names.size(), {0.0, 0.0});
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const JointResult& r = out.joints[k];
+      if (r.fitted && r.converged && r.params[0].identifiable)
+        k_known[k] = {r.params[0].value, r.params[0].sigma};
+    }
+    const std::vector<LinkDampingEstimate> n = identifyLinkDamping(logs, nominal, names, o.link, k_known);
+    for (std::size_t k = 0; k < names.size(); ++k) out.joints[k].link_damping = n[k];
+  } else {
+    for (std::size_t k = 0; k < names.size(); ++k)
+      out.joints[k].link_damping.joint = names[k],
+      out.joints[k].link_damping.message = "link damping N: not attempted (no robot model given)";
+  }
   out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return out;
 }
@@ -660,12 +676,20 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
 model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result) {
   model::PlantParams p = nominal;
   for (const JointResult& r : result.joints) {
+    // N comes from its own (link-side) regression.
+    if (r.link_damping.identifiable)
+      for (auto& j : p.joints)
+        if (j.name == r.joint) j.link_damping = r.link_damping.value;
     if (!r.fitted || !r.converged) continue;  // a fit that did not converge is reported, not used
     for (auto& j : p.joints) {
       if (j.name != r.joint || j.mode != model::JointMode::Elastic) continue;
       if (r.params[0].identifiable) j.stiffness = r.params[0].value;
       if (r.params[1].identifiable) j.motor_damping = r.params[1].value;
       if (r.params[2].identifiable) j.motor_inertia = r.params[2].value;
+      if (r.params[3].identifiable) {
+        j.motor_coulomb = r.params[3].value;
+        j.motor_coulomb_velocity = r.smooth_sign_velocity;
+      }
     }
   }
   return p;

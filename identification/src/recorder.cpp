@@ -105,6 +105,20 @@ void ExcitationController::compute(const Observation& obs, Eigen::Ref<Eigen::Vec
 }
 
 // --- Recorder ----------------------------------------------------------------------------------
+Eigen::VectorXd hangingPose(const std::vector<std::string>& jn, const model::PlantParams& pp) {
+  const auto nj = static_cast<Eigen::Index>(jn.size());
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nj);
+  for (Eigen::Index j = 0; j < nj; ++j) {
+    const std::string& n = jn[static_cast<std::size_t>(j)];
+    const model::JointParams* jp = pp.find(n);
+    if (jp && jp->mode == model::JointMode::Held) q0[j] = jp->hold_position;
+    if (n.rfind("hip_pitch", 0) == 0) q0[j] = 0.2;
+    if (n.rfind("knee_pitch", 0) == 0) q0[j] = -0.4;
+    if (n.rfind("ankle_pitch", 0) == 0) q0[j] = 0.2;
+  }
+  return q0;
+}
+
 Recording record(const RecordOptions& o, const std::function<void(double)>& progress) {
   if (o.digits < 4 || o.digits > 17) throw InputError("", "digits", "must be in [4, 17]");
   const auto w0 = std::chrono::steady_clock::now();
@@ -142,16 +156,7 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
     cfg.push.enabled = false;
     placeStanding(plant, cfg);
   } else {
-    Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numJoints());
-    const auto& jn = plant.jointNames();
-    for (int j = 0; j < plant.numJoints(); ++j) {
-      const model::JointParams* jp = pp.find(jn[static_cast<std::size_t>(j)]);
-      if (jp && jp->mode == model::JointMode::Held) q0[j] = jp->hold_position;
-      const std::string& n = jn[static_cast<std::size_t>(j)];
-      if (n.rfind("hip_pitch", 0) == 0) q0[j] = 0.2;
-      if (n.rfind("knee_pitch", 0) == 0) q0[j] = -0.4;
-      if (n.rfind("ankle_pitch", 0) == 0) q0[j] = 0.2;
-    }
+    const Eigen::VectorXd q0 = hangingPose(plant.jointNames(), pp);
     plant.setTime(0.0);
     plant.setPose(q0, pp.fixed_base_position, Eigen::Vector3d::Zero());
   }

@@ -135,8 +135,12 @@ class BruceForces : public SimTK::Force::Custom::Implementation {
       const int i = P.z_offset + 2 * j.elastic;
       const double th = z[i], thd = z[i + 1];
       zd[i] = thd;
-      zd[i + 1] = (P.tau[j.actuator] - j.par.motor_damping * thd - j.par.stiffness * (th - q[j.q])) /
-                  j.par.motor_inertia;
+      // Motor-side friction: viscous D plus, when set, Coulomb F_c with the smooth sign
+      // tanh(theta_dot / v_s) (the identification model's); F_c = 0 leaves the expression as it was.
+      double friction = j.par.motor_damping * thd;
+      if (j.par.motor_coulomb > 0)
+        friction += j.par.motor_coulomb * std::tanh(thd / j.par.motor_coulomb_velocity);
+      zd[i + 1] = (P.tau[j.actuator] - friction - j.par.stiffness * (th - q[j.q])) / j.par.motor_inertia;
     }
   }
 

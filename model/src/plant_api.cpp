@@ -290,6 +290,11 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
     J(r, r + 1) = 1.0;
     J(r + 1, r) = -j.par.stiffness / j.par.motor_inertia;
     J(r + 1, r + 1) = -j.par.motor_damping / j.par.motor_inertia;
+    if (j.par.motor_coulomb > 0) {  // d/dw of F_c tanh(w / v_s)
+      const double vs = j.par.motor_coulomb_velocity;
+      const double th = std::tanh(s.getZ()[P.z_offset + 2 * j.elastic + 1] / vs);
+      J(r + 1, r + 1) -= j.par.motor_coulomb * (1 - th * th) / (vs * j.par.motor_inertia);
+    }
     J(r + 1, j.q) = j.par.stiffness / j.par.motor_inertia;
   }
 }
@@ -450,6 +455,37 @@ Eigen::MatrixXd Plant::massMatrix() {
   for (int i = 0; i < P.nu; ++i)
     for (int j = 0; j < P.nu; ++j) M(i, j) = P.M_sim(i, j);
   return M;
+}
+
+void Plant::inverseDynamics(const Eigen::VectorXd& joint_pos, const Eigen::VectorXd& joint_vel,
+                            const Eigen::VectorXd& joint_acc, Eigen::VectorXd& joint_tau) {
+  Impl& P = *impl_;
+  if (P.params.floating_base)
+    throw std::invalid_argument("Plant::inverseDynamics: only for a fixed base (floating_base: false)");
+  const Eigen::Index nj = numJoints();
+  if (joint_pos.size() != nj || joint_vel.size() != nj || joint_acc.size() != nj)
+    throw std::invalid_argument("Plant::inverseDynamics: wrong size");
+  SimTK::State& s = P.state;
+  SimTK::Vector udot(P.nu, 0.0), residual(P.nu, 0.0);
+  for (std::size_t i = 0; i < P.joints.size(); ++i) {
+    const JointInfo& j = P.joints[i];
+    const auto k = static_cast<Eigen::Index>(i);
+    s.updQ()[j.q] = joint_pos[k];
+    s.updU()[j.u] = joint_vel[k];
+    udot[j.u] = joint_acc[k];
+  }
+  P.system.realize(s, SimTK::Stage::Velocity);
+  if (P.gravity) {
+    P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, P.gravity->getBodyForces(s), udot,
+                                                  residual);
+  } else {
+    SimTK::Vector_<SimTK::SpatialVec> none(P.matter.getNumBodies(),
+                                           SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+    P.matter.calcResidualForceIgnoringConstraints(s, P.zero_mobility, none, udot, residual);
+  }
+  joint_tau.resize(nj);
+  for (std::size_t i = 0; i < P.joints.size(); ++i)
+    joint_tau[static_cast<Eigen::Index>(i)] = residual[P.joints[i].u];
 }
 
 }  // namespace bruce::model

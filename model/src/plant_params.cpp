@@ -37,6 +37,7 @@ void PlantParams::removeDamping() {
   for (auto& j : joints) {
     j.link_damping = 0;
     j.motor_damping = 0;
+    j.motor_coulomb = 0;
     j.hold_kd = 0;
   }
   contact.dissipation = 0;
@@ -49,6 +50,8 @@ void readElastic(YamlMap& m, JointParams& j) {
   j.link_damping = m.number("link_damping", j.link_damping, 0.0);
   j.motor_inertia = m.positive("motor_inertia", j.motor_inertia);
   j.motor_damping = m.number("motor_damping", j.motor_damping, 0.0);
+  j.motor_coulomb = m.number("motor_coulomb", j.motor_coulomb, 0.0);
+  j.motor_coulomb_velocity = m.positive("motor_coulomb_velocity", j.motor_coulomb_velocity);
   j.torque_limit = m.number("torque_limit", j.torque_limit, 0.0);
 }
 
@@ -168,11 +171,14 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
   os << "joints:\n";
   for (const auto& j : p.joints) {
     os << "  " << j.name << ": {mode: " << toString(j.mode);
-    if (j.mode == JointMode::Elastic || j.mode == JointMode::Rigid)
+    if (j.mode == JointMode::Elastic || j.mode == JointMode::Rigid) {
       os << ", stiffness: " << j.stiffness << ", link_damping: " << j.link_damping
          << ", motor_inertia: " << j.motor_inertia << ", motor_damping: " << j.motor_damping
          << ", torque_limit: " << j.torque_limit;
-    else if (j.mode == JointMode::Held)
+      if (j.motor_coulomb != 0 || j.motor_coulomb_velocity != 0.5)  // written only when not the default
+        os << ", motor_coulomb: " << j.motor_coulomb
+           << ", motor_coulomb_velocity: " << j.motor_coulomb_velocity;
+    } else if (j.mode == JointMode::Held)
       os << ", kp: " << j.hold_kp << ", kd: " << j.hold_kd << ", position: " << j.hold_position
          << ", link_damping: " << j.link_damping;
     else

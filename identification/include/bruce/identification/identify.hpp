@@ -26,6 +26,7 @@
 // Example:
 //   std::vector<MotorLog> logs{readMotorLog("data/logs/hanging_multisine.csv")};
 //   IdentifyResult r = identify(logs, model::loadPlantParams("data/bruce/plant.yaml"), {});
+#include "bruce/identification/link_damping.hpp"
 #include "bruce/identification/motor_log.hpp"
 #include "bruce/model/plant_params.hpp"
 
@@ -53,6 +54,8 @@ struct IdentifyOptions {
   double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
   double offset_scale = 0.01;        ///< [rad] scale of delta
   std::vector<std::string> joints;   ///< only these joints (empty: every joint in the logs)
+  /// Link damping N from the link-side balance (link_damping.hpp); `link.urdf` empty: not attempted.
+  LinkDampingOptions link;
 };
 
 struct ParamEstimate {
@@ -82,7 +85,9 @@ struct JointResult {
   double final_cost = 0;
   int segments = 0;
   long samples = 0;
-  double wall_time = 0;  ///< [s]
+  double wall_time = 0;               ///< [s]
+  double smooth_sign_velocity = 0.5;  ///< v_s of the F_c term [rad/s] (written with F_c to plant.yaml)
+  LinkDampingEstimate link_damping;   ///< N (link side)
 };
 
 struct IdentifyResult {
@@ -96,7 +101,8 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
                         const IdentifyOptions& options = {},
                         const std::function<void(int, int, const std::string&)>& progress = {});
 
-/// The nominal plant with every identifiable stiffness, motor damping and motor inertia replaced.
+/// The nominal plant with every identifiable stiffness, motor damping, motor inertia, motor
+/// Coulomb friction (with its smooth-sign velocity) and link damping replaced (converged fits only).
 model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result);
 
 }  // namespace bruce::identification

@@ -125,6 +125,10 @@ struct Recording {
   bool fell = false;  ///< standing: base tilt beyond pi/4
 };
 
+/// The hanging experiment's initial pose (URDF joint order): legs slightly bent (hip pitch 0.2,
+/// knee -0.4, ankle 0.2 rad), held joints at their hold position, the rest 0.
+Eigen::VectorXd hangingPose(const std::vector<std::string>& joint_names, const model::PlantParams& params);
+
 /// Run the experiment. progress(fraction) is called every 1 % (may be empty).
 Recording record(const RecordOptions& options, const std::function<void(double)>& progress = {});
 

@@ -129,6 +129,15 @@ class Plant {
   std::vector<LinkPose> linkPoses();
   /// Mass matrix (nu x nu) at the current state.
   Eigen::MatrixXd massMatrix();
+  /// Inverse dynamics of the link side of a fixed-base plant (identification of the link damping):
+  /// the joint torques tau = M(q) q_dd + C(q, q_d) q_d + g(q) that produce the accelerations q_dd
+  /// at (q, q_d), all in URDF joint order (numJoints). Simbody's
+  /// calcResidualForceIgnoringConstraints with gravity as the only applied force: springs,
+  /// damping, servos and contacts are not included (they are what the caller balances against).
+  /// Sets the plant's q and u (motor states untouched). Throws std::invalid_argument for a
+  /// floating base or wrong sizes.
+  void inverseDynamics(const Eigen::VectorXd& joint_pos, const Eigen::VectorXd& joint_vel,
+                       const Eigen::VectorXd& joint_acc, Eigen::VectorXd& joint_tau);
 
   // --- Internals for the Simbody integrators (model/ only) --------------------------------
   struct Impl;

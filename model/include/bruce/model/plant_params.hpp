@@ -4,7 +4,8 @@
 //
 // Leg joints are series-elastic (THEORY.md section 3):
 //   link side:   tau_link = K (theta - q) - N q_dot
-//   motor side:  J theta_ddot + D theta_dot + K (theta - q) = tau_m
+//   motor side:  J theta_ddot + D theta_dot + F_c tanh(theta_dot / v_s) + K (theta - q) = tau_m
+// (F_c, the motor-side Coulomb friction with its smooth sign, is 0 unless plant.yaml sets it).
 // Any elastic joint can be made rigid (tau_link = tau_m, no motor states) for comparison with
 // rigid-body simulators.
 #include <Eigen/Core>
@@ -20,11 +21,13 @@ struct JointParams {
   std::string name;  ///< URDF joint name
   JointMode mode = JointMode::Passive;
   // Elastic / rigid (actuated) joints
-  double stiffness = 0;      ///< K [N m/rad] (elastic only)
-  double link_damping = 0;   ///< N [N m s/rad], viscous on the link side
-  double motor_inertia = 0;  ///< J [kg m^2], reflected to the joint (elastic only)
-  double motor_damping = 0;  ///< D [N m s/rad] (elastic only)
-  double torque_limit = 0;   ///< |tau_m| limit [N m]; 0 = unlimited
+  double stiffness = 0;                 ///< K [N m/rad] (elastic only)
+  double link_damping = 0;              ///< N [N m s/rad], viscous on the link side
+  double motor_inertia = 0;             ///< J [kg m^2], reflected to the joint (elastic only)
+  double motor_damping = 0;             ///< D [N m s/rad] (elastic only)
+  double motor_coulomb = 0;             ///< F_c [N m], motor-side Coulomb friction (elastic only), >= 0
+  double motor_coulomb_velocity = 0.5;  ///< v_s [rad/s] of its smooth sign tanh(theta_dot / v_s)
+  double torque_limit = 0;              ///< |tau_m| limit [N m]; 0 = unlimited
   // Held joints (arms: a position servo holds a pose)
   double hold_position = 0;  ///< [rad]
   double hold_kp = 0;        ///< [N m/rad]
@@ -63,7 +66,8 @@ struct PlantParams {
   const JointParams* find(const std::string& joint) const;
   /// Every elastic joint becomes rigid (the motor torque acts on the link directly).
   void makeRigid();
-  /// Switch off all damping (link, motor, contact dissipation) - for energy tests.
+  /// Switch off all damping (link, motor, motor Coulomb friction, contact dissipation) - for
+  /// energy tests.
   void removeDamping();
 };
 
