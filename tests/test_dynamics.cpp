@@ -160,6 +160,41 @@ TEST(Dynamics, EnergyNeverRisesWithDamping) {
   EXPECT_LT(worst_rise, 1e-7 * std::abs(e0));  // and never gained
 }
 
+TEST(Dynamics, MotorCoulombFrictionOnlyDissipates) {
+  // No gravity, contacts or viscous damping: the motor-side Coulomb friction F_c tanh(w / v_s)
+  // is the only loss. Energy must never rise (allowance: CVODE at rtol 1e-10) and must fall by
+  // the friction work, the integral of F_c tanh(w / v_s) w over the motors (trapezoid at 1 kHz on
+  // the sampled motor rates: 2 % allowed for the quadrature of the fast elastic modes).
+  PlantParams pp = bruceParams();
+  pp.removeDamping();
+  pp.contact.enabled = false;
+  pp.gravity = 0;
+  for (auto& j : pp.joints)
+    if (j.mode == JointMode::Elastic) j.motor_coulomb = 0.02, j.motor_coulomb_velocity = 0.5;
+  Plant p(bruce::test::urdf(), pp);
+  perturbedStance(p, 0.5);
+  const double e0 = p.totalEnergy();
+  Simulation sim(p, tight(1e-10));
+  auto friction_power = [&](const bruce::Observation& o) {
+    double pw = 0;
+    for (Eigen::Index a = 0; a < o.motor_vel.size(); ++a)
+      pw += 0.02 * std::tanh(o.motor_vel[a] / 0.5) * o.motor_vel[a];
+    return pw;
+  };
+  double prev = e0, worst_rise = 0, work = 0, p_prev = friction_power(sim.observation());
+  sim.runUntil(0.5, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+    const double e = p.totalEnergy();
+    worst_rise = std::max(worst_rise, e - prev);
+    prev = e;
+    const double pw = friction_power(o);
+    work += 0.5 * (pw + p_prev) * 1e-3;
+    p_prev = pw;
+  });
+  EXPECT_LT(worst_rise, 1e-7 * e0);
+  EXPECT_GT(e0 - prev, 0.01 * e0);  // it did dissipate
+  EXPECT_NEAR(e0 - prev, work, 0.02 * work) << "E0 " << e0 << " J";
+}
+
 TEST(Dynamics, MotorDampingDecaysTheElasticMode) {
   OneJoint s = oneJoint(0.05);
   Plant p(s.urdf, loadPlantParams(s.plant));
