@@ -177,6 +177,7 @@ int runIdentify(const IdentifyArgs& a) {
         nj["sigma"] = n.sigma;
         nj["sigma_model"] = n.sigma_model;
         nj["sigma_robust"] = n.sigma_robust;
+        nj["stiffness_used"] = n.stiffness_fixed ? nlohmann::json(n.stiffness_used) : nlohmann::json(nullptr);
         nj["link_side_stiffness"] = n.link_stiffness;
         nj["link_side_stiffness_sigma"] = n.link_stiffness_sigma;
         nj["rms_link_rate"] = n.rms_rate;
@@ -229,10 +230,14 @@ int runIdentify(const IdentifyArgs& a) {
     if (!jr.link_damping.message.empty()) md << "\n- " << jr.joint << ": " << jr.link_damping.message;
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  md << fmt::format("\n\nTiming: reading {:.2f} s, fit {:.2f} s, total {:.2f} s wall.\n", read_wall,
-                    r.wall_time, total);
+  md << fmt::format(
+      "\n\nTiming: reading {:.2f} s, fit {:.2f} s (of which link damping {:.2f} s), total {:.2f} s wall.\n",
+      read_wall, r.wall_time, r.link_damping_wall_time, total);
   j["joints"] = joints;
-  j["timing"] = {{"read_s", read_wall}, {"fit_s", r.wall_time}, {"total_s", total}};
+  j["timing"] = {{"read_s", read_wall},
+                 {"fit_s", r.wall_time},
+                 {"link_damping_s", r.link_damping_wall_time},
+                 {"total_s", total}};
   if (fitted == 0)
     throw InputError(a.logs.front(), "", "no joint could be fitted: " + r.joints.front().message);
 

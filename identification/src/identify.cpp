@@ -361,9 +361,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.converged = sum.termination_type == ceres::CONVERGENCE;
   if (!res.converged)
     res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
-                  " iterations): the estimates are not used (a small spring deflection against the "
-                  "link-encoder noise, as for a "
-                  "hanging ankle, does this; docs/identification.md)";
+                  " iterations): the estimates are not used (a hanging ankle does this: its light foot "
+                  "barely loads the spring, so K and J are nearly degenerate; identify it standing, "
+                  "docs/identification.md)";
   res.final_cost = sum.final_cost;
   res.sigma_theta = wt.s_th;
   res.sigma_dtheta = wt.s_w;
@@ -662,8 +662,21 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
       if (r.fitted && r.converged && r.params[0].identifiable)
         k_known[k] = {r.params[0].value, r.params[0].sigma};
     }
+    const auto l0 = std::chrono::steady_clock::now();
     const std::vector<LinkDampingEstimate> n = identifyLinkDamping(logs, nominal, names, o.link, k_known);
-    for (std::size_t k = 0; k < names.size(); ++k) out.joints[k].link_damping = n[k];
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      LinkDampingEstimate& e = out.joints[k].link_damping = n[k];
+      // Without a converged motor-side K the balance would need K_l, which the encoder noise
+      // biases for a light link (the hanging foot): no number then.
+      if (e.identifiable && !e.stiffness_fixed) {
+        e.identifiable = false;
+        e.message =
+            "link damping N not identifiable: the spring torque K (theta - q) needs the motor-side K, "
+            "whose fit did not converge or is not identifiable (a link-side K_l is biased by the encoder "
+            "noise for a light link)";
+      }
+    }
+    out.link_damping_wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - l0).count();
   } else {
     for (std::size_t k = 0; k < names.size(); ++k)
       out.joints[k].link_damping.joint = names[k],

@@ -93,6 +93,7 @@ struct JointResult {
 struct IdentifyResult {
   std::vector<JointResult> joints;
   double wall_time = 0;
+  double link_damping_wall_time = 0;  ///< [s] of wall_time spent on N (after the joint fits)
 };
 
 /// Identify every joint with link-side columns. The nominal plant gives the starting values'
