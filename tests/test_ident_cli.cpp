@@ -32,6 +32,12 @@ TEST(IdentCli, SampleLogToPlantFile) {
   const auto& k = j["joints"][0]["parameters"]["stiffness"];
   EXPECT_TRUE(k["identifiable"].get<bool>());
   EXPECT_LT(std::abs(k["z"].get<double>()), 3.0);
+  // Link damping N from the link-side balance (hanging log): identified, truth within 3 sigma,
+  // and written to the plant file.
+  const auto& n = j["joints"][0]["parameters"]["link_damping"];
+  ASSERT_TRUE(n["identifiable"].get<bool>()) << n.dump();
+  EXPECT_LT(std::abs(n["z"].get<double>()), 3.0);
+  EXPECT_EQ(p.find("knee_pitch_r")->link_damping, n["value"].get<double>());
   EXPECT_TRUE(fs::exists(out + "/report.md"));
 }
 
