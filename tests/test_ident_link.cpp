@@ -13,7 +13,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -123,8 +122,6 @@ TEST(IdentLink, NoiseFreeHangingLogGivesLinkDamping) {
   const MotorLog log = readMotorLog(write("noise_free.csv", r.csv));
   LinkDampingOptions lo;
   lo.urdf = bruce::test::urdf();
-  if (const char* fc = std::getenv("BRUCE_LD_FC")) lo.cutoff_hz = std::atof(fc);
-  if (const char* fc = std::getenv("BRUCE_LD_DEC")) lo.decimate = std::atoi(fc);
   const std::vector<LinkDampingEstimate> est = identifyLinkDamping({log}, nominal(), kRightLeg, lo);
   ASSERT_EQ(est.size(), kRightLeg.size());
   for (const LinkDampingEstimate& e : est) {
@@ -134,13 +131,15 @@ TEST(IdentLink, NoiseFreeHangingLogGivesLinkDamping) {
         e.joint.c_str(), e.raw_value, n_truth, e.sigma, e.link_stiffness, e.rms_rate, e.rms_id_torque,
         e.rms_residual, e.message.c_str());
     ASSERT_TRUE(e.attempted) << e.message;
-    // Tolerance from the differentiation error: the 5-point stencils err by (w h)^4 / 30 of the
-    // inertial torque at most (2e-5 below the 25 Hz where the 20 Hz zero-phase filter has cut the
-    // signal by 4); against the damping torque, which is about 1e-3 of the inertial torque here
-    // (rms tau_ID / (N rms rate)), that is 2 %. The rest (CVODE at rtol 1e-8, the filter applied
-    // before the nonlinear inverse dynamics) is smaller. Allowed: 3 %.
+    // Tolerance from the differentiation error: the inverse dynamics runs on the exact-rate
+    // samples and the zero-phase filter acts on every term alike, so what is left is the error of
+    // the 5-point second difference, (w h)^4 / 90 of the inertial torque: 2.8e-6 at the 20 Hz
+    // cutoff. Against the damping torque, rms tau_ID / (N rms q_d) <= 300 here (checked), that
+    // is at most 8.4e-4 of N. Allowed: 1e-3 (CVODE at rtol 1e-8 and 12 digits are far below).
     EXPECT_TRUE(e.identifiable) << e.message;
-    EXPECT_NEAR(e.raw_value, n_truth, 0.03 * n_truth) << e.joint;
+    const double ratio = e.rms_id_torque / (n_truth * e.rms_rate);
+    EXPECT_LT(ratio, 300.0) << e.joint;
+    EXPECT_NEAR(e.raw_value, n_truth, 1e-3 * n_truth) << e.joint;
   }
 }
 
