@@ -213,6 +213,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   const auto w0 = std::chrono::steady_clock::now();
   JointResult res;
   res.joint = name;
+  res.smooth_sign_velocity = o.v_s;
   const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
                             "spring_offset"};
   const char* units[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
@@ -360,9 +361,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.converged = sum.termination_type == ceres::CONVERGENCE;
   if (!res.converged)
     res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
-                  " iterations): the estimates are not used (a small spring deflection against the "
-                  "link-encoder noise, as for a "
-                  "hanging ankle, does this; docs/identification.md)";
+                  " iterations): the estimates are not used (a hanging ankle does this: its light foot "
+                  "barely loads the spring, so K and J are nearly degenerate; identify it standing, "
+                  "docs/identification.md)";
   res.final_cost = sum.final_cost;
   res.sigma_theta = wt.s_th;
   res.sigma_dtheta = wt.s_w;
@@ -653,6 +654,34 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   work();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+  if (!o.link.urdf.empty()) {
+    // The motor-side K (where its fit converged) fixes the spring torque of the link-side balance.
+    std::vector<std::pair<double, double>> k_known(names.size(), {0.0, 0.0});
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const JointResult& r = out.joints[k];
+      if (r.fitted && r.converged && r.params[0].identifiable)
+        k_known[k] = {r.params[0].value, r.params[0].sigma};
+    }
+    const auto l0 = std::chrono::steady_clock::now();
+    const std::vector<LinkDampingEstimate> n = identifyLinkDamping(logs, nominal, names, o.link, k_known);
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      LinkDampingEstimate& e = out.joints[k].link_damping = n[k];
+      // Without a converged motor-side K the balance would need K_l, which the encoder noise
+      // biases for a light link (the hanging foot): no number then.
+      if (e.identifiable && !e.stiffness_fixed) {
+        e.identifiable = false;
+        e.message =
+            "link damping N not identifiable: the spring torque K (theta - q) needs the motor-side K, "
+            "whose fit did not converge or is not identifiable (a link-side K_l is biased by the encoder "
+            "noise for a light link)";
+      }
+    }
+    out.link_damping_wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - l0).count();
+  } else {
+    for (std::size_t k = 0; k < names.size(); ++k)
+      out.joints[k].link_damping.joint = names[k],
+      out.joints[k].link_damping.message = "link damping N: not attempted (no robot model given)";
+  }
   out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return out;
 }
@@ -660,12 +689,20 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
 model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result) {
   model::PlantParams p = nominal;
   for (const JointResult& r : result.joints) {
+    // N comes from its own (link-side) regression.
+    if (r.link_damping.identifiable)
+      for (auto& j : p.joints)
+        if (j.name == r.joint) j.link_damping = r.link_damping.value;
     if (!r.fitted || !r.converged) continue;  // a fit that did not converge is reported, not used
     for (auto& j : p.joints) {
       if (j.name != r.joint || j.mode != model::JointMode::Elastic) continue;
       if (r.params[0].identifiable) j.stiffness = r.params[0].value;
       if (r.params[1].identifiable) j.motor_damping = r.params[1].value;
       if (r.params[2].identifiable) j.motor_inertia = r.params[2].value;
+      if (r.params[3].identifiable) {
+        j.motor_coulomb = r.params[3].value;
+        j.motor_coulomb_velocity = r.smooth_sign_velocity;
+      }
     }
   }
   return p;
