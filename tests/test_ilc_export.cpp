@@ -239,6 +239,9 @@ TEST(PlantHash, Fnv1aTestVectorsAndStability) {
   model::PlantParams r = p;
   r.contact.friction += 0.1;
   EXPECT_NE(ilc::plantHash(r), h);
+  model::PlantParams f = p;  // the motor-side Coulomb friction counts too
+  f.joints[2].motor_coulomb = 0.01;
+  EXPECT_NE(ilc::plantHash(f), h);
 }
 
 TEST(PlantHash, ElasticJointsComeFromTheIdentifiedFile) {

@@ -17,7 +17,7 @@ std::string hex(double v) {
 }  // namespace
 
 std::string canonicalPlantText(const model::PlantParams& p) {
-  std::string s = "bruce-plant-hash-v1\n";
+  std::string s = "bruce-plant-hash-v2\n";
   s += "gravity " + hex(p.gravity) + "\n";
   s += std::string("floating_base ") + (p.floating_base ? "1" : "0") + "\n";
   s += "fixed_base_position " + hex(p.fixed_base_position.x()) + " " + hex(p.fixed_base_position.y()) + " " +
@@ -29,7 +29,7 @@ std::string canonicalPlantText(const model::PlantParams& p) {
     s += "joint " + j->name + " " + model::toString(j->mode) + " " + hex(j->stiffness) + " " +
          hex(j->link_damping) + " " + hex(j->motor_inertia) + " " + hex(j->motor_damping) + " " +
          hex(j->torque_limit) + " " + hex(j->hold_position) + " " + hex(j->hold_kp) + " " + hex(j->hold_kd) +
-         "\n";
+         " " + hex(j->motor_coulomb) + " " + hex(j->motor_coulomb_velocity) + "\n";
   s += "actuators";
   for (const auto& a : p.actuators) s += " " + a;
   s += "\n";

@@ -4,12 +4,13 @@
 //
 // Canonical text (version tag first, one line per item, '\n' line ends, numbers as C99 hexfloat
 // "%a" so that equal doubles give equal text on every platform and no rounding hides a change):
-//   bruce-plant-hash-v1
+//   bruce-plant-hash-v2
 //   gravity <g>
 //   floating_base <0|1>
 //   fixed_base_position <x> <y> <z>
 //   joint <name> <mode> <stiffness> <link_damping> <motor_inertia> <motor_damping> <torque_limit>
-//         <hold_position> <hold_kp> <hold_kd>                     (one line; joints sorted by name)
+//         <hold_position> <hold_kp> <hold_kd> <motor_coulomb> <motor_coulomb_velocity>
+//                                                                (one line; joints sorted by name)
 //   actuators <name> <name> ...                                  (controller order, as given)
 //   contact <enabled 0|1> <stiffness> <exponent> <dissipation> <friction> <slip_velocity> <ground_height>
 //   point <name> <frame> <x> <y> <z>                             (the four points, as given)
