@@ -17,3 +17,11 @@ add_executable(bench_qp bench_qp.cpp)
 target_link_libraries(bench_qp PRIVATE bruce_model bruce_control bruce_common)
 set_target_properties(bench_qp PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_qp)
+
+# Identification of 10 joints x 60 s (target: <= 10 s wall), against 1 thread and a single pass.
+add_executable(bench_identify bench_identify.cpp)
+target_link_libraries(bench_identify PRIVATE bruce_identification bruce_model)
+target_include_directories(bench_identify PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(bench_identify PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(bench_identify PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_identify)
