@@ -426,6 +426,13 @@ double Plant::inputPower() {
   return pw;
 }
 
+Eigen::Vector3d Plant::pushPointVelocity() {
+  Impl& P = *impl_;
+  if (!P.push.enabled) return Eigen::Vector3d::Zero();
+  P.system.realize(P.state, SimTK::Stage::Velocity);
+  return toE(P.mobod(P.push_body).findStationVelocityInGround(P.state, P.push_station));
+}
+
 Eigen::Vector3d Plant::com() {
   impl_->system.realize(impl_->state, SimTK::Stage::Position);
   return toE(impl_->matter.calcSystemMassCenterLocationInGround(impl_->state));

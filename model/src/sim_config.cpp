@@ -59,9 +59,25 @@ SimConfig loadSimConfig(const std::string& path) {
     m->finish();
   }
   if (auto m = root.optionalMap("controller")) {
-    c.controller.type = m->string("type", c.controller.type, {"pd", "cic", "qp", "none"});
+    c.controller.type = m->string("type", c.controller.type, {"pd", "cic", "qp", "psc", "none"});
     c.controller.kp = m->number("kp", c.controller.kp, 0.0, 1e4);
     c.controller.kd = m->number("kd", c.controller.kd, 0.0, 1e3);
+    if (auto ps = m->optionalMap("psc")) {
+      PscConfig& q = c.controller.psc;
+      q.plant = resolve(path, ps->string("plant", q.plant));
+      q.k_dm = ps->number("k_dm", q.k_dm, 0.0, 100.0);
+      q.k_dj = ps->number("k_dj", q.k_dj, 0.0, 100.0);
+      q.k_cm = ps->vec3("k_cm", q.k_cm);
+      q.k_cd = ps->vec3("k_cd", q.k_cd);
+      for (int i = 0; i < 3; ++i) {
+        if (!(q.k_cm[i] >= 0)) ps->fail("k_cm", "must be non-negative");
+        if (!(q.k_cd[i] >= 0)) ps->fail("k_cd", "must be non-negative");
+      }
+      q.dead_zone = ps->positive("dead_zone", q.dead_zone, 100.0);
+      q.max_psc_torque = ps->number("max_psc_torque", q.max_psc_torque, 0.0, 1e3);
+      q.nominal_cic = ps->boolean("nominal_cic", q.nominal_cic);
+      ps->finish();
+    }
     m->finish();
   }
   if (auto m = root.optionalMap("push")) {

@@ -125,6 +125,9 @@ class Plant {
   double totalEnergy();
   /// Power into the system from motor torques and the push [W].
   double inputPower();
+  /// World velocity of the push point (PushParams::point on PushParams::link) [m/s]; zero when
+  /// no push was ever set. With forceAt(t) it gives the push port power v^T F.
+  Eigen::Vector3d pushPointVelocity();
   Eigen::Vector3d com();
   std::vector<LinkPose> linkPoses();
   /// Mass matrix (nu x nu) at the current state.

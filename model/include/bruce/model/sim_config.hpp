@@ -11,10 +11,23 @@
 
 namespace bruce::model {
 
+/// controller.psc: the power-shaping law's gains (docs/psc.md; defaults = PscOptions').
+struct PscConfig {
+  std::string plant;   ///< the controller's own plant.yaml ("" = the simulator's)
+  double k_dm = 0.02;  ///< K_DM [N m s/rad]
+  double k_dj = 0.02;  ///< K_Dj [N m s/rad]
+  Eigen::Vector3d k_cm = Eigen::Vector3d(100.0, 150.0, 1000.0);  ///< diag K_CM [N/m]
+  Eigen::Vector3d k_cd = Eigen::Vector3d(10.0, 15.0, 100.0);     ///< diag K_CD [N/(m s)]
+  double dead_zone = 0.02;                                       ///< [rad/s]
+  double max_psc_torque = 5.0;                                   ///< [N m]
+  bool nominal_cic = true;
+};
+
 struct ControllerConfig {
-  std::string type = "pd";  ///< pd | cic | qp | none (cic and qp use their documented defaults)
+  std::string type = "pd";  ///< pd | cic | qp | psc | none (cic and qp use their documented defaults)
   double kp = 60.0;         ///< pd: [N m/rad]
   double kd = 0.6;          ///< pd: [N m s/rad]
+  PscConfig psc;
 };
 
 struct SimConfig {

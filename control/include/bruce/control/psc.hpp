@@ -1,0 +1,109 @@
+#pragma once
+// PSC: the power-shaping stability law (the paper's (23)-(24), corrected as in THEORY.md 4) on
+// top of the CF-CIC torque. Docs: docs/psc.md (every choice and what is cancelled).
+//
+// Storage (the paper's (26), with the choices of docs/psc.md):
+//   V = 1/2 u^T M u + 1/2 theta_dot^T J theta_dot + m g (c_z - c_z0) + U_servo
+//       + p_vn 1/2 p_E^T K_CM p_E
+// u is the full generalised velocity (the floating base's translation is counted once, inside
+// M); link gravity is ADDED to V as m g (c_z - c_z0) (not cancelled); U_servo is the potential
+// of the held arm servos (a passive element of the plant). Motor torque (23):
+//   tau = tau_cic - K_DM theta_dot + tau_psc,   theta_dot^T tau_psc = tau_f
+//   tau_f = -[ P_slip + (q_dot - theta_dot)^T K (theta - q) + theta_dot^T tau_cic
+//              + p_vn (p_E^T K_CM p_E_dot + p_E^T K_CD p_E) ] - q_dot_a^T K_Dj q_dot_a       (24)
+//   P_slip = sum_k v_k^T f_k (every contact's power: zero for fixed feet),
+//   p_E_dot = -(c_dot + b (sum_k f_k / m - g e_z)),
+// so that with the exact K and no push, at the tick instant,
+//   V_dot = -W,  W = q_dot^T N q_dot + theta_dot^T (D + K_DM) theta_dot + q_dot_a^T K_Dj q_dot_a
+//                    + p_vn p_E^T K_CD p_E                      (N: link damping + servo damping)
+// Allocation: tau_psc = theta_dot tau_f / |theta_dot|^2 (minimum norm). Dead zone: when
+// |theta_dot| < dead_zone, tau_psc = 0 and p_vn = 0 (the paper's switch: the DCM storage leaves
+// V); the undelivered power is reported. Saturation: |tau_psc| <= max_psc_torque and every motor
+// at its limit; the power actually delivered is reported. Nothing is clipped silently: see
+// PscStep. compute() allocates nothing (tests/test_psc_law.cpp proves it).
+#include "bruce/common/controller.hpp"
+#include "bruce/control/cic.hpp"
+
+#include <Eigen/Core>
+
+namespace bruce::control {
+
+/// The controller's OWN model of the series-elastic actuators, in actuator order (filled by
+/// the app from a plant.yaml: nominal or identified). Only `stiffness` enters the law; the
+/// others are kept for the record (D, N are dissipative and need no cancellation; J appears
+/// in V only, whose derivative the law never evaluates) - docs/psc.md.
+struct PscActuators {
+  Eigen::VectorXd stiffness;      ///< K [N m/rad]
+  Eigen::VectorXd motor_damping;  ///< D [N m s/rad]
+  Eigen::VectorXd motor_inertia;  ///< J [kg m^2]
+  Eigen::VectorXd link_damping;   ///< N [N m s/rad]
+  Eigen::VectorXd torque_limit;   ///< [N m], 0 = unlimited
+};
+
+struct PscOptions {
+  CicOptions cic;           ///< the nominal torque tau_cic (CF-CIC, paper gains)
+  bool nominal_cic = true;  ///< false: tau_cic = 0 (the bare power-shaping law)
+  double k_dm = 0.02;       ///< K_DM [N m s/rad], motor damping injected directly
+  double k_dj = 0.02;       ///< K_Dj [N m s/rad], link damping demanded through tau_f
+  Eigen::Matrix3d k_cm = Eigen::Vector3d(100.0, 150.0, 1000.0).asDiagonal();  ///< K_CM [N/m]
+  Eigen::Matrix3d k_cd = Eigen::Vector3d(10.0, 15.0, 100.0).asDiagonal();     ///< K_CD [N/(m s)]
+  double dead_zone = 0.02;                                                    ///< eps on |theta_dot| [rad/s]
+  double max_psc_torque = 5.0;  ///< cap on |tau_psc| [N m] (counted as saturation)
+};
+
+/// What the last compute() did (for the audit and logs).
+struct PscStep {
+  double tau_f = 0;             ///< power demanded (24) [W]
+  double power_delivered = 0;   ///< theta_dot^T (tau - tau_cic + K_DM theta_dot) actually sent [W]
+  double power_saturation = 0;  ///< theta_dot^T (tau_sent - tau_unclipped) [W] (<= 0 typically)
+  double p_slip = 0, p_spring = 0, p_nominal = 0, p_dcm = 0, p_cd = 0, p_dj = 0;  ///< terms [W]
+  double theta_dot_norm = 0;                                                      ///< |theta_dot| [rad/s]
+  bool dead_zone = false;
+  bool saturated = false;         ///< |tau_psc| cap or a motor limit was active
+  bool p_vn = true;               ///< DCM storage term active
+  bool p_vn_switched = false;     ///< p_vn differs from the previous tick
+  bool infeasible_force = false;  ///< the CIC's f_cd pulls (fz < 0) or leaves the friction cone
+};
+
+struct PscCounters {
+  long steps = 0, dead_zone = 0, saturated = 0, p_vn_switches = 0, infeasible_force = 0;
+  double energy_demanded = 0;   ///< sum tau_f dt [J]
+  double energy_delivered = 0;  ///< sum delivered dt [J]
+};
+
+class PscController final : public Controller {
+ public:
+  PscController(const PscActuators& model, const PscOptions& options = {});
+  void reset(const Observation& first) override;
+  void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
+  const char* name() const noexcept override { return "psc"; }
+  bool needsDynamics() const noexcept override { return true; }
+  std::vector<double> saveState() const override;
+  void restoreState(const std::vector<double>& state) override;
+
+  const PscStep& lastStep() const noexcept { return step_; }
+  const PscCounters& counters() const noexcept { return counters_; }
+  void resetCounters() noexcept { counters_ = {}; }
+  const PscOptions& options() const noexcept { return opt_; }
+  const PscActuators& model() const noexcept { return model_; }
+  const CicController& cic() const noexcept { return cic_; }
+  CicController& cic() noexcept { return cic_; }
+  /// Reference height of the gravity storage m g (c_z - c_z0) (the CoM at reset()).
+  double gravityReference() const noexcept { return c_z0_; }
+  /// The unclipped torque of the last tick [N m].
+  const Eigen::VectorXd& unclippedTorque() const noexcept { return tau_cmd_; }
+
+ private:
+  PscActuators model_;
+  PscOptions opt_;
+  CicController cic_;
+  Eigen::VectorXd tau_cic_, tau_cmd_;
+  double c_z0_ = 0;
+  double last_t_ = 0;
+  bool first_ = true;
+  bool prev_p_vn_ = true;
+  PscStep step_;
+  PscCounters counters_;
+};
+
+}  // namespace bruce::control

@@ -1,0 +1,153 @@
+#pragma once
+// The numerical Lyapunov-decrease audit of the PSC law (THEORY.md 4), evaluated from the
+// SIMULATOR's true state and parameters (the controller runs on its own model). Docs:
+// docs/psc.md.
+//
+// Per control step k (t_k -> t_k+1, torques held):
+//   V_k  = 1/2 u^T M u + 1/2 theta_dot^T J theta_dot + m g (c_z - c_z0) + U_servo
+//          [+ U_spring in passive mode] + p_vn,k 1/2 p_E^T K_CM p_E          (true M, J, K, servos)
+//   W_k  = q_dot^T N q_dot + theta_dot^T (D + K_DM) theta_dot + q_dot_a^T K_Dj q_dot_a
+//          + p_vn,k p_E^T K_CD p_E                          (true N incl. servo damping, true D)
+//   r_k  = (V_k+1 - V_k) + (W_k + W_k+1) dt / 2 - E_ext,k,   both V at the mode p_vn,k
+//   E_ext,k = F_push(t_k + dt/2)^T (v_push,k + v_push,k+1) / 2 dt   (the push port energy)
+//   R_k  = sum_{j<=k} r_j
+// The controller reports the power it could not deliver: e_dz,k (dead zone: -tau_f dt) and
+// e_sat,k (saturation: (delivered - demanded) dt). rho_k = r_k - e_dz,k - e_sat,k is the
+// unexplained (model-error) residual; E_model = sum rho. A p_vn switch at t_k moves V by
+// E_jump,k = (p_vn,k - p_vn,k-1) 1/2 p_E^T K_CM p_E. Telescoping:
+//   V_N - V_0 = -sum W dt + E_ext + E_sat + E_deadzone + E_jump + E_model   (exactly, by construction
+//   of E_model; the trapezoid sum is "sum W dt").
+// A step violates when rho_k > tol_step; the trial when max_k sum_{j<=k} rho_j > tol_trial.
+// A violation at a step with no flag violates the claim; with a flag, an assumption.
+// Results are worded "no violation in N steps at tolerance t", never "proved".
+#include "bruce/common/observation.hpp"
+#include "bruce/model/plant.hpp"
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace bruce::model {
+
+/// The law's design quantities (from the controller's configuration, not its model).
+struct AuditDesign {
+  bool passive = false;                           ///< no PSC: V also holds the spring energy, no DCM storage
+  Eigen::Vector3d p_d = Eigen::Vector3d::Zero();  ///< desired DCM [m]
+  double b = 0.19;                                ///< LIPM time constant of p = c + b c_dot [s]
+  Eigen::Matrix3d k_cm = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d k_cd = Eigen::Matrix3d::Zero();
+  double k_dm = 0;  ///< motor damping applied by the controller [N m s/rad]
+  double k_dj = 0;  ///< link damping demanded [N m s/rad]
+  double c_z0 = 0;  ///< gravity storage reference height [m]
+};
+
+/// What the controller did at the tick that started the step (PscStep).
+struct AuditControl {
+  double tau_f = 0;             ///< power demanded [W]
+  double power_delivered = 0;   ///< [W]
+  double power_saturation = 0;  ///< [W]
+  bool dead_zone = false, saturated = false, p_vn = true, p_vn_switched = false, infeasible_force = false;
+};
+
+struct AuditOptions {
+  double energy_ref = 4.49e-3;  ///< [J] the push energy |impulse|^2 / (2 m) (0.2 N s on 4.45 kg)
+  double tol_trial = 0.01;      ///< max running sum of rho, as a fraction of energy_ref
+  double tol_step = 1e-3;       ///< per-step rho, as a fraction of energy_ref
+  double slip_speed = 1e-3;     ///< [m/s] tangential speed of a loaded point that counts as slip
+  double slip_min_fz = 1.0;     ///< [N] a point is loaded above this normal force
+};
+
+enum AuditFlag : unsigned {
+  kFlagDeadZone = 1u,
+  kFlagSaturation = 2u,
+  kFlagInfeasibleForce = 4u,
+  kFlagSlip = 8u,
+  kFlagPvnSwitch = 16u,
+  kFlagPush = 32u,
+};
+inline constexpr int kNumAuditFlags = 6;
+/// "dead_zone", "saturation", "infeasible_force", "slip", "p_vn_switch", "push".
+const char* auditFlagName(int bit_index);
+
+struct AuditRow {
+  double t = 0;  ///< t_k [s]
+  double V = 0, W = 0, r = 0, R = 0, rho = 0, R_model = 0;
+  double H = 0;      ///< physical energy (Plant::totalEnergy) at t_k [J]
+  double P_ext = 0;  ///< push port power over the step [W]
+  double e_sat = 0, e_dz = 0, e_jump = 0;
+  unsigned flags = 0;
+  bool violation = false;
+};
+
+struct AuditSummary {
+  long steps = 0;
+  std::array<long, kNumAuditFlags> flag_steps{};          ///< steps with each flag
+  long violations = 0;                                    ///< steps with rho > tol_step
+  long violations_unflagged = 0;                          ///< of which with no flag (the claim)
+  std::array<long, kNumAuditFlags> violations_by_flag{};  ///< of which with each flag
+  bool trial_violated = false;                            ///< max R_model > tol_trial
+  bool violated = false;
+  double tol_step_J = 0, tol_trial_J = 0;
+  double max_R = 0, max_R_time = 0;              ///< THEORY's running sum R_k
+  double max_R_model = 0, max_R_model_time = 0;  ///< running sum of rho
+  double worst_rho = 0, worst_time = 0;          ///< the largest rho_k
+  long worst_step = -1;
+  unsigned worst_flags = 0;
+  double sum_abs_rho = 0;
+  // Energy balance V_N - V_0 = -E_diss + E_ext + E_sat + E_deadzone + E_jump + E_model
+  double V0 = 0, VN = 0, E_diss = 0, E_ext = 0, E_sat = 0, E_deadzone = 0, E_jump = 0, E_model = 0;
+  double H0 = 0, HN = 0;
+  std::string verdict;
+};
+
+class LyapunovAudit {
+ public:
+  LyapunovAudit(Plant& plant, const AuditDesign& design, const AuditOptions& options = {});
+  /// Evaluate at the plant's current state (t_0, before the first step).
+  void begin();
+  /// After Simulation::step(): the controller's report of the tick that started the step; the
+  /// plant is now at t_k+1. `injected` [J] is added to r_k (for negative controls only).
+  void afterStep(const AuditControl& control, double injected = 0.0);
+  const std::vector<AuditRow>& rows() const { return rows_; }
+  AuditSummary summary() const;
+  const AuditDesign& design() const { return design_; }
+  const AuditOptions& options() const { return opt_; }
+
+  /// Terms of V and W at the plant's current state (mode-free parts and the p_vn parts).
+  struct Terms {
+    double t = 0;
+    double v_base = 0;  ///< V without the DCM storage [J]
+    double s_cm = 0;    ///< 1/2 p_E^T K_CM p_E [J]
+    double w_base = 0;  ///< W without the K_CD term [W]
+    double c_cd = 0;    ///< p_E^T K_CD p_E [W]
+    double H = 0;
+    bool slip = false;
+    Eigen::Vector3d push_vel = Eigen::Vector3d::Zero();
+    double V(bool p_vn) const { return v_base + (p_vn ? s_cm : 0.0); }
+    double W(bool p_vn) const { return w_base + (p_vn ? c_cd : 0.0); }
+  };
+  Terms evaluate();
+
+ private:
+  Plant& plant_;
+  AuditDesign design_;
+  AuditOptions opt_;
+  Observation obs_;
+  Eigen::VectorXd Mu_;
+  struct Held {
+    int joint;
+    double pos, kp;
+  };
+  std::vector<Held> held_;
+  std::vector<double> joint_damping_;  ///< N per joint (link damping + servo damping)
+  Eigen::VectorXd J_, D_, K_;          ///< per actuator (0 for rigid)
+  Terms prev_;
+  bool prev_mode_ = true;
+  bool started_ = false;
+  double R_ = 0, R_model_ = 0;
+  std::vector<AuditRow> rows_;
+  AuditSummary sum_;
+};
+
+}  // namespace bruce::model

@@ -1,0 +1,193 @@
+#include "bruce/model/audit.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace bruce::model {
+
+const char* auditFlagName(int bit_index) {
+  static const char* names[kNumAuditFlags] = {"dead_zone", "saturation",  "infeasible_force",
+                                              "slip",      "p_vn_switch", "push"};
+  return bit_index >= 0 && bit_index < kNumAuditFlags ? names[bit_index] : "?";
+}
+
+LyapunovAudit::LyapunovAudit(Plant& plant, const AuditDesign& design, const AuditOptions& options)
+    : plant_(plant), design_(design), opt_(options), obs_(plant.makeObservation()) {
+  const PlantParams& pp = plant.params();
+  const auto& names = plant.jointNames();
+  joint_damping_.assign(names.size(), 0.0);
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const JointParams* jp = pp.find(names[j]);
+    if (!jp) continue;
+    joint_damping_[j] = jp->link_damping;
+    if (jp->mode == JointMode::Held) {
+      joint_damping_[j] += jp->hold_kd;
+      held_.push_back({static_cast<int>(j), jp->hold_position, jp->hold_kp});
+    }
+  }
+  const int na = plant.numActuators();
+  J_ = D_ = K_ = Eigen::VectorXd::Zero(na);
+  for (int a = 0; a < na; ++a) {
+    const JointParams* jp = pp.find(plant.actuatorNames()[static_cast<std::size_t>(a)]);
+    if (jp && jp->mode == JointMode::Elastic) {
+      J_[a] = jp->motor_inertia;
+      D_[a] = jp->motor_damping;
+      K_[a] = jp->stiffness;
+    }
+  }
+  Mu_ = Eigen::VectorXd::Zero(plant.nu());
+}
+
+LyapunovAudit::Terms LyapunovAudit::evaluate() {
+  Terms T;
+  plant_.observe(obs_);
+  plant_.observeDynamics(obs_);
+  const Observation& o = obs_;
+  T.t = o.t;
+  Mu_.noalias() = o.mass_matrix * o.u;
+  double v = 0.5 * o.u.dot(Mu_);  // all of it: the base's translation is in u (counted once)
+  v += o.mass * plant_.params().gravity * (o.com_W.z() - design_.c_z0);
+  for (const Held& h : held_) {
+    const double d = o.joint_pos[h.joint] - h.pos;
+    v += 0.5 * h.kp * d * d;
+  }
+  double w = 0;
+  for (Eigen::Index j = 0; j < o.joint_vel.size(); ++j)
+    w += joint_damping_[static_cast<std::size_t>(j)] * o.joint_vel[j] * o.joint_vel[j];
+  for (Eigen::Index a = 0; a < o.motor_vel.size(); ++a) {
+    if (J_[a] <= 0) continue;  // rigid joint: no motor states
+    const double thd = o.motor_vel[a];
+    const double qd = o.joint_vel[o.actuator_joint[a]];
+    v += 0.5 * J_[a] * thd * thd;
+    if (design_.passive) {
+      const double defl = o.motor_pos[a] - o.joint_pos[o.actuator_joint[a]];
+      v += 0.5 * K_[a] * defl * defl;
+    }
+    w += (D_[a] + design_.k_dm) * thd * thd + design_.k_dj * qd * qd;
+  }
+  T.v_base = v;
+  T.w_base = w;
+  if (!design_.passive) {
+    const Eigen::Vector3d p_E = design_.p_d - (o.com_W + design_.b * o.com_vel_W);
+    T.s_cm = 0.5 * p_E.dot(design_.k_cm * p_E);
+    T.c_cd = p_E.dot(design_.k_cd * p_E);
+  }
+  T.H = plant_.totalEnergy();
+  for (int k = 0; k < kNumContacts; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (o.contact_force_W[kk].z() > opt_.slip_min_fz &&
+        o.contact_vel_W[kk].head<2>().norm() > opt_.slip_speed)
+      T.slip = true;
+  }
+  T.push_vel = plant_.pushPointVelocity();
+  return T;
+}
+
+void LyapunovAudit::begin() {
+  prev_ = evaluate();
+  started_ = true;
+  R_ = R_model_ = 0;
+  rows_.clear();
+  sum_ = AuditSummary{};
+  sum_.tol_step_J = opt_.tol_step * opt_.energy_ref;
+  sum_.tol_trial_J = opt_.tol_trial * opt_.energy_ref;
+  sum_.H0 = prev_.H;
+  sum_.max_R = sum_.max_R_model = -INFINITY;
+}
+
+void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
+  if (!started_) begin();
+  const Terms next = evaluate();
+  const bool m = design_.passive ? false : c.p_vn;
+  AuditRow row;
+  row.t = prev_.t;
+  const double dt = next.t - prev_.t;
+  if (rows_.empty())
+    sum_.V0 = prev_.V(m);
+  else
+    row.e_jump = prev_.V(m) - prev_.V(prev_mode_);
+  const PushParams& push = plant_.push();
+  const Eigen::Vector3d F = push.enabled ? push.forceAt(prev_.t + 0.5 * dt) : Eigen::Vector3d::Zero();
+  const double e_ext = F.dot(0.5 * (prev_.push_vel + next.push_vel)) * dt;
+  const double e_diss = 0.5 * (prev_.W(m) + next.W(m)) * dt;
+  row.V = prev_.V(m);
+  row.W = prev_.W(m);
+  row.H = prev_.H;
+  row.P_ext = dt > 0 ? e_ext / dt : 0.0;
+  row.r = (next.V(m) - prev_.V(m)) + e_diss - e_ext + injected;
+  if (!design_.passive) {
+    row.e_dz = c.dead_zone ? -c.tau_f * dt : 0.0;
+    row.e_sat = c.dead_zone ? c.power_saturation * dt : (c.power_delivered - c.tau_f) * dt;
+  }
+  row.rho = row.r - row.e_dz - row.e_sat;
+  R_ += row.r;
+  R_model_ += row.rho;
+  row.R = R_;
+  row.R_model = R_model_;
+  unsigned f = 0;
+  if (c.dead_zone) f |= kFlagDeadZone;
+  if (c.saturated) f |= kFlagSaturation;
+  if (c.infeasible_force) f |= kFlagInfeasibleForce;
+  if (prev_.slip || next.slip) f |= kFlagSlip;
+  if (c.p_vn_switched) f |= kFlagPvnSwitch;
+  if (push.enabled && (push.forceAt(prev_.t).squaredNorm() > 0 || F.squaredNorm() > 0)) f |= kFlagPush;
+  row.flags = f;
+  row.violation = row.rho > sum_.tol_step_J;
+
+  AuditSummary& s = sum_;
+  ++s.steps;
+  for (int b = 0; b < kNumAuditFlags; ++b)
+    if (f & (1u << b)) ++s.flag_steps[static_cast<std::size_t>(b)];
+  if (row.violation) {
+    ++s.violations;
+    if (f == 0) ++s.violations_unflagged;
+    for (int b = 0; b < kNumAuditFlags; ++b)
+      if (f & (1u << b)) ++s.violations_by_flag[static_cast<std::size_t>(b)];
+  }
+  if (row.R > s.max_R) {
+    s.max_R = row.R;
+    s.max_R_time = row.t;
+  }
+  if (row.R_model > s.max_R_model) {
+    s.max_R_model = row.R_model;
+    s.max_R_model_time = row.t;
+  }
+  if (s.worst_step < 0 || row.rho > s.worst_rho) {
+    s.worst_rho = row.rho;
+    s.worst_time = row.t;
+    s.worst_step = static_cast<long>(rows_.size());
+    s.worst_flags = f;
+  }
+  s.sum_abs_rho += std::abs(row.rho);
+  s.E_diss += e_diss;
+  s.E_ext += e_ext;
+  s.E_sat += row.e_sat;
+  s.E_deadzone += row.e_dz;
+  s.E_jump += row.e_jump;
+  s.E_model += row.rho;
+  s.VN = next.V(m);
+  s.HN = next.H;
+  rows_.push_back(row);
+  prev_ = next;
+  prev_mode_ = m;
+}
+
+AuditSummary LyapunovAudit::summary() const {
+  AuditSummary s = sum_;
+  s.trial_violated = s.steps > 0 && s.max_R_model > s.tol_trial_J;
+  s.violated = s.violations > 0 || s.trial_violated;
+  char buf[512];
+  if (!s.violated)
+    std::snprintf(buf, sizeof buf, "no violation in %ld steps at tolerance %.3g J per step, %.3g J per trial",
+                  s.steps, s.tol_step_J, s.tol_trial_J);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "violated: %ld of %ld steps above %.3g J (%ld with no flag: the claim; %ld with a flag: an "
+                  "assumption); max running model residual %.3g J against %.3g J",
+                  s.violations, s.steps, s.tol_step_J, s.violations_unflagged,
+                  s.violations - s.violations_unflagged, s.max_R_model, s.tol_trial_J);
+  s.verdict = buf;
+  return s;
+}
+
+}  // namespace bruce::model
