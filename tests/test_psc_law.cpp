@@ -64,7 +64,8 @@ TEST(PscLaw, ExactModelGivesVdotPlusWZero) {
   model::Plant& plant = *fx.plant;
   std::mt19937 rng(20261212);
   control::PscOptions opt;
-  opt.max_psc_torque = 0;  // no cap: the identity holds only without saturation
+  opt.max_psc_torque = 0;  // no cap and no sampled-data limit: the identity holds only without
+  opt.max_psc_gain = 0;    // saturation
   control::PscController psc(test::pscActuators(fx.params), opt);
   Observation obs = plant.makeObservation();
   plant.observe(obs);
@@ -108,6 +109,7 @@ TEST(PscLaw, WrongStiffnessBreaksTheIdentity) {
   std::mt19937 rng(7);
   control::PscOptions opt;
   opt.max_psc_torque = 0;
+  opt.max_psc_gain = 0;
   control::PscActuators act = test::pscActuators(fx.params);
   act.stiffness *= 1.2;
   control::PscController psc(act, opt);

@@ -51,6 +51,9 @@ void PscController::restoreState(const std::vector<double>& s) {
 
 void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
   const Eigen::Index na = tau.size();
+  // Control period: from the time stamps (the nominal one on the first tick or a time jump).
+  double dt = obs.t - last_t_;
+  if (first_ || !(dt > 0) || dt > 10 * opt_.cic.nominal_dt) dt = opt_.cic.nominal_dt;
   // Nominal torque: CF-CIC.
   if (opt_.nominal_cic)
     cic_.compute(obs, tau_cic_);
@@ -102,6 +105,12 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
     scale = std::copysign(cap / st.theta_dot_norm, scale);
     st.saturated = true;
   }
+  if (opt_.max_psc_gain > 0) {
+    if (std::abs(scale) > opt_.max_psc_gain) {
+      scale = std::copysign(opt_.max_psc_gain, scale);
+      st.saturated = true;
+    }
+  }
   double delivered = 0, sat = 0;
   for (Eigen::Index a = 0; a < na; ++a) {
     const double thd = obs.motor_vel[a];
@@ -125,8 +134,6 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   st.p_vn_switched = !first_ && st.p_vn != prev_p_vn_;
   prev_p_vn_ = st.p_vn;
 
-  double dt = obs.t - last_t_;
-  if (first_ || !(dt > 0) || dt > 10 * opt_.cic.nominal_dt) dt = opt_.cic.nominal_dt;
   first_ = false;
   last_t_ = obs.t;
   ++counters_.steps;

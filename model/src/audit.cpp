@@ -1,5 +1,6 @@
 #include "bruce/model/audit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -70,6 +71,7 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
   if (!design_.passive) {
     const Eigen::Vector3d p_E = design_.p_d - (o.com_W + design_.b * o.com_vel_W);
     T.s_cm = 0.5 * p_E.dot(design_.k_cm * p_E);
+    T.p_E = p_E;
     T.c_cd = p_E.dot(design_.k_cd * p_E);
   }
   T.H = plant_.totalEnergy();
@@ -88,6 +90,7 @@ void LyapunovAudit::begin() {
   started_ = true;
   R_ = R_model_ = 0;
   rows_.clear();
+  window_steps_ = 0;
   sum_ = AuditSummary{};
   sum_.tol_step_J = opt_.tol_step * opt_.energy_ref;
   sum_.tol_trial_J = opt_.tol_trial * opt_.energy_ref;
@@ -119,7 +122,9 @@ void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
     row.e_dz = c.dead_zone ? -c.tau_f * dt : 0.0;
     row.e_sat = c.dead_zone ? c.power_saturation * dt : (c.power_delivered - c.tau_f) * dt;
   }
-  row.rho = row.r - row.e_dz - row.e_sat;
+  if (m && F.squaredNorm() > 0)
+    row.e_pdcm = -(design_.b / obs_.mass) * (0.5 * (prev_.p_E + next.p_E)).dot(design_.k_cm * F) * dt;
+  row.rho = row.r - row.e_dz - row.e_sat - row.e_pdcm;
   R_ += row.r;
   R_model_ += row.rho;
   row.R = R_;
@@ -132,7 +137,29 @@ void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
   if (c.p_vn_switched) f |= kFlagPvnSwitch;
   if (push.enabled && (push.forceAt(prev_.t).squaredNorm() > 0 || F.squaredNorm() > 0)) f |= kFlagPush;
   row.flags = f;
-  row.violation = row.rho > sum_.tol_step_J;
+  // The window: ring buffers of rho and flags (sized on the first step from its dt).
+  if (window_steps_ == 0) {
+    window_steps_ = std::max(1L, std::lround(opt_.window / (dt > 0 ? dt : 1e-3)));
+    ring_rho_.assign(static_cast<std::size_t>(window_steps_), 0.0);
+    ring_flags_.assign(static_cast<std::size_t>(window_steps_), 0u);
+    window_flag_count_ = {};
+    window_sum_ = 0;
+    sum_.window_steps = window_steps_;
+  }
+  const auto slot = static_cast<std::size_t>(static_cast<long>(rows_.size()) % window_steps_);
+  window_sum_ += row.rho - ring_rho_[slot];
+  for (int b = 0; b < kNumAuditFlags; ++b) {
+    if (ring_flags_[slot] & (1u << b)) --window_flag_count_[static_cast<std::size_t>(b)];
+    if (f & (1u << b)) ++window_flag_count_[static_cast<std::size_t>(b)];
+  }
+  ring_rho_[slot] = row.rho;
+  ring_flags_[slot] = f;
+  unsigned wf = 0;
+  for (int b = 0; b < kNumAuditFlags; ++b)
+    if (window_flag_count_[static_cast<std::size_t>(b)] > 0) wf |= 1u << b;
+  row.rho_window = window_sum_;
+  row.window_flags = wf;
+  row.violation = row.rho_window > sum_.tol_step_J;
 
   AuditSummary& s = sum_;
   ++s.steps;
@@ -140,9 +167,9 @@ void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
     if (f & (1u << b)) ++s.flag_steps[static_cast<std::size_t>(b)];
   if (row.violation) {
     ++s.violations;
-    if (f == 0) ++s.violations_unflagged;
+    if (wf == 0) ++s.violations_unflagged;
     for (int b = 0; b < kNumAuditFlags; ++b)
-      if (f & (1u << b)) ++s.violations_by_flag[static_cast<std::size_t>(b)];
+      if (wf & (1u << b)) ++s.violations_by_flag[static_cast<std::size_t>(b)];
   }
   if (row.R > s.max_R) {
     s.max_R = row.R;
@@ -152,15 +179,17 @@ void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
     s.max_R_model = row.R_model;
     s.max_R_model_time = row.t;
   }
-  if (s.worst_step < 0 || row.rho > s.worst_rho) {
-    s.worst_rho = row.rho;
+  if (s.worst_step < 0 || row.rho_window > s.worst_rho) {
+    s.worst_rho = row.rho_window;
     s.worst_time = row.t;
     s.worst_step = static_cast<long>(rows_.size());
-    s.worst_flags = f;
+    s.worst_flags = wf;
   }
+  s.max_step_rho = rows_.empty() ? row.rho : std::max(s.max_step_rho, row.rho);
   s.sum_abs_rho += std::abs(row.rho);
   s.E_diss += e_diss;
   s.E_ext += e_ext;
+  s.E_push_dcm += row.e_pdcm;
   s.E_sat += row.e_sat;
   s.E_deadzone += row.e_dz;
   s.E_jump += row.e_jump;
@@ -178,13 +207,14 @@ AuditSummary LyapunovAudit::summary() const {
   s.violated = s.violations > 0 || s.trial_violated;
   char buf[512];
   if (!s.violated)
-    std::snprintf(buf, sizeof buf, "no violation in %ld steps at tolerance %.3g J per step, %.3g J per trial",
-                  s.steps, s.tol_step_J, s.tol_trial_J);
+    std::snprintf(buf, sizeof buf,
+                  "no violation in %ld steps at tolerance %.3g J per %ld-step window, %.3g J per trial",
+                  s.steps, s.tol_step_J, s.window_steps, s.tol_trial_J);
   else
     std::snprintf(buf, sizeof buf,
-                  "violated: %ld of %ld steps above %.3g J (%ld with no flag: the claim; %ld with a flag: an "
-                  "assumption); max running model residual %.3g J against %.3g J",
-                  s.violations, s.steps, s.tol_step_J, s.violations_unflagged,
+                  "violated: %ld of %ld steps with a %ld-step residual above %.3g J (%ld with no flag: the "
+                  "claim; %ld with a flag: an assumption); max running model residual %.3g J against %.3g J",
+                  s.violations, s.steps, s.window_steps, s.tol_step_J, s.violations_unflagged,
                   s.violations - s.violations_unflagged, s.max_R_model, s.tol_trial_J);
   s.verdict = buf;
   return s;

@@ -75,6 +75,7 @@ SimConfig loadSimConfig(const std::string& path) {
       }
       q.dead_zone = ps->positive("dead_zone", q.dead_zone, 100.0);
       q.max_psc_torque = ps->number("max_psc_torque", q.max_psc_torque, 0.0, 1e3);
+      q.max_psc_gain = ps->number("max_psc_gain", q.max_psc_gain, 0.0, 1e3);
       q.nominal_cic = ps->boolean("nominal_cic", q.nominal_cic);
       ps->finish();
     }

@@ -49,6 +49,12 @@ struct PscOptions {
   Eigen::Matrix3d k_cd = Eigen::Vector3d(10.0, 15.0, 100.0).asDiagonal();     ///< K_CD [N/(m s)]
   double dead_zone = 0.02;                                                    ///< eps on |theta_dot| [rad/s]
   double max_psc_torque = 5.0;  ///< cap on |tau_psc| [N m] (counted as saturation)
+  /// Gain limit (counted as saturation): tau_psc = s theta_dot is a damping (s < 0) or an
+  /// anti-damping (s > 0) along theta_dot; |s| <= max_psc_gain [N m s/rad]. The default 0.36 is
+  /// 0.2 J / (1 ms) with BRUCE's J = 0.00182 kg m^2: one 1 kHz period of it changes a motor rate
+  /// by at most 20 % of itself (without it, the braking torque |tau_f| / |theta_dot| reverses
+  /// the motors within a tick and the loop chatters: docs/psc.md). 0 = off.
+  double max_psc_gain = 0.36;
 };
 
 /// What the last compute() did (for the audit and logs).

@@ -12,13 +12,19 @@
 //   E_ext,k = F_push(t_k + dt/2)^T (v_push,k + v_push,k+1) / 2 dt   (the push port energy)
 //   R_k  = sum_{j<=k} r_j
 // The controller reports the power it could not deliver: e_dz,k (dead zone: -tau_f dt) and
-// e_sat,k (saturation: (delivered - demanded) dt). rho_k = r_k - e_dz,k - e_sat,k is the
-// unexplained (model-error) residual; E_model = sum rho. A p_vn switch at t_k moves V by
+// e_sat,k (saturation: (delivered - demanded) dt). The push also moves the DCM storage, through
+// p_E_dot = -(c_dot + b c_ddot) with b F_push / m in c_ddot, which the controller (blind to the
+// push) cannot cancel: e_pdcm,k = -p_vn (b / m) p_E^T K_CM F_push dt (p_E averaged over the
+// step). rho_k = r_k - e_dz,k - e_sat,k - e_pdcm,k is the unexplained (model-error) residual;
+// E_model = sum rho. A p_vn switch at t_k moves V by
 // E_jump,k = (p_vn,k - p_vn,k-1) 1/2 p_E^T K_CM p_E. Telescoping:
-//   V_N - V_0 = -sum W dt + E_ext + E_sat + E_deadzone + E_jump + E_model   (exactly, by construction
-//   of E_model; the trapezoid sum is "sum W dt").
-// A step violates when rho_k > tol_step; the trial when max_k sum_{j<=k} rho_j > tol_trial.
-// A violation at a step with no flag violates the claim; with a flag, an assumption.
+//   V_N - V_0 = -sum W dt + E_ext + E_push_dcm + E_sat + E_deadzone + E_jump + E_model  (exactly, by
+//   construction of E_model; the trapezoid sum is "sum W dt").
+// A step violates when the windowed residual rho_w,k = sum of rho over the last `window` seconds
+// exceeds tol_step (a window, not one step: at 1 kHz the trapezoid cannot resolve W of the
+// 100-400 Hz link and motor modes, whose per-step quadrature errors alternate in sign and cancel
+// within a few periods); the trial when max_k sum_{j<=k} rho_j > tol_trial. A violating step
+// whose window holds no flag violates the claim; with a flag in the window, an assumption.
 // Results are worded "no violation in N steps at tolerance t", never "proved".
 #include "bruce/common/observation.hpp"
 #include "bruce/model/plant.hpp"
@@ -53,7 +59,8 @@ struct AuditControl {
 struct AuditOptions {
   double energy_ref = 4.49e-3;  ///< [J] the push energy |impulse|^2 / (2 m) (0.2 N s on 4.45 kg)
   double tol_trial = 0.01;      ///< max running sum of rho, as a fraction of energy_ref
-  double tol_step = 1e-3;       ///< per-step rho, as a fraction of energy_ref
+  double tol_step = 0.01;       ///< windowed rho, as a fraction of energy_ref (THEORY's 1 %)
+  double window = 0.02;         ///< [s] window of the step criterion
   double slip_speed = 1e-3;     ///< [m/s] tangential speed of a loaded point that counts as slip
   double slip_min_fz = 1.0;     ///< [N] a point is loaded above this normal force
 };
@@ -73,9 +80,11 @@ const char* auditFlagName(int bit_index);
 struct AuditRow {
   double t = 0;  ///< t_k [s]
   double V = 0, W = 0, r = 0, R = 0, rho = 0, R_model = 0;
-  double H = 0;      ///< physical energy (Plant::totalEnergy) at t_k [J]
-  double P_ext = 0;  ///< push port power over the step [W]
-  double e_sat = 0, e_dz = 0, e_jump = 0;
+  double rho_window = 0;      ///< sum of rho over the window ending at this step [J]
+  unsigned window_flags = 0;  ///< flags of any step in the window
+  double H = 0;               ///< physical energy (Plant::totalEnergy) at t_k [J]
+  double P_ext = 0;           ///< push port power over the step [W]
+  double e_sat = 0, e_dz = 0, e_jump = 0, e_pdcm = 0;
   unsigned flags = 0;
   bool violation = false;
 };
@@ -83,7 +92,7 @@ struct AuditRow {
 struct AuditSummary {
   long steps = 0;
   std::array<long, kNumAuditFlags> flag_steps{};          ///< steps with each flag
-  long violations = 0;                                    ///< steps with rho > tol_step
+  long violations = 0;                                    ///< steps with rho_window > tol_step
   long violations_unflagged = 0;                          ///< of which with no flag (the claim)
   std::array<long, kNumAuditFlags> violations_by_flag{};  ///< of which with each flag
   bool trial_violated = false;                            ///< max R_model > tol_trial
@@ -91,12 +100,15 @@ struct AuditSummary {
   double tol_step_J = 0, tol_trial_J = 0;
   double max_R = 0, max_R_time = 0;              ///< THEORY's running sum R_k
   double max_R_model = 0, max_R_model_time = 0;  ///< running sum of rho
-  double worst_rho = 0, worst_time = 0;          ///< the largest rho_k
+  double worst_rho = 0, worst_time = 0;          ///< the largest windowed residual, its step's time
   long worst_step = -1;
+  double max_step_rho = 0;  ///< the largest single-step rho [J]
+  long window_steps = 0;
   unsigned worst_flags = 0;
   double sum_abs_rho = 0;
-  // Energy balance V_N - V_0 = -E_diss + E_ext + E_sat + E_deadzone + E_jump + E_model
-  double V0 = 0, VN = 0, E_diss = 0, E_ext = 0, E_sat = 0, E_deadzone = 0, E_jump = 0, E_model = 0;
+  // Energy balance V_N - V_0 = -E_diss + E_ext + E_push_dcm + E_sat + E_deadzone + E_jump + E_model
+  double V0 = 0, VN = 0, E_diss = 0, E_ext = 0, E_push_dcm = 0, E_sat = 0, E_deadzone = 0, E_jump = 0,
+         E_model = 0;
   double H0 = 0, HN = 0;
   std::string verdict;
 };
@@ -119,6 +131,7 @@ class LyapunovAudit {
     double t = 0;
     double v_base = 0;  ///< V without the DCM storage [J]
     double s_cm = 0;    ///< 1/2 p_E^T K_CM p_E [J]
+    Eigen::Vector3d p_E = Eigen::Vector3d::Zero();
     double w_base = 0;  ///< W without the K_CD term [W]
     double c_cd = 0;    ///< p_E^T K_CD p_E [W]
     double H = 0;
@@ -146,6 +159,11 @@ class LyapunovAudit {
   bool prev_mode_ = true;
   bool started_ = false;
   double R_ = 0, R_model_ = 0;
+  std::vector<double> ring_rho_;
+  std::vector<unsigned> ring_flags_;
+  std::array<long, kNumAuditFlags> window_flag_count_{};
+  double window_sum_ = 0;
+  long window_steps_ = 0;
   std::vector<AuditRow> rows_;
   AuditSummary sum_;
 };

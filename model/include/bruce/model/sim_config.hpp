@@ -20,6 +20,7 @@ struct PscConfig {
   Eigen::Vector3d k_cd = Eigen::Vector3d(10.0, 15.0, 100.0);     ///< diag K_CD [N/(m s)]
   double dead_zone = 0.02;                                       ///< [rad/s]
   double max_psc_torque = 5.0;                                   ///< [N m]
+  double max_psc_gain = 0.36;                                    ///< [N m s/rad] (PscOptions::max_psc_gain)
   bool nominal_cic = true;
 };
 
