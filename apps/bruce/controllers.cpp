@@ -3,6 +3,7 @@
 #include "bruce/common/error.hpp"
 #include "bruce/control/cic.hpp"
 #include "bruce/control/joint_pd.hpp"
+#include "bruce/control/psc.hpp"
 #include "bruce/control/qp_balance.hpp"
 
 namespace bruce::app {
@@ -12,12 +13,49 @@ const std::vector<std::string>& controllerNames() {
   return names;
 }
 
+control::PscActuators pscActuators(const model::PlantParams& p) {
+  const auto n = static_cast<Eigen::Index>(p.actuators.size());
+  control::PscActuators a;
+  a.stiffness = a.motor_damping = a.motor_inertia = a.link_damping = a.torque_limit =
+      Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const model::JointParams* j = p.find(p.actuators[static_cast<std::size_t>(i)]);
+    if (!j) continue;
+    if (j->mode == model::JointMode::Elastic) {
+      a.stiffness[i] = j->stiffness;
+      a.motor_damping[i] = j->motor_damping;
+      a.motor_inertia[i] = j->motor_inertia;
+    }
+    a.link_damping[i] = j->link_damping;
+    a.torque_limit[i] = j->torque_limit;
+  }
+  return a;
+}
+
+control::PscOptions pscOptions(const model::PscConfig& c) {
+  control::PscOptions o;
+  o.k_dm = c.k_dm;
+  o.k_dj = c.k_dj;
+  o.k_cm = c.k_cm.asDiagonal();
+  o.k_cd = c.k_cd.asDiagonal();
+  o.dead_zone = c.dead_zone;
+  o.max_psc_torque = c.max_psc_torque;
+  o.max_psc_gain = c.max_psc_gain;
+  o.nominal_cic = c.nominal_cic;
+  return o;
+}
+
 std::unique_ptr<Controller> makeController(const std::string& type, const model::SimConfig& cfg) {
   if (type == "pd")
     return std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
   if (type == "cic") return std::make_unique<control::CicController>();
   if (type == "qp") return std::make_unique<control::QpBalance>();
-  throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic)");
+  if (type == "psc") {
+    const std::string file = cfg.controller.psc.plant.empty() ? cfg.plant : cfg.controller.psc.plant;
+    return std::make_unique<control::PscController>(pscActuators(model::loadPlantParams(file)),
+                                                    pscOptions(cfg.controller.psc));
+  }
+  throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic, psc)");
 }
 
 }  // namespace bruce::app

@@ -1,6 +1,7 @@
 #pragma once
 // The controllers the command line can run, by name.
 #include "bruce/common/controller.hpp"
+#include "bruce/control/psc.hpp"
 #include "bruce/model/sim_config.hpp"
 
 #include <memory>
@@ -13,5 +14,11 @@ namespace bruce::app {
 /// "qp" (the manufacturer's whole-body QP). Throws InputError for another name.
 std::unique_ptr<Controller> makeController(const std::string& type, const model::SimConfig& cfg);
 const std::vector<std::string>& controllerNames();
+/// "psc" also works in makeController() (the PSC law, gains from controller.psc, its own actuator
+/// model from controller.psc.plant or the simulator's plant.yaml); it is not in controllerNames()
+/// (the push comparison), `bruce verify` runs it.
+/// The PSC's actuator model (actuator order) from a plant.yaml's parameters.
+control::PscActuators pscActuators(const model::PlantParams& p);
+control::PscOptions pscOptions(const model::PscConfig& c);
 
 }  // namespace bruce::app

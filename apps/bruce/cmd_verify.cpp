@@ -1,0 +1,525 @@
+// bruce verify: the numerical Lyapunov-decrease audit of the PSC law (THEORY.md 4, docs/psc.md).
+// Settle under the joint PD, snapshot, hand over to PSC, push, and audit every control step from
+// the simulator's true state and parameters while the controller runs on its own model
+// (--plant-controller). --sweep runs impulses, model mismatch and integrator tolerances on both
+// cores and tabulates the largest running residual against the push energy.
+#include "bruce/common/error.hpp"
+#include "bruce/control/psc.hpp"
+#include "bruce/model/audit.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/version.hpp"
+#include "commands.hpp"
+#include "controllers.hpp"
+#include "output.hpp"
+#include "svg_plot.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace bruce::app {
+
+namespace {
+
+struct VerifyArgs {
+  std::string config = "data/configs/stand_push.yaml";
+  std::string out;
+  std::string plant;             // simulator
+  std::string plant_controller;  // controller's model
+  double settle = 2.0;
+  double pre = 0.5;
+  double window = 2.0;
+  double force = 0;  // push amplitude along +x [N], 0 = the config's
+  double rtol = 0;
+  double tol_step = 0.01;
+  double tol_trial = 0.01;
+  double k_scale = 1, d_scale = 1, j_scale = 1;
+  double inject = 0;        // [J] added to r_k at inject_time (negative control)
+  double inject_time = -1;  // [s] after the push start
+  bool sweep = false;
+  int jobs = 2;
+};
+
+struct Case {
+  std::string group, label;
+  double force_x = 25.0;
+  double k_scale = 1, d_scale = 1, j_scale = 1;
+  double rtol = 1e-4;
+};
+
+struct CaseResult {
+  Case c;
+  model::AuditSummary s;
+  std::vector<model::AuditRow> rows;
+  control::PscCounters pc;
+  bool fell = false, integration_failed = false;
+  std::string failure;
+  double impulse = 0, energy_ref = 0, wall = 0, t_push = 0, mass = 0;
+  bool recovered() const { return !fell && !integration_failed; }
+};
+
+struct Shared {
+  model::SimConfig cfg;
+  model::PlantParams ctrl_params;  // the controller's own plant.yaml
+  model::Snapshot snap;
+  VerifyArgs a;
+};
+
+model::AuditDesign designOf(const control::PscController& c) {
+  model::AuditDesign d;
+  d.p_d = c.cic().dcmReference();
+  d.b = c.cic().b();
+  d.k_cm = c.options().k_cm;
+  d.k_cd = c.options().k_cd;
+  d.k_dm = c.options().k_dm;
+  d.k_dj = c.options().k_dj;
+  d.c_z0 = c.gravityReference();
+  return d;
+}
+
+model::AuditControl controlOf(const control::PscStep& s) {
+  model::AuditControl a;
+  a.tau_f = s.tau_f;
+  a.power_delivered = s.power_delivered;
+  a.power_saturation = s.power_saturation;
+  a.dead_zone = s.dead_zone;
+  a.saturated = s.saturated;
+  a.p_vn = s.p_vn;
+  a.p_vn_switched = s.p_vn_switched;
+  a.infeasible_force = s.infeasible_force;
+  return a;
+}
+
+/// One audited PSC run from the shared snapshot, on `plant` (owned by the calling thread).
+CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool keep_rows) {
+  CaseResult r;
+  r.c = c;
+  const auto w0 = std::chrono::steady_clock::now();
+  model::PushParams push = sh.cfg.push;
+  push.enabled = c.force_x != 0;
+  push.force_W = Eigen::Vector3d(c.force_x, 0, 0);
+  push.start = sh.snap.t + sh.a.pre;
+  push.count = 1;
+  plant.setPush(push);
+  r.t_push = push.start;
+  r.mass = plant.totalMass();
+  r.impulse = push.impulse().norm();
+  // The tolerance scale: the push energy |impulse|^2 / (2 m); without a push, the paper's
+  // 0.2 N s push on this robot.
+  r.energy_ref = r.impulse > 0 ? r.impulse * r.impulse / (2 * r.mass) : 0.04 / (2 * r.mass);
+
+  control::PscActuators act = pscActuators(sh.ctrl_params);
+  act.stiffness *= c.k_scale;
+  act.motor_damping *= c.d_scale;
+  act.motor_inertia *= c.j_scale;
+  control::PscController psc(act, pscOptions(sh.cfg.controller.psc));
+  model::IntegratorOptions io = sh.cfg.integrator;
+  io.rtol = c.rtol;
+  model::Simulation sim(plant, io, sh.cfg.control_dt);
+  sim.setController(&psc);
+  model::Snapshot s = sh.snap;
+  s.controller_state.clear();
+  sim.restore(s);
+  model::AuditOptions ao;
+  ao.energy_ref = r.energy_ref;
+  ao.tol_step = sh.a.tol_step;
+  ao.tol_trial = sh.a.tol_trial;
+  model::LyapunovAudit audit(plant, designOf(psc), ao);
+  audit.begin();
+  const double t_end = push.start + sh.a.window;
+  const long inject_tick =
+      sh.a.inject != 0 && sh.a.inject_time >= 0
+          ? sim.tick() + std::lround((push.start + sh.a.inject_time - sim.time()) / sh.cfg.control_dt)
+          : -1;
+  try {
+    while (sim.time() < t_end - 1e-9 * sh.cfg.control_dt) {
+      const long k = sim.tick();
+      sim.step();
+      audit.afterStep(controlOf(psc.lastStep()), k == inject_tick ? sh.a.inject : 0.0);
+      const Eigen::Matrix3d& R = sim.observation().base_R_W;
+      if (std::acos(std::clamp(R(2, 2), -1.0, 1.0)) > M_PI / 4) {
+        r.fell = true;
+        r.failure = "tilt beyond pi/4 (fell)";
+        break;
+      }
+    }
+  } catch (const model::SimulationError& e) {
+    r.integration_failed = true;
+    r.failure = e.what();
+  }
+  r.s = audit.summary();
+  r.pc = psc.counters();
+  if (keep_rows) r.rows = audit.rows();
+  r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return r;
+}
+
+nlohmann::json summaryJson(const CaseResult& r) {
+  const auto& s = r.s;
+  nlohmann::json flags, viol;
+  for (int b = 0; b < model::kNumAuditFlags; ++b) {
+    flags[model::auditFlagName(b)] = s.flag_steps[static_cast<std::size_t>(b)];
+    viol[model::auditFlagName(b)] = s.violations_by_flag[static_cast<std::size_t>(b)];
+  }
+  viol["no_flag"] = s.violations_unflagged;
+  nlohmann::json worst_flags = nlohmann::json::array();
+  for (int b = 0; b < model::kNumAuditFlags; ++b)
+    if (s.worst_flags & (1u << b)) worst_flags.push_back(model::auditFlagName(b));
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const double E = r.energy_ref;
+  return {
+      {"verdict", s.verdict},
+      {"violated", s.violated},
+      {"steps", s.steps},
+      {"fell", r.fell},
+      {"integration_failed", r.integration_failed},
+      {"failure", r.failure},
+      {"tolerance",
+       {{"energy_ref_J", E},
+        {"step_J", s.tol_step_J},
+        {"trial_J", s.tol_trial_J},
+        {"definition",
+         "a step violates when rho_k = r_k - e_deadzone - e_sat exceeds step_J; the trial when the running "
+         "sum of rho exceeds trial_J; energy_ref is the push energy |impulse|^2 / (2 m)"}}},
+      {"flag_steps", flags},
+      {"violations", viol},
+      {"trial_violated", s.trial_violated},
+      {"worst_step",
+       {{"index", s.worst_step}, {"time_s", s.worst_time}, {"rho_J", s.worst_rho}, {"flags", worst_flags}}},
+      {"max_R_J", num(s.max_R)},
+      {"max_R_time_s", num(s.max_R_time)},
+      {"max_R_percent_of_push_energy", num(100 * s.max_R / E)},
+      {"max_R_model_J", num(s.max_R_model)},
+      {"max_R_model_percent_of_push_energy", num(100 * s.max_R_model / E)},
+      {"sum_abs_rho_J", s.sum_abs_rho},
+      {"energy_balance",
+       {{"equation", "V_N - V_0 = -E_diss + E_ext + E_push_dcm + E_sat + E_deadzone + E_jump + E_model"},
+        {"V_0", s.V0},
+        {"V_N", s.VN},
+        {"E_diss", s.E_diss},
+        {"E_ext", s.E_ext},
+        {"E_push_dcm", s.E_push_dcm},
+        {"E_sat", s.E_sat},
+        {"E_deadzone", s.E_deadzone},
+        {"E_jump", s.E_jump},
+        {"E_model", s.E_model},
+        {"closure_J", (s.VN - s.V0) - (-s.E_diss + s.E_ext + s.E_push_dcm + s.E_sat + s.E_deadzone +
+                                       s.E_jump + s.E_model)},
+        {"H_0", s.H0},
+        {"H_N", s.HN}}},
+      {"controller",
+       {{"steps", r.pc.steps},
+        {"dead_zone_steps", r.pc.dead_zone},
+        {"saturated_steps", r.pc.saturated},
+        {"p_vn_switches", r.pc.p_vn_switches},
+        {"infeasible_force_steps", r.pc.infeasible_force},
+        {"energy_demanded_J", r.pc.energy_demanded},
+        {"energy_delivered_J", r.pc.energy_delivered}}},
+      {"wall_time_s", r.wall}};
+}
+
+std::string rowsCsv(const std::vector<model::AuditRow>& rows) {
+  std::ostringstream o;
+  o.precision(12);
+  o << "t[s],V[J],W[W],r[J],R[J],rho[J],R_model[J],rho_window[J],H[J],P_ext[W],e_sat[J],e_deadzone[J],e_jump["
+       "J],"
+       "e_push_dcm[J],dead_zone,"
+       "saturation,infeasible_force,slip,p_vn_switch,push,violation\n";
+  for (const auto& r : rows) {
+    o << r.t << ',' << r.V << ',' << r.W << ',' << r.r << ',' << r.R << ',' << r.rho << ',' << r.R_model
+      << ',' << r.rho_window << ',' << r.H << ',' << r.P_ext << ',' << r.e_sat << ',' << r.e_dz << ','
+      << r.e_jump << ',' << r.e_pdcm;
+    for (int b = 0; b < model::kNumAuditFlags; ++b) o << ',' << ((r.flags >> b) & 1u);
+    o << ',' << (r.violation ? 1 : 0) << '\n';
+  }
+  return o.str();
+}
+
+std::string figureOf(const CaseResult& r) {
+  Figure fig;
+  fig.title =
+      fmt::format("bruce verify: PSC, {:.3f} N s at t = {:g} s; {}", r.impulse, r.t_push, r.s.verdict);
+  fig.x_label = "t [s]";
+  Series v{"V", {}, {}}, w{"W", {}, {}}, R{"R (THEORY)", {}, {}}, Rm{"R_model (sum rho)", {}, {}};
+  Series tol{"+tol_trial", {}, {}};
+  for (const auto& row : r.rows) {
+    v.x.push_back(row.t);
+    v.y.push_back(1e3 * row.V);
+    w.x.push_back(row.t);
+    w.y.push_back(1e3 * row.W);
+    R.x.push_back(row.t);
+    R.y.push_back(1e3 * row.R);
+    Rm.x.push_back(row.t);
+    Rm.y.push_back(1e3 * row.R_model);
+    tol.x.push_back(row.t);
+    tol.y.push_back(1e3 * r.s.tol_trial_J);
+  }
+  fig.panels = {Panel{"storage V (26)", "[mJ]", {v}}, Panel{"dissipation W", "[mW]", {w}},
+                Panel{"running residual", "[mJ]", {R, Rm, tol}}};
+  return renderSvg(fig);
+}
+
+void check(const VerifyArgs& a) {
+  if (!(a.settle >= 0)) throw InputError("", "--settle", "must be >= 0");
+  if (!(a.pre > 0)) throw InputError("", "--pre", "must be positive");
+  if (!(a.window > 0) || a.window > 600) throw InputError("", "--window", "must be in (0, 600] s");
+  if (!(a.tol_step > 0)) throw InputError("", "--tol-step", "must be positive");
+  if (!(a.tol_trial > 0)) throw InputError("", "--tol-trial", "must be positive");
+  if (!(a.rtol >= 0) || a.rtol > 0.1) throw InputError("", "--rtol", "must be in [0, 0.1]");
+  if (!(a.k_scale > 0) || !(a.d_scale > 0) || !(a.j_scale > 0))
+    throw InputError("", "--k-scale/--d-scale/--j-scale", "must be positive");
+  if (a.jobs < 1 || a.jobs > 64) throw InputError("", "--jobs", "must be in 1..64");
+  if (!std::isfinite(a.force)) throw InputError("", "--force", "must be finite");
+  if (a.inject != 0 && !(a.inject_time >= 0))
+    throw InputError("", "--inject-time", "must be >= 0 with --inject");
+}
+
+nlohmann::json inputsJson(const Shared& sh) {
+  const auto& a = sh.a;
+  const auto& p = sh.cfg.controller.psc;
+  const std::string ctrl_plant = a.plant_controller.empty() ? sh.cfg.plant : a.plant_controller;
+  return {{"config", a.config},
+          {"config_fingerprint", fileFingerprint(a.config)},
+          {"plant", sh.cfg.plant},
+          {"plant_fingerprint", fileFingerprint(sh.cfg.plant)},
+          {"plant_controller", ctrl_plant},
+          {"plant_controller_fingerprint", fileFingerprint(ctrl_plant)},
+          {"integrator", model::toString(sh.cfg.integrator.type)},
+          {"control_dt_s", sh.cfg.control_dt},
+          {"settle_s", a.settle},
+          {"pre_push_s", a.pre},
+          {"window_s", a.window},
+          {"tol_step", a.tol_step},
+          {"tol_trial", a.tol_trial},
+          {"push_duration_s", sh.cfg.push.duration},
+          {"push_link", sh.cfg.push.link},
+          {"psc",
+           {{"k_dm", p.k_dm},
+            {"k_dj", p.k_dj},
+            {"k_cm", {p.k_cm.x(), p.k_cm.y(), p.k_cm.z()}},
+            {"k_cd", {p.k_cd.x(), p.k_cd.y(), p.k_cd.z()}},
+            {"dead_zone", p.dead_zone},
+            {"max_psc_torque", p.max_psc_torque},
+            {"max_psc_gain", p.max_psc_gain},
+            {"nominal_cic", p.nominal_cic}}}};
+}
+
+std::vector<Case> sweepCases(const Shared& sh) {
+  const double rtol = sh.cfg.integrator.rtol;
+  const double f0 = sh.cfg.push.force_W.x() != 0 ? sh.cfg.push.force_W.x() : 25.0;
+  std::vector<Case> cs;
+  for (double f : {2.5, 6.25, 12.5, 25.0, 37.5, 50.0, 75.0, 100.0})
+    cs.push_back({"impulse", fmt::format("{:.3f} N s", f * sh.cfg.push.duration), f, 1, 1, 1, rtol});
+  for (double m : {0.9, 1.1, 1.2, 1.5}) {
+    cs.push_back({"mismatch", fmt::format("K x {:.2f}", m), f0, m, 1, 1, rtol});
+    cs.push_back({"mismatch", fmt::format("D x {:.2f}", m), f0, 1, m, 1, rtol});
+    cs.push_back({"mismatch", fmt::format("J x {:.2f}", m), f0, 1, 1, m, rtol});
+  }
+  for (double t : {1e-3, 1e-5, 1e-6})
+    if (t != rtol) cs.push_back({"rtol", fmt::format("rtol {:.0e}", t), f0, 1, 1, 1, t});
+  return cs;
+}
+
+int runVerify(const VerifyArgs& a) {
+  check(a);
+  Shared sh;
+  sh.a = a;
+  sh.cfg = model::loadSimConfig(a.config);
+  if (!a.plant.empty()) sh.cfg.plant = a.plant;
+  if (a.rtol > 0) sh.cfg.integrator.rtol = a.rtol;
+  sh.ctrl_params = model::loadPlantParams(
+      a.plant_controller.empty()
+          ? (sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant)
+          : a.plant_controller);
+  if (!a.plant_controller.empty()) sh.cfg.controller.psc.plant = a.plant_controller;
+  auto plant = model::makePlant(sh.cfg);
+  if (static_cast<int>(sh.ctrl_params.actuators.size()) != plant->numActuators())
+    throw InputError(sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant,
+                     "actuators",
+                     "the controller's model has a different number of actuators than the simulator");
+  model::placeStanding(*plant, sh.cfg);
+  {
+    model::PushParams none = plant->push();
+    none.enabled = false;
+    plant->setPush(none);
+    auto pd = makeController("pd", sh.cfg);
+    model::Simulation sim(*plant, sh.cfg.integrator, sh.cfg.control_dt);
+    sim.setController(pd.get());
+    sim.start();
+    sim.settle(a.settle, sh.cfg.settle_damping);
+    sh.snap = sim.snapshot();
+  }
+  const double f_cfg = a.force != 0 ? a.force : sh.cfg.push.force_W.x();
+  const bool tty = stderrIsTerminal();
+
+  nlohmann::json j;
+  j["command"] = a.sweep ? "verify --sweep" : "verify";
+  j["version"] = kVersion;
+  j["seed"] = sh.cfg.seed;
+  j["inputs"] = inputsJson(sh);
+  j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
+
+  if (!a.sweep) {
+    const Case c{"single", "single", f_cfg, a.k_scale, a.d_scale, a.j_scale, sh.cfg.integrator.rtol};
+    const CaseResult r = runCase(*plant, sh, c, true);
+    j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
+    j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
+    j["injected_J"] = a.inject;
+    j["result"] = summaryJson(r);
+    ensureDirectory(a.out);
+    writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows));
+    writeFileAtomic(a.out + "/figure.svg", figureOf(r));
+    writeJsonAtomic(a.out + "/summary.json", j);
+    const auto& s = r.s;
+    std::cout << fmt::format("verify: PSC, {:.3f} N s, {} steps, {}\n", r.impulse, s.steps,
+                             r.recovered() ? "recovered" : ("did not recover: " + r.failure));
+    std::cout << "  " << s.verdict << '\n';
+    std::cout << fmt::format(
+        "  max R {:.3g} J ({:.2f} % of the push energy {:.3g} J), max R_model {:.3g} J ({:.2f} %)\n", s.max_R,
+        100 * s.max_R / r.energy_ref, r.energy_ref, s.max_R_model, 100 * s.max_R_model / r.energy_ref);
+    std::cout << fmt::format(
+        "  balance: V_N - V_0 = {:.4g} = -{:.4g} (W) + {:.4g} (ext) + {:.4g} (push on DCM) + {:.4g} (sat) + "
+        "{:.4g} "
+        "(dead zone) + {:.4g} (jump) + {:.4g} (model) J\n",
+        s.VN - s.V0, s.E_diss, s.E_ext, s.E_push_dcm, s.E_sat, s.E_deadzone, s.E_jump, s.E_model);
+    std::cout << "  flags:";
+    for (int b = 0; b < model::kNumAuditFlags; ++b)
+      std::cout << ' ' << model::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
+    std::cout << "\n  -> " << a.out << "/summary.json, verify.csv, figure.svg\n";
+    if (r.integration_failed) return 3;
+    return s.violated ? 1 : 0;
+  }
+
+  // Sweep: one plant per worker (built here, in this thread), cases taken in order.
+  const std::vector<Case> cases = sweepCases(sh);
+  const int jobs = std::min<int>(a.jobs, static_cast<int>(cases.size()));
+  std::vector<std::unique_ptr<model::Plant>> plants;
+  plants.push_back(std::move(plant));
+  for (int w = 1; w < jobs; ++w) plants.push_back(model::makePlant(sh.cfg));
+  std::vector<CaseResult> results(cases.size());
+  std::atomic<std::size_t> next{0};
+  std::vector<std::string> errors(static_cast<std::size_t>(jobs));
+  auto worker = [&](int w) {
+    try {
+      for (std::size_t i; (i = next.fetch_add(1)) < cases.size();) {
+        results[i] = runCase(*plants[static_cast<std::size_t>(w)], sh, cases[i], false);
+        if (tty)
+          std::cerr << fmt::format("verify: {} {} ({:.1f} s)\n", cases[i].group, cases[i].label,
+                                   results[i].wall);
+      }
+    } catch (const std::exception& e) {
+      errors[static_cast<std::size_t>(w)] = e.what();
+    }
+  };
+  const auto w0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (int w = 1; w < jobs; ++w) threads.emplace_back(worker, w);
+  worker(0);
+  for (auto& t : threads) t.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::runtime_error("verify --sweep: " + e);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+
+  double largest = 0;
+  for (const auto& r : results)
+    if (r.c.group == "impulse" && r.recovered()) largest = std::max(largest, r.impulse);
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "group,case,impulse[Ns],rtol,K_scale,D_scale,J_scale,recovered,steps,energy_ref[J],max_R[J],max_R[%]"
+         ","
+         "max_R_model[J],max_R_model[%],E_model[J],violations,no_flag,dead_zone,saturation,infeasible_force,"
+         "slip,"
+         "p_vn_switch,push,wall[s]\n";
+  std::string table = fmt::format(
+      "{:<9} {:<14} {:>7} {:>5} {:>10} {:>12} {:>10} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+      "group", "case", "I[N s]", "rec", "max R[%]", "maxRmod[%]", "E_mod[mJ]", "viol", "noflag", "dz", "sat",
+      "inf", "slip", "pvn", "push");
+  nlohmann::json jr = nlohmann::json::array();
+  for (const auto& r : results) {
+    const auto& s = r.s;
+    const auto& v = s.violations_by_flag;
+    csv << r.c.group << ',' << r.c.label << ',' << r.impulse << ',' << r.c.rtol << ',' << r.c.k_scale << ','
+        << r.c.d_scale << ',' << r.c.j_scale << ',' << (r.recovered() ? 1 : 0) << ',' << s.steps << ','
+        << r.energy_ref << ',' << s.max_R << ',' << 100 * s.max_R / r.energy_ref << ',' << s.max_R_model
+        << ',' << 100 * s.max_R_model / r.energy_ref << ',' << s.E_model << ',' << s.violations << ','
+        << s.violations_unflagged;
+    for (long x : v) csv << ',' << x;
+    csv << ',' << r.wall << '\n';
+    table += fmt::format(
+        "{:<9} {:<14} {:>7.3f} {:>5} {:>10.3f} {:>12.3f} {:>10.4f} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5} "
+        "{:>5}\n",
+        r.c.group, r.c.label, r.impulse, r.recovered() ? "yes" : "no", 100 * s.max_R / r.energy_ref,
+        100 * s.max_R_model / r.energy_ref, 1e3 * s.E_model, s.violations, s.violations_unflagged, v[0], v[1],
+        v[2], v[3], v[4], v[5]);
+    nlohmann::json e = summaryJson(r);
+    e["group"] = r.c.group;
+    e["case"] = r.c.label;
+    e["impulse_Ns"] = r.impulse;
+    e["rtol"] = r.c.rtol;
+    e["model_scale"] = {{"K", r.c.k_scale}, {"D", r.c.d_scale}, {"J", r.c.j_scale}};
+    jr.push_back(e);
+  }
+  j["cases"] = jr;
+  j["largest_impulse_recovered_Ns"] = largest;
+  j["jobs"] = jobs;
+  j["wall_time_s"] = wall;
+  ensureDirectory(a.out);
+  writeFileAtomic(a.out + "/sweep.csv", csv.str());
+  writeJsonAtomic(a.out + "/sweep.json", j);
+  std::cout << fmt::format(
+      "verify --sweep: {} runs on {} threads in {:.1f} s; columns: max R and max R_model as % of "
+      "the push energy, violations (steps with rho > tol) by class\n",
+      results.size(), jobs, wall);
+  std::cout << table;
+  std::cout << fmt::format("largest impulse recovered (of the ladder): {:.3f} N s\n", largest);
+  std::cout << "  -> " << a.out << "/sweep.json, sweep.csv\n";
+  for (const auto& r : results)
+    if (r.s.violated) return 1;
+  return 0;
+}
+
+}  // namespace
+
+Action addVerify(CLI::App& app) {
+  auto args = std::make_shared<VerifyArgs>();
+  CLI::App* sub =
+      app.add_subcommand("verify", "Numerical Lyapunov-decrease audit of the PSC law (docs/psc.md)");
+  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  sub->add_option("--out,-o", args->out, "output folder")->required();
+  sub->add_option("--plant", args->plant, "the simulator's plant parameters (YAML), overriding the config's");
+  sub->add_option(
+      "--plant-controller", args->plant_controller,
+      "the controller's own plant parameters (YAML; default: controller.psc.plant, else the simulator's)");
+  sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")->capture_default_str();
+  sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")->capture_default_str();
+  sub->add_option("--window", args->window, "audited window after the push [s]")->capture_default_str();
+  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
+  sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
+  sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
+      ->capture_default_str();
+  sub->add_option("--tol-trial", args->tol_trial,
+                  "tolerance on the running sum of rho, fraction of the push energy")
+      ->capture_default_str();
+  sub->add_option("--k-scale", args->k_scale, "the controller's stiffness times this (model mismatch)");
+  sub->add_option("--d-scale", args->d_scale, "the controller's motor damping times this");
+  sub->add_option("--j-scale", args->j_scale, "the controller's motor inertia times this");
+  sub->add_option("--inject", args->inject, "negative control: add this energy [J] to one step's residual");
+  sub->add_option("--inject-time", args->inject_time, "time of --inject after the push start [s]");
+  sub->add_flag("--sweep", args->sweep,
+                "impulses, model mismatch and integrator tolerances (sweep.csv/json)");
+  sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")->capture_default_str();
+  sub->footer("Exit code: 0 no violation, 1 violated, 2 bad input, 3 integration failure.");
+  return [args] { return runVerify(*args); };
+}
+
+namespace {
+const CommandRegistrar kRegister{"verify", &addVerify};
+}  // namespace
+
+}  // namespace bruce::app
