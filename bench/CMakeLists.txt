@@ -17,3 +17,10 @@ add_executable(bench_qp bench_qp.cpp)
 target_link_libraries(bench_qp PRIVATE bruce_model bruce_control bruce_common)
 set_target_properties(bench_qp PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_qp)
+
+# The cost of the Lyapunov audit of `bruce verify` (Google Benchmark; target: audited run <= 2 x plain).
+find_package(benchmark REQUIRED)
+add_executable(bench_verify bench_verify.cpp)
+target_link_libraries(bench_verify PRIVATE bruce_model bruce_control bruce_common benchmark::benchmark)
+set_target_properties(bench_verify PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_verify)

@@ -224,3 +224,31 @@ TEST(PscAudit, VerifyCliBadInputExits2WithoutOutput) {
   EXPECT_NE(r.out.find("nonexistent"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
+
+TEST(PscAudit, VerifyCliRunWritesOutputsAndInjectionFlipsExitCode) {
+  const std::string dir = test::tempDir("verify_run");
+  const std::string base = "verify --config " + test::standConfig() + " --settle 0.5 --pre 0.1 --window 0.3";
+  auto r = test::run(base + " --out " + dir + "/a");
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.out;
+  for (const char* f : {"summary.json", "verify.csv", "figure.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/a/" + f)) << f;
+  // A violation with no flag: 1 J into one step 0.2 s after the push (the push flag is gone).
+  r = test::run(base + " --out " + dir + "/b --inject 1 --inject-time 0.2");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("violated"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find(" 0 with no flag"), std::string::npos) << r.out;
+}
+
+TEST(PscAudit, ConfigRejectsUnknownPscKey) {
+  const std::string dir = test::tempDir("verify_cfg");
+  const std::string cfg = dir + "/c.yaml";
+  FILE* f = std::fopen(cfg.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fprintf(f, "model: {urdf: %s, plant: %s}\ncontroller:\n  type: psc\n  psc: {k_dm: 0.02, kdm: 1}\n",
+               test::urdf().c_str(), test::plantYaml().c_str());
+  std::fclose(f);
+  const auto r = test::run("verify --config " + cfg + " --out " + dir + "/out");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("controller.psc.kdm"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+}

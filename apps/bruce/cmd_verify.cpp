@@ -243,11 +243,12 @@ std::string rowsCsv(const std::vector<model::AuditRow>& rows) {
 
 std::string figureOf(const CaseResult& r) {
   Figure fig;
-  fig.title =
-      fmt::format("bruce verify: PSC, {:.3f} N s at t = {:g} s; {}", r.impulse, r.t_push, r.s.verdict);
+  fig.title = fmt::format(
+      "bruce verify: PSC, {:.3f} N s at t = {:g} s: {} ({} unflagged of {} violating steps)", r.impulse,
+      r.t_push, r.s.violated ? "violated" : "no violation", r.s.violations_unflagged, r.s.violations);
   fig.x_label = "t [s]";
-  Series v{"V", {}, {}}, w{"W", {}, {}}, R{"R (THEORY)", {}, {}}, Rm{"R_model (sum rho)", {}, {}};
-  Series tol{"+tol_trial", {}, {}};
+  Series v{"V", {}, {}}, w{"W", {}, {}}, R{"R (THEORY: sum r)", {}, {}}, Rm{"R_model (sum rho)", {}, {}};
+  Series tol{"tol_trial", {}, {}}, rw{"20 ms window of rho", {}, {}};
   for (const auto& row : r.rows) {
     v.x.push_back(row.t);
     v.y.push_back(1e3 * row.V);
@@ -257,11 +258,14 @@ std::string figureOf(const CaseResult& r) {
     R.y.push_back(1e3 * row.R);
     Rm.x.push_back(row.t);
     Rm.y.push_back(1e3 * row.R_model);
+    rw.x.push_back(row.t);
+    rw.y.push_back(1e3 * row.rho_window);
     tol.x.push_back(row.t);
     tol.y.push_back(1e3 * r.s.tol_trial_J);
   }
-  fig.panels = {Panel{"storage V (26)", "[mJ]", {v}}, Panel{"dissipation W", "[mW]", {w}},
-                Panel{"running residual", "[mJ]", {R, Rm, tol}}};
+  fig.panels = {Panel{"storage V (26), gravity included", "[mJ]", {v}}, Panel{"dissipation W", "[mW]", {w}},
+                Panel{"running residual with saturation, dead zone and the push on the DCM", "[mJ]", {R}},
+                Panel{"unexplained residual", "[mJ]", {Rm, rw, tol}}};
   return renderSvg(fig);
 }
 

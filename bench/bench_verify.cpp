@@ -1,0 +1,113 @@
+// bench_verify (Google Benchmark): the cost of the Lyapunov audit. The same PSC run (settled
+// BRUCE, stand_push.yaml, default 0.2 N s push 0.1 s after the hand-over, 1 s simulated) with
+// and without LyapunovAudit::afterStep at every tick. Target: audited / plain <= 2.
+//
+// Usage: bench_verify [--benchmark_repetitions=N] [google benchmark flags]
+//        (run from the repository root: it reads data/configs/stand_push.yaml)
+#include "bruce/control/joint_pd.hpp"
+#include "bruce/control/psc.hpp"
+#include "bruce/model/audit.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/model/simulation.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+namespace {
+
+using namespace bruce;
+
+struct Setup {
+  model::SimConfig cfg = model::loadSimConfig("data/configs/stand_push.yaml");
+  std::unique_ptr<model::Plant> plant;
+  model::Snapshot snap;
+  control::PscActuators act;
+  Setup() {
+    plant = model::makePlant(cfg);
+    model::placeStanding(*plant, cfg);
+    model::PushParams none = plant->push();
+    none.enabled = false;
+    plant->setPush(none);
+    control::JointPd pd;
+    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+    sim.setController(&pd);
+    sim.start();
+    sim.settle(2.0, cfg.settle_damping);
+    snap = sim.snapshot();
+    snap.controller_state.clear();
+    const auto& p = plant->params();
+    const auto n = static_cast<Eigen::Index>(p.actuators.size());
+    act.stiffness = act.motor_damping = act.motor_inertia = act.link_damping = act.torque_limit =
+        Eigen::VectorXd::Zero(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const model::JointParams* j = p.find(p.actuators[static_cast<std::size_t>(i)]);
+      act.stiffness[i] = j->stiffness;
+      act.motor_damping[i] = j->motor_damping;
+      act.motor_inertia[i] = j->motor_inertia;
+      act.link_damping[i] = j->link_damping;
+      act.torque_limit[i] = j->torque_limit;
+    }
+  }
+};
+
+Setup& setup() {
+  static Setup s;
+  return s;
+}
+
+void run(benchmark::State& state, bool audited) {
+  Setup& S = setup();
+  model::PushParams push = model::SimConfig::defaultPush();
+  push.start = S.snap.t + 0.1;
+  S.plant->setPush(push);
+  long steps = 0;
+  for (auto _ : state) {
+    control::PscController psc(S.act);
+    model::Simulation sim(*S.plant, S.cfg.integrator, S.cfg.control_dt);
+    sim.setController(&psc);
+    sim.restore(S.snap);
+    std::unique_ptr<model::LyapunovAudit> audit;
+    if (audited) {
+      model::AuditDesign d;
+      d.p_d = psc.cic().dcmReference();
+      d.b = psc.cic().b();
+      d.k_cm = psc.options().k_cm;
+      d.k_cd = psc.options().k_cd;
+      d.k_dm = psc.options().k_dm;
+      d.k_dj = psc.options().k_dj;
+      d.c_z0 = psc.gravityReference();
+      audit = std::make_unique<model::LyapunovAudit>(*S.plant, d);
+      audit->begin();
+    }
+    const double t_end = S.snap.t + 1.0;
+    while (sim.time() < t_end - 1e-9) {
+      sim.step();
+      ++steps;
+      if (audit) {
+        const control::PscStep& s = psc.lastStep();
+        model::AuditControl c;
+        c.tau_f = s.tau_f;
+        c.power_delivered = s.power_delivered;
+        c.power_saturation = s.power_saturation;
+        c.dead_zone = s.dead_zone;
+        c.saturated = s.saturated;
+        c.p_vn = s.p_vn;
+        c.p_vn_switched = s.p_vn_switched;
+        c.infeasible_force = s.infeasible_force;
+        audit->afterStep(c);
+      }
+    }
+    if (audit) benchmark::DoNotOptimize(audit->summary().max_R);
+  }
+  state.counters["ticks_per_run"] = static_cast<double>(steps) / static_cast<double>(state.iterations());
+}
+
+void BM_PscRun(benchmark::State& state) { run(state, false); }
+void BM_PscRunAudited(benchmark::State& state) { run(state, true); }
+
+}  // namespace
+
+BENCHMARK(BM_PscRun)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PscRunAudited)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_MAIN();
