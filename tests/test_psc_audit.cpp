@@ -38,8 +38,10 @@ class RateFeedback final : public Controller {
 struct Hanging {
   model::PlantParams params = model::loadPlantParams(test::plantYaml());
   std::unique_ptr<model::Plant> plant;
-  explicit Hanging() {
+  explicit Hanging(double motor_coulomb = 0.0) {
     params.floating_base = false;
+    for (auto& j : params.joints)
+      if (j.mode == model::JointMode::Elastic) j.motor_coulomb = motor_coulomb;
     plant = std::make_unique<model::Plant>(test::urdf(), params);
     // Near the static pose: legs straight down, arms at their servos' hold positions.
     Eigen::VectorXd q = Eigen::VectorXd::Zero(plant->numJoints());
@@ -139,6 +141,21 @@ TEST(PscAudit, PassiveSystemPasses) {
               1e-12);
   EXPECT_LT(std::abs(s.E_model), 1e-2 * s.E_diss);
   std::printf("passive: %s; E_diss %.4g J, E_model %.3g J\n", s.verdict.c_str(), s.E_diss, s.E_model);
+}
+
+TEST(PscAudit, PassiveSystemWithCoulombFrictionPasses) {
+  // The plant's motor Coulomb friction (plant.yaml motor_coulomb) is dissipation the audit must count
+  // in W from the truth parameters: with 0.02 N m on every leg motor the passive run still closes.
+  Hanging h(0.02);
+  RateFeedback none(0.0);
+  const model::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
+  Hanging h0;
+  RateFeedback none0(0.0);
+  const model::AuditSummary s0 = h0.run(none0, 0.0, 1e-3, 0.5);
+  std::printf("passive with F_c 0.02: %s; E_diss %.4g J (without F_c %.4g J), E_model %.3g J\n",
+              s.verdict.c_str(), s.E_diss, s0.E_diss, s.E_model);
+  EXPECT_FALSE(s.violated) << s.verdict;
+  EXPECT_LT(std::abs(s.E_model), 1e-2 * s.E_diss);
 }
 
 TEST(PscAudit, NegativeDampingIsFlagged) {

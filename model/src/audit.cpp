@@ -27,13 +27,15 @@ LyapunovAudit::LyapunovAudit(Plant& plant, const AuditDesign& design, const Audi
     }
   }
   const int na = plant.numActuators();
-  J_ = D_ = K_ = Eigen::VectorXd::Zero(na);
+  J_ = D_ = K_ = Fc_ = Vc_ = Eigen::VectorXd::Zero(na);
   for (int a = 0; a < na; ++a) {
     const JointParams* jp = pp.find(plant.actuatorNames()[static_cast<std::size_t>(a)]);
     if (jp && jp->mode == JointMode::Elastic) {
       J_[a] = jp->motor_inertia;
       D_[a] = jp->motor_damping;
       K_[a] = jp->stiffness;
+      Fc_[a] = jp->motor_coulomb;
+      Vc_[a] = jp->motor_coulomb_velocity;
     }
   }
   Mu_ = Eigen::VectorXd::Zero(plant.nu());
@@ -65,6 +67,7 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
       v += 0.5 * K_[a] * defl * defl;
     }
     w += (D_[a] + design_.k_dm) * thd * thd + design_.k_dj * qd * qd;
+    if (Fc_[a] > 0) w += Fc_[a] * std::tanh(thd / Vc_[a]) * thd;  // the plant's motor Coulomb friction
   }
   T.v_base = v;
   T.w_base = w;

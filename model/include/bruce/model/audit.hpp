@@ -155,6 +155,7 @@ class LyapunovAudit {
   std::vector<Held> held_;
   std::vector<double> joint_damping_;  ///< N per joint (link damping + servo damping)
   Eigen::VectorXd J_, D_, K_;          ///< per actuator (0 for rigid)
+  Eigen::VectorXd Fc_, Vc_;            ///< motor Coulomb friction F_c tanh(theta_dot / v_c) (0: none)
   Terms prev_;
   bool prev_mode_ = true;
   bool started_ = false;
