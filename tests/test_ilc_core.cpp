@@ -250,6 +250,43 @@ TEST(IlcPdLaw, ViolatingGainsAreFlaggedAndDiverge) {
   EXPECT_FALSE(a2.monotonic());
 }
 
+TEST(IlcPdLaw, AutomaticGainSelectionFindsTheLargestMonotonicGain) {
+  // SISO plant P_1 = 1, P_2 = r, law L = s (P = s, D = 0), Q = I: I - L P is lower-triangular
+  // Toeplitz with symbol 1 - s - s r e^{-iw}, so over a long window sigma_max -> |1 - s| + s |r| and
+  // rho = |1 - s|. With r = 0.5 and margin 0.1 the largest monotonic s is (2 - 0.1) / 1.5 = 1.2667
+  // (a finite window's sigma_max is slightly below the symbol's sup: s a little above that).
+  const auto markov = sisoMarkov({1.0, 0.5});
+  const PdLaw unit = sisoLaw(1.0, 0.0);
+  const int N = 120;
+  const GainSelection g = selectGainScale(markov, unit, QFilter(), N, 0.1, 1e-3, 4.0);
+  ASSERT_TRUE(g.found);
+  EXPECT_TRUE(g.monotonic);
+  EXPECT_LE(g.analysis.sigma_max, 0.9 + 1e-12);
+  EXPECT_NEAR(g.scale, 1.9 / 1.5, 0.01);
+  // "Largest": the rejected scale just above violates the bound, and sits within the bisection's
+  // resolution (the grid ratio (4e3)^(1/15) = 1.74 after 8 halvings of its log: 1.002).
+  ASSERT_GT(g.rejected, g.scale);
+  EXPECT_LT(g.rejected / g.scale, 1.003);
+  PdLaw above = unit;
+  above.P *= g.rejected;
+  EXPECT_GT(analyse(markov, above, QFilter(), N).sigma_max, 0.9);
+  // A plant with a large second Markov parameter (r = 1.5) is monotonic for no s (|1 - s| + 1.5 s
+  // > 1 for s > 0): refused by default; with the stability fallback, rho = |1 - s| <= 0.9 gives
+  // the largest s = 1.9.
+  EXPECT_FALSE(selectGainScale(sisoMarkov({1.0, 1.5}), unit, QFilter(), N, 0.1, 1e-3, 4.0).found);
+  const GainSelection h =
+      selectGainScale(sisoMarkov({1.0, 1.5}), unit, QFilter(), N, 0.1, 1e-3, 4.0, 16, 8, true);
+  ASSERT_TRUE(h.found);
+  EXPECT_FALSE(h.monotonic);
+  EXPECT_NEAR(h.scale, 1.9, 0.01);
+  EXPECT_LE(h.analysis.rho, 0.9 + 1e-12);
+  EXPECT_GT(h.analysis.sigma_max, 1.0);
+  // Nothing feasible: a plant whose first Markov parameter is zero cannot be learned by this law.
+  const GainSelection z = selectGainScale(sisoMarkov({0.0, 1.0}), unit, QFilter(), N, 0.1, 1e-3, 4.0);
+  EXPECT_FALSE(z.found);
+  EXPECT_THROW(selectGainScale(markov, unit, QFilter(), N, 0.1, 0.0, 4.0), std::invalid_argument);
+}
+
 TEST(IlcPdLaw, MimoTwoByThreeUsesActiveInputs) {
   // e: 2-D ZMP error, u: 3-D force rows; the z row of L is zero (it does not move the ZMP).
   std::vector<Eigen::MatrixXd> markov;

@@ -41,6 +41,8 @@ struct TrainArgs {
   double settle = 8.0;
   double warmup = 1.0;
   double gamma = 0.05;
+  bool auto_gain = false;
+  double gain_margin = 0.1;
   double d_fraction = 0.3;
   int q_order = 2;
   double q_cutoff = 10.0;
@@ -128,6 +130,8 @@ int runTrain(const TrainArgs& a) {
   o.window = a.window;
   o.tail = a.tail;
   o.gamma = a.gamma;
+  o.auto_gain = a.auto_gain;
+  o.gain_margin = a.gain_margin;
   o.d_fraction = a.d_fraction;
   o.q_order = a.q_order;
   o.q_cutoff = a.q_cutoff;
@@ -195,7 +199,17 @@ int runTrain(const TrainArgs& a) {
   j["law"] = {{"form", "u_{j+1}(k) = Q[u_j(k) + P_l e_l(k) + D_l (e_l(k) - e_l(k-1))], e_l(k) = e(k + lead)"},
               {"P_l_N_per_m", matJson(r.law.P)},
               {"D_l_N_per_m", matJson(r.law.D)},
-              {"gamma", a.gamma},
+              {"gamma", r.gamma},
+              {"gamma_selection",
+               a.auto_gain ? nlohmann::json{{"automatic", true},
+                                            {"margin", a.gain_margin},
+                                            {"bound", r.selection.monotonic ? "monotonic (sigma_max)"
+                                                                            : "stability (rho)"},
+                                            {"rho", r.selection.analysis.rho},
+                                            {"sigma_max", r.selection.analysis.sigma_max},
+                                            {"rejected_gamma", r.selection.rejected},
+                                            {"analyses", r.selection.evaluations}}
+                           : nlohmann::json{{"automatic", false}}},
               {"d_fraction", a.d_fraction},
               {"type", r.law_type},
               {"gradient_step", r.gradient_step},
@@ -288,7 +302,7 @@ int runTrain(const TrainArgs& a) {
     c.law = r.law_type;
     c.error_signal = a.error;
     c.lead = r.lead;
-    c.gamma = a.gamma;
+    c.gamma = r.gamma;
     c.d_fraction = a.d_fraction;
     c.k_dcm = a.k_dcm;
     c.P = r.law.P;
@@ -404,6 +418,12 @@ Action addTrain(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--k-dcm", args->k_dcm, "error dcm: DCM convergence gain")->capture_default_str();
   sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")->capture_default_str();
+  sub->add_flag("--auto-gain", args->auto_gain,
+                "choose gamma: the largest in [0.001, 1] keeping --gain-margin under the monotonic bound "
+                "sigma_max < 1 (hence under rho < 1) on the estimated plant");
+  sub->add_option("--gain-margin", args->gain_margin, "margin of --auto-gain under sigma_max or rho = 1")
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
   sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")
       ->capture_default_str();
   sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace bruce::ilc {
@@ -163,6 +164,53 @@ Analysis analyse(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, c
     r.rho = spectralRadius(T);
   }
   return r;
+}
+
+GainSelection selectGainScale(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& unit, const QFilter& q,
+                              int N, double margin, double s_min, double s_max, int grid, int refine,
+                              bool stability_fallback) {
+  if (!(s_min > 0) || !(s_max >= s_min) || grid < 2 || !(margin >= 0) || !(margin < 1))
+    throw std::invalid_argument("selectGainScale: need 0 < s_min <= s_max, grid >= 2, 0 <= margin < 1");
+  GainSelection sel;
+  const auto at = [&](double s) {
+    PdLaw l = unit;
+    l.P *= s;
+    l.D *= s;
+    ++sel.evaluations;
+    return analyse(markov, l, q, N);
+  };
+  std::vector<std::pair<double, Analysis>> scan;
+  const double ratio = std::pow(s_min / s_max, 1.0 / (grid - 1));
+  for (int i = 0; i < grid; ++i) {
+    const double s = i == grid - 1 ? s_min : s_max * std::pow(ratio, i);
+    scan.emplace_back(s, at(s));
+  }
+  for (const bool mono : {true, false}) {
+    if (!mono && !stability_fallback) break;
+    const auto ok = [&](const Analysis& a) { return (mono ? a.sigma_max : a.rho) <= 1.0 - margin; };
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      if (!ok(scan[i].second)) continue;
+      double good = scan[i].first, bad = i == 0 ? 0.0 : scan[i - 1].first;
+      Analysis a_good = scan[i].second;
+      for (int r = 0; r < refine && bad > 0; ++r) {
+        const double mid = std::sqrt(good * bad);
+        const Analysis a = at(mid);
+        if (ok(a)) {
+          good = mid;
+          a_good = a;
+        } else {
+          bad = mid;
+        }
+      }
+      sel.found = true;
+      sel.monotonic = mono;
+      sel.scale = good;
+      sel.rejected = bad;
+      sel.analysis = a_good;
+      return sel;
+    }
+  }
+  return sel;
 }
 
 Eigen::VectorXd convergedError(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q,

@@ -276,6 +276,7 @@ TrainResult Trainer::run() {
   res.wall_estimation = seconds(t0);
 
   // Gains.
+  res.gamma = opt_.gamma;
   if (opt_.P.size() > 0 || opt_.D.size() > 0) {
     res.law.P = opt_.P.size() > 0 ? opt_.P : Eigen::MatrixXd::Zero(3, 2);
     res.law.D = opt_.D.size() > 0 ? opt_.D : Eigen::MatrixXd::Zero(3, 2);
@@ -286,7 +287,33 @@ TrainResult Trainer::run() {
     const Eigen::Matrix2d P1 = res.markov[0].leftCols(2);
     if (std::abs(P1.determinant()) < 1e-12 * std::pow(P1.norm(), 2) || P1.norm() == 0)
       throw std::runtime_error("trainer: estimated P_1 (x, y) is singular; give the gains");
-    const Eigen::Matrix2d L0 = opt_.gamma * P1.inverse();
+    double gamma = opt_.gamma;
+    if (opt_.auto_gain && opt_.law == "pd") {
+      PdLaw unit;
+      unit.P = Eigen::MatrixXd::Zero(3, 2);
+      unit.D = Eigen::MatrixXd::Zero(3, 2);
+      unit.P.topRows(2) = (1.0 - opt_.d_fraction) * P1.inverse();
+      unit.D.topRows(2) = opt_.d_fraction * P1.inverse();
+      const int Ns = std::min(M, opt_.selection_horizon);
+      t0 = std::chrono::steady_clock::now();
+      res.selection = selectGainScale(res.markov, unit, res.q, Ns, opt_.gain_margin, 1e-3, 1.0, 8, 5);
+      res.wall_analysis += seconds(t0);
+      if (!res.selection.found)
+        throw std::runtime_error(fmt::format(
+            "trainer: automatic gain selection: no gamma in [0.001, 1] keeps a margin of {} under the "
+            "monotonic-convergence bound sigma_max < 1 on the estimated plant (horizon {} samples); give "
+            "--gamma",
+            opt_.gain_margin, Ns));
+      gamma = res.selection.scale;
+      say(fmt::format(
+          "automatic gains (horizon {} samples, margin {}): gamma {:.4g}, {} bound, rho {:.4f}, "
+          "sigma_max {:.4f} ({} analyses; gamma {:.4g} rejected)",
+          Ns, opt_.gain_margin, gamma, res.selection.monotonic ? "monotonic" : "stability (NOT monotonic)",
+          res.selection.analysis.rho, res.selection.analysis.sigma_max, res.selection.evaluations,
+          res.selection.rejected));
+    }
+    res.gamma = gamma;
+    const Eigen::Matrix2d L0 = gamma * P1.inverse();
     res.law.P = Eigen::MatrixXd::Zero(3, 2);
     res.law.D = Eigen::MatrixXd::Zero(3, 2);
     res.law.P.topRows(2) = (1.0 - opt_.d_fraction) * L0;

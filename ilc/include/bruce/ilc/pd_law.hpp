@@ -73,6 +73,25 @@ Analysis analyse(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, c
 /// Iteration matrix Q (I - L P) of the analysis (active inputs only); `active` receives them.
 Eigen::MatrixXd iterationMatrix(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law,
                                 const QFilter& q, int N, std::vector<int>* active = nullptr);
+/// Automatic gain selection: the largest scale s of a unit law (gains s P, s D) whose iteration
+/// matrix keeps a margin under both bounds, sigma_max <= 1 - margin (monotonic convergence; it
+/// implies rho <= 1 - margin, stability). Only with stability_fallback, when no scale in
+/// [s_min, s_max] is monotonic, the largest that keeps the margin under rho alone (flagged: not
+/// monotonic; on BRUCE that choice fell, docs/ilc.md). Log-spaced scan from s_max down (grid
+/// points), then bisection (refine steps) between the first feasible point and the infeasible one
+/// above it. The feasible set need not be an interval; the returned scale is always feasible.
+struct GainSelection {
+  bool found = false;      ///< some scale in the range meets a bound
+  bool monotonic = false;  ///< the bound met is the monotonic one (else: stability only)
+  double scale = 0;        ///< chosen s
+  double rejected = 0;     ///< the smallest infeasible s above it found (0: s_max itself was feasible)
+  Analysis analysis;       ///< at the chosen s
+  int evaluations = 0;     ///< lifted analyses run
+};
+GainSelection selectGainScale(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& unit, const QFilter& q,
+                              int N, double margin, double s_min, double s_max, int grid = 16,
+                              int refine = 8);
+
 /// Converged error e_inf = [I - P (I - Q (I - L P))^-1 Q L] (y_d - d), lifted (zero when Q = I).
 Eigen::VectorXd convergedError(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q,
                                int N, const Eigen::VectorXd& yd_minus_d);

@@ -62,6 +62,13 @@ struct TrainerOptions {
   /// monotonic on the estimate for 0 < gamma < 2 whatever the sign structure of the response.
   std::string law = "pd";
   double gamma = 0.05;
+  /// Automatic gain selection (law "pd" with derived gains): gamma = the largest in [1e-3, 1] whose
+  /// predicted Q (I - L P) keeps gain_margin under the monotonic bound (sigma_max, hence also rho),
+  /// on a horizon of min(markov_length, selection_horizon) samples (selectGainScale in pd_law.hpp;
+  /// 13 lifted analyses); replaces `gamma`. Refused when no gamma qualifies.
+  bool auto_gain = false;
+  double gain_margin = 0.1;
+  int selection_horizon = 300;
   double d_fraction = 0.3;
   int q_order = 2;          ///< 0: no Q-filter
   double q_cutoff = 10.0;   ///< [Hz]
@@ -120,6 +127,8 @@ struct TrainResult {
   std::vector<Eigen::MatrixXd> markov_zmp;    ///< measured ZMP, from the perturbed sample
   std::vector<Eigen::MatrixXd> markov_zmp_d;  ///< desired ZMP, from the perturbed sample
   Analysis predicted;                         ///< rho, sigma_max of Q (I - L P) from the estimate
+  double gamma = 0;                           ///< the gamma used (given, or selected)
+  GainSelection selection;                    ///< filled when auto_gain
   Eigen::MatrixXd u_best;                     ///< the compensation applied in the best trial [N] (N x 3)
   TrialRecord first, last, best_trial;
   double wall_estimation = 0, wall_learning = 0, wall_analysis = 0;
