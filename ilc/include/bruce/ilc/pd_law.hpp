@@ -89,8 +89,8 @@ struct GainSelection {
   int evaluations = 0;     ///< lifted analyses run
 };
 GainSelection selectGainScale(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& unit, const QFilter& q,
-                              int N, double margin, double s_min, double s_max, int grid = 16,
-                              int refine = 8);
+                              int N, double margin, double s_min, double s_max, int grid = 16, int refine = 8,
+                              bool stability_fallback = false);
 
 /// Converged error e_inf = [I - P (I - Q (I - L P))^-1 Q L] (y_d - d), lifted (zero when Q = I).
 Eigen::VectorXd convergedError(const std::vector<Eigen::MatrixXd>& markov, const PdLaw& law, const QFilter& q,
