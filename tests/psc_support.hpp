@@ -5,28 +5,12 @@
 #include "bruce/control/psc.hpp"
 #include "bruce/model/audit.hpp"
 #include "bruce/model/plant_params.hpp"
+#include "bruce/model/psc_actuators.hpp"
 #include "bruce/model/simulation.hpp"
 
 namespace bruce::test {
 
-inline control::PscActuators pscActuators(const model::PlantParams& p) {
-  const auto n = static_cast<Eigen::Index>(p.actuators.size());
-  control::PscActuators a;
-  a.stiffness = a.motor_damping = a.motor_inertia = a.link_damping = a.torque_limit =
-      Eigen::VectorXd::Zero(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const model::JointParams* j = p.find(p.actuators[static_cast<std::size_t>(i)]);
-    if (!j) continue;
-    if (j->mode == model::JointMode::Elastic) {
-      a.stiffness[i] = j->stiffness;
-      a.motor_damping[i] = j->motor_damping;
-      a.motor_inertia[i] = j->motor_inertia;
-    }
-    a.link_damping[i] = j->link_damping;
-    a.torque_limit[i] = j->torque_limit;
-  }
-  return a;
-}
+using model::pscActuators;  // bruce/model/psc_actuators.hpp
 
 /// Call after the controller's reset() (p_d, b and the gravity reference come from it).
 inline model::AuditDesign auditDesign(const control::PscController& c) {

@@ -2,6 +2,7 @@
 // The controllers the command line can run, by name.
 #include "bruce/common/controller.hpp"
 #include "bruce/control/psc.hpp"
+#include "bruce/model/psc_actuators.hpp"
 #include "bruce/model/sim_config.hpp"
 
 #include <memory>
@@ -18,7 +19,7 @@ const std::vector<std::string>& controllerNames();
 /// model from controller.psc.plant or the simulator's plant.yaml); it is not in controllerNames()
 /// (the push comparison), `bruce verify` runs it.
 /// The PSC's actuator model (actuator order) from a plant.yaml's parameters.
-control::PscActuators pscActuators(const model::PlantParams& p);
+using model::pscActuators;  // bruce/model/psc_actuators.hpp
 control::PscOptions pscOptions(const model::PscConfig& c);
 
 }  // namespace bruce::app

@@ -19,26 +19,6 @@ void ensureDirectory(const std::string& dir) {
   if (ec || !fs::is_directory(dir)) throw InputError(dir, "", "cannot create the output folder");
 }
 
-void writeFileAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(path, "", "cannot write the file");
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "", "cannot rename the temporary file into place");
-  }
-}
-
 void writeJsonAtomic(const std::string& path, const nlohmann::json& j) {
   writeFileAtomic(path, j.dump(2) + "\n");
 }

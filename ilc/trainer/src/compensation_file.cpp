@@ -1,5 +1,6 @@
 #include "bruce/ilc/compensation_file.hpp"
 
+#include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
 
 #include <unistd.h>
@@ -40,26 +41,6 @@ nlohmann::json matJson(const Eigen::MatrixXd& m) {
     j.push_back(row);
   }
   return j;
-}
-
-void writeAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(path, "", "cannot write the file");
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "", "cannot rename the temporary file into place");
-  }
 }
 
 // Typed access with the dotted field name in every error.
@@ -204,8 +185,8 @@ void writeCompensation(const std::string& dir, const CompensationExport& c) {
   if (c.u.cols() != 3 || c.u.rows() < 1) throw std::invalid_argument("writeCompensation: u must be N x 3");
   if (c.P.rows() != 3 || c.P.cols() != 2 || c.D.rows() != 3 || c.D.cols() != 2)
     throw std::invalid_argument("writeCompensation: gains must be 3 x 2");
-  writeAtomic(dir + "/compensation.csv", compensationCsv(c));
-  writeAtomic(dir + "/compensation.json", compensationJson(c).dump(2) + "\n");
+  writeFileAtomic(dir + "/compensation.csv", compensationCsv(c));
+  writeFileAtomic(dir + "/compensation.json", compensationJson(c).dump(2) + "\n");
 }
 
 CompensationExport readCompensation(const std::string& dir) {
