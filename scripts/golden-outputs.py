@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+"""Bit-for-bit regression check of every command's outputs across a refactor.
+
+    scripts/golden-outputs.py run BRUCE_BINARY OUT_DIR [--quick]
+        runs push --compare, verify, train --iterations 2, identify, record, simulate and
+        (unless --quick) pipeline into OUT_DIR/<command>/, from the source folder.
+    scripts/golden-outputs.py compare REF_DIR NEW_DIR
+        compares the two trees file by file and exits 1 on the first difference.
+
+What may differ and is masked before comparing (nothing else is):
+  - wall-clock figures: JSON keys that contain "wall", the timing block of
+    identify's report (keys under "timing" and per-joint "wall_time_s"), CSV columns named wall*,
+    the "Timing:" line of report.md;
+  - version strings (JSON key "version", "0.1.0+<git>" anywhere);
+  - the output folder itself where a summary records its absolute path.
+Every other byte of summary.json, the CSVs, the exports, the YAML files and the figures must match.
+"""
+import csv
+import io
+import json
+import os
+import re
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.dirname(HERE)
+
+COMMANDS = [
+    ("push", ["push", "--compare"]),
+    ("verify", ["verify"]),
+    ("train", ["train", "--iterations", "2"]),
+    ("identify", ["identify", "--log", "data/logs/hanging_multisine.csv"]),
+    ("record", ["record", "-e", "hanging", "--duration", "3", "--seed", "7"]),
+    ("simulate", ["simulate"]),
+    ("pipeline", ["pipeline"]),
+]
+
+VERSION_RE = re.compile(r"\d+\.\d+\.\d+\+[0-9a-f]{4,40}(-dirty)?")
+TIMING_KEYS = {"timing", "wall_time_s", "real_time_factor"}
+
+
+def is_wall_key(key):
+    k = key.lower()
+    return "wall" in k or k in TIMING_KEYS or k == "version"
+
+
+def mask_json(value):
+    if isinstance(value, dict):
+        return {k: ("<masked>" if is_wall_key(k) else mask_json(v)) for k, v in value.items()}
+    if isinstance(value, list):
+        return [mask_json(v) for v in value]
+    if isinstance(value, str):
+        return VERSION_RE.sub("<version>", value)
+    return value
+
+
+def mask_csv(text):
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return text
+    header = rows[0]
+    drop = {i for i, h in enumerate(header) if h.lower().startswith("wall")}
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    for row in rows:
+        writer.writerow([c for i, c in enumerate(row) if i not in drop])
+    return out.getvalue()
+
+
+def normalise(path, root):
+    with open(path, "rb") as f:
+        data = f.read()
+    text = data.decode("utf-8", errors="surrogateescape")
+    text = text.replace(os.path.abspath(root), "<out>")
+    if path.endswith(".json"):
+        return json.dumps(mask_json(json.loads(text)), indent=1, sort_keys=True)
+    text = VERSION_RE.sub("<version>", text)
+    if path.endswith(".csv"):
+        return mask_csv(text)
+    if path.endswith(".md"):
+        return "\n".join(l for l in text.split("\n") if not l.startswith("Timing:"))
+    return text
+
+
+def run(binary, out, quick):
+    binary = os.path.abspath(binary)
+    for name, args in COMMANDS:
+        if quick and name == "pipeline":
+            continue
+        dest = os.path.join(os.path.abspath(out), name)
+        cmd = [binary] + args + ["--out", dest]
+        print("golden:", " ".join(cmd[1:]), flush=True)
+        rc = subprocess.run(cmd, cwd=SOURCE, stdout=subprocess.DEVNULL).returncode
+        if rc not in (0, 1):  # 1 is a result (e.g. verify's "violated"), not a failure
+            print(f"golden: {name} exited {rc}", file=sys.stderr)
+            return 2
+    return 0
+
+
+def files_under(root):
+    found = []
+    for d, _, names in os.walk(root):
+        for n in names:
+            found.append(os.path.relpath(os.path.join(d, n), root))
+    return sorted(found)
+
+
+def compare(ref, new):
+    a, b = files_under(ref), files_under(new)
+    if a != b:
+        print("golden: the file sets differ:", sorted(set(a) ^ set(b)))
+        return 1
+    bad = 0
+    for rel in a:
+        x = normalise(os.path.join(ref, rel), ref)
+        y = normalise(os.path.join(new, rel), new)
+        if x != y:
+            bad += 1
+            xl, yl = x.split("\n"), y.split("\n")
+            line = next((i for i, (p, q) in enumerate(zip(xl, yl)) if p != q), min(len(xl), len(yl)))
+            print(f"golden: {rel} differs at line {line + 1}:")
+            print("  ref:", xl[line][:200] if line < len(xl) else "<end>")
+            print("  new:", yl[line][:200] if line < len(yl) else "<end>")
+    print(f"golden: {len(a) - bad} identical, {bad} different")
+    return 1 if bad else 0
+
+
+def main(argv):
+    if len(argv) >= 3 and argv[0] == "run":
+        return run(argv[1], argv[2], "--quick" in argv[3:])
+    if len(argv) == 3 and argv[0] == "compare":
+        return compare(argv[1], argv[2])
+    print(__doc__, file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
