@@ -12,12 +12,21 @@ option(BRUCE_WERROR "Treat warnings on project code as errors" ON)
 option(BRUCE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(BRUCE_BUILD_TESTS "Build the test suite" ON)
 option(BRUCE_BUILD_BENCH "Build the benchmark programs" ON)
+option(BRUCE_USE_CCACHE "Compile through ccache when it is installed" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
 include(cmake/BruceWarnings.cmake)
+
+if(BRUCE_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(BRUCE_CCACHE ccache)
+  if(BRUCE_CCACHE)
+    set(CMAKE_C_COMPILER_LAUNCHER ${BRUCE_CCACHE})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${BRUCE_CCACHE})
+  endif()
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Simbody REQUIRED)
