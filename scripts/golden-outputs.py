@@ -4,8 +4,10 @@
     scripts/golden-outputs.py run BRUCE_BINARY OUT_DIR [--quick]
         runs push --compare, verify, train --iterations 2, identify, record, simulate and
         (unless --quick) pipeline into OUT_DIR/<command>/, from the source folder.
-    scripts/golden-outputs.py compare REF_DIR NEW_DIR
-        compares the two trees file by file and exits 1 on the first difference.
+    scripts/golden-outputs.py compare REF_DIR NEW_DIR [--allow-new] [--skip EXT ...]
+        compares the two trees file by file and exits 1 if any differ. --allow-new accepts files
+        that only NEW_DIR has (a change that adds an output); --skip .svg leaves out files ending in
+        .svg (a change that redraws the figures on purpose).
 
 What may differ and is masked before comparing (nothing else is):
   - wall-clock figures: JSON keys that contain "wall", the timing block of
@@ -106,8 +108,13 @@ def files_under(root):
     return sorted(found)
 
 
-def compare(ref, new):
-    a, b = files_under(ref), files_under(new)
+def compare(ref, new, allow_new=False, skip=()):
+    a = [f for f in files_under(ref) if not f.endswith(tuple(skip))] if skip else files_under(ref)
+    b = [f for f in files_under(new) if not f.endswith(tuple(skip))] if skip else files_under(new)
+    added = sorted(set(b) - set(a))
+    if allow_new and added:
+        print("golden: new files (allowed):", added)
+        b = [f for f in b if f not in added]
     if a != b:
         print("golden: the file sets differ:", sorted(set(a) ^ set(b)))
         return 1
@@ -129,8 +136,10 @@ def compare(ref, new):
 def main(argv):
     if len(argv) >= 3 and argv[0] == "run":
         return run(argv[1], argv[2], "--quick" in argv[3:])
-    if len(argv) == 3 and argv[0] == "compare":
-        return compare(argv[1], argv[2])
+    if len(argv) >= 3 and argv[0] == "compare":
+        rest = argv[3:]
+        skip = [rest[i + 1] for i, a in enumerate(rest) if a == "--skip" and i + 1 < len(rest)]
+        return compare(argv[1], argv[2], "--allow-new" in rest, skip)
     print(__doc__, file=sys.stderr)
     return 2
 

@@ -1,17 +1,17 @@
-# The only place SUNDIALS CVODE is used. A shared library with the SUNDIALS 6 static archives
+# The stiff integrators (bruce::ode). The only place SUNDIALS CVODE is used. A shared library with the SUNDIALS 6 static archives
 # inside, every symbol hidden but the project's own: Debian's libSimTKmath exports ~100 symbols
 # of an old bundled SUNDIALS (N_VClone, DenseGETRF, ...) that would otherwise bind across the two
 # (ARCHITECTURE.md, pitfalls). The SUNDIALS archives come before Simbody on any link line
 # because they are linked here, inside, and nothing outside sees them.
-add_library(bruce_ode_cvode SHARED src/cvode_solver.cpp)
-add_library(bruce::ode_cvode ALIAS bruce_ode_cvode)
-target_include_directories(bruce_ode_cvode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_definitions(bruce_ode_cvode PRIVATE BRUCE_ODE_BUILDING)
-set_target_properties(bruce_ode_cvode PROPERTIES
+add_library(bruce_ode SHARED src/cvode_solver.cpp)
+add_library(bruce::ode ALIAS bruce_ode)
+target_include_directories(bruce_ode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(bruce_ode PRIVATE BRUCE_ODE_BUILDING)
+set_target_properties(bruce_ode PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-target_link_libraries(bruce_ode_cvode PRIVATE
+target_link_libraries(bruce_ode PRIVATE
   SUNDIALS::cvode_static SUNDIALS::nvecserial_static SUNDIALS::sunlinsoldense_static
   SUNDIALS::sunmatrixdense_static Eigen3::Eigen)
-target_link_options(bruce_ode_cvode PRIVATE LINKER:--exclude-libs,ALL LINKER:-Bsymbolic)
-bruce_warnings(bruce_ode_cvode)
+target_link_options(bruce_ode PRIVATE LINKER:--exclude-libs,ALL LINKER:-Bsymbolic)
+bruce_warnings(bruce_ode)
