@@ -1,20 +1,20 @@
 # Benchmark programs (not tests): each run takes minutes and prints a report. BENCHMARKS.md says
 # how to run them and records the figures of one run.
 add_executable(bench_integrators bench_integrators.cpp)
-target_link_libraries(bench_integrators PRIVATE bruce_model bruce_control bruce_common
+target_link_libraries(bench_integrators PRIVATE bruce_scenario bruce_model bruce_control bruce_common
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 set_target_properties(bench_integrators PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_integrators)
 
 # One CF-CIC control step (target: median <= 20 us).
 add_executable(bench_control bench_control.cpp)
-target_link_libraries(bench_control PRIVATE bruce_model bruce_control bruce_common)
+target_link_libraries(bench_control PRIVATE bruce_scenario bruce_model bruce_control bruce_common)
 set_target_properties(bench_control PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_control)
 
 # One QP control step (target: median <= 500 us).
 add_executable(bench_qp bench_qp.cpp)
-target_link_libraries(bench_qp PRIVATE bruce_model bruce_control bruce_common)
+target_link_libraries(bench_qp PRIVATE bruce_scenario bruce_model bruce_control bruce_common)
 set_target_properties(bench_qp PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_qp)
 
@@ -28,6 +28,6 @@ bruce_warnings(bench_identify)
 # The cost of the Lyapunov audit of `bruce verify` (Google Benchmark; target: audited run <= 2 x plain).
 find_package(benchmark REQUIRED)
 add_executable(bench_verify bench_verify.cpp)
-target_link_libraries(bench_verify PRIVATE bruce_model bruce_control bruce_common benchmark::benchmark)
+target_link_libraries(bench_verify PRIVATE bruce_scenario bruce_model bruce_control bruce_common benchmark::benchmark)
 set_target_properties(bench_verify PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_verify)

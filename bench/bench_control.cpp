@@ -10,8 +10,8 @@
 // Usage: bench_control [config.yaml] [passes]   (default data/configs/stand_push.yaml, 20)
 #include "bruce/control/cic.hpp"
 #include "bruce/control/contact_map.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -36,9 +36,9 @@ int main(int argc, char** argv) {
   const std::string config = argc > 1 ? argv[1] : "data/configs/stand_push.yaml";
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   try {
-    bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
-    auto plant = bruce::model::makePlant(cfg);
-    bruce::model::placeStanding(*plant, cfg);
+    bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
+    auto plant = bruce::scenario::makePlant(cfg);
+    bruce::scenario::placeStanding(*plant, cfg);
     bruce::model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
     bruce::control::CicController cic;
     sim.setController(&cic);

@@ -19,8 +19,8 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
 
 #include <fmt/core.h>
@@ -194,7 +194,7 @@ struct PushTrial {
 };
 
 struct Setup {
-  bruce::model::SimConfig cfg;
+  bruce::scenario::SimConfig cfg;
   std::unique_ptr<Plant> plant;
   bruce::model::Snapshot snap;
   Eigen::VectorXd pd_ref;  ///< the PD reference of the settling run (the initial stance)
@@ -263,8 +263,8 @@ struct EnergyTrial {
   double rel() const { return max_drift / scale; }
 };
 
-void perturbPassive(Plant& p, const bruce::model::SimConfig& cfg) {
-  bruce::model::placeStanding(p, cfg);
+void perturbPassive(Plant& p, const bruce::scenario::SimConfig& cfg) {
+  bruce::scenario::placeStanding(p, cfg);
   Eigen::VectorXd y = p.state();
   const int nq = p.nq(), nu = p.nu(), nz = p.nz();
   // Motor angles off the link angles by 0.05 rad (alternating signs): springs deflected.
@@ -274,7 +274,7 @@ void perturbPassive(Plant& p, const bruce::model::SimConfig& cfg) {
   p.setState(y);
 }
 
-EnergyTrial runEnergyTrial(Plant& p, const bruce::model::SimConfig& cfg, const Eigen::VectorXd& y0,
+EnergyTrial runEnergyTrial(Plant& p, const bruce::scenario::SimConfig& cfg, const Eigen::VectorXd& y0,
                            const Variant& v, double budget) {
   EnergyTrial E;
   E.v = v;
@@ -371,11 +371,11 @@ bool wanted(const Args& a, IntegratorType t) {
 int run(const Args& a) {
   const std::string load_start = loadAverage();
   Setup S;
-  S.cfg = bruce::model::loadSimConfig(a.config);
+  S.cfg = bruce::scenario::loadSimConfig(a.config);
   S.settle_rtol = a.ref_rtol;
-  S.plant = bruce::model::makePlant(S.cfg);
+  S.plant = bruce::scenario::makePlant(S.cfg);
   Plant& plant = *S.plant;
-  bruce::model::placeStanding(plant, S.cfg);
+  bruce::scenario::placeStanding(plant, S.cfg);
 
   const int ncpu = nproc();
   std::cout

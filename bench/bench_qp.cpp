@@ -3,7 +3,7 @@
 // solver: the preallocated Goldfarb-Idnani (the default) and each ALGLIB minqp algorithm. Usage: bench_qp
 // [--config FILE] [--seconds S]
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -54,9 +54,9 @@ int main(int argc, char** argv) {
               "p99_us", "max_us", "iters/tick", "failed", "fell");
   for (int a = 0; a < 4; ++a) {
     try {
-      bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
-      auto plant = bruce::model::makePlant(cfg);
-      bruce::model::placeStanding(*plant, cfg);
+      bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
+      auto plant = bruce::scenario::makePlant(cfg);
+      bruce::scenario::placeStanding(*plant, cfg);
       bruce::model::Simulation sim(*plant, cfg.integrator);
       bruce::control::QpBalanceOptions opt;
       opt.algorithm = algos[a];
@@ -84,9 +84,9 @@ int main(int argc, char** argv) {
   std::printf("\n%-8s %14s %12s %6s %10s\n", "d_m", "rms_rate_rad/s", "peak_mm", "fell", "saturated");
   for (const double dm : {0.0, 0.05, 0.1, 0.2, 0.3, 0.6, 1.0}) {
     try {
-      bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
-      auto plant = bruce::model::makePlant(cfg);
-      bruce::model::placeStanding(*plant, cfg);
+      bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
+      auto plant = bruce::scenario::makePlant(cfg);
+      bruce::scenario::placeStanding(*plant, cfg);
       bruce::model::Simulation sim(*plant, cfg.integrator);
       bruce::control::QpBalanceOptions opt;
       opt.motor_damping = dm;

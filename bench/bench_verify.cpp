@@ -6,9 +6,9 @@
 //        (run from the repository root: it reads data/configs/stand_push.yaml)
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
-#include "bruce/model/audit.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/audit.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -19,13 +19,13 @@ namespace {
 using namespace bruce;
 
 struct Setup {
-  model::SimConfig cfg = model::loadSimConfig("data/configs/stand_push.yaml");
+  scenario::SimConfig cfg = scenario::loadSimConfig("data/configs/stand_push.yaml");
   std::unique_ptr<model::Plant> plant;
   model::Snapshot snap;
   control::PscActuators act;
   Setup() {
-    plant = model::makePlant(cfg);
-    model::placeStanding(*plant, cfg);
+    plant = scenario::makePlant(cfg);
+    scenario::placeStanding(*plant, cfg);
     model::PushParams none = plant->push();
     none.enabled = false;
     plant->setPush(none);
@@ -58,7 +58,7 @@ Setup& setup() {
 
 void run(benchmark::State& state, bool audited) {
   Setup& S = setup();
-  model::PushParams push = model::SimConfig::defaultPush();
+  model::PushParams push = scenario::SimConfig::defaultPush();
   push.start = S.snap.t + 0.1;
   S.plant->setPush(push);
   long steps = 0;
@@ -67,17 +67,9 @@ void run(benchmark::State& state, bool audited) {
     model::Simulation sim(*S.plant, S.cfg.integrator, S.cfg.control_dt);
     sim.setController(&psc);
     sim.restore(S.snap);
-    std::unique_ptr<model::LyapunovAudit> audit;
+    std::unique_ptr<scenario::LyapunovAudit> audit;
     if (audited) {
-      model::AuditDesign d;
-      d.p_d = psc.cic().dcmReference();
-      d.b = psc.cic().b();
-      d.k_cm = psc.options().k_cm;
-      d.k_cd = psc.options().k_cd;
-      d.k_dm = psc.options().k_dm;
-      d.k_dj = psc.options().k_dj;
-      d.c_z0 = psc.gravityReference();
-      audit = std::make_unique<model::LyapunovAudit>(*S.plant, d);
+      audit = std::make_unique<scenario::LyapunovAudit>(*S.plant, scenario::AuditDesign::of(psc));
       audit->begin();
     }
     const double t_end = S.snap.t + 1.0;
@@ -85,17 +77,7 @@ void run(benchmark::State& state, bool audited) {
       sim.step();
       ++steps;
       if (audit) {
-        const control::PscStep& s = psc.lastStep();
-        model::AuditControl c;
-        c.tau_f = s.tau_f;
-        c.power_delivered = s.power_delivered;
-        c.power_saturation = s.power_saturation;
-        c.dead_zone = s.dead_zone;
-        c.saturated = s.saturated;
-        c.p_vn = s.p_vn;
-        c.p_vn_switched = s.p_vn_switched;
-        c.infeasible_force = s.infeasible_force;
-        audit->afterStep(c);
+        audit->afterStep(psc.lastStep());
       }
     }
     if (audit) benchmark::DoNotOptimize(audit->summary().max_R);

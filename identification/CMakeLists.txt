@@ -5,5 +5,5 @@ target_include_directories(bruce_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(bruce_identification PUBLIC bruce_common Eigen3::Eigen)
 bruce_warnings(bruce_identification)
 find_package(Ceres REQUIRED)
-target_link_libraries(bruce_identification PUBLIC bruce_model bruce_control Ceres::ceres)
+target_link_libraries(bruce_identification PUBLIC bruce_scenario bruce_model bruce_control Ceres::ceres)
 target_link_libraries(bruce_identification PRIVATE fmt::fmt)

@@ -11,6 +11,6 @@ file(GLOB BRUCE_ILC_TRAINER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_library(bruce_ilc_trainer STATIC ${BRUCE_ILC_TRAINER_SOURCES})
 add_library(bruce::ilc_trainer ALIAS bruce_ilc_trainer)
 target_include_directories(bruce_ilc_trainer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/trainer/include)
-target_link_libraries(bruce_ilc_trainer PUBLIC bruce_ilc bruce_model bruce_control nlohmann_json::nlohmann_json
+target_link_libraries(bruce_ilc_trainer PUBLIC bruce_ilc bruce_scenario bruce_model bruce_control nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt)
 bruce_warnings(bruce_ilc_trainer)

@@ -3,7 +3,7 @@
 #include "bruce/control/centroidal.hpp"
 #include "bruce/control/cic.hpp"
 #include "bruce/control/metrics.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 #include <cstring>
 
 using namespace bruce::model;
+using namespace bruce::scenario;
 using bruce::control::CicController;
 using bruce::control::CicOptions;
 

@@ -2,7 +2,7 @@
 // trials, the perturbation estimate of P_1 and its linear prediction of a trial difference.
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/trainer.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -13,9 +13,9 @@
 using namespace bruce;
 
 namespace {
-model::SimConfig config() {
-  model::SimConfig cfg =
-      model::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
+scenario::SimConfig config() {
+  scenario::SimConfig cfg =
+      scenario::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
   return cfg;
 }
 ilc::TrainerOptions shortOptions() {

@@ -2,7 +2,7 @@
 #include "bruce/common/error.hpp"
 #include "bruce/identification/log_table.hpp"
 #include "bruce/model/plant.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 #include <sstream>
 
 using namespace bruce::model;
+using namespace bruce::scenario;
 
 namespace {
 

@@ -1,7 +1,7 @@
 // Integrators agree with each other, and runs are reproducible bit for bit.
 #include "bruce/control/joint_pd.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 #include <cstring>
 
 using namespace bruce::model;
+using namespace bruce::scenario;
 
 namespace {
 

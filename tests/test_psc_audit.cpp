@@ -1,11 +1,11 @@
-// The Lyapunov audit (model/audit.hpp) on short simulations: a passive system passes, negative
+// The Lyapunov audit (scenario/audit.hpp) on short simulations: a passive system passes, negative
 // damping and an injected energy are flagged, the residual shrinks with dt at the expected
 // order, a mismatched K shows up as model energy that grows with the mismatch, and the energy
 // balance closes. `bruce verify`: exit codes and no partial output on bad input.
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
-#include "bruce/model/audit.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/audit.hpp"
+#include "bruce/scenario/config.hpp"
 #include "psc_support.hpp"
 #include "test_support.hpp"
 
@@ -55,18 +55,18 @@ struct Hanging {
     plant->setState(y);
   }
   /// Audit a run of `duration` under `ctrl` with control period dt.
-  model::AuditSummary run(Controller& ctrl, double k_dm, double dt, double duration, double inject_at = -1,
-                          double inject = 0) {
+  scenario::AuditSummary run(Controller& ctrl, double k_dm, double dt, double duration, double inject_at = -1,
+                             double inject = 0) {
     model::IntegratorOptions io;
     io.rtol = 1e-9;
     model::Simulation sim(*plant, io, dt);
     sim.setController(&ctrl);
     sim.start();
-    model::AuditDesign d;
+    scenario::AuditDesign d;
     d.passive = true;
-    d.k_dm = k_dm;
+    d.gains.k_dm = k_dm;
     d.c_z0 = plant->com().z();
-    model::LyapunovAudit audit(*plant, d);
+    scenario::LyapunovAudit audit(*plant, d);
     audit.begin();
     const double t_end = sim.time() + duration;
     while (sim.time() < t_end - 1e-9) {
@@ -81,13 +81,13 @@ struct Hanging {
 /// Settled standing robot handed over to PSC (controller model scaled), the default push
 /// 0.05 s later; `duration` audited.
 struct Standing {
-  model::SimConfig cfg = model::loadSimConfig(test::standConfig());
+  scenario::SimConfig cfg = scenario::loadSimConfig(test::standConfig());
   std::unique_ptr<model::Plant> plant;
   model::Snapshot snap;
   Standing() {
     cfg.push.enabled = false;
-    plant = model::makePlant(cfg);
-    model::placeStanding(*plant, cfg);
+    plant = scenario::makePlant(cfg);
+    scenario::placeStanding(*plant, cfg);
     model::PushParams none = plant->push();
     none.enabled = false;
     plant->setPush(none);
@@ -98,9 +98,9 @@ struct Standing {
     sim.settle(1.0, cfg.settle_damping);
     snap = sim.snapshot();
   }
-  model::AuditSummary run(double k_scale, double dt, double duration, bool with_push = true,
-                          double rtol = 1e-8) {
-    model::PushParams push = model::SimConfig::defaultPush();
+  scenario::AuditSummary run(double k_scale, double dt, double duration, bool with_push = true,
+                             double rtol = 1e-8) {
+    model::PushParams push = scenario::SimConfig::defaultPush();
     push.enabled = with_push;
     push.start = snap.t + 0.05;
     plant->setPush(push);
@@ -115,12 +115,12 @@ struct Standing {
     s.controller_state.clear();
     s.tick = std::lround((s.t - s.t0) / dt);  // the snapshot counts ticks of the settling period
     sim.restore(s);
-    model::LyapunovAudit audit(*plant, test::auditDesign(psc));
+    scenario::LyapunovAudit audit(*plant, test::auditDesign(psc));
     audit.begin();
     const double t_end = snap.t + duration;
     while (sim.time() < t_end - 1e-9) {
       sim.step();
-      audit.afterStep(test::auditControl(psc.lastStep()));
+      audit.afterStep(psc.lastStep());
     }
     return audit.summary();
   }
@@ -132,7 +132,7 @@ TEST(PscAudit, PassiveSystemPasses) {
   // Zero motor torque: nothing but the plant's own springs, servos and dampers.
   Hanging h;
   RateFeedback none(0.0);
-  const model::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
   std::printf("passive: worst window %.3g J, max step rho %.3g J\n", s.worst_rho, s.max_step_rho);
   EXPECT_FALSE(s.violated) << s.verdict;
   EXPECT_EQ(s.violations, 0);
@@ -148,10 +148,10 @@ TEST(PscAudit, PassiveSystemWithCoulombFrictionPasses) {
   // in W from the truth parameters: with 0.02 N m on every leg motor the passive run still closes.
   Hanging h(0.02);
   RateFeedback none(0.0);
-  const model::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
   Hanging h0;
   RateFeedback none0(0.0);
-  const model::AuditSummary s0 = h0.run(none0, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s0 = h0.run(none0, 0.0, 1e-3, 0.5);
   std::printf("passive with F_c 0.02: %s; E_diss %.4g J (without F_c %.4g J), E_model %.3g J\n",
               s.verdict.c_str(), s.E_diss, s0.E_diss, s.E_model);
   EXPECT_FALSE(s.violated) << s.verdict;
@@ -161,7 +161,7 @@ TEST(PscAudit, PassiveSystemWithCoulombFrictionPasses) {
 TEST(PscAudit, NegativeDampingIsFlagged) {
   Hanging h;
   RateFeedback pump(+0.05);  // injects 0.05 |theta_dot|^2 W that the claim does not allow
-  const model::AuditSummary s = h.run(pump, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s = h.run(pump, 0.0, 1e-3, 0.5);
   EXPECT_TRUE(s.violated);
   EXPECT_GT(s.violations_unflagged, 0);
   EXPECT_GT(s.E_model, 0);
@@ -170,8 +170,8 @@ TEST(PscAudit, NegativeDampingIsFlagged) {
 TEST(PscAudit, InjectedViolationFlipsTheVerdict) {
   Hanging a, b;
   RateFeedback d1(0.0), d2(0.0);
-  const model::AuditSummary clean = a.run(d1, 0.0, 1e-3, 0.2);
-  const model::AuditSummary dirty = b.run(d2, 0.0, 1e-3, 0.2, 0.1, 1e-4);  // 1e-4 J > 4.5e-6 J per step
+  const scenario::AuditSummary clean = a.run(d1, 0.0, 1e-3, 0.2);
+  const scenario::AuditSummary dirty = b.run(d2, 0.0, 1e-3, 0.2, 0.1, 1e-4);  // 1e-4 J > 4.5e-6 J per step
   EXPECT_FALSE(clean.violated) << clean.verdict;
   EXPECT_TRUE(dirty.violated);
   // The injected joule stays in the 20 ms window of the step criterion for 20 steps.
@@ -187,7 +187,7 @@ TEST(PscAudit, PassiveResidualIsSecondOrderInDt) {
   for (double dt : {5e-4, 2.5e-4, 1.25e-4}) {
     Hanging h;
     RateFeedback none(0.0);
-    const model::AuditSummary s = h.run(none, 0.0, dt, 0.2);
+    const scenario::AuditSummary s = h.run(none, 0.0, dt, 0.2);
     if (prev > 0) {
       const double ratio = prev / s.sum_abs_rho;
       std::printf("passive dt %.0e: sum|rho| %.3g J, ratio %.2f\n", dt, s.sum_abs_rho, ratio);
@@ -206,7 +206,7 @@ TEST(PscAudit, PscResidualIsFirstOrderInDt) {
   // not shrink with dt. The hand-over from the PD's stance to the CIC reference is the motion.
   double prev = 0;
   for (double dt : {1e-3, 5e-4, 2.5e-4}) {
-    const model::AuditSummary s = st.run(1.0, dt, 0.25, false);
+    const scenario::AuditSummary s = st.run(1.0, dt, 0.25, false);
     if (prev > 0) {
       const double ratio = prev / s.sum_abs_rho;
       std::printf("PSC dt %.2e: sum|rho| %.3g J, ratio %.2f\n", dt, s.sum_abs_rho, ratio);
@@ -221,7 +221,7 @@ TEST(PscAudit, StiffnessMismatchGrowsModelEnergy) {
   Standing st;
   double prev = -1;
   for (double k : {1.0, 1.1, 1.2, 1.5}) {
-    const model::AuditSummary s = st.run(k, 1e-3, 0.25);
+    const scenario::AuditSummary s = st.run(k, 1e-3, 0.25);
     std::printf("K x %.1f: sum|rho| %.4g J, E_model %.4g J, %s\n", k, s.sum_abs_rho, s.E_model,
                 s.verdict.c_str());
     EXPECT_GT(s.sum_abs_rho, prev);

@@ -4,8 +4,8 @@
 // allocation and saturation are reported, never silent; compute() allocates nothing.
 #include "alloc_counter.hpp"
 #include "bruce/control/psc.hpp"
-#include "bruce/model/audit.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/audit.hpp"
+#include "bruce/scenario/config.hpp"
 #include "psc_support.hpp"
 #include "test_support.hpp"
 
@@ -19,7 +19,7 @@ using namespace bruce;
 namespace {
 
 struct Fixture {
-  model::SimConfig cfg = model::loadSimConfig(test::standConfig());
+  scenario::SimConfig cfg = scenario::loadSimConfig(test::standConfig());
   model::PlantParams params;
   std::unique_ptr<model::Plant> plant;
   Eigen::VectorXd y0;
@@ -28,7 +28,7 @@ struct Fixture {
     if (!limits)
       for (auto& j : params.joints) j.torque_limit = 0;
     plant = std::make_unique<model::Plant>(test::urdf(), params);
-    model::placeStanding(*plant, cfg);
+    scenario::placeStanding(*plant, cfg);
     y0 = plant->state();
   }
   /// Standing pose with random speeds (u, theta_dot) and spring deflections.
@@ -46,7 +46,7 @@ struct Fixture {
 };
 
 /// d/ds V(y + s ydot) at s = 0 (five-point stencil), V at the mode p_vn = 1.
-double directionalDerivative(model::Plant& plant, model::LyapunovAudit& audit, const Eigen::VectorXd& y,
+double directionalDerivative(model::Plant& plant, scenario::LyapunovAudit& audit, const Eigen::VectorXd& y,
                              const Eigen::VectorXd& ydot, double h) {
   auto V = [&](double s) {
     plant.setState(y + s * ydot);
@@ -71,7 +71,7 @@ TEST(PscLaw, ExactModelGivesVdotPlusWZero) {
   plant.observe(obs);
   plant.observeDynamics(obs);
   psc.reset(obs);
-  model::LyapunovAudit audit(plant, test::auditDesign(psc));
+  scenario::LyapunovAudit audit(plant, test::auditDesign(psc));
   Eigen::VectorXd tau(plant.numActuators()), ydot(plant.stateSize());
   double worst = 0;
   for (int trial = 0; trial < 20; ++trial) {
@@ -117,7 +117,7 @@ TEST(PscLaw, WrongStiffnessBreaksTheIdentity) {
   plant.observe(obs);
   plant.observeDynamics(obs);
   psc.reset(obs);
-  model::LyapunovAudit audit(plant, test::auditDesign(psc));
+  scenario::LyapunovAudit audit(plant, test::auditDesign(psc));
   Eigen::VectorXd tau(plant.numActuators()), ydot(plant.stateSize());
   const Eigen::VectorXd y = fx.randomState(rng, 0.3);
   plant.setState(y);

@@ -1,7 +1,7 @@
 // The manufacturer's whole-body QP baseline on the standing robot: every solution feasible, the
 // base rows of the dynamics hold, it stands 10 s and recovers the paper's push.
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 #include <vector>
 
 using namespace bruce::model;
+using namespace bruce::scenario;
 
 namespace {
 struct QpStanding {

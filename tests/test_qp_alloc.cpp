@@ -4,7 +4,7 @@
 // measured and documented here and in docs/qp.md.
 #include "alloc_counter.hpp"
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 #include <cstdio>
 
 using namespace bruce::model;
+using namespace bruce::scenario;
 
 namespace {
 struct Stand {

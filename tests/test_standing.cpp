@@ -1,11 +1,12 @@
 // The PD-held robot stands and recovers the paper's push (scenario-size but cheap: ~2 s).
 #include "bruce/control/joint_pd.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
 using namespace bruce::model;
+using namespace bruce::scenario;
 
 namespace {
 struct Standing {

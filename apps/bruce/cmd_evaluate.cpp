@@ -7,7 +7,7 @@
 #include "bruce/ilc/evaluate.hpp"
 #include "bruce/ilc/plant_hash.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
@@ -84,7 +84,7 @@ int runEvaluate(const EvaluateArgs& a) {
   const auto w0 = std::chrono::steady_clock::now();
   const ilc::CompensationExport c = ilc::readCompensation(a.compensation);
   const std::string jpath = a.compensation + "/compensation.json";
-  model::SimConfig cfg = model::loadSimConfig(a.config.empty() ? c.config : a.config);
+  scenario::SimConfig cfg = scenario::loadSimConfig(a.config.empty() ? c.config : a.config);
   cfg.plant = a.plant;
   cfg.integrator.rtol = a.rtol > 0 ? a.rtol : c.rtol;
   if (std::abs(c.dt - cfg.control_dt) > 1e-12)
@@ -141,7 +141,7 @@ int runEvaluate(const EvaluateArgs& a) {
   // On the training model (replayed from the export's plant file).
   ilc::PushEvaluation em;
   if (have_model) {
-    model::SimConfig mcfg = cfg;
+    scenario::SimConfig mcfg = cfg;
     mcfg.plant = model_file;
     std::cout << "evaluate: replaying on the training model " << model_file << "\n" << std::flush;
     ilc::Trainer tm(mcfg, opt);

@@ -7,7 +7,7 @@
 // arguments a user would type (printed), into DIR/identify, DIR/train, DIR/evaluate.
 #include "bruce/common/error.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
@@ -85,7 +85,7 @@ int runPipeline(const PipelineArgs& a) {
   if (a.random_push < 1) throw InputError("", "--random-push", "must be >= 1");
   // Bad input fails here, before any stage writes (each stage validates its own inputs again).
   if (!std::ifstream(a.log)) throw InputError(a.log, "", "cannot read the log");
-  (void)model::loadSimConfig(a.config);
+  (void)scenario::loadSimConfig(a.config);
   if (!model::loadPlantParams(a.standing).floating_base)
     throw InputError(a.standing, "floating_base", "is false: --standing must be the standing plant");
   if (!model::loadPlantParams(a.truth).floating_base)

@@ -6,10 +6,11 @@
 #include "bruce/control/cic.hpp"
 #include "bruce/control/metrics.hpp"
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
+#include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
-#include "controllers.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -46,19 +47,18 @@ struct Trial {
   control::PushRecovery metrics;
   double zmp_rms_run = 0, zmp_peak_rms_run = 0;
   double wall = 0;
+  bool fell = false;  // the fall rule (scenario/run.hpp) stopped the trial
   bool integration_failed = false;
   std::string failure;
   nlohmann::json counters;
-  bool fellOver() const { return integration_failed || metrics.fell; }
+  bool fellOver() const { return fell || integration_failed || metrics.fell; }
 };
 
-double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
-
-Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Snapshot& snap,
+Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model::Snapshot& snap,
                const std::string& type, const model::PushParams& push, double t_end) {
   Trial tr;
   tr.name = type;
-  std::unique_ptr<Controller> ctrl = makeController(type, cfg);
+  std::unique_ptr<Controller> ctrl = scenario::makeController(type, cfg);
   plant.setPush(push);
   model::Simulation sim(plant, cfg.integrator, cfg.control_dt);
   sim.setController(ctrl.get());
@@ -73,7 +73,7 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
   const double t_push = push.start;
   const auto w0 = std::chrono::steady_clock::now();
   try {
-    sim.runUntil(t_end, [&](const Observation& o, const Eigen::VectorXd&) {
+    tr.failure = scenario::runUntilFall(sim, t_end, [&](const Observation& o, const Eigen::VectorXd&) {
       if (!have_ref && o.t >= t_push - 1e-12) {
         com_ref = o.com_W;
         if (o.zmp_valid) zmp_ref = o.zmp_W;
@@ -88,15 +88,15 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
       tr.zmp_y.push_back(o.zmp_valid ? o.zmp_W.y() : std::nan(""));
       tr.zmp_e.push_back(have_ref && o.zmp_valid ? o.zmp_W.x() - zmp_ref.x()
                                                  : (have_ref ? std::nan("") : 0.0));
-      tr.tilt.push_back(tiltOf(o.base_R_W));
+      tr.tilt.push_back(scenario::baseTilt(o.base_R_W));
       std::vector<Eigen::Vector2d> pts;
       for (int k = 0; k < kNumContacts; ++k)
         if (o.contact_force_W[static_cast<std::size_t>(k)].z() > 0.5)
           pts.push_back(o.contact_pos_W[static_cast<std::size_t>(k)].head<2>());
       tr.margin.push_back(o.zmp_valid && pts.size() >= 3 ? control::supportMargin(o.zmp_W, pts)
                                                          : std::nan(""));
-      if (tr.tilt.back() > M_PI / 4) throw model::SimulationError("tilt beyond pi/4 (fell)");
     });
+    tr.fell = !tr.failure.empty();
   } catch (const model::SimulationError& e) {
     tr.integration_failed = true;
     tr.failure = e.what();
@@ -159,7 +159,7 @@ std::string trialCsv(const Trial& tr) {
 }
 
 int runPush(const PushArgs& a) {
-  model::SimConfig cfg = model::loadSimConfig(a.config);
+  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
   if (a.pushes < 1) throw InputError("", "--pushes", "must be at least 1");
@@ -167,28 +167,16 @@ int runPush(const PushArgs& a) {
     throw InputError("", "--settle/--pre/--window", "must be positive");
   std::vector<std::string> types;
   if (a.compare)
-    types = controllerNames();
+    types = scenario::controllerNames();
   else {
-    if (std::find(controllerNames().begin(), controllerNames().end(), a.controller) ==
-        controllerNames().end())
+    if (std::find(scenario::controllerNames().begin(), scenario::controllerNames().end(), a.controller) ==
+        scenario::controllerNames().end())
       throw InputError("", "--controller", "unknown controller '" + a.controller + "' (pd, qp, cic)");
     types = {a.controller};
   }
-  auto plant = model::makePlant(cfg);
-  model::placeStanding(*plant, cfg);
+  auto plant = scenario::makePlant(cfg);
   // Settle once under the joint PD with the settling damping; every trial restores this.
-  auto pd = makeController("pd", cfg);
-  model::Snapshot snap;
-  {
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
-    sim.setController(pd.get());
-    sim.start();
-    sim.settle(a.settle, cfg.settle_damping);
-    snap = sim.snapshot();
-  }
+  const model::Snapshot snap = scenario::settledSnapshot(*plant, cfg, a.settle);
   model::PushParams push = cfg.push;
   push.enabled = true;
   if (a.force != 0) push.force_W = Eigen::Vector3d(a.force, 0, 0);

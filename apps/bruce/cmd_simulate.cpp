@@ -1,10 +1,10 @@
 // bruce simulate: one run of a configuration (default: standing under the joint PD, pushed).
 #include "bruce/common/error.hpp"
 #include "bruce/control/joint_pd.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
+#include "bruce/scenario/controllers.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
-#include "controllers.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -36,7 +36,7 @@ struct SimulateArgs {
 double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
 
 int runSimulate(const SimulateArgs& a) {
-  model::SimConfig cfg = model::loadSimConfig(a.config);
+  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (!a.integrator.empty()) {
     try {
@@ -51,11 +51,11 @@ int runSimulate(const SimulateArgs& a) {
   if (a.no_push) cfg.push.enabled = false;
   if (!a.controller.empty()) cfg.controller.type = a.controller;
 
-  auto plant = model::makePlant(cfg);
-  model::placeStanding(*plant, cfg);
+  auto plant = scenario::makePlant(cfg);
+  scenario::placeStanding(*plant, cfg);
   model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
   std::unique_ptr<Controller> controller;
-  if (cfg.controller.type != "none") controller = makeController(cfg.controller.type, cfg);
+  if (cfg.controller.type != "none") controller = scenario::makeController(cfg.controller.type, cfg);
   sim.setController(controller.get());
   sim.start();
   const auto ws = std::chrono::steady_clock::now();

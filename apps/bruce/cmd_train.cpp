@@ -7,7 +7,7 @@
 #include "bruce/ilc/plant_hash.hpp"
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
@@ -97,7 +97,7 @@ nlohmann::json qJson(const ilc::QFilter& q) {
 }
 
 int runTrain(const TrainArgs& a) {
-  model::SimConfig cfg = model::loadSimConfig(a.config);
+  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
   if (!(a.trigger_threshold > 0)) throw InputError("", "--trigger-threshold", "must be positive");

@@ -5,11 +5,12 @@
 // cores and tabulates the largest running residual against the push energy.
 #include "bruce/common/error.hpp"
 #include "bruce/control/psc.hpp"
-#include "bruce/model/audit.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/audit.hpp"
+#include "bruce/scenario/config.hpp"
+#include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
-#include "controllers.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -55,8 +56,8 @@ struct Case {
 
 struct CaseResult {
   Case c;
-  model::AuditSummary s;
-  std::vector<model::AuditRow> rows;
+  scenario::AuditSummary s;
+  std::vector<scenario::AuditRow> rows;
   control::PscCounters pc;
   bool fell = false, integration_failed = false;
   std::string failure;
@@ -65,36 +66,11 @@ struct CaseResult {
 };
 
 struct Shared {
-  model::SimConfig cfg;
+  scenario::SimConfig cfg;
   model::PlantParams ctrl_params;  // the controller's own plant.yaml
   model::Snapshot snap;
   VerifyArgs a;
 };
-
-model::AuditDesign designOf(const control::PscController& c) {
-  model::AuditDesign d;
-  d.p_d = c.cic().dcmReference();
-  d.b = c.cic().b();
-  d.k_cm = c.options().k_cm;
-  d.k_cd = c.options().k_cd;
-  d.k_dm = c.options().k_dm;
-  d.k_dj = c.options().k_dj;
-  d.c_z0 = c.gravityReference();
-  return d;
-}
-
-model::AuditControl controlOf(const control::PscStep& s) {
-  model::AuditControl a;
-  a.tau_f = s.tau_f;
-  a.power_delivered = s.power_delivered;
-  a.power_saturation = s.power_saturation;
-  a.dead_zone = s.dead_zone;
-  a.saturated = s.saturated;
-  a.p_vn = s.p_vn;
-  a.p_vn_switched = s.p_vn_switched;
-  a.infeasible_force = s.infeasible_force;
-  return a;
-}
 
 /// One audited PSC run from the shared snapshot, on `plant` (owned by the calling thread).
 CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool keep_rows) {
@@ -114,11 +90,11 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   // 0.2 N s push on this robot.
   r.energy_ref = r.impulse > 0 ? r.impulse * r.impulse / (2 * r.mass) : 0.04 / (2 * r.mass);
 
-  control::PscActuators act = pscActuators(sh.ctrl_params);
+  control::PscActuators act = scenario::pscActuators(sh.ctrl_params);
   act.stiffness *= c.k_scale;
   act.motor_damping *= c.d_scale;
   act.motor_inertia *= c.j_scale;
-  control::PscController psc(act, pscOptions(sh.cfg.controller.psc));
+  control::PscController psc(act, scenario::pscOptions(sh.cfg.controller.psc));
   model::IntegratorOptions io = sh.cfg.integrator;
   io.rtol = c.rtol;
   model::Simulation sim(plant, io, sh.cfg.control_dt);
@@ -126,26 +102,27 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   model::Snapshot s = sh.snap;
   s.controller_state.clear();
   sim.restore(s);
-  model::AuditOptions ao;
+  scenario::AuditOptions ao;
   ao.energy_ref = r.energy_ref;
   ao.tol_step = sh.a.tol_step;
   ao.tol_trial = sh.a.tol_trial;
-  model::LyapunovAudit audit(plant, designOf(psc), ao);
+  scenario::LyapunovAudit audit(plant, scenario::AuditDesign::of(psc), ao);
   audit.begin();
   const double t_end = push.start + sh.a.window;
   const long inject_tick =
       sh.a.inject != 0 && sh.a.inject_time >= 0
           ? sim.tick() + std::lround((push.start + sh.a.inject_time - sim.time()) / sh.cfg.control_dt)
           : -1;
+  const double com_z_start = sim.observation().com_W.z();
   try {
     while (sim.time() < t_end - 1e-9 * sh.cfg.control_dt) {
       const long k = sim.tick();
       sim.step();
-      audit.afterStep(controlOf(psc.lastStep()), k == inject_tick ? sh.a.inject : 0.0);
-      const Eigen::Matrix3d& R = sim.observation().base_R_W;
-      if (std::acos(std::clamp(R(2, 2), -1.0, 1.0)) > M_PI / 4) {
+      audit.afterStep(psc.lastStep(), k == inject_tick ? sh.a.inject : 0.0);
+      const std::string why = scenario::fallReason(sim.observation(), com_z_start);
+      if (!why.empty()) {
         r.fell = true;
-        r.failure = "tilt beyond pi/4 (fell)";
+        r.failure = why;
         break;
       }
     }
@@ -163,14 +140,14 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
 nlohmann::json summaryJson(const CaseResult& r) {
   const auto& s = r.s;
   nlohmann::json flags, viol;
-  for (int b = 0; b < model::kNumAuditFlags; ++b) {
-    flags[model::auditFlagName(b)] = s.flag_steps[static_cast<std::size_t>(b)];
-    viol[model::auditFlagName(b)] = s.violations_by_flag[static_cast<std::size_t>(b)];
+  for (int b = 0; b < scenario::kNumAuditFlags; ++b) {
+    flags[scenario::auditFlagName(b)] = s.flag_steps[static_cast<std::size_t>(b)];
+    viol[scenario::auditFlagName(b)] = s.violations_by_flag[static_cast<std::size_t>(b)];
   }
   viol["no_flag"] = s.violations_unflagged;
   nlohmann::json worst_flags = nlohmann::json::array();
-  for (int b = 0; b < model::kNumAuditFlags; ++b)
-    if (s.worst_flags & (1u << b)) worst_flags.push_back(model::auditFlagName(b));
+  for (int b = 0; b < scenario::kNumAuditFlags; ++b)
+    if (s.worst_flags & (1u << b)) worst_flags.push_back(scenario::auditFlagName(b));
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   const double E = r.energy_ref;
   return {
@@ -224,7 +201,7 @@ nlohmann::json summaryJson(const CaseResult& r) {
       {"wall_time_s", r.wall}};
 }
 
-std::string rowsCsv(const std::vector<model::AuditRow>& rows) {
+std::string rowsCsv(const std::vector<scenario::AuditRow>& rows) {
   std::ostringstream o;
   o.precision(12);
   o << "t[s],V[J],W[W],r[J],R[J],rho[J],R_model[J],rho_window[J],H[J],P_ext[W],e_sat[J],e_deadzone[J],e_jump["
@@ -235,7 +212,7 @@ std::string rowsCsv(const std::vector<model::AuditRow>& rows) {
     o << r.t << ',' << r.V << ',' << r.W << ',' << r.r << ',' << r.R << ',' << r.rho << ',' << r.R_model
       << ',' << r.rho_window << ',' << r.H << ',' << r.P_ext << ',' << r.e_sat << ',' << r.e_dz << ','
       << r.e_jump << ',' << r.e_pdcm;
-    for (int b = 0; b < model::kNumAuditFlags; ++b) o << ',' << ((r.flags >> b) & 1u);
+    for (int b = 0; b < scenario::kNumAuditFlags; ++b) o << ',' << ((r.flags >> b) & 1u);
     o << ',' << (r.violation ? 1 : 0) << '\n';
   }
   return o.str();
@@ -334,7 +311,7 @@ int runVerify(const VerifyArgs& a) {
   check(a);
   Shared sh;
   sh.a = a;
-  sh.cfg = model::loadSimConfig(a.config);
+  sh.cfg = scenario::loadSimConfig(a.config);
   if (!a.plant.empty()) sh.cfg.plant = a.plant;
   if (a.rtol > 0) sh.cfg.integrator.rtol = a.rtol;
   sh.ctrl_params = model::loadPlantParams(
@@ -342,23 +319,12 @@ int runVerify(const VerifyArgs& a) {
           ? (sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant)
           : a.plant_controller);
   if (!a.plant_controller.empty()) sh.cfg.controller.psc.plant = a.plant_controller;
-  auto plant = model::makePlant(sh.cfg);
+  auto plant = scenario::makePlant(sh.cfg);
   if (static_cast<int>(sh.ctrl_params.actuators.size()) != plant->numActuators())
     throw InputError(sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant,
                      "actuators",
                      "the controller's model has a different number of actuators than the simulator");
-  model::placeStanding(*plant, sh.cfg);
-  {
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    auto pd = makeController("pd", sh.cfg);
-    model::Simulation sim(*plant, sh.cfg.integrator, sh.cfg.control_dt);
-    sim.setController(pd.get());
-    sim.start();
-    sim.settle(a.settle, sh.cfg.settle_damping);
-    sh.snap = sim.snapshot();
-  }
+  sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
   const double f_cfg = a.force != 0 ? a.force : sh.cfg.push.force_W.x();
   const bool tty = stderrIsTerminal();
 
@@ -393,8 +359,8 @@ int runVerify(const VerifyArgs& a) {
         "(dead zone) + {:.4g} (jump) + {:.4g} (model) J\n",
         s.VN - s.V0, s.E_diss, s.E_ext, s.E_push_dcm, s.E_sat, s.E_deadzone, s.E_jump, s.E_model);
     std::cout << "  flags:";
-    for (int b = 0; b < model::kNumAuditFlags; ++b)
-      std::cout << ' ' << model::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
+    for (int b = 0; b < scenario::kNumAuditFlags; ++b)
+      std::cout << ' ' << scenario::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
     std::cout << "\n  -> " << a.out << "/summary.json, verify.csv, figure.svg\n";
     if (r.integration_failed) return 3;
     return s.violated ? 1 : 0;
@@ -405,7 +371,7 @@ int runVerify(const VerifyArgs& a) {
   const int jobs = std::min<int>(a.jobs, static_cast<int>(cases.size()));
   std::vector<std::unique_ptr<model::Plant>> plants;
   plants.push_back(std::move(plant));
-  for (int w = 1; w < jobs; ++w) plants.push_back(model::makePlant(sh.cfg));
+  for (int w = 1; w < jobs; ++w) plants.push_back(scenario::makePlant(sh.cfg));
   std::vector<CaseResult> results(cases.size());
   std::atomic<std::size_t> next{0};
   std::vector<std::string> errors(static_cast<std::size_t>(jobs));

@@ -3,8 +3,8 @@
 #include "bruce/common/error.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/model/plant.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -123,8 +123,8 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   if (o.digits < 4 || o.digits > 17) throw InputError("", "digits", "must be in [4, 17]");
   const auto w0 = std::chrono::steady_clock::now();
   Recording rec;
-  model::SimConfig cfg;
-  if (o.experiment == Experiment::Standing) cfg = model::loadSimConfig(o.config);
+  scenario::SimConfig cfg;
+  if (o.experiment == Experiment::Standing) cfg = scenario::loadSimConfig(o.config);
   model::PlantParams pp =
       model::loadPlantParams(o.experiment == Experiment::Standing && o.plant.empty() ? cfg.plant : o.plant);
   if (o.experiment == Experiment::Hanging) {
@@ -154,7 +154,7 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   }
   if (o.experiment == Experiment::Standing) {
     cfg.push.enabled = false;
-    placeStanding(plant, cfg);
+    scenario::placeStanding(plant, cfg);
   } else {
     const Eigen::VectorXd q0 = hangingPose(plant.jointNames(), pp);
     plant.setTime(0.0);

@@ -32,7 +32,7 @@ struct Trainer::Impl {
   Eigen::MatrixXd ref;  // reference ZMP (error "reference"), N + kMaxLead rows
 };
 
-Trainer::Trainer(const model::SimConfig& cfg, const TrainerOptions& opt)
+Trainer::Trainer(const scenario::SimConfig& cfg, const TrainerOptions& opt)
     : impl_(std::make_unique<Impl>()), cfg_(cfg), opt_(opt) {
   if (opt_.error != "tracking" && opt_.error != "regulation" && opt_.error != "reference" &&
       opt_.error != "dcm")
@@ -49,8 +49,8 @@ Trainer::~Trainer() = default;
 
 void Trainer::prepare() {
   Impl& I = *impl_;
-  I.plant = model::makePlant(cfg_);
-  model::placeStanding(*I.plant, cfg_);
+  I.plant = scenario::makePlant(cfg_);
+  scenario::placeStanding(*I.plant, cfg_);
   model::PushParams none = I.plant->push();
   none.enabled = false;
   I.plant->setPush(none);

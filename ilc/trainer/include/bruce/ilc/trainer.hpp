@@ -31,7 +31,7 @@
 // iteration count.
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/qfilter.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <Eigen/Core>
 #include <functional>
@@ -139,7 +139,7 @@ struct TrainResult {
 
 class Trainer {
  public:
-  Trainer(const model::SimConfig& cfg, const TrainerOptions& opt);
+  Trainer(const scenario::SimConfig& cfg, const TrainerOptions& opt);
   ~Trainer();
   /// Progress callback (one call per iteration row, and for the estimation stage).
   void setProgress(std::function<void(const std::string&)> cb) { progress_ = std::move(cb); }
@@ -160,7 +160,7 @@ class Trainer {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  model::SimConfig cfg_;
+  scenario::SimConfig cfg_;
   TrainerOptions opt_;
   int N_ = 0;
   int lead_ = 0;

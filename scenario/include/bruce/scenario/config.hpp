@@ -1,15 +1,19 @@
 #pragma once
-// The run configuration of `bruce simulate` (and the base of every scenario command): which
-// model, the initial stance, the integrator, the controller and the push. YAML schema in
-// docs/config.md; paths are relative to the config file. Every default is the field initialiser.
+// scenario/config.hpp: the run configuration (the YAML of `bruce simulate` and the base of every
+// command that runs the control loop): which model, the initial stance, the damped settling, the
+// integrator, the controller and the push. Units: SI (m, s, rad, N, N m); each field says its own.
+// YAML schema in docs/config.md; paths are relative to the config file. Every default is the field
+// initialiser (one default per knob). model/ holds the plant and the loop it configures (Plant,
+// Simulation, IntegratorOptions, PushParams); this file is above it and above control/.
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
 
 #include <map>
+#include <memory>
 #include <string>
 
-namespace bruce::model {
+namespace bruce::scenario {
 
 /// controller.psc: the power-shaping law's gains (docs/psc.md; defaults = PscOptions').
 struct PscConfig {
@@ -47,12 +51,12 @@ struct SimConfig {
   double settle = 1.0;          ///< [s] settling, with settle_damping, before the run
   double settle_damping = 2.0;  ///< [N m s/rad, N s/m] on every speed while settling
   double control_dt = 1e-3;     ///< [s]
-  IntegratorOptions integrator;
+  model::IntegratorOptions integrator;
   ControllerConfig controller;
-  PushParams push = defaultPush();  ///< start is relative to the end of settle
+  model::PushParams push = defaultPush();  ///< start is relative to the end of settle
   /// The paper's push: 25 N along +x for 8 ms (0.2 N s) on the torso, 0.5 s after settling.
-  static PushParams defaultPush() {
-    PushParams p;
+  static model::PushParams defaultPush() {
+    model::PushParams p;
     p.enabled = true;
     p.start = 0.5;
     return p;
@@ -65,8 +69,8 @@ struct SimConfig {
 SimConfig loadSimConfig(const std::string& path);
 
 /// Build a plant from a config: loads plant.yaml and the URDF, applies `rigid`.
-std::unique_ptr<Plant> makePlant(const SimConfig& cfg);
+std::unique_ptr<model::Plant> makePlant(const SimConfig& cfg);
 /// Put the plant in the configured stance, standing on the ground, at time 0.
-void placeStanding(Plant& plant, const SimConfig& cfg);
+void placeStanding(model::Plant& plant, const SimConfig& cfg);
 
-}  // namespace bruce::model
+}  // namespace bruce::scenario

@@ -1,10 +1,12 @@
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include "bruce/common/yaml_reader.hpp"
 
 #include <filesystem>
 
-namespace bruce::model {
+namespace bruce::scenario {
+
+using namespace bruce::model;
 
 namespace fs = std::filesystem;
 
@@ -133,4 +135,4 @@ void placeStanding(Plant& plant, const SimConfig& cfg) {
   plant.setPose(q, Eigen::Vector3d(0, 0, h), cfg.base_rpy);
 }
 
-}  // namespace bruce::model
+}  // namespace bruce::scenario

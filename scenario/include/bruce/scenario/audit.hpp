@@ -1,5 +1,5 @@
 #pragma once
-// The numerical Lyapunov-decrease audit of the PSC law (THEORY.md 4), evaluated from the
+// scenario/audit.hpp: the numerical Lyapunov-decrease audit of the PSC law (THEORY.md 4), evaluated from the
 // SIMULATOR's true state and parameters (the controller runs on its own model). Docs:
 // docs/psc.md.
 //
@@ -27,6 +27,7 @@
 // whose window holds no flag violates the claim; with a flag in the window, an assumption.
 // Results are worded "no violation in N steps at tolerance t", never "proved".
 #include "bruce/common/observation.hpp"
+#include "bruce/control/psc.hpp"
 #include "bruce/model/plant.hpp"
 
 #include <Eigen/Core>
@@ -34,26 +35,28 @@
 #include <string>
 #include <vector>
 
-namespace bruce::model {
+namespace bruce::scenario {
 
-/// The law's design quantities (from the controller's configuration, not its model).
+/// The law's design quantities (from the controller's configuration, not its model). The gains
+/// are the PSC's own options (K_CM [N/m], K_CD [N/(m s)], K_DM, K_Dj [N m s/rad] are read; the
+/// other fields are not).
 struct AuditDesign {
   bool passive = false;                           ///< no PSC: V also holds the spring energy, no DCM storage
+  control::PscOptions gains = noGains();          ///< the law's gains (default: none, the passive audit)
   Eigen::Vector3d p_d = Eigen::Vector3d::Zero();  ///< desired DCM [m]
   double b = 0.19;                                ///< LIPM time constant of p = c + b c_dot [s]
-  Eigen::Matrix3d k_cm = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d k_cd = Eigen::Matrix3d::Zero();
-  double k_dm = 0;  ///< motor damping applied by the controller [N m s/rad]
-  double k_dj = 0;  ///< link damping demanded [N m s/rad]
-  double c_z0 = 0;  ///< gravity storage reference height [m]
-};
-
-/// What the controller did at the tick that started the step (PscStep).
-struct AuditControl {
-  double tau_f = 0;             ///< power demanded [W]
-  double power_delivered = 0;   ///< [W]
-  double power_saturation = 0;  ///< [W]
-  bool dead_zone = false, saturated = false, p_vn = true, p_vn_switched = false, infeasible_force = false;
+  double c_z0 = 0;                                ///< gravity storage reference height [m]
+  /// PscOptions with K_CM = K_CD = 0 and K_DM = K_Dj = 0 (no law).
+  static control::PscOptions noGains() {
+    control::PscOptions o;
+    o.k_dm = o.k_dj = 0;
+    o.k_cm.setZero();
+    o.k_cd.setZero();
+    return o;
+  }
+  /// The design of a PSC controller; call after its reset() (p_d, b and the gravity reference come
+  /// from it).
+  static AuditDesign of(const control::PscController& c);
 };
 
 struct AuditOptions {
@@ -115,12 +118,13 @@ struct AuditSummary {
 
 class LyapunovAudit {
  public:
-  LyapunovAudit(Plant& plant, const AuditDesign& design, const AuditOptions& options = {});
+  LyapunovAudit(model::Plant& plant, const AuditDesign& design, const AuditOptions& options = {});
   /// Evaluate at the plant's current state (t_0, before the first step).
   void begin();
-  /// After Simulation::step(): the controller's report of the tick that started the step; the
-  /// plant is now at t_k+1. `injected` [J] is added to r_k (for negative controls only).
-  void afterStep(const AuditControl& control, double injected = 0.0);
+  /// After Simulation::step(): the controller's report of the tick that started the step
+  /// (PscController::lastStep(); a default PscStep for no PSC); the plant is now at t_k+1.
+  /// `injected` [J] is added to r_k (for negative controls only).
+  void afterStep(const control::PscStep& control, double injected = 0.0);
   const std::vector<AuditRow>& rows() const { return rows_; }
   AuditSummary summary() const;
   const AuditDesign& design() const { return design_; }
@@ -143,7 +147,7 @@ class LyapunovAudit {
   Terms evaluate();
 
  private:
-  Plant& plant_;
+  model::Plant& plant_;
   AuditDesign design_;
   AuditOptions opt_;
   Observation obs_;
@@ -169,4 +173,4 @@ class LyapunovAudit {
   AuditSummary sum_;
 };
 
-}  // namespace bruce::model
+}  // namespace bruce::scenario

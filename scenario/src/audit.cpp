@@ -1,10 +1,21 @@
-#include "bruce/model/audit.hpp"
+#include "bruce/scenario/audit.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace bruce::model {
+namespace bruce::scenario {
+
+using namespace bruce::model;
+
+AuditDesign AuditDesign::of(const control::PscController& c) {
+  AuditDesign d;
+  d.gains = c.options();
+  d.p_d = c.cic().dcmReference();
+  d.b = c.cic().b();
+  d.c_z0 = c.gravityReference();
+  return d;
+}
 
 const char* auditFlagName(int bit_index) {
   static const char* names[kNumAuditFlags] = {"dead_zone", "saturation",  "infeasible_force",
@@ -66,16 +77,16 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
       const double defl = o.motor_pos[a] - o.joint_pos[o.actuator_joint[a]];
       v += 0.5 * K_[a] * defl * defl;
     }
-    w += (D_[a] + design_.k_dm) * thd * thd + design_.k_dj * qd * qd;
+    w += (D_[a] + design_.gains.k_dm) * thd * thd + design_.gains.k_dj * qd * qd;
     if (Fc_[a] > 0) w += Fc_[a] * std::tanh(thd / Vc_[a]) * thd;  // the plant's motor Coulomb friction
   }
   T.v_base = v;
   T.w_base = w;
   if (!design_.passive) {
     const Eigen::Vector3d p_E = design_.p_d - (o.com_W + design_.b * o.com_vel_W);
-    T.s_cm = 0.5 * p_E.dot(design_.k_cm * p_E);
+    T.s_cm = 0.5 * p_E.dot(design_.gains.k_cm * p_E);
     T.p_E = p_E;
-    T.c_cd = p_E.dot(design_.k_cd * p_E);
+    T.c_cd = p_E.dot(design_.gains.k_cd * p_E);
   }
   T.H = plant_.totalEnergy();
   for (int k = 0; k < kNumContacts; ++k) {
@@ -101,7 +112,7 @@ void LyapunovAudit::begin() {
   sum_.max_R = sum_.max_R_model = -INFINITY;
 }
 
-void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
+void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   if (!started_) begin();
   const Terms next = evaluate();
   const bool m = design_.passive ? false : c.p_vn;
@@ -126,7 +137,7 @@ void LyapunovAudit::afterStep(const AuditControl& c, double injected) {
     row.e_sat = c.dead_zone ? c.power_saturation * dt : (c.power_delivered - c.tau_f) * dt;
   }
   if (m && F.squaredNorm() > 0)
-    row.e_pdcm = -(design_.b / obs_.mass) * (0.5 * (prev_.p_E + next.p_E)).dot(design_.k_cm * F) * dt;
+    row.e_pdcm = -(design_.b / obs_.mass) * (0.5 * (prev_.p_E + next.p_E)).dot(design_.gains.k_cm * F) * dt;
   row.rho = row.r - row.e_dz - row.e_sat - row.e_pdcm;
   R_ += row.r;
   R_model_ += row.rho;
@@ -223,4 +234,4 @@ AuditSummary LyapunovAudit::summary() const {
   return s;
 }
 
-}  // namespace bruce::model
+}  // namespace bruce::scenario

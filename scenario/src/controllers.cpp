@@ -1,4 +1,4 @@
-#include "controllers.hpp"
+#include "bruce/scenario/controllers.hpp"
 
 #include "bruce/common/error.hpp"
 #include "bruce/control/cic.hpp"
@@ -6,14 +6,14 @@
 #include "bruce/control/psc.hpp"
 #include "bruce/control/qp_balance.hpp"
 
-namespace bruce::app {
+namespace bruce::scenario {
 
 const std::vector<std::string>& controllerNames() {
   static const std::vector<std::string> names = {"pd", "qp", "cic"};
   return names;
 }
 
-control::PscOptions pscOptions(const model::PscConfig& c) {
+control::PscOptions pscOptions(const PscConfig& c) {
   control::PscOptions o;
   o.k_dm = c.k_dm;
   o.k_dj = c.k_dj;
@@ -26,7 +26,26 @@ control::PscOptions pscOptions(const model::PscConfig& c) {
   return o;
 }
 
-std::unique_ptr<Controller> makeController(const std::string& type, const model::SimConfig& cfg) {
+control::PscActuators pscActuators(const model::PlantParams& p) {
+  const auto n = static_cast<Eigen::Index>(p.actuators.size());
+  control::PscActuators a;
+  a.stiffness = a.motor_damping = a.motor_inertia = a.link_damping = a.torque_limit =
+      Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const model::JointParams* j = p.find(p.actuators[static_cast<std::size_t>(i)]);
+    if (!j) continue;
+    if (j->mode == model::JointMode::Elastic) {
+      a.stiffness[i] = j->stiffness;
+      a.motor_damping[i] = j->motor_damping;
+      a.motor_inertia[i] = j->motor_inertia;
+    }
+    a.link_damping[i] = j->link_damping;
+    a.torque_limit[i] = j->torque_limit;
+  }
+  return a;
+}
+
+std::unique_ptr<Controller> makeController(const std::string& type, const SimConfig& cfg) {
   if (type == "pd")
     return std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
   if (type == "cic") return std::make_unique<control::CicController>();
@@ -41,10 +60,10 @@ std::unique_ptr<Controller> makeController(const std::string& type, const model:
   }
   if (type == "psc") {
     const std::string file = cfg.controller.psc.plant.empty() ? cfg.plant : cfg.controller.psc.plant;
-    return std::make_unique<control::PscController>(model::pscActuators(model::loadPlantParams(file)),
+    return std::make_unique<control::PscController>(pscActuators(model::loadPlantParams(file)),
                                                     pscOptions(cfg.controller.psc));
   }
   throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic, psc)");
 }
 
-}  // namespace bruce::app
+}  // namespace bruce::scenario
