@@ -9,6 +9,7 @@
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/audit.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/run.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -25,16 +26,7 @@ struct Setup {
   control::PscActuators act;
   Setup() {
     plant = scenario::makePlant(cfg);
-    scenario::placeStanding(*plant, cfg);
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    control::JointPd pd;
-    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
-    sim.setController(&pd);
-    sim.start();
-    sim.settle(2.0, cfg.settle_damping);
-    snap = sim.snapshot();
+    snap = scenario::settledSnapshot(*plant, cfg, 2.0);
     snap.controller_state.clear();
     const auto& p = plant->params();
     const auto n = static_cast<Eigen::Index>(p.actuators.size());

@@ -6,6 +6,8 @@
 #include "bruce/control/psc.hpp"
 #include "bruce/scenario/audit.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/psc_run.hpp"
+#include "bruce/scenario/run.hpp"
 #include "psc_support.hpp"
 #include "test_support.hpp"
 
@@ -87,42 +89,23 @@ struct Standing {
   Standing() {
     cfg.push.enabled = false;
     plant = scenario::makePlant(cfg);
-    scenario::placeStanding(*plant, cfg);
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    control::JointPd pd;
-    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
-    sim.setController(&pd);
-    sim.start();
-    sim.settle(1.0, cfg.settle_damping);
-    snap = sim.snapshot();
+    snap = scenario::settledSnapshot(*plant, cfg, 1.0);
   }
   scenario::AuditSummary run(double k_scale, double dt, double duration, bool with_push = true,
                              double rtol = 1e-8) {
-    model::PushParams push = scenario::SimConfig::defaultPush();
-    push.enabled = with_push;
-    push.start = snap.t + 0.05;
-    plant->setPush(push);
-    control::PscActuators act = test::pscActuators(plant->params());
-    act.stiffness *= k_scale;
-    control::PscController psc(act);
-    model::IntegratorOptions io = cfg.integrator;
-    io.rtol = rtol;
-    model::Simulation sim(*plant, io, dt);
-    sim.setController(&psc);
-    model::Snapshot s = snap;
-    s.controller_state.clear();
-    s.tick = std::lround((s.t - s.t0) / dt);  // the snapshot counts ticks of the settling period
-    sim.restore(s);
-    scenario::LyapunovAudit audit(*plant, test::auditDesign(psc));
-    audit.begin();
-    const double t_end = snap.t + duration;
-    while (sim.time() < t_end - 1e-9) {
-      sim.step();
-      audit.afterStep(psc.lastStep());
-    }
-    return audit.summary();
+    scenario::AuditedPscSpec spec;
+    spec.push = scenario::SimConfig::defaultPush();
+    spec.push.enabled = with_push;
+    spec.push.start = snap.t + 0.05;
+    spec.actuators = test::pscActuators(plant->params());
+    spec.actuators.stiffness *= k_scale;
+    spec.integrator = cfg.integrator;
+    spec.integrator.rtol = rtol;
+    spec.control_dt = dt;  // the snapshot's tick is recounted in this period
+    spec.t_end = snap.t + duration;
+    const scenario::AuditedPscRun r = scenario::runAuditedPsc(*plant, snap, spec);
+    EXPECT_TRUE(r.failure.empty()) << r.failure;
+    return r.summary;
   }
 };
 

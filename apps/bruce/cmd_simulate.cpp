@@ -3,6 +3,7 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
@@ -32,8 +33,6 @@ struct SimulateArgs {
   bool no_push = false;
   std::string controller;
 };
-
-double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
 
 int runSimulate(const SimulateArgs& a) {
   scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
@@ -89,9 +88,9 @@ int runSimulate(const SimulateArgs& a) {
   const bool tty = stderrIsTerminal();
   int last_pct = -1;
   auto write_row = [&](const Observation& o, const Eigen::VectorXd& tau) {
-    const double tilt = tiltOf(o.base_R_W);
+    const double tilt = scenario::baseTilt(o.base_R_W);
     max_tilt = std::max(max_tilt, tilt);
-    if (!fell && (tilt > M_PI / 4 || o.com_W.z() < 0.5 * com_z0)) {
+    if (!fell && scenario::hasFallen(o, com_z0)) {
       fell = true;
       fell_time = o.t;
     }

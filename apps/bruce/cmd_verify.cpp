@@ -8,6 +8,7 @@
 #include "bruce/scenario/audit.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/psc_run.hpp"
 #include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
@@ -77,62 +78,41 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   CaseResult r;
   r.c = c;
   const auto w0 = std::chrono::steady_clock::now();
-  model::PushParams push = sh.cfg.push;
-  push.enabled = c.force_x != 0;
-  push.force_W = Eigen::Vector3d(c.force_x, 0, 0);
-  push.start = sh.snap.t + sh.a.pre;
-  push.count = 1;
-  plant.setPush(push);
-  r.t_push = push.start;
+  scenario::AuditedPscSpec spec;
+  spec.push = sh.cfg.push;
+  spec.push.enabled = c.force_x != 0;
+  spec.push.force_W = Eigen::Vector3d(c.force_x, 0, 0);
+  spec.push.start = sh.snap.t + sh.a.pre;
+  spec.push.count = 1;
+  r.t_push = spec.push.start;
   r.mass = plant.totalMass();
-  r.impulse = push.impulse().norm();
+  r.impulse = spec.push.impulse().norm();
   // The tolerance scale: the push energy |impulse|^2 / (2 m); without a push, the paper's
   // 0.2 N s push on this robot.
   r.energy_ref = r.impulse > 0 ? r.impulse * r.impulse / (2 * r.mass) : 0.04 / (2 * r.mass);
 
-  control::PscActuators act = scenario::pscActuators(sh.ctrl_params);
-  act.stiffness *= c.k_scale;
-  act.motor_damping *= c.d_scale;
-  act.motor_inertia *= c.j_scale;
-  control::PscController psc(act, scenario::pscOptions(sh.cfg.controller.psc));
-  model::IntegratorOptions io = sh.cfg.integrator;
-  io.rtol = c.rtol;
-  model::Simulation sim(plant, io, sh.cfg.control_dt);
-  sim.setController(&psc);
-  model::Snapshot s = sh.snap;
-  s.controller_state.clear();
-  sim.restore(s);
-  scenario::AuditOptions ao;
-  ao.energy_ref = r.energy_ref;
-  ao.tol_step = sh.a.tol_step;
-  ao.tol_trial = sh.a.tol_trial;
-  scenario::LyapunovAudit audit(plant, scenario::AuditDesign::of(psc), ao);
-  audit.begin();
-  const double t_end = push.start + sh.a.window;
-  const long inject_tick =
-      sh.a.inject != 0 && sh.a.inject_time >= 0
-          ? sim.tick() + std::lround((push.start + sh.a.inject_time - sim.time()) / sh.cfg.control_dt)
-          : -1;
-  const double com_z_start = sim.observation().com_W.z();
-  try {
-    while (sim.time() < t_end - 1e-9 * sh.cfg.control_dt) {
-      const long k = sim.tick();
-      sim.step();
-      audit.afterStep(psc.lastStep(), k == inject_tick ? sh.a.inject : 0.0);
-      const std::string why = scenario::fallReason(sim.observation(), com_z_start);
-      if (!why.empty()) {
-        r.fell = true;
-        r.failure = why;
-        break;
-      }
-    }
-  } catch (const model::SimulationError& e) {
-    r.integration_failed = true;
-    r.failure = e.what();
-  }
-  r.s = audit.summary();
-  r.pc = psc.counters();
-  if (keep_rows) r.rows = audit.rows();
+  spec.actuators = scenario::pscActuators(sh.ctrl_params);
+  spec.actuators.stiffness *= c.k_scale;
+  spec.actuators.motor_damping *= c.d_scale;
+  spec.actuators.motor_inertia *= c.j_scale;
+  spec.options = scenario::pscOptions(sh.cfg.controller.psc);
+  spec.integrator = sh.cfg.integrator;
+  spec.integrator.rtol = c.rtol;
+  spec.control_dt = sh.cfg.control_dt;
+  spec.audit.energy_ref = r.energy_ref;
+  spec.audit.tol_step = sh.a.tol_step;
+  spec.audit.tol_trial = sh.a.tol_trial;
+  spec.t_end = spec.push.start + sh.a.window;
+  spec.inject = sh.a.inject;
+  spec.inject_at = sh.a.inject != 0 && sh.a.inject_time >= 0 ? spec.push.start + sh.a.inject_time : -1;
+  spec.keep_rows = keep_rows;
+  scenario::AuditedPscRun run = scenario::runAuditedPsc(plant, sh.snap, spec);
+  r.s = run.summary;
+  r.rows = std::move(run.rows);
+  r.pc = run.counters;
+  r.fell = run.fell;
+  r.integration_failed = run.integration_failed;
+  r.failure = run.failure;
   r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return r;
 }

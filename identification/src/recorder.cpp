@@ -5,6 +5,7 @@
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/run.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -210,6 +211,9 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   const double t_start = prev.t;
   char buf[64];
   int last_pct = -1;
+  // The fall rule of every run (scenario/run.hpp), from the CoM height when recording starts.
+  const bool standing = o.experiment == Experiment::Standing;
+  const double com_z_start = sim.observation().com_W.z();
   auto row = [&](const Observation& ob, const Eigen::VectorXd& tau) {
     for (int i = 0; i < nl; ++i) {
       const int a = logged[static_cast<std::size_t>(i)];
@@ -232,7 +236,7 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
       }
     }
     csv << "\n";
-    if (ob.base_R_W(2, 2) < std::cos(M_PI / 4)) rec.fell = true;
+    if (standing && scenario::hasFallen(ob, com_z_start)) rec.fell = true;
   };
   // The callback sees the state at t_{k+1} and the torque held over [t_k, t_{k+1}): a row pairs
   // the state at t_k with the torque applied from t_k on.

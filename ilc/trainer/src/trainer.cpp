@@ -6,6 +6,7 @@
 #include "bruce/ilc/lifted.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/run.hpp"
 
 #include <fmt/core.h>
 #include <Eigen/LU>
@@ -51,16 +52,12 @@ void Trainer::prepare() {
   Impl& I = *impl_;
   I.plant = scenario::makePlant(cfg_);
   scenario::placeStanding(*I.plant, cfg_);
-  model::PushParams none = I.plant->push();
-  none.enabled = false;
-  I.plant->setPush(none);
+  scenario::clearPush(*I.plant);
   control::JointPd pd(control::JointPdOptions{cfg_.controller.kp, cfg_.controller.kd});
   I.sim = std::make_unique<model::Simulation>(*I.plant, cfg_.integrator, cfg_.control_dt);
   I.sim->setController(&pd);
-  I.sim->start();
-  I.sim->settle(opt_.settle, cfg_.settle_damping);
+  model::Snapshot s = scenario::settledSnapshot(*I.sim, opt_.settle, cfg_.settle_damping);
   // Hand over to CF-CIC (reset from the settled state) and let its transient pass.
-  model::Snapshot s = I.sim->snapshot();
   s.controller_state.clear();
   I.sim->setController(&I.cic);
   I.sim->restore(s);
@@ -131,7 +128,7 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
   setComp(I.snap.tick, prev);
   const auto w0 = std::chrono::steady_clock::now();
   try {
-    I.sim->runUntil(t_end, [&](const Observation& o, const Eigen::VectorXd&) {
+    tr.failure = scenario::runUntilFall(*I.sim, t_end, [&](const Observation& o, const Eigen::VectorXd&) {
       // The tick just computed: k = tick() - 1, observed as `prev`, desired ZMP from its f_cd.
       const long k = I.sim->tick() - 1;
       const long i = k - push_tick;
@@ -162,8 +159,8 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
       tr.com_rate.push_back(prev.com_vel_W.head<2>().norm());
       prev = o;
       setComp(k + 1, o);
-      if (o.base_R_W(2, 2) < std::cos(M_PI / 4)) throw model::SimulationError("tilt beyond pi/4 (fell)");
     });
+    tr.failed = !tr.failure.empty();
   } catch (const model::SimulationError& ex) {
     tr.failed = true;
     tr.failure = ex.what();

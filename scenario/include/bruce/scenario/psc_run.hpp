@@ -1,0 +1,41 @@
+#pragma once
+// scenario/psc_run.hpp: the audited PSC run (`bruce verify`, its sweep, the audit tests). From a
+// settled snapshot the PSC controller (on its own actuator model) takes over, the push acts, and
+// every control step is audited (audit.hpp) from the simulator's true state until t_end or the
+// fall rule (run.hpp) fires. Units: s, J; each field says its own.
+#include "bruce/control/psc.hpp"
+#include "bruce/model/plant.hpp"
+#include "bruce/model/simulation.hpp"
+#include "bruce/scenario/audit.hpp"
+
+#include <string>
+#include <vector>
+
+namespace bruce::scenario {
+
+struct AuditedPscSpec {
+  control::PscActuators actuators;      ///< the controller's own model (pscActuators(), maybe scaled)
+  control::PscOptions options;          ///< the law's gains (pscOptions(cfg.controller.psc))
+  model::IntegratorOptions integrator;  ///< of the simulator
+  double control_dt = 1e-3;             ///< [s]; the snapshot's tick is recounted in it
+  model::PushParams push;               ///< set on the plant; start is absolute [s]
+  double t_end = 0;                     ///< [s] absolute
+  AuditOptions audit;                   ///< tolerances and the energy scale
+  double inject = 0;                    ///< [J] added to r_k at inject_at (negative control only)
+  double inject_at = -1;                ///< [s] absolute; < 0: never
+  bool keep_rows = false;               ///< keep every AuditRow (the CSV of `bruce verify`)
+};
+
+struct AuditedPscRun {
+  AuditSummary summary;
+  std::vector<AuditRow> rows;  ///< if keep_rows
+  control::PscCounters counters;
+  bool fell = false;                ///< the fall rule stopped the run
+  bool integration_failed = false;  ///< model::SimulationError stopped it
+  std::string failure;              ///< why it stopped early ("" if it did not)
+};
+
+/// Restores `snap` on `plant` (the PSC starts fresh: the snapshot's controller state is dropped).
+AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, const AuditedPscSpec& spec);
+
+}  // namespace bruce::scenario
