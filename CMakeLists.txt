@@ -55,6 +55,7 @@ configure_file(common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/bruce/version
 add_subdirectory(common)
 add_subdirectory(model)
 add_subdirectory(control)
+add_subdirectory(estimation)
 add_subdirectory(ilc)
 add_subdirectory(identification)
 add_subdirectory(apps)

@@ -2,12 +2,12 @@ add_subdirectory(cvode)
 
 add_library(bruce_model STATIC
   src/plant_params.cpp src/plant.cpp src/plant_api.cpp src/simulation.cpp src/sim_config.cpp
-  src/audit.cpp)
+  src/audit.cpp src/plant_tree.cpp src/sensor_model.cpp src/actuator_model.cpp src/sensing_params.cpp)
 add_library(bruce::model ALIAS bruce_model)
 target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Simbody headers stay private to model/ (the public headers carry no Simbody types).
 target_link_libraries(bruce_model
-  PUBLIC bruce_common bruce_yaml Eigen3::Eigen
+  PUBLIC bruce_common bruce_yaml bruce_estimation Eigen3::Eigen
   PRIVATE bruce_ode_cvode SimTKsimbody SimTKmath SimTKcommon urdfdom::urdfdom_model)
 bruce_warnings(bruce_model)
 bruce_simbody_flags(bruce_model)

@@ -33,7 +33,7 @@ foreach(src ${BRUCE_TEST_SOURCES})
     set(label cli)
   endif()
   bruce_test(${name} SOURCES ${src} LABELS ${label}
-    LIBS bruce_model bruce_control bruce_ilc bruce_ilc_trainer bruce_identification nlohmann_json::nlohmann_json)
+    LIBS bruce_model bruce_control bruce_estimation bruce_ilc bruce_ilc_trainer bruce_identification nlohmann_json::nlohmann_json)
 endforeach()
 add_dependencies(test_cli bruce)
 # These run the CLI too.
@@ -51,3 +51,12 @@ set_tests_properties(control_builds_without_simbody PROPERTIES LABELS unit)
 
 # The dense QP test compares against ALGLIB's minqp directly.
 target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIB})
+
+# estimation/ must build without Simbody too.
+file(GLOB BRUCE_ESTIMATION_SYNTAX_SOURCES ${CMAKE_SOURCE_DIR}/estimation/src/*.cpp)
+add_test(NAME estimation_builds_without_simbody
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only
+    -I${CMAKE_SOURCE_DIR}/estimation/include -I${CMAKE_SOURCE_DIR}/common/include
+    -I${CMAKE_BINARY_DIR}/generated -isystem /usr/include/eigen3
+    ${BRUCE_ESTIMATION_SYNTAX_SOURCES})
+set_tests_properties(estimation_builds_without_simbody PROPERTIES LABELS unit)

@@ -1,0 +1,72 @@
+#pragma once
+// The linear Kalman filter of the MIT Cheetah 3 (Bledt et al., "MIT Cheetah 3: Design and Control
+// of a Robust, Dynamic Quadruped Robot", IROS 2018, section V), for BRUCE's four contact points.
+//
+// State (world frame, 18): x = [p, v, s_1 .. s_4]: base origin position and velocity, and the
+// positions of the four contact points (right toe, right heel, left toe, left heel).
+// Process, with the orientation R taken as known (from the IMU) and a = R f + g the base
+// acceleration from the accelerometer's specific force f:
+//   p+ = p + dt v + dt^2/2 a,  v+ = v + dt a,  s_k+ = s_k
+//   Q = dt diag(sp^2 I, sa^2 I, ss_k^2 I), ss_k = stance_drift while point k is in stance and
+//   swing_drift otherwise (a swinging point forgets where it was).
+// Measurements, for each point k in stance (rows of points in swing are switched off):
+//   s_k - p = r_k        (r_k = R x_k(q): leg kinematics, noise sr)
+//   v      = -w_k        (w_k = omega x r_k + R J_k qdot: the point does not move, noise sv)
+//   s_k.z  = ground      (flat ground, noise sh)
+// Update: Kalman gain through a Cholesky factor of S, Joseph form for P. All matrices are fixed
+// size: no allocation, no exception.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+
+namespace bruce::estimation {
+
+struct ContactKfOptions {
+  double sigma_pos_process = 1e-3;  ///< sp: base position random walk [m/sqrt(s)]
+  double sigma_acc = 0.3;           ///< sa: accelerometer error as a velocity random walk [m/s^2/sqrt(s)]
+  double stance_drift = 1e-3;       ///< contact point drift in stance [m/sqrt(s)]
+  double swing_drift = 10.0;        ///< contact point drift in swing [m/sqrt(s)]
+  double sigma_kin_pos = 2e-3;      ///< sr: leg kinematics position [m]
+  double sigma_kin_vel = 0.05;      ///< sv: leg kinematics velocity [m/s]
+  double sigma_height = 2e-3;       ///< sh: stance point height above the ground [m]
+  double ground_height = 0.0;       ///< [m]
+  double initial_sigma_pos = 0.01;  ///< [m], of p and of each s_k at reset
+  double initial_sigma_vel = 0.05;  ///< [m/s]
+};
+
+class ContactKF {
+ public:
+  static constexpr int N = 18;
+  static constexpr int M = 28;  ///< 7 rows per contact point
+  using StateVec = Eigen::Matrix<double, N, 1>;
+  using StateMat = Eigen::Matrix<double, N, N>;
+
+  explicit ContactKF(const ContactKfOptions& options = {}) : opt_(options) {}
+
+  /// Start from base position p and velocity v, contact points at p + r_k.
+  void reset(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+             const std::array<Eigen::Vector3d, 4>& r) noexcept;
+  /// Time update with the world-frame base acceleration a_W [m/s^2].
+  void predict(const Eigen::Vector3d& a_W, double dt, const std::array<bool, 4>& stance) noexcept;
+  /// Measurement update: r_k = s_k - p and w_k = -v for the points in stance (world frame).
+  void update(const std::array<Eigen::Vector3d, 4>& r, const std::array<Eigen::Vector3d, 4>& w,
+              const std::array<bool, 4>& stance) noexcept;
+
+  const StateVec& state() const { return x_; }
+  const StateMat& covariance() const { return P_; }
+  Eigen::Vector3d position() const { return x_.segment<3>(0); }
+  Eigen::Vector3d velocity() const { return x_.segment<3>(3); }
+  const ContactKfOptions& options() const { return opt_; }
+
+ private:
+  ContactKfOptions opt_;
+  StateVec x_ = StateVec::Zero();
+  StateMat P_ = StateMat::Identity();
+  Eigen::Matrix<double, M, N> H_;
+  Eigen::Matrix<double, M, 1> z_, R_;
+  Eigen::Matrix<double, M, M> S_;
+  Eigen::Matrix<double, N, M> K_;
+  Eigen::LLT<Eigen::Matrix<double, M, M>> llt_;
+};
+
+}  // namespace bruce::estimation

@@ -1,0 +1,98 @@
+#pragma once
+// The state estimator: from what BRUCE measures (SensorPacket) to the Observation every controller
+// already takes, with nothing from the simulator's truth.
+//
+// Model, per 1 kHz tick:
+//  1. Link angles from the motor angles theta: rigid, q = theta (as BRUCE's own software assumes),
+//     or corrected for the spring deflection, q = theta - tau / K with tau the measured torque and K
+//     the identified stiffness (in a slow motion the spring carries the motor torque). Link rates
+//     are the motor rates. Joints without an actuator (arms: position servos) sit at their servo goal.
+//  2. Base orientation R: the IMU filter's quaternion; angular velocity omega = R (gyro - bias).
+//  3. Stance: each foot switch debounced (a state change needs `debounce_ticks` equal readings), so the
+//     chatter of a touch-down does not toggle the contact.
+//  4. Base position and velocity: the linear contact-aided Kalman filter of the MIT Cheetah 3
+//     (ContactKF, Bledt et al. 2018) with the IMU acceleration a = R f + g as its input and the
+//     stance points' kinematics r_k = R x_k(q), w_k = omega x r_k + R J_k(q) qdot as its measurements.
+//  5. Mass centre c = p + R c_B(q), its velocity v + omega x (R c_B) + R J_c qdot.
+//  6. Contact forces, quasi-statically from each leg's joint torques: with the leg's five joints,
+//     J_leg^T f_B = -g_leg(q) - tau_leg (g_leg: gravity's generalised force on the leg joints, J_leg:
+//     its stance points' Jacobians in the base frame), solved for the stance points' forces as the
+//     damped minimum-norm f = A^T (A A^T + lambda I)^-1 b; swing points carry zero force. The ZMP
+//     follows from these forces (flat ground).
+//  The Observation's rigid-body dynamics (mass matrix, bias, J_dot u) are not estimated here: a loop
+//  that needs them (the QP baseline) evaluates its model at the estimated state.
+//
+// Why Bledt's linear filter and not the contact-aided invariant EKF (Hartley et al., IJRR 2020):
+// BRUCE's IMU board already runs its own orientation filter, which the robot's software trusts, so
+// the remaining problem (position and velocity given R) is linear and the filter is exact; it has a
+// constant size, fixed-size matrices and no manifold operations, which keeps the step allocation-free
+// and cheap; the InEKF's gain (consistent orientation and bias estimates) matters most for yaw and
+// long walks, not for a humanoid standing and recovering from pushes.
+//
+// step() allocates nothing and throws nothing once `obs` came from makeObservation().
+//
+// Example:
+//   StateEstimator est(tree, options);
+//   Observation obs = est.makeObservation();
+//   est.reset(first_packet, start_xy);
+//   for (each tick) { est.step(packet, obs); controller.compute(obs, tau); }
+#include "bruce/common/observation.hpp"
+#include "bruce/common/robot_tree.hpp"
+#include "bruce/estimation/contact_kf.hpp"
+#include "bruce/estimation/sensor_packet.hpp"
+#include "bruce/estimation/tree_kinematics.hpp"
+
+#include <Eigen/Cholesky>
+#include <array>
+#include <vector>
+
+namespace bruce::estimation {
+
+enum class LinkAngleModel { Rigid, Deflection };
+
+struct EstimatorOptions {
+  double dt = 1e-3;                                         ///< tick [s]
+  LinkAngleModel link_angles = LinkAngleModel::Deflection;  ///< q = theta or theta - tau / K
+  std::array<double, kNumLegActuators> stiffness{};         ///< K per actuator [N m/rad]; 0 = rigid
+  std::vector<double> fixed_joint_pos;  ///< per joint [rad]: used for joints without an actuator
+  int debounce_ticks = 3;               ///< equal switch readings before a contact changes [-]
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< subtracted from the gyro [rad/s]
+  double force_regularisation = 1e-6;                   ///< lambda of the contact-force solve [(N m)^2]
+  ContactKfOptions kf;
+};
+
+class StateEstimator {
+ public:
+  StateEstimator(const RobotTree& tree, const EstimatorOptions& options);
+
+  /// An Observation with every size fixed (step() then allocates nothing).
+  Observation makeObservation() const;
+  /// Start: the contacts whose switches are pressed are on the ground; the base is at the height
+  /// that puts them there, at base_xy in the plane (the world frame's definition), at rest.
+  void reset(const SensorPacket& first, const Eigen::Vector2d& base_xy) noexcept;
+  /// One tick.
+  void step(const SensorPacket& packet, Observation& obs) noexcept;
+
+  const ContactKF& filter() const { return kf_; }
+  const TreeKinematics& kinematics() const { return kin_; }
+  const std::array<bool, kNumContacts>& stance() const { return stance_; }
+  const EstimatorOptions& options() const { return opt_; }
+
+ private:
+  EstimatorOptions opt_;
+  TreeKinematics kin_;
+  ContactKF kf_;
+  int nj_ = 0, nu_ = 0;
+  Eigen::VectorXd q_, qd_, gq_;
+  Eigen::MatrixXd J_;                                           ///< 3 x nj workspace
+  std::array<Eigen::Matrix<double, 3, 5>, kNumContacts> Jleg_;  ///< contact Jacobians on their leg's joints
+  std::array<int, kNumLegActuators> act_joint_{};
+  std::array<bool, kNumContacts> stance_{}, last_reading_{};
+  std::array<int, kNumContacts> same_count_{};
+  std::array<Eigen::Vector3d, kNumContacts> r_W_, w_W_;
+  void jointsFrom(const SensorPacket& p) noexcept;
+  void debounce(const SensorPacket& p) noexcept;
+  void contactForces(const SensorPacket& p, const Eigen::Matrix3d& R, Observation& obs) noexcept;
+};
+
+}  // namespace bruce::estimation

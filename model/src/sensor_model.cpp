@@ -1,0 +1,87 @@
+#include "bruce/model/sensor_model.hpp"
+
+#include <cmath>
+
+namespace bruce::model {
+
+SensorModel::SensorModel(const SensorParams& params, unsigned long seed) : p_(params), rng_(seed) {
+  const double two_pi = 2.0 * 3.14159265358979323846;
+  step_ = two_pi / std::ldexp(1.0, p_.actuator.encoder_bits) / p_.actuator.gear_ratio;
+  chatter_ticks_ = static_cast<int>(std::lround(p_.foot_switch.chatter_duration / p_.dt));
+  bg_ = p_.imu.gyro_bias_initial * gauss3();
+  ba_ = p_.imu.accel_bias_initial * gauss3();
+}
+
+Eigen::Vector3d SensorModel::gauss3() noexcept {
+  const double x = n01_(rng_);
+  const double y = n01_(rng_);
+  const double z = n01_(rng_);
+  return Eigen::Vector3d(x, y, z);
+}
+
+void SensorModel::measure(const Observation& truth, const Eigen::Ref<const Eigen::VectorXd>& tau_applied,
+                          estimation::SensorPacket& out) noexcept {
+  const double dt = p_.dt;
+  out.t = truth.t;
+  // Actuators.
+  const ActuatorSensorParams& A = p_.actuator;
+  const double alpha = A.filter_alpha;
+  const Eigen::Index na = std::min<Eigen::Index>(truth.motor_pos.size(), estimation::kNumLegActuators);
+  for (Eigen::Index i = 0; i < na; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const double raw_pos = step_ * std::round(truth.motor_pos[i] / step_);
+    const double raw_vel = truth.motor_vel[i] + A.sigma_rate * n01_(rng_);
+    const double raw_tau =
+        A.torque_constant * (tau_applied[i] / A.torque_constant + A.sigma_current * n01_(rng_));
+    if (first_) {
+      f_pos_[si] = raw_pos, f_vel_[si] = raw_vel, f_tau_[si] = raw_tau;
+    } else {
+      f_pos_[si] = (1 - alpha) * f_pos_[si] + alpha * raw_pos;
+      f_vel_[si] = (1 - alpha) * f_vel_[si] + alpha * raw_vel;
+      f_tau_[si] = (1 - alpha) * f_tau_[si] + alpha * raw_tau;
+    }
+    out.motor_pos[si] = f_pos_[si];
+    out.motor_vel[si] = f_vel_[si];
+    out.motor_torque[si] = f_tau_[si];
+  }
+  // IMU.
+  const ImuParams& I = p_.imu;
+  const Eigen::Matrix3d& R = truth.base_R_W;
+  const double rt = std::sqrt(dt), inv_rt = 1.0 / rt;
+  const Eigen::Vector3d a_W =
+      first_ ? Eigen::Vector3d::Zero() : Eigen::Vector3d((truth.base_vel_W - v_prev_) / dt);
+  v_prev_ = truth.base_vel_W;
+  const Eigen::Vector3d g_W(0, 0, -9.80665);
+  bg_ += I.gyro_bias_walk * rt * gauss3();
+  ba_ += I.accel_bias_walk * rt * gauss3();
+  out.gyro_B = R.transpose() * truth.base_omega_W + bg_ + I.gyro_noise_density * inv_rt * gauss3();
+  out.accel_B = R.transpose() * (a_W - g_W) + ba_ + I.accel_noise_density * inv_rt * gauss3();
+  // The IMU board's orientation filter.
+  if (first_) {
+    q_filter_ = truth.base_quat_W.normalized();
+  } else {
+    const Eigen::Vector3d up_meas =
+        out.accel_B.norm() > 1e-9 ? out.accel_B.normalized() : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up_est = q_filter_.toRotationMatrix().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d e = up_meas.cross(up_est);
+    bhat_ -= I.filter_ki * dt * e;
+    const Eigen::Vector3d w = out.gyro_B - bhat_ + I.filter_kp * e;
+    const double angle = w.norm() * dt;
+    if (angle > 0) q_filter_ = q_filter_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / w.norm()));
+    q_filter_.normalize();
+  }
+  out.imu_quat_W = q_filter_;
+  // Foot switches.
+  const FootSwitchParams& F = p_.foot_switch;
+  for (std::size_t k = 0; k < kNumContacts; ++k) {
+    const bool loaded = truth.contact_force_W[k].z() > F.threshold;
+    if (loaded && !loaded_[k] && !first_) chatter_left_[k] = chatter_ticks_;
+    loaded_[k] = loaded;
+    const double u = u01_(rng_);  // drawn every tick: the stream does not depend on the contacts
+    out.foot_switch[k] = loaded && chatter_left_[k] > 0 ? u < F.chatter_probability : loaded;
+    if (chatter_left_[k] > 0) --chatter_left_[k];
+  }
+  first_ = false;
+}
+
+}  // namespace bruce::model
