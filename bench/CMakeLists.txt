@@ -31,3 +31,10 @@ add_executable(bench_verify bench_verify.cpp)
 target_link_libraries(bench_verify PRIVATE bruce_model bruce_control bruce_common benchmark::benchmark)
 set_target_properties(bench_verify PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_verify)
+
+# Robot sensing: sensor model and state estimator cost (targets: <= 5 us, <= 20 us median) and
+# the estimator's open-loop accuracy beside the oracle loop.
+add_executable(bench_estimation bench_estimation.cpp)
+target_link_libraries(bench_estimation PRIVATE bruce_model bruce_control bruce_estimation bruce_common)
+set_target_properties(bench_estimation PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_estimation)

@@ -2,7 +2,7 @@ add_subdirectory(cvode)
 
 add_library(bruce_model STATIC
   src/plant_params.cpp src/plant.cpp src/plant_api.cpp src/simulation.cpp src/sim_config.cpp
-  src/audit.cpp src/plant_tree.cpp src/sensor_model.cpp src/actuator_model.cpp src/sensing_params.cpp)
+  src/audit.cpp src/plant_tree.cpp src/sensor_model.cpp src/actuator_model.cpp src/sensing_params.cpp src/robot_sensing.cpp)
 add_library(bruce::model ALIAS bruce_model)
 target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Simbody headers stay private to model/ (the public headers carry no Simbody types).

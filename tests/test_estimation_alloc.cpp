@@ -3,9 +3,10 @@
 #include "alloc_counter.hpp"
 #include "bruce/estimation/state_estimator.hpp"
 #include "bruce/model/actuator_model.hpp"
+#include "bruce/model/plant_tree.hpp"
+#include "bruce/model/robot_sensing.hpp"
 #include "bruce/model/sensor_model.hpp"
 #include "bruce/model/sim_config.hpp"
-#include "estimation_support.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -20,7 +21,7 @@ TEST(EstimationAlloc, RobotSensingTickAllocatesNothing) {
   Observation truth = plant->makeObservation();
   plant->observe(truth);
   const RobotTree tree = model::describeTree(*plant);
-  estimation::StateEstimator est(tree, test::estimatorOptionsFor(*plant));
+  estimation::StateEstimator est(tree, model::estimatorOptionsFor(*plant));
   model::SensorModel sensor(model::SensorParams{}, 1);
   model::ActuatorModel act(model::ActuatorModelParams{}, plant->actuatorNames());
   Observation o = est.makeObservation();

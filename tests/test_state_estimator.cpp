@@ -2,9 +2,10 @@
 // controller reads the truth, the estimator only the sensor model's packets), and the reset pose.
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/estimation/state_estimator.hpp"
+#include "bruce/model/plant_tree.hpp"
+#include "bruce/model/robot_sensing.hpp"
 #include "bruce/model/sensor_model.hpp"
 #include "bruce/model/sim_config.hpp"
-#include "estimation_support.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -33,7 +34,7 @@ TEST(StateEstimator, StandingRobotAtRest) {
   sim.settle(cfg.settle, cfg.settle_damping);
 
   const RobotTree tree = model::describeTree(*plant);
-  estimation::EstimatorOptions opt = test::estimatorOptionsFor(*plant);
+  estimation::EstimatorOptions opt = model::estimatorOptionsFor(*plant);
   estimation::StateEstimator est(tree, opt);
   opt.link_angles = estimation::LinkAngleModel::Rigid;
   estimation::StateEstimator rigid(tree, opt);
@@ -47,6 +48,8 @@ TEST(StateEstimator, StandingRobotAtRest) {
   double q_dev2 = 0, q_rigid2 = 0;
   long n = 0;
   int zmp_invalid = 0, lost_stance = 0;
+  double worst_jac = 0, worst_cpos = 0, worst_u = 0;
+  bool same_layout = true;
   sim.runUntil(sim.time() + T, [&](const Observation& o, const Eigen::VectorXd&) {
     sensor.measure(o, plant->motorTorques(), pk);
     if (first) {
@@ -69,6 +72,14 @@ TEST(StateEstimator, StandingRobotAtRest) {
       q_rigid2 += std::pow(ro.joint_pos[j] - o.joint_pos[j], 2);
     }
     zmp_invalid += eo.zmp_valid ? 0 : 1;
+    // Every field a controller reads has the oracle's layout and nearly its value.
+    for (std::size_t k = 0; k < 4; ++k) {
+      worst_jac = std::max(worst_jac, (eo.contact_jacobian[k] - o.contact_jacobian[k]).cwiseAbs().maxCoeff());
+      worst_cpos = std::max(worst_cpos, (eo.contact_pos_W[k] - o.contact_pos_W[k]).norm());
+    }
+    worst_u = std::max(worst_u, (eo.u - o.u).cwiseAbs().maxCoeff());
+    same_layout = same_layout && eo.actuator_u == o.actuator_u && eo.actuator_joint == o.actuator_joint &&
+                  eo.u.size() == o.u.size() && eo.joint_pos.size() == o.joint_pos.size();
     for (bool s : est.stance()) lost_stance += s ? 0 : 1;
     ++n;
   });
@@ -86,12 +97,19 @@ TEST(StateEstimator, StandingRobotAtRest) {
   // accelerations and the arms are the only terms left out) within 3 %.
   EXPECT_LT(worst_fz, 0.03 * plant->totalMass() * g);
   EXPECT_EQ(zmp_invalid, 0);
+  EXPECT_TRUE(same_layout);
+  EXPECT_LT(worst_jac, 0.01);  // [m/rad]: link-angle errors of 1e-4 rad on 0.4 m legs, orientation
+  EXPECT_LT(worst_cpos, 2e-3);
+  // Joint rates come from the spring observers (motor rate minus the estimated deflection rate):
+  // at rest a few 0.01 rad/s of noise, 0.1 rad/s at worst over 2000 ticks x 10 joints.
+  EXPECT_LT(worst_u, 0.1);
   EXPECT_EQ(lost_stance, 0);
   // The spring deflection under the robot's weight is several encoder steps: correcting for it
   // must beat the rigid assumption by a wide margin.
   EXPECT_LT(std::sqrt(q_dev2 / n), 0.3 * std::sqrt(q_rigid2 / n));
   RecordProperty("link_angle_rms_deflection", std::to_string(std::sqrt(q_dev2 / (10.0 * n))));
   RecordProperty("link_angle_rms_rigid", std::to_string(std::sqrt(q_rigid2 / (10.0 * n))));
+  std::printf("jac %.2e cpos %.2e u %.2e\n", worst_jac, worst_cpos, worst_u);
   std::printf("tilt %.2e angle %.2e com %.2e vrms %.2e fz %.3f q_def %.2e q_rigid %.2e\n", worst_tilt,
               worst_angle, worst_com, std::sqrt(sum_v2 / n), worst_fz, std::sqrt(q_dev2 / (10.0 * n)),
               std::sqrt(q_rigid2 / (10.0 * n)));
@@ -104,7 +122,7 @@ TEST(StateEstimator, ReproducibleFromItsSeed) {
   Observation truth = plant->makeObservation();
   plant->observe(truth);
   const RobotTree tree = model::describeTree(*plant);
-  const estimation::EstimatorOptions opt = test::estimatorOptionsFor(*plant);
+  const estimation::EstimatorOptions opt = model::estimatorOptionsFor(*plant);
   auto run = [&](unsigned long seed) {
     model::SensorModel sensor(model::SensorParams{}, seed);
     estimation::StateEstimator est(tree, opt);

@@ -22,6 +22,16 @@ StateEstimator::StateEstimator(const RobotTree& tree, const EstimatorOptions& op
                                                   ? tree.actuator_joint[static_cast<std::size_t>(a)]
                                                   : -1;
   opt_.fixed_joint_pos.resize(static_cast<std::size_t>(nj_), 0.0);
+  for (std::size_t a = 0; a < kNumLegActuators; ++a) {
+    has_spring_[a] = opt_.stiffness[a] > 0 && opt_.motor_inertia[a] > 0;
+    if (!has_spring_[a]) continue;
+    SpringObserverOptions so = opt_.spring;
+    so.stiffness = opt_.stiffness[a];
+    so.motor_inertia = opt_.motor_inertia[a];
+    so.motor_damping = opt_.motor_damping[a];
+    so.dt = opt_.dt;
+    spring_[a] = SpringObserver(so);
+  }
   for (auto& J : Jleg_) J.setZero();
 }
 
@@ -53,17 +63,42 @@ Observation StateEstimator::makeObservation() const {
   return o;
 }
 
-void StateEstimator::jointsFrom(const SensorPacket& p) noexcept {
+void StateEstimator::unfilter(const SensorPacket& p, bool first) noexcept {
+  const double a = opt_.onboard_filter_alpha;
+  for (std::size_t i = 0; i < kNumLegActuators; ++i) {
+    if (a > 0 && a < 1 && !first) {
+      raw_pos_[i] = (p.motor_pos[i] - (1 - a) * last_pos_[i]) / a;
+      raw_vel_[i] = (p.motor_vel[i] - (1 - a) * last_vel_[i]) / a;
+      raw_tau_[i] = (p.motor_torque[i] - (1 - a) * last_tau_[i]) / a;
+    } else {
+      raw_pos_[i] = p.motor_pos[i], raw_vel_[i] = p.motor_vel[i], raw_tau_[i] = p.motor_torque[i];
+    }
+    last_pos_[i] = p.motor_pos[i], last_vel_[i] = p.motor_vel[i], last_tau_[i] = p.motor_torque[i];
+    if (has_spring_[i]) {
+      if (first)
+        spring_[i].reset(raw_pos_[i], raw_vel_[i], raw_tau_[i]);
+      else
+        spring_[i].step(raw_tau_[i], raw_pos_[i], raw_vel_[i]);
+    }
+  }
+}
+
+void StateEstimator::jointsFrom() noexcept {
   for (int j = 0; j < nj_; ++j) q_[j] = opt_.fixed_joint_pos[static_cast<std::size_t>(j)], qd_[j] = 0;
   for (int a = 0; a < kNumLegActuators; ++a) {
     const auto sa = static_cast<std::size_t>(a);
     const int j = act_joint_[sa];
     if (j < 0) continue;
-    double q = p.motor_pos[sa];
-    if (opt_.link_angles == LinkAngleModel::Deflection && opt_.stiffness[sa] > 0)
-      q -= p.motor_torque[sa] / opt_.stiffness[sa];
+    double q = raw_pos_[sa], qd = raw_vel_[sa];
+    if (opt_.link_angles == LinkAngleModel::Deflection && opt_.stiffness[sa] > 0) {
+      q -= raw_tau_[sa] / opt_.stiffness[sa];
+    } else if (opt_.link_angles == LinkAngleModel::Observer && has_spring_[sa]) {
+      const SpringObserver::Vec4& x = spring_[sa].state();
+      q = x[0] - x[2];
+      qd = x[1] - x[3];
+    }
     q_[j] = q;
-    qd_[j] = p.motor_vel[sa];
+    qd_[j] = qd;
   }
 }
 
@@ -77,7 +112,8 @@ void StateEstimator::debounce(const SensorPacket& p) noexcept {
 }
 
 void StateEstimator::reset(const SensorPacket& first, const Eigen::Vector2d& base_xy) noexcept {
-  jointsFrom(first);
+  unfilter(first, true);
+  jointsFrom();
   kin_.update(q_);
   const Eigen::Matrix3d R = first.imu_quat_W.normalized().toRotationMatrix();
   double z = 0;
@@ -97,7 +133,8 @@ void StateEstimator::reset(const SensorPacket& first, const Eigen::Vector2d& bas
 }
 
 void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
-  jointsFrom(p);
+  unfilter(p, false);
+  jointsFrom();
   kin_.update(q_);
   const Eigen::Quaterniond quat = p.imu_quat_W.normalized();
   const Eigen::Matrix3d R = quat.toRotationMatrix();
@@ -137,8 +174,8 @@ void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   o.joint_pos = q_;
   o.joint_vel = qd_;
   for (int a = 0; a < kNumLegActuators; ++a)
-    o.motor_pos[a] = p.motor_pos[static_cast<std::size_t>(a)],
-    o.motor_vel[a] = p.motor_vel[static_cast<std::size_t>(a)];
+    o.motor_pos[a] = raw_pos_[static_cast<std::size_t>(a)],
+    o.motor_vel[a] = raw_vel_[static_cast<std::size_t>(a)];
   o.u.segment<3>(0) = omega;
   o.u.segment<3>(3) = vel;
   for (int j = 0; j < nj_; ++j) o.u[kin_.tree().bodies[static_cast<std::size_t>(j)].u_index] = qd_[j];
@@ -153,14 +190,14 @@ void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   Jqd.noalias() = J_ * qd_;
   o.com_vel_W = vel + omega.cross(c_W) + R * Jqd;
   o.has_dynamics = false;
-  contactForces(p, R, o);
+  contactForces(R, o);
   o.normal_force_total = 0;
   for (const auto& f : o.contact_force_W) o.normal_force_total += f.z();
   o.zmp_valid = zmpFromContactForces(o.contact_pos_W, o.contact_force_W, o.zmp_W,
                                      0.02 * kin_.totalMass() * kin_.tree().gravity);
 }
 
-void StateEstimator::contactForces(const SensorPacket& p, const Eigen::Matrix3d& R, Observation& o) noexcept {
+void StateEstimator::contactForces(const Eigen::Matrix3d& R, Observation& o) noexcept {
   kin_.jointGravity(R.transpose() * Eigen::Vector3d(0, 0, -kin_.tree().gravity), gq_);
   for (int leg = 0; leg < 2; ++leg) {
     Eigen::Matrix<double, 5, 6> A = Eigen::Matrix<double, 5, 6>::Zero();
@@ -168,7 +205,7 @@ void StateEstimator::contactForces(const SensorPacket& p, const Eigen::Matrix3d&
     for (int c = 0; c < 5; ++c) {
       const int a = 5 * leg + c;
       const int j = act_joint_[static_cast<std::size_t>(a)];
-      b[c] = -(j >= 0 ? gq_[j] : 0.0) - p.motor_torque[static_cast<std::size_t>(a)];
+      b[c] = -(j >= 0 ? gq_[j] : 0.0) - raw_tau_[static_cast<std::size_t>(a)];
     }
     for (int m = 0; m < 2; ++m) {
       const auto k = static_cast<std::size_t>(2 * leg + m);

@@ -21,9 +21,14 @@
 
 namespace bruce::estimation {
 
+/// (*) The accelerometer's white noise alone is a 0.6 mm/s/sqrt(s) velocity walk; its bias (about
+/// 0.02 m/s^2) dominates, and 0.03 covers a bias of that size over a second while letting the IMU,
+/// not the legs, carry the velocity through a push's 10 ms. The kinematic velocity's 0.05 m/s covers
+/// the rate noise through the leg Jacobians and the springs' deflection rate, which the motor rate
+/// does not see. Chosen on bench_estimation's open-loop push (docs/sensing.md).
 struct ContactKfOptions {
   double sigma_pos_process = 1e-3;  ///< sp: base position random walk [m/sqrt(s)]
-  double sigma_acc = 0.3;           ///< sa: accelerometer error as a velocity random walk [m/s^2/sqrt(s)]
+  double sigma_acc = 0.03;          ///< sa: accelerometer error as a velocity random walk [m/s^2/sqrt(s)] (*)
   double stance_drift = 1e-3;       ///< contact point drift in stance [m/sqrt(s)]
   double swing_drift = 10.0;        ///< contact point drift in swing [m/sqrt(s)]
   double sigma_kin_pos = 2e-3;      ///< sr: leg kinematics position [m]

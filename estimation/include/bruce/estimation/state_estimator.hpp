@@ -3,10 +3,15 @@
 // already takes, with nothing from the simulator's truth.
 //
 // Model, per 1 kHz tick:
-//  1. Link angles from the motor angles theta: rigid, q = theta (as BRUCE's own software assumes),
-//     or corrected for the spring deflection, q = theta - tau / K with tau the measured torque and K
-//     the identified stiffness (in a slow motion the spring carries the motor torque). Link rates
-//     are the motor rates. Joints without an actuator (arms: position servos) sit at their servo goal.
+//  0. The actuator driver's low-pass filter is known and linear: with onboard_filter_alpha set, its
+//     input (the raw angle, rate and torque) is recovered from two consecutive readings.
+//  1. Link angles from the motor angles theta: rigid, q = theta (as BRUCE's own software assumes);
+//     corrected for the spring deflection, q = theta - tau / K with tau the measured torque and K
+//     the identified stiffness (in a slow motion the spring carries the motor torque); or (the
+//     default) from a per-joint observer of the motor side (SpringObserver) that also estimates the
+//     deflection rate, which the controllers' motor-side damping d_m (theta_dot - q_dot) needs: with
+//     q_dot = theta_dot that term vanishes and the spring mode of the elastic plant is left undamped.
+//     Joints without an actuator (arms: position servos) sit at their servo goal.
 //  2. Base orientation R: the IMU filter's quaternion; angular velocity omega = R (gyro - bias).
 //  3. Stance: each foot switch debounced (a state change needs `debounce_ticks` equal readings), so the
 //     chatter of a touch-down does not toggle the contact.
@@ -40,6 +45,7 @@
 #include "bruce/common/robot_tree.hpp"
 #include "bruce/estimation/contact_kf.hpp"
 #include "bruce/estimation/sensor_packet.hpp"
+#include "bruce/estimation/spring_observer.hpp"
 #include "bruce/estimation/tree_kinematics.hpp"
 
 #include <Eigen/Cholesky>
@@ -48,16 +54,26 @@
 
 namespace bruce::estimation {
 
-enum class LinkAngleModel { Rigid, Deflection };
+/// Rigid: q = theta, q_dot = theta_dot. Deflection: q = theta - tau / K (quasi-static), q_dot =
+/// theta_dot. Observer: per joint a SpringObserver estimates the deflection and its rate from the motor
+/// side's dynamics, q = theta - d, q_dot = omega - d_dot (the spring rate the controllers damp).
+enum class LinkAngleModel { Rigid, Deflection, Observer };
 
 struct EstimatorOptions {
-  double dt = 1e-3;                                         ///< tick [s]
-  LinkAngleModel link_angles = LinkAngleModel::Deflection;  ///< q = theta or theta - tau / K
-  std::array<double, kNumLegActuators> stiffness{};         ///< K per actuator [N m/rad]; 0 = rigid
+  double dt = 1e-3;                                       ///< tick [s]
+  LinkAngleModel link_angles = LinkAngleModel::Observer;  ///< how q and q_dot follow from the motor
+  std::array<double, kNumLegActuators> stiffness{};       ///< K per actuator [N m/rad]; 0 = rigid
+  std::array<double, kNumLegActuators> motor_inertia{};   ///< J per actuator [kg m^2] (Observer)
+  std::array<double, kNumLegActuators> motor_damping{};   ///< D per actuator [N m s/rad] (Observer)
+  SpringObserverOptions spring;         ///< the observers' noises (K, J, D, dt come from the fields above)
   std::vector<double> fixed_joint_pos;  ///< per joint [rad]: used for joints without an actuator
   int debounce_ticks = 3;               ///< equal switch readings before a contact changes [-]
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< subtracted from the gyro [rad/s]
   double force_regularisation = 1e-6;                   ///< lambda of the contact-force solve [(N m)^2]
+  /// Undo the actuator driver's known low-pass new = (1 - a) old + a raw on angle, rate and torque:
+  /// raw = (new - (1 - a) old) / a recovers each raw sample (exactly, up to rounding) and removes
+  /// the filter's ~10 ms lag. 0 = use the filtered values as they come.
+  double onboard_filter_alpha = 0.1;
   ContactKfOptions kf;
 };
 
@@ -90,9 +106,14 @@ class StateEstimator {
   std::array<bool, kNumContacts> stance_{}, last_reading_{};
   std::array<int, kNumContacts> same_count_{};
   std::array<Eigen::Vector3d, kNumContacts> r_W_, w_W_;
-  void jointsFrom(const SensorPacket& p) noexcept;
+  std::array<double, kNumLegActuators> last_pos_{}, last_vel_{}, last_tau_{};  ///< previous readings
+  std::array<double, kNumLegActuators> raw_pos_{}, raw_vel_{}, raw_tau_{};     ///< this tick's raw values
+  std::array<SpringObserver, kNumLegActuators> spring_;
+  std::array<bool, kNumLegActuators> has_spring_{};
+  void unfilter(const SensorPacket& p, bool first) noexcept;
+  void jointsFrom() noexcept;
   void debounce(const SensorPacket& p) noexcept;
-  void contactForces(const SensorPacket& p, const Eigen::Matrix3d& R, Observation& obs) noexcept;
+  void contactForces(const Eigen::Matrix3d& R, Observation& obs) noexcept;
 };
 
 }  // namespace bruce::estimation

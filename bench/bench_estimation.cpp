@@ -1,0 +1,175 @@
+// bench_estimation: cost and accuracy of robot sensing beside the oracle loop.
+//
+// The robot is settled standing (CVODE, stand_push.yaml, the PD controller reading the truth) and
+// run through the default push; every tick's truth observation and applied torques are recorded.
+// Then, on those ticks:
+//  - cost: the sensor model (SensorModel::measure) and the state estimator (StateEstimator::step),
+//    one call per timing, over several passes: median, p90, p99, max. Targets: estimator <= 20 us
+//    median, sensor model <= 5 us per tick.
+//  - accuracy (open loop: the estimator runs beside a loop that reads the truth, so its errors do
+//    not feed back): CoM position and velocity error, RMS and peak, standing (the second before the
+//    push) and during the push (from its start to 0.5 s after); total contact-force error; link-angle
+//    and rate errors: the spring observer (default), the quasi-static deflection tau / K, rigid.
+//
+// Usage: bench_estimation [config.yaml] [passes] [seed]   (default data/configs/stand_push.yaml, 20, 1)
+#include "bruce/control/joint_pd.hpp"
+#include "bruce/estimation/state_estimator.hpp"
+#include "bruce/model/plant_tree.hpp"
+#include "bruce/model/robot_sensing.hpp"
+#include "bruce/model/sensing_params.hpp"
+#include "bruce/model/sensor_model.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/model/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double report(const char* what, std::vector<double>& ns) {
+  std::sort(ns.begin(), ns.end());
+  auto q = [&](double p) {
+    return ns[static_cast<std::size_t>(p * static_cast<double>(ns.size() - 1))] * 1e-3;
+  };
+  std::printf("%-28s n=%zu  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", what, ns.size(), q(0.5),
+              q(0.9), q(0.99), ns.back() * 1e-3);
+  return q(0.5);
+}
+struct Err {
+  double sum2 = 0, peak = 0;
+  long n = 0;
+  void add(double e) { sum2 += e * e, peak = std::max(peak, std::abs(e)), ++n; }
+  double rms() const { return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0; }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string config = argc > 1 ? argv[1] : "data/configs/stand_push.yaml";
+  const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
+  const unsigned long seed = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 1;
+  try {
+    bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
+    auto plant = bruce::model::makePlant(cfg);
+    bruce::model::placeStanding(*plant, cfg);
+    bruce::model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+    bruce::control::JointPd pd;
+    sim.setController(&pd);
+    sim.settle(cfg.settle, cfg.settle_damping);
+    std::vector<bruce::Observation> obs;
+    std::vector<Eigen::VectorXd> taus;
+    const double push_start = plant->push().start;
+    const double t0 = sim.time();
+    sim.runUntil(push_start + 1.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {
+      obs.push_back(o);
+      taus.push_back(plant->motorTorques());
+    });
+    const bruce::RobotTree tree = bruce::model::describeTree(*plant);
+    bruce::estimation::EstimatorOptions opt =
+        bruce::model::estimatorOptionsFor(*plant, bruce::model::SensorParams{});
+    if (const char* e = std::getenv("KF_SA")) opt.kf.sigma_acc = std::atof(e);
+    if (const char* e = std::getenv("KF_SV")) opt.kf.sigma_kin_vel = std::atof(e);
+    if (const char* e = std::getenv("KF_SR")) opt.kf.sigma_kin_pos = std::atof(e);
+    const bruce::model::SensorParams sp;
+
+    // Accuracy (one pass each): the driver's low-pass undone (the default) and taken as it comes.
+    for (const double alpha : {sp.actuator.filter_alpha, 0.0}) {
+      opt.onboard_filter_alpha = alpha;
+      bruce::model::SensorModel sensor(sp, seed);
+      bruce::estimation::StateEstimator est(tree, opt);
+      opt.link_angles = bruce::estimation::LinkAngleModel::Rigid;
+      bruce::estimation::StateEstimator rigid(tree, opt);
+      opt.link_angles = bruce::estimation::LinkAngleModel::Deflection;
+      bruce::estimation::StateEstimator defl(tree, opt);
+      opt.link_angles = bruce::estimation::LinkAngleModel::Observer;
+      bruce::Observation eo = est.makeObservation(), ro = rigid.makeObservation(),
+                         dobs = defl.makeObservation();
+      bruce::estimation::SensorPacket pk;
+      Err stand_c, stand_v, push_c, push_v, force, q_obs, q_def, q_rig, push_base_v, push_qd, qd_obs, qd_rig;
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        const bruce::Observation& o = obs[i];
+        sensor.measure(o, taus[i], pk);
+        if (i == 0)
+          est.reset(pk, o.base_pos_W.head<2>()), rigid.reset(pk, o.base_pos_W.head<2>()),
+              defl.reset(pk, o.base_pos_W.head<2>());
+        est.step(pk, eo);
+        rigid.step(pk, ro);
+        defl.step(pk, dobs);
+        const double ec = (eo.com_W - o.com_W).norm(), ev = (eo.com_vel_W - o.com_vel_W).norm();
+        if (o.t >= push_start - 1.0 && o.t < push_start && o.t >= t0) stand_c.add(ec), stand_v.add(ev);
+        if (o.t >= push_start && o.t < push_start + 0.5) {
+          push_c.add(ec), push_v.add(ev);
+          push_base_v.add((eo.base_vel_W - o.base_vel_W).norm());
+          for (int a = 0; a < 10; ++a)
+            push_qd.add(eo.joint_vel[eo.actuator_joint[a]] - o.joint_vel[eo.actuator_joint[a]]);
+        }
+        for (std::size_t k = 0; k < 4; ++k) force.add((eo.contact_force_W[k] - o.contact_force_W[k]).norm());
+        for (int a = 0; a < 10; ++a) {
+          const int j = eo.actuator_joint[a];
+          q_obs.add(eo.joint_pos[j] - o.joint_pos[j]);
+          q_def.add(dobs.joint_pos[j] - o.joint_pos[j]);
+          q_rig.add(ro.joint_pos[j] - o.joint_pos[j]);
+          qd_obs.add(eo.joint_vel[j] - o.joint_vel[j]);
+          qd_rig.add(ro.joint_vel[j] - o.joint_vel[j]);
+        }
+      }
+      std::printf(
+          "bench_estimation: %zu ticks (seed %lu), open-loop accuracy beside the PD oracle loop, %s\n",
+          obs.size(), seed, alpha > 0 ? "on-board filter undone" : "filtered readings as reported");
+      std::printf(
+          "  CoM position error  standing RMS %.3f mm  peak %.3f mm | push RMS %.3f mm  peak %.3f mm\n",
+          1e3 * stand_c.rms(), 1e3 * stand_c.peak, 1e3 * push_c.rms(), 1e3 * push_c.peak);
+      std::printf(
+          "  CoM velocity error  standing RMS %.3f mm/s peak %.3f mm/s | push RMS %.3f mm/s peak %.3f mm/s\n",
+          1e3 * stand_v.rms(), 1e3 * stand_v.peak, 1e3 * push_v.rms(), 1e3 * push_v.peak);
+      std::printf(
+          "  during the push: base velocity error RMS %.3f mm/s peak %.3f mm/s; link rate error RMS %.2e "
+          "rad/s peak %.2e rad/s\n",
+          1e3 * push_base_v.rms(), 1e3 * push_base_v.peak, push_qd.rms(), push_qd.peak);
+      std::printf("  contact force error per point RMS %.3f N  peak %.3f N\n", force.rms(), force.peak);
+      std::printf(
+          "  link angle error RMS: spring observer %.2e rad | deflection tau/K %.2e rad | rigid %.2e rad\n",
+          q_obs.rms(), q_def.rms(), q_rig.rms());
+      std::printf(
+          "  link rate error RMS:  spring observer %.2e rad/s | motor rate (rigid, tau/K) %.2e rad/s\n",
+          qd_obs.rms(), qd_rig.rms());
+    }
+
+    // Cost.
+    opt.onboard_filter_alpha = sp.actuator.filter_alpha;
+    std::vector<double> t_sensor, t_est;
+    double sink = 0;
+    for (int p = 0; p < passes; ++p) {
+      bruce::model::SensorModel sensor(sp, seed + static_cast<unsigned long>(p));
+      bruce::estimation::StateEstimator est(tree, opt);
+      bruce::Observation eo = est.makeObservation();
+      bruce::estimation::SensorPacket pk;
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        const auto a = Clock::now();
+        sensor.measure(obs[i], taus[i], pk);
+        const auto b = Clock::now();
+        if (i == 0) est.reset(pk, obs[i].base_pos_W.head<2>());
+        const auto c = Clock::now();
+        est.step(pk, eo);
+        const auto d = Clock::now();
+        sink += eo.com_W.x();
+        t_sensor.push_back(
+            static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count()));
+        t_est.push_back(
+            static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(d - c).count()));
+      }
+    }
+    report("SensorModel::measure", t_sensor);
+    report("StateEstimator::step", t_est);
+    std::printf("(checksum %.6g)\n", sink);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_estimation: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,114 @@
+#include "bruce/model/robot_sensing.hpp"
+
+#include "bruce/model/plant_tree.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace bruce::model {
+
+estimation::EstimatorOptions estimatorOptionsFor(const Plant& plant, const SensorParams& sensors) {
+  estimation::EstimatorOptions o;
+  o.dt = sensors.dt;
+  o.onboard_filter_alpha = sensors.actuator.filter_alpha < 1 ? sensors.actuator.filter_alpha : 0.0;
+  const PlantParams& pp = plant.params();
+  for (int a = 0; a < estimation::kNumLegActuators && a < plant.numActuators(); ++a) {
+    const JointParams* j = pp.find(plant.actuatorNames()[static_cast<std::size_t>(a)]);
+    const bool elastic = j && j->mode == JointMode::Elastic;
+    o.stiffness[static_cast<std::size_t>(a)] = elastic ? j->stiffness : 0.0;
+    o.motor_inertia[static_cast<std::size_t>(a)] = elastic ? j->motor_inertia : 0.0;
+    o.motor_damping[static_cast<std::size_t>(a)] = elastic ? j->motor_damping : 0.0;
+  }
+  o.fixed_joint_pos.assign(static_cast<std::size_t>(plant.numJoints()), 0.0);
+  for (int i = 0; i < plant.numJoints(); ++i) {
+    const JointParams* j = pp.find(plant.jointNames()[static_cast<std::size_t>(i)]);
+    if (j && j->mode == JointMode::Held) o.fixed_joint_pos[static_cast<std::size_t>(i)] = j->hold_position;
+  }
+  o.kf.ground_height = pp.contact.ground_height;
+  const double step = 2.0 * 3.14159265358979323846 / std::ldexp(1.0, sensors.actuator.encoder_bits) /
+                      sensors.actuator.gear_ratio;
+  o.spring.sigma_theta = step / std::sqrt(12.0);
+  o.spring.sigma_omega = std::max(sensors.actuator.sigma_rate, 1e-4);
+  o.spring.sigma_torque = std::max(sensors.actuator.torque_constant * sensors.actuator.sigma_current, 0.005);
+  return o;
+}
+
+void liftDifferentialLimits(PlantParams& params, const ActuatorModelParams& actuators) {
+  if (!actuators.hip_differential) return;
+  for (JointParams& j : params.joints)
+    if (j.name.rfind("hip_pitch_", 0) == 0 || j.name.rfind("hip_roll_", 0) == 0)
+      j.torque_limit = 2.0 * actuators.current_limit * actuators.torque_constant;
+}
+
+void setStateFromObservation(Plant& model, const Observation& o, Eigen::VectorXd& y) {
+  const int nq = model.nq(), nu = model.nu();
+  if (y.size() != model.stateSize()) y = model.state();
+  // Free mobilizer with body-fixed x-y-z Euler angles: q = [rx, ry, rz, p], R = Rx Ry Rz;
+  // u = [omega_W, v_W]. The base's q are the six not taken by joints, in order.
+  int base_q[6], nb = 0;
+  for (int i = 0; i < nq && nb < 6; ++i) {
+    bool joint = false;
+    for (int j = 0; j < model.numJoints() && !joint; ++j) joint = model.jointQIndex(j) == i;
+    if (!joint) base_q[nb++] = i;
+  }
+  const Eigen::Vector3d e = o.base_R_W.eulerAngles(0, 1, 2);
+  for (int i = 0; i < 3; ++i) y[base_q[i]] = e[i], y[base_q[3 + i]] = o.base_pos_W[i];
+  for (int j = 0; j < model.numJoints(); ++j) y[model.jointQIndex(j)] = o.joint_pos[j];
+  for (int i = 0; i < nu; ++i) y[nq + i] = o.u[i];
+  for (int a = 0; a < model.numActuators() && 2 * a + 1 < model.nz(); ++a) {
+    const int j = o.actuator_joint[a];
+    y[nq + nu + 2 * a] = o.joint_pos[j];
+    y[nq + nu + 2 * a + 1] = o.joint_vel[j];
+  }
+  model.setState(y);
+}
+
+RobotSensingController::RobotSensingController(Plant& truth_plant, Controller& inner,
+                                               const SensingParams& sensing,
+                                               const estimation::EstimatorOptions& estimator,
+                                               unsigned long seed, Plant* dynamics_model)
+    : plant_(truth_plant),
+      inner_(inner),
+      model_(dynamics_model),
+      sensor_(sensing.sensors, seed),
+      estimator_(describeTree(truth_plant), estimator),
+      actuator_(sensing.actuators, truth_plant.actuatorNames()) {
+  if (inner.needsDynamics() && !model_)
+    throw std::invalid_argument("robot sensing: controller '" + std::string(inner.name()) +
+                                "' needs the dynamics: give it a model plant");
+  est_obs_ = estimator_.makeObservation();
+  if (model_) {
+    model_obs_ = model_->makeObservation();
+    y_ = model_->state();
+  }
+  cmd_ = Eigen::VectorXd::Zero(truth_plant.numActuators());
+}
+
+void RobotSensingController::fillDynamics() noexcept {
+  if (!model_) return;
+  setStateFromObservation(*model_, est_obs_, y_);
+  model_->observeDynamics(model_obs_);
+  est_obs_.mass_matrix = model_obs_.mass_matrix;
+  est_obs_.bias = model_obs_.bias;
+  est_obs_.contact_bias_acc_W = model_obs_.contact_bias_acc_W;
+  est_obs_.has_dynamics = true;
+}
+
+void RobotSensingController::reset(const Observation& truth) {
+  sensor_.measure(truth, plant_.motorTorques(), packet_);
+  estimator_.reset(packet_, truth.base_pos_W.head<2>());
+  estimator_.step(packet_, est_obs_);
+  if (inner_.needsDynamics()) fillDynamics();
+  inner_.reset(est_obs_);
+  actuator_.reset(plant_.motorTorques());
+}
+
+void RobotSensingController::compute(const Observation& truth, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
+  sensor_.measure(truth, plant_.motorTorques(), packet_);
+  estimator_.step(packet_, est_obs_);
+  if (inner_.needsDynamics()) fillDynamics();
+  inner_.compute(est_obs_, cmd_);
+  actuator_.apply(cmd_, tau);
+}
+
+}  // namespace bruce::model
