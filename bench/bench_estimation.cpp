@@ -166,6 +166,32 @@ int main(int argc, char** argv) {
     }
     report("SensorModel::measure", t_sensor);
     report("StateEstimator::step", t_est);
+
+    // End to end: the PD loop standing through the push, oracle vs robot sensing (same plant, same
+    // integrator), wall time of the run after settling, best of three.
+    auto loopSeconds = [&](bool robot) {
+      double best = 1e30;
+      for (int rep = 0; rep < 3; ++rep) {
+        const bruce::model::SensingParams sensing;
+        bruce::model::PlantParams pp = plant->params();
+        if (robot) bruce::model::liftDifferentialLimits(pp, sensing.actuators);
+        bruce::model::Plant p2(cfg.urdf, pp);
+        bruce::model::placeStanding(p2, cfg);
+        bruce::control::JointPd pd2;
+        bruce::model::RobotSensingController rs(p2, pd2, sensing, bruce::model::estimatorOptionsFor(p2, sensing.sensors),
+                                                seed);
+        bruce::model::Simulation s2(p2, cfg.integrator, cfg.control_dt);
+        s2.setController(robot ? static_cast<bruce::Controller*>(&rs) : &pd2);
+        s2.settle(cfg.settle, cfg.settle_damping);
+        const auto a = Clock::now();
+        s2.runUntil(p2.push().start + 1.0);
+        best = std::min(best, std::chrono::duration<double>(Clock::now() - a).count());
+      }
+      return best;
+    };
+    const double t_oracle = loopSeconds(false), t_robot = loopSeconds(true);
+    std::printf("loop (PD, settle excluded, best of 3): oracle %.3f s, robot sensing %.3f s, ratio %.3f\n", t_oracle,
+                t_robot, t_robot / t_oracle);
     std::printf("(checksum %.6g)\n", sink);
     return 0;
   } catch (const std::exception& e) {
