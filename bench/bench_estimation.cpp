@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
     report("SensorModel::measure", t_sensor);
     report("StateEstimator::step", t_est);
 
-    // End to end: the PD loop standing through the push, oracle vs robot sensing (same plant, same
+    // End to end: the PD loop standing 1.5 s, oracle vs robot sensing (same plant, same
     // integrator), wall time of the run after settling, best of three.
     auto loopSeconds = [&](bool robot) {
       double best = 1e30;
@@ -184,13 +184,13 @@ int main(int argc, char** argv) {
         s2.setController(robot ? static_cast<bruce::Controller*>(&rs) : &pd2);
         s2.settle(cfg.settle, cfg.settle_damping);
         const auto a = Clock::now();
-        s2.runUntil(p2.push().start + 1.0);
+        s2.runUntil(s2.time() + 1.5);
         best = std::min(best, std::chrono::duration<double>(Clock::now() - a).count());
       }
       return best;
     };
     const double t_oracle = loopSeconds(false), t_robot = loopSeconds(true);
-    std::printf("loop (PD, settle excluded, best of 3): oracle %.3f s, robot sensing %.3f s, ratio %.3f\n", t_oracle,
+    std::printf("loop (PD, 1.5 s standing, settle excluded, best of 3): oracle %.3f s, robot sensing %.3f s, ratio %.3f\n", t_oracle,
                 t_robot, t_robot / t_oracle);
     std::printf("(checksum %.6g)\n", sink);
     return 0;
