@@ -72,9 +72,6 @@ int main(int argc, char** argv) {
     const bruce::RobotTree tree = bruce::model::describeTree(*plant);
     bruce::estimation::EstimatorOptions opt =
         bruce::model::estimatorOptionsFor(*plant, bruce::model::SensorParams{});
-    if (const char* e = std::getenv("KF_SA")) opt.kf.sigma_acc = std::atof(e);
-    if (const char* e = std::getenv("KF_SV")) opt.kf.sigma_kin_vel = std::atof(e);
-    if (const char* e = std::getenv("KF_SR")) opt.kf.sigma_kin_pos = std::atof(e);
     const bruce::model::SensorParams sp;
 
     // Accuracy (one pass each): the driver's low-pass undone (the default) and taken as it comes.
@@ -178,8 +175,8 @@ int main(int argc, char** argv) {
         bruce::model::Plant p2(cfg.urdf, pp);
         bruce::model::placeStanding(p2, cfg);
         bruce::control::JointPd pd2;
-        bruce::model::RobotSensingController rs(p2, pd2, sensing, bruce::model::estimatorOptionsFor(p2, sensing.sensors),
-                                                seed);
+        bruce::model::RobotSensingController rs(p2, pd2, sensing,
+                                                bruce::model::estimatorOptionsFor(p2, sensing.sensors), seed);
         bruce::model::Simulation s2(p2, cfg.integrator, cfg.control_dt);
         s2.setController(robot ? static_cast<bruce::Controller*>(&rs) : &pd2);
         s2.settle(cfg.settle, cfg.settle_damping);
@@ -190,8 +187,10 @@ int main(int argc, char** argv) {
       return best;
     };
     const double t_oracle = loopSeconds(false), t_robot = loopSeconds(true);
-    std::printf("loop (PD, 1.5 s standing, settle excluded, best of 3): oracle %.3f s, robot sensing %.3f s, ratio %.3f\n", t_oracle,
-                t_robot, t_robot / t_oracle);
+    std::printf(
+        "loop (PD, 1.5 s standing, settle excluded, best of 3): oracle %.3f s, robot sensing %.3f s, ratio "
+        "%.3f\n",
+        t_oracle, t_robot, t_robot / t_oracle);
     std::printf("(checksum %.6g)\n", sink);
     return 0;
   } catch (const std::exception& e) {
