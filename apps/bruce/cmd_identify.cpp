@@ -11,11 +11,9 @@
 
 #include <fmt/core.h>
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -244,11 +242,7 @@ int runIdentify(const IdentifyArgs& a) {
   ensureDirectory(a.out);
   const model::PlantParams out = id::applyResult(nominal, r);
   const std::string plant_path = a.out + "/plant.yaml";
-  const std::string tmp = plant_path + ".tmp." + std::to_string(::getpid());
-  model::savePlantParams(out, tmp);
-  std::error_code ec;
-  std::filesystem::rename(tmp, plant_path, ec);
-  if (ec) throw InputError(plant_path, "", "cannot rename the temporary file into place");
+  model::savePlantParams(out, plant_path);  // atomic
   writeJsonAtomic(a.out + "/report.json", j);
   writeFileAtomic(a.out + "/report.md", md.str());
   std::cout << fmt::format(

@@ -8,10 +8,8 @@
 #include "output.hpp"
 
 #include <fmt/core.h>
-#include <unistd.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -81,11 +79,7 @@ int runRecord(const RecordArgs& a) {
   // The header names the truth file; written atomically like every output.
   writeFileAtomic(log,
                   "# truth: " + name + ".truth.yaml\n# version: " + std::string(kVersion) + "\n" + r.csv);
-  const std::string tmp = truth + ".tmp." + std::to_string(::getpid());
-  model::savePlantParams(r.truth, tmp);
-  std::error_code ec;
-  std::filesystem::rename(tmp, truth, ec);
-  if (ec) throw InputError(truth, "", "cannot rename the temporary file into place");
+  model::savePlantParams(r.truth, truth);  // atomic
   std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n",
                            a.experiment, a.duration, a.seed, r.ticks, r.wall_time,
                            r.fell ? "; the robot FELL" : "", log, truth);

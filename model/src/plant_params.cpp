@@ -1,8 +1,8 @@
 #include "bruce/model/plant_params.hpp"
 
+#include "bruce/common/atomic_file.hpp"
 #include "bruce/common/yaml_reader.hpp"
 
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -196,14 +196,7 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
   for (const auto& pt : c.points)
     os << "    " << pt.name << ": {frame: " << pt.frame << ", position: [" << pt.position.x() << ", "
        << pt.position.y() << ", " << pt.position.z() << "]}\n";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw InputError(path, "", "cannot write the file");
-    out << os.str();
-    if (!out) throw InputError(path, "", "write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path, "", "rename failed");
+  writeFileAtomic(path, os.str());
 }
 
 }  // namespace bruce::model

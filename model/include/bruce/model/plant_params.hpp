@@ -74,7 +74,8 @@ struct PlantParams {
 /// Load and validate a plant.yaml. Throws bruce::InputError naming the file and the key.
 PlantParams loadPlantParams(const std::string& path);
 
-/// Write in the same schema (used by identification to hand its results to every command).
+/// Write in the same schema (used by identification to hand its results to every command),
+/// atomically (bruce::writeFileAtomic: a failed write leaves no file).
 void savePlantParams(const PlantParams& p, const std::string& path);
 
 const char* toString(JointMode m);
