@@ -56,16 +56,6 @@ struct TrainArgs {
   double holdoff = 0.5;
 };
 
-nlohmann::json matJson(const Eigen::MatrixXd& m) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    j.push_back(row);
-  }
-  return j;
-}
-
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json rowJson(const ilc::IterationRow& r) {
@@ -197,8 +187,8 @@ int runTrain(const TrainArgs& a) {
       {"units", "m"},
       {"k_dcm", a.k_dcm}};
   j["law"] = {{"form", "u_{j+1}(k) = Q[u_j(k) + P_l e_l(k) + D_l (e_l(k) - e_l(k-1))], e_l(k) = e(k + lead)"},
-              {"P_l_N_per_m", matJson(r.law.P)},
-              {"D_l_N_per_m", matJson(r.law.D)},
+              {"P_l_N_per_m", ilc::matrixJson(r.law.P)},
+              {"D_l_N_per_m", ilc::matrixJson(r.law.D)},
               {"gamma", r.gamma},
               {"gamma_selection",
                a.auto_gain ? nlohmann::json{{"automatic", true},
@@ -218,13 +208,13 @@ int runTrain(const TrainArgs& a) {
   j["q_filter"] = qJson(r.q);
   j["estimate"] = {{"delta_N", a.delta},
                    {"perturb_at_sample", a.perturb_at},
-                   {"P1_m_per_N", matJson(P1)},
+                   {"P1_m_per_N", ilc::matrixJson(P1)},
                    {"zmp_measured_markov_0_m_per_N",
-                    r.markov_zmp.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp[0])},
+                    r.markov_zmp.empty() ? nlohmann::json(nullptr) : ilc::matrixJson(r.markov_zmp[0])},
                    {"zmp_measured_markov_1_m_per_N",
-                    r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : matJson(r.markov_zmp[1])},
+                    r.markov_zmp.size() < 2 ? nlohmann::json(nullptr) : ilc::matrixJson(r.markov_zmp[1])},
                    {"zmp_desired_markov_0_m_per_N",
-                    r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : matJson(r.markov_zmp_d[0])},
+                    r.markov_zmp_d.empty() ? nlohmann::json(nullptr) : ilc::matrixJson(r.markov_zmp_d[0])},
                    {"markov_blocks", r.markov.size()}};
   {
     nlohmann::json xx = nlohmann::json::array(), yy = nlohmann::json::array();

@@ -33,16 +33,6 @@ std::string g17(double v) {
   return buf;
 }
 
-nlohmann::json matJson(const Eigen::MatrixXd& m) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    j.push_back(row);
-  }
-  return j;
-}
-
 // Typed access with the dotted field name in every error.
 class Fields {
  public:
@@ -123,6 +113,16 @@ int CompensationExport::startOffset() const {
   return static_cast<int>(std::lround(window_start_relative_to_trigger / dt));
 }
 
+nlohmann::json matrixJson(const Eigen::MatrixXd& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    j.push_back(row);
+  }
+  return j;
+}
+
 std::string compensationCsv(const CompensationExport& c) {
   std::string s = std::string(kCsvHeader) + "\n";
   s.reserve(static_cast<std::size_t>(c.u.rows()) * 80 + 64);
@@ -160,8 +160,8 @@ nlohmann::json compensationJson(const CompensationExport& c) {
                 {"gamma", c.gamma},
                 {"d_fraction", c.d_fraction},
                 {"k_dcm", c.k_dcm},
-                {"P_l_N_per_m", matJson(c.P)},
-                {"D_l_N_per_m", matJson(c.D)}};
+                {"P_l_N_per_m", matrixJson(c.P)},
+                {"D_l_N_per_m", matrixJson(c.D)}};
   j["q_filter"] = {
       {"order", c.q_order},
       {"cutoff_hz", c.q_cutoff},

@@ -52,6 +52,8 @@ struct CompensationExport {
   int startOffset() const;
 };
 
+/// A matrix as a JSON array of its rows (the export's P and D; train's summary.json uses it too).
+nlohmann::json matrixJson(const Eigen::MatrixXd& m);
 std::string compensationCsv(const CompensationExport& c);
 nlohmann::json compensationJson(const CompensationExport& c);
 /// Write dir/compensation.csv and dir/compensation.json (dir must exist). Atomic per file.
