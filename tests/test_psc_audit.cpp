@@ -1,11 +1,13 @@
 // The Lyapunov audit (model/audit.hpp) on short simulations: a passive system passes, negative
 // damping and an injected energy are flagged, the residual shrinks with dt at the expected
-// order, a mismatched K shows up as model energy that grows with the mismatch, and the energy
-// balance closes. `bruce verify`: exit codes and no partial output on bad input.
+// order, a mismatched K shows up as model energy that grows with the mismatch, and the audit's
+// dissipation W is the plant's own (its dissipated power and the fall of its energy, neither
+// computed by the audit). `bruce verify`: exit codes and no partial output on bad input.
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
 #include "bruce/model/audit.hpp"
 #include "bruce/model/sim_config.hpp"
+#include "fixtures.hpp"
 #include "psc_support.hpp"
 #include "test_support.hpp"
 
@@ -14,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 
 using namespace bruce;
 
@@ -36,24 +39,29 @@ class RateFeedback final : public Controller {
 /// The robot hanging from a fixed base (no contacts), motors off their links, joints moving:
 /// V is the physical energy (passive mode), W the link, servo and motor damping.
 struct Hanging {
-  model::PlantParams params = model::loadPlantParams(test::plantYaml());
-  std::unique_ptr<model::Plant> plant;
-  explicit Hanging(double motor_coulomb = 0.0) {
-    params.floating_base = false;
-    for (auto& j : params.joints)
-      if (j.mode == model::JointMode::Elastic) j.motor_coulomb = motor_coulomb;
-    plant = std::make_unique<model::Plant>(test::urdf(), params);
-    // Near the static pose: legs straight down, arms at their servos' hold positions.
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(plant->numJoints());
-    for (const auto& j : params.joints)
-      if (j.mode == model::JointMode::Held) q[plant->jointIndex(j.name)] = j.hold_position;
-    plant->setPose(q, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero());
+  test::HangingRobot robot;
+  model::Plant* plant;
+  explicit Hanging(double motor_coulomb = 0.0)
+      : robot(withMotorCoulomb(motor_coulomb)), plant(robot.plant.get()) {
+    // Near the static pose (the rest pose), joints moving and springs deflected.
     Eigen::VectorXd y = plant->state();
     const int nq = plant->nq(), nu = plant->nu();
     for (int i = 0; i < nu; ++i) y[nq + i] = 0.1 * std::sin(1.7 * i);
     for (int e = 0; e < plant->nz() / 2; ++e) y[nq + nu + 2 * e] += (e % 2 ? 0.002 : -0.002);
     plant->setState(y);
   }
+  static model::PlantParams withMotorCoulomb(double f_c) {
+    model::PlantParams p = model::loadPlantParams(test::plantYaml());
+    for (auto& j : p.joints)
+      if (j.mode == model::JointMode::Elastic) j.motor_coulomb = f_c;
+    return p;
+  }
+  /// The plant's own account of the last run(), at t_0 .. t_N: its dissipated power
+  /// (Plant::dissipatedPower) and its physical energy (Plant::totalEnergy, Simbody's).
+  struct PlantAccount {
+    std::vector<double> t, power, energy;
+  } plant_account;
+  std::vector<model::AuditRow> audit_rows;  ///< the last run()'s audit rows
   /// Audit a run of `duration` under `ctrl` with control period dt.
   model::AuditSummary run(Controller& ctrl, double k_dm, double dt, double duration, double inject_at = -1,
                           double inject = 0) {
@@ -68,12 +76,22 @@ struct Hanging {
     d.c_z0 = plant->com().z();
     model::LyapunovAudit audit(*plant, d);
     audit.begin();
+    PlantAccount& pa = plant_account;
+    pa = PlantAccount{};
+    const auto record = [&] {
+      pa.t.push_back(plant->time());
+      pa.power.push_back(plant->dissipatedPower().total());
+      pa.energy.push_back(plant->totalEnergy());
+    };
+    record();
     const double t_end = sim.time() + duration;
     while (sim.time() < t_end - 1e-9) {
       const double t = sim.time();
       sim.step();
       audit.afterStep({}, (inject_at >= 0 && std::abs(t - inject_at) < 0.5 * dt) ? inject : 0.0);
+      record();
     }
+    audit_rows = audit.rows();
     return audit.summary();
   }
 };
@@ -81,23 +99,10 @@ struct Hanging {
 /// Settled standing robot handed over to PSC (controller model scaled), the default push
 /// 0.05 s later; `duration` audited.
 struct Standing {
-  model::SimConfig cfg = model::loadSimConfig(test::standConfig());
-  std::unique_ptr<model::Plant> plant;
-  model::Snapshot snap;
-  Standing() {
-    cfg.push.enabled = false;
-    plant = model::makePlant(cfg);
-    model::placeStanding(*plant, cfg);
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    control::JointPd pd;
-    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
-    sim.setController(&pd);
-    sim.start();
-    sim.settle(1.0, cfg.settle_damping);
-    snap = sim.snapshot();
-  }
+  test::StandingRobot robot;
+  model::Plant* plant = robot.plant.get();
+  const model::SimConfig& cfg = robot.cfg;
+  const model::Snapshot& snap = robot.settleUnderPd(1.0);
   model::AuditSummary run(double k_scale, double dt, double duration, bool with_push = true,
                           double rtol = 1e-8) {
     model::PushParams push = model::SimConfig::defaultPush();
@@ -126,6 +131,23 @@ struct Standing {
   }
 };
 
+/// sum |rho| of one run per control period, the periods halving: each ratio of a run's sum to the
+/// next one's within [lo, hi] (the order of the residual in dt).
+template <class Run>
+void expectHalvingRatios(const char* what, std::initializer_list<double> dts, double lo, double hi, Run run) {
+  double prev = 0;
+  for (double dt : dts) {
+    const double sum = run(dt).sum_abs_rho;
+    if (prev > 0) {
+      const double ratio = prev / sum;
+      std::printf("%s dt %.2e: sum|rho| %.3g J, ratio %.2f\n", what, dt, sum, ratio);
+      EXPECT_GT(ratio, lo);
+      EXPECT_LT(ratio, hi);
+    }
+    prev = sum;
+  }
+}
+
 }  // namespace
 
 TEST(PscAudit, PassiveSystemPasses) {
@@ -136,11 +158,57 @@ TEST(PscAudit, PassiveSystemPasses) {
   std::printf("passive: worst window %.3g J, max step rho %.3g J\n", s.worst_rho, s.max_step_rho);
   EXPECT_FALSE(s.violated) << s.verdict;
   EXPECT_EQ(s.violations, 0);
-  // The balance closes by construction; E_model is the integration error only.
-  EXPECT_NEAR(s.VN - s.V0, -s.E_diss + s.E_ext + s.E_push_dcm + s.E_sat + s.E_deadzone + s.E_jump + s.E_model,
-              1e-12);
   EXPECT_LT(std::abs(s.E_model), 1e-2 * s.E_diss);
   std::printf("passive: %s; E_diss %.4g J, E_model %.3g J\n", s.verdict.c_str(), s.E_diss, s.E_model);
+}
+
+TEST(PscAudit, PassiveDissipationMatchesThePlants) {
+  // The audit's W (its rows, from the truth parameters) against the plant's own dissipation: the
+  // power of the force laws that drive the simulation (Plant::dissipatedPower) and the fall of
+  // Simbody's physical energy. All four dissipative terms of a hanging robot act: link damping,
+  // servo damping, motor viscous and motor Coulomb friction (0.02 N m). Zero torque, so the
+  // control period only sets the sampling: 0.1 ms makes the quadrature error small (below).
+  Hanging h(0.02);
+  RateFeedback none(0.0);
+  const double dt = 1e-4;
+  const model::AuditSummary s = h.run(none, 0.0, dt, 0.3);
+  const Hanging::PlantAccount& pa = h.plant_account;
+  const std::vector<model::AuditRow>& rows = h.audit_rows;
+  ASSERT_EQ(rows.size() + 1, pa.t.size());
+  ASSERT_GT(s.E_diss, 0);
+  // 1. Pointwise: the audit's W at t_k against the plant's dissipated power at t_k, on every row.
+  //    The same state, two codes: only rounding separates them.
+  double max_p = 0, max_diff = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    ASSERT_EQ(rows[k].t, pa.t[k]);
+    max_p = std::max(max_p, pa.power[k]);
+    max_diff = std::max(max_diff, std::abs(rows[k].W - pa.power[k]));
+  }
+  std::printf("passive dissipation: max power %.4g W, max |W - P_plant| %.3g W\n", max_p, max_diff);
+  EXPECT_LE(max_diff, 1e-9 * max_p);
+  // 2. Integrated over rows 0..n (n even): the trapezoid of the rows' W against the plant's energy
+  //    loss H(t_0) - H(t_n), from Simbody's energy, which neither dissipation formula computed.
+  //    The trapezoid rule is O(h^2): its error on the plant's power is about (E_h - E_2h) / 3
+  //    (Richardson, E_2h on every other sample); CVODE at rtol 1e-9 adds far less. Allowed: three
+  //    times that estimate, plus 1e-6 of the loss for the integrator.
+  const std::size_t n = (rows.size() - 1) / 2 * 2;
+  double e_rows = 0, e_h = 0, e_2h = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double h_k = rows[k + 1].t - rows[k].t;
+    e_rows += 0.5 * (rows[k].W + rows[k + 1].W) * h_k;
+    e_h += 0.5 * (pa.power[k] + pa.power[k + 1]) * h_k;
+  }
+  for (std::size_t k = 0; k < n; k += 2)
+    e_2h += 0.5 * (pa.power[k] + pa.power[k + 2]) * (pa.t[k + 2] - pa.t[k]);
+  const double loss = pa.energy[0] - pa.energy[n];
+  const double quad_err = std::abs(e_h - e_2h) / 3.0;
+  const double tol = 3.0 * quad_err + 1e-6 * loss;
+  std::printf(
+      "passive dissipation over %zu steps: audit rows %.7g J, plant power %.7g J (2h: %.7g J, quadrature "
+      "error ~%.2g J), plant energy loss %.7g J, tolerance %.2g J\n",
+      n, e_rows, e_h, e_2h, quad_err, loss, tol);
+  EXPECT_NEAR(e_h, loss, tol);     // the plant's dissipated power is its energy's rate of fall
+  EXPECT_NEAR(e_rows, loss, tol);  // and the audit's W is the plant's dissipation
 }
 
 TEST(PscAudit, PassiveSystemWithCoulombFrictionPasses) {
@@ -183,19 +251,11 @@ TEST(PscAudit, InjectedViolationFlipsTheVerdict) {
 TEST(PscAudit, PassiveResidualIsSecondOrderInDt) {
   // Zero torque: the only error is the trapezoid rule on W, O(dt^3) per step, so the sum of
   // |rho| over a fixed time is O(dt^2): halving dt divides it by about 4.
-  double prev = 0;
-  for (double dt : {5e-4, 2.5e-4, 1.25e-4}) {
+  expectHalvingRatios("passive", {5e-4, 2.5e-4, 1.25e-4}, 3.0, 5.5, [](double dt) {
     Hanging h;
     RateFeedback none(0.0);
-    const model::AuditSummary s = h.run(none, 0.0, dt, 0.2);
-    if (prev > 0) {
-      const double ratio = prev / s.sum_abs_rho;
-      std::printf("passive dt %.0e: sum|rho| %.3g J, ratio %.2f\n", dt, s.sum_abs_rho, ratio);
-      EXPECT_GT(ratio, 3.0);
-      EXPECT_LT(ratio, 5.5);
-    }
-    prev = s.sum_abs_rho;
-  }
+    return h.run(none, 0.0, dt, 0.2);
+  });
 }
 
 TEST(PscAudit, PscResidualIsFirstOrderInDt) {
@@ -204,17 +264,8 @@ TEST(PscAudit, PscResidualIsFirstOrderInDt) {
   Standing st;
   // No push: while it acts the controller's DCM rate misses b F / m, a model error that does
   // not shrink with dt. The hand-over from the PD's stance to the CIC reference is the motion.
-  double prev = 0;
-  for (double dt : {1e-3, 5e-4, 2.5e-4}) {
-    const model::AuditSummary s = st.run(1.0, dt, 0.25, false);
-    if (prev > 0) {
-      const double ratio = prev / s.sum_abs_rho;
-      std::printf("PSC dt %.2e: sum|rho| %.3g J, ratio %.2f\n", dt, s.sum_abs_rho, ratio);
-      EXPECT_GT(ratio, 1.5);
-      EXPECT_LT(ratio, 3.0);
-    }
-    prev = s.sum_abs_rho;
-  }
+  expectHalvingRatios("PSC", {1e-3, 5e-4, 2.5e-4}, 1.5, 3.0,
+                      [&st](double dt) { return st.run(1.0, dt, 0.25, false); });
 }
 
 TEST(PscAudit, StiffnessMismatchGrowsModelEnergy) {
