@@ -31,3 +31,9 @@ add_executable(bench_verify bench_verify.cpp)
 target_link_libraries(bench_verify PRIVATE bruce_model bruce_control bruce_common benchmark::benchmark)
 set_target_properties(bench_verify PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_verify)
+
+# bench_control, bench_qp and bench_verify start from the tests' standing robot (tests/fixtures.hpp).
+foreach(b bench_control bench_qp bench_verify)
+  target_include_directories(${b} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_compile_definitions(${b} PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+endforeach()

@@ -12,6 +12,7 @@
 #include "bruce/control/contact_map.hpp"
 #include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "fixtures.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -36,13 +37,10 @@ int main(int argc, char** argv) {
   const std::string config = argc > 1 ? argv[1] : "data/configs/stand_push.yaml";
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   try {
-    bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
-    auto plant = bruce::model::makePlant(cfg);
-    bruce::model::placeStanding(*plant, cfg);
-    bruce::model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+    bruce::test::StandingRobot robot(true, config);
+    bruce::model::Plant* plant = robot.plant.get();
     bruce::control::CicController cic;
-    sim.setController(&cic);
-    sim.settle(cfg.settle, cfg.settle_damping);
+    bruce::model::Simulation& sim = robot.settle(&cic, -1, robot.cfg.control_dt);
     std::vector<bruce::Observation> obs;
     obs.reserve(3000);
     sim.runUntil(plant->push().start + 1.0, [&](const bruce::Observation& o, const Eigen::VectorXd&) {

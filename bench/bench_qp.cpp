@@ -4,6 +4,7 @@
 // [--config FILE] [--seconds S]
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/model/sim_config.hpp"
+#include "fixtures.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -54,16 +55,12 @@ int main(int argc, char** argv) {
               "p99_us", "max_us", "iters/tick", "failed", "fell");
   for (int a = 0; a < 4; ++a) {
     try {
-      bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
-      auto plant = bruce::model::makePlant(cfg);
-      bruce::model::placeStanding(*plant, cfg);
-      bruce::model::Simulation sim(*plant, cfg.integrator);
+      bruce::test::StandingRobot robot(true, config);
       bruce::control::QpBalanceOptions opt;
       opt.algorithm = algos[a];
       bruce::control::QpBalance qp(opt);
       Timed timed(qp);
-      sim.setController(&timed);
-      sim.settle(cfg.settle, cfg.settle_damping);
+      bruce::model::Simulation& sim = robot.settle(&timed);
       timed.us.clear();
       timed.iters = 0;
       const double z0 = sim.observation().com_W.z();
@@ -84,15 +81,12 @@ int main(int argc, char** argv) {
   std::printf("\n%-8s %14s %12s %6s %10s\n", "d_m", "rms_rate_rad/s", "peak_mm", "fell", "saturated");
   for (const double dm : {0.0, 0.05, 0.1, 0.2, 0.3, 0.6, 1.0}) {
     try {
-      bruce::model::SimConfig cfg = bruce::model::loadSimConfig(config);
-      auto plant = bruce::model::makePlant(cfg);
-      bruce::model::placeStanding(*plant, cfg);
-      bruce::model::Simulation sim(*plant, cfg.integrator);
+      bruce::test::StandingRobot robot(true, config);
+      bruce::model::Plant* plant = robot.plant.get();
       bruce::control::QpBalanceOptions opt;
       opt.motor_damping = dm;
       bruce::control::QpBalance qp(opt);
-      sim.setController(&qp);
-      sim.settle(cfg.settle, cfg.settle_damping);
+      bruce::model::Simulation& sim = robot.settle(&qp);
       const Eigen::Vector3d c0 = sim.observation().com_W;
       const double t_push = plant->push().start;
       double ss = 0, peak = 0;

@@ -7,8 +7,10 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
 #include "bruce/model/audit.hpp"
+#include "bruce/model/psc_actuators.hpp"
 #include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "fixtures.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -18,37 +20,14 @@ namespace {
 
 using namespace bruce;
 
+/// The settled robot (2 s under the configured joint PD, push cleared) and the PSC's actuator model.
 struct Setup {
-  model::SimConfig cfg = model::loadSimConfig("data/configs/stand_push.yaml");
-  std::unique_ptr<model::Plant> plant;
-  model::Snapshot snap;
-  control::PscActuators act;
-  Setup() {
-    plant = model::makePlant(cfg);
-    model::placeStanding(*plant, cfg);
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    control::JointPd pd;
-    model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
-    sim.setController(&pd);
-    sim.start();
-    sim.settle(2.0, cfg.settle_damping);
-    snap = sim.snapshot();
-    snap.controller_state.clear();
-    const auto& p = plant->params();
-    const auto n = static_cast<Eigen::Index>(p.actuators.size());
-    act.stiffness = act.motor_damping = act.motor_inertia = act.link_damping = act.torque_limit =
-        Eigen::VectorXd::Zero(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const model::JointParams* j = p.find(p.actuators[static_cast<std::size_t>(i)]);
-      act.stiffness[i] = j->stiffness;
-      act.motor_damping[i] = j->motor_damping;
-      act.motor_inertia[i] = j->motor_inertia;
-      act.link_damping[i] = j->link_damping;
-      act.torque_limit[i] = j->torque_limit;
-    }
-  }
+  test::StandingRobot robot{false, "data/configs/stand_push.yaml"};
+  model::SimConfig& cfg = robot.cfg;
+  model::Plant* plant = robot.plant.get();
+  model::Snapshot snap = robot.settleUnderPd(2.0);
+  control::PscActuators act = model::pscActuators(plant->params());
+  Setup() { snap.controller_state.clear(); }
 };
 
 Setup& setup() {

@@ -4,7 +4,7 @@
 #include "bruce/control/cic.hpp"
 #include "bruce/control/metrics.hpp"
 #include "bruce/model/sim_config.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,21 +17,11 @@ using bruce::control::CicController;
 using bruce::control::CicOptions;
 
 namespace {
-struct CicStanding {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Simulation> sim;
+/// Settled under CF-CIC (cfg.settle; `settled` false: only started), push on or off.
+struct CicStanding : bruce::test::StandingRobot {
   CicController cic;
-  CicStanding(bool push, const CicOptions& opt = {}, bool settle = true) : cic(opt) {
-    cfg.push.enabled = push;
-    plant = makePlant(cfg);
-    placeStanding(*plant, cfg);
-    sim = std::make_unique<Simulation>(*plant, cfg.integrator);
-    sim->setController(&cic);
-    if (settle)
-      sim->settle(cfg.settle, cfg.settle_damping);
-    else
-      sim->start();
+  CicStanding(bool push, const CicOptions& opt = {}, bool settled = true) : StandingRobot(push), cic(opt) {
+    settle(&cic, settled ? -1.0 : 0.0);
     cic.resetCounters();
   }
 };

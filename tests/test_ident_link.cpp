@@ -7,7 +7,7 @@
 #include "bruce/identification/recorder.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -38,12 +38,10 @@ TEST(IdentLink, InverseDynamicsBalancesTheForwardModel) {
   // Closed form: at any state, the accelerations of the forward model put back into the inverse
   // dynamics give exactly the plant's joint torques: K (theta - q) - N q_d (elastic), the servo
   // minus N q_d (held), -N q_d (passive).
-  bruce::model::PlantParams pp = nominal();
-  pp.floating_base = false;
-  pp.contact.enabled = false;
-  bruce::model::Plant plant(bruce::test::urdf(), pp);
-  const Eigen::VectorXd q0 = hangingPose(plant.jointNames(), pp);
-  plant.setPose(q0, pp.fixed_base_position, Eigen::Vector3d::Zero());
+  bruce::test::HangingRobot hanging(nominal());
+  bruce::model::Plant& plant = *hanging.plant;
+  bruce::model::PlantParams pp = hanging.params;
+  hanging.setPose(hangingPose(plant.jointNames(), pp));
   Eigen::VectorXd y = plant.state();
   const int nq = plant.nq(), nu = plant.nu();
   ASSERT_EQ(nq, plant.numJoints());

@@ -1,26 +1,17 @@
 // The PD-held robot stands and recovers the paper's push (scenario-size but cheap: ~2 s).
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/model/sim_config.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
 using namespace bruce::model;
 
 namespace {
-struct Standing {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Simulation> sim;
+/// Settled under the joint PD (cfg.settle), push on or off.
+struct Standing : bruce::test::StandingRobot {
   bruce::control::JointPd pd;
-  explicit Standing(bool push) {
-    cfg.push.enabled = push;
-    plant = makePlant(cfg);
-    placeStanding(*plant, cfg);
-    sim = std::make_unique<Simulation>(*plant, cfg.integrator);
-    sim->setController(&pd);
-    sim->settle(cfg.settle, cfg.settle_damping);
-  }
+  explicit Standing(bool push) : StandingRobot(push) { settle(&pd); }
 };
 double tilt(const bruce::Observation& o) { return std::acos(std::min(1.0, o.base_R_W(2, 2))); }
 }  // namespace

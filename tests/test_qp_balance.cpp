@@ -2,7 +2,7 @@
 // base rows of the dynamics hold, it stands 10 s and recovers the paper's push.
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/model/sim_config.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,18 +15,12 @@
 using namespace bruce::model;
 
 namespace {
-struct QpStanding {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Simulation> sim;
+/// Settled under the QP (cfg.settle), push on or off.
+struct QpStanding : bruce::test::StandingRobot {
   bruce::control::QpBalance qp;
-  explicit QpStanding(bool push, const bruce::control::QpBalanceOptions& o = {}) : qp(o) {
-    cfg.push.enabled = push;
-    plant = makePlant(cfg);
-    placeStanding(*plant, cfg);
-    sim = std::make_unique<Simulation>(*plant, cfg.integrator);
-    sim->setController(&qp);
-    sim->settle(cfg.settle, cfg.settle_damping);
+  explicit QpStanding(bool push, const bruce::control::QpBalanceOptions& o = {})
+      : StandingRobot(push), qp(o) {
+    settle(&qp);
   }
 };
 double tilt(const bruce::Observation& o) { return std::acos(std::min(1.0, o.base_R_W(2, 2))); }
@@ -70,6 +64,13 @@ class Timed final : public bruce::Controller {
 // are O(10 N) and the base rows O(50 N): 1e-4 N and 1e-4 relative are generous but meaningful.
 constexpr double kForceTol = 1e-4;  // [N]
 constexpr double kBaseTol = 1e-4;   // relative to 1 + |bias_b|_inf
+/// Every solution of a trial found and feasible within the tolerances above.
+void expectFeasible(const Audit& a) {
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_LT(a.friction, kForceTol);
+  EXPECT_LT(a.bounds, kForceTol);
+  EXPECT_LT(a.base_rel, kBaseTol);
+}
 }  // namespace
 
 TEST(Qp, StandsTenSecondsWithEverySolutionFeasible) {
@@ -87,12 +88,9 @@ TEST(Qp, StandsTenSecondsWithEverySolutionFeasible) {
       "10 s stand: %ld ticks, failed %ld, friction viol %.2e N, bound viol %.2e N, base residual %.2e "
       "(rel %.2e), CoM drift %.3f mm, |c - c_ref| max %.3f mm, min measured fz %.2f N\n",
       a.ticks, a.failed, a.friction, a.bounds, a.base, a.base_rel, 1e3 * drift, 1e3 * err_ref, min_fz);
-  EXPECT_EQ(a.failed, 0);
+  expectFeasible(a);
   EXPECT_EQ(a.stance_lost, 0);
   EXPECT_FALSE(s.qp.info().stopped);
-  EXPECT_LT(a.friction, kForceTol);
-  EXPECT_LT(a.bounds, kForceTol);
-  EXPECT_LT(a.base_rel, kBaseTol);
   EXPECT_LT(drift, 2e-3);
   EXPECT_GT(min_fz, 0.5);
   EXPECT_EQ(s.sim->counters().saturated_ticks, 0);
@@ -129,11 +127,8 @@ TEST(Qp, RecoversTheDefaultPush) {
       "saturated ticks %ld\n",
       1e3 * peak, t_peak, 1e3 * e_end, worst_tilt, a.failed, a.stance_lost, a.friction, a.bounds, a.base_rel,
       s.sim->counters().saturated_ticks);
-  EXPECT_EQ(a.failed, 0);
+  expectFeasible(a);
   EXPECT_FALSE(s.qp.info().stopped);
-  EXPECT_LT(a.friction, kForceTol);
-  EXPECT_LT(a.bounds, kForceTol);
-  EXPECT_LT(a.base_rel, kBaseTol);
   EXPECT_GT(peak, 1e-3);
   EXPECT_LT(peak, 3e-2);
   EXPECT_LT(worst_tilt, 0.2);
@@ -339,8 +334,5 @@ TEST(Qp, ConstraintsHoldWhenTheyAreActive) {
       fric_active, fz_active, 4 * a.ticks, a.friction, a.bounds, a.base_rel, a.failed);
   EXPECT_GT(fric_active, 10);
   EXPECT_GT(fz_active, 10);
-  EXPECT_EQ(a.failed, 0);
-  EXPECT_LT(a.friction, kForceTol);
-  EXPECT_LT(a.bounds, kForceTol);
-  EXPECT_LT(a.base_rel, kBaseTol);
+  expectFeasible(a);
 }

@@ -5,7 +5,7 @@
 #include "alloc_counter.hpp"
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/model/sim_config.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,18 +15,11 @@
 using namespace bruce::model;
 
 namespace {
-struct Stand {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Simulation> sim;
+/// Settled 0.2 s under the QP, then 50 ms on, no push.
+struct Stand : bruce::test::StandingRobot {
   bruce::control::QpBalance qp;
   explicit Stand(const bruce::control::QpBalanceOptions& o) : qp(o) {
-    cfg.push.enabled = false;
-    plant = makePlant(cfg);
-    placeStanding(*plant, cfg);
-    sim = std::make_unique<Simulation>(*plant, cfg.integrator);
-    sim->setController(&qp);
-    sim->settle(0.2, cfg.settle_damping);
+    settle(&qp, 0.2);
     sim->runUntil(sim->time() + 0.05);
   }
 };
@@ -73,15 +66,11 @@ class Counted final : public bruce::Controller {
 
 /// Allocations inside compute() over 1.5 s of the pushed robot (the active set changes).
 Counted pushedRun(bruce::control::QpBalance& qp) {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  auto plant = makePlant(cfg);
-  placeStanding(*plant, cfg);
-  Simulation sim(*plant, cfg.integrator);
+  bruce::test::StandingRobot robot(true);
   Counted counted(qp);
-  sim.setController(&counted);
-  sim.settle(0.2, cfg.settle_damping);
+  Simulation& sim = robot.settle(&counted, 0.2);
   counted.allocs = counted.worst = counted.calls = 0;
-  sim.runUntil(sim.time() + plant->push().start + 1.0);
+  sim.runUntil(sim.time() + robot.plant->push().start + 1.0);
   return counted;
 }
 }  // namespace

@@ -1,0 +1,96 @@
+#pragma once
+// The two robots the tests and the benches start from, set up in one place:
+//   StandingRobot  the robot of a run configuration (default data/configs/stand_push.yaml) in its
+//                  configured stance on the ground, the configured push on or off; settled either
+//                  under the caller's controller (settle(): the simulation continues from there) or
+//                  as the commands hand over to their controller (settleUnderPd(): the settled
+//                  snapshot of verify and the ILC trainer);
+//   HangingRobot   the robot of a plant file (default data/bruce/plant.yaml) on a fixed base,
+//                  contacts off, at rest in a pose (legs straight and the held joints at their
+//                  servos' positions unless told otherwise).
+#include "bruce/common/controller.hpp"
+#include "bruce/control/joint_pd.hpp"
+#include "bruce/model/plant.hpp"
+#include "bruce/model/plant_params.hpp"
+#include "bruce/model/sim_config.hpp"
+#include "bruce/model/simulation.hpp"
+#include "test_support.hpp"
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+namespace bruce::test {
+
+struct StandingRobot {
+  model::SimConfig cfg;
+  std::unique_ptr<model::Plant> plant;
+  std::unique_ptr<model::Simulation> sim;  ///< after settle(): the running simulation
+  model::Snapshot snapshot;                ///< after settle() or settleUnderPd()
+
+  /// The plant in the configured stance (placeStanding), at rest; `push` false: the configured push
+  /// disabled, true: kept as configured.
+  explicit StandingRobot(bool push = false, const std::string& config = standConfig())
+      : cfg(model::loadSimConfig(config)) {
+    if (!push) cfg.push.enabled = false;
+    plant = model::makePlant(cfg);
+    model::placeStanding(*plant, cfg);
+  }
+
+  /// A simulation at `control_dt` on the configured integrator under `controller` (nullptr: zero
+  /// torques), settled `duration` [s] with the configured damping on every speed (cfg.settle when
+  /// negative; 0: only started), and the snapshot there. The simulation continues from it.
+  model::Simulation& settle(Controller* controller, double duration = -1, double control_dt = 1e-3) {
+    sim = std::make_unique<model::Simulation>(*plant, cfg.integrator, control_dt);
+    sim->setController(controller);
+    const double d = duration < 0 ? cfg.settle : duration;
+    if (d > 0) {
+      sim->settle(d, cfg.settle_damping);
+      snapshot = sim->snapshot();
+    } else {
+      sim->start();
+    }
+    return *sim;
+  }
+
+  /// The commands' hand-over state: `duration` [s] under the configured joint PD with the configured
+  /// damping, push cleared, at the configured control period; the plant is left at the snapshot.
+  const model::Snapshot& settleUnderPd(double duration) {
+    model::PushParams none = plant->push();
+    none.enabled = false;
+    plant->setPush(none);
+    control::JointPd pd({cfg.controller.kp, cfg.controller.kd});
+    model::Simulation s(*plant, cfg.integrator, cfg.control_dt);
+    s.setController(&pd);
+    s.start();
+    s.settle(duration, cfg.settle_damping);
+    snapshot = s.snapshot();
+    return snapshot;
+  }
+};
+
+struct HangingRobot {
+  model::PlantParams params;
+  std::unique_ptr<model::Plant> plant;
+
+  /// `p` with a fixed base at p.fixed_base_position and the contacts off.
+  explicit HangingRobot(model::PlantParams p = model::loadPlantParams(plantYaml())) : params(std::move(p)) {
+    params.floating_base = false;
+    params.contact.enabled = false;
+    plant = std::make_unique<model::Plant>(urdf(), params);
+    setPose(restPose());
+  }
+  /// Legs straight down, every held joint at its servo's hold position (URDF joint order).
+  Eigen::VectorXd restPose() const {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(plant->numJoints());
+    for (const auto& j : params.joints)
+      if (j.mode == model::JointMode::Held) q[plant->jointIndex(j.name)] = j.hold_position;
+    return q;
+  }
+  /// At rest in `joint_pos`, motors on their links.
+  void setPose(const Eigen::VectorXd& joint_pos) {
+    plant->setPose(joint_pos, params.fixed_base_position, Eigen::Vector3d::Zero());
+  }
+};
+
+}  // namespace bruce::test
