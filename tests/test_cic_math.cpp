@@ -1,6 +1,7 @@
 // control/: CF-CIC maths on synthetic inputs (no simulation): contact map and its pseudo-inverse,
 // DCM identities, the controller law and its sign, no allocation in a step, push-recovery metrics.
 #include "alloc_counter.hpp"
+#include "bruce/common/observation.hpp"
 #include "bruce/control/centroidal.hpp"
 #include "bruce/control/cic.hpp"
 #include "bruce/control/contact_map.hpp"
@@ -8,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -402,4 +404,18 @@ TEST(CicMetrics, FellAndPushRecovery) {
   EXPECT_GT(r.settling_time, 0.0);
   EXPECT_LT(r.settling_time, std::log(A / (0.05 * r.peak.value)) / s + 1e-3);  // envelope bound
   EXPECT_GT(r.zmp_rms, 0.0);
+}
+
+// common/observation.hpp's zmpFromContactForces directly (the CIC's uses it through the map).
+TEST(Control, ZmpAtCentreUnderSymmetricForces) {
+  std::array<Eigen::Vector3d, 4> p = {Eigen::Vector3d(0.05, -0.08, 0), Eigen::Vector3d(-0.035, -0.08, 0),
+                                      Eigen::Vector3d(0.05, 0.08, 0), Eigen::Vector3d(-0.035, 0.08, 0)};
+  std::array<Eigen::Vector3d, 4> f;
+  for (auto& x : f) x = Eigen::Vector3d(0, 0, 11.0);
+  Eigen::Vector2d zmp;
+  ASSERT_TRUE(bruce::zmpFromContactForces(p, f, zmp));
+  EXPECT_NEAR(zmp.x(), 0.0075, 1e-12);
+  EXPECT_NEAR(zmp.y(), 0.0, 1e-12);
+  for (auto& x : f) x.setZero();
+  EXPECT_FALSE(bruce::zmpFromContactForces(p, f, zmp));  // unloaded: no ZMP
 }

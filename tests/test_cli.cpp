@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -15,10 +19,25 @@ using bruce::test::Result;
 using bruce::test::run;
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"simulate", "inspect"}) {
-    const Result r = run(std::string(sub) + " --help");
-    EXPECT_EQ(r.code, 0) << r.out;
-    EXPECT_NE(r.out.find("Usage"), std::string::npos) << r.out;
+  // Every command the binary registers (apps/bruce/commands.hpp), not a list kept here.
+  const Result list = run("--list-commands");
+  ASSERT_EQ(list.code, 0) << list.out;
+  std::vector<std::string> names;
+  std::istringstream in(list.out);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) names.push_back(line);
+  // The nine of today's README; a new command only adds to them.
+  for (const char* known :
+       {"evaluate", "identify", "inspect", "pipeline", "push", "record", "simulate", "train", "verify"})
+    EXPECT_NE(std::find(names.begin(), names.end(), known), names.end()) << known << " not listed:\n"
+                                                                         << list.out;
+  const Result top = run("--help");
+  for (const std::string& sub : names) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << sub << " missing from bruce --help";
+    const Result r = run(sub + " --help");
+    EXPECT_EQ(r.code, 0) << sub << ": " << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
+    EXPECT_NE(r.out.find(sub), std::string::npos) << sub << ": " << r.out;
   }
 }
 

@@ -1,5 +1,6 @@
-// ILC core (ilc/ Eigen-only): Q-filter design, the PD law in lifted and causal form, and the
-// convergence predictions against a synthetic FIR plant (THEORY.md section 5).
+// ILC learning law (ilc/, Eigen only): the lifted system's Toeplitz matrix, Q-filter design, the PD
+// law in lifted and causal form, and the convergence predictions against a synthetic FIR plant (THEORY.md
+// section 5).
 #include "bruce/ilc/lifted.hpp"
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/qfilter.hpp"
@@ -312,4 +313,22 @@ TEST(IlcPdLaw, MimoTwoByThreeUsesActiveInputs) {
   }
   EXPECT_TRUE(u.col(2).isZero());
   EXPECT_LT(n.back(), 1e-6 * n.front());
+}
+
+TEST(Ilc, ToeplitzAndSpectralRadius) {
+  Eigen::VectorXd m(3);
+  m << 0.5, 0.2, 0.1;
+  const Eigen::MatrixXd P = toeplitz(m, 6);
+  EXPECT_EQ(P(0, 0), 0.5);
+  EXPECT_EQ(P(3, 2), 0.2);
+  EXPECT_EQ(P(3, 1), 0.1);
+  EXPECT_EQ(P(5, 3), 0.1);
+  EXPECT_EQ(P(5, 5), 0.5);  // every row has the full diagonal
+  EXPECT_EQ(P(5, 1), 0.0);  // beyond the Markov parameters
+  EXPECT_EQ(P(1, 2), 0.0);  // lower triangular
+  // I - L P with L = 1: triangular with 1 - p1 = 0.5 on the diagonal, so rho = 0.5. The matrix
+  // is a defective Jordan-like block: eigenvalues are perturbed by ~eps^(1/6).
+  const Eigen::MatrixXd E = Eigen::MatrixXd::Identity(6, 6) - P;
+  EXPECT_NEAR(spectralRadius(E), 0.5, 1e-2);
+  EXPECT_GE(maxSingularValue(E), 0.5);
 }

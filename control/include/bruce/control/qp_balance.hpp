@@ -20,10 +20,10 @@
 // with a motor-side damping of the spring rate, - d_m (theta_dot - q_dot) (docs/qp.md).
 //
 // Solved by default with the Goldfarb-Idnani dual active-set method of control/dense_qp.hpp
-// (preallocated at reset(); compute() allocates nothing, tests/test_qp_alloc.cpp). ALGLIB's minqp
+// (preallocated at reset(); compute() allocates nothing, tests/test_qp_balance_alloc.cpp). ALGLIB's minqp
 // (BLEIC active set warm-started from the previous solution, DENSE-IPM, DENSE-AUL) stays
 // selectable as the reference: its minqpoptimize() allocates on every call (31 times per step for
-// BLEIC, measured), and tests/test_qp.cpp checks that both give the same torques. ALGLIB stays
+// BLEIC, measured), and tests/test_qp_balance.cpp checks that both give the same torques. ALGLIB stays
 // behind a pimpl and its exceptions are caught inside compute(); a failed solve of either holds the
 // previous torques.
 //
