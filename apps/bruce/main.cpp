@@ -18,6 +18,14 @@ int main(int argc, char** argv) {
   std::map<CLI::App*, bruce::app::Action> actions;
   auto registry = bruce::app::commandRegistry();
   std::sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  // The registry's names, one a line (the CLI test iterates them; scripts may too).
+  app.add_flag_callback(
+      "--list-commands",
+      [&registry] {
+        for (const auto& entry : registry) std::cout << entry.name << "\n";
+        throw CLI::Success();
+      },
+      "Print the name of every subcommand, one a line, and exit");
   for (const auto& entry : registry) {
     const std::size_t before = app.get_subcommands({}).size();
     bruce::app::Action a = entry.add(app);
