@@ -60,6 +60,7 @@ struct Hanging {
   /// (Plant::dissipatedPower) and its physical energy (Plant::totalEnergy, Simbody's).
   struct PlantAccount {
     std::vector<double> t, power, energy;
+    std::vector<model::Plant::Dissipation> terms;
   } plant_account;
   std::vector<model::AuditRow> audit_rows;  ///< the last run()'s audit rows
   /// Audit a run of `duration` under `ctrl` with control period dt.
@@ -80,7 +81,8 @@ struct Hanging {
     pa = PlantAccount{};
     const auto record = [&] {
       pa.t.push_back(plant->time());
-      pa.power.push_back(plant->dissipatedPower().total());
+      pa.terms.push_back(plant->dissipatedPower());
+      pa.power.push_back(pa.terms.back().total());
       pa.energy.push_back(plant->totalEnergy());
     };
     record();
@@ -188,25 +190,31 @@ TEST(PscAudit, PassiveDissipationMatchesThePlants) {
   EXPECT_LE(max_diff, 1e-9 * max_p);
   // 2. Integrated over rows 0..n (n even): the trapezoid of the rows' W against the plant's energy
   //    loss H(t_0) - H(t_n), from Simbody's energy, which neither dissipation formula computed.
-  //    The trapezoid rule is O(h^2): its error on the plant's power is about (E_h - E_2h) / 3
-  //    (Richardson, E_2h on every other sample); CVODE at rtol 1e-9 adds far less. Allowed: three
-  //    times that estimate, plus 1e-6 of the loss for the integrator.
+  //    Quadrature: the trapezoid rule is O(h^2), its error on the plant's power about
+  //    (E_h - E_2h) / 3 (Richardson, E_2h on every other sample); allowed three times that.
+  //    Integration: CVODE at rtol 1e-9 holds the state to about rtol relative, so H to about
+  //    rtol |H| (|H| is mostly m g z, ~40 J, while the loss is ~7 mJ); allowed ten times that.
   const std::size_t n = (rows.size() - 1) / 2 * 2;
   double e_rows = 0, e_h = 0, e_2h = 0;
+  model::Plant::Dissipation by_term;
   for (std::size_t k = 0; k < n; ++k) {
     const double h_k = rows[k + 1].t - rows[k].t;
     e_rows += 0.5 * (rows[k].W + rows[k + 1].W) * h_k;
     e_h += 0.5 * (pa.power[k] + pa.power[k + 1]) * h_k;
+    by_term.link += 0.5 * (pa.terms[k].link + pa.terms[k + 1].link) * h_k;
+    by_term.servo += 0.5 * (pa.terms[k].servo + pa.terms[k + 1].servo) * h_k;
+    by_term.motor += 0.5 * (pa.terms[k].motor + pa.terms[k + 1].motor) * h_k;
   }
   for (std::size_t k = 0; k < n; k += 2)
     e_2h += 0.5 * (pa.power[k] + pa.power[k + 2]) * (pa.t[k + 2] - pa.t[k]);
   const double loss = pa.energy[0] - pa.energy[n];
   const double quad_err = std::abs(e_h - e_2h) / 3.0;
-  const double tol = 3.0 * quad_err + 1e-6 * loss;
+  const double tol = 3.0 * quad_err + 10.0 * 1e-9 * std::abs(pa.energy[0]);
   std::printf(
       "passive dissipation over %zu steps: audit rows %.7g J, plant power %.7g J (2h: %.7g J, quadrature "
-      "error ~%.2g J), plant energy loss %.7g J, tolerance %.2g J\n",
-      n, e_rows, e_h, e_2h, quad_err, loss, tol);
+      "error ~%.2g J), plant energy loss %.7g J (H %.4g J), tolerance %.2g J; by term: link %.3g J, servo "
+      "%.3g J, motor %.3g J\n",
+      n, e_rows, e_h, e_2h, quad_err, loss, pa.energy[0], tol, by_term.link, by_term.servo, by_term.motor);
   EXPECT_NEAR(e_h, loss, tol);     // the plant's dissipated power is its energy's rate of fall
   EXPECT_NEAR(e_rows, loss, tol);  // and the audit's W is the plant's dissipation
 }
