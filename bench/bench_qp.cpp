@@ -15,29 +15,6 @@
 #include <string>
 #include <vector>
 
-namespace {
-/// Times the wrapped controller's compute() into a preallocated buffer.
-class Timed final : public bruce::Controller {
- public:
-  explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
-  void reset(const bruce::Observation& o) override { c_.reset(o); }
-  void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
-    const auto t0 = std::chrono::steady_clock::now();
-    c_.compute(o, tau);
-    const auto t1 = std::chrono::steady_clock::now();
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    iters += c_.info().iterations;
-  }
-  const char* name() const noexcept override { return c_.name(); }
-  bool needsDynamics() const noexcept override { return true; }
-  std::vector<double> us;
-  long iters = 0;
-
- private:
-  bruce::control::QpBalance& c_;
-};
-}  // namespace
-
 int main(int argc, char** argv) {
   std::string config = "data/configs/stand_push.yaml";
   double seconds = 3.0;
@@ -59,18 +36,19 @@ int main(int argc, char** argv) {
       bruce::control::QpBalanceOptions opt;
       opt.algorithm = algos[a];
       bruce::control::QpBalance qp(opt);
-      Timed timed(qp);
+      bruce::test::TimedController timed(qp);
       bruce::model::Simulation& sim = robot.settle(&timed);
       timed.us.clear();
-      timed.iters = 0;
+      long iters = 0;  // solver iterations of the timed ticks
       const double z0 = sim.observation().com_W.z();
-      sim.runUntil(sim.time() + seconds);
+      sim.runUntil(sim.time() + seconds,
+                   [&](const bruce::Observation&, const Eigen::VectorXd&) { iters += qp.info().iterations; });
       std::vector<double> us = timed.us;
       std::sort(us.begin(), us.end());
       const bool fell = sim.observation().com_W.z() < z0 - 0.01 || qp.info().stopped;
       std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(),
                   us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(),
-                  static_cast<double>(timed.iters) / static_cast<double>(us.size()), qp.info().failures,
+                  static_cast<double>(iters) / static_cast<double>(us.size()), qp.info().failures,
                   fell ? "yes" : "no");
     } catch (const std::exception& e) {
       std::printf("%-10s failed: %s\n", names[a], e.what());

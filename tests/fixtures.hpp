@@ -17,8 +17,10 @@
 #include "test_support.hpp"
 
 #include <Eigen/Core>
+#include <chrono>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace bruce::test {
 
@@ -91,6 +93,26 @@ struct HangingRobot {
   void setPose(const Eigen::VectorXd& joint_pos) {
     plant->setPose(joint_pos, params.fixed_base_position, Eigen::Vector3d::Zero());
   }
+};
+
+/// Wraps a controller and records the wall time of each compute() [us] into a buffer reserved up
+/// front (nothing is allocated inside compute() while it fits; later calls are not recorded).
+class TimedController final : public Controller {
+ public:
+  explicit TimedController(Controller& c, std::size_t capacity = 1 << 16) : c_(c) { us.reserve(capacity); }
+  void reset(const Observation& o) override { c_.reset(o); }
+  void compute(const Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
+    const auto t0 = std::chrono::steady_clock::now();
+    c_.compute(o, tau);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  const char* name() const noexcept override { return c_.name(); }
+  bool needsDynamics() const noexcept override { return c_.needsDynamics(); }
+  std::vector<double> us;
+
+ private:
+  Controller& c_;
 };
 
 }  // namespace bruce::test

@@ -1,4 +1,5 @@
 // Physical invariants and closed-form reference systems.
+#include "bruce/model/dissipation.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 #include "test_support.hpp"
@@ -6,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <vector>
 
 using namespace bruce::model;
 
@@ -158,6 +161,44 @@ TEST(Dynamics, EnergyNeverRisesWithDamping) {
   total_drop = e0 - prev;
   EXPECT_GT(total_drop, 1e-3);                 // it did dissipate
   EXPECT_LT(worst_rise, 1e-7 * std::abs(e0));  // and never gained
+}
+
+TEST(Dynamics, DissipatedPowerIsTheRateOfEnergyLoss) {
+  // model/dissipation.hpp against Simbody's energy: dropped from 5 mm onto the compliant ground, no
+  // motor torque, every dissipative force at work (contact damping and friction, link and servo
+  // damping, motor friction). The integral of the dissipated power must equal the fall of
+  // totalEnergy. Sampled at 0.1 ms: the trapezoid's error is about (E_h - E_2h) / 3 (Richardson),
+  // allowed three times that; CVODE at rtol 1e-9 holds the energy to about rtol |H|, allowed ten
+  // times that.
+  PlantParams pp = bruceParams();
+  Plant p(bruce::test::urdf(), pp);
+  const Eigen::VectorXd q = p.stancePose(0.365);
+  const double h = p.standingBaseHeight(q, Eigen::Vector3d::Zero());
+  p.setPose(q, Eigen::Vector3d(0, 0, h + 0.005), Eigen::Vector3d::Zero());
+  IntegratorOptions o;
+  o.rtol = 1e-9;
+  Simulation sim(p, o, 1e-4);
+  std::vector<double> t{p.time()}, energy{p.totalEnergy()}, power{dissipatedPower(p).total()};
+  double contact = 0;
+  sim.runUntil(0.2, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+    const Dissipation d = dissipatedPower(p);
+    contact += d.contact * 1e-4;  // its share, rectangle rule (printed and bounded below only)
+    t.push_back(p.time());
+    energy.push_back(p.totalEnergy());
+    power.push_back(d.total());
+  });
+  const std::size_t n = (t.size() - 1) / 2 * 2;
+  double e_h = 0, e_2h = 0;
+  for (std::size_t k = 0; k < n; ++k) e_h += 0.5 * (power[k] + power[k + 1]) * (t[k + 1] - t[k]);
+  for (std::size_t k = 0; k < n; k += 2) e_2h += 0.5 * (power[k] + power[k + 2]) * (t[k + 2] - t[k]);
+  const double loss = energy[0] - energy[n];
+  const double tol = std::abs(e_h - e_2h) + 10.0 * o.rtol * std::abs(energy[0]);
+  std::printf(
+      "drop: dissipated %.7g J (2h: %.7g J), of which contacts ~%.3g J; energy loss %.7g J; tolerance %.2g "
+      "J\n",
+      e_h, e_2h, contact, loss, tol);
+  EXPECT_GT(contact, 0.1 * loss);  // the contact term carries a real share
+  EXPECT_NEAR(e_h, loss, tol);
 }
 
 TEST(Dynamics, MotorCoulombFrictionOnlyDissipates) {

@@ -6,6 +6,7 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
 #include "bruce/model/audit.hpp"
+#include "bruce/model/dissipation.hpp"
 #include "bruce/model/sim_config.hpp"
 #include "fixtures.hpp"
 #include "psc_support.hpp"
@@ -57,10 +58,10 @@ struct Hanging {
     return p;
   }
   /// The plant's own account of the last run(), at t_0 .. t_N: its dissipated power
-  /// (Plant::dissipatedPower) and its physical energy (Plant::totalEnergy, Simbody's).
+  /// (model/dissipation.hpp) and its physical energy (Plant::totalEnergy, Simbody's).
   struct PlantAccount {
     std::vector<double> t, power, energy;
-    std::vector<model::Plant::Dissipation> terms;
+    std::vector<model::Dissipation> terms;
   } plant_account;
   std::vector<model::AuditRow> audit_rows;  ///< the last run()'s audit rows
   /// Audit a run of `duration` under `ctrl` with control period dt.
@@ -81,7 +82,7 @@ struct Hanging {
     pa = PlantAccount{};
     const auto record = [&] {
       pa.t.push_back(plant->time());
-      pa.terms.push_back(plant->dissipatedPower());
+      pa.terms.push_back(model::dissipatedPower(*plant));
       pa.power.push_back(pa.terms.back().total());
       pa.energy.push_back(plant->totalEnergy());
     };
@@ -166,7 +167,7 @@ TEST(PscAudit, PassiveSystemPasses) {
 
 TEST(PscAudit, PassiveDissipationMatchesThePlants) {
   // The audit's W (its rows, from the truth parameters) against the plant's own dissipation: the
-  // power of the force laws that drive the simulation (Plant::dissipatedPower) and the fall of
+  // power of the force laws that drive the simulation (model/dissipation.hpp) and the fall of
   // Simbody's physical energy. All four dissipative terms of a hanging robot act: link damping,
   // servo damping, motor viscous and motor Coulomb friction (0.02 N m). Zero torque, so the
   // control period only sets the sampling: 0.1 ms makes the quadrature error small (below).
@@ -196,7 +197,7 @@ TEST(PscAudit, PassiveDissipationMatchesThePlants) {
   //    rtol |H| (|H| is mostly m g z, ~40 J, while the loss is ~7 mJ); allowed ten times that.
   const std::size_t n = (rows.size() - 1) / 2 * 2;
   double e_rows = 0, e_h = 0, e_2h = 0;
-  model::Plant::Dissipation by_term;
+  model::Dissipation by_term;
   for (std::size_t k = 0; k < n; ++k) {
     const double h_k = rows[k + 1].t - rows[k].t;
     e_rows += 0.5 * (rows[k].W + rows[k + 1].W) * h_k;

@@ -40,24 +40,6 @@ struct Audit {
     base_rel = std::max(base_rel, in.base_residual / (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff()));
   }
 };
-/// Times the wrapped controller's compute() into a preallocated buffer.
-class Timed final : public bruce::Controller {
- public:
-  explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
-  void reset(const bruce::Observation& o) override { c_.reset(o); }
-  void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
-    const auto t0 = std::chrono::steady_clock::now();
-    c_.compute(o, tau);
-    const auto t1 = std::chrono::steady_clock::now();
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-  }
-  const char* name() const noexcept override { return c_.name(); }
-  bool needsDynamics() const noexcept override { return true; }
-  std::vector<double> us;
-
- private:
-  bruce::control::QpBalance& c_;
-};
 // The tick callback sees the state after the tick was integrated, with the dynamics fields of the
 // tick before: bias only scales the tolerance here; exact checks use a fresh observation.
 // Tolerances: ALGLIB's DENSE-IPM stops at eps 1e-6 on scaled primal/dual infeasibility; forces
@@ -181,7 +163,7 @@ TEST(Qp, ControlStepTime) {
   // <= 500 us; bench/bench_qp compares the algorithms). Shared cores make the figure noisy, so
   // only a loose bound is asserted; the figure is printed.
   QpStanding s(true);
-  Timed timed(s.qp);
+  bruce::test::TimedController timed(s.qp);
   s.sim->setController(&timed);
   s.sim->runUntil(s.sim->time() + 2.0);
   std::vector<double> us = timed.us;

@@ -125,20 +125,6 @@ class Plant {
   double totalEnergy();
   /// Power into the system from motor torques and the push [W].
   double inputPower();
-  /// Power taken out by the plant's non-conservative forces at the current state [W], from the
-  /// same force laws that drive the simulation: viscous link damping, servo damping, settle
-  /// damping, motor viscous and Coulomb friction, and the contacts' damping and friction (the
-  /// contact force's power minus that of its elastic part k d^e). Without motor torques and push,
-  /// d totalEnergy / dt = -total(): a truth for the audit's W that does not come from the audit.
-  struct Dissipation {
-    double link = 0;     ///< link damping (all joints) [W]
-    double servo = 0;    ///< held joints' servo damping [W]
-    double settle = 0;   ///< settle damping on every generalised speed [W]
-    double motor = 0;    ///< motor viscous + Coulomb friction (elastic joints) [W]
-    double contact = 0;  ///< contact damping and friction [W]
-    double total() const { return link + servo + settle + motor + contact; }
-  };
-  Dissipation dissipatedPower();
   /// World velocity of the push point (PushParams::point on PushParams::link) [m/s]; zero when
   /// no push was ever set. With forceAt(t) it gives the push port power v^T F.
   Eigen::Vector3d pushPointVelocity();
