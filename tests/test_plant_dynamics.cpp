@@ -37,6 +37,13 @@ IntegratorOptions tight(double rtol = 1e-12) {
   return o;
 }
 
+/// The stance at rest 5 mm above its standing height: dropped onto the compliant ground.
+void dropStance(Plant& p) {
+  const Eigen::VectorXd q = p.stancePose(0.365);
+  const double h = p.standingBaseHeight(q, Eigen::Vector3d::Zero());
+  p.setPose(q, Eigen::Vector3d(0, 0, h + 0.005), Eigen::Vector3d::Zero());
+}
+
 struct OneJoint {
   std::string dir, urdf, plant;
   double I = 2.0e-3, K = 40.0, J = 1.5e-3;
@@ -143,13 +150,9 @@ TEST(Dynamics, EnergyConservedInFreeFall) {
 TEST(Dynamics, EnergyNeverRisesWithDamping) {
   // Dropped from 5 mm onto the compliant ground, no motor torque: joints, motors and contacts
   // only dissipate. Allowed rise per tick: integration error at rtol 1e-9.
-  PlantParams pp = bruceParams();
-  Plant p(bruce::test::urdf(), pp);
-  const Eigen::VectorXd q = p.stancePose(0.365);
-  const double h = p.standingBaseHeight(q, Eigen::Vector3d::Zero());
-  p.setPose(q, Eigen::Vector3d(0, 0, h + 0.005), Eigen::Vector3d::Zero());
-  IntegratorOptions o;
-  o.rtol = 1e-9;
+  Plant p(bruce::test::urdf(), bruceParams());
+  dropStance(p);
+  const IntegratorOptions o = tight(1e-9);
   Simulation sim(p, o);
   double prev = p.totalEnergy(), worst_rise = 0, total_drop = 0;
   const double e0 = prev;
@@ -170,13 +173,9 @@ TEST(Dynamics, DissipatedPowerIsTheRateOfEnergyLoss) {
   // totalEnergy. Sampled at 0.1 ms: the trapezoid's error is about (E_h - E_2h) / 3 (Richardson),
   // allowed three times that; CVODE at rtol 1e-9 holds the energy to about rtol |H|, allowed ten
   // times that.
-  PlantParams pp = bruceParams();
-  Plant p(bruce::test::urdf(), pp);
-  const Eigen::VectorXd q = p.stancePose(0.365);
-  const double h = p.standingBaseHeight(q, Eigen::Vector3d::Zero());
-  p.setPose(q, Eigen::Vector3d(0, 0, h + 0.005), Eigen::Vector3d::Zero());
-  IntegratorOptions o;
-  o.rtol = 1e-9;
+  Plant p(bruce::test::urdf(), bruceParams());
+  dropStance(p);
+  const IntegratorOptions o = tight(1e-9);
   Simulation sim(p, o, 1e-4);
   std::vector<double> t{p.time()}, energy{p.totalEnergy()}, power{dissipatedPower(p).total()};
   double contact = 0;
