@@ -10,7 +10,6 @@
 // Usage: bench_control [config.yaml] [passes]   (default data/configs/stand_push.yaml, 20)
 #include "bruce/control/cic.hpp"
 #include "bruce/control/contact_map.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
 #include "fixtures.hpp"
 

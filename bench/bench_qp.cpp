@@ -3,7 +3,7 @@
 // solver: the preallocated Goldfarb-Idnani (the default) and each ALGLIB minqp algorithm. Usage: bench_qp
 // [--config FILE] [--seconds S]
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "fixtures.hpp"
 
 #include <algorithm>

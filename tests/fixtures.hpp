@@ -1,19 +1,19 @@
 #pragma once
 // The two robots the tests and the benches start from, set up in one place:
 //   StandingRobot  the robot of a run configuration (default data/configs/stand_push.yaml) in its
-//                  configured stance on the ground, the configured push on or off; settled either
-//                  under the caller's controller (settle(): the simulation continues from there) or
-//                  as the commands hand over to their controller (settleUnderPd(): the settled
-//                  snapshot of verify and the ILC trainer);
+//                  configured stance on the ground, the configured push on or off, settled by the
+//                  scenario layer's settled-snapshot step (scenario/run.hpp): under the caller's
+//                  controller (settle(): the simulation continues from there) or as the commands
+//                  hand over to theirs (settleUnderPd(): verify's and the ILC trainer's snapshot);
 //   HangingRobot   the robot of a plant file (default data/bruce/plant.yaml) on a fixed base,
 //                  contacts off, at rest in a pose (legs straight and the held joints at their
 //                  servos' positions unless told otherwise).
 #include "bruce/common/controller.hpp"
-#include "bruce/control/joint_pd.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
+#include "bruce/scenario/run.hpp"
 #include "test_support.hpp"
 
 #include <Eigen/Core>
@@ -25,7 +25,7 @@
 namespace bruce::test {
 
 struct StandingRobot {
-  model::SimConfig cfg;
+  scenario::SimConfig cfg;
   std::unique_ptr<model::Plant> plant;
   std::unique_ptr<model::Simulation> sim;  ///< after settle(): the running simulation
   model::Snapshot snapshot;                ///< after settle() or settleUnderPd()
@@ -33,10 +33,10 @@ struct StandingRobot {
   /// The plant in the configured stance (placeStanding), at rest; `push` false: the configured push
   /// disabled, true: kept as configured.
   explicit StandingRobot(bool push = false, const std::string& config = standConfig())
-      : cfg(model::loadSimConfig(config)) {
+      : cfg(scenario::loadSimConfig(config)) {
     if (!push) cfg.push.enabled = false;
-    plant = model::makePlant(cfg);
-    model::placeStanding(*plant, cfg);
+    plant = scenario::makePlant(cfg);
+    scenario::placeStanding(*plant, cfg);
   }
 
   /// A simulation at `control_dt` on the configured integrator under `controller` (nullptr: zero
@@ -46,27 +46,18 @@ struct StandingRobot {
     sim = std::make_unique<model::Simulation>(*plant, cfg.integrator, control_dt);
     sim->setController(controller);
     const double d = duration < 0 ? cfg.settle : duration;
-    if (d > 0) {
-      sim->settle(d, cfg.settle_damping);
-      snapshot = sim->snapshot();
-    } else {
+    if (d > 0)
+      snapshot = scenario::settledSnapshot(*sim, d, cfg.settle_damping);
+    else
       sim->start();
-    }
     return *sim;
   }
 
-  /// The commands' hand-over state: `duration` [s] under the configured joint PD with the configured
-  /// damping, push cleared, at the configured control period; the plant is left at the snapshot.
+  /// The commands' hand-over state (scenario::settledSnapshot): `duration` [s] under the configured
+  /// joint PD with the configured damping, push cleared, at the configured control period; the plant
+  /// is left at the snapshot.
   const model::Snapshot& settleUnderPd(double duration) {
-    model::PushParams none = plant->push();
-    none.enabled = false;
-    plant->setPush(none);
-    control::JointPd pd({cfg.controller.kp, cfg.controller.kd});
-    model::Simulation s(*plant, cfg.integrator, cfg.control_dt);
-    s.setController(&pd);
-    s.start();
-    s.settle(duration, cfg.settle_damping);
-    snapshot = s.snapshot();
+    snapshot = scenario::settledSnapshot(*plant, cfg, duration);
     return snapshot;
   }
 };

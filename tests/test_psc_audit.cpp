@@ -1,13 +1,13 @@
-// The Lyapunov audit (model/audit.hpp) on short simulations: a passive system passes, negative
+// The Lyapunov audit (scenario/audit.hpp) on short simulations: a passive system passes, negative
 // damping and an injected energy are flagged, the residual shrinks with dt at the expected
 // order, a mismatched K shows up as model energy that grows with the mismatch, and the audit's
 // dissipation W is the plant's own (its dissipated power and the fall of its energy, neither
 // computed by the audit). `bruce verify`: exit codes and no partial output on bad input.
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
-#include "bruce/model/audit.hpp"
 #include "bruce/model/dissipation.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/audit.hpp"
+#include "bruce/scenario/config.hpp"
 #include "fixtures.hpp"
 #include "psc_support.hpp"
 #include "test_support.hpp"
@@ -63,20 +63,20 @@ struct Hanging {
     std::vector<double> t, power, energy;
     std::vector<model::Dissipation> terms;
   } plant_account;
-  std::vector<model::AuditRow> audit_rows;  ///< the last run()'s audit rows
+  std::vector<scenario::AuditRow> audit_rows;  ///< the last run()'s audit rows
   /// Audit a run of `duration` under `ctrl` with control period dt.
-  model::AuditSummary run(Controller& ctrl, double k_dm, double dt, double duration, double inject_at = -1,
-                          double inject = 0) {
+  scenario::AuditSummary run(Controller& ctrl, double k_dm, double dt, double duration, double inject_at = -1,
+                             double inject = 0) {
     model::IntegratorOptions io;
     io.rtol = 1e-9;
     model::Simulation sim(*plant, io, dt);
     sim.setController(&ctrl);
     sim.start();
-    model::AuditDesign d;
+    scenario::AuditDesign d;
     d.passive = true;
-    d.k_dm = k_dm;
+    d.gains.k_dm = k_dm;
     d.c_z0 = plant->com().z();
-    model::LyapunovAudit audit(*plant, d);
+    scenario::LyapunovAudit audit(*plant, d);
     audit.begin();
     PlantAccount& pa = plant_account;
     pa = PlantAccount{};
@@ -104,11 +104,11 @@ struct Hanging {
 struct Standing {
   test::StandingRobot robot;
   model::Plant* plant = robot.plant.get();
-  const model::SimConfig& cfg = robot.cfg;
+  const scenario::SimConfig& cfg = robot.cfg;
   const model::Snapshot& snap = robot.settleUnderPd(1.0);
-  model::AuditSummary run(double k_scale, double dt, double duration, bool with_push = true,
-                          double rtol = 1e-8) {
-    model::PushParams push = model::SimConfig::defaultPush();
+  scenario::AuditSummary run(double k_scale, double dt, double duration, bool with_push = true,
+                             double rtol = 1e-8) {
+    model::PushParams push = scenario::SimConfig::defaultPush();
     push.enabled = with_push;
     push.start = snap.t + 0.05;
     plant->setPush(push);
@@ -123,12 +123,12 @@ struct Standing {
     s.controller_state.clear();
     s.tick = std::lround((s.t - s.t0) / dt);  // the snapshot counts ticks of the settling period
     sim.restore(s);
-    model::LyapunovAudit audit(*plant, test::auditDesign(psc));
+    scenario::LyapunovAudit audit(*plant, test::auditDesign(psc));
     audit.begin();
     const double t_end = snap.t + duration;
     while (sim.time() < t_end - 1e-9) {
       sim.step();
-      audit.afterStep(test::auditControl(psc.lastStep()));
+      audit.afterStep(psc.lastStep());
     }
     return audit.summary();
   }
@@ -157,7 +157,7 @@ TEST(PscAudit, PassiveSystemPasses) {
   // Zero motor torque: nothing but the plant's own springs, servos and dampers.
   Hanging h;
   RateFeedback none(0.0);
-  const model::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
   std::printf("passive: worst window %.3g J, max step rho %.3g J\n", s.worst_rho, s.max_step_rho);
   EXPECT_FALSE(s.violated) << s.verdict;
   EXPECT_EQ(s.violations, 0);
@@ -174,9 +174,9 @@ TEST(PscAudit, PassiveDissipationMatchesThePlants) {
   Hanging h(0.02);
   RateFeedback none(0.0);
   const double dt = 1e-4;
-  const model::AuditSummary s = h.run(none, 0.0, dt, 0.3);
+  const scenario::AuditSummary s = h.run(none, 0.0, dt, 0.3);
   const Hanging::PlantAccount& pa = h.plant_account;
-  const std::vector<model::AuditRow>& rows = h.audit_rows;
+  const std::vector<scenario::AuditRow>& rows = h.audit_rows;
   ASSERT_EQ(rows.size() + 1, pa.t.size());
   ASSERT_GT(s.E_diss, 0);
   // 1. Pointwise: the audit's W at t_k against the plant's dissipated power at t_k, on every row.
@@ -225,10 +225,10 @@ TEST(PscAudit, PassiveSystemWithCoulombFrictionPasses) {
   // in W from the truth parameters: with 0.02 N m on every leg motor the passive run still closes.
   Hanging h(0.02);
   RateFeedback none(0.0);
-  const model::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s = h.run(none, 0.0, 1e-3, 0.5);
   Hanging h0;
   RateFeedback none0(0.0);
-  const model::AuditSummary s0 = h0.run(none0, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s0 = h0.run(none0, 0.0, 1e-3, 0.5);
   std::printf("passive with F_c 0.02: %s; E_diss %.4g J (without F_c %.4g J), E_model %.3g J\n",
               s.verdict.c_str(), s.E_diss, s0.E_diss, s.E_model);
   EXPECT_FALSE(s.violated) << s.verdict;
@@ -238,7 +238,7 @@ TEST(PscAudit, PassiveSystemWithCoulombFrictionPasses) {
 TEST(PscAudit, NegativeDampingIsFlagged) {
   Hanging h;
   RateFeedback pump(+0.05);  // injects 0.05 |theta_dot|^2 W that the claim does not allow
-  const model::AuditSummary s = h.run(pump, 0.0, 1e-3, 0.5);
+  const scenario::AuditSummary s = h.run(pump, 0.0, 1e-3, 0.5);
   EXPECT_TRUE(s.violated);
   EXPECT_GT(s.violations_unflagged, 0);
   EXPECT_GT(s.E_model, 0);
@@ -247,8 +247,8 @@ TEST(PscAudit, NegativeDampingIsFlagged) {
 TEST(PscAudit, InjectedViolationFlipsTheVerdict) {
   Hanging a, b;
   RateFeedback d1(0.0), d2(0.0);
-  const model::AuditSummary clean = a.run(d1, 0.0, 1e-3, 0.2);
-  const model::AuditSummary dirty = b.run(d2, 0.0, 1e-3, 0.2, 0.1, 1e-4);  // 1e-4 J > 4.5e-6 J per step
+  const scenario::AuditSummary clean = a.run(d1, 0.0, 1e-3, 0.2);
+  const scenario::AuditSummary dirty = b.run(d2, 0.0, 1e-3, 0.2, 0.1, 1e-4);  // 1e-4 J > 4.5e-6 J per step
   EXPECT_FALSE(clean.violated) << clean.verdict;
   EXPECT_TRUE(dirty.violated);
   // The injected joule stays in the 20 ms window of the step criterion for 20 steps.
@@ -281,7 +281,7 @@ TEST(PscAudit, StiffnessMismatchGrowsModelEnergy) {
   Standing st;
   double prev = -1;
   for (double k : {1.0, 1.1, 1.2, 1.5}) {
-    const model::AuditSummary s = st.run(k, 1e-3, 0.25);
+    const scenario::AuditSummary s = st.run(k, 1e-3, 0.25);
     std::printf("K x %.1f: sum|rho| %.4g J, E_model %.4g J, %s\n", k, s.sum_abs_rho, s.E_model,
                 s.verdict.c_str());
     EXPECT_GT(s.sum_abs_rho, prev);
