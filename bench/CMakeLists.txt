@@ -22,7 +22,7 @@ bruce_warnings(bench_qp)
 add_executable(bench_identify bench_identify.cpp)
 target_link_libraries(bench_identify PRIVATE bruce_identification bruce_model)
 target_include_directories(bench_identify PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-target_compile_definitions(bench_identify PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(bench_identify PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 set_target_properties(bench_identify PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_identify)
 # The cost of the Lyapunov audit of `bruce verify` (Google Benchmark; target: audited run <= 2 x plain).

@@ -18,15 +18,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2)
     if (!std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[i + 1]));
   using namespace bruce::identification;
-  const char* names[10] = {"hip_yaw_r", "hip_pitch_r", "hip_roll_r", "knee_pitch_r", "ankle_pitch_r",
-                           "hip_yaw_l", "hip_pitch_l", "hip_roll_l", "knee_pitch_l", "ankle_pitch_l"};
-  std::vector<bruce::test::SynthJoint> js;
-  for (int i = 0; i < 10; ++i) {
-    bruce::test::SynthJoint j;
-    j.name = names[i];
-    j.p.K = 120.0 + 15.0 * i;
-    js.push_back(j);
-  }
+  const std::vector<bruce::test::SynthJoint> js = bruce::test::tenLegJoints();
   const MotorLog log = bruce::test::synthLog(js, 60.0, SensorOptions{}, 5);
   const auto nominal =
       bruce::model::loadPlantParams(std::string(BRUCE_SOURCE_DIR) + "/data/bruce/plant.yaml");

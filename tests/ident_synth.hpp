@@ -5,6 +5,7 @@
 #include "bruce/identification/motor_log.hpp"
 #include "bruce/identification/motor_model.hpp"
 #include "bruce/identification/recorder.hpp"
+#include "test_support.hpp"
 
 #include <cmath>
 #include <random>
@@ -19,6 +20,37 @@ struct SynthJoint {
   double amplitude = 1.5;  ///< torque multisine peak [N m]
   bool constant = false;   ///< constant torque, still link: nothing to identify
 };
+
+/// The ten leg joints (issue 4's timing target), stiffness 120 + 15 i N m/rad, the rest the defaults.
+inline std::vector<SynthJoint> tenLegJoints() {
+  const char* names[10] = {"hip_yaw_r", "hip_pitch_r", "hip_roll_r", "knee_pitch_r", "ankle_pitch_r",
+                           "hip_yaw_l", "hip_pitch_l", "hip_roll_l", "knee_pitch_l", "ankle_pitch_l"};
+  std::vector<SynthJoint> js;
+  for (int i = 0; i < 10; ++i) {
+    SynthJoint j;
+    j.name = names[i];
+    j.p.K = 120.0 + 15.0 * i;
+    js.push_back(j);
+  }
+  return js;
+}
+
+/// The recorder's hanging experiment on the bundled robot, noise-free and unquantised, 12 digits in
+/// the log: the simulated truth logs of the identification tests.
+inline identification::RecordOptions noiseFreeHanging(const std::vector<std::string>& joints, double duration,
+                                                      double settle, unsigned long seed) {
+  identification::RecordOptions o;
+  o.urdf = urdf();
+  o.plant = plantYaml();
+  o.duration = duration;
+  o.settle = settle;
+  o.joints = joints;
+  o.sensor.noise = false;
+  o.sensor.quantise = false;
+  o.digits = 12;
+  o.seed = seed;
+  return o;
+}
 
 inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, double duration,
                                          const identification::SensorOptions& sensor, unsigned long seed,

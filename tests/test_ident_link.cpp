@@ -8,6 +8,7 @@
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "fixtures.hpp"
+#include "ident_synth.hpp"
 
 #include <gtest/gtest.h>
 
@@ -100,17 +101,8 @@ TEST(IdentLink, ZeroPhaseFilterAndDifferencesOnASine) {
 
 TEST(IdentLink, NoiseFreeHangingLogGivesLinkDamping) {
   // Truth N = 0.004 (twice the nominal value, so the estimate cannot come from the nominal file).
-  RecordOptions o;
-  o.urdf = bruce::test::urdf();
-  o.plant = bruce::test::plantYaml();
-  o.duration = 4.0;
-  o.settle = 0.3;
-  o.joints = kRightLeg;
-  o.sensor.noise = false;
-  o.sensor.quantise = false;
-  o.digits = 12;
+  RecordOptions o = bruce::test::noiseFreeHanging(kRightLeg, 4.0, 0.3, 21);
   o.rtol = 1e-8;
-  o.seed = 21;
   const double n_truth = 0.004;
   o.modify = [&](bruce::model::PlantParams& p) {
     for (auto& j : p.joints)
@@ -208,16 +200,7 @@ TEST(IdentLink, NotIdentifiableWithoutLinkColumnsOrFixedBase) {
 TEST(IdentLink, MotorCoulombFrictionRecoveredAndWritten) {
   // The plant's motor-side Coulomb friction (F_c tanh(theta_dot / v_s)) in the recorder's truth,
   // identified back from a noise-free hanging log and written into plant.yaml.
-  RecordOptions o;
-  o.urdf = bruce::test::urdf();
-  o.plant = bruce::test::plantYaml();
-  o.duration = 2.0;
-  o.settle = 0.2;
-  o.joints = {"knee_pitch_r"};
-  o.sensor.noise = false;
-  o.sensor.quantise = false;
-  o.digits = 12;
-  o.seed = 5;
+  RecordOptions o = bruce::test::noiseFreeHanging({"knee_pitch_r"}, 2.0, 0.2, 5);
   o.modify = [](bruce::model::PlantParams& p) {
     for (auto& j : p.joints)
       if (j.name == "knee_pitch_r") j.motor_coulomb = 0.05, j.motor_coulomb_velocity = 0.5;

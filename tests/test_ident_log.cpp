@@ -3,6 +3,7 @@
 #include "bruce/identification/motor_log.hpp"
 #include "bruce/identification/recorder.hpp"
 #include "bruce/model/plant_params.hpp"
+#include "ident_synth.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -109,16 +110,7 @@ TEST(IdentLog, RefusesMalformedLogs) {
 
 TEST(IdentLog, RecorderRoundTripAndIdentification) {
   // One second of the hanging experiment on one knee, noise-free, through CSV and back.
-  RecordOptions o;
-  o.urdf = bruce::test::urdf();
-  o.plant = bruce::test::plantYaml();
-  o.duration = 1.5;
-  o.settle = 0.2;
-  o.joints = {"knee_pitch_r"};
-  o.sensor.noise = false;
-  o.sensor.quantise = false;
-  o.digits = 12;
-  o.seed = 9;
+  RecordOptions o = bruce::test::noiseFreeHanging({"knee_pitch_r"}, 1.5, 0.2, 9);
   o.modify = [](bruce::model::PlantParams& p) {
     for (auto& j : p.joints)
       if (j.name == "knee_pitch_r") j.stiffness = 180.0, j.motor_damping = 0.03;

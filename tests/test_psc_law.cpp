@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 
 using namespace bruce;
@@ -57,22 +58,42 @@ double directionalDerivative(model::Plant& plant, scenario::LyapunovAudit& audit
   return d;
 }
 
+/// The PSC without cap and without the sampled-data limit (the identity V_dot = -W holds only
+/// without saturation) on `act`, reset at the plant's state, and the audit of its design.
+struct UncappedPsc {
+  control::PscController psc;
+  Observation obs;
+  std::unique_ptr<scenario::LyapunovAudit> audit;
+  Eigen::VectorXd tau, ydot;
+  UncappedPsc(model::Plant& plant, const control::PscActuators& act)
+      : psc(act, options()),
+        obs(plant.makeObservation()),
+        tau(plant.numActuators()),
+        ydot(plant.stateSize()) {
+    plant.observe(obs);
+    plant.observeDynamics(obs);
+    psc.reset(obs);
+    audit = std::make_unique<scenario::LyapunovAudit>(plant, test::auditDesign(psc));
+  }
+  static control::PscOptions options() {
+    control::PscOptions o;
+    o.max_psc_torque = 0;
+    o.max_psc_gain = 0;
+    return o;
+  }
+};
+
 }  // namespace
 
 TEST(PscLaw, ExactModelGivesVdotPlusWZero) {
   Fixture fx(false);
   model::Plant& plant = *fx.plant;
   std::mt19937 rng(20261212);
-  control::PscOptions opt;
-  opt.max_psc_torque = 0;  // no cap and no sampled-data limit: the identity holds only without
-  opt.max_psc_gain = 0;    // saturation
-  control::PscController psc(test::pscActuators(fx.params), opt);
-  Observation obs = plant.makeObservation();
-  plant.observe(obs);
-  plant.observeDynamics(obs);
-  psc.reset(obs);
-  scenario::LyapunovAudit audit(plant, test::auditDesign(psc));
-  Eigen::VectorXd tau(plant.numActuators()), ydot(plant.stateSize());
+  UncappedPsc u(plant, test::pscActuators(fx.params));
+  control::PscController& psc = u.psc;
+  Observation& obs = u.obs;
+  scenario::LyapunovAudit& audit = *u.audit;
+  Eigen::VectorXd &tau = u.tau, &ydot = u.ydot;
   double worst = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd y = fx.randomState(rng, 0.3);
@@ -107,18 +128,13 @@ TEST(PscLaw, WrongStiffnessBreaksTheIdentity) {
   Fixture fx(false);
   model::Plant& plant = *fx.plant;
   std::mt19937 rng(7);
-  control::PscOptions opt;
-  opt.max_psc_torque = 0;
-  opt.max_psc_gain = 0;
   control::PscActuators act = test::pscActuators(fx.params);
   act.stiffness *= 1.2;
-  control::PscController psc(act, opt);
-  Observation obs = plant.makeObservation();
-  plant.observe(obs);
-  plant.observeDynamics(obs);
-  psc.reset(obs);
-  scenario::LyapunovAudit audit(plant, test::auditDesign(psc));
-  Eigen::VectorXd tau(plant.numActuators()), ydot(plant.stateSize());
+  UncappedPsc u(plant, act);
+  control::PscController& psc = u.psc;
+  Observation& obs = u.obs;
+  scenario::LyapunovAudit& audit = *u.audit;
+  Eigen::VectorXd &tau = u.tau, &ydot = u.ydot;
   const Eigen::VectorXd y = fx.randomState(rng, 0.3);
   plant.setState(y);
   plant.observe(obs);
