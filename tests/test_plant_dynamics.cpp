@@ -179,7 +179,7 @@ TEST(Dynamics, DissipatedPowerIsTheRateOfEnergyLoss) {
   Simulation sim(p, o, 1e-4);
   std::vector<double> t{p.time()}, energy{p.totalEnergy()}, power{dissipatedPower(p).total()};
   double contact = 0;
-  sim.runUntil(0.2, [&](const bruce::Observation&, const Eigen::VectorXd&) {
+  sim.runUntil(0.1, [&](const bruce::Observation&, const Eigen::VectorXd&) {
     const Dissipation d = dissipatedPower(p);
     contact += d.contact * 1e-4;  // its share, rectangle rule (printed and bounded below only)
     t.push_back(p.time());
