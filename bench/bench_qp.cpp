@@ -4,6 +4,7 @@
 // [--config FILE] [--seconds S]
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/scenario/config.hpp"
+#include "fixtures.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -13,29 +14,6 @@
 #include <cstring>
 #include <string>
 #include <vector>
-
-namespace {
-/// Times the wrapped controller's compute() into a preallocated buffer.
-class Timed final : public bruce::Controller {
- public:
-  explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
-  void reset(const bruce::Observation& o) override { c_.reset(o); }
-  void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
-    const auto t0 = std::chrono::steady_clock::now();
-    c_.compute(o, tau);
-    const auto t1 = std::chrono::steady_clock::now();
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    iters += c_.info().iterations;
-  }
-  const char* name() const noexcept override { return c_.name(); }
-  bool needsDynamics() const noexcept override { return true; }
-  std::vector<double> us;
-  long iters = 0;
-
- private:
-  bruce::control::QpBalance& c_;
-};
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string config = "data/configs/stand_push.yaml";
@@ -54,26 +32,23 @@ int main(int argc, char** argv) {
               "p99_us", "max_us", "iters/tick", "failed", "fell");
   for (int a = 0; a < 4; ++a) {
     try {
-      bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
-      auto plant = bruce::scenario::makePlant(cfg);
-      bruce::scenario::placeStanding(*plant, cfg);
-      bruce::model::Simulation sim(*plant, cfg.integrator);
+      bruce::test::StandingRobot robot(true, config);
       bruce::control::QpBalanceOptions opt;
       opt.algorithm = algos[a];
       bruce::control::QpBalance qp(opt);
-      Timed timed(qp);
-      sim.setController(&timed);
-      sim.settle(cfg.settle, cfg.settle_damping);
+      bruce::test::TimedController timed(qp);
+      bruce::model::Simulation& sim = robot.settle(&timed);
       timed.us.clear();
-      timed.iters = 0;
+      long iters = 0;  // solver iterations of the timed ticks
       const double z0 = sim.observation().com_W.z();
-      sim.runUntil(sim.time() + seconds);
+      sim.runUntil(sim.time() + seconds,
+                   [&](const bruce::Observation&, const Eigen::VectorXd&) { iters += qp.info().iterations; });
       std::vector<double> us = timed.us;
       std::sort(us.begin(), us.end());
       const bool fell = sim.observation().com_W.z() < z0 - 0.01 || qp.info().stopped;
       std::printf("%-10s %8zu %10.1f %10.1f %10.1f %10.1f %10.1f %8ld %6s\n", names[a], us.size(),
                   us[us.size() / 2], us[us.size() * 9 / 10], us[us.size() * 99 / 100], us.back(),
-                  static_cast<double>(timed.iters) / static_cast<double>(us.size()), qp.info().failures,
+                  static_cast<double>(iters) / static_cast<double>(us.size()), qp.info().failures,
                   fell ? "yes" : "no");
     } catch (const std::exception& e) {
       std::printf("%-10s failed: %s\n", names[a], e.what());
@@ -84,15 +59,12 @@ int main(int argc, char** argv) {
   std::printf("\n%-8s %14s %12s %6s %10s\n", "d_m", "rms_rate_rad/s", "peak_mm", "fell", "saturated");
   for (const double dm : {0.0, 0.05, 0.1, 0.2, 0.3, 0.6, 1.0}) {
     try {
-      bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
-      auto plant = bruce::scenario::makePlant(cfg);
-      bruce::scenario::placeStanding(*plant, cfg);
-      bruce::model::Simulation sim(*plant, cfg.integrator);
+      bruce::test::StandingRobot robot(true, config);
+      bruce::model::Plant* plant = robot.plant.get();
       bruce::control::QpBalanceOptions opt;
       opt.motor_damping = dm;
       bruce::control::QpBalance qp(opt);
-      sim.setController(&qp);
-      sim.settle(cfg.settle, cfg.settle_damping);
+      bruce::model::Simulation& sim = robot.settle(&qp);
       const Eigen::Vector3d c0 = sim.observation().com_W;
       const double t_push = plant->push().start;
       double ss = 0, peak = 0;

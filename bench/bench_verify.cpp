@@ -4,12 +4,12 @@
 //
 // Usage: bench_verify [--benchmark_repetitions=N] [google benchmark flags]
 //        (run from the repository root: it reads data/configs/stand_push.yaml)
-#include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/audit.hpp"
 #include "bruce/scenario/config.hpp"
-#include "bruce/scenario/run.hpp"
+#include "bruce/scenario/controllers.hpp"
+#include "fixtures.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -19,28 +19,14 @@ namespace {
 
 using namespace bruce;
 
+/// The settled robot (2 s under the configured joint PD, push cleared) and the PSC's actuator model.
 struct Setup {
-  scenario::SimConfig cfg = scenario::loadSimConfig("data/configs/stand_push.yaml");
-  std::unique_ptr<model::Plant> plant;
-  model::Snapshot snap;
-  control::PscActuators act;
-  Setup() {
-    plant = scenario::makePlant(cfg);
-    snap = scenario::settledSnapshot(*plant, cfg, 2.0);
-    snap.controller_state.clear();
-    const auto& p = plant->params();
-    const auto n = static_cast<Eigen::Index>(p.actuators.size());
-    act.stiffness = act.motor_damping = act.motor_inertia = act.link_damping = act.torque_limit =
-        Eigen::VectorXd::Zero(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const model::JointParams* j = p.find(p.actuators[static_cast<std::size_t>(i)]);
-      act.stiffness[i] = j->stiffness;
-      act.motor_damping[i] = j->motor_damping;
-      act.motor_inertia[i] = j->motor_inertia;
-      act.link_damping[i] = j->link_damping;
-      act.torque_limit[i] = j->torque_limit;
-    }
-  }
+  test::StandingRobot robot{false, "data/configs/stand_push.yaml"};
+  scenario::SimConfig& cfg = robot.cfg;
+  model::Plant* plant = robot.plant.get();
+  model::Snapshot snap = robot.settleUnderPd(2.0);
+  control::PscActuators act = scenario::pscActuators(plant->params());
+  Setup() { snap.controller_state.clear(); }
 };
 
 Setup& setup() {

@@ -7,7 +7,8 @@
 #include "bruce/identification/recorder.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
+#include "ident_synth.hpp"
 
 #include <gtest/gtest.h>
 
@@ -38,12 +39,10 @@ TEST(IdentLink, InverseDynamicsBalancesTheForwardModel) {
   // Closed form: at any state, the accelerations of the forward model put back into the inverse
   // dynamics give exactly the plant's joint torques: K (theta - q) - N q_d (elastic), the servo
   // minus N q_d (held), -N q_d (passive).
-  bruce::model::PlantParams pp = nominal();
-  pp.floating_base = false;
-  pp.contact.enabled = false;
-  bruce::model::Plant plant(bruce::test::urdf(), pp);
-  const Eigen::VectorXd q0 = hangingPose(plant.jointNames(), pp);
-  plant.setPose(q0, pp.fixed_base_position, Eigen::Vector3d::Zero());
+  bruce::test::HangingRobot hanging(nominal());
+  bruce::model::Plant& plant = *hanging.plant;
+  bruce::model::PlantParams pp = hanging.params;
+  hanging.setPose(hangingPose(plant.jointNames(), pp));
   Eigen::VectorXd y = plant.state();
   const int nq = plant.nq(), nu = plant.nu();
   ASSERT_EQ(nq, plant.numJoints());
@@ -102,17 +101,8 @@ TEST(IdentLink, ZeroPhaseFilterAndDifferencesOnASine) {
 
 TEST(IdentLink, NoiseFreeHangingLogGivesLinkDamping) {
   // Truth N = 0.004 (twice the nominal value, so the estimate cannot come from the nominal file).
-  RecordOptions o;
-  o.urdf = bruce::test::urdf();
-  o.plant = bruce::test::plantYaml();
-  o.duration = 4.0;
-  o.settle = 0.3;
-  o.joints = kRightLeg;
-  o.sensor.noise = false;
-  o.sensor.quantise = false;
-  o.digits = 12;
+  RecordOptions o = bruce::test::noiseFreeHanging(kRightLeg, 4.0, 0.3, 21);
   o.rtol = 1e-8;
-  o.seed = 21;
   const double n_truth = 0.004;
   o.modify = [&](bruce::model::PlantParams& p) {
     for (auto& j : p.joints)
@@ -210,16 +200,7 @@ TEST(IdentLink, NotIdentifiableWithoutLinkColumnsOrFixedBase) {
 TEST(IdentLink, MotorCoulombFrictionRecoveredAndWritten) {
   // The plant's motor-side Coulomb friction (F_c tanh(theta_dot / v_s)) in the recorder's truth,
   // identified back from a noise-free hanging log and written into plant.yaml.
-  RecordOptions o;
-  o.urdf = bruce::test::urdf();
-  o.plant = bruce::test::plantYaml();
-  o.duration = 2.0;
-  o.settle = 0.2;
-  o.joints = {"knee_pitch_r"};
-  o.sensor.noise = false;
-  o.sensor.quantise = false;
-  o.digits = 12;
-  o.seed = 5;
+  RecordOptions o = bruce::test::noiseFreeHanging({"knee_pitch_r"}, 2.0, 0.2, 5);
   o.modify = [](bruce::model::PlantParams& p) {
     for (auto& j : p.joints)
       if (j.name == "knee_pitch_r") j.motor_coulomb = 0.05, j.motor_coulomb_velocity = 0.5;

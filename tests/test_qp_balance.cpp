@@ -2,7 +2,7 @@
 // base rows of the dynamics hold, it stands 10 s and recovers the paper's push.
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/scenario/config.hpp"
-#include "test_support.hpp"
+#include "fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,18 +16,12 @@ using namespace bruce::model;
 using namespace bruce::scenario;
 
 namespace {
-struct QpStanding {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Simulation> sim;
+/// Settled under the QP (cfg.settle), push on or off.
+struct QpStanding : bruce::test::StandingRobot {
   bruce::control::QpBalance qp;
-  explicit QpStanding(bool push, const bruce::control::QpBalanceOptions& o = {}) : qp(o) {
-    cfg.push.enabled = push;
-    plant = makePlant(cfg);
-    placeStanding(*plant, cfg);
-    sim = std::make_unique<Simulation>(*plant, cfg.integrator);
-    sim->setController(&qp);
-    sim->settle(cfg.settle, cfg.settle_damping);
+  explicit QpStanding(bool push, const bruce::control::QpBalanceOptions& o = {})
+      : StandingRobot(push), qp(o) {
+    settle(&qp);
   }
 };
 double tilt(const bruce::Observation& o) { return std::acos(std::min(1.0, o.base_R_W(2, 2))); }
@@ -47,30 +41,19 @@ struct Audit {
     base_rel = std::max(base_rel, in.base_residual / (1.0 + o.bias.head<6>().cwiseAbs().maxCoeff()));
   }
 };
-/// Times the wrapped controller's compute() into a preallocated buffer.
-class Timed final : public bruce::Controller {
- public:
-  explicit Timed(bruce::control::QpBalance& c) : c_(c) { us.reserve(1 << 16); }
-  void reset(const bruce::Observation& o) override { c_.reset(o); }
-  void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
-    const auto t0 = std::chrono::steady_clock::now();
-    c_.compute(o, tau);
-    const auto t1 = std::chrono::steady_clock::now();
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-  }
-  const char* name() const noexcept override { return c_.name(); }
-  bool needsDynamics() const noexcept override { return true; }
-  std::vector<double> us;
-
- private:
-  bruce::control::QpBalance& c_;
-};
 // The tick callback sees the state after the tick was integrated, with the dynamics fields of the
 // tick before: bias only scales the tolerance here; exact checks use a fresh observation.
 // Tolerances: ALGLIB's DENSE-IPM stops at eps 1e-6 on scaled primal/dual infeasibility; forces
 // are O(10 N) and the base rows O(50 N): 1e-4 N and 1e-4 relative are generous but meaningful.
 constexpr double kForceTol = 1e-4;  // [N]
 constexpr double kBaseTol = 1e-4;   // relative to 1 + |bias_b|_inf
+/// Every solution of a trial found and feasible within the tolerances above.
+void expectFeasible(const Audit& a) {
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_LT(a.friction, kForceTol);
+  EXPECT_LT(a.bounds, kForceTol);
+  EXPECT_LT(a.base_rel, kBaseTol);
+}
 }  // namespace
 
 TEST(Qp, StandsTenSecondsWithEverySolutionFeasible) {
@@ -88,12 +71,9 @@ TEST(Qp, StandsTenSecondsWithEverySolutionFeasible) {
       "10 s stand: %ld ticks, failed %ld, friction viol %.2e N, bound viol %.2e N, base residual %.2e "
       "(rel %.2e), CoM drift %.3f mm, |c - c_ref| max %.3f mm, min measured fz %.2f N\n",
       a.ticks, a.failed, a.friction, a.bounds, a.base, a.base_rel, 1e3 * drift, 1e3 * err_ref, min_fz);
-  EXPECT_EQ(a.failed, 0);
+  expectFeasible(a);
   EXPECT_EQ(a.stance_lost, 0);
   EXPECT_FALSE(s.qp.info().stopped);
-  EXPECT_LT(a.friction, kForceTol);
-  EXPECT_LT(a.bounds, kForceTol);
-  EXPECT_LT(a.base_rel, kBaseTol);
   EXPECT_LT(drift, 2e-3);
   EXPECT_GT(min_fz, 0.5);
   EXPECT_EQ(s.sim->counters().saturated_ticks, 0);
@@ -130,11 +110,8 @@ TEST(Qp, RecoversTheDefaultPush) {
       "saturated ticks %ld\n",
       1e3 * peak, t_peak, 1e3 * e_end, worst_tilt, a.failed, a.stance_lost, a.friction, a.bounds, a.base_rel,
       s.sim->counters().saturated_ticks);
-  EXPECT_EQ(a.failed, 0);
+  expectFeasible(a);
   EXPECT_FALSE(s.qp.info().stopped);
-  EXPECT_LT(a.friction, kForceTol);
-  EXPECT_LT(a.bounds, kForceTol);
-  EXPECT_LT(a.base_rel, kBaseTol);
   EXPECT_GT(peak, 1e-3);
   EXPECT_LT(peak, 3e-2);
   EXPECT_LT(worst_tilt, 0.2);
@@ -187,7 +164,7 @@ TEST(Qp, ControlStepTime) {
   // <= 500 us; bench/bench_qp compares the algorithms). Shared cores make the figure noisy, so
   // only a loose bound is asserted; the figure is printed.
   QpStanding s(true);
-  Timed timed(s.qp);
+  bruce::test::TimedController timed(s.qp);
   s.sim->setController(&timed);
   s.sim->runUntil(s.sim->time() + 2.0);
   std::vector<double> us = timed.us;
@@ -340,8 +317,5 @@ TEST(Qp, ConstraintsHoldWhenTheyAreActive) {
       fric_active, fz_active, 4 * a.ticks, a.friction, a.bounds, a.base_rel, a.failed);
   EXPECT_GT(fric_active, 10);
   EXPECT_GT(fz_active, 10);
-  EXPECT_EQ(a.failed, 0);
-  EXPECT_LT(a.friction, kForceTol);
-  EXPECT_LT(a.bounds, kForceTol);
-  EXPECT_LT(a.base_rel, kBaseTol);
+  expectFeasible(a);
 }
