@@ -2,7 +2,7 @@ add_subdirectory(cvode)
 
 add_library(bruce_model STATIC
   src/plant_params.cpp src/plant.cpp src/plant_api.cpp src/simulation.cpp src/sim_config.cpp
-  src/audit.cpp)
+  src/audit.cpp src/urdf_checks.cpp)
 add_library(bruce::model ALIAS bruce_model)
 target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Simbody headers stay private to model/ (the public headers carry no Simbody types).

@@ -36,6 +36,7 @@ foreach(src ${BRUCE_TEST_SOURCES})
     LIBS bruce_model bruce_control bruce_ilc bruce_ilc_trainer bruce_identification nlohmann_json::nlohmann_json)
 endforeach()
 add_dependencies(test_cli bruce)
+add_dependencies(test_bad_input bruce)
 # These run the CLI too.
 add_dependencies(test_ilc_cli bruce)
 add_dependencies(test_scenario_ilc_pipeline bruce)

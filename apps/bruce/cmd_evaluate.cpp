@@ -10,6 +10,7 @@
 #include "bruce/model/sim_config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -300,17 +301,24 @@ Action addEvaluate(CLI::App& app) {
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the training's)");
   sub->add_option("--random-push", args->random_push,
                   "hardware-like check: N pushes at random times the player is not told")
+      ->check(integerIn(0, 100000))
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "seed of the random push times")->capture_default_str();
+  sub->add_option("--seed", args->seed, "seed of the random push times")
+      ->check(integerIn(0, 1LL << 62))
+      ->capture_default_str();
   sub->add_option("--push-min", args->push_min, "earliest random push after the snapshot [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
   sub->add_option("--push-max", args->push_max, "latest random push after the snapshot [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
   sub->add_option("--min-retention", args->min_retention,
                   "random pushes: required triggered / time-indexed improvement")
+      ->check(finiteIn(0, 10))
       ->capture_default_str();
   sub->add_option("--trigger-noise", args->trigger_noise,
                   "random pushes: estimator noise on the player's c_dot_x, c_dot_y [m/s, per axis]")
+      ->check(finiteIn(0, 10))
       ->capture_default_str();
   sub->add_flag("--skip-model", args->skip_model, "do not replay on the training model (no transfer gap)");
   sub->footer(

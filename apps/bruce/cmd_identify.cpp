@@ -7,6 +7,7 @@
 #include "bruce/model/plant_params.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 
 #include <fmt/core.h>
@@ -278,9 +279,13 @@ Action addIdentify(CLI::App& app) {
   sub->add_option("--truth", args->truth,
                   "a truth plant.yaml (simulated logs): errors and z-scores in the report");
   sub->add_option("--joint", args->joints, "only this joint; repeatable");
-  sub->add_option("--segment", args->segment, "multiple-shooting segment length [s] (default 0.25)");
-  sub->add_option("--holdout", args->holdout, "fraction of each log held out for the NRMSE (default 0.15)");
-  sub->add_option("--threads", args->threads, "joints fitted in parallel")->capture_default_str();
+  sub->add_option("--segment", args->segment, "multiple-shooting segment length [s] (default 0.25)")
+      ->check(positiveAtMost(3600));
+  sub->add_option("--holdout", args->holdout, "fraction of each log held out for the NRMSE (default 0.15)")
+      ->check(finiteIn(0, 0.9));
+  sub->add_option("--threads", args->threads, "joints fitted in parallel")
+      ->check(integerIn(1, 64))
+      ->capture_default_str();
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(

@@ -4,8 +4,10 @@
 #include "bruce/model/plant.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -36,10 +38,15 @@ int runInspect(const InspectArgs& a) {
     const int j = plant.jointIndex(name);
     if (j < 0) throw InputError(a.urdf, "--q " + name, "no such joint");
     try {
-      q[j] = std::stod(kv.substr(eq + 1));
+      std::size_t used = 0;
+      const std::string text = kv.substr(eq + 1);
+      q[j] = std::stod(text, &used);
+      if (used != text.size()) throw std::invalid_argument("trailing text");
     } catch (const std::exception&) {
       throw InputError("", "--q " + name, "value is not a number");
     }
+    if (!std::isfinite(q[j]) || std::abs(q[j]) > 100)
+      throw InputError("", "--q " + name, "must be a finite angle in [-100, 100] rad");
   }
   if (a.base.size() != 6) throw InputError("", "--base", "expects x y z roll pitch yaw");
   plant.setPose(q, Eigen::Vector3d(a.base[0], a.base[1], a.base[2]),
@@ -102,8 +109,11 @@ Action addInspect(CLI::App& app) {
   sub->add_option("--plant", args->plant, "plant parameters (contact points, joint modes)")
       ->capture_default_str();
   sub->add_option("--q", args->q, "joint angle, name=value [rad] (repeatable)");
-  sub->add_option("--stance", args->stance, "start from the bent-knee stance with this CoM height [m]");
-  sub->add_option("--base", args->base, "base pose: x y z roll pitch yaw")->expected(6);
+  sub->add_option("--stance", args->stance, "start from the bent-knee stance with this CoM height [m]")
+      ->check(finiteIn(0, 1.0));
+  sub->add_option("--base", args->base, "base pose: x y z roll pitch yaw")
+      ->expected(6)
+      ->check(finiteIn(-1e6, 1e6));
   sub->add_option("--out,-o", args->out, "write the JSON here instead of stdout");
   return [args] { return runInspect(*args); };
 }

@@ -10,6 +10,7 @@
 #include "bruce/model/sim_config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 
 #include <fmt/core.h>
@@ -205,10 +206,15 @@ Action addPipeline(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--truth", args->truth, "plant to evaluate on")->capture_default_str();
   sub->add_option("--config", args->config, "run configuration (push, integrator)")->capture_default_str();
-  sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
-  sub->add_option("--random-push", args->random_push, "random-time pushes in the hardware-like check")
+  sub->add_option("--iterations,-n", args->iterations, "learning iterations")
+      ->check(integerIn(0, 10000))
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "seed of the random push times")->capture_default_str();
+  sub->add_option("--random-push", args->random_push, "random-time pushes in the hardware-like check")
+      ->check(integerIn(0, 100000))
+      ->capture_default_str();
+  sub->add_option("--seed", args->seed, "seed of the random push times")
+      ->check(integerIn(0, 1LL << 62))
+      ->capture_default_str();
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (0: the config's)")
       ->capture_default_str();
   sub->footer("Exit code: 0 done, 1 training diverged or the random-push check failed, 2 bad input.");

@@ -10,6 +10,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "controllers.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -329,15 +330,24 @@ Action addPush(CLI::App& app) {
   sub->add_option("--controller", args->controller, "pd | qp | cic")->capture_default_str();
   sub->add_flag("--compare", args->compare, "every controller from the same settled snapshot");
   sub->add_option("--pushes", args->pushes, "number of impacts (repeated like the pendulum experiment)")
+      ->check(integerIn(1, 1000))
       ->capture_default_str();
-  sub->add_option("--interval", args->interval, "time between impacts [s]")->capture_default_str();
+  sub->add_option("--interval", args->interval, "time between impacts [s]")
+      ->check(positiveAtMost(3600))
+      ->capture_default_str();
   sub->add_flag("--max-impulse", args->max_impulse,
                 "bisect the largest impulse each controller recovers from");
-  sub->add_option("--settle", args->settle, "settling time before the snapshot [s]")->capture_default_str();
-  sub->add_option("--pre", args->pre, "time the controller runs before the push [s]")->capture_default_str();
-  sub->add_option("--window", args->window, "recovery window after the (last) push [s]")
+  sub->add_option("--settle", args->settle, "settling time before the snapshot [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
-  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
+  sub->add_option("--pre", args->pre, "time the controller runs before the push [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
+  sub->add_option("--window", args->window, "recovery window after the (last) push [s]")
+      ->check(positiveAtMost(3600))
+      ->capture_default_str();
+  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
+      ->check(finiteIn(-1e6, 1e6));
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
   sub->footer("Exit code: 0 all recovered, 1 a controller fell, 2 bad input, 3 integration failure.");

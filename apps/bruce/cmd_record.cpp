@@ -5,6 +5,7 @@
 #include "bruce/model/plant_params.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 
 #include <fmt/core.h>
@@ -103,12 +104,18 @@ Action addRecord(CLI::App& app) {
                   "hanging (fixed base, multisine torques) | standing (joint PD + small multisine)")
       ->capture_default_str();
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--name", args->name, "file stem (default: the experiment)");
-  sub->add_option("--duration", args->duration, "recorded time [s]")->capture_default_str();
-  sub->add_option("--seed", args->seed, "sensor noise and excitation phases")->capture_default_str();
+  sub->add_option("--name", args->name, "file stem (default: the experiment)")->check(plainFileName());
+  sub->add_option("--duration", args->duration, "recorded time [s]")
+      ->check(positiveAtMost(600))
+      ->capture_default_str();
+  sub->add_option("--seed", args->seed, "sensor noise and excitation phases")
+      ->check(integerIn(0, 1LL << 62))
+      ->capture_default_str();
   sub->add_option("--amplitude", args->amplitude,
-                  "multisine peak per joint [N m] (default 1.0 hanging, 0.8 standing)");
-  sub->add_option("--f-max", args->f_max, "highest multisine frequency [Hz] (default 80)");
+                  "multisine peak per joint [N m] (default 1.0 hanging, 0.8 standing)")
+      ->check(positiveAtMost(100));
+  sub->add_option("--f-max", args->f_max, "highest multisine frequency [Hz] (default 80)")
+      ->check(positiveAtMost(500));
   sub->add_option("--joint", args->joints,
                   "log (and excite) only this joint; repeatable (default: all leg joints)");
   sub->add_option("--plant", args->plant, "truth plant parameters (YAML)")->capture_default_str();
@@ -118,6 +125,7 @@ Action addRecord(CLI::App& app) {
   sub->add_flag("--noise-free", args->noise_free,
                 "no sensor noise and no quantisation (the on-board filter stays)");
   sub->add_option("--digits", args->digits, "significant digits in the CSV (7 keeps sample logs small)")
+      ->check(integerIn(3, 17))
       ->capture_default_str();
   sub->add_flag("--no-link", args->no_link, "omit the link-side columns (as BRUCE itself logs)");
   sub->footer("Exit code: 0 ok, 1 the standing robot fell, 2 bad input, 3 integration failure.");

@@ -5,6 +5,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "controllers.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -46,9 +47,19 @@ int runSimulate(const SimulateArgs& a) {
     }
   }
   if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
-  if (a.duration > 0) cfg.duration = a.duration;
   if (a.rigid) cfg.rigid = true;
   if (a.no_push) cfg.push.enabled = false;
+  if (a.duration > 0) {
+    // The same relation the config's simulation.duration obeys: the run outlasts the settling and
+    // (when enabled) the last push.
+    cfg.duration = a.duration;
+    const model::PushParams& p = cfg.push;
+    const double need = cfg.settle + (p.enabled ? p.start + (p.count - 1) * p.interval + p.duration : 0.0);
+    if (!(cfg.duration > need))
+      throw InputError("", "--duration",
+                       fmt::format("must be longer than the settling{} ({:g} s from {}), got {:g} s",
+                                   p.enabled ? " and the push" : "", need, a.config, cfg.duration));
+  }
   if (!a.controller.empty()) cfg.controller.type = a.controller;
 
   auto plant = model::makePlant(cfg);
@@ -230,7 +241,7 @@ Action addSimulate(CLI::App& app) {
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
   sub->add_option("--integrator", args->integrator, "cvode | rkm | cpodes");
   sub->add_option("--rtol", args->rtol, "relative tolerance");
-  sub->add_option("--duration", args->duration, "simulated time [s]");
+  sub->add_option("--duration", args->duration, "simulated time [s]")->check(positiveAtMost(3600));
   sub->add_flag("--rigid", args->rigid, "make every elastic joint rigid");
   sub->add_flag("--no-push", args->no_push, "no disturbance");
   sub->add_option("--controller", args->controller, "pd | cic | qp | none, overriding the config's");

@@ -10,6 +10,7 @@
 #include "bruce/model/sim_config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -118,6 +119,22 @@ int runTrain(const TrainArgs& a) {
   if (a.iterations < 0) throw InputError("", "--iterations", "must be >= 0");
   if (a.error != "tracking" && a.error != "regulation" && a.error != "reference" && a.error != "dcm")
     throw InputError("", "--error", "dcm | reference | tracking | regulation");
+  if (a.law != "pd" && a.law != "gradient") throw InputError("", "--law", "pd | gradient");
+  // Relations with the run configuration, checked before anything is written.
+  const double nyquist = 0.5 / cfg.control_dt;
+  if (a.q_order > 0 && !(a.q_cutoff < nyquist))
+    throw InputError(
+        "", "--q-cutoff",
+        fmt::format("must be below the Nyquist frequency {:g} Hz of control_dt {:g} s (or --q-order 0)",
+                    nyquist, cfg.control_dt));
+  const long window_samples = std::lround(a.window / cfg.control_dt);
+  if (window_samples < 1)
+    throw InputError("", "--window",
+                     fmt::format("must hold at least one control period ({:g} s)", cfg.control_dt));
+  if (a.perturb_at >= window_samples)
+    throw InputError(
+        "", "--perturb-at",
+        fmt::format("must be a sample inside the window (< {} samples of --window)", window_samples));
   ilc::TrainerOptions o;
   o.error = a.error;
   o.lead = a.lead;
@@ -393,31 +410,49 @@ Action addTrain(CLI::App& app) {
                   "hanging log) onto the standing plant");
   sub->add_option("--trigger-threshold", args->trigger_threshold,
                   "export: the player fires when |c_dot_xy| exceeds this [m/s]")
+      ->check(positiveAtMost(10))
       ->capture_default_str();
   sub->add_option("--debounce", args->debounce, "export: samples above the threshold to fire")
+      ->check(integerIn(1, 1000000))
       ->capture_default_str();
   sub->add_option("--holdoff", args->holdoff, "export: zero output after the window before re-arming [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
-  sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
+  sub->add_option("--iterations,-n", args->iterations, "learning iterations")
+      ->check(integerIn(0, 10000))
+      ->capture_default_str();
   sub->add_option(
          "--error", args->error,
          "reference (zmp_d,0 - zmp_j) | tracking (zmp_d,j - zmp_j) | regulation (zmp_push - zmp_j) | dcm")
       ->capture_default_str();
   sub->add_option("--lead", args->lead,
                   "relative degree used by the law (-1: auto; 0 tracking, 1 regulation)")
+      ->check(integerIn(-1, 100))
       ->capture_default_str();
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the config's)");
-  sub->add_option("--window", args->window, "learning window from the push [s]")->capture_default_str();
+  sub->add_option("--window", args->window, "learning window from the push [s]")
+      ->check(positiveAtMost(60))
+      ->capture_default_str();
   sub->add_option("--tail", args->tail, "recorded after the window, for the metrics [s]")
+      ->check(finiteIn(0.1, 3600))
       ->capture_default_str();
-  sub->add_option("--pre", args->pre, "snapshot to push [s]")->capture_default_str();
+  sub->add_option("--pre", args->pre, "snapshot to push [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
   sub->add_option("--settle", args->settle, "PD settling before the CIC takes over [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
-  sub->add_option("--warmup", args->warmup, "CIC time before the snapshot [s]")->capture_default_str();
+  sub->add_option("--warmup", args->warmup, "CIC time before the snapshot [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
   sub->add_option("--law", args->law, "pd (the paper's (18)) | gradient (P^T e with the estimated P)")
       ->capture_default_str();
-  sub->add_option("--k-dcm", args->k_dcm, "error dcm: DCM convergence gain")->capture_default_str();
-  sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")->capture_default_str();
+  sub->add_option("--k-dcm", args->k_dcm, "error dcm: DCM convergence gain")
+      ->check(positiveAtMost(1000))
+      ->capture_default_str();
+  sub->add_option("--gamma", args->gamma, "L_0 = gamma P_1^-1 (x, y)")
+      ->check(positiveAtMost(100))
+      ->capture_default_str();
   sub->add_flag("--auto-gain", args->auto_gain,
                 "choose gamma: the largest in [0.001, 1] keeping --gain-margin under the monotonic bound "
                 "sigma_max < 1 (hence under rho < 1) on the estimated plant");
@@ -425,17 +460,28 @@ Action addTrain(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.99))
       ->capture_default_str();
   sub->add_option("--d-fraction", args->d_fraction, "D_l = d_fraction L_0, P_l = the rest")
+      ->check(finiteIn(0, 1))
       ->capture_default_str();
   sub->add_option("--q-order", args->q_order, "Butterworth order of the Q-filter (0: none)")
+      ->check(integerIn(0, 8))
       ->capture_default_str();
-  sub->add_option("--q-cutoff", args->q_cutoff, "Q-filter cutoff [Hz]")->capture_default_str();
-  sub->add_option("--tol", args->tol, "convergence: relative change of |e|_2")->capture_default_str();
+  sub->add_option("--q-cutoff", args->q_cutoff, "Q-filter cutoff [Hz]")
+      ->check(positiveAtMost(1e6))
+      ->capture_default_str();
+  sub->add_option("--tol", args->tol, "convergence: relative change of |e|_2")
+      ->check(positiveAtMost(1))
+      ->capture_default_str();
   sub->add_option("--divergence", args->divergence, "stop when |e|_2 exceeds this times |e_0|_2")
+      ->check(finiteIn(1, 1e6, true))
       ->capture_default_str();
-  sub->add_option("--delta", args->delta, "perturbation for the P_1 estimate [N]")->capture_default_str();
+  sub->add_option("--delta", args->delta, "perturbation for the P_1 estimate [N]")
+      ->check(positiveAtMost(1e4))
+      ->capture_default_str();
   sub->add_option("--perturb-at", args->perturb_at, "window sample of the P_1 perturbation (0: the push)")
+      ->check(integerIn(0, 10000000))
       ->capture_default_str();
   sub->add_option("--markov-length", args->markov_length, "Markov blocks estimated = analysis horizon")
+      ->check(integerIn(1, 10000000))
       ->capture_default_str();
   sub->footer("Exit code: 0 learned, 1 diverged (best iteration kept), 2 bad input, 3 integration failure.");
   return [args] { return runTrain(*args); };

@@ -10,6 +10,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "controllers.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -500,24 +501,40 @@ Action addVerify(CLI::App& app) {
   sub->add_option(
       "--plant-controller", args->plant_controller,
       "the controller's own plant parameters (YAML; default: controller.psc.plant, else the simulator's)");
-  sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")->capture_default_str();
-  sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")->capture_default_str();
-  sub->add_option("--window", args->window, "audited window after the push [s]")->capture_default_str();
-  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
+  sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
+  sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
+  sub->add_option("--window", args->window, "audited window after the push [s]")
+      ->check(positiveAtMost(3600))
+      ->capture_default_str();
+  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
+      ->check(finiteIn(-1e6, 1e6));
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
   sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
+      ->check(positiveAtMost(1e3))
       ->capture_default_str();
   sub->add_option("--tol-trial", args->tol_trial,
                   "tolerance on the running sum of rho, fraction of the push energy")
+      ->check(positiveAtMost(1e3))
       ->capture_default_str();
-  sub->add_option("--k-scale", args->k_scale, "the controller's stiffness times this (model mismatch)");
-  sub->add_option("--d-scale", args->d_scale, "the controller's motor damping times this");
-  sub->add_option("--j-scale", args->j_scale, "the controller's motor inertia times this");
-  sub->add_option("--inject", args->inject, "negative control: add this energy [J] to one step's residual");
-  sub->add_option("--inject-time", args->inject_time, "time of --inject after the push start [s]");
+  sub->add_option("--k-scale", args->k_scale, "the controller's stiffness times this (model mismatch)")
+      ->check(positiveAtMost(100));
+  sub->add_option("--d-scale", args->d_scale, "the controller's motor damping times this")
+      ->check(positiveAtMost(100));
+  sub->add_option("--j-scale", args->j_scale, "the controller's motor inertia times this")
+      ->check(positiveAtMost(100));
+  sub->add_option("--inject", args->inject, "negative control: add this energy [J] to one step's residual")
+      ->check(finiteIn(-1e6, 1e6));
+  sub->add_option("--inject-time", args->inject_time, "time of --inject after the push start [s]")
+      ->check(finiteIn(-1, 3600));
   sub->add_flag("--sweep", args->sweep,
                 "impulses, model mismatch and integrator tolerances (sweep.csv/json)");
-  sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")->capture_default_str();
+  sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")
+      ->check(integerIn(1, 64))
+      ->capture_default_str();
   sub->footer("Exit code: 0 no violation, 1 violated, 2 bad input, 3 integration failure.");
   return [args] { return runVerify(*args); };
 }

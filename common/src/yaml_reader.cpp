@@ -1,5 +1,7 @@
 #include "bruce/common/yaml_reader.hpp"
 
+#include "bruce/common/input_file.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -7,6 +9,7 @@
 namespace bruce {
 
 YamlMap YamlMap::loadFile(const std::string& path) {
+  refuseFolder(path, "the YAML file");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open the file");
   YAML::Node root;
@@ -24,6 +27,14 @@ YamlMap YamlMap::loadFile(const std::string& path) {
 YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
   if (!node_.IsMap()) throw InputError(file_, path_, "must be a map of keys");
+  // yaml-cpp keeps every entry of a repeated key and node[key] answers the first: refuse the file.
+  std::set<std::string> seen;
+  for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) throw InputError(file_, path_, "keys must be plain names");
+    if (!seen.insert(kv.first.Scalar()).second)
+      throw InputError(file_, keyPath(kv.first.Scalar()),
+                       "is given twice (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+  }
 }
 
 std::string YamlMap::keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }

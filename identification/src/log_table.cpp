@@ -1,5 +1,7 @@
 #include "bruce/identification/log_table.hpp"
 
+#include "bruce/common/input_file.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -29,6 +31,7 @@ static std::vector<std::string> splitCsv(const std::string& line) {
 }
 
 LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
+  refuseFolder(path, "the log");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open the log");
   LogTable t;
@@ -37,6 +40,8 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
   long lineno = 0;
   do {
     if (!std::getline(in, line)) throw InputError(path, "", "is empty (no header line)");
+    chompCr(line);
+    if (lineno == 0) stripUtf8Bom(line);
     ++lineno;
     if (!line.empty() && line[0] == '#') t.comments.push_back(line.substr(1));
   } while (line.empty() || line[0] == '#');
@@ -56,6 +61,7 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
   long rows = 0;
   const std::size_t nc = t.names.size();
   while (std::getline(in, line)) {
+    chompCr(line);
     ++lineno;
     if (line.empty() || line[0] == '#') continue;
     const auto cells = splitCsv(line);

@@ -1,6 +1,8 @@
 #include "plant_impl.hpp"
+#include "urdf_checks.hpp"
 
 #include "bruce/common/error.hpp"
+#include "bruce/common/input_file.hpp"
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -227,6 +229,7 @@ std::vector<std::string> jointFileOrder(const std::string& path) {
 
 void Plant::Impl::build() {
   {
+    refuseFolder(urdf_path, "a URDF file");
     std::ifstream probe(urdf_path);
     if (!probe) throw InputError(urdf_path, "", "cannot open the URDF file");
   }
@@ -238,6 +241,7 @@ void Plant::Impl::build() {
     throw InputError(
         urdf_path, "",
         "not a valid URDF" + (capture.messages.empty() ? std::string() : ": " + capture.messages));
+  checkUrdfPhysics(*model, urdf_path);
   const std::vector<std::string> order = jointFileOrder(urdf_path);
   auto rank = [&](const std::string& n) {
     auto it = std::find(order.begin(), order.end(), n);

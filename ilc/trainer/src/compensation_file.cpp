@@ -2,6 +2,7 @@
 
 #include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
+#include "bruce/common/input_file.hpp"
 
 #include <unistd.h>
 
@@ -12,8 +13,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace bruce::ilc {
 
@@ -191,14 +194,28 @@ void writeCompensation(const std::string& dir, const CompensationExport& c) {
 
 CompensationExport readCompensation(const std::string& dir) {
   const std::string jpath = dir + "/compensation.json";
+  refuseFolder(jpath, "a compensation file");
   std::ifstream in(jpath, std::ios::binary);
   if (!in) throw InputError(jpath, "", "cannot read the file");
   nlohmann::json root;
+  // nlohmann keeps the last of a repeated key: refuse the file instead (one key set per open object).
+  std::vector<std::set<std::string>> open_keys;
+  std::string repeated;
+  const nlohmann::json::parser_callback_t no_repeats = [&](int, nlohmann::json::parse_event_t ev,
+                                                           nlohmann::json& parsed) {
+    if (ev == nlohmann::json::parse_event_t::object_start) open_keys.emplace_back();
+    if (ev == nlohmann::json::parse_event_t::object_end && !open_keys.empty()) open_keys.pop_back();
+    if (ev == nlohmann::json::parse_event_t::key && !open_keys.empty() && repeated.empty() &&
+        !open_keys.back().insert(parsed.get<std::string>()).second)
+      repeated = parsed.get<std::string>();
+    return true;
+  };
   try {
-    root = nlohmann::json::parse(in);
+    root = nlohmann::json::parse(in, no_repeats);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(jpath, "", std::string("not valid JSON: ") + e.what());
   }
+  if (!repeated.empty()) throw InputError(jpath, repeated, "is given twice in one object");
   const Fields f(root, jpath);
   if (f.string("format") != kCompensationFormat)
     throw InputError(jpath, "format", std::string("must be \"") + kCompensationFormat + "\"");
@@ -244,6 +261,15 @@ CompensationExport readCompensation(const std::string& dir) {
   c.rtol = f.positive("setup.rtol");
   if (c.settle < 0 || c.warmup < 0 || c.pre_push < 0 || c.tail < 0.1)
     throw InputError(jpath, "setup", "settle_s, warmup_s, pre_push_s must be >= 0 and tail_s >= 0.1");
+  // Upper bounds as for a run configuration (simulation times at most an hour, rtol at most 0.1):
+  // a replay of the setup must end.
+  for (const auto& [key, v] : {std::pair<const char*, double>{"setup.settle_s", c.settle},
+                               {"setup.warmup_s", c.warmup},
+                               {"setup.pre_push_s", c.pre_push},
+                               {"setup.window_s", c.window},
+                               {"setup.tail_s", c.tail}})
+    if (v > 3600) throw InputError(jpath, key, "must be at most 3600 s");
+  if (c.rtol > 0.1) throw InputError(jpath, "setup.rtol", "must be at most 0.1");
   if (std::abs(c.window / c.dt - static_cast<double>(n)) > 0.5)
     throw InputError(jpath, "setup.window_s", "must be samples x sample_time_s");
   c.model_hash = f.string("model.hash");
@@ -271,15 +297,23 @@ CompensationExport readCompensation(const std::string& dir) {
     throw InputError(jpath, "csv", "must be a file name in the same folder");
 
   const std::string cpath = dir + "/" + csv_name;
+  refuseFolder(cpath, "a compensation table");
   std::ifstream cin(cpath, std::ios::binary);
   if (!cin) throw InputError(cpath, "", "cannot read the file (named by " + jpath + ": 'csv')");
   std::string line;
-  if (!std::getline(cin, line) || line != kCsvHeader)
+  if (std::getline(cin, line)) {
+    chompCr(line);
+    stripUtf8Bom(line);
+  }
+  if (!cin || line != kCsvHeader)
     throw InputError(cpath, "header", std::string("must be \"") + kCsvHeader + "\"");
-  c.u.resize(n, 3);
+  // Rows are collected as they come (not sized from 'samples' up front, which the file could set
+  // to a huge number) and counted against it.
+  std::vector<double> rows_read;
   long long k = 0;
   static const char* const names[4] = {"t_from_window_start[s]", "f_x[N]", "f_y[N]", "f_z[N]"};
   while (std::getline(cin, line)) {
+    chompCr(line);
     if (line.empty()) continue;
     const std::string where = "row " + std::to_string(k + 1);
     if (k >= n)
@@ -298,12 +332,13 @@ CompensationExport readCompensation(const std::string& dir) {
     const double t = static_cast<double>(k) * c.dt;
     if (std::abs(v[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
       throw InputError(cpath, where + ", " + names[0], "must be row index x sample_time_s (" + g17(t) + ")");
-    c.u.row(k) << v[1], v[2], v[3];
+    rows_read.insert(rows_read.end(), {v[1], v[2], v[3]});
     ++k;
   }
   if (k != n)
     throw InputError(cpath, "",
                      std::to_string(k) + " rows, but 'samples' in " + jpath + " says " + std::to_string(n));
+  c.u = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(rows_read.data(), n, 3);
   return c;
 }
 

@@ -1,0 +1,9 @@
+// libFuzzer harness: the run-configuration YAML reader.
+#include "bruce/model/sim_config.hpp"
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string path = bruce::fuzz::writeScratch("config.yaml", data, size);
+  bruce::fuzz::expectInputErrorOnly([&] { (void)bruce::model::loadSimConfig(path); });
+  return 0;
+}
