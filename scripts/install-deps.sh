@@ -8,6 +8,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libalglib-dev
+  clang  # the libFuzzer harnesses (preset fuzz, scripts/fuzz.sh)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -223,6 +223,10 @@ int runEvaluate(const EvaluateArgs& a) {
         {"pushes", pushes}};
     if (!pass) code = 1;
   }
+  // A fall under compensation is a failed evaluation whatever the improvement figures say.
+  bool compensated_fell = et.time_indexed.fell || et.triggered.fell;
+  for (const auto& e : rp) compensated_fell = compensated_fell || e.time_indexed.fell || e.triggered.fell;
+  if (compensated_fell) code = 1;
   j["warnings"] = warnings;
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
@@ -282,6 +286,8 @@ int runEvaluate(const EvaluateArgs& a) {
         a.random_push, a.seed, pct(mean_t), pct(mean_g), pct(retention), 100 * a.min_retention,
         pass ? "pass" : "FAIL");
   std::cout << "  -> " << a.out << "/summary.json, figure.svg" << (rp.empty() ? "" : ", pushes.csv") << "\n";
+  if (compensated_fell)
+    std::cout << "  the robot FELL in a compensated trial on the plant: evaluation failed\n";
   return code;
 }
 
@@ -322,8 +328,9 @@ Action addEvaluate(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--skip-model", args->skip_model, "do not replay on the training model (no transfer gap)");
   sub->footer(
-      "Exit code: 0 done, 1 the random-push retention is below --min-retention, 2 bad input, 3 integration "
-      "failure.");
+      "Exit code: 0 done, 1 a compensated trial fell or the random-push retention is below --min-retention, "
+      "2 "
+      "bad input, 3 integration failure.");
   return [args] { return runEvaluate(*args); };
 }
 

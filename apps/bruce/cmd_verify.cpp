@@ -398,7 +398,9 @@ int runVerify(const VerifyArgs& a) {
       std::cout << ' ' << model::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
     std::cout << "\n  -> " << a.out << "/summary.json, verify.csv, figure.svg\n";
     if (r.integration_failed) return 3;
-    return s.violated ? 1 : 0;
+    // A fall is not a pass: the audit's verdict covers the energy balance, not the recovery.
+    if (r.fell) std::cout << "  the robot FELL: exit 1 whatever the audit says\n";
+    return s.violated || r.fell ? 1 : 0;
   }
 
   // Sweep: one plant per worker (built here, in this thread), cases taken in order.
@@ -535,7 +537,7 @@ Action addVerify(CLI::App& app) {
   sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")
       ->check(integerIn(1, 64))
       ->capture_default_str();
-  sub->footer("Exit code: 0 no violation, 1 violated, 2 bad input, 3 integration failure.");
+  sub->footer("Exit code: 0 no violation, 1 violated or the robot fell, 2 bad input, 3 integration failure.");
   return [args] { return runVerify(*args); };
 }
 
