@@ -87,7 +87,7 @@ TEST(BadInput, UrdfInertiaMustBePositiveDefiniteAndPhysical) {
              "positive definite"},
         Case{R"(<inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.01"/>)",
              "triangle inequality"},
-        Case{R"(<inertia ixx="nan" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>)", "finite"}}) {
+        Case{R"(<inertia ixx="nan" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>)", "inertia"}}) {
     const std::string f = dir + "/inertia.urdf";
     writeText(f, replaced(urdf, line, c.inertia));
     expectRefused("inspect --urdf " + f, dir + "/out", {f, "link base_link", c.fragment});

@@ -36,6 +36,9 @@ void checkLink(const urdf::Link& link, const std::string& path) {
   const std::string where = "link " + link.name;
   auto fail = [&](const std::string& what) { throw InputError(path, where, what); };
   if (!finitePose(in.origin)) fail("inertial origin must be finite");
+  // urdfdom reads a value it cannot parse as a number ("nan", "abc") as 0: say so.
+  if (in.mass == 0)
+    fail("mass must be positive, got 0 (or a value the URDF parser could not read as a number)");
   if (!std::isfinite(in.mass) || !(in.mass > 0) || in.mass > kMaxMass)
     fail("mass must be a finite number in (0, " + num(kMaxMass) + "] kg, got " + num(in.mass));
   const double e[6] = {in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz};
