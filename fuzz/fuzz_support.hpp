@@ -16,19 +16,21 @@
 
 namespace bruce::fuzz {
 
-/// A scratch folder private to this process, removed at exit.
+/// A scratch folder private to this process, removed at exit. (Held in a string that is never
+/// destroyed, so the exit handler can still read it after static destructors ran.)
 inline const std::string& scratchDir() {
-  static const std::string dir = [] {
+  static const std::string* const dir = [] {
     const char* base = std::getenv("TMPDIR");
-    std::string d = std::string(base && *base ? base : "/tmp") + "/bruce-fuzz-" + std::to_string(::getpid());
-    std::filesystem::create_directories(d);
+    auto* d = new std::string(std::string(base && *base ? base : "/tmp") + "/bruce-fuzz-" +
+                              std::to_string(::getpid()));
+    std::filesystem::create_directories(*d);
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(scratchDir(), ec);
     });
     return d;
   }();
-  return dir;
+  return *dir;
 }
 
 inline std::string writeScratch(const std::string& name, const std::uint8_t* data, std::size_t size) {

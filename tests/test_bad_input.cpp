@@ -249,3 +249,33 @@ TEST(BadInput, RecordNameStaysInsideOut) {
     expectRefused(std::string("record --duration 0.1 --name ") + name, dir + "/out", {"--name"});
   EXPECT_FALSE(fs::exists(dir + "/x.csv"));
 }
+
+// --- The output folder (issue 13's rule, for every command) ---------------------------------------
+
+TEST(BadInput, ANonEmptyOutFolderIsRefusedUnlessOverwrite) {
+  const std::string dir = bruce::test::tempDir("bad_out_used");
+  const std::string out = dir + "/out";
+  fs::create_directories(out);
+  writeText(out + "/stale.txt", "from an earlier run\n");
+  Result r = run("simulate --duration 1.6 --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("not empty"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/stale.txt"));
+  EXPECT_FALSE(fs::exists(out + "/summary.json"));
+  // --overwrite clears it first: the new run's files and nothing else.
+  r = run("simulate --duration 1.6 --overwrite --out " + out);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(fs::exists(out + "/stale.txt"));
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
+}
+
+TEST(BadInput, OverwriteNeverClearsAFolderHoldingAnInput) {
+  // evaluate --out onto the training folder: refused even with --overwrite (it holds --compensation).
+  const std::string dir = bruce::test::tempDir("bad_out_input");
+  writeText(dir + "/compensation.json", "{}");
+  const Result r = run("evaluate --compensation " + dir + " --overwrite --out " + dir);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("holds the input"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir + "/compensation.json"));
+}

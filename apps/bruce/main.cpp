@@ -4,18 +4,23 @@
 #include "bruce/model/simulation.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <map>
+#include <string>
+#include <vector>
 
 int main(int argc, char** argv) {
   CLI::App app{"bruce: stiff-ODE simulation and control of the BRUCE articulated-soft humanoid"};
   app.set_version_flag("--version", bruce::kVersion);
   app.require_subcommand(1);
   std::map<CLI::App*, bruce::app::Action> actions;
+  bool overwrite = false;
   auto registry = bruce::app::commandRegistry();
   std::sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   for (const auto& entry : registry) {
@@ -24,22 +29,58 @@ int main(int argc, char** argv) {
     auto subs = app.get_subcommands({});
     if (subs.size() > before) actions[subs.back()] = a;
   }
+  // Every command writing an --out folder gets --overwrite (bruce::app::prepareOutputFolder);
+  // inspect's --out is one file, replaced atomically.
+  auto writesFolder = [](const CLI::App* sub) {
+    return sub->get_name() != "inspect" && sub->get_option_no_throw("--out") != nullptr;
+  };
+  for (auto& [sub, action] : actions)
+    if (writesFolder(sub))
+      sub->add_flag("--overwrite", overwrite, "clear a non-empty --out folder first (default: refuse it)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  // The --out folder of the command that runs (empty when it writes none) and whether it existed:
+  // a run that fails leaves no partial outputs behind (exit 2: nothing; exit 3: the failure's
+  // summary.json only).
+  std::string out_dir, command;
+  bool out_existed = false;
+  auto discardOutputs = [&] {
+    if (!out_dir.empty()) bruce::app::clearOutputFolder(out_dir, !out_existed);
+  };
   try {
-    for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
+    for (auto& [sub, action] : actions) {
+      if (!sub->parsed()) continue;
+      command = sub->get_name();
+      if (const CLI::Option* out = sub->get_option_no_throw("--out"); writesFolder(sub) && out->count() > 0) {
+        // Every other value on the command line, and every default, may name an input: --overwrite
+        // must not delete it.
+        std::vector<std::string> inputs;
+        for (const CLI::Option* o : sub->get_options())
+          if (o != out) {
+            for (const std::string& v : o->results()) inputs.push_back(v);
+            inputs.push_back(o->get_default_str());
+          }
+        bruce::app::prepareOutputFolder(out->as<std::string>(), overwrite, inputs);
+        out_dir = out->as<std::string>();
+        out_existed = std::filesystem::exists(out_dir);
+      }
+      return action();
+    }
   } catch (const bruce::InputError& e) {
     std::cerr << "bruce: error: " << e.what() << "\n";
+    discardOutputs();
     return 2;
   } catch (const bruce::model::SimulationError& e) {
     std::cerr << "bruce: simulation failed: " << e.what() << "\n";
+    discardOutputs();
+    if (!out_dir.empty()) bruce::app::writeFailureSummary(out_dir, command, 3, "integration", e.what());
     return 3;
   } catch (const std::exception& e) {
     std::cerr << "bruce: error: " << e.what() << "\n";
+    discardOutputs();
     return 2;
   }
   return 2;
