@@ -1,7 +1,7 @@
 # libFuzzer harnesses (BRUCE_FUZZ=ON, clang only; preset "fuzz"). Project code is compiled with
 # -fsanitize=fuzzer-no-link,address,undefined (top-level CMakeLists.txt); each harness links
 # libFuzzer's main. scripts/fuzz.sh runs them for a fixed budget with seeds made from data/.
-# The log and compensation readers are compiled into their harness directly (they need neither
+# The log, compensation and run-configuration readers are compiled into their harness directly (they need neither
 # Simbody nor Ceres), which keeps the sanitized build to model/ and these two files.
 set(BRUCE_FUZZ_HARNESSES fuzz_log_csv fuzz_plant_yaml fuzz_config_yaml fuzz_compensation fuzz_urdf_plant)
 add_executable(fuzz_log_csv fuzz_log_csv.cpp ${CMAKE_SOURCE_DIR}/identification/src/log_table.cpp)
@@ -11,10 +11,14 @@ add_executable(fuzz_compensation fuzz_compensation.cpp ${CMAKE_SOURCE_DIR}/ilc/t
 target_include_directories(fuzz_compensation PRIVATE ${CMAKE_SOURCE_DIR}/ilc/trainer/include
   ${CMAKE_SOURCE_DIR}/ilc/include)
 target_link_libraries(fuzz_compensation PRIVATE bruce_common nlohmann_json::nlohmann_json)
-foreach(h fuzz_plant_yaml fuzz_config_yaml fuzz_urdf_plant)
+foreach(h fuzz_plant_yaml fuzz_urdf_plant)
   add_executable(${h} ${h}.cpp)
   target_link_libraries(${h} PRIVATE bruce_model)
 endforeach()
+# The run configuration's reader lives in scenario/ (which needs control/): its one file suffices.
+add_executable(fuzz_config_yaml fuzz_config_yaml.cpp ${CMAKE_SOURCE_DIR}/scenario/src/config.cpp)
+target_include_directories(fuzz_config_yaml PRIVATE ${CMAKE_SOURCE_DIR}/scenario/include)
+target_link_libraries(fuzz_config_yaml PRIVATE bruce_model)
 foreach(h ${BRUCE_FUZZ_HARNESSES})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer)
   bruce_warnings(${h})

@@ -7,7 +7,7 @@
 #include "bruce/ilc/compensation_file.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>

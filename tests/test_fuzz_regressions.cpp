@@ -8,7 +8,7 @@
 #include "bruce/ilc/compensation_file.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -48,7 +48,7 @@ const std::map<std::string, Replay>& replays() {
       {"config_yaml",
        [](const std::string& dir, const std::string& data) {
          std::ofstream(dir + "/config.yaml", std::ios::binary) << data;
-         (void)bruce::model::loadSimConfig(dir + "/config.yaml");
+         (void)bruce::scenario::loadSimConfig(dir + "/config.yaml");
        }},
       {"compensation",
        [](const std::string& dir, const std::string& data) {
