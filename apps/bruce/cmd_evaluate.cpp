@@ -10,6 +10,7 @@
 #include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -222,6 +223,10 @@ int runEvaluate(const EvaluateArgs& a) {
         {"pushes", pushes}};
     if (!pass) code = 1;
   }
+  // A fall under compensation is a failed evaluation whatever the improvement figures say.
+  bool compensated_fell = et.time_indexed.fell || et.triggered.fell;
+  for (const auto& e : rp) compensated_fell = compensated_fell || e.time_indexed.fell || e.triggered.fell;
+  if (compensated_fell) code = 1;
   j["warnings"] = warnings;
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
@@ -281,6 +286,8 @@ int runEvaluate(const EvaluateArgs& a) {
         a.random_push, a.seed, pct(mean_t), pct(mean_g), pct(retention), 100 * a.min_retention,
         pass ? "pass" : "FAIL");
   std::cout << "  -> " << a.out << "/summary.json, figure.svg" << (rp.empty() ? "" : ", pushes.csv") << "\n";
+  if (compensated_fell)
+    std::cout << "  the robot FELL in a compensated trial on the plant: evaluation failed\n";
   return code;
 }
 
@@ -300,22 +307,30 @@ Action addEvaluate(CLI::App& app) {
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the training's)");
   sub->add_option("--random-push", args->random_push,
                   "hardware-like check: N pushes at random times the player is not told")
+      ->check(integerIn(0, 100000))
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "seed of the random push times")->capture_default_str();
+  sub->add_option("--seed", args->seed, "seed of the random push times")
+      ->check(integerIn(0, 1LL << 62))
+      ->capture_default_str();
   sub->add_option("--push-min", args->push_min, "earliest random push after the snapshot [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
   sub->add_option("--push-max", args->push_max, "latest random push after the snapshot [s]")
+      ->check(finiteIn(0, 3600))
       ->capture_default_str();
   sub->add_option("--min-retention", args->min_retention,
                   "random pushes: required triggered / time-indexed improvement")
+      ->check(finiteIn(0, 10))
       ->capture_default_str();
   sub->add_option("--trigger-noise", args->trigger_noise,
                   "random pushes: estimator noise on the player's c_dot_x, c_dot_y [m/s, per axis]")
+      ->check(finiteIn(0, 10))
       ->capture_default_str();
   sub->add_flag("--skip-model", args->skip_model, "do not replay on the training model (no transfer gap)");
   sub->footer(
-      "Exit code: 0 done, 1 the random-push retention is below --min-retention, 2 bad input, 3 integration "
-      "failure.");
+      "Exit code: 0 done, 1 a compensated trial fell or the random-push retention is below --min-retention, "
+      "2 "
+      "bad input, 3 integration failure.");
   return [args] { return runEvaluate(*args); };
 }
 

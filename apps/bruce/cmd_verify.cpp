@@ -12,6 +12,7 @@
 #include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -343,7 +344,9 @@ int runVerify(const VerifyArgs& a) {
       std::cout << ' ' << scenario::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
     std::cout << "\n  -> " << a.out << "/summary.json, verify.csv, figure.svg\n";
     if (r.integration_failed) return 3;
-    return s.violated ? 1 : 0;
+    // A fall is not a pass: the audit's verdict covers the energy balance, not the recovery.
+    if (r.fell) std::cout << "  the robot FELL: exit 1 whatever the audit says\n";
+    return s.violated || r.fell ? 1 : 0;
   }
 
   // Sweep: one plant per worker (built here, in this thread), cases taken in order.
@@ -446,25 +449,41 @@ Action addVerify(CLI::App& app) {
   sub->add_option(
       "--plant-controller", args->plant_controller,
       "the controller's own plant parameters (YAML; default: controller.psc.plant, else the simulator's)");
-  sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")->capture_default_str();
-  sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")->capture_default_str();
-  sub->add_option("--window", args->window, "audited window after the push [s]")->capture_default_str();
-  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
+  sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
+  sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")
+      ->check(finiteIn(0, 3600))
+      ->capture_default_str();
+  sub->add_option("--window", args->window, "audited window after the push [s]")
+      ->check(positiveAtMost(3600))
+      ->capture_default_str();
+  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
+      ->check(finiteIn(-1e6, 1e6));
   sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
   sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
+      ->check(positiveAtMost(1e3))
       ->capture_default_str();
   sub->add_option("--tol-trial", args->tol_trial,
                   "tolerance on the running sum of rho, fraction of the push energy")
+      ->check(positiveAtMost(1e3))
       ->capture_default_str();
-  sub->add_option("--k-scale", args->k_scale, "the controller's stiffness times this (model mismatch)");
-  sub->add_option("--d-scale", args->d_scale, "the controller's motor damping times this");
-  sub->add_option("--j-scale", args->j_scale, "the controller's motor inertia times this");
-  sub->add_option("--inject", args->inject, "negative control: add this energy [J] to one step's residual");
-  sub->add_option("--inject-time", args->inject_time, "time of --inject after the push start [s]");
+  sub->add_option("--k-scale", args->k_scale, "the controller's stiffness times this (model mismatch)")
+      ->check(positiveAtMost(100));
+  sub->add_option("--d-scale", args->d_scale, "the controller's motor damping times this")
+      ->check(positiveAtMost(100));
+  sub->add_option("--j-scale", args->j_scale, "the controller's motor inertia times this")
+      ->check(positiveAtMost(100));
+  sub->add_option("--inject", args->inject, "negative control: add this energy [J] to one step's residual")
+      ->check(finiteIn(-1e6, 1e6));
+  sub->add_option("--inject-time", args->inject_time, "time of --inject after the push start [s]")
+      ->check(finiteIn(-1, 3600));
   sub->add_flag("--sweep", args->sweep,
                 "impulses, model mismatch and integrator tolerances (sweep.csv/json)");
-  sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")->capture_default_str();
-  sub->footer("Exit code: 0 no violation, 1 violated, 2 bad input, 3 integration failure.");
+  sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")
+      ->check(integerIn(1, 64))
+      ->capture_default_str();
+  sub->footer("Exit code: 0 no violation, 1 violated or the robot fell, 2 bad input, 3 integration failure.");
   return [args] { return runVerify(*args); };
 }
 
