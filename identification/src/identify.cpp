@@ -208,24 +208,25 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
-                     const IdentifyOptions& o) {
-  const auto w0 = std::chrono::steady_clock::now();
-  JointResult res;
-  res.joint = name;
-  res.smooth_sign_velocity = o.v_s;
-  const char* names[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
-                            "spring_offset"};
-  const char* units[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
-  for (int i = 0; i < kNp; ++i)
-    res.params[static_cast<std::size_t>(i)].name = names[i],
-    res.params[static_cast<std::size_t>(i)].unit = units[i];
-  // Start: equation error, clipped into the physical range; the nominal values as fallback.
-  const std::array<double, kNp> nominal{nom && nom->stiffness > 0 ? nom->stiffness : 200.0,
-                                        nom && nom->motor_damping > 0 ? nom->motor_damping : 0.02,
-                                        nom && nom->motor_inertia > 0 ? nom->motor_inertia : 0.00182, 0.0,
-                                        0.0};
-  std::array<double, kNp> start = nominal, ee{};
+const char* const kNames[kNp] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
+                                 "spring_offset"};
+const char* const kUnits[kNp] = {"N m/rad", "N m s/rad", "kg m^2", "N m", "rad"};
+
+/// Nominal values (the scales) and the starting point: equation error, clipped into the
+/// physical range; the nominal values as fallback.
+struct Start {
+  std::array<double, kNp> nominal{}, start{};
+};
+
+Start startPoint(const std::vector<Series>& ss, const model::JointParams* nom, const IdentifyOptions& o) {
+  Start st;
+  st.nominal = {nom && nom->stiffness > 0 ? nom->stiffness : 200.0,
+                nom && nom->motor_damping > 0 ? nom->motor_damping : 0.02,
+                nom && nom->motor_inertia > 0 ? nom->motor_inertia : 0.00182, 0.0, 0.0};
+  const std::array<double, kNp>& nominal = st.nominal;
+  std::array<double, kNp>& start = st.start;
+  start = nominal;
+  std::array<double, kNp> ee{};
   if (equationError(ss, o.v_s, ee)) {
     for (int i = 0; i < 3; ++i)
       if (std::isfinite(ee[static_cast<std::size_t>(i)]) &&
@@ -235,38 +236,36 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     if (std::isfinite(ee[3]) && ee[3] > 0 && ee[3] < 10 * o.friction_scale) start[3] = ee[3];
     if (std::isfinite(ee[4]) && std::abs(ee[4]) < 0.2) start[4] = ee[4];
   }
-  Weights wt;
-  wt.huber = o.huber;
-  wt.cont = o.continuity_weight;
-  wt.v_s = o.v_s;
-  wt.substeps = std::max(1, o.substeps);
-  wt.scale = {nominal[0], nominal[1], nominal[2], o.friction_scale, o.offset_scale};
-  // Noise level of each channel a priori: from the sample-to-sample differences of theta_dot
-  // (an upper bound); theta from the same scaled by the sample period.
-  {
-    std::vector<double> dw;
-    for (const Series& s : ss)
-      for (long k = 2; k < s.fit_end; ++k) {
-        const auto u = static_cast<std::size_t>(k);
-        dw.push_back(std::abs(s.w[u] - 2 * s.w[u - 1] + s.w[u - 2]));
-      }
-    wt.s_w = std::max(1e-6, 1.4826 * median(dw) / std::sqrt(6.0));
-    wt.s_th = std::max(1e-8, wt.s_w * ss.front().h);
-  }
-  std::array<double, kNp> p{};
-  for (int i = 0; i < kNp; ++i)
-    p[static_cast<std::size_t>(i)] =
-        start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
-  // Segments.
-  struct Seg {
-    const Series* s;
-    long a, n;
-    std::array<double, 2> x0;
-    int next;  // index of next segment of the same log, -1 for the last
-  };
+  return st;
+}
+
+/// Noise level of each channel a priori: from the sample-to-sample differences of theta_dot
+/// (an upper bound); theta from the same scaled by the sample period.
+void aprioriNoise(const std::vector<Series>& ss, Weights& wt) {
+  std::vector<double> dw;
+  for (const Series& s : ss)
+    for (long k = 2; k < s.fit_end; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      dw.push_back(std::abs(s.w[u] - 2 * s.w[u - 1] + s.w[u - 2]));
+    }
+  wt.s_w = std::max(1e-6, 1.4826 * median(dw) / std::sqrt(6.0));
+  wt.s_th = std::max(1e-8, wt.s_w * ss.front().h);
+}
+
+/// One multiple-shooting segment: samples [a, a + n) of a series, with its own initial state.
+struct Seg {
+  const Series* s;
+  long a, n;
+  std::array<double, 2> x0;
+  int next;  // index of next segment of the same log, -1 for the last
+};
+
+/// Cut the fitted part of every series into segments of about `length` seconds (a short tail
+/// is merged into the last one); `samples` gets the number of fitted samples.
+std::vector<Seg> cutSegments(const std::vector<Series>& ss, double length, long& samples) {
   std::vector<Seg> segs;
   for (const Series& s : ss) {
-    const long L = std::max<long>(10, std::lround(o.segment / s.h));
+    const long L = std::max<long>(10, std::lround(length / s.h));
     const long first = static_cast<long>(segs.size());
     for (long a = 0; a < s.fit_end;) {
       long n = std::min(L, s.fit_end - a);
@@ -276,13 +275,20 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     }
     for (long i = first; i + 1 < static_cast<long>(segs.size()); ++i)
       segs[static_cast<std::size_t>(i)].next = static_cast<int>(i + 1);
-    res.samples += s.fit_end;
+    samples += s.fit_end;
   }
-  res.segments = static_cast<int>(segs.size());
+  return segs;
+}
 
-  // subset: every `stride`-th segment alone (no continuity), for the first pass.
+/// The multiple-shooting problem of one joint: scaled parameters, noise weights, segments.
+struct ShootingProblem {
+  Weights wt;
+  std::array<double, kNp> p{};
+  std::vector<Seg> segs;
   bool fix_fc = false;
-  auto build = [&](ceres::Problem& prob, int stride) {
+
+  /// Every `stride`-th segment; stride 1: all of them with continuity, else each alone.
+  void build(ceres::Problem& prob, int stride) {
     prob.AddParameterBlock(p.data(), kNp);
     for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
       Seg& g = segs[i];
@@ -302,18 +308,10 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     // F_c >= 0: solved free, and if it ends negative, fixed at the bound and solved again
     // (Ceres' projected steps crawl along an active bound: 100 iterations instead of 15).
     if (fix_fc) prob.SetManifold(p.data(), new ceres::SubsetManifold(kNp, {3}));
-  };
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = std::max(1, o.threads);
-  so.function_tolerance = o.function_tolerance;
-  so.parameter_tolerance = 1e-8;
-  so.gradient_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary sum;
-  auto residualStd = [&](int stride) {
-    // Robust (MAD) noise level of each channel from the raw residuals.
+  }
+
+  /// Robust (MAD) noise level of each channel from the raw residuals of every `stride`-th segment.
+  void residualStd(int stride) {
     std::vector<double> rt, rw;
     const MotorParams<double> mp = unscale(p.data(), wt.scale);
     for (std::size_t gi = 0; gi < segs.size(); gi += static_cast<std::size_t>(stride)) {
@@ -330,34 +328,59 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     }
     wt.s_th = std::max(1e-9, 1.4826 * median(rt));
     wt.s_w = std::max(1e-7, 1.4826 * median(rw));
-  };
-  // Pass 1 on a spread subset of the segments (about 24): starting values and noise levels.
-  const int stride = std::max(1, static_cast<int>(segs.size() / 24));
-  auto problem = std::make_unique<ceres::Problem>();
-  if (o.two_pass) {
-    build(*problem, stride);
-    ceres::Solve(so, problem.get(), &sum);
-    res.iterations = static_cast<int>(sum.iterations.size());
-    residualStd(stride);
+  }
+
+  /// Segment initial states back at the measured states.
+  void resetStates() {
     for (Seg& g : segs)
       g.x0 = {g.s->th[static_cast<std::size_t>(g.a)], g.s->w[static_cast<std::size_t>(g.a)]};
   }
+};
+
+ceres::Solver::Options solverOptions(const IdentifyOptions& o) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = std::max(1, o.threads);
+  so.function_tolerance = o.function_tolerance;
+  so.parameter_tolerance = 1e-8;
+  so.gradient_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
+/// The two-pass solve: pass 1 on a spread subset of the segments (about 24) for starting values
+/// and noise levels; pass 2 on every segment with continuity; F_c fixed at 0 and solved again
+/// when it ends negative. Fills iterations, converged, final cost, noise levels and values.
+ceres::Solver::Summary solveTwoPass(ShootingProblem& sp, const ceres::Solver::Options& so,
+                                    const IdentifyOptions& o, JointResult& res) {
+  ceres::Solver::Summary sum;
+  const int stride = std::max(1, static_cast<int>(sp.segs.size() / 24));
+  auto problem = std::make_unique<ceres::Problem>();
+  if (o.two_pass) {
+    sp.build(*problem, stride);
+    ceres::Solve(so, problem.get(), &sum);
+    res.iterations = static_cast<int>(sum.iterations.size());
+    sp.residualStd(stride);
+    sp.resetStates();
+  }
+  std::array<double, kNp>& p = sp.p;
   p[3] = std::max(p[3], 0.0);
   // Pass 2: every segment, continuity on.
   problem = std::make_unique<ceres::Problem>();
-  build(*problem, 1);
+  sp.build(*problem, 1);
   ceres::Solve(so, problem.get(), &sum);
   res.iterations += static_cast<int>(sum.iterations.size());
   if (p[3] < 0) {
     p[3] = 0;
-    fix_fc = true;
+    sp.fix_fc = true;
     problem = std::make_unique<ceres::Problem>();
-    build(*problem, 1);
+    sp.build(*problem, 1);
     ceres::Solve(so, problem.get(), &sum);
     res.iterations += static_cast<int>(sum.iterations.size());
-    fix_fc = false;  // the covariance below works on all five
+    sp.fix_fc = false;  // the covariance below works on all five
   }
-  residualStd(1);
+  sp.residualStd(1);
   res.converged = sum.termination_type == ceres::CONVERGENCE;
   if (!res.converged)
     res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
@@ -365,215 +388,266 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
                   "barely loads the spring, so K and J are nearly degenerate; identify it standing, "
                   "docs/identification.md)";
   res.final_cost = sum.final_cost;
-  res.sigma_theta = wt.s_th;
-  res.sigma_dtheta = wt.s_w;
-  const MotorParams<double> est = unscale(p.data(), wt.scale);
+  res.sigma_theta = sp.wt.s_th;
+  res.sigma_dtheta = sp.wt.s_w;
+  const MotorParams<double> est = unscale(p.data(), sp.wt.scale);
   const double vals[kNp] = {est.K, est.D, est.J, est.Fc, est.delta};
   for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].value = vals[i];
   res.fitted = sum.IsSolutionUsable();
   if (!res.fitted) res.message = "the solver failed: " + sum.message;
+  return sum;
+}
 
-  // --- Uncertainty: marginal information of the joint parameters (Schur complement) --------
+/// What the data say about the five (scaled) joint parameters at the solution.
+struct Information {
+  Eigen::Matrix<double, kNp, kNp> S;  ///< marginal information (segment states marginalised)
+  Eigen::Matrix<double, kNp, kNp> Csand = Eigen::Matrix<double, kNp, kNp>::Zero();  ///< sandwich
+  bool sand_ok = false;
+  Eigen::Matrix<double, kNp, 1> lam;  ///< eigenvalues of S, clipped at 0
+};
+
+/// The Jacobian at the solution, the marginal information by one Cholesky factorisation of the
+/// whole information matrix (the Schur complement over the states where H is not positive
+/// definite) and the segment sandwich.
+Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
+  Information info;
+  std::vector<Seg>& segs = sp.segs;
+  auto problem = std::make_unique<ceres::Problem>();
+  sp.build(*problem, 1);
+  ceres::CRSMatrix jac;
+  ceres::Problem::EvaluateOptions eo;
+  eo.num_threads = so.num_threads;
+  std::vector<double*> blocks{sp.p.data()};
+  for (Seg& g : segs) blocks.push_back(g.x0.data());
+  eo.parameter_blocks = blocks;
+  std::vector<double> resid;
+  problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
+  const int nc = jac.num_cols;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+  for (int r = 0; r < jac.num_rows; ++r)
+    for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
+      for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
+        H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
+            jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
+  const int ns = nc - kNp;
+  // One Cholesky factorisation of the whole information matrix gives both the marginal
+  // information of the joint parameters, S = ((H^-1)_gg)^-1, and H^-1 E_g for the sandwich.
+  // Where H is not positive definite (nothing excited), the Schur complement over the states.
+  Eigen::Matrix<double, kNp, kNp>& S = info.S;
+  S = H.topLeftCorner(kNp, kNp);
+  Eigen::MatrixXd X;
+  bool have_x = false;
   {
-    problem = std::make_unique<ceres::Problem>();
-    build(*problem, 1);
-    ceres::CRSMatrix jac;
-    ceres::Problem::EvaluateOptions eo;
-    eo.num_threads = so.num_threads;
-    std::vector<double*> blocks{p.data()};
-    for (Seg& g : segs) blocks.push_back(g.x0.data());
-    eo.parameter_blocks = blocks;
-    std::vector<double> resid;
-    problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
-    const int nc = jac.num_cols;
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
-    for (int r = 0; r < jac.num_rows; ++r)
-      for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
-        for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1];
-             ++b)
-          H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
-              jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
-    const int ns = nc - kNp;
-    // One Cholesky factorisation of the whole information matrix gives both the marginal
-    // information of the joint parameters, S = ((H^-1)_gg)^-1, and H^-1 E_g for the sandwich.
-    // Where H is not positive definite (nothing excited), the Schur complement over the states.
-    Eigen::Matrix<double, kNp, kNp> S = H.topLeftCorner(kNp, kNp);
-    Eigen::MatrixXd X;
-    bool have_x = false;
-    {
-      Eigen::LLT<Eigen::MatrixXd> hl(H);
-      if (hl.info() == Eigen::Success) {
-        X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
-        const Eigen::Matrix<double, kNp, kNp> Cg = 0.5 * (X.topRows(kNp) + X.topRows(kNp).transpose());
-        Eigen::LLT<Eigen::Matrix<double, kNp, kNp>> cl(Cg);
-        if (X.allFinite() && cl.info() == Eigen::Success) {
-          S = cl.solve(Eigen::Matrix<double, kNp, kNp>::Identity());
-          have_x = true;
-        }
+    Eigen::LLT<Eigen::MatrixXd> hl(H);
+    if (hl.info() == Eigen::Success) {
+      X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
+      const Eigen::Matrix<double, kNp, kNp> Cg = 0.5 * (X.topRows(kNp) + X.topRows(kNp).transpose());
+      Eigen::LLT<Eigen::Matrix<double, kNp, kNp>> cl(Cg);
+      if (X.allFinite() && cl.info() == Eigen::Success) {
+        S = cl.solve(Eigen::Matrix<double, kNp, kNp>::Identity());
+        have_x = true;
       }
-    }
-    if (!have_x && ns > 0) {
-      Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(ns, ns));
-      const Eigen::MatrixXd Y = ldlt.solve(H.bottomLeftCorner(ns, kNp));
-      S -= H.topRightCorner(kNp, ns) * Y;
-    }
-    S = 0.5 * (S + S.transpose());
-    // Robust (sandwich) covariance of the joint parameters with segments as clusters and a
-    // Bartlett lag-1 term between neighbours: the residuals are not white when the input noise
-    // (torque from current, link encoder) drives the lightly damped motor mode.
-    Eigen::Matrix<double, kNp, kNp> Csand = Eigen::Matrix<double, kNp, kNp>::Zero();
-    bool sand_ok = false;
-    {
-      if (have_x) {
-        std::vector<Eigen::Matrix<double, kNp, 1>> y(segs.size(), Eigen::Matrix<double, kNp, 1>::Zero());
-        int row = 0;
-        for (std::size_t c = 0; c < segs.size(); ++c) {
-          const int rows = static_cast<int>(2 * segs[c].n + (segs[c].next >= 0 ? 2 : 0));
-          for (int r = row; r < row + rows; ++r) {
-            Eigen::Matrix<double, kNp, 1> jx = Eigen::Matrix<double, kNp, 1>::Zero();
-            for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1];
-                 ++a)
-              jx += jac.values[static_cast<std::size_t>(a)] *
-                    X.row(jac.cols[static_cast<std::size_t>(a)]).transpose();
-            y[c] += resid[static_cast<std::size_t>(r)] * jx;
-          }
-          row += rows;
-        }
-        for (std::size_t c = 0; c < segs.size(); ++c) {
-          Csand += y[c] * y[c].transpose();
-          if (segs[c].next >= 0) Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
-        }
-        sand_ok = Csand.allFinite() && row == jac.num_rows;
-      }
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
-    const Eigen::Matrix<double, kNp, 1> lam = es.eigenvalues().cwiseMax(0.0);
-    // A linear surrogate problem with exactly this information: r = Lambda^1/2 V^T (p - p_hat).
-    struct Surrogate final : ceres::SizedCostFunction<kNp, kNp> {
-      Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> R;
-      bool Evaluate(double const* const* x, double* r, double** jac_out) const override {
-        const Eigen::Map<const Eigen::Matrix<double, kNp, 1>> xv(x[0]);
-        Eigen::Map<Eigen::Matrix<double, kNp, 1>> rv(r);
-        rv = R * xv;
-        if (jac_out && jac_out[0]) {
-          Eigen::Map<Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor>> jv(jac_out[0]);
-          jv = R;
-        }
-        return true;
-      }
-    };
-    auto covarianceOf = [&](const std::vector<int>& idx, Eigen::MatrixXd& C) {
-      const int m = static_cast<int>(idx.size());
-      Eigen::MatrixXd Ssub(m, m);
-      for (int a = 0; a < m; ++a)
-        for (int b = 0; b < m; ++b)
-          Ssub(a, b) = S(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e2(Ssub);
-      auto* sur = new Surrogate;
-      sur->R.setZero();
-      const Eigen::MatrixXd Rm =
-          e2.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * e2.eigenvectors().transpose();
-      sur->R.topLeftCorner(m, m) = Rm;
-      for (int a = m; a < kNp; ++a) sur->R(a, a) = 1.0;  // padding rows for unused slots
-      ceres::Problem cp;
-      std::array<double, kNp> z{};
-      cp.AddResidualBlock(sur, nullptr, z.data());
-      ceres::Covariance::Options co;
-      co.algorithm_type = ceres::DENSE_SVD;
-      co.null_space_rank = 0;
-      co.min_reciprocal_condition_number = 1e-12;
-      ceres::Covariance cov(co);
-      std::vector<std::pair<const double*, const double*>> pairs{{z.data(), z.data()}};
-      if (!cov.Compute(pairs, &cp)) return false;
-      Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> full;
-      if (!cov.GetCovarianceBlock(z.data(), z.data(), full.data())) return false;
-      C = full.topLeftCorner(m, m);
-      return C.allFinite();
-    };
-    std::vector<int> all{0, 1, 2, 3, 4};
-    Eigen::MatrixXd C;
-    res.covariance_ok = covarianceOf(all, C);
-    std::vector<int> ident;
-    if (res.covariance_ok) {
-      ident = all;
-    } else {
-      // Rank deficient: a Tikhonov-regularised inverse gives every parameter touching the
-      // numerical null space a huge variance; keep the others and recompute on them.
-      const double lmax = std::max(lam.maxCoeff(), 1.0);
-      const Eigen::Matrix<double, kNp, kNp> Creg =
-          (S + 1e-8 * lmax * Eigen::Matrix<double, kNp, kNp>::Identity()).inverse();
-      for (int i = 0; i < kNp; ++i)
-        if (std::sqrt(std::max(0.0, Creg(i, i))) <= o.max_relative_sigma) ident.push_back(i);
-      if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
-    }
-    // Too uncertain for the excitation: not identifiable either (then refit the covariance of the rest).
-    for (int pass = 0; pass < kNp && !ident.empty(); ++pass) {
-      std::vector<int> keep;
-      for (std::size_t a = 0; a < ident.size(); ++a)
-        if (std::sqrt(std::max(0.0, C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)))) <=
-            o.max_relative_sigma)
-          keep.push_back(ident[a]);
-      if (keep.size() == ident.size()) break;
-      ident = keep;
-      if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
-    }
-    // Physical plausibility: an estimate of K, D or J beyond a factor 20 from its nominal value
-    // means the data did not pin it down (a constant input drifts the fit there); delta exists
-    // only through K (K delta is a torque offset), so it goes with K.
-    {
-      std::vector<int> keep;
-      const bool k_ok = std::find(ident.begin(), ident.end(), 0) != ident.end() && p[0] > 0.05 && p[0] < 20.0;
-      for (const int i : ident) {
-        const double v = p[static_cast<std::size_t>(i)];
-        if (i <= 2 && !(v > 0.05 && v < 20.0)) continue;
-        // Conservative: without K the rest is only a conditional estimate (K fixed at a value
-        // the data did not determine), so nothing is reported.
-        if (!k_ok) continue;
-        keep.push_back(i);
-      }
-      if (keep.size() != ident.size()) {
-        ident = keep;
-        if (ident.empty() || !covarianceOf(ident, C)) ident.clear();
-      }
-    }
-    const bool full = ident.size() == static_cast<std::size_t>(kNp) && sand_ok;
-    for (std::size_t a = 0; a < ident.size(); ++a) {
-      const int i = ident[a];
-      ParamEstimate& pe = res.params[static_cast<std::size_t>(i)];
-      pe.identifiable = true;
-      pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) *
-                       wt.scale[static_cast<std::size_t>(i)];
-      pe.sigma_robust =
-          full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
-      pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
-      // The robust sigma may exceed the limit where the white-noise one did not.
-      if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)])
-        pe.identifiable = false, pe.sigma = 0;
-    }
-    if (full) {
-      const Eigen::Matrix<double, kNp, 1> sdv = Csand.diagonal().cwiseMax(1e-300).cwiseSqrt();
-      const Eigen::Matrix<double, kNp, 1> sdm = C.diagonal().cwiseMax(1e-300).cwiseSqrt();
-      // Report the correlation of whichever covariance gives the larger spread (sandwich usually).
-      if (sdv.sum() > sdm.sum()) C = Csand;
-    }
-    if (!ident.empty()) {
-      const Eigen::VectorXd sd = C.diagonal().cwiseSqrt();
-      const Eigen::MatrixXd R = sd.cwiseInverse().asDiagonal() * C * sd.cwiseInverse().asDiagonal();
-      for (std::size_t a = 0; a < ident.size(); ++a)
-        for (std::size_t b = 0; b < ident.size(); ++b)
-          res.correlation(ident[a], ident[b]) = R(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> er(R);
-      res.condition_number = er.eigenvalues().maxCoeff() / std::max(er.eigenvalues().minCoeff(), 1e-300);
-    }
-    if (std::any_of(res.params.begin(), res.params.end(),
-                    [](const ParamEstimate& q) { return !q.identifiable; })) {
-      std::string m = "not identifiable from this excitation:";
-      for (int i = 0; i < kNp; ++i)
-        if (!res.params[static_cast<std::size_t>(i)].identifiable) m += std::string(" ") + names[i];
-      res.message = res.message.empty() ? m : res.message + "; " + m;
     }
   }
-  // --- Held-out NRMSE ----------------------------------------------------------------------
+  if (!have_x && ns > 0) {
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(ns, ns));
+    const Eigen::MatrixXd Y = ldlt.solve(H.bottomLeftCorner(ns, kNp));
+    S -= H.topRightCorner(kNp, ns) * Y;
+  }
+  S = 0.5 * (S + S.transpose());
+  // Robust (sandwich) covariance of the joint parameters with segments as clusters and a
+  // Bartlett lag-1 term between neighbours: the residuals are not white when the input noise
+  // (torque from current, link encoder) drives the lightly damped motor mode.
+  Eigen::Matrix<double, kNp, kNp>& Csand = info.Csand;
+  if (have_x) {
+    std::vector<Eigen::Matrix<double, kNp, 1>> y(segs.size(), Eigen::Matrix<double, kNp, 1>::Zero());
+    int row = 0;
+    for (std::size_t c = 0; c < segs.size(); ++c) {
+      const int rows = static_cast<int>(2 * segs[c].n + (segs[c].next >= 0 ? 2 : 0));
+      for (int r = row; r < row + rows; ++r) {
+        Eigen::Matrix<double, kNp, 1> jx = Eigen::Matrix<double, kNp, 1>::Zero();
+        for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1];
+             ++a)
+          jx += jac.values[static_cast<std::size_t>(a)] *
+                X.row(jac.cols[static_cast<std::size_t>(a)]).transpose();
+        y[c] += resid[static_cast<std::size_t>(r)] * jx;
+      }
+      row += rows;
+    }
+    for (std::size_t c = 0; c < segs.size(); ++c) {
+      Csand += y[c] * y[c].transpose();
+      if (segs[c].next >= 0) Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
+    }
+    info.sand_ok = Csand.allFinite() && row == jac.num_rows;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
+  info.lam = es.eigenvalues().cwiseMax(0.0);
+  return info;
+}
+
+/// A linear surrogate problem with exactly this information: r = Lambda^1/2 V^T (p - p_hat).
+struct Surrogate final : ceres::SizedCostFunction<kNp, kNp> {
+  Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> R;
+  bool Evaluate(double const* const* x, double* r, double** jac_out) const override {
+    const Eigen::Map<const Eigen::Matrix<double, kNp, 1>> xv(x[0]);
+    Eigen::Map<Eigen::Matrix<double, kNp, 1>> rv(r);
+    rv = R * xv;
+    if (jac_out && jac_out[0]) {
+      Eigen::Map<Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor>> jv(jac_out[0]);
+      jv = R;
+    }
+    return true;
+  }
+};
+
+/// Covariance of the parameters `idx` (scaled) from the information S, by ceres::Covariance.
+bool covarianceOf(const Eigen::Matrix<double, kNp, kNp>& S, const std::vector<int>& idx, Eigen::MatrixXd& C) {
+  const int m = static_cast<int>(idx.size());
+  Eigen::MatrixXd Ssub(m, m);
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b)
+      Ssub(a, b) = S(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e2(Ssub);
+  auto* sur = new Surrogate;
+  sur->R.setZero();
+  const Eigen::MatrixXd Rm =
+      e2.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * e2.eigenvectors().transpose();
+  sur->R.topLeftCorner(m, m) = Rm;
+  for (int a = m; a < kNp; ++a) sur->R(a, a) = 1.0;  // padding rows for unused slots
+  ceres::Problem cp;
+  std::array<double, kNp> z{};
+  cp.AddResidualBlock(sur, nullptr, z.data());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = 0;
+  co.min_reciprocal_condition_number = 1e-12;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> pairs{{z.data(), z.data()}};
+  if (!cov.Compute(pairs, &cp)) return false;
+  Eigen::Matrix<double, kNp, kNp, Eigen::RowMajor> full;
+  if (!cov.GetCovarianceBlock(z.data(), z.data(), full.data())) return false;
+  C = full.topLeftCorner(m, m);
+  return C.allFinite();
+}
+
+/// Which parameters the data determine, their sigmas (the larger of the white-noise and the
+/// sandwich one), the correlation matrix and its condition number; the message lists the rest.
+void identifiability(const Information& info, const std::array<double, kNp>& p, const Weights& wt,
+                     const IdentifyOptions& o, JointResult& res) {
+  const Eigen::Matrix<double, kNp, kNp>& S = info.S;
+  std::vector<int> all{0, 1, 2, 3, 4};
+  Eigen::MatrixXd C;
+  res.covariance_ok = covarianceOf(S, all, C);
+  std::vector<int> ident;
+  if (res.covariance_ok) {
+    ident = all;
+  } else {
+    // Rank deficient: a Tikhonov-regularised inverse gives every parameter touching the
+    // numerical null space a huge variance; keep the others and recompute on them.
+    const double lmax = std::max(info.lam.maxCoeff(), 1.0);
+    const Eigen::Matrix<double, kNp, kNp> Creg =
+        (S + 1e-8 * lmax * Eigen::Matrix<double, kNp, kNp>::Identity()).inverse();
+    for (int i = 0; i < kNp; ++i)
+      if (std::sqrt(std::max(0.0, Creg(i, i))) <= o.max_relative_sigma) ident.push_back(i);
+    if (ident.empty() || !covarianceOf(S, ident, C)) ident.clear();
+  }
+  // Too uncertain for the excitation: not identifiable either (then refit the covariance of the rest).
+  for (int pass = 0; pass < kNp && !ident.empty(); ++pass) {
+    std::vector<int> keep;
+    for (std::size_t a = 0; a < ident.size(); ++a)
+      if (std::sqrt(std::max(0.0, C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)))) <=
+          o.max_relative_sigma)
+        keep.push_back(ident[a]);
+    if (keep.size() == ident.size()) break;
+    ident = keep;
+    if (ident.empty() || !covarianceOf(S, ident, C)) ident.clear();
+  }
+  // Physical plausibility: an estimate of K, D or J beyond a factor 20 from its nominal value
+  // means the data did not pin it down (a constant input drifts the fit there); delta exists
+  // only through K (K delta is a torque offset), so it goes with K.
+  {
+    std::vector<int> keep;
+    const bool k_ok = std::find(ident.begin(), ident.end(), 0) != ident.end() && p[0] > 0.05 && p[0] < 20.0;
+    for (const int i : ident) {
+      const double v = p[static_cast<std::size_t>(i)];
+      if (i <= 2 && !(v > 0.05 && v < 20.0)) continue;
+      // Conservative: without K the rest is only a conditional estimate (K fixed at a value
+      // the data did not determine), so nothing is reported.
+      if (!k_ok) continue;
+      keep.push_back(i);
+    }
+    if (keep.size() != ident.size()) {
+      ident = keep;
+      if (ident.empty() || !covarianceOf(S, ident, C)) ident.clear();
+    }
+  }
+  const bool full = ident.size() == static_cast<std::size_t>(kNp) && info.sand_ok;
+  const Eigen::Matrix<double, kNp, kNp>& Csand = info.Csand;
+  for (std::size_t a = 0; a < ident.size(); ++a) {
+    const int i = ident[a];
+    ParamEstimate& pe = res.params[static_cast<std::size_t>(i)];
+    pe.identifiable = true;
+    pe.sigma_model = std::sqrt(C(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a))) *
+                     wt.scale[static_cast<std::size_t>(i)];
+    pe.sigma_robust =
+        full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
+    pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
+    // The robust sigma may exceed the limit where the white-noise one did not.
+    if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)])
+      pe.identifiable = false, pe.sigma = 0;
+  }
+  if (full) {
+    const Eigen::Matrix<double, kNp, 1> sdv = Csand.diagonal().cwiseMax(1e-300).cwiseSqrt();
+    const Eigen::Matrix<double, kNp, 1> sdm = C.diagonal().cwiseMax(1e-300).cwiseSqrt();
+    // Report the correlation of whichever covariance gives the larger spread (sandwich usually).
+    if (sdv.sum() > sdm.sum()) C = Csand;
+  }
+  if (!ident.empty()) {
+    const Eigen::VectorXd sd = C.diagonal().cwiseSqrt();
+    const Eigen::MatrixXd R = sd.cwiseInverse().asDiagonal() * C * sd.cwiseInverse().asDiagonal();
+    for (std::size_t a = 0; a < ident.size(); ++a)
+      for (std::size_t b = 0; b < ident.size(); ++b)
+        res.correlation(ident[a], ident[b]) = R(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> er(R);
+    res.condition_number = er.eigenvalues().maxCoeff() / std::max(er.eigenvalues().minCoeff(), 1e-300);
+  }
+  if (std::any_of(res.params.begin(), res.params.end(),
+                  [](const ParamEstimate& q) { return !q.identifiable; })) {
+    std::string m = "not identifiable from this excitation:";
+    for (int i = 0; i < kNp; ++i)
+      if (!res.params[static_cast<std::size_t>(i)].identifiable) m += std::string(" ") + kNames[i];
+    res.message = res.message.empty() ? m : res.message + "; " + m;
+  }
+}
+
+JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
+                     const IdentifyOptions& o) {
+  const auto w0 = std::chrono::steady_clock::now();
+  JointResult res;
+  res.joint = name;
+  res.smooth_sign_velocity = o.v_s;
+  for (int i = 0; i < kNp; ++i)
+    res.params[static_cast<std::size_t>(i)].name = kNames[i],
+    res.params[static_cast<std::size_t>(i)].unit = kUnits[i];
+  const Start st = startPoint(ss, nom, o);
+  ShootingProblem sp;
+  Weights& wt = sp.wt;
+  wt.huber = o.huber;
+  wt.cont = o.continuity_weight;
+  wt.v_s = o.v_s;
+  wt.substeps = std::max(1, o.substeps);
+  wt.scale = {st.nominal[0], st.nominal[1], st.nominal[2], o.friction_scale, o.offset_scale};
+  aprioriNoise(ss, wt);
+  for (int i = 0; i < kNp; ++i)
+    sp.p[static_cast<std::size_t>(i)] =
+        st.start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
+  sp.segs = cutSegments(ss, o.segment, res.samples);
+  res.segments = static_cast<int>(sp.segs.size());
+  const ceres::Solver::Options so = solverOptions(o);
+  solveTwoPass(sp, so, o, res);
+  identifiability(information(sp, so), sp.p, wt, o, res);
+  // Held-out NRMSE.
+  const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
   double sd = 0, sw = 0, vd = 0, vw = 0;
   for (const Series& s : ss) {
     holdoutNrmse(s, est, wt, sd, sw, vd, vw);
