@@ -42,6 +42,20 @@ nlohmann::json numberOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
+/// --urdf and --out are checked before the fit (which may take seconds), not after it.
+void checkOutputsBeforeFit(const IdentifyArgs& a) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!a.urdf.empty() && !fs::is_regular_file(a.urdf, ec))
+    throw InputError(a.urdf, "--urdf", "no such robot model file");
+  if (fs::exists(a.out, ec) && !fs::is_directory(a.out, ec))
+    throw InputError(a.out, "--out", "exists and is not a folder");
+  fs::path p = fs::absolute(a.out, ec);
+  while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+  if (!fs::is_directory(p, ec) || ::access(p.c_str(), W_OK) != 0)
+    throw InputError(a.out, "--out", "cannot create or write the output folder (" + p.string() + ")");
+}
+
 int runIdentify(const IdentifyArgs& a) {
   namespace id = bruce::identification;
   const auto w0 = std::chrono::steady_clock::now();
@@ -72,6 +86,7 @@ int runIdentify(const IdentifyArgs& a) {
     throw InputError(a.logs.front(), "q_<joint>",
                      "no joint has link-side columns (q_J[rad], dq_J[rad/s]); the motor-side fit needs q(t) "
                      "(docs/logs.md)");
+  checkOutputsBeforeFit(a);
   const double read_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   const id::IdentifyResult r =
       id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
@@ -239,7 +254,8 @@ int runIdentify(const IdentifyArgs& a) {
                  {"link_damping_s", r.link_damping_wall_time},
                  {"total_s", total}};
   if (fitted == 0)
-    throw InputError(a.logs.front(), "", "no joint could be fitted: " + r.joints.front().message);
+    throw InputError(a.logs.front(), "",
+                     "no joint could be fitted: " + r.joints.front().joint + ": " + r.joints.front().message);
 
   ensureDirectory(a.out);
   const model::PlantParams out = id::applyResult(nominal, r);

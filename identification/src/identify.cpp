@@ -4,11 +4,15 @@
 #include "bruce/identification/motor_model.hpp"
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
+#include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -343,10 +347,69 @@ ceres::Solver::Options solverOptions(const IdentifyOptions& o) {
   so.max_num_iterations = o.max_iterations;
   so.num_threads = std::max(1, o.threads);
   so.function_tolerance = o.function_tolerance;
-  so.parameter_tolerance = 1e-8;
-  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = o.parameter_tolerance;
+  so.gradient_tolerance = o.gradient_tolerance;
   so.logging_type = ceres::SILENT;
   return so;
+}
+
+/// Which Ceres criterion ended a solve, from its termination type and message.
+std::string terminationName(const ceres::Solver::Summary& sum) {
+  if (sum.termination_type == ceres::NO_CONVERGENCE) return "iteration limit";
+  if (sum.termination_type != ceres::CONVERGENCE) return "failure";
+  for (const char* c : {"Function", "Gradient", "Parameter"})
+    if (sum.message.rfind(c, 0) == 0) {
+      std::string n = std::string(c) + " tolerance";
+      n[0] = static_cast<char>(std::tolower(n[0]));
+      return n;
+    }
+  return "converged";
+}
+
+/// Why a solve failed: non-finite model evaluations are named as such.
+std::string failureMessage(const ceres::Solver::Summary& sum) {
+  if (sum.message.find("invalid steps") != std::string::npos ||
+      sum.message.find("evaluation failed") != std::string::npos)
+    return "the motor model cannot be evaluated on this joint's data (non-finite residuals: a sample of its "
+           "theta, dtheta, tau, q or dq columns, or the time step, is probably extreme): not fitted";
+  return "the solver failed: " + sum.message;
+}
+
+/// Why a joint did not converge, in terms of that joint's data: the last relative cost change
+/// against the tolerance, and how far its spring deflection stands above the motor-angle noise.
+std::string notConvergedMessage(const std::string& joint, const ceres::Solver::Summary& sum,
+                                const ShootingProblem& sp, const IdentifyOptions& o) {
+  if (sum.termination_type != ceres::NO_CONVERGENCE) return failureMessage(sum);
+  double last = 0;
+  if (sum.iterations.size() >= 2) {
+    const auto& a = sum.iterations[sum.iterations.size() - 2];
+    const auto& b = sum.iterations.back();
+    last = a.cost > 0 ? std::abs(a.cost - b.cost) / a.cost : 0.0;
+  }
+  double ss = 0, n = 0;
+  for (const Seg& g : sp.segs)
+    for (long k = 0; k < g.n; ++k) {
+      const auto i = static_cast<std::size_t>(g.a + k);
+      const double d = g.s->th[i] - g.s->q[i];
+      ss += d * d, n += 1;
+    }
+  double mean = 0;
+  for (const Seg& g : sp.segs)
+    for (long k = 0; k < g.n; ++k) {
+      const auto i = static_cast<std::size_t>(g.a + k);
+      mean += g.s->th[i] - g.s->q[i];
+    }
+  mean = n > 0 ? mean / n : 0.0;
+  const double rms = n > 0 ? std::sqrt(std::max(0.0, ss / n - mean * mean)) : 0.0;
+  return fmt::format(
+      "the solver used its {} iterations without meeting a tolerance (last relative cost change {:.2g}, "
+      "function tolerance {:.2g}): the estimates are not used. The spring deflection theta - q of {} varies "
+      "by {:.2g} rad rms, {:.3g} times its motor-angle noise ({:.2g} rad){}",
+      o.max_iterations, last, o.function_tolerance, joint, rms, rms / std::max(sp.wt.s_th, 1e-300),
+      sp.wt.s_th,
+      rms < 10 * sp.wt.s_th ? ": the spring barely deflects in this log, so K and J are nearly degenerate "
+                              "(excite it harder or under load, docs/identification.md)"
+                            : "");
 }
 
 /// The two-pass solve: pass 1 on a spread subset of the segments (about 24) for starting values
@@ -382,11 +445,8 @@ ceres::Solver::Summary solveTwoPass(ShootingProblem& sp, const ceres::Solver::Op
   }
   sp.residualStd(1);
   res.converged = sum.termination_type == ceres::CONVERGENCE;
-  if (!res.converged)
-    res.message = "the solver stopped without converging (" + std::to_string(sum.iterations.size()) +
-                  " iterations): the estimates are not used (a hanging ankle does this: its light foot "
-                  "barely loads the spring, so K and J are nearly degenerate; identify it standing, "
-                  "docs/identification.md)";
+  res.termination = terminationName(sum);
+  if (!res.converged) res.message = notConvergedMessage(res.joint, sum, sp, o);
   res.final_cost = sum.final_cost;
   res.sigma_theta = sp.wt.s_th;
   res.sigma_dtheta = sp.wt.s_w;
@@ -394,16 +454,19 @@ ceres::Solver::Summary solveTwoPass(ShootingProblem& sp, const ceres::Solver::Op
   const double vals[kNp] = {est.K, est.D, est.J, est.Fc, est.delta};
   for (int i = 0; i < kNp; ++i) res.params[static_cast<std::size_t>(i)].value = vals[i];
   res.fitted = sum.IsSolutionUsable();
-  if (!res.fitted) res.message = "the solver failed: " + sum.message;
+  if (!res.fitted) res.message = failureMessage(sum);
   return sum;
 }
 
 /// What the data say about the five (scaled) joint parameters at the solution.
 struct Information {
-  Eigen::Matrix<double, kNp, kNp> S;  ///< marginal information (segment states marginalised)
+  Eigen::Matrix<double, kNp, kNp> S =
+      Eigen::Matrix<double, kNp, kNp>::Zero();  ///< marginal information (segment states marginalised)
   Eigen::Matrix<double, kNp, kNp> Csand = Eigen::Matrix<double, kNp, kNp>::Zero();  ///< sandwich
   bool sand_ok = false;
-  Eigen::Matrix<double, kNp, 1> lam;  ///< eigenvalues of S, clipped at 0
+  bool finite = true;  ///< residuals and Jacobian finite at the solution (else nothing else is set)
+  Eigen::Matrix<double, kNp, 1> lam =
+      Eigen::Matrix<double, kNp, 1>::Zero();  ///< eigenvalues of S, clipped at 0
 };
 
 /// The Jacobian at the solution, the marginal information by one Cholesky factorisation of the
@@ -423,22 +486,29 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
   std::vector<double> resid;
   problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
   const int nc = jac.num_cols;
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nc, nc);
+  // The information matrix H = J^T J is sparse (an arrow: the joint parameters couple to every
+  // segment state, the states only to their neighbours through continuity).
+  std::vector<Eigen::Triplet<double>> trip;
   for (int r = 0; r < jac.num_rows; ++r)
     for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
       for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
-        H(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)]) +=
-            jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)];
+        trip.emplace_back(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)],
+                          jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)]);
+  Eigen::SparseMatrix<double> H(nc, nc);
+  H.setFromTriplets(trip.begin(), trip.end());
+  info.finite = std::all_of(resid.begin(), resid.end(), [](double v) { return std::isfinite(v); }) &&
+                std::all_of(jac.values.begin(), jac.values.end(), [](double v) { return std::isfinite(v); });
+  if (!info.finite) return info;
   const int ns = nc - kNp;
-  // One Cholesky factorisation of the whole information matrix gives both the marginal
+  // One sparse Cholesky factorisation of the whole information matrix gives both the marginal
   // information of the joint parameters, S = ((H^-1)_gg)^-1, and H^-1 E_g for the sandwich.
   // Where H is not positive definite (nothing excited), the Schur complement over the states.
   Eigen::Matrix<double, kNp, kNp>& S = info.S;
-  S = H.topLeftCorner(kNp, kNp);
+  S = Eigen::MatrixXd(H.topLeftCorner(kNp, kNp));
   Eigen::MatrixXd X;
   bool have_x = false;
   {
-    Eigen::LLT<Eigen::MatrixXd> hl(H);
+    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> hl(H);
     if (hl.info() == Eigen::Success) {
       X = hl.solve(Eigen::MatrixXd::Identity(nc, kNp));
       const Eigen::Matrix<double, kNp, kNp> Cg = 0.5 * (X.topRows(kNp) + X.topRows(kNp).transpose());
@@ -450,9 +520,11 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
     }
   }
   if (!have_x && ns > 0) {
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(ns, ns));
-    const Eigen::MatrixXd Y = ldlt.solve(H.bottomLeftCorner(ns, kNp));
-    S -= H.topRightCorner(kNp, ns) * Y;
+    const Eigen::SparseMatrix<double> Hss = H.bottomRightCorner(ns, ns);
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(Hss);
+    const Eigen::MatrixXd Hsg = Eigen::MatrixXd(H.bottomLeftCorner(ns, kNp));
+    const Eigen::MatrixXd Y = ldlt.solve(Hsg);
+    if (ldlt.info() == Eigen::Success && Y.allFinite()) S -= Hsg.transpose() * Y;
   }
   S = 0.5 * (S + S.transpose());
   // Robust (sandwich) covariance of the joint parameters with segments as clusters and a
@@ -645,7 +717,27 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.segments = static_cast<int>(sp.segs.size());
   const ceres::Solver::Options so = solverOptions(o);
   solveTwoPass(sp, so, o, res);
-  identifiability(information(sp, so), sp.p, wt, o, res);
+  const bool p_finite = std::all_of(sp.p.begin(), sp.p.end(), [](double v) { return std::isfinite(v); });
+  if (res.fitted && (!p_finite || !std::isfinite(res.final_cost))) {
+    res.fitted = res.converged = false;
+    res.message = name +
+                  ": the fit went non-finite (parameters or cost); a sample of this joint's columns is "
+                  "probably extreme: not fitted";
+  }
+  if (!res.fitted) {
+    res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    return res;
+  }
+  const Information info = information(sp, so);
+  if (!info.finite || !info.S.allFinite() || !info.Csand.allFinite()) {
+    res.fitted = res.converged = false;
+    res.message = name +
+                  ": non-finite residuals, Jacobian or covariance at the solution (a sample of this "
+                  "joint's columns is probably extreme): not fitted";
+    res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    return res;
+  }
+  identifiability(info, sp.p, wt, o, res);
   // Held-out NRMSE.
   const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
   double sd = 0, sw = 0, vd = 0, vw = 0;
@@ -657,6 +749,13 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return res;
+}
+
+/// Ceres reports through glog; its warnings (e.g. a rank-deficient covariance) are conditions
+/// the result states itself, so they are kept off stderr.
+void silenceCeresLogging() {
+  static std::once_flag once;
+  std::call_once(once, [] { FLAGS_minloglevel = google::GLOG_FATAL; });
 }
 
 }  // namespace
@@ -677,6 +776,19 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
                          "joint '" + j + "' asked for is in none of the logs");
     names = o.joints;
   }
+  // Only elastic joints have a spring to identify: a log column of any other joint is refused.
+  for (const std::string& n : names) {
+    const model::JointParams* jp = nominal.find(n);
+    if (jp && jp->mode == model::JointMode::Elastic) continue;
+    std::string src;
+    for (const MotorLog& l : logs)
+      if (l.find(n) && src.empty()) src = l.source;
+    throw InputError(
+        src, "theta_" + n,
+        "joint '" + n + "' is " + (jp ? std::string("a ") + model::toString(jp->mode) : "not a") +
+            " joint of the plant, not an elastic one: only series-elastic joints are identified");
+  }
+  silenceCeresLogging();
   IdentifyResult out;
   out.joints.resize(names.size());
   // Joints are independent problems: run them on `threads` workers, one Ceres thread each.

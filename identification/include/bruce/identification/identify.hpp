@@ -39,21 +39,25 @@
 namespace bruce::identification {
 
 struct IdentifyOptions {
-  double segment = 0.25;   ///< multiple-shooting segment length [s]
+  /// Multiple-shooting segment length [s]. Short: the torque-from-current noise is process
+  /// noise that drifts a long free run away from the data (docs/identification.md).
+  double segment = 0.05;
   double holdout = 0.15;   ///< fraction of each log held out at its end (NRMSE)
   int substeps = 2;        ///< RK4 steps per sample period
   double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
   bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
   double huber = 3.0;      ///< Huber threshold in noise standard deviations; 0 = none
-  double continuity_weight = 3.0;    ///< continuity residual std = channel noise std / weight
-  int max_iterations = 30;           ///< per pass
-  double function_tolerance = 1e-6;  ///< Ceres: stop when the cost changes by less (relative)
-  int threads = 2;                   ///< joints fitted in parallel (one Ceres thread each)
-  bool two_pass = true;              ///< re-estimate the noise levels and solve again
-  double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
-  double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
-  double offset_scale = 0.01;        ///< [rad] scale of delta
-  std::vector<std::string> joints;   ///< only these joints (empty: every joint in the logs)
+  double continuity_weight = 3.0;     ///< continuity residual std = channel noise std / weight
+  int max_iterations = 200;           ///< per pass (a safety net: fits end by a tolerance first)
+  double function_tolerance = 1e-6;   ///< Ceres: stop when the cost changes by less (relative)
+  double gradient_tolerance = 1e-10;  ///< Ceres: stop when the projected gradient is below (max norm)
+  double parameter_tolerance = 1e-8;  ///< Ceres: stop when the step is below this times |x|
+  int threads = 2;                    ///< joints fitted in parallel (one Ceres thread each)
+  bool two_pass = true;               ///< re-estimate the noise levels and solve again
+  double max_relative_sigma = 0.25;   ///< sigma / scale above which a parameter is not identifiable
+  double friction_scale = 0.05;       ///< [N m] scale of F_c (and its starting value = 0)
+  double offset_scale = 0.01;         ///< [rad] scale of delta
+  std::vector<std::string> joints;    ///< only these joints (empty: every joint in the logs)
   /// Link damping N from the link-side balance (link_damping.hpp); `link.urdf` empty: not attempted.
   LinkDampingOptions link;
 };
@@ -71,7 +75,10 @@ struct ParamEstimate {
 struct JointResult {
   std::string joint;
   bool fitted = false;
-  bool converged = false;               ///< Ceres reported convergence on the final pass
+  bool converged = false;  ///< Ceres reported convergence on the final pass
+  /// What ended the final solve: "function tolerance", "gradient tolerance", "parameter
+  /// tolerance", "iteration limit" or "failure" (then `message` says why).
+  std::string termination;
   std::string message;                  ///< why not fitted / not identifiable
   std::array<ParamEstimate, 5> params;  ///< K, D, J, F_c, delta
   Eigen::Matrix<double, 5, 5> correlation = Eigen::Matrix<double, 5, 5>::Identity();
