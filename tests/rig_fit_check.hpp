@@ -25,6 +25,7 @@ struct RigTally {
   int params = 0, covered = 0;  ///< truth within 3 sigma
   double worst_k = 0;           ///< worst relative K error
   double worst_other = 0;       ///< worst relative D, J, F_c error
+  double worst_k_hip_knee = 0;  ///< worst relative K error without the ankle
 };
 
 /// Generate, write, read, identify one log; accumulate the figures into `t`. The fit's friction
@@ -49,14 +50,16 @@ inline void fitRigLog(unsigned long seed, RigFriction friction, const RigOptions
     ++t.joints;
     if (jr.fitted && jr.converged) ++t.converged;
     const double truth[4] = {tj.K, tj.D, tj.J, tj.Fc};
-    std::string line = fmt::format("seed {} {} {}: {} ({} it, {})", seed, rigFrictionName(friction), tj.name,
-                                   jr.converged ? "converged" : "NOT converged", jr.iterations, jr.termination);
+    std::string line =
+        fmt::format("seed {} {} {}: {} ({} it, {})", seed, rigFrictionName(friction), tj.name,
+                    jr.converged ? "converged" : "NOT converged", jr.iterations, jr.termination);
     for (int i = 0; i < 4; ++i) {
       const identification::ParamEstimate& p = jr.params[static_cast<std::size_t>(i)];
       const double rel = std::abs(p.value / truth[i] - 1.0);
       const double z = p.sigma > 0 ? (p.value - truth[i]) / p.sigma : 1e9;
       ++t.params;
       if (p.identifiable && std::abs(z) <= 3.0) ++t.covered;
+      if (i == 0 && tj.name.rfind("ankle", 0) != 0) t.worst_k_hip_knee = std::max(t.worst_k_hip_knee, rel);
       if (i == 0)
         t.worst_k = std::max(t.worst_k, rel);
       else
@@ -64,6 +67,7 @@ inline void fitRigLog(unsigned long seed, RigFriction friction, const RigOptions
       line += fmt::format(" | {} {:.4g}/{:.4g} ({:+.2f} %, z {:+.1f}{})", p.name, p.value, truth[i],
                           100 * (p.value / truth[i] - 1), z, p.identifiable ? "" : ", n/i");
     }
+    line += fmt::format(" | nrmse {:.4f}/{:.4f} {}", jr.nrmse_deflection, jr.nrmse_rate, jr.friction_law);
     if (verbose) std::printf("%s\n", line.c_str());
     if (!jr.message.empty() && verbose) std::printf("    %s\n", jr.message.c_str());
   }

@@ -47,10 +47,10 @@ struct RigJoint {
 };
 
 struct RigOptions {
-  double duration = 14.0;  ///< [s]
-  double rate = 1000.0;    ///< [Hz]
-  int substeps = 40;       ///< integration steps per sample (RK4)
-  double alpha = 0.1;      ///< on-board filter weight
+  double duration = 14.0;                         ///< [s]
+  double rate = 1000.0;                           ///< [Hz]
+  int substeps = 40;                              ///< integration steps per sample (RK4)
+  double alpha = 0.1;                             ///< on-board filter weight
   double motor_step = 2 * M_PI / (8192.0 * 9.0);  ///< 13-bit motor encoder behind a gear of 9
   double link_step = 2 * M_PI / 65536.0;          ///< 16-bit link encoder
   double n_theta = 3e-5, n_dtheta = 0.02, n_tau = 0.01, n_q = 2e-5, n_dq = 0.008;
@@ -101,8 +101,10 @@ inline std::vector<RigJoint> rigJoints(unsigned long seed, RigFriction friction)
 /// Friction torque of the motor at rate v (without the viscous part).
 inline double rigFriction(const RigJoint& j, double v) {
   switch (j.friction) {
-    case RigFriction::Smooth: return j.Fc * std::tanh(v / 0.5);
-    case RigFriction::Sharp: return j.Fc * std::tanh(v / 0.01);
+    case RigFriction::Smooth:
+      return j.Fc * std::tanh(v / 0.5);
+    case RigFriction::Sharp:
+      return j.Fc * std::tanh(v / 0.01);
     case RigFriction::Stribeck:
       return (j.Fc + (j.Fs - j.Fc) * std::exp(-(v / j.v_st) * (v / j.v_st))) * std::tanh(v / 0.01);
   }

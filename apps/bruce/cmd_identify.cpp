@@ -36,6 +36,7 @@ struct IdentifyArgs {
   double holdout = -1;
   int threads = 2;
   bool ignore_filter = false;
+  std::string friction = "auto";
 };
 
 nlohmann::json numberOrNull(double v) {
@@ -71,6 +72,14 @@ int runIdentify(const IdentifyArgs& a) {
   if (a.threads < 1) throw InputError("", "--threads", "must be at least 1");
   o.threads = a.threads;
   o.use_filter = !a.ignore_filter;
+  if (a.friction == "smooth")
+    o.friction = id::FrictionLaw::Smooth;
+  else if (a.friction == "sharp")
+    o.friction = id::FrictionLaw::Sharp;
+  else if (a.friction == "auto")
+    o.friction = id::FrictionLaw::Auto;
+  else
+    throw InputError("", "--friction", "must be smooth, sharp or auto (got '" + a.friction + "')");
   o.joints = a.joints;
   o.link.urdf = a.urdf;
   const bool tty = stderrIsTerminal();
@@ -116,6 +125,7 @@ int runIdentify(const IdentifyArgs& a) {
                   {"substeps", o.substeps},
                   {"smooth_sign_velocity", o.v_s},
                   {"use_onboard_filter", o.use_filter},
+                  {"friction", a.friction},
                   {"huber_sigmas", o.huber},
                   {"continuity_weight", o.continuity_weight},
                   {"max_relative_sigma", o.max_relative_sigma},
@@ -228,9 +238,20 @@ int runIdentify(const IdentifyArgs& a) {
       jj["holdout"] = {{"seconds", jr.holdout_seconds},
                        {"nrmse_deflection", jr.nrmse_deflection},
                        {"nrmse_rate", jr.nrmse_rate}};
-      jj["solver"] = {{"converged", jr.converged},   {"iterations", jr.iterations},
-                      {"final_cost", jr.final_cost}, {"segments", jr.segments},
-                      {"samples", jr.samples},       {"wall_time_s", jr.wall_time}};
+      nlohmann::json cands = nlohmann::json::array();
+      for (const auto& c : jr.friction_candidates)
+        cands.push_back({{"law", c.law},
+                         {"converged", c.converged},
+                         {"nrmse_deflection", c.nrmse_deflection},
+                         {"nrmse_rate", c.nrmse_rate},
+                         {"aic", c.aic},
+                         {"stiffness", c.stiffness}});
+      jj["friction"] = {
+          {"law", jr.friction_law}, {"smooth_sign_velocity", jr.smooth_sign_velocity}, {"candidates", cands}};
+      jj["solver"] = {{"converged", jr.converged},   {"termination", jr.termination},
+                      {"iterations", jr.iterations}, {"final_cost", jr.final_cost},
+                      {"segments", jr.segments},     {"samples", jr.samples},
+                      {"wall_time_s", jr.wall_time}};
       md << fmt::format(" | {:.4f} | {:.4f} | {:.3g} |\n", jr.nrmse_deflection, jr.nrmse_rate,
                         jr.condition_number);
       if (!jr.converged) all_identified = false;
@@ -240,6 +261,18 @@ int runIdentify(const IdentifyArgs& a) {
     }
     joints.push_back(jj);
   }
+  md << "\nFriction law and solver per joint (held-out NRMSE deflection / rate and AIC of each law tried; "
+        "the kept law has the lower NRMSE sum):\n";
+  for (const id::JointResult& jr : r.joints) {
+    if (!jr.fitted) continue;
+    md << "\n- " << jr.joint << ": " << jr.friction_law << " (v_s " << jr.smooth_sign_velocity << " rad/s); "
+       << (jr.converged ? "converged" : "not converged") << " by " << jr.termination << " in "
+       << jr.iterations << " iterations";
+    for (const auto& c : jr.friction_candidates)
+      md << fmt::format("; {} {:.4f} / {:.4f}, AIC {:.6g}{}", c.law, c.nrmse_deflection, c.nrmse_rate, c.aic,
+                        c.converged ? "" : " (not converged)");
+  }
+  md << "\n";
   for (const id::JointResult& jr : r.joints) {
     if (!jr.message.empty()) md << "\n- " << jr.joint << ": " << jr.message;
     if (!jr.link_damping.message.empty()) md << "\n- " << jr.joint << ": " << jr.link_damping.message;
@@ -297,6 +330,9 @@ Action addIdentify(CLI::App& app) {
   sub->add_option("--segment", args->segment, "multiple-shooting segment length [s] (default 0.25)");
   sub->add_option("--holdout", args->holdout, "fraction of each log held out for the NRMSE (default 0.15)");
   sub->add_option("--threads", args->threads, "joints fitted in parallel")->capture_default_str();
+  sub->add_option("--friction", args->friction,
+                  "motor Coulomb friction law: smooth, sharp or auto (both, kept by held-out NRMSE)")
+      ->capture_default_str();
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(

@@ -184,9 +184,10 @@ bool equationError(const std::vector<Series>& ss, double v_s, std::array<double,
 /// model output goes through the on-board filter and is compared with the logged columns
 /// (deflection theta - q and theta_dot), so the figure is not dominated by the raw noise.
 void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt, double& sum_sq_def,
-                  double& sum_sq_w, double& var_def, double& var_w) {
+                  double& sum_sq_w, double& var_def, double& var_w, long& count) {
   const long a = s.fit_end, b = s.size();
   if (b - a < 10) return;
+  count += b - a;
   std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
   double md = 0, mw = 0;
   for (long k = a; k < b; ++k) {
@@ -742,13 +743,53 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
   double sd = 0, sw = 0, vd = 0, vw = 0;
   for (const Series& s : ss) {
-    holdoutNrmse(s, est, wt, sd, sw, vd, vw);
+    holdoutNrmse(s, est, wt, sd, sw, vd, vw, res.holdout_samples);
     res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
   }
   res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
   res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
+  if (res.holdout_samples > 0) {
+    const double n = static_cast<double>(res.holdout_samples);
+    res.aic = n * std::log(std::max(sd, 1e-300) / n) + n * std::log(std::max(sw, 1e-300) / n) + 2.0 * kNp;
+  }
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return res;
+}
+
+/// The fit with the friction law(s) asked for; with FrictionLaw::Auto both laws, keeping the
+/// converged one with the lower held-out NRMSE (deflection plus rate).
+JointResult fitWithFriction(const std::string& name, const std::vector<Series>& ss,
+                            const model::JointParams* nom, const IdentifyOptions& o) {
+  auto fitLaw = [&](FrictionLaw law) {
+    IdentifyOptions lo = o;
+    if (law == FrictionLaw::Sharp) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
+    JointResult r = fitJoint(name, ss, nom, lo);
+    r.friction_law = law == FrictionLaw::Sharp ? "sharp" : "smooth";
+    return r;
+  };
+  std::vector<JointResult> tried;
+  if (o.friction == FrictionLaw::Auto) {
+    tried.push_back(fitLaw(FrictionLaw::Smooth));
+    tried.push_back(fitLaw(FrictionLaw::Sharp));
+  } else {
+    tried.push_back(fitLaw(o.friction));
+  }
+  std::size_t best = 0;
+  auto score = [](const JointResult& r) {
+    return r.fitted && r.converged ? r.nrmse_deflection + r.nrmse_rate : 1e300;
+  };
+  // The smooth law (tried first) is kept unless another lowers the held-out NRMSE by over 1 %.
+  for (std::size_t i = 1; i < tried.size(); ++i)
+    if (score(tried[i]) < 0.99 * score(tried[best])) best = i;
+  JointResult r = tried[best];
+  double wall = 0;
+  for (const JointResult& t : tried) {
+    r.friction_candidates.push_back({t.friction_law, t.fitted && t.converged, t.nrmse_deflection,
+                                     t.nrmse_rate, t.aic, t.params[0].value});
+    wall += t.wall_time;
+  }
+  r.wall_time = wall;
+  return r;
 }
 
 /// Ceres reports through glog; its warnings (e.g. a rank-deficient covariance) are conditions
@@ -823,7 +864,7 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
                           ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
                           : "not in the logs";
         } else {
-          r = fitJoint(name, ss, nominal.find(name), jo);
+          r = fitWithFriction(name, ss, nominal.find(name), jo);
         }
         out.joints[k] = std::move(r);
         const int d = ++done;

@@ -38,6 +38,13 @@
 
 namespace bruce::identification {
 
+/// Motor-side Coulomb friction law of the fit (docs/identification.md).
+enum class FrictionLaw {
+  Smooth,  ///< F_c tanh(theta_d / 0.5 rad/s): smooth sign (today's law)
+  Sharp,   ///< F_c tanh(theta_d / 0.02 rad/s) with 4 RK4 sub-steps a sample: a sharp sign
+  Auto     ///< both fitted; the one with the lower held-out NRMSE is kept
+};
+
 struct IdentifyOptions {
   /// Multiple-shooting segment length [s]. Short: the torque-from-current noise is process
   /// noise that drifts a long free run away from the data (docs/identification.md).
@@ -46,10 +53,11 @@ struct IdentifyOptions {
   int substeps = 2;        ///< RK4 steps per sample period
   double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
   bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
-  double huber = 3.0;      ///< Huber threshold in noise standard deviations; 0 = none
-  double continuity_weight = 3.0;     ///< continuity residual std = channel noise std / weight
-  int max_iterations = 200;           ///< per pass (a safety net: fits end by a tolerance first)
-  double function_tolerance = 1e-6;   ///< Ceres: stop when the cost changes by less (relative)
+  FrictionLaw friction = FrictionLaw::Smooth;  ///< Sharp / Auto override v_s and substeps
+  double huber = 3.0;                          ///< Huber threshold in noise standard deviations; 0 = none
+  double continuity_weight = 3.0;              ///< continuity residual std = channel noise std / weight
+  int max_iterations = 200;                    ///< per pass (a safety net: fits end by a tolerance first)
+  double function_tolerance = 1e-6;            ///< Ceres: stop when the cost changes by less (relative)
   double gradient_tolerance = 1e-10;  ///< Ceres: stop when the projected gradient is below (max norm)
   double parameter_tolerance = 1e-8;  ///< Ceres: stop when the step is below this times |x|
   int threads = 2;                    ///< joints fitted in parallel (one Ceres thread each)
@@ -92,9 +100,19 @@ struct JointResult {
   double final_cost = 0;
   int segments = 0;
   long samples = 0;
-  double wall_time = 0;               ///< [s]
-  double smooth_sign_velocity = 0.5;  ///< v_s of the F_c term [rad/s] (written with F_c to plant.yaml)
-  LinkDampingEstimate link_damping;   ///< N (link side)
+  double wall_time = 0;                 ///< [s]
+  double smooth_sign_velocity = 0.5;    ///< v_s of the F_c term [rad/s] (written with F_c to plant.yaml)
+  LinkDampingEstimate link_damping;     ///< N (link side)
+  std::string friction_law = "smooth";  ///< the law of the kept fit
+  long holdout_samples = 0;
+  double aic = 0;  ///< held-out information criterion: sum over both channels of n ln(SSE / n) + 2 k
+  /// Every law tried (FrictionLaw::Auto: both), in the order tried.
+  struct Candidate {
+    std::string law;
+    bool converged = false;
+    double nrmse_deflection = 0, nrmse_rate = 0, aic = 0, stiffness = 0;
+  };
+  std::vector<Candidate> friction_candidates;
 };
 
 struct IdentifyResult {
