@@ -7,8 +7,11 @@ using namespace bruce::test;
 using namespace bruce;
 
 TEST(IdentRig, SmoothFrictionLogWithinTargets) {
+  // Short segments: the rig's torque noise is process noise (docs/identification.md).
   RigTally t;
-  fitRigLog(1, RigFriction::Smooth, RigOptions{}, {}, t);
+  identification::IdentifyOptions io;
+  io.segment = 0.05;
+  fitRigLog(1, RigFriction::Smooth, RigOptions{}, io, t);
   EXPECT_EQ(t.converged, t.joints);
   EXPECT_LT(t.worst_k, 0.01);
   EXPECT_LT(t.worst_other, 0.10);
@@ -21,6 +24,7 @@ TEST(IdentRig, SharpFrictionLogConvergesAndSelectsSharpLaw) {
   RigTally t;
   identification::IdentifyOptions io;
   io.friction = identification::FrictionLaw::Auto;
+  io.segment = 0.05;
   fitRigLog(2, RigFriction::Sharp, RigOptions{}, io, t);
   EXPECT_EQ(t.converged, t.joints);
   EXPECT_LT(t.worst_k_hip_knee, 0.03);

@@ -10,6 +10,7 @@ using namespace bruce;
 TEST(IdentRigScenario, TwentySeededLogs) {
   identification::IdentifyOptions io;
   io.friction = identification::FrictionLaw::Auto;
+  io.segment = 0.05;
   RigTally matched, mismatched;
   for (unsigned long seed = 1; seed <= 20; ++seed) {
     const RigFriction f = seed <= 10   ? RigFriction::Smooth

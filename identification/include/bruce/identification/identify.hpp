@@ -46,9 +46,9 @@ enum class FrictionLaw {
 };
 
 struct IdentifyOptions {
-  /// Multiple-shooting segment length [s]. Short: the torque-from-current noise is process
-  /// noise that drifts a long free run away from the data (docs/identification.md).
-  double segment = 0.05;
+  /// Multiple-shooting segment length [s]. Shorter (0.05) removes the bias that torque-from-current
+  /// noise (process noise) gives long free runs, at ~3x the time (docs/identification.md).
+  double segment = 0.25;
   double holdout = 0.15;   ///< fraction of each log held out at its end (NRMSE)
   int substeps = 2;        ///< RK4 steps per sample period
   double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
