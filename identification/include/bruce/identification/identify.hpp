@@ -38,22 +38,34 @@
 
 namespace bruce::identification {
 
+/// Motor-side Coulomb friction law of the fit (docs/identification.md).
+enum class FrictionLaw {
+  Smooth,  ///< F_c tanh(theta_d / 0.5 rad/s): smooth sign (today's law)
+  Sharp,   ///< F_c tanh(theta_d / 0.02 rad/s) with 4 RK4 sub-steps a sample: a sharp sign
+  Auto     ///< both fitted; the one with the lower held-out NRMSE is kept
+};
+
 struct IdentifyOptions {
-  double segment = 0.25;   ///< multiple-shooting segment length [s]
+  /// Multiple-shooting segment length [s]. Shorter (0.05) removes the bias that torque-from-current
+  /// noise (process noise) gives long free runs, at ~3x the time (docs/identification.md).
+  double segment = 0.25;
   double holdout = 0.15;   ///< fraction of each log held out at its end (NRMSE)
   int substeps = 2;        ///< RK4 steps per sample period
   double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
   bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
-  double huber = 3.0;      ///< Huber threshold in noise standard deviations; 0 = none
-  double continuity_weight = 3.0;    ///< continuity residual std = channel noise std / weight
-  int max_iterations = 30;           ///< per pass
-  double function_tolerance = 1e-6;  ///< Ceres: stop when the cost changes by less (relative)
-  int threads = 2;                   ///< joints fitted in parallel (one Ceres thread each)
-  bool two_pass = true;              ///< re-estimate the noise levels and solve again
-  double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
-  double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
-  double offset_scale = 0.01;        ///< [rad] scale of delta
-  std::vector<std::string> joints;   ///< only these joints (empty: every joint in the logs)
+  FrictionLaw friction = FrictionLaw::Smooth;  ///< Sharp / Auto override v_s and substeps
+  double huber = 3.0;                          ///< Huber threshold in noise standard deviations; 0 = none
+  double continuity_weight = 3.0;              ///< continuity residual std = channel noise std / weight
+  int max_iterations = 200;                    ///< per pass (a safety net: fits end by a tolerance first)
+  double function_tolerance = 1e-6;            ///< Ceres: stop when the cost changes by less (relative)
+  double gradient_tolerance = 1e-10;  ///< Ceres: stop when the projected gradient is below (max norm)
+  double parameter_tolerance = 1e-8;  ///< Ceres: stop when the step is below this times |x|
+  int threads = 2;                    ///< joints fitted in parallel (one Ceres thread each)
+  bool two_pass = true;               ///< re-estimate the noise levels and solve again
+  double max_relative_sigma = 0.25;   ///< sigma / scale above which a parameter is not identifiable
+  double friction_scale = 0.05;       ///< [N m] scale of F_c (and its starting value = 0)
+  double offset_scale = 0.01;         ///< [rad] scale of delta
+  std::vector<std::string> joints;    ///< only these joints (empty: every joint in the logs)
   /// Link damping N from the link-side balance (link_damping.hpp); `link.urdf` empty: not attempted.
   LinkDampingOptions link;
 };
@@ -71,7 +83,10 @@ struct ParamEstimate {
 struct JointResult {
   std::string joint;
   bool fitted = false;
-  bool converged = false;               ///< Ceres reported convergence on the final pass
+  bool converged = false;  ///< Ceres reported convergence on the final pass
+  /// What ended the final solve: "function tolerance", "gradient tolerance", "parameter
+  /// tolerance", "iteration limit" or "failure" (then `message` says why).
+  std::string termination;
   std::string message;                  ///< why not fitted / not identifiable
   std::array<ParamEstimate, 5> params;  ///< K, D, J, F_c, delta
   Eigen::Matrix<double, 5, 5> correlation = Eigen::Matrix<double, 5, 5>::Identity();
@@ -85,9 +100,19 @@ struct JointResult {
   double final_cost = 0;
   int segments = 0;
   long samples = 0;
-  double wall_time = 0;               ///< [s]
-  double smooth_sign_velocity = 0.5;  ///< v_s of the F_c term [rad/s] (written with F_c to plant.yaml)
-  LinkDampingEstimate link_damping;   ///< N (link side)
+  double wall_time = 0;                 ///< [s]
+  double smooth_sign_velocity = 0.5;    ///< v_s of the F_c term [rad/s] (written with F_c to plant.yaml)
+  LinkDampingEstimate link_damping;     ///< N (link side)
+  std::string friction_law = "smooth";  ///< the law of the kept fit
+  long holdout_samples = 0;
+  double aic = 0;  ///< held-out information criterion: sum over both channels of n ln(SSE / n) + 2 k
+  /// Every law tried (FrictionLaw::Auto: both), in the order tried.
+  struct Candidate {
+    std::string law;
+    bool converged = false;
+    double nrmse_deflection = 0, nrmse_rate = 0, aic = 0, stiffness = 0;
+  };
+  std::vector<Candidate> friction_candidates;
 };
 
 struct IdentifyResult {
