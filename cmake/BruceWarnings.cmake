@@ -14,7 +14,7 @@ function(bruce_warnings target)
 endfunction()
 
 # Debian's Simbody 3.7 is built without NDEBUG and its State layout depends on it
-# (ARCHITECTURE.md, pitfalls): every translation unit that includes Simbody headers
+# (docs/theory.md section 7): every translation unit that includes Simbody headers
 # must be compiled without NDEBUG, in every build type.
 function(bruce_simbody_flags target)
   target_compile_options(${target} PRIVATE -UNDEBUG)

@@ -148,7 +148,7 @@ TEST(CicContactMap, ViolationCounting) {
   EXPECT_EQ(v.friction, 1);
 }
 
-// --- Centroidal identities (THEORY 1) ------------------------------------------------------
+// --- Centroidal identities (docs/theory.md section 1) ------------------------------------
 TEST(CicCentroidal, DcmIdentities) {
   const double b = lipmTimeConstant(0.365, kG);
   EXPECT_NEAR(b, std::sqrt(0.365 / kG), 1e-15);

@@ -160,7 +160,7 @@ TEST(CicSim, RecoversTheDefaultPush) {
   EXPECT_LT(std::abs(ex.back()), 0.2 * r.peak.value);  // came back
   EXPECT_FALSE(std::isnan(r.settling_time));
 
-  // LIPM identity (THEORY 1): ZMP from forces ~ c - b^2 c_ddot in the sway after the push.
+  // LIPM identity (docs/theory.md section 1): ZMP from forces ~ c - b^2 c_ddot in the sway after the push.
   double d2 = 0, z2 = 0;
   long n = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {

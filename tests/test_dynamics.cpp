@@ -94,7 +94,7 @@ TEST(Dynamics, SingleElasticJointNaturalFrequency) {
 
 TEST(Dynamics, CvodeAndCpodesBothCorrectInOneProcess) {
   // Debian's Simbody carries an old bundled SUNDIALS; the project links its own CVODE privately
-  // (ARCHITECTURE.md pitfalls). Both must give the closed-form answer in the same process.
+  // (docs/theory.md section 7). Both must give the closed-form answer in the same process.
   const double cv = relativeAngleError(IntegratorType::Cvode, 1e-9);
   const double cp = relativeAngleError(IntegratorType::CPodes, 1e-9);
   const double cv2 = relativeAngleError(IntegratorType::Cvode, 1e-9);

@@ -1,5 +1,5 @@
 // ILC core (ilc/ Eigen-only): Q-filter design, the PD law in lifted and causal form, and the
-// convergence predictions against a synthetic FIR plant (THEORY.md section 5).
+// convergence predictions against a synthetic FIR plant (docs/theory.md section 5).
 #include "bruce/ilc/lifted.hpp"
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/qfilter.hpp"

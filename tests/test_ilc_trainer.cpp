@@ -39,7 +39,7 @@ TEST(IlcTrainer, TrialsRepeatAndEstimateMatchesTheory) {
   EXPECT_EQ((a.zmp_meas - b.zmp_meas).cwiseAbs().maxCoeff(), 0.0);  // restore is exact
   ilc::TrainResult r = tr.run();
   ASSERT_FALSE(r.markov_zmp_d.empty());
-  // The desired ZMP moves at once by about -h / (m g) per newton of f_x (THEORY.md: 7-9 mm/N).
+  // The desired ZMP moves at once by about -h / (m g) per newton of f_x (docs/theory.md: 7-9 mm/N).
   const double pd = r.markov_zmp_d[0](0, 0);
   EXPECT_LT(pd, -0.007);
   EXPECT_GT(pd, -0.009);

@@ -21,7 +21,7 @@ Eigen::Vector3d contactAt(Plant& p, const Eigen::VectorXd& q, int k) {
 
 TEST(Model, MassAndComMatchFacts) {
   Plant p = makeBruce();
-  // FACTS.md: total 4.4497 kg; whole-body CoM at q = 0 about (0.0262, 0.0003, -0.0555) m.
+  // docs/robot.md: total 4.4497 kg; whole-body CoM at q = 0 about (0.0262, 0.0003, -0.0555) m.
   EXPECT_NEAR(p.totalMass(), 4.4497, 1e-4);
   p.setPose(Eigen::VectorXd::Zero(p.numJoints()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   const Eigen::Vector3d c = p.com();

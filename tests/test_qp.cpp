@@ -118,7 +118,8 @@ TEST(Qp, RecoversTheDefaultPush) {
   });
   const bruce::Observation& end = s.sim->observation();
   const double e_end = (end.com_W - c0).head<2>().norm();
-  // THEORY.md 6: e_ss = the error at the end; settling = last t with |e - e_ss| > 5 % of |e_peak - e_ss|.
+  // docs/theory.md section 6: e_ss = the error at the end; settling = last t with |e - e_ss| > 5 % of |e_peak
+  // - e_ss|.
   double t_settle = 0;
   for (const auto& [t, e] : err)
     if (std::abs(e - e_end) > 0.05 * std::abs(peak - e_end)) t_settle = t;

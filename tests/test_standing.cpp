@@ -47,7 +47,7 @@ TEST(Standing, PdRecoversTheDefaultPush) {
     peak = std::max(peak, (o.com_W - c0).head<2>().norm());
     worst_tilt = std::max(worst_tilt, tilt(o));
   });
-  // Order of magnitude (THEORY.md 6): a 0.2 N s push on ~4.5 kg moves the CoM by mm, not cm.
+  // Order of magnitude (docs/theory.md section 6): a 0.2 N s push on ~4.5 kg moves the CoM by mm, not cm.
   EXPECT_GT(peak, 1e-3);
   EXPECT_LT(peak, 3e-2);
   EXPECT_LT(worst_tilt, 0.2);

@@ -1,5 +1,5 @@
 // bruce push: the paper's standing experiment. Settle once, snapshot, then per controller:
-// restore, let the controller take over, push, record the recovery; metrics of THEORY.md
+// restore, let the controller take over, push, record the recovery; metrics of docs/theory.md
 // section 6; --compare runs every controller from the same snapshot; --pushes N repeats the
 // impact (the pendulum experiment); --max-impulse bisects the largest impulse recovered.
 #include "bruce/common/error.hpp"

@@ -1,5 +1,5 @@
 // bruce train: CF-IL-CIC, iterative learning of the CIC's force-rows compensation over repeated
-// identical push trials (ilc/trainer.hpp, THEORY.md section 5). Writes summary.json,
+// identical push trials (ilc/trainer.hpp, docs/theory.md section 5). Writes summary.json,
 // iterations.csv, compensation.csv (+ compensation.json metadata) and figure.svg.
 #include "bruce/common/error.hpp"
 #include "bruce/ilc/compensation_file.hpp"

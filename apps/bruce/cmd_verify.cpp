@@ -1,4 +1,4 @@
-// bruce verify: the numerical Lyapunov-decrease audit of the PSC law (THEORY.md 4, docs/psc.md).
+// bruce verify: the numerical Lyapunov-decrease audit of the PSC law (docs/theory.md section 4, docs/psc.md).
 // Settle under the joint PD, snapshot, hand over to PSC, push, and audit every control step from
 // the simulator's true state and parameters while the controller runs on its own model
 // (--plant-controller). --sweep runs impulses, model mismatch and integrator tolerances on both
@@ -247,7 +247,7 @@ std::string figureOf(const CaseResult& r) {
       "bruce verify: PSC, {:.3f} N s at t = {:g} s: {} ({} unflagged of {} violating steps)", r.impulse,
       r.t_push, r.s.violated ? "violated" : "no violation", r.s.violations_unflagged, r.s.violations);
   fig.x_label = "t [s]";
-  Series v{"V", {}, {}}, w{"W", {}, {}}, R{"R (THEORY: sum r)", {}, {}}, Rm{"R_model (sum rho)", {}, {}};
+  Series v{"V", {}, {}}, w{"W", {}, {}}, R{"R (sum r)", {}, {}}, Rm{"R_model (sum rho)", {}, {}};
   Series tol{"tol_trial", {}, {}}, rw{"20 ms window of rho", {}, {}};
   for (const auto& row : r.rows) {
     v.x.push_back(row.t);

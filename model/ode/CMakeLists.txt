@@ -1,7 +1,7 @@
 # The stiff integrators (bruce::ode). The only place SUNDIALS CVODE is used. A shared library with the SUNDIALS 6 static archives
 # inside, every symbol hidden but the project's own: Debian's libSimTKmath exports ~100 symbols
 # of an old bundled SUNDIALS (N_VClone, DenseGETRF, ...) that would otherwise bind across the two
-# (ARCHITECTURE.md, pitfalls). The SUNDIALS archives come before Simbody on any link line
+# (docs/theory.md section 7). The SUNDIALS archives come before Simbody on any link line
 # because they are linked here, inside, and nothing outside sees them.
 add_library(bruce_ode SHARED src/cvode_solver.cpp)
 add_library(bruce::ode ALIAS bruce_ode)

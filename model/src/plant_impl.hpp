@@ -10,7 +10,7 @@
 
 namespace bruce::model {
 
-/// Force on the robot from one compliant point contact (THEORY/plant_params.hpp):
+/// Force on the robot from one compliant point contact (docs/plant.md, plant_params.hpp):
 /// position p and velocity v of the point in world. Also returns the elastic potential.
 struct ContactLaw {
   double k, e, a /* 1.5 c */, mu, vs, ground;

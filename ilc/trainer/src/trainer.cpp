@@ -259,7 +259,7 @@ TrainResult Trainer::run() {
           break;
         }
     }
-    // THEORY.md's convention: e = y_d - y with y = P u + d, so P = dy/du = -de/du.
+    // docs/theory.md's convention: e = y_d - y with y = P u + d, so P = dy/du = -de/du.
     res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
     for (int ax = 0; ax < 3; ++ax)
       for (int i = 0; i < M; ++i)

@@ -1,5 +1,5 @@
 #pragma once
-// Centroidal quantities of the linear inverted pendulum (THEORY.md section 1), Eigen only.
+// Centroidal quantities of the linear inverted pendulum (docs/theory.md section 1), Eigen only.
 //
 //   b   = sqrt(z_vc / g)                      LIPM time constant [s]
 //   p   = c + b c_dot                         divergent component of motion (DCM) (1)

@@ -1,5 +1,5 @@
 #pragma once
-// CF-CIC: contact-force centre-of-mass impedance control (the paper's (10)-(14), THEORY.md 1-2).
+// CF-CIC: contact-force centre-of-mass impedance control (paper (10)-(14), docs/theory.md 1-2).
 //
 // Per tick (all vectors in the world frame, f_k = ground force ON the robot):
 //   p = c + b c_dot,  c_E = p_d - p,  c_E_dot = -c_dot                         (centroidal.hpp)

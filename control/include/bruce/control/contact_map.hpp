@@ -1,5 +1,5 @@
 #pragma once
-// Contact map and force distribution of CF-CIC (THEORY.md section 2, paper (6), (12)-(13)).
+// Contact map and force distribution of CF-CIC (docs/theory.md section 2, paper (6), (12)-(13)).
 //
 //   Phi_c (6 x 12) = [ I         I         I         I        ]    phi_k = contact_k - CoM
 //                    [ hat(phi_1) hat(phi_2) hat(phi_3) hat(phi_4) ]

@@ -1,5 +1,5 @@
 #pragma once
-// Push-recovery metrics (THEORY.md section 6): pure functions over sampled time series.
+// Push-recovery metrics (docs/theory.md section 6): pure functions over sampled time series.
 // t is ascending [s]; e is a scalar error signal of the same length (e.g. the CoM x error or
 // |c_xy - c_ref| [m], or the ZMP error). Not for the control loop (they may allocate).
 //

@@ -1,5 +1,5 @@
 #pragma once
-// PSC: the power-shaping stability law (the paper's (23)-(24), corrected as in THEORY.md 4) on
+// PSC: the power-shaping stability law (the paper's (23)-(24), corrected as in docs/theory.md section 4) on
 // top of the CF-CIC torque. Docs: docs/psc.md (every choice and what is cancelled).
 //
 // Storage (the paper's (26), with the choices of docs/psc.md):

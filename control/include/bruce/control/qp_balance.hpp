@@ -44,7 +44,7 @@ namespace bruce::control {
 enum class QpAlgorithm { GoldfarbIdnani, DenseIpm, DenseAul, Bleic };
 
 struct QpBalanceOptions {
-  // Tasks (FACTS.md, the manufacturer's values) -------------------------------------------
+  // Tasks (docs/robot.md, the manufacturer's values) -------------------------------------------
   Eigen::Vector3d kd_angular{10, 10, 1};       ///< angular momentum damping [1/s]
   double w_angular = 1.0;                      ///< weight of the angular-momentum-rate task
   Eigen::Vector3d kp_com{50, 50, 100};         ///< CoM stiffness per unit mass [1/s^2]
@@ -68,7 +68,7 @@ struct QpBalanceOptions {
   double stance_height = 2e-3;  ///< [m]
   // Actuation --------------------------------------------------------------------------------
   double motor_damping = 0.3;  ///< d_m on (theta_dot - q_dot) [N m s/rad]
-  // Safety (FACTS.md): damp and stop when the tilt exceeds this or stance is lost this long.
+  // Safety (docs/robot.md): damp and stop when the tilt exceeds this or stance is lost this long.
   double safety_tilt = 0.78539816339744831;  ///< [rad]
   double safety_no_stance = 0.5;             ///< [s]
   double safety_kd = 0.5;                    ///< damping on motor rates when stopped [N m s/rad]

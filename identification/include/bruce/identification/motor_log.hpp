@@ -36,7 +36,7 @@ struct MotorLog {
   Eigen::VectorXd time;  ///< [s]
   double dt = 0;         ///< sample period [s] (uniform within 1 %)
   /// Weight of the raw sample in the on-board low-pass new = (1 - a) old + a raw on the motor
-  /// columns (`# onboard_filter: a`); 1 = unfiltered. Default 0.1 (BRUCE, FACTS.md).
+  /// columns (`# onboard_filter: a`); 1 = unfiltered. Default 0.1 (BRUCE, docs/robot.md).
   double filter_alpha = 0.1;
   std::map<std::string, std::string> meta;  ///< every '# key: value' line
   std::vector<JointSeries> joints;          ///< in column order of their theta_ column

@@ -1,6 +1,6 @@
 #pragma once
 // The motor side of one series-elastic joint, templated on the scalar so Ceres differentiates it
-// by automatic differentiation (never through Simbody: ARCHITECTURE.md):
+// by automatic differentiation (never through Simbody, whose types stay in model/):
 //
 //   J theta_dd + D theta_d + F_c tanh(theta_d / v_s) + K (theta - q - delta) = tau_m
 //

@@ -5,7 +5,7 @@
 //   motor angle   raw = quantise(theta + n_theta, motor encoder step), motor rate raw = theta_dot + n_w,
 //   torque        raw = tau_m + k_t n_i (current noise n_i [A], torque constant k_t [N m/A]),
 //   link angle    raw = quantise(q + n_q, link encoder step), link rate raw = q_dot + n_dq,
-// and the on-board low-pass new = (1 - a) old + a raw (a = 0.1, FACTS.md) on the three motor
+// and the on-board low-pass new = (1 - a) old + a raw (a = 0.1, docs/robot.md) on the three motor
 // columns (not on the link columns: they come from an external test-rig encoder, which BRUCE
 // lacks). Noise is white and Gaussian (std::mt19937_64 seeded with `seed`).
 //
@@ -36,7 +36,7 @@ struct SensorOptions {
   double sigma_theta = 2e-5;      ///< [rad] motor angle noise
   double sigma_dtheta = 0.01;     ///< [rad/s] motor rate noise
   double sigma_current = 0.03;    ///< [A] current noise
-  double torque_constant = 0.35;  ///< [N m/A] at the output (FACTS.md)
+  double torque_constant = 0.35;  ///< [N m/A] at the output (docs/robot.md)
   double sigma_q = 1e-5;          ///< [rad] link angle noise
   double sigma_dq = 0.005;        ///< [rad/s] link rate noise
 };

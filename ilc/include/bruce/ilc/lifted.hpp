@@ -1,5 +1,5 @@
 #pragma once
-// Lifted-system tools for iterative learning control (THEORY.md section 5):
+// Lifted-system tools for iterative learning control (docs/theory.md section 5):
 //   y_j = P u_j + d, P lower-triangular Toeplitz of the Markov parameters p1, p2, ...
 //   u_{j+1} = Q (u_j + L e_j); the error iteration matrix is Q (I - L P).
 #include <Eigen/Core>

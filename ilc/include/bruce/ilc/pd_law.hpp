@@ -1,9 +1,9 @@
 #pragma once
-// The PD-type learning law (18) and the paper's switched variant (19), THEORY.md section 5.
+// The PD-type learning law (18) and the paper's switched variant (19), docs/theory.md section 5.
 //
 // Signals are matrices, one row per sample, one column per channel (e: ne columns, the 2-D ZMP
 // error; u: nu columns, the 3-D force rows f_GD^c). Lifted vectors stack them time-major:
-// v[k * m + c]. Index convention (the lifted one of THEORY.md): the plant has relative degree
+// v[k * m + c]. Index convention (the lifted one of docs/theory.md): the plant has relative degree
 // `lead` (1 for the 1 kHz loop: u(k) first shows in y(k+1)), and the learning uses the error
 // shifted by it, e_l(k) = e(k + lead), so that y_l = P u + d with P lower block-Toeplitz of the
 // Markov blocks P_1 (= d y(k+lead) / d u(k)), P_2, ... Then

@@ -1,5 +1,5 @@
 #pragma once
-// Zero-phase low-pass Q-filter of the learning law (THEORY.md section 5): a Butterworth low-pass
+// Zero-phase low-pass Q-filter of the learning law (docs/theory.md section 5): a Butterworth low-pass
 // of order 2-4 (cascaded biquads, designed here by the bilinear transform with pre-warping) run
 // forward then backward over the whole record (|Q(e^jw)| = |H(e^jw)|^2, phase exactly zero).
 // Edges, two paddings (each end padded by about ten time constants of the slowest pole):

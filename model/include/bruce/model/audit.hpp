@@ -1,5 +1,5 @@
 #pragma once
-// The numerical Lyapunov-decrease audit of the PSC law (THEORY.md 4), evaluated from the
+// The numerical Lyapunov-decrease audit of the PSC law (docs/theory.md section 4), evaluated from the
 // SIMULATOR's true state and parameters (the controller runs on its own model). Docs:
 // docs/psc.md.
 //
@@ -59,7 +59,7 @@ struct AuditControl {
 struct AuditOptions {
   double energy_ref = 4.49e-3;  ///< [J] the push energy |impulse|^2 / (2 m) (0.2 N s on 4.45 kg)
   double tol_trial = 0.01;      ///< max running sum of rho, as a fraction of energy_ref
-  double tol_step = 0.01;       ///< windowed rho, as a fraction of energy_ref (THEORY's 1 %)
+  double tol_step = 0.01;       ///< windowed rho, as a fraction of energy_ref (docs/theory.md's 1 %)
   double window = 0.02;         ///< [s] window of the step criterion
   double slip_speed = 1e-3;     ///< [m/s] tangential speed of a loaded point that counts as slip
   double slip_min_fz = 1.0;     ///< [N] a point is loaded above this normal force
@@ -98,7 +98,7 @@ struct AuditSummary {
   bool trial_violated = false;                            ///< max R_model > tol_trial
   bool violated = false;
   double tol_step_J = 0, tol_trial_J = 0;
-  double max_R = 0, max_R_time = 0;              ///< THEORY's running sum R_k
+  double max_R = 0, max_R_time = 0;              ///< docs/theory.md's running sum R_k
   double max_R_model = 0, max_R_model_time = 0;  ///< running sum of rho
   double worst_rho = 0, worst_time = 0;          ///< the largest windowed residual, its step's time
   long worst_step = -1;

@@ -2,7 +2,7 @@
 // Plant parameters: everything about BRUCE's dynamics that the URDF does not say. Loaded from
 // data/bruce/plant.yaml (schema: docs/plant.md). SI units throughout.
 //
-// Leg joints are series-elastic (THEORY.md section 3):
+// Leg joints are series-elastic (docs/theory.md section 3):
 //   link side:   tau_link = K (theta - q) - N q_dot
 //   motor side:  J theta_ddot + D theta_dot + F_c tanh(theta_dot / v_s) + K (theta - q) = tau_m
 // (F_c, the motor-side Coulomb friction with its smooth sign, is 0 unless plant.yaml sets it).

@@ -39,8 +39,8 @@ struct SimConfig {
   std::string plant = "data/bruce/plant.yaml";
   bool rigid = false;  ///< make every elastic joint rigid
   // Initial stance
-  double com_height = 0.365;                           ///< [m] above the soles (FACTS: manufacturer's)
-  std::map<std::string, double> joint_positions;       ///< overrides of the stance [rad]
+  double com_height = 0.365;                      ///< [m] above the soles (docs/robot.md: manufacturer's)
+  std::map<std::string, double> joint_positions;  ///< overrides of the stance [rad]
   Eigen::Vector3d base_rpy = Eigen::Vector3d::Zero();  ///< [rad]
   // Run
   double duration = 4.0;        ///< [s]

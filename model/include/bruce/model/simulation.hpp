@@ -4,7 +4,7 @@
 // Tick k at t_k = t_0 + k dt: observe the plant, ask the controller for motor torques, hold them
 // constant over [t_k, t_k+1) and integrate. The default integrator is SUNDIALS CVODE (BDF,
 // Newton, dense direct solver) over the whole state with CVodeSetStopTime at every tick (no
-// re-initialisation: ARCHITECTURE.md pitfalls); Simbody's RungeKuttaMerson and CPodes are
+// re-initialisation: docs/theory.md section 7); Simbody's RungeKuttaMerson and CPodes are
 // selectable for comparison. Push edges inside a tick are integrated to exactly.
 //
 // Example:

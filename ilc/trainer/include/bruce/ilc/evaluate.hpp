@@ -7,7 +7,7 @@
 //   time-indexed  u(i) at window sample i = ticks since the push tick (the player knows the push)
 //   triggered     a CompensationPlayer fed |c_dot_xy| of every observation; it is not told the
 //                 push time and starts playback when its trigger fires (from sample -offset)
-// improvement = (peak_1 - peak) / (peak_1 - e_ss_1) (THEORY.md section 6), CoM x error.
+// improvement = (peak_1 - peak) / (peak_1 - e_ss_1) (docs/theory.md section 6), CoM x error.
 #include "bruce/ilc/compensation_file.hpp"
 #include "bruce/ilc/trainer.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 // The CF-IL-CIC trainer: iterative learning of the CIC's force-rows compensation f_GD^c over
-// repeated identical push trials on the simulated BRUCE (THEORY.md sections 5-6).
+// repeated identical push trials on the simulated BRUCE (docs/theory.md sections 5-6).
 //
 // Flow (the same settle -> snapshot -> restore -> push -> record as `bruce push`):
 //   1. settle under the joint PD (settle s, settling damping), switch to CF-CIC, let it run

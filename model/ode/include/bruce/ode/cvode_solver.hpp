@@ -3,7 +3,7 @@
 // Solves y' = f(t, y) for a stiff system supplied through OdeSystem. The interface carries no
 // SUNDIALS types: SUNDIALS 6 is linked statically into this library with hidden visibility,
 // because Debian's libSimTKmath exports symbols of an older bundled SUNDIALS that would
-// otherwise collide (ARCHITECTURE.md, pitfalls). Only the symbols marked BRUCE_ODE_API leave it.
+// otherwise collide (docs/theory.md section 7). Only the symbols marked BRUCE_ODE_API leave it.
 //
 // Reference: Hindmarsh et al., "SUNDIALS: Suite of nonlinear and differential/algebraic equation
 // solvers", ACM TOMS 31(3), 2005; CVODE user guide v6.4.
