@@ -6,19 +6,24 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-option(BRUCE_WERROR "Treat warnings on project code as errors" ON)
+# Tests, benchmarks and -Werror default on only when this is the top-level project: a parent
+# that add_subdirectory()s us gets the libraries and the CLI, not our test suite or our warnings
+# policy (PROJECT_IS_TOP_LEVEL: CMake 3.21).
+option(BRUCE_WERROR "Treat warnings on project code as errors" ${PROJECT_IS_TOP_LEVEL})
 option(BRUCE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
-option(BRUCE_BUILD_TESTS "Build the test suite" ON)
-option(BRUCE_BUILD_BENCH "Build the benchmark programs" ON)
+option(BRUCE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(BRUCE_BUILD_BENCH "Build the benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(BRUCE_USE_CCACHE "Compile through ccache when it is installed" ON)
+option(BRUCE_INSTALL "Generate the install rules (CLI, libraries, headers, data, bruceConfig.cmake)" ON)
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
 include(cmake/BruceWarnings.cmake)
+include(cmake/BruceInstall.cmake)
 
 if(BRUCE_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(BRUCE_CCACHE ccache)
@@ -42,15 +47,26 @@ if(BRUCE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Version string and source location recorded in every output.
+# Version string and source location recorded in every output. The git description is ours only
+# when this folder is the top of its own work tree: copied into a parent's repository (or a
+# release tarball inside one) it would otherwise describe the parent.
 set(BRUCE_VERSION_STRING "${PROJECT_VERSION}")
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE BRUCE_GIT_DESCRIBE
+execute_process(COMMAND git rev-parse --show-toplevel
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE BRUCE_GIT_TOPLEVEL
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(BRUCE_GIT_TOPLEVEL)
+  get_filename_component(BRUCE_GIT_TOPLEVEL "${BRUCE_GIT_TOPLEVEL}" REALPATH)
+  get_filename_component(BRUCE_REAL_SOURCE_DIR "${PROJECT_SOURCE_DIR}" REALPATH)
+endif()
+if(BRUCE_GIT_TOPLEVEL AND BRUCE_GIT_TOPLEVEL STREQUAL BRUCE_REAL_SOURCE_DIR)
+  execute_process(COMMAND git describe --always --dirty --tags
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE BRUCE_GIT_DESCRIBE
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
 if(BRUCE_GIT_DESCRIBE)
   set(BRUCE_VERSION_STRING "${PROJECT_VERSION}+${BRUCE_GIT_DESCRIBE}")
 endif()
-configure_file(common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/bruce/version.hpp @ONLY)
+configure_file(common/version.hpp.in ${PROJECT_BINARY_DIR}/generated/bruce/version.hpp @ONLY)
 
 add_subdirectory(common)
 add_subdirectory(model)
@@ -58,6 +74,16 @@ add_subdirectory(control)
 add_subdirectory(ilc)
 add_subdirectory(identification)
 add_subdirectory(apps)
+
+if(BRUCE_INSTALL)
+  bruce_install_package()
+endif()
+# A parent that add_subdirectory()s us gets what find_package(bruce) would give it.
+if(NOT PROJECT_IS_TOP_LEVEL)
+  set(bruce_DATA_DIR ${PROJECT_SOURCE_DIR}/data PARENT_SCOPE)
+  set(bruce_EXECUTABLE $<TARGET_FILE:bruce> PARENT_SCOPE)
+  set(bruce_VERSION ${PROJECT_VERSION} PARENT_SCOPE)
+endif()
 
 if(BRUCE_BUILD_TESTS)
   enable_testing()

@@ -3,6 +3,7 @@
 file(GLOB BRUCE_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(bruce_control STATIC ${BRUCE_CONTROL_SOURCES})
 add_library(bruce::control ALIAS bruce_control)
+bruce_install_library(bruce_control)
 target_include_directories(bruce_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_control PUBLIC bruce_common Eigen3::Eigen)
 bruce_warnings(bruce_control)

@@ -1,6 +1,7 @@
 file(GLOB BRUCE_ID_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(bruce_identification STATIC ${BRUCE_ID_SOURCES})
 add_library(bruce::identification ALIAS bruce_identification)
+bruce_install_library(bruce_identification)
 target_include_directories(bruce_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_identification PUBLIC bruce_common Eigen3::Eigen)
 bruce_warnings(bruce_identification)

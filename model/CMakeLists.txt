@@ -2,8 +2,9 @@ add_subdirectory(ode)
 
 add_library(bruce_model STATIC
   src/plant_params.cpp src/plant.cpp src/plant_api.cpp src/simulation.cpp src/sim_config.cpp
-  src/audit.cpp)
+  src/audit.cpp src/visualizer.cpp)
 add_library(bruce::model ALIAS bruce_model)
+bruce_install_library(bruce_model)
 target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Simbody headers stay private to model/ (the public headers carry no Simbody types).
 target_link_libraries(bruce_model

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Shared helpers: paths of the bundled data and of the reference files in ../shared.
 add_library(bruce_test_support INTERFACE)
 target_compile_definitions(bruce_test_support INTERFACE
-  BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  BRUCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BRUCE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_include_directories(bruce_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(bruce_test name)
@@ -39,6 +39,7 @@ add_dependencies(test_cli bruce)
 # These run the CLI too.
 add_dependencies(test_ilc_cli bruce)
 add_dependencies(test_scenario_ilc_pipeline bruce)
+add_dependencies(test_manufacturer_urdf bruce)
 
 # control/ must build without Simbody: compile its sources with only Eigen on the include path.
 file(GLOB BRUCE_CONTROL_SYNTAX_SOURCES ${CMAKE_SOURCE_DIR}/control/src/*.cpp)
@@ -51,3 +52,17 @@ set_tests_properties(control_builds_without_simbody PROPERTIES LABELS unit)
 
 # The dense QP test compares against ALGLIB's minqp directly.
 target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIB})
+
+# The package as a downstream project uses it (tests/install_package.cmake): installed into a
+# temporary prefix and found by find_package (default suite, ~30 s), and as a subproject through
+# add_subdirectory (scenario: it compiles the libraries the example needs a second time).
+add_test(NAME install_package_find_package
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test/find_package -DMODE=find_package
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package.cmake)
+set_tests_properties(install_package_find_package PROPERTIES LABELS unit TIMEOUT 900)
+add_test(NAME scenario_install_package_add_subdirectory
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test/add_subdirectory -DMODE=add_subdirectory
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package.cmake)
+set_tests_properties(scenario_install_package_add_subdirectory PROPERTIES LABELS scenario TIMEOUT 1800)

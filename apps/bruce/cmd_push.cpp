@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "controllers.hpp"
 #include "output.hpp"
+#include "states_file.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -49,6 +50,7 @@ struct Trial {
   bool integration_failed = false;
   std::string failure;
   nlohmann::json counters;
+  std::string states;  ///< trial_<name>_states.csv (states_file.hpp)
   bool fellOver() const { return integration_failed || metrics.fell; }
 };
 
@@ -60,6 +62,7 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
   tr.name = type;
   std::unique_ptr<Controller> ctrl = makeController(type, cfg);
   plant.setPush(push);
+  StateLog states(plant, cfg.plant);
   model::Simulation sim(plant, cfg.integrator, cfg.control_dt);
   sim.setController(ctrl.get());
   model::Snapshot s = snap;
@@ -79,6 +82,7 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
         if (o.zmp_valid) zmp_ref = o.zmp_W;
         have_ref = true;
       }
+      states.add(o, push.forceAt(o.t));
       tr.t.push_back(o.t);
       tr.com_x.push_back(o.com_W.x());
       tr.com_y.push_back(o.com_W.y());
@@ -102,6 +106,7 @@ Trial runTrial(model::Plant& plant, const model::SimConfig& cfg, const model::Sn
     tr.failure = e.what();
   }
   tr.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  tr.states = states.text();
   // Metrics from the push on; the ZMP error series with NaN (unloaded) replaced by 0 for RMS.
   std::vector<double> zmp_clean(tr.zmp_e.size());
   for (std::size_t i = 0; i < zmp_clean.size(); ++i)
@@ -279,7 +284,10 @@ int runPush(const PushArgs& a) {
   }
 
   ensureDirectory(a.out);
-  for (const auto& tr : trials) writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
+  for (const auto& tr : trials) {
+    writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
+    writeFileAtomic(a.out + "/trial_" + tr.name + "_states.csv", tr.states);
+  }
   Figure fig;
   fig.title = fmt::format("bruce push: {:.2f} N s at t = {:g} s{}", push.impulse().norm(), push.start,
                           a.pushes > 1 ? fmt::format(" (x{} every {:g} s)", a.pushes, a.interval) : "");

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "controllers.hpp"
 #include "output.hpp"
+#include "states_file.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -63,6 +64,7 @@ int runSimulate(const SimulateArgs& a) {
   const double settle_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - ws).count();
 
   const Observation o0 = sim.observation();  // after settling (a copy: the reference moves)
+  StateLog states(*plant, cfg.plant);        // states.csv: every tick, for `bruce view`
   const double com_z0 = o0.com_W.z();
   const auto& jn = plant->jointNames();
   const auto& an = plant->actuatorNames();
@@ -119,6 +121,7 @@ int runSimulate(const SimulateArgs& a) {
     zmp_x.y.push_back(o.zmp_valid ? 1e3 * (o.zmp_W.x() - o0.zmp_W.x()) : std::nan(""));
     zmp_y.x.push_back(o.t);
     zmp_y.y.push_back(o.zmp_valid ? 1e3 * (o.zmp_W.y() - o0.zmp_W.y()) : std::nan(""));
+    states.add(o, plant->push().forceAt(o.t));
     if (row++ % cfg.decimate == 0) {
       csv << o.t << ',' << o.base_pos_W.x() << ',' << o.base_pos_W.y() << ',' << o.base_pos_W.z() << ','
           << tilt << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ',' << o.com_vel_W.x()
@@ -200,6 +203,7 @@ int runSimulate(const SimulateArgs& a) {
       {"real_time_factor", run_time / wall}};
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/trajectory.csv", csv.str());
+  states.write(a.out + "/states.csv");
   writeJsonAtomic(a.out + "/summary.json", j);
   Figure fig;
   fig.title = std::string("bruce simulate: ") + (cfg.controller.type) + ", " +

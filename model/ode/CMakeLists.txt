@@ -5,6 +5,7 @@
 # because they are linked here, inside, and nothing outside sees them.
 add_library(bruce_ode SHARED src/cvode_solver.cpp)
 add_library(bruce::ode ALIAS bruce_ode)
+bruce_install_library(bruce_ode)
 target_include_directories(bruce_ode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(bruce_ode PRIVATE BRUCE_ODE_BUILDING)
 set_target_properties(bruce_ode PROPERTIES

@@ -1,0 +1,219 @@
+// scripts/bruce_export.py (standard-library Python, for BRUCE's own Python software) against the
+// C++ CompensationPlayer: the same export, written by the C++ writer, played on the same trigger
+// input (quiet noise, pushes, too-short bursts, NaN, values exactly at the threshold, a push
+// during the hold-off, hand-fired windows) must give the same states and the same forces, bit
+// for bit. The two players were written separately from the contract in docs/ilc.md.
+#include "bruce/ilc/compensation_file.hpp"
+#include "bruce/ilc/player.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using bruce::ilc::CompensationExport;
+using bruce::ilc::CompensationPlayer;
+
+bool havePython() { return std::system("python3 -c 'import sys' >/dev/null 2>&1") == 0; }
+
+CompensationExport makeExport(int n, std::uint32_t seed) {
+  CompensationExport c;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 2.0);
+  c.u.resize(n, 3);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < 3; ++j) c.u(k, j) = g(rng) / 3.0;  // not short decimals: exercises %.17g and repr
+  c.u(0, 0) = -0.0;
+  c.u(1, 1) = 4.9e-324;  // a subnormal
+  c.dt = 1e-3;
+  c.window_start_relative_to_trigger = -2e-3;  // the trigger fires 2 samples after the push
+  c.trigger.threshold = 0.006;
+  c.trigger.debounce = 3;
+  c.trigger.holdoff = 40;
+  c.trigger.rearm_quiet = 4;
+  c.trigger_delay = 2;
+  c.P = Eigen::MatrixXd::Zero(3, 2);
+  c.D = Eigen::MatrixXd::Zero(3, 2);
+  c.window = n * c.dt;
+  c.model_hash = "fnv1a64:0123456789abcdef";
+  c.version = "test";
+  return c;
+}
+
+/// Trigger quantities [m/s]: noise under the threshold with bursts of different lengths.
+std::vector<double> makeQuantities(double thr) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> quiet(0.0, 0.8 * thr);
+  std::vector<double> q(2600);
+  for (double& v : q) v = quiet(rng);
+  auto burst = [&](int at, int len, double height) {
+    for (int i = 0; i < len; ++i) q[static_cast<std::size_t>(at + i)] = height * std::exp(-0.01 * i);
+  };
+  for (int i = 0; i < 3; ++i) q[static_cast<std::size_t>(5 + i)] = 2 * thr;  // before arming: no fire
+  burst(100, 2, 3 * thr);                                                    // shorter than the debounce
+  burst(200, 60, 4 * thr);  // a push: fires on its third sample
+  burst(560, 30, 4 * thr);  // during the hold-off of that window
+  q[700] = std::nan("");    // neither above nor quiet
+  q[701] = thr;             // exactly at the threshold: quiet
+  burst(900, 80, 5 * thr);  // a second push
+  for (int i = 1500; i < 1510; ++i) q[static_cast<std::size_t>(i)] = (i % 2) ? 2 * thr : std::nan("");
+  burst(2000, 40, 3 * thr);  // a third
+  return q;
+}
+
+struct Played {
+  std::vector<std::string> state;
+  std::vector<Eigen::Vector3d> f;
+};
+
+const char* stateName(CompensationPlayer::State s) {
+  switch (s) {
+    case CompensationPlayer::State::Disarmed:
+      return "disarmed";
+    case CompensationPlayer::State::Armed:
+      return "armed";
+    case CompensationPlayer::State::Playing:
+      return "playing";
+    case CompensationPlayer::State::Holdoff:
+      return "holdoff";
+  }
+  return "?";
+}
+
+Played playCpp(const std::string& dir, const std::vector<double>& q, const std::set<int>& fire,
+               long& triggers) {
+  const CompensationExport c = bruce::ilc::readCompensation(dir);
+  CompensationPlayer p(c.u, c.trigger, c.startOffset());
+  Played out;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    if (fire.count(static_cast<int>(k))) p.fire();
+    out.f.push_back(p.step(q[k]));
+    out.state.emplace_back(stateName(p.state()));
+  }
+  triggers = p.triggers();
+  return out;
+}
+
+int playPython(const std::string& dir, const std::vector<double>& q, const std::set<int>& fire, Played& out,
+               std::string& log) {
+  const std::string qfile = dir + "/quantity.csv", ofile = dir + "/python.csv";
+  {
+    std::ofstream f(qfile);
+    f << "quantity[m/s]\n";
+    char buf[64];
+    for (double v : q) {
+      std::snprintf(buf, sizeof buf, "%.17g\n", v);
+      f << buf;
+    }
+  }
+  std::string cmd = "python3 " + bruce::test::source("scripts/bruce_export.py") + " play " + dir +
+                    " --quantity " + qfile + " --out " + ofile;
+  for (int k : fire) cmd += " --fire-at " + std::to_string(k);
+  cmd += " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[512];
+  while (p && fgets(buf, sizeof buf, p)) log += buf;
+  const int st = p ? pclose(p) : -1;
+  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream in(ofile);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell[6];
+    for (auto& c : cell) std::getline(ss, c, ',');
+    out.state.push_back(cell[2]);
+    out.f.emplace_back(std::strtod(cell[3].c_str(), nullptr), std::strtod(cell[4].c_str(), nullptr),
+                       std::strtod(cell[5].c_str(), nullptr));
+  }
+  return 0;
+}
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void expectSame(const Played& cpp, const Played& py) {
+  ASSERT_EQ(cpp.f.size(), py.f.size());
+  int mismatches = 0;
+  for (std::size_t k = 0; k < cpp.f.size() && mismatches < 5; ++k) {
+    const bool same = cpp.state[k] == py.state[k] && sameBits(cpp.f[k].x(), py.f[k].x()) &&
+                      sameBits(cpp.f[k].y(), py.f[k].y()) && sameBits(cpp.f[k].z(), py.f[k].z());
+    if (!same) {
+      ++mismatches;
+      ADD_FAILURE() << "tick " << k << ": C++ " << cpp.state[k] << " " << cpp.f[k].transpose() << ", Python "
+                    << py.state[k] << " " << py.f[k].transpose();
+    }
+  }
+}
+
+}  // namespace
+
+TEST(IlcPythonPlayer, PlaysTheTriggeredSeriesBitForBit) {
+  if (!havePython()) GTEST_SKIP() << "python3 not found";
+  const std::string dir = bruce::test::tempDir("py_player");
+  const CompensationExport c = makeExport(300, 11);
+  bruce::ilc::writeCompensation(dir, c);
+  const std::vector<double> q = makeQuantities(c.trigger.threshold);
+  long triggers = 0;
+  const Played cpp = playCpp(dir, q, {}, triggers);
+  // The input exercises the machine: three pushes fire, the short burst, the pre-arm burst and the
+  // hold-off burst do not.
+  EXPECT_EQ(triggers, 3);
+  Played py;
+  std::string log;
+  ASSERT_EQ(playPython(dir, q, {}, py, log), 0) << log;
+  expectSame(cpp, py);
+  // The window is really played: every sample of the series but the 2 lost ones appears.
+  int nonzero = 0;
+  for (const auto& f : py.f) nonzero += f.squaredNorm() > 0;
+  EXPECT_GE(nonzero, 3 * (300 - 2) - 3);
+}
+
+TEST(IlcPythonPlayer, HandFiredTimeIndexedPlaybackMatches) {
+  if (!havePython()) GTEST_SKIP() << "python3 not found";
+  const std::string dir = bruce::test::tempDir("py_player_fire");
+  CompensationExport c = makeExport(120, 12);
+  c.window_start_relative_to_trigger = 0;  // time-indexed: fire() at the push tick
+  bruce::ilc::writeCompensation(dir, c);
+  const std::vector<double> q = makeQuantities(c.trigger.threshold);
+  const std::set<int> fire{50, 205, 1200};  // 205: while the push at 200 is being debounced
+  long triggers = 0;
+  const Played cpp = playCpp(dir, q, fire, triggers);
+  EXPECT_GE(triggers, 3);
+  Played py;
+  std::string log;
+  ASSERT_EQ(playPython(dir, q, fire, py, log), 0) << log;
+  expectSame(cpp, py);
+}
+
+TEST(IlcPythonPlayer, BadExportNamesTheFileAndTheField) {
+  if (!havePython()) GTEST_SKIP() << "python3 not found";
+  const std::string dir = bruce::test::tempDir("py_player_bad");
+  bruce::ilc::writeCompensation(dir, makeExport(10, 13));
+  std::string text;
+  {
+    std::ifstream in(dir + "/compensation.json");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const std::string key = "\"debounce_samples\": 3";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "\"debounce_samples\": 0");
+  std::ofstream(dir + "/compensation.json") << text;
+  Played py;
+  std::string log;
+  EXPECT_EQ(playPython(dir, {0.0}, {}, py, log), 2) << log;
+  EXPECT_NE(log.find("compensation.json"), std::string::npos) << log;
+  EXPECT_NE(log.find("trigger.debounce_samples"), std::string::npos) << log;
+}
