@@ -66,3 +66,15 @@ add_test(NAME scenario_install_package_add_subdirectory
     -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test/add_subdirectory -DMODE=add_subdirectory
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package.cmake)
 set_tests_properties(scenario_install_package_add_subdirectory PROPERTIES LABELS scenario TIMEOUT 1800)
+
+# `bruce view` as a person sees it: replay.html in headless Chromium, Simbody's Visualizer under
+# Xvfb; pixel counts on the screenshots (tests/test_scenario_view.py; exit 77 = tool missing).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  foreach(what html visualizer)
+    add_test(NAME scenario_view_${what}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenario_view.py $<TARGET_FILE:bruce>
+        ${PROJECT_BINARY_DIR}/view-test/${what} ${what})
+    set_tests_properties(scenario_view_${what} PROPERTIES LABELS scenario TIMEOUT 600 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()

@@ -35,7 +35,9 @@ set(example "${SOURCE_DIR}/examples/ankle_strategy")
 if(MODE STREQUAL "find_package")
   set(prefix "${WORK_DIR}/prefix")
   run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-  include(GNUInstallDirs)
+  # The library folder the build tree installs to (GNUInstallDirs' choice there).
+  file(STRINGS "${BUILD_DIR}/CMakeCache.txt" libdir REGEX "^CMAKE_INSTALL_LIBDIR:")
+  string(REGEX REPLACE "^[^=]*=" "" CMAKE_INSTALL_LIBDIR "${libdir}")
   foreach(f bin/bruce ${CMAKE_INSTALL_LIBDIR}/libbruce_ode.so ${CMAKE_INSTALL_LIBDIR}/libbruce_model.a
       ${CMAKE_INSTALL_LIBDIR}/cmake/bruce/bruceConfig.cmake
       ${CMAKE_INSTALL_LIBDIR}/cmake/bruce/bruceConfigVersion.cmake

@@ -60,15 +60,17 @@ std::vector<double> makeQuantities(double thr) {
   auto burst = [&](int at, int len, double height) {
     for (int i = 0; i < len; ++i) q[static_cast<std::size_t>(at + i)] = height * std::exp(-0.01 * i);
   };
-  for (int i = 0; i < 3; ++i) q[static_cast<std::size_t>(5 + i)] = 2 * thr;  // before arming: no fire
-  burst(100, 2, 3 * thr);                                                    // shorter than the debounce
-  burst(200, 60, 4 * thr);  // a push: fires on its third sample
-  burst(560, 30, 4 * thr);  // during the hold-off of that window
+  // Window 300 samples from 2 before the trigger (298 played), hold-off 40, re-arm after 4 quiet.
+  for (int i = 1; i <= 3; ++i) q[static_cast<std::size_t>(i)] = 2 * thr;  // before arming: no fire
+  burst(100, 2, 3 * thr);   // shorter than the debounce (3): no fire
+  burst(200, 60, 4 * thr);  // push 1: fires at 202, plays to 499, hold-off to 539
+  burst(510, 20, 4 * thr);  // during the hold-off: no fire
   q[700] = std::nan("");    // neither above nor quiet
-  q[701] = thr;             // exactly at the threshold: quiet
-  burst(900, 80, 5 * thr);  // a second push
-  for (int i = 1500; i < 1510; ++i) q[static_cast<std::size_t>(i)] = (i % 2) ? 2 * thr : std::nan("");
-  burst(2000, 40, 3 * thr);  // a third
+  for (int i = 701; i < 706; ++i) q[static_cast<std::size_t>(i)] = thr;  // at the threshold: quiet, no fire
+  burst(900, 80, 5 * thr);                                               // push 2
+  for (int i = 1500; i < 1510; ++i)
+    q[static_cast<std::size_t>(i)] = (i % 2) ? 2 * thr : std::nan("");  // no fire
+  burst(2000, 40, 3 * thr);                                             // push 3
   return q;
 }
 

@@ -20,7 +20,7 @@ class AnkleStrategy final : public bruce::Controller {
   void compute(const bruce::Observation& o, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
     pd_.compute(o, tau);  // hold the posture; then lean the shanks against the CoM's drift
     const double dcm_x = o.com_W.x() + 0.19 * o.com_vel_W.x() - x0_;  // b = sqrt(0.365 / g)
-    for (int a : ankles_) tau[a] += k_ * dcm_x;
+    for (int a : ankles_) tau[a] -= k_ * dcm_x;  // ankle axes are -y: this pushes the CoM back
   }
   const char* name() const noexcept override { return "ankle"; }
 

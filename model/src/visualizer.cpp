@@ -103,8 +103,7 @@ void replayInVisualizer(Plant& plant, const std::vector<ReplayFrame>& frames, co
   viz.setShutdownWhenDestructed(true);
   viz.setWindowTitle(o.title);
   viz.setShowSimTime(true);
-  viz.setBackgroundType(SimTK::Visualizer::SolidColor);
-  viz.setBackgroundColor(SimTK::Vec3(0.96, 0.96, 0.95));
+  viz.setBackgroundType(SimTK::Visualizer::GroundAndSky);
   viz.setGroundHeight(P.params.contact.ground_height);
   viz.setMode(SimTK::Visualizer::PassThrough);
   auto* deco = new FrameDecorations(o.link_parents, P.params.contact.ground_height);
@@ -121,8 +120,7 @@ void replayInVisualizer(Plant& plant, const std::vector<ReplayFrame>& frames, co
   auto* silo = new SimTK::Visualizer::InputSilo;
   viz.addInputListener(silo);  // owned by the Visualizer
 
-  // z up; the camera 1.1 m away, in front and to the robot's left, 0.45 m up, looking at the
-  // middle of the standing robot.
+  // z up (Simbody's default is y).
   viz.setSystemUpDirection(SimTK::ZAxis);
   bool camera_set = false;
 
@@ -163,7 +161,15 @@ void replayInVisualizer(Plant& plant, const std::vector<ReplayFrame>& frames, co
     deco->setFrame(&f);
     viz.report(P.state);
     if (!camera_set) {  // once the first scene is there
-      viz.zoomCameraToShowAllGeometry();
+      // 1.1 m away, in front and to the robot's left, 0.45 m up, looking at the middle of the
+      // robot (the camera looks along its -z; pointCameraAt() is not reliable here).
+      const Eigen::Vector3d c0 = frames.front().com_W;
+      const SimTK::Vec3 eye(c0.x() + 0.9, c0.y() + 0.63, 0.45), target(c0.x(), c0.y(), 0.55 * c0.z());
+      const SimTK::Vec3 z = (eye - target).normalize();
+      const SimTK::Vec3 x = SimTK::cross(SimTK::Vec3(0, 0, 1), z).normalize();
+      const SimTK::Vec3 y = SimTK::cross(z, x);
+      const SimTK::Mat33 R(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
+      viz.setCameraTransform(SimTK::Transform(SimTK::Rotation(R, true), eye));
       camera_set = true;
     }
     if (o.max_wall_seconds > 0 && std::chrono::duration<double>(now - wall0).count() >= o.max_wall_seconds)
