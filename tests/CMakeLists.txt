@@ -74,7 +74,8 @@ if(Python3_Interpreter_FOUND)
   foreach(what html visualizer)
     add_test(NAME scenario_view_${what}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenario_view.py $<TARGET_FILE:bruce>
-        ${PROJECT_BINARY_DIR}/view-test/${what} ${what})
+        ${PROJECT_BINARY_DIR}/view-test/${what} ${what}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(scenario_view_${what} PROPERTIES LABELS scenario TIMEOUT 600 SKIP_RETURN_CODE 77)
   endforeach()
 endif()

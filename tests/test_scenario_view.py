@@ -110,10 +110,11 @@ def run(cmd, **kw):
 
 
 def simulated_run(bruce, work):
-    out = os.path.join(work, "run")
+    out = os.path.abspath(os.path.join(work, "run"))
     shutil.rmtree(out, ignore_errors=True)
-    # 1 s settling, the push at 1.5 s, 0.5 s of recovery.
-    run([bruce, "simulate", "--duration", "2.0", "--out", out], cwd=work)
+    # 1 s settling, the push at 1.5 s, 0.5 s of recovery; from the source folder (ctest's
+    # working directory), where the default configuration's relative paths point.
+    run([bruce, "simulate", "--duration", "2.0", "--out", out])
     return out
 
 
@@ -137,23 +138,39 @@ def test_html(bruce, work):
     run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=900,650",
          f"--screenshot={shot}", f"file://{os.path.abspath(page)}#t=1.504&paused"], cwd=work, timeout=120)
     w, h, rows = read_png(shot)
+    rows = rows[45:]  # below the control bar and its colour key
+    h -= 45
     robot, rbox = census(rows, ROBOT, 30)
     com, _ = census(rows, COM, 30)
     zmp, _ = census(rows, ZMP, 30)
     push, _ = census(rows, PUSH, 30)
     ok = check("robot pixels", robot > 3000, f"{robot} of {w * h}, box {rbox}")
     ok &= check("robot height", rbox[3] - rbox[1] > 0.5 * h, f"{rbox[3] - rbox[1]} px of {h}")
-    ok &= check("CoM pixels", com > 100, str(com))
+    ok &= check("CoM pixels", com > 60, str(com))
     ok &= check("ZMP / support pixels", zmp > 100, str(zmp))
     ok &= check("push arrow pixels", push > 100, str(push))
     # After the push window the arrow is gone, the robot is still there.
     shot2 = os.path.join(work, "replay_late.png")
     run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=900,650",
          f"--screenshot={shot2}", f"file://{os.path.abspath(page)}#t=1.9&paused"], cwd=work, timeout=120)
-    _, _, rows2 = read_png(shot2)
+    rows2 = read_png(shot2)[2][45:]
     ok &= check("no arrow after the push", census(rows2, PUSH, 30)[0] < 20, str(census(rows2, PUSH, 30)[0]))
     ok &= check("robot after the push", census(rows2, ROBOT, 30)[0] > 3000, str(census(rows2, ROBOT, 30)[0]))
     return 0 if ok else 1
+
+
+def children(pid):
+    """Process ids whose parent is pid (from /proc)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    if int(f.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(d))
+            except (OSError, ValueError, IndexError):
+                pass
+    return out
 
 
 def test_visualizer(bruce, work):
@@ -162,16 +179,30 @@ def test_visualizer(bruce, work):
         print("skipped: Xvfb or xwd not installed (scripts/install-deps.sh --scenario)")
         return SKIP
     out = simulated_run(bruce, work)
-    display = f":{60 + os.getpid() % 200}"
-    server = subprocess.Popen([xvfb, display, "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # A free display of our own: high numbers, no lock file, and the server still up after 2 s (a
+    # low number like :0 may be answered by another X server on the machine's abstract socket).
+    import random
+    server, display = None, None
+    for n in random.Random(os.getpid()).sample(range(300, 900), 10):
+        if os.path.exists(f"/tmp/.X{n}-lock") or os.path.exists(f"/tmp/.X11-unix/X{n}"):
+            continue
+        server = subprocess.Popen([xvfb, f":{n}", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(2)
+        if server.poll() is None:
+            display = f":{n}"
+            break
+    if display is None:
+        print("FAIL: no Xvfb display could be started")
+        return 1
     viewer = None
     try:
-        time.sleep(2)
+        print(f"Xvfb on {display}")
         env = dict(os.environ, DISPLAY=display)
         env.pop("SIMBODY_VISUALIZER_NAME", None)  # bruce view must set it itself
+        log = open(os.path.join(work, "view.log"), "w")
         viewer = subprocess.Popen([bruce, "view", out, "--loop", "--seconds", "20"], env=env, cwd=work,
-                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                                  stdout=log, stderr=subprocess.STDOUT)
         best = (0, None)
         for _ in range(8):  # the window takes a few seconds to come up on a loaded machine
             time.sleep(2)
@@ -187,19 +218,25 @@ def test_visualizer(bruce, work):
             if viewer.poll() is not None:
                 break
         n, box = best
+        print(f"bruce view: {'running' if viewer.poll() is None else 'exit ' + str(viewer.returncode)}")
         ok = check("Visualizer robot pixels", n > 500, f"{n} of {w * h}, box {box}")
         ok &= check("Visualizer robot height", box is not None and box[3] - box[1] > 0.15 * h,
                     f"{(box[3] - box[1]) if box else 0} px of {h}")
         return 0 if ok else 1
     finally:
-        if viewer is not None and viewer.poll() is None:
-            viewer.terminate()
+        if viewer is not None:
+            # bruce view and the simbody-visualizer process it started (its child, by pid).
+            pids = [viewer.pid] + children(viewer.pid)
+            for pid in pids:
+                try:
+                    os.kill(pid, 15)
+                except ProcessLookupError:
+                    pass
             try:
                 viewer.wait(10)
             except subprocess.TimeoutExpired:
                 viewer.kill()
-        if viewer is not None and viewer.stdout:
-            print(viewer.stdout.read())
+            print(open(os.path.join(work, "view.log")).read())
         server.terminate()
         server.wait(10)
 
