@@ -170,6 +170,10 @@ void replayInVisualizer(Plant& plant, const std::vector<ReplayFrame>& frames, co
       const SimTK::Vec3 y = SimTK::cross(z, x);
       const SimTK::Mat33 R(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
       viz.setCameraTransform(SimTK::Transform(SimTK::Rotation(R, true), eye));
+      // Give the window, its menu and slider time to come up before scenes stream in:
+      // Debian's simbody-visualizer was seen to crash when they arrive at once.
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+      last = clock::now();
       camera_set = true;
     }
     if (o.max_wall_seconds > 0 && std::chrono::duration<double>(now - wall0).count() >= o.max_wall_seconds)
