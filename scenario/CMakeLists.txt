@@ -4,6 +4,7 @@
 file(GLOB BRUCE_SCENARIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(bruce_scenario STATIC ${BRUCE_SCENARIO_SOURCES})
 add_library(bruce::scenario ALIAS bruce_scenario)
+bruce_install_library(bruce_scenario)
 target_include_directories(bruce_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bruce_scenario PUBLIC bruce_model bruce_control bruce_common bruce_yaml Eigen3::Eigen)
 bruce_warnings(bruce_scenario)

@@ -1,5 +1,5 @@
 // bruce push: the paper's standing experiment. Settle once, snapshot, then per controller:
-// restore, let the controller take over, push, record the recovery; metrics of THEORY.md
+// restore, let the controller take over, push, record the recovery; metrics of docs/theory.md
 // section 6; --compare runs every controller from the same snapshot; --pushes N repeats the
 // impact (the pendulum experiment); --max-impulse bisects the largest impulse recovered.
 #include "bruce/common/error.hpp"
@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "states_file.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -52,6 +53,7 @@ struct Trial {
   bool integration_failed = false;
   std::string failure;
   nlohmann::json counters;
+  std::string states;  ///< trial_<name>_states.csv (states_file.hpp)
   bool fellOver() const { return fell || integration_failed || metrics.fell; }
 };
 
@@ -61,6 +63,7 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
   tr.name = type;
   std::unique_ptr<Controller> ctrl = scenario::makeController(type, cfg);
   plant.setPush(push);
+  StateLog states(plant, cfg.plant);
   model::Simulation sim(plant, cfg.integrator, cfg.control_dt);
   sim.setController(ctrl.get());
   model::Snapshot s = snap;
@@ -80,6 +83,7 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
         if (o.zmp_valid) zmp_ref = o.zmp_W;
         have_ref = true;
       }
+      states.add(o, push.forceAt(o.t));
       tr.t.push_back(o.t);
       tr.com_x.push_back(o.com_W.x());
       tr.com_y.push_back(o.com_W.y());
@@ -103,6 +107,7 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     tr.failure = e.what();
   }
   tr.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  tr.states = states.text();
   // Metrics from the push on; the ZMP error series with NaN (unloaded) replaced by 0 for RMS.
   std::vector<double> zmp_clean(tr.zmp_e.size());
   for (std::size_t i = 0; i < zmp_clean.size(); ++i)
@@ -268,7 +273,10 @@ int runPush(const PushArgs& a) {
   }
 
   ensureDirectory(a.out);
-  for (const auto& tr : trials) writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
+  for (const auto& tr : trials) {
+    writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
+    writeFileAtomic(a.out + "/trial_" + tr.name + "_states.csv", tr.states);
+  }
   Figure fig;
   fig.title = fmt::format("bruce push: {:.2f} N s at t = {:g} s{}", push.impulse().norm(), push.start,
                           a.pushes > 1 ? fmt::format(" (x{} every {:g} s)", a.pushes, a.interval) : "");
