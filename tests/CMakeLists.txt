@@ -38,6 +38,7 @@ endforeach()
 add_dependencies(test_cli bruce)
 # These run the CLI too.
 add_dependencies(test_ilc_cli bruce)
+add_dependencies(test_cli_sim_options bruce)
 add_dependencies(test_scenario_ilc_pipeline bruce)
 
 # control/ must build without Simbody: compile its sources with only Eigen on the include path.

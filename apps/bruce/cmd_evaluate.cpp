@@ -11,6 +11,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -27,10 +28,8 @@ namespace {
 
 struct EvaluateArgs {
   std::string compensation;
-  std::string plant = "data/bruce/plant.yaml";
-  std::string config;
+  SimOptions sim = {"", "data/bruce/plant.yaml", {}, {}};  // config, rtol: the training's
   std::string out;
-  double rtol = 0;
   int random_push = 0;
   unsigned long long seed = 1;
   double push_min = 0.05;
@@ -84,9 +83,9 @@ int runEvaluate(const EvaluateArgs& a) {
   const auto w0 = std::chrono::steady_clock::now();
   const ilc::CompensationExport c = ilc::readCompensation(a.compensation);
   const std::string jpath = a.compensation + "/compensation.json";
-  scenario::SimConfig cfg = scenario::loadSimConfig(a.config.empty() ? c.config : a.config);
-  cfg.plant = a.plant;
-  cfg.integrator.rtol = a.rtol > 0 ? a.rtol : c.rtol;
+  scenario::SimConfig cfg = scenario::loadSimConfig(a.sim.config.empty() ? c.config : a.sim.config);
+  cfg.integrator.rtol = c.rtol;
+  applySimOptions(a.sim, cfg);
   if (std::abs(c.dt - cfg.control_dt) > 1e-12)
     throw InputError(jpath, "sample_time_s",
                      fmt::format("{} s differs from the config's control_dt {} s", c.dt, cfg.control_dt));
@@ -94,15 +93,15 @@ int runEvaluate(const EvaluateArgs& a) {
   if (!(a.trigger_noise >= 0)) throw InputError("", "--trigger-noise", "must be >= 0");
   if (!(a.push_min >= 0) || !(a.push_max > a.push_min))
     throw InputError("", "--push-min/--push-max", "need 0 <= min < max");
-  const model::PlantParams truth = model::loadPlantParams(a.plant);
+  const model::PlantParams truth = model::loadPlantParams(a.sim.plant);
   if (!truth.floating_base)
-    throw InputError(a.plant, "floating_base",
+    throw InputError(a.sim.plant, "floating_base",
                      "is false: a hanging plant; evaluate pushes the standing robot");
   const std::string truth_hash = ilc::plantHash(truth);
   std::vector<std::string> warnings;
   if (truth_hash != c.model_hash)
     warnings.push_back(fmt::format("the plant {} ({}) is not the model the compensation was trained on ({})",
-                                   a.plant, truth_hash, c.model_hash));
+                                   a.sim.plant, truth_hash, c.model_hash));
   const std::string model_file = a.compensation + "/" + c.model_plant;
   const bool have_model = !a.skip_model && !c.model_plant.empty() && std::filesystem::exists(model_file);
   std::string model_file_hash;
@@ -124,10 +123,10 @@ int runEvaluate(const EvaluateArgs& a) {
                  {"compensation_version", c.version},
                  {"compensation_seed", c.seed},
                  {"model_hash", c.model_hash},
-                 {"plant", a.plant},
+                 {"plant", a.sim.plant},
                  {"plant_hash", truth_hash},
                  {"hash_match", truth_hash == c.model_hash},
-                 {"config", a.config.empty() ? c.config : a.config},
+                 {"config", a.sim.config.empty() ? c.config : a.sim.config},
                  {"rtol", cfg.integrator.rtol},
                  {"trigger",
                   {{"threshold_m_per_s", c.trigger.threshold},
@@ -151,7 +150,7 @@ int runEvaluate(const EvaluateArgs& a) {
     j["model"]["plant_hash"] = model_file_hash;
   }
   // On the plant under test.
-  std::cout << "evaluate: replaying on " << a.plant << "\n" << std::flush;
+  std::cout << "evaluate: replaying on " << a.sim.plant << "\n" << std::flush;
   ilc::Trainer tt(cfg, opt);
   const ilc::PushEvaluation et = ilc::evaluatePush(tt, c, tt.prePush());
   j["truth"] = pushJson(et);
@@ -241,7 +240,7 @@ int runEvaluate(const EvaluateArgs& a) {
     writeFileAtomic(a.out + "/pushes.csv", s.str());
   }
   Figure fig;
-  fig.title = fmt::format("bruce evaluate: CoM error on {}", a.plant);
+  fig.title = fmt::format("bruce evaluate: CoM error on {}", a.sim.plant);
   fig.x_label = "t from push [s]";
   Panel p{"CoM error x (CoM minus its value at the push)",
           "[mm]",
@@ -264,7 +263,7 @@ int runEvaluate(const EvaluateArgs& a) {
     std::cout << fmt::format("  {:<28} {:>13} {:>13} {:>10.3f} mm {:>13}\n", "training model",
                              pct(em.improvement_time), pct(em.improvement_triggered),
                              1e3 * em.baseline.com_peak, sec(em.baseline.settling));
-  std::cout << fmt::format("  {:<28} {:>13} {:>13} {:>10.3f} mm {:>13}\n", "plant " + a.plant,
+  std::cout << fmt::format("  {:<28} {:>13} {:>13} {:>10.3f} mm {:>13}\n", "plant " + a.sim.plant,
                            pct(et.improvement_time), pct(et.improvement_triggered),
                            1e3 * et.baseline.com_peak, sec(et.baseline.settling));
   if (have_model)
@@ -295,9 +294,10 @@ Action addEvaluate(CLI::App& app) {
                   "folder with compensation.csv/.json (bruce train --out)")
       ->required();
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--plant", args->plant, "the plant to evaluate on (the truth)")->capture_default_str();
-  sub->add_option("--config", args->config, "run configuration (default: the one trained with)");
-  sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the training's)");
+  const SimOptionHandles h = addSimOptions(sub, args->sim);
+  h.plant->description("the plant to evaluate on (the truth)");
+  h.config->description("run configuration (default: the one trained with)");
+  h.rtol->description("integrator relative tolerance, in (0, 0.1] (default: the training's)");
   sub->add_option("--random-push", args->random_push,
                   "hardware-like check: N pushes at random times the player is not told")
       ->capture_default_str();

@@ -11,6 +11,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 
 #include <fmt/core.h>
 
@@ -28,12 +29,11 @@ struct PipelineArgs {
   std::string out;
   std::string log = "data/logs/hanging_multisine.csv";
   std::string standing = "data/bruce/plant.yaml";
-  std::string truth = "data/bruce/plant.yaml";
-  std::string config = "data/configs/stand_push.yaml";
+  /// --plant (alias --truth): the plant to evaluate on; rtol: the documented ILC figures' (docs/ilc.md).
+  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", {}, 1e-6};
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;
-  double rtol = 1e-6;  ///< the documented ILC figures' tolerance (docs/ilc.md)
 };
 
 /// Run `bruce ARGS` in this process (the same dispatch as main()); returns its exit code.
@@ -85,11 +85,11 @@ int runPipeline(const PipelineArgs& a) {
   if (a.random_push < 1) throw InputError("", "--random-push", "must be >= 1");
   // Bad input fails here, before any stage writes (each stage validates its own inputs again).
   if (!std::ifstream(a.log)) throw InputError(a.log, "", "cannot read the log");
-  (void)scenario::loadSimConfig(a.config);
+  (void)loadSimConfig(a.sim);
   if (!model::loadPlantParams(a.standing).floating_base)
     throw InputError(a.standing, "floating_base", "is false: --standing must be the standing plant");
-  if (!model::loadPlantParams(a.truth).floating_base)
-    throw InputError(a.truth, "floating_base", "is false: --truth must be a standing plant");
+  if (!model::loadPlantParams(a.sim.plant).floating_base)
+    throw InputError(a.sim.plant, "floating_base", "is false: --plant (--truth) must be a standing plant");
   const std::string d_id = a.out + "/identify", d_tr = a.out + "/train", d_ev = a.out + "/evaluate";
 
   auto t = std::chrono::steady_clock::now();
@@ -100,7 +100,7 @@ int runPipeline(const PipelineArgs& a) {
   t = std::chrono::steady_clock::now();
   std::vector<std::string> train = {"train",
                                     "--config",
-                                    a.config,
+                                    a.sim.config,
                                     "--plant",
                                     a.standing,
                                     "--plant-elastic",
@@ -109,17 +109,32 @@ int runPipeline(const PipelineArgs& a) {
                                     std::to_string(a.iterations),
                                     "--out",
                                     d_tr};
-  if (a.rtol > 0) {
-    train.push_back("--rtol");
-    train.push_back(fmt::format("{}", a.rtol));
+  train.push_back("--rtol");
+  train.push_back(fmt::format("{}", *a.sim.rtol));
+  if (a.sim.integrator) {
+    train.push_back("--integrator");
+    train.push_back(*a.sim.integrator);
   }
   const int c_tr = runSubcommand(train);
   const double w_tr = since(t);
 
   t = std::chrono::steady_clock::now();
-  const int c_ev =
-      runSubcommand({"evaluate", "--compensation", d_tr, "--plant", a.truth, "--random-push",
-                     std::to_string(a.random_push), "--seed", std::to_string(a.seed), "--out", d_ev});
+  std::vector<std::string> evaluate = {"evaluate",
+                                       "--compensation",
+                                       d_tr,
+                                       "--plant",
+                                       a.sim.plant,
+                                       "--random-push",
+                                       std::to_string(a.random_push),
+                                       "--seed",
+                                       std::to_string(a.seed),
+                                       "--out",
+                                       d_ev};
+  if (a.sim.integrator) {
+    evaluate.push_back("--integrator");
+    evaluate.push_back(*a.sim.integrator);
+  }
+  const int c_ev = runSubcommand(evaluate);
   const double w_ev = since(t);
 
   const nlohmann::json id = readJson(d_id + "/report.json");
@@ -132,8 +147,8 @@ int runPipeline(const PipelineArgs& a) {
   s["inputs"] = {{"log", a.log},
                  {"log_fingerprint", fileFingerprint(a.log)},
                  {"standing_plant", a.standing},
-                 {"truth_plant", a.truth},
-                 {"config", a.config},
+                 {"truth_plant", a.sim.plant},
+                 {"config", a.sim.config},
                  {"iterations", a.iterations},
                  {"random_push", a.random_push}};
   s["stages"] = {{"identify", {{"folder", d_id}, {"exit_code", c_id}, {"wall_s", w_id}}},
@@ -178,7 +193,7 @@ int runPipeline(const PipelineArgs& a) {
       tr.contains("iterations") ? tr["iterations"].size() - 1 : 0, get(tr, {"result", "best_iteration"}),
       pct(get(tr, {"result", "improvement"})), w_tr);
   std::cout << fmt::format("  {:<52} {} time-indexed, {} triggered (paper 16.85 %)\n",
-                           "evaluate on " + a.truth, pct(imp_truth), pct(imp_trig));
+                           "evaluate on " + a.sim.plant, pct(imp_truth), pct(imp_trig));
   std::cout << fmt::format("  {:<52} {:.2f} points\n", "transfer gap (training model - truth)",
                            100 * get(ev, {"transfer_gap", "time_indexed"}));
   std::cout << fmt::format("  {:<52} {} -> {} (paper: about 0.3 s shorter)\n",
@@ -203,14 +218,14 @@ Action addPipeline(CLI::App& app) {
   sub->add_option("--log", args->log, "identification log (docs/logs.md)")->capture_default_str();
   sub->add_option("--standing", args->standing, "standing plant the identified joints go onto")
       ->capture_default_str();
-  sub->add_option("--truth", args->truth, "plant to evaluate on")->capture_default_str();
-  sub->add_option("--config", args->config, "run configuration (push, integrator)")->capture_default_str();
+  const SimOptionHandles h = addSimOptions(sub, args->sim);
+  h.plant->description("plant to evaluate on (the truth)");
+  h.config->description("run configuration (push, integrator)");
+  sub->add_option("--truth", args->sim.plant, "same as --plant");
   sub->add_option("--iterations,-n", args->iterations, "learning iterations")->capture_default_str();
   sub->add_option("--random-push", args->random_push, "random-time pushes in the hardware-like check")
       ->capture_default_str();
   sub->add_option("--seed", args->seed, "seed of the random push times")->capture_default_str();
-  sub->add_option("--rtol", args->rtol, "integrator relative tolerance (0: the config's)")
-      ->capture_default_str();
   sub->footer("Exit code: 0 done, 1 training diverged or the random-push check failed, 2 bad input.");
   return [args] { return runPipeline(*args); };
 }

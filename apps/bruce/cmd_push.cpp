@@ -12,6 +12,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -26,10 +27,9 @@ namespace bruce::app {
 namespace {
 
 struct PushArgs {
-  std::string config = "data/configs/stand_push.yaml";
+  SimOptions sim;
   std::string out;
   std::string controller = "cic";
-  std::string plant;
   bool compare = false;
   bool max_impulse = false;
   int pushes = 1;
@@ -38,7 +38,6 @@ struct PushArgs {
   double pre = 1.0;
   double window = 4.0;
   double force = 0;  // override of the push amplitude along x [N]
-  double rtol = 0;
 };
 
 struct Trial {
@@ -159,9 +158,7 @@ std::string trialCsv(const Trial& tr) {
 }
 
 int runPush(const PushArgs& a) {
-  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
-  if (!a.plant.empty()) cfg.plant = a.plant;
-  if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  scenario::SimConfig cfg = loadSimConfig(a.sim);
   if (a.pushes < 1) throw InputError("", "--pushes", "must be at least 1");
   if (!(a.settle >= 0) || !(a.pre > 0) || !(a.window > 0))
     throw InputError("", "--settle/--pre/--window", "must be positive");
@@ -198,8 +195,8 @@ int runPush(const PushArgs& a) {
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
   j["inputs"] = {
-      {"config", a.config},
-      {"config_fingerprint", fileFingerprint(a.config)},
+      {"config", a.sim.config},
+      {"config_fingerprint", fileFingerprint(a.sim.config)},
       {"plant", cfg.plant},
       {"plant_fingerprint", fileFingerprint(cfg.plant)},
       {"integrator", model::toString(cfg.integrator.type)},
@@ -312,7 +309,7 @@ int runPush(const PushArgs& a) {
 Action addPush(CLI::App& app) {
   auto args = std::make_shared<PushArgs>();
   CLI::App* sub = app.add_subcommand("push", "The standing push-recovery experiment: metrics per controller");
-  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  addSimOptions(sub, args->sim);
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--controller", args->controller, "pd | qp | cic")->capture_default_str();
   sub->add_flag("--compare", args->compare, "every controller from the same settled snapshot");
@@ -326,8 +323,6 @@ Action addPush(CLI::App& app) {
   sub->add_option("--window", args->window, "recovery window after the (last) push [s]")
       ->capture_default_str();
   sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
-  sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
-  sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
   sub->footer("Exit code: 0 all recovered, 1 a controller fell, 2 bad input, 3 integration failure.");
   return [args] { return runPush(*args); };
 }

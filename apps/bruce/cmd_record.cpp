@@ -6,6 +6,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 
 #include <fmt/core.h>
 #include <unistd.h>
@@ -23,9 +24,9 @@ struct RecordArgs {
   std::string experiment = "hanging";
   std::string out;
   std::string name;
-  std::string plant = "data/bruce/plant.yaml";
+  /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: RecordOptions'.
+  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", "cvode", 1e-6};
   std::string urdf = "data/bruce/bruce.urdf";
-  std::string config = "data/configs/stand_push.yaml";
   double duration = 10.0;
   unsigned long seed = 1;
   double amplitude = 0;
@@ -46,9 +47,15 @@ int runRecord(const RecordArgs& a) {
   else
     throw InputError("", "--experiment", "must be hanging or standing, got '" + a.experiment + "'");
   if (!(a.duration > 0 && a.duration <= 600)) throw InputError("", "--duration", "must be in (0, 600] s");
-  o.plant = a.plant;
+  o.plant = a.sim.plant;
   o.urdf = a.urdf;
-  o.config = a.config;
+  o.config = a.sim.config;
+  model::IntegratorOptions io;
+  io.type = o.integrator;
+  io.rtol = o.rtol;
+  applySimOptions(a.sim, io);
+  o.integrator = io.type;
+  o.rtol = io.rtol;
   o.duration = a.duration;
   o.seed = a.seed;
   o.joints = a.joints;
@@ -111,10 +118,10 @@ Action addRecord(CLI::App& app) {
   sub->add_option("--f-max", args->f_max, "highest multisine frequency [Hz] (default 80)");
   sub->add_option("--joint", args->joints,
                   "log (and excite) only this joint; repeatable (default: all leg joints)");
-  sub->add_option("--plant", args->plant, "truth plant parameters (YAML)")->capture_default_str();
+  const SimOptionHandles h = addSimOptions(sub, args->sim);
+  h.plant->description("truth plant parameters (YAML)");
+  h.config->description("standing: run configuration (stance, PD gains)");
   sub->add_option("--urdf", args->urdf, "URDF")->capture_default_str();
-  sub->add_option("--config", args->config, "standing: run configuration (stance, PD gains)")
-      ->capture_default_str();
   sub->add_flag("--noise-free", args->noise_free,
                 "no sensor noise and no quantisation (the on-board filter stays)");
   sub->add_option("--digits", args->digits, "significant digits in the CSV (7 keeps sample logs small)")

@@ -7,6 +7,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -23,11 +24,8 @@ namespace bruce::app {
 namespace {
 
 struct SimulateArgs {
-  std::string config = "data/configs/stand_push.yaml";
+  SimOptions sim;
   std::string out;
-  std::string plant;
-  std::string integrator;
-  double rtol = 0;
   double duration = 0;
   bool rigid = false;
   bool no_push = false;
@@ -35,16 +33,7 @@ struct SimulateArgs {
 };
 
 int runSimulate(const SimulateArgs& a) {
-  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
-  if (!a.plant.empty()) cfg.plant = a.plant;
-  if (!a.integrator.empty()) {
-    try {
-      cfg.integrator.type = model::integratorFromString(a.integrator);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("", "--integrator", e.what());
-    }
-  }
-  if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  scenario::SimConfig cfg = loadSimConfig(a.sim);
   if (a.duration > 0) cfg.duration = a.duration;
   if (a.rigid) cfg.rigid = true;
   if (a.no_push) cfg.push.enabled = false;
@@ -155,8 +144,8 @@ int runSimulate(const SimulateArgs& a) {
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
   j["inputs"] = {
-      {"config", a.config},
-      {"config_fingerprint", fileFingerprint(a.config)},
+      {"config", a.sim.config},
+      {"config_fingerprint", fileFingerprint(a.sim.config)},
       {"urdf", cfg.urdf},
       {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
       {"plant", cfg.plant},
@@ -224,11 +213,8 @@ Action addSimulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sub =
       app.add_subcommand("simulate", "Run one configuration and write trajectory.csv and summary.json");
-  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  addSimOptions(sub, args->sim);
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
-  sub->add_option("--integrator", args->integrator, "cvode | rkm | cpodes");
-  sub->add_option("--rtol", args->rtol, "relative tolerance");
   sub->add_option("--duration", args->duration, "simulated time [s]");
   sub->add_flag("--rigid", args->rigid, "make every elastic joint rigid");
   sub->add_flag("--no-push", args->no_push, "no disturbance");

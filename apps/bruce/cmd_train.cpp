@@ -11,6 +11,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -25,8 +26,7 @@ namespace bruce::app {
 namespace {
 
 struct TrainArgs {
-  std::string config = "data/configs/stand_push.yaml";
-  std::string plant;
+  SimOptions sim;
   std::string plant_elastic;
   std::string out;
   std::string error = "dcm";
@@ -34,7 +34,6 @@ struct TrainArgs {
   double k_dcm = 1.5;
   int iterations = 20;
   int lead = -1;
-  double rtol = 0;
   double window = 1.5;
   double tail = 1.0;
   double pre = 0.05;
@@ -97,9 +96,7 @@ nlohmann::json qJson(const ilc::QFilter& q) {
 }
 
 int runTrain(const TrainArgs& a) {
-  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
-  if (!a.plant.empty()) cfg.plant = a.plant;
-  if (a.rtol > 0) cfg.integrator.rtol = a.rtol;
+  scenario::SimConfig cfg = loadSimConfig(a.sim);
   if (!(a.trigger_threshold > 0)) throw InputError("", "--trigger-threshold", "must be positive");
   if (a.debounce < 1) throw InputError("", "--debounce", "must be >= 1");
   if (!(a.holdoff >= 0)) throw InputError("", "--holdoff", "must be >= 0");
@@ -161,8 +158,8 @@ int runTrain(const TrainArgs& a) {
   j["command"] = "train";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
-  j["inputs"] = {{"config", a.config},
-                 {"config_fingerprint", fileFingerprint(a.config)},
+  j["inputs"] = {{"config", a.sim.config},
+                 {"config_fingerprint", fileFingerprint(a.sim.config)},
                  {"plant", plant_given},
                  {"plant_fingerprint", fileFingerprint(plant_given)},
                  {"plant_elastic", a.plant_elastic},
@@ -314,7 +311,7 @@ int runTrain(const TrainArgs& a) {
     c.model_source = model_source;
     c.version = kVersion;
     c.seed = cfg.seed;
-    c.config = a.config;
+    c.config = a.sim.config;
     c.settle = a.settle;
     c.warmup = a.warmup;
     c.pre_push = a.pre;
@@ -385,9 +382,7 @@ Action addTrain(CLI::App& app) {
   CLI::App* sub =
       app.add_subcommand("train", "CF-IL-CIC: learn the CIC compensation over repeated push trials");
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
-  sub->add_option("--plant", args->plant,
-                  "plant parameters (YAML), overriding the config's (default data/bruce/plant.yaml)");
+  addSimOptions(sub, args->sim);
   sub->add_option("--plant-elastic", args->plant_elastic,
                   "take every elastic joint's parameters from this plant.yaml (e.g. bruce identify's, from a "
                   "hanging log) onto the standing plant");
@@ -406,7 +401,6 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--lead", args->lead,
                   "relative degree used by the law (-1: auto; 0 tracking, 1 regulation)")
       ->capture_default_str();
-  sub->add_option("--rtol", args->rtol, "integrator relative tolerance (default: the config's)");
   sub->add_option("--window", args->window, "learning window from the push [s]")->capture_default_str();
   sub->add_option("--tail", args->tail, "recorded after the window, for the metrics [s]")
       ->capture_default_str();

@@ -13,6 +13,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "sim_options.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -30,15 +31,13 @@ namespace bruce::app {
 namespace {
 
 struct VerifyArgs {
-  std::string config = "data/configs/stand_push.yaml";
+  SimOptions sim;  // --plant: the simulator's
   std::string out;
-  std::string plant;             // simulator
   std::string plant_controller;  // controller's model
   double settle = 2.0;
   double pre = 0.5;
   double window = 2.0;
   double force = 0;  // push amplitude along +x [N], 0 = the config's
-  double rtol = 0;
   double tol_step = 0.01;
   double tol_trial = 0.01;
   double k_scale = 1, d_scale = 1, j_scale = 1;
@@ -232,7 +231,6 @@ void check(const VerifyArgs& a) {
   if (!(a.window > 0) || a.window > 600) throw InputError("", "--window", "must be in (0, 600] s");
   if (!(a.tol_step > 0)) throw InputError("", "--tol-step", "must be positive");
   if (!(a.tol_trial > 0)) throw InputError("", "--tol-trial", "must be positive");
-  if (!(a.rtol >= 0) || a.rtol > 0.1) throw InputError("", "--rtol", "must be in [0, 0.1]");
   if (!(a.k_scale > 0) || !(a.d_scale > 0) || !(a.j_scale > 0))
     throw InputError("", "--k-scale/--d-scale/--j-scale", "must be positive");
   if (a.jobs < 1 || a.jobs > 64) throw InputError("", "--jobs", "must be in 1..64");
@@ -245,8 +243,8 @@ nlohmann::json inputsJson(const Shared& sh) {
   const auto& a = sh.a;
   const auto& p = sh.cfg.controller.psc;
   const std::string ctrl_plant = a.plant_controller.empty() ? sh.cfg.plant : a.plant_controller;
-  return {{"config", a.config},
-          {"config_fingerprint", fileFingerprint(a.config)},
+  return {{"config", a.sim.config},
+          {"config_fingerprint", fileFingerprint(a.sim.config)},
           {"plant", sh.cfg.plant},
           {"plant_fingerprint", fileFingerprint(sh.cfg.plant)},
           {"plant_controller", ctrl_plant},
@@ -291,9 +289,7 @@ int runVerify(const VerifyArgs& a) {
   check(a);
   Shared sh;
   sh.a = a;
-  sh.cfg = scenario::loadSimConfig(a.config);
-  if (!a.plant.empty()) sh.cfg.plant = a.plant;
-  if (a.rtol > 0) sh.cfg.integrator.rtol = a.rtol;
+  sh.cfg = loadSimConfig(a.sim);
   sh.ctrl_params = model::loadPlantParams(
       a.plant_controller.empty()
           ? (sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant)
@@ -440,9 +436,8 @@ Action addVerify(CLI::App& app) {
   auto args = std::make_shared<VerifyArgs>();
   CLI::App* sub =
       app.add_subcommand("verify", "Numerical Lyapunov-decrease audit of the PSC law (docs/psc.md)");
-  sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
+  addSimOptions(sub, args->sim);
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--plant", args->plant, "the simulator's plant parameters (YAML), overriding the config's");
   sub->add_option(
       "--plant-controller", args->plant_controller,
       "the controller's own plant parameters (YAML; default: controller.psc.plant, else the simulator's)");
@@ -450,7 +445,6 @@ Action addVerify(CLI::App& app) {
   sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")->capture_default_str();
   sub->add_option("--window", args->window, "audited window after the push [s]")->capture_default_str();
   sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)");
-  sub->add_option("--rtol", args->rtol, "integrator relative tolerance");
   sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
       ->capture_default_str();
   sub->add_option("--tol-trial", args->tol_trial,

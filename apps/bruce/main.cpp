@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const bruce::InputError& e) {  // an option's value checked while parsing (sim_options)
+    std::cerr << "bruce: error: " << e.what() << "\n";
+    return 2;
   }
   try {
     for (auto& [sub, action] : actions)

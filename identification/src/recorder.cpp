@@ -162,6 +162,7 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
     plant.setPose(q0, pp.fixed_base_position, Eigen::Vector3d::Zero());
   }
   model::IntegratorOptions io;
+  io.type = o.integrator;
   io.rtol = o.rtol;
   model::Simulation sim(plant, io, 1e-3);
   std::unique_ptr<control::JointPd> pd;

@@ -2,7 +2,10 @@
 
 #include "bruce/common/yaml_reader.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 
 namespace bruce::scenario {
 
@@ -44,9 +47,8 @@ SimConfig loadSimConfig(const std::string& path) {
     m->finish();
   }
   if (auto m = root.optionalMap("integrator")) {
-    const std::string t = m->string("type", toString(c.integrator.type), {"cvode", "rkm", "cpodes"});
-    c.integrator.type = integratorFromString(t);
-    c.integrator.rtol = m->positive("rtol", c.integrator.rtol, 0.1);
+    setIntegrator(c.integrator, m->string("type", toString(c.integrator.type)), path, m->keyPath("type"));
+    setRtol(c.integrator, m->number("rtol", c.integrator.rtol), path, m->keyPath("rtol"));
     c.integrator.atol = m->number("atol", c.integrator.atol, 0.0, 1.0);
     const std::string jac = m->string("jacobian", c.integrator.analytic_jacobian ? "analytic" : "difference",
                                       {"analytic", "difference"});
@@ -107,6 +109,31 @@ SimConfig loadSimConfig(const std::string& path) {
       c.push.enabled)
     throw InputError(path, "push.start", "the push must end before simulation.duration");
   return c;
+}
+
+const std::vector<std::string>& integratorNames() {
+  static const std::vector<std::string> names = {"cvode", "rkm", "cpodes"};
+  return names;
+}
+
+void setIntegrator(IntegratorOptions& o, const std::string& name, const std::string& file,
+                   const std::string& key) {
+  const auto& names = integratorNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InputError(file, key, "must be one of {" + list + "}, got '" + name + "'");
+  }
+  o.type = integratorFromString(name);
+}
+
+void setRtol(IntegratorOptions& o, double v, const std::string& file, const std::string& key) {
+  std::ostringstream os;
+  os << v;
+  if (!std::isfinite(v)) throw InputError(file, key, "must be a finite number, got " + os.str());
+  if (!(v > 0)) throw InputError(file, key, "must be positive, got " + os.str());
+  if (v > 0.1) throw InputError(file, key, "must be at most 0.1, got " + os.str());
+  o.rtol = v;
 }
 
 std::unique_ptr<Plant> makePlant(const SimConfig& cfg) {

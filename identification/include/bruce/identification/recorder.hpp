@@ -18,6 +18,7 @@
 //   Recording r = record(o);     // r.csv: the log; r.truth: the plant.yaml that made it
 #include "bruce/common/controller.hpp"
 #include "bruce/model/plant_params.hpp"
+#include "bruce/model/simulation.hpp"
 
 #include <Eigen/Core>
 #include <functional>
@@ -110,6 +111,7 @@ struct RecordOptions {
   std::vector<std::string> joints;                      ///< logged joints (empty: all actuators)
   bool link_columns = true;                             ///< write q_, dq_ (external encoder)
   int digits = 9;                                       ///< significant digits of the CSV values (7: compact)
+  model::IntegratorType integrator = model::IntegratorType::Cvode;  ///< at `rtol`
   SensorOptions sensor;
   ExcitationOptions excitation;    ///< `bruce record` standing: amplitude 0.8 N m
   bool excite_logged_only = true;  ///< excite only the logged joints

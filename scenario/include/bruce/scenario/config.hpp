@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace bruce::scenario {
 
@@ -67,6 +68,16 @@ struct SimConfig {
 
 /// Parse and validate; throws bruce::InputError naming the file and key.
 SimConfig loadSimConfig(const std::string& path);
+
+// The checks of the knobs that both the YAML and the command line set (one rule for both: the
+// loader above and apps/bruce/sim_options call these). Each throws InputError(file, key, what).
+/// The names integrator.type / --integrator accept (model::integratorFromString's), in help order.
+const std::vector<std::string>& integratorNames();
+/// o.type = the integrator called `name` (one of integratorNames()).
+void setIntegrator(model::IntegratorOptions& o, const std::string& name, const std::string& file,
+                   const std::string& key);
+/// o.rtol = v, a finite relative tolerance in (0, 0.1].
+void setRtol(model::IntegratorOptions& o, double v, const std::string& file, const std::string& key);
 
 /// Build a plant from a config: loads plant.yaml and the URDF, applies `rigid`.
 std::unique_ptr<model::Plant> makePlant(const SimConfig& cfg);

@@ -1,0 +1,47 @@
+#pragma once
+// The simulation options every command that runs the control loop takes (simulate, push, record,
+// train, evaluate, verify, pipeline): --config, --plant, --integrator, --rtol. One function adds them
+// and one applies them, validated by the same checks as the YAML (scenario/config.hpp), so a bad
+// value exits 2 with one line naming the option. README.md, "Simulation options".
+//
+// Adding an option to the set: a field in SimOptions, one add_option in addSimOptions and one line in
+// applySimOptions (with a check in scenario/ that the YAML loader calls too).
+#include "bruce/scenario/config.hpp"
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+namespace bruce::app {
+
+/// The overrides; a command sets its own defaults in the initialiser before addSimOptions (they
+/// are what --help shows). Unset / empty = the run configuration's value.
+struct SimOptions {
+  std::string config = "data/configs/stand_push.yaml";  ///< run configuration (YAML)
+  std::string plant;                                    ///< simulated plant (YAML); "" = config's model.plant
+  std::optional<std::string> integrator;                ///< integrator.type
+  std::optional<double> rtol;                           ///< integrator.rtol
+};
+
+/// The options that addSimOptions created (a command may reword a description or hide one).
+struct SimOptionHandles {
+  CLI::Option* config = nullptr;
+  CLI::Option* plant = nullptr;
+  CLI::Option* integrator = nullptr;
+  CLI::Option* rtol = nullptr;
+};
+
+/// Adds --config/-c, --plant, --integrator and --rtol to `sub`, bound to `o`. --integrator and --rtol
+/// are checked while parsing (InputError, which main() reports as exit 2), before any command runs.
+SimOptionHandles addSimOptions(CLI::App* sub, SimOptions& o);
+
+/// Applies the set overrides to `cfg` (a value the YAML would reject throws InputError naming the
+/// option). The plant replaces cfg.plant only when o.plant is not empty.
+void applySimOptions(const SimOptions& o, scenario::SimConfig& cfg);
+/// The integrator overrides alone (commands whose loop is not built from a SimConfig).
+void applySimOptions(const SimOptions& o, model::IntegratorOptions& io);
+
+/// loadSimConfig(o.config) with the overrides applied.
+scenario::SimConfig loadSimConfig(const SimOptions& o);
+
+}  // namespace bruce::app
