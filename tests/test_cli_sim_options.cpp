@@ -84,11 +84,16 @@ TEST(SimOptions, CommandLineAndYamlRejectAValueWithTheSameWords) {
 }
 
 TEST(SimOptions, OverridesReachTheRun) {
-  const std::string out = bruce::test::tempDir("simopt_ok") + "/sim";
-  const Result r = run("simulate --duration 1.2 --no-push --integrator rkm --rtol 1e-3 --out " + out);
+  // The config asks for RungeKuttaMerson (minutes on this stiff system); the options say CVODE.
+  const std::string dir = bruce::test::tempDir("simopt_ok");
+  const std::string cfg = dir + "/rkm.yaml";
+  std::ofstream(cfg) << "integrator: {type: rkm, rtol: 1.0e-2}\nsimulation: {duration: 1.2, settle: 0.1}\n"
+                        "push: {enabled: false}\n";
+  const std::string out = dir + "/sim";
+  const Result r = run("simulate --config " + cfg + " --integrator cvode --rtol 1e-3 --out " + out);
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(out + "/summary.json");
   const nlohmann::json j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["inputs"]["integrator"], "rkm");
+  EXPECT_EQ(j["inputs"]["integrator"], "cvode");
   EXPECT_EQ(j["inputs"]["rtol"].get<double>(), 1e-3);
 }
