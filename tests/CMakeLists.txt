@@ -39,6 +39,7 @@ add_dependencies(test_cli bruce)
 add_dependencies(test_bad_input bruce)
 # These run the CLI too.
 add_dependencies(test_ilc_cli bruce)
+add_dependencies(test_cli_sim_options bruce)
 add_dependencies(test_scenario_ilc_pipeline bruce)
 add_dependencies(test_manufacturer_urdf bruce)
 

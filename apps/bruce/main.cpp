@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const bruce::InputError& e) {  // an option's value checked while parsing (sim_options)
+    std::cerr << "bruce: error: " << e.what() << "\n";
+    return 2;
   }
   // The --out folder of the command that runs (empty when it writes none) and whether it existed:
   // a run that fails leaves no partial outputs behind (exit 2: nothing; exit 3: the failure's
