@@ -1,7 +1,8 @@
 add_subdirectory(cvode)
 
 add_library(bruce_model STATIC
-  src/plant_params.cpp src/plant.cpp src/plant_api.cpp src/simulation.cpp src/sim_config.cpp
+  src/plant_params.cpp src/plant_build.cpp src/plant_forces.cpp src/plant_state.cpp src/plant_jacobian.cpp
+  src/plant_observe.cpp src/simulation.cpp src/sim_config.cpp
   src/audit.cpp)
 add_library(bruce::model ALIAS bruce_model)
 target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

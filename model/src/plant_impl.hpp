@@ -36,8 +36,6 @@ struct ContactInfo {
   SimTK::Vec3 station;  ///< in the body frame
 };
 
-class BruceForces;
-
 struct Plant::Impl {
   std::string urdf_path;
   PlantParams params;
@@ -45,7 +43,7 @@ struct Plant::Impl {
   SimTK::SimbodyMatterSubsystem matter{system};
   SimTK::GeneralForceSubsystem forces{system};
   SimTK::State state;
-  BruceForces* force_impl = nullptr;  // owned by Simbody
+  SimTK::Force::Custom::Implementation* force_impl = nullptr;  // owned by Simbody
   SimTK::Force::Gravity* gravity = nullptr;
   SimTK::Vector zero_mobility, residual, zero_udot;
   SimTK::Vector_<SimTK::Vec3> jdotu;
@@ -77,5 +75,17 @@ struct Plant::Impl {
   void setY(double t, const double* y);
   const SimTK::MobilizedBody& mobod(SimTK::MobilizedBodyIndex i) const { return matter.getMobilizedBody(i); }
 };
+
+/// The plant's custom force (plant_forces.cpp): elastic couplings, motor-side states, servos,
+/// damping, contacts and the push. The caller hands it to a SimTK::Force::Custom, which owns it.
+SimTK::Force::Custom::Implementation* makeBruceForces(Plant::Impl& P);
+
+inline Eigen::Vector3d toE(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
+inline Eigen::Matrix3d toE(const SimTK::Rotation& R) {
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = R.asMat33()(i, j);
+  return m;
+}
 
 }  // namespace bruce::model
