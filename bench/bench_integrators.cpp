@@ -15,6 +15,7 @@
 //
 // Output: a markdown report on stdout and (--json PATH) the same figures as JSON.
 // This is a program, not a test: BENCHMARKS.md records the figures of one run.
+#include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/model/plant.hpp"
@@ -368,321 +369,371 @@ bool wanted(const Args& a, IntegratorType t) {
   return std::find(a.only.begin(), a.only.end(), bruce::model::toString(t)) != a.only.end();
 }
 
-int run(const Args& a) {
-  const std::string load_start = loadAverage();
+/// One run of the benchmark: the settled snapshot, the trials, the energy runs and the report,
+/// in the order run() calls them.
+struct BenchRun {
+  const Args& a;
   Setup S;
-  S.cfg = bruce::model::loadSimConfig(a.config);
-  S.settle_rtol = a.ref_rtol;
-  S.plant = bruce::model::makePlant(S.cfg);
-  Plant& plant = *S.plant;
-  bruce::model::placeStanding(plant, S.cfg);
-
-  const int ncpu = nproc();
-  std::cout
-      << "# bench_integrators\n\n"
-      << fmt::format("- version: {}\n- machine: {} CPUs (nproc), {}; load average at start {}\n- date: {}\n",
-                     bruce::kVersion, ncpu, cpuModel(), load_start, utcNow())
-      << fmt::format("- config: {} (elastic legs: {}, {} states, {} actuators, mass {:.3f} kg)\n", a.config,
-                     S.cfg.rigid ? "no" : "yes", plant.stateSize(), plant.numActuators(), plant.totalMass())
-      << fmt::format("- budget: {:g} s wall per trial; CVODE trials repeated {} x (min wall reported)\n\n",
-                     a.budget, a.repeat)
-      << std::flush;
-
-  // --- Settle once ---------------------------------------------------------------------------
-  {
-    IntegratorOptions so;
-    so.type = IntegratorType::Cvode;
-    so.rtol = S.settle_rtol;
-    bruce::control::JointPd pd({S.cfg.controller.kp, S.cfg.controller.kd});
-    Simulation sim(plant, so, S.cfg.control_dt);
-    sim.setController(&pd);
-    sim.start();
-    const auto w = Clock::now();
-    if (S.cfg.settle > 0) sim.settle(S.cfg.settle, S.cfg.settle_damping);
-    S.settle_wall = std::chrono::duration<double>(Clock::now() - w).count();
-    S.pd_ref = pd.reference();
-    S.snap = sim.snapshot();
-  }
-  // The push must fall inside the trial window.
-  bruce::model::PushParams push = plant.push();
-  std::string push_note = "config";
-  if (!push.enabled || push.start <= S.snap.t || push.start + push.duration >= S.snap.t + kTrialDuration) {
-    push.enabled = true;
-    push.start = S.snap.t + kPushDelay;
-    plant.setPush(push);
-    push_note = "moved to snapshot + 0.5 s";
-  }
-  S.t_push = push.start;
-  std::cout
-      << fmt::format(
-             "Settled {:g} s (damping {:g}) with CVODE rtol {:g} in {:.2f} s wall; snapshot at t = {:g} s. "
-             "Push: {:g} N x {:g} ms at t = {:g} s ({}), trial window [{:g}, {:g}] s.\n\n",
-             S.cfg.settle, S.cfg.settle_damping, S.settle_rtol, S.settle_wall, S.snap.t, push.force_W.norm(),
-             1e3 * push.duration, push.start, push_note, S.snap.t, S.snap.t + kTrialDuration)
-      << std::flush;
-
-  // --- Reference -----------------------------------------------------------------------------
-  std::vector<Eigen::Vector3d> ref_com;
-  const Variant ref_v = [&] {
-    Variant v = makeVariant(IntegratorType::Cvode, a.ref_rtol);
-    v.name = "cvode reference";
-    return v;
-  }();
+  int ncpu = 0;
+  std::string load_start, load_end;
+  bruce::model::PushParams push;
+  std::string push_note;
+  std::vector<Eigen::Vector3d> ref_com;  ///< CoM of the reference at every tick
   std::optional<PushTrial> ref;
-  if (!a.no_reference) {
-    std::cerr << "bench: reference (cvode rtol " << a.ref_rtol << ") ..." << std::endl;
-    // The reference gets a larger budget: every other row's accuracy depends on it.
-    ref = runPushTrial(S, ref_v, 5.0 * a.budget, nullptr, &ref_com);
-  }
-
-  // --- The trials ----------------------------------------------------------------------------
-  const std::vector<double>& rtols = a.rtols;
-  std::vector<Variant> variants;
-  for (double rt : rtols)
-    for (IntegratorType t : {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
-      if (wanted(a, t)) variants.push_back(makeVariant(t, rt));
-  if (wanted(a, IntegratorType::Cvode) && !a.no_baselines)
-    for (double rt : rtols) {
-      variants.push_back(makeVariant(IntegratorType::Cvode, rt, false, true));
-      variants.push_back(makeVariant(IntegratorType::Cvode, rt, true, false));
-    }
-
   std::vector<PushTrial> trials;
-  for (const Variant& v : variants) {
-    std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.rtol) << std::flush;
-    const bool instrument =
-        !a.callgrind.empty() &&
-        a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.rtol) &&
-        v.opt.analytic_jacobian && v.opt.eigen_lu;
-    PushTrial T = runPushTrial(S, v, a.budget, &ref_com, nullptr, instrument);
-    // Cheap trials are repeated: the machine is shared, the minimum is the least disturbed.
-    const bool repeatable = !isSimbody(v.opt) && !T.run.budget_hit && !T.run.failed && T.run.wall < 20.0;
-    if (repeatable) {
-      for (int k = 1; k < a.repeat; ++k) {
-        PushTrial T2 = runPushTrial(S, v, a.budget, &ref_com, nullptr);
-        T.wall_min = std::min(T.wall_min, T2.run.wall);
-        T.wall_max = std::max(T.wall_max, T2.run.wall);
-        ++T.repeats;
-      }
-      T.run.wall = T.wall_min;
-    }
-    std::cerr << fmt::format(" {:.2f} s wall, x{:.3f} real time {}\n", T.run.wall, T.run.rtf(),
-                             noteOf(T.run));
-    trials.push_back(std::move(T));
-  }
-
-  // --- Energy drift --------------------------------------------------------------------------
   std::vector<EnergyTrial> energy;
   std::unique_ptr<Plant> passive;
-  if (!a.no_energy) {
-    bruce::model::PlantParams pp = bruce::model::loadPlantParams(S.cfg.plant);
-    if (S.cfg.rigid) pp.makeRigid();
-    pp.removeDamping();
-    pp.contact.enabled = false;
-    passive = std::make_unique<Plant>(S.cfg.urdf, pp);
-    bruce::model::PushParams nopush = passive->push();
-    nopush.enabled = false;
-    passive->setPush(nopush);
-    perturbPassive(*passive, S.cfg);
-    const Eigen::VectorXd y0 = passive->state();
-    for (double rt : rtols)
-      for (IntegratorType t :
-           {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
-        if (wanted(a, t)) {
-          const Variant v = makeVariant(t, rt);
-          std::cerr << fmt::format("bench: energy {} rtol {:g} ...", v.name, rt) << std::flush;
-          energy.push_back(runEnergyTrial(*passive, S.cfg, y0, v, a.budget));
-          const EnergyTrial& E = energy.back();
-          std::cerr << fmt::format(" {:.2f} s wall, drift {:.3g} J {}\n", E.run.wall, E.max_drift,
-                                   noteOf(E.run));
-        }
-  }
-  const std::string load_end = loadAverage();
-
-  // --- Ratios --------------------------------------------------------------------------------
-  auto find = [&](IntegratorType t, double rt, bool an, bool eig) -> const PushTrial* {
-    for (const PushTrial& T : trials)
-      if (T.v.opt.type == t && T.v.opt.rtol == rt && T.v.opt.analytic_jacobian == an &&
-          T.v.opt.eigen_lu == eig && !T.run.failed && T.run.simulated() > 0)
-        return &T;
-    return nullptr;
-  };
   nlohmann::json jratios = nlohmann::json::array();
   nlohmann::json jtargets = nlohmann::json::array();
   std::ostringstream ratios_md, targets_md;
-  for (double rt : rtols) {
-    const PushTrial* cv = find(IntegratorType::Cvode, rt, true, true);
-    const PushTrial* rk = find(IntegratorType::RungeKuttaMerson, rt, true, true);
-    const PushTrial* cp = find(IntegratorType::CPodes, rt, true, true);
-    const PushTrial* dq = find(IntegratorType::Cvode, rt, false, true);
-    const PushTrial* sl = find(IntegratorType::Cvode, rt, true, false);
-    nlohmann::json r = {{"rtol", rt}};
-    if (cv && (rk || cp)) {
-      const PushTrial* best = (rk && (!cp || rk->run.rtf() > cp->run.rtf())) ? rk : cp;
-      const double s = cv->run.rtf() / best->run.rtf();
-      r["cvode_over_best_simbody"] = s;
-      r["best_simbody"] = best->v.name;
-      r["best_simbody_partial"] = best->run.budget_hit;
-      ratios_md << fmt::format("- rtol {:g}: CVODE / best Simbody integrator ({}{}) = **{:.1f}x**\n", rt,
-                               best->v.name, best->run.budget_hit ? ", partial run" : "", s);
-      jtargets.push_back(
-          {{"target", fmt::format("CVODE >= 3x faster than the better Simbody integrator at rtol {:g}", rt)},
-           {"measured", s},
-           {"met", s >= 3.0}});
-      targets_md << fmt::format(
-          "- CVODE >= 3x the better of RKM/CPodes at rtol {:g}: measured {:.1f}x -> **{}**\n", rt, s,
-          s >= 3.0 ? "met" : "NOT met");
-    }
-    if (cv && dq) {
-      const double s = cv->run.rtf() / dq->run.rtf();
-      r["analytic_over_dq_jacobian"] = s;
-      ratios_md << fmt::format("- rtol {:g}: CVODE analytic / difference-quotient Jacobian = **{:.2f}x**\n",
-                               rt, s);
-    }
-    if (cv && sl) {
-      const double s = cv->run.rtf() / sl->run.rtf();
-      r["eigen_lu_over_sundials_lu"] = s;
-      ratios_md << fmt::format("- rtol {:g}: CVODE Eigen LU / SUNDIALS dense LU = **{:.2f}x**\n", rt, s);
-    }
-    if (cv && (rt == 1e-4 || rt == 1e-6)) {
-      const double need = rt == 1e-4 ? 4.0 : 2.0;
-      jtargets.push_back({{"target", fmt::format("CVODE real-time factor >= {:g} at rtol {:g}", need, rt)},
-                          {"measured", cv->run.rtf()},
-                          {"met", cv->run.rtf() >= need}});
-      targets_md << fmt::format("- CVODE real-time factor >= {:g} at rtol {:g}: measured {:.2f} -> **{}**\n",
-                                need, rt, cv->run.rtf(), cv->run.rtf() >= need ? "met" : "NOT met");
-    }
-    jratios.push_back(r);
-  }
 
-  // --- Markdown ------------------------------------------------------------------------------
-  std::cout << "## Standard trial (2 s, settled robot, default push, elastic legs)\n\n"
-            << "| run | rtol | Jacobian | LU | sim. t [s] | wall [s] | RTF | steps | RHS | RHS (Jac) | Jac | "
-               "lin. setups | Newton it. | Newton fail | err. fail | peak dev. [mm] | final CoM err [mm] | "
-               "max CoM err [mm] | note |\n"
-            << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  auto row = [&](const PushTrial& T) {
-    const bool sb = isSimbody(T.v.opt);
-    const SimulationCounters& c = T.run.counters;
-    std::string note = noteOf(T.run);
-    if (T.repeats > 1)
-      note += fmt::format("{}wall min of {} ({:.2f}-{:.2f} s)", note.empty() ? "" : "; ", T.repeats,
-                          T.wall_min, T.wall_max);
-    if (T.run.max_time_lead > 1e-9)
-      note += fmt::format("{}state up to {:.3g} ms past the tick", note.empty() ? "" : "; ",
-                          1e3 * T.run.max_time_lead);
-    std::cout << fmt::format(
-        "| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | "
-        "{} | {} | {} | {} |\n",
-        T.v.name, T.v.opt.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall, T.run.rtf(),
-        c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb), cnt(c.jacobian_evals, !sb),
-        cnt(c.linear_setups, !sb), c.newton_iterations, c.newton_failures, c.error_test_failures,
-        fmtOrDash(1e3 * T.peak_dev, "{:.3f}"), fmtOrDash(1e3 * T.final_com_err, "{:.2e}"),
-        fmtOrDash(1e3 * T.max_com_err, "{:.2e}"), note);
-  };
-  if (ref) row(*ref);
-  for (const PushTrial& T : trials) row(T);
-  std::cout
-      << "\nRTF = simulated time / wall time inside Simulation::step(). CoM errors are against the reference "
-         "at the same tick. n/a: Simbody's Integrator interface does not expose the count.\n\n";
+  explicit BenchRun(const Args& args) : a(args) {}
 
-  std::cout << "## Ratios (real-time factors at equal tolerance)\n\n" << ratios_md.str() << "\n";
-  std::cout << "## Targets\n\n" << targets_md.str() << "\n";
+  /// The plant standing in its initial stance; the machine and inputs header.
+  void loadAndPrintHeader() {
+    load_start = loadAverage();
+    S.cfg = bruce::model::loadSimConfig(a.config);
+    S.settle_rtol = a.ref_rtol;
+    S.plant = bruce::model::makePlant(S.cfg);
+    Plant& plant = *S.plant;
+    bruce::model::placeStanding(plant, S.cfg);
 
-  if (!energy.empty()) {
-    std::cout << "## Energy drift (passive: no contacts, no damping, no controller, gravity on, 2 s)\n\n"
+    ncpu = nproc();
+    std::cout << "# bench_integrators\n\n"
               << fmt::format(
-                     "E(0) = {:.4f} J, of which {:.4f} J kinetic + elastic + servo (E(0) - m g z_com); "
-                     "scale = max(|E(0)|, 1/2 m (g 2 s)^2) = {:.2f} J (the robot falls freely).\n\n",
-                     energy.front().e0, energy.front().e_int0, energy.front().scale)
-              << "| integrator | rtol | sim. t [s] | wall [s] | RTF | steps | RHS | max abs(E - E0) [J] | "
-                 "drift / scale | drift / (E0 - m g z) | note |\n"
-              << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const EnergyTrial& E : energy)
-      std::cout << fmt::format(
-          "| {} | {:g} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {:.3e} | {:.2e} | {:.2e} | {} |\n", E.v.name,
-          E.v.opt.rtol, E.run.simulated(), E.run.wall, E.run.rtf(), E.run.counters.steps,
-          E.run.counters.rhs_evals, E.max_drift, E.rel(), E.max_drift / std::abs(E.e_int0), noteOf(E.run));
-    std::cout << "\n";
+                     "- version: {}\n- machine: {} CPUs (nproc), {}; load average at start {}\n- date: {}\n",
+                     bruce::kVersion, ncpu, cpuModel(), load_start, utcNow())
+              << fmt::format("- config: {} (elastic legs: {}, {} states, {} actuators, mass {:.3f} kg)\n",
+                             a.config, S.cfg.rigid ? "no" : "yes", plant.stateSize(), plant.numActuators(),
+                             plant.totalMass())
+              << fmt::format(
+                     "- budget: {:g} s wall per trial; CVODE trials repeated {} x (min wall reported)\n\n",
+                     a.budget, a.repeat)
+              << std::flush;
   }
-  std::cout << fmt::format("Load average at start {}, at end {} ({} logical CPUs).\n", load_start, load_end,
-                           ncpu);
 
-  // --- JSON ----------------------------------------------------------------------------------
-  if (!a.json.empty()) {
-    nlohmann::json j;
-    j["program"] = "bench_integrators";
-    j["version"] = bruce::kVersion;
-    j["machine"] = {{"nproc", ncpu},
-                    {"cpu_model", cpuModel()},
-                    {"date_utc", utcNow()},
-                    {"load_average_start", load_start},
-                    {"load_average_end", load_end}};
-    j["inputs"] = {{"config", a.config},
-                   {"urdf", S.cfg.urdf},
-                   {"plant", S.cfg.plant},
-                   {"rigid", S.cfg.rigid},
-                   {"budget_s", a.budget},
-                   {"repeat", a.repeat},
-                   {"only", a.only},
-                   {"trial_duration_s", kTrialDuration},
-                   {"control_dt_s", S.cfg.control_dt},
-                   {"controller", {{"type", "pd"}, {"kp", S.cfg.controller.kp}, {"kd", S.cfg.controller.kd}}},
-                   {"settle",
-                    {{"duration_s", S.cfg.settle},
-                     {"damping", S.cfg.settle_damping},
-                     {"rtol", S.settle_rtol},
-                     {"wall_time_s", S.settle_wall}}},
-                   {"snapshot_time_s", S.snap.t},
-                   {"push",
-                    {{"start_s", push.start},
-                     {"duration_s", push.duration},
-                     {"force_N", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
-                     {"source", push_note}}}};
-    auto trialJson = [&](const PushTrial& T) {
-      nlohmann::json t = variantJson(T.v);
-      t["run"] = toJson(T.run);
-      if (isSimbody(T.v.opt))  // not exposed by Simbody's Integrator interface
-        for (const char* k : {"rhs_evals_jacobian", "jacobian_evals", "linear_setups"})
-          t["run"]["counters"][k] = nullptr;
-      t["repeats"] = T.repeats;
-      t["wall_time_min_s"] = T.wall_min;
-      t["wall_time_max_s"] = T.wall_max;
-      t["push_reached"] = T.push_reached;
-      t["peak_com_deviation_m"] = jsonNum(T.peak_dev);
-      t["final_com_error_m"] = jsonNum(T.final_com_err);
-      t["max_com_error_m"] = jsonNum(T.max_com_err);
-      t["final_com_m"] = {T.final_com.x(), T.final_com.y(), T.final_com.z()};
-      t["note"] = noteOf(T.run);
-      return t;
-    };
-    if (ref) j["reference"] = trialJson(*ref);
-    j["trials"] = nlohmann::json::array();
-    for (const PushTrial& T : trials) j["trials"].push_back(trialJson(T));
-    j["energy"] = nlohmann::json::array();
-    for (const EnergyTrial& E : energy) {
-      nlohmann::json e = variantJson(E.v);
-      e["run"] = toJson(E.run);
-      e["e0_J"] = E.e0;
-      e["e_internal0_J"] = E.e_int0;
-      e["scale_J"] = E.scale;
-      e["max_drift_J"] = E.max_drift;
-      e["relative_drift"] = E.rel();
-      e["note"] = noteOf(E.run);
-      j["energy"].push_back(e);
-    }
-    j["ratios"] = jratios;
-    j["targets"] = jtargets;
-    const std::string tmp = a.json + ".tmp";
+  /// Settles once (CVODE at the reference rtol) and moves the push into the trial window if needed.
+  void settleAndPlacePush() {
+    Plant& plant = *S.plant;
+    // --- Settle once ---------------------------------------------------------------------------
     {
-      std::ofstream out(tmp);
-      if (!out) throw bruce::InputError(a.json, "", "cannot write");
-      out << j.dump(2) << "\n";
-      if (!out) throw bruce::InputError(a.json, "", "write failed");
+      IntegratorOptions so;
+      so.type = IntegratorType::Cvode;
+      so.rtol = S.settle_rtol;
+      bruce::control::JointPd pd({S.cfg.controller.kp, S.cfg.controller.kd});
+      Simulation sim(plant, so, S.cfg.control_dt);
+      sim.setController(&pd);
+      sim.start();
+      const auto w = Clock::now();
+      if (S.cfg.settle > 0) sim.settle(S.cfg.settle, S.cfg.settle_damping);
+      S.settle_wall = std::chrono::duration<double>(Clock::now() - w).count();
+      S.pd_ref = pd.reference();
+      S.snap = sim.snapshot();
     }
-    if (std::rename(tmp.c_str(), a.json.c_str()) != 0) throw bruce::InputError(a.json, "", "cannot rename");
-    std::cerr << "bench: -> " << a.json << "\n";
+    // The push must fall inside the trial window.
+    push = plant.push();
+    push_note = "config";
+    if (!push.enabled || push.start <= S.snap.t || push.start + push.duration >= S.snap.t + kTrialDuration) {
+      push.enabled = true;
+      push.start = S.snap.t + kPushDelay;
+      plant.setPush(push);
+      push_note = "moved to snapshot + 0.5 s";
+    }
+    S.t_push = push.start;
+    std::cout
+        << fmt::format(
+               "Settled {:g} s (damping {:g}) with CVODE rtol {:g} in {:.2f} s wall; snapshot at t = {:g} s. "
+               "Push: {:g} N x {:g} ms at t = {:g} s ({}), trial window [{:g}, {:g}] s.\n\n",
+               S.cfg.settle, S.cfg.settle_damping, S.settle_rtol, S.settle_wall, S.snap.t,
+               push.force_W.norm(), 1e3 * push.duration, push.start, push_note, S.snap.t,
+               S.snap.t + kTrialDuration)
+        << std::flush;
   }
+
+  /// The reference row: CVODE at --ref-rtol over the same window.
+  void runReference() {
+    // --- Reference -----------------------------------------------------------------------------
+    const Variant ref_v = [&] {
+      Variant v = makeVariant(IntegratorType::Cvode, a.ref_rtol);
+      v.name = "cvode reference";
+      return v;
+    }();
+    if (!a.no_reference) {
+      std::cerr << "bench: reference (cvode rtol " << a.ref_rtol << ") ..." << std::endl;
+      // The reference gets a larger budget: every other row's accuracy depends on it.
+      ref = runPushTrial(S, ref_v, 5.0 * a.budget, nullptr, &ref_com);
+    }
+  }
+
+  /// Every variant on the standard trial; cheap CVODE trials repeated (minimum wall).
+  void runTrials() {
+    // --- The trials ----------------------------------------------------------------------------
+    const std::vector<double>& rtols = a.rtols;
+    std::vector<Variant> variants;
+    for (double rt : rtols)
+      for (IntegratorType t :
+           {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
+        if (wanted(a, t)) variants.push_back(makeVariant(t, rt));
+    if (wanted(a, IntegratorType::Cvode) && !a.no_baselines)
+      for (double rt : rtols) {
+        variants.push_back(makeVariant(IntegratorType::Cvode, rt, false, true));
+        variants.push_back(makeVariant(IntegratorType::Cvode, rt, true, false));
+      }
+
+    for (const Variant& v : variants) {
+      std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.rtol) << std::flush;
+      const bool instrument =
+          !a.callgrind.empty() &&
+          a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.rtol) &&
+          v.opt.analytic_jacobian && v.opt.eigen_lu;
+      PushTrial T = runPushTrial(S, v, a.budget, &ref_com, nullptr, instrument);
+      // Cheap trials are repeated: the machine is shared, the minimum is the least disturbed.
+      const bool repeatable = !isSimbody(v.opt) && !T.run.budget_hit && !T.run.failed && T.run.wall < 20.0;
+      if (repeatable) {
+        for (int k = 1; k < a.repeat; ++k) {
+          PushTrial T2 = runPushTrial(S, v, a.budget, &ref_com, nullptr);
+          T.wall_min = std::min(T.wall_min, T2.run.wall);
+          T.wall_max = std::max(T.wall_max, T2.run.wall);
+          ++T.repeats;
+        }
+        T.run.wall = T.wall_min;
+      }
+      std::cerr << fmt::format(" {:.2f} s wall, x{:.3f} real time {}\n", T.run.wall, T.run.rtf(),
+                               noteOf(T.run));
+      trials.push_back(std::move(T));
+    }
+  }
+
+  /// Energy drift of the passive robot for every integrator and rtol.
+  void runEnergyTrials() {
+    const std::vector<double>& rtols = a.rtols;
+    // --- Energy drift --------------------------------------------------------------------------
+    if (!a.no_energy) {
+      bruce::model::PlantParams pp = bruce::model::loadPlantParams(S.cfg.plant);
+      if (S.cfg.rigid) pp.makeRigid();
+      pp.removeDamping();
+      pp.contact.enabled = false;
+      passive = std::make_unique<Plant>(S.cfg.urdf, pp);
+      bruce::model::PushParams nopush = passive->push();
+      nopush.enabled = false;
+      passive->setPush(nopush);
+      perturbPassive(*passive, S.cfg);
+      const Eigen::VectorXd y0 = passive->state();
+      for (double rt : rtols)
+        for (IntegratorType t :
+             {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
+          if (wanted(a, t)) {
+            const Variant v = makeVariant(t, rt);
+            std::cerr << fmt::format("bench: energy {} rtol {:g} ...", v.name, rt) << std::flush;
+            energy.push_back(runEnergyTrial(*passive, S.cfg, y0, v, a.budget));
+            const EnergyTrial& E = energy.back();
+            std::cerr << fmt::format(" {:.2f} s wall, drift {:.3g} J {}\n", E.run.wall, E.max_drift,
+                                     noteOf(E.run));
+          }
+    }
+  }
+
+  /// Ratios of real-time factors at equal tolerance and the targets they meet.
+  void computeRatios() {
+    const std::vector<double>& rtols = a.rtols;
+    // --- Ratios --------------------------------------------------------------------------------
+    auto find = [&](IntegratorType t, double rt, bool an, bool eig) -> const PushTrial* {
+      for (const PushTrial& T : trials)
+        if (T.v.opt.type == t && T.v.opt.rtol == rt && T.v.opt.analytic_jacobian == an &&
+            T.v.opt.eigen_lu == eig && !T.run.failed && T.run.simulated() > 0)
+          return &T;
+      return nullptr;
+    };
+    for (double rt : rtols) {
+      const PushTrial* cv = find(IntegratorType::Cvode, rt, true, true);
+      const PushTrial* rk = find(IntegratorType::RungeKuttaMerson, rt, true, true);
+      const PushTrial* cp = find(IntegratorType::CPodes, rt, true, true);
+      const PushTrial* dq = find(IntegratorType::Cvode, rt, false, true);
+      const PushTrial* sl = find(IntegratorType::Cvode, rt, true, false);
+      nlohmann::json r = {{"rtol", rt}};
+      if (cv && (rk || cp)) {
+        const PushTrial* best = (rk && (!cp || rk->run.rtf() > cp->run.rtf())) ? rk : cp;
+        const double s = cv->run.rtf() / best->run.rtf();
+        r["cvode_over_best_simbody"] = s;
+        r["best_simbody"] = best->v.name;
+        r["best_simbody_partial"] = best->run.budget_hit;
+        ratios_md << fmt::format("- rtol {:g}: CVODE / best Simbody integrator ({}{}) = **{:.1f}x**\n", rt,
+                                 best->v.name, best->run.budget_hit ? ", partial run" : "", s);
+        jtargets.push_back(
+            {{"target",
+              fmt::format("CVODE >= 3x faster than the better Simbody integrator at rtol {:g}", rt)},
+             {"measured", s},
+             {"met", s >= 3.0}});
+        targets_md << fmt::format(
+            "- CVODE >= 3x the better of RKM/CPodes at rtol {:g}: measured {:.1f}x -> **{}**\n", rt, s,
+            s >= 3.0 ? "met" : "NOT met");
+      }
+      if (cv && dq) {
+        const double s = cv->run.rtf() / dq->run.rtf();
+        r["analytic_over_dq_jacobian"] = s;
+        ratios_md << fmt::format("- rtol {:g}: CVODE analytic / difference-quotient Jacobian = **{:.2f}x**\n",
+                                 rt, s);
+      }
+      if (cv && sl) {
+        const double s = cv->run.rtf() / sl->run.rtf();
+        r["eigen_lu_over_sundials_lu"] = s;
+        ratios_md << fmt::format("- rtol {:g}: CVODE Eigen LU / SUNDIALS dense LU = **{:.2f}x**\n", rt, s);
+      }
+      if (cv && (rt == 1e-4 || rt == 1e-6)) {
+        const double need = rt == 1e-4 ? 4.0 : 2.0;
+        jtargets.push_back({{"target", fmt::format("CVODE real-time factor >= {:g} at rtol {:g}", need, rt)},
+                            {"measured", cv->run.rtf()},
+                            {"met", cv->run.rtf() >= need}});
+        targets_md << fmt::format(
+            "- CVODE real-time factor >= {:g} at rtol {:g}: measured {:.2f} -> **{}**\n", need, rt,
+            cv->run.rtf(), cv->run.rtf() >= need ? "met" : "NOT met");
+      }
+      jratios.push_back(r);
+    }
+  }
+
+  /// The Markdown report on stdout.
+  void printMarkdown() const {
+    // --- Markdown ------------------------------------------------------------------------------
+    std::cout
+        << "## Standard trial (2 s, settled robot, default push, elastic legs)\n\n"
+        << "| run | rtol | Jacobian | LU | sim. t [s] | wall [s] | RTF | steps | RHS | RHS (Jac) | Jac | "
+           "lin. setups | Newton it. | Newton fail | err. fail | peak dev. [mm] | final CoM err [mm] | "
+           "max CoM err [mm] | note |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    auto row = [&](const PushTrial& T) {
+      const bool sb = isSimbody(T.v.opt);
+      const SimulationCounters& c = T.run.counters;
+      std::string note = noteOf(T.run);
+      if (T.repeats > 1)
+        note += fmt::format("{}wall min of {} ({:.2f}-{:.2f} s)", note.empty() ? "" : "; ", T.repeats,
+                            T.wall_min, T.wall_max);
+      if (T.run.max_time_lead > 1e-9)
+        note += fmt::format("{}state up to {:.3g} ms past the tick", note.empty() ? "" : "; ",
+                            1e3 * T.run.max_time_lead);
+      std::cout << fmt::format(
+          "| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | "
+          "{} | {} | {} | {} |\n",
+          T.v.name, T.v.opt.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall,
+          T.run.rtf(), c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb), cnt(c.jacobian_evals, !sb),
+          cnt(c.linear_setups, !sb), c.newton_iterations, c.newton_failures, c.error_test_failures,
+          fmtOrDash(1e3 * T.peak_dev, "{:.3f}"), fmtOrDash(1e3 * T.final_com_err, "{:.2e}"),
+          fmtOrDash(1e3 * T.max_com_err, "{:.2e}"), note);
+    };
+    if (ref) row(*ref);
+    for (const PushTrial& T : trials) row(T);
+    std::cout << "\nRTF = simulated time / wall time inside Simulation::step(). CoM errors are against the "
+                 "reference "
+                 "at the same tick. n/a: Simbody's Integrator interface does not expose the count.\n\n";
+
+    std::cout << "## Ratios (real-time factors at equal tolerance)\n\n" << ratios_md.str() << "\n";
+    std::cout << "## Targets\n\n" << targets_md.str() << "\n";
+
+    if (!energy.empty()) {
+      std::cout << "## Energy drift (passive: no contacts, no damping, no controller, gravity on, 2 s)\n\n"
+                << fmt::format(
+                       "E(0) = {:.4f} J, of which {:.4f} J kinetic + elastic + servo (E(0) - m g z_com); "
+                       "scale = max(|E(0)|, 1/2 m (g 2 s)^2) = {:.2f} J (the robot falls freely).\n\n",
+                       energy.front().e0, energy.front().e_int0, energy.front().scale)
+                << "| integrator | rtol | sim. t [s] | wall [s] | RTF | steps | RHS | max abs(E - E0) [J] | "
+                   "drift / scale | drift / (E0 - m g z) | note |\n"
+                << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+      for (const EnergyTrial& E : energy)
+        std::cout << fmt::format(
+            "| {} | {:g} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {:.3e} | {:.2e} | {:.2e} | {} |\n", E.v.name,
+            E.v.opt.rtol, E.run.simulated(), E.run.wall, E.run.rtf(), E.run.counters.steps,
+            E.run.counters.rhs_evals, E.max_drift, E.rel(), E.max_drift / std::abs(E.e_int0), noteOf(E.run));
+      std::cout << "\n";
+    }
+    std::cout << fmt::format("Load average at start {}, at end {} ({} logical CPUs).\n", load_start, load_end,
+                             ncpu);
+  }
+
+  /// The JSON report (--json), written atomically.
+  void writeJson() const {
+    // --- JSON ----------------------------------------------------------------------------------
+    if (!a.json.empty()) {
+      nlohmann::json j;
+      j["program"] = "bench_integrators";
+      j["version"] = bruce::kVersion;
+      j["machine"] = {{"nproc", ncpu},
+                      {"cpu_model", cpuModel()},
+                      {"date_utc", utcNow()},
+                      {"load_average_start", load_start},
+                      {"load_average_end", load_end}};
+      j["inputs"] = {
+          {"config", a.config},
+          {"urdf", S.cfg.urdf},
+          {"plant", S.cfg.plant},
+          {"rigid", S.cfg.rigid},
+          {"budget_s", a.budget},
+          {"repeat", a.repeat},
+          {"only", a.only},
+          {"trial_duration_s", kTrialDuration},
+          {"control_dt_s", S.cfg.control_dt},
+          {"controller", {{"type", "pd"}, {"kp", S.cfg.controller.kp}, {"kd", S.cfg.controller.kd}}},
+          {"settle",
+           {{"duration_s", S.cfg.settle},
+            {"damping", S.cfg.settle_damping},
+            {"rtol", S.settle_rtol},
+            {"wall_time_s", S.settle_wall}}},
+          {"snapshot_time_s", S.snap.t},
+          {"push",
+           {{"start_s", push.start},
+            {"duration_s", push.duration},
+            {"force_N", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
+            {"source", push_note}}}};
+      auto trialJson = [&](const PushTrial& T) {
+        nlohmann::json t = variantJson(T.v);
+        t["run"] = toJson(T.run);
+        if (isSimbody(T.v.opt))  // not exposed by Simbody's Integrator interface
+          for (const char* k : {"rhs_evals_jacobian", "jacobian_evals", "linear_setups"})
+            t["run"]["counters"][k] = nullptr;
+        t["repeats"] = T.repeats;
+        t["wall_time_min_s"] = T.wall_min;
+        t["wall_time_max_s"] = T.wall_max;
+        t["push_reached"] = T.push_reached;
+        t["peak_com_deviation_m"] = jsonNum(T.peak_dev);
+        t["final_com_error_m"] = jsonNum(T.final_com_err);
+        t["max_com_error_m"] = jsonNum(T.max_com_err);
+        t["final_com_m"] = {T.final_com.x(), T.final_com.y(), T.final_com.z()};
+        t["note"] = noteOf(T.run);
+        return t;
+      };
+      if (ref) j["reference"] = trialJson(*ref);
+      j["trials"] = nlohmann::json::array();
+      for (const PushTrial& T : trials) j["trials"].push_back(trialJson(T));
+      j["energy"] = nlohmann::json::array();
+      for (const EnergyTrial& E : energy) {
+        nlohmann::json e = variantJson(E.v);
+        e["run"] = toJson(E.run);
+        e["e0_J"] = E.e0;
+        e["e_internal0_J"] = E.e_int0;
+        e["scale_J"] = E.scale;
+        e["max_drift_J"] = E.max_drift;
+        e["relative_drift"] = E.rel();
+        e["note"] = noteOf(E.run);
+        j["energy"].push_back(e);
+      }
+      j["ratios"] = jratios;
+      j["targets"] = jtargets;
+      bruce::writeFileAtomic(a.json, j.dump(2) + "\n");
+      std::cerr << "bench: -> " << a.json << "\n";
+    }
+  }
+};
+
+int run(const Args& a) {
+  BenchRun B(a);
+  B.loadAndPrintHeader();
+  B.settleAndPlacePush();
+  B.runReference();
+  B.runTrials();
+  B.runEnergyTrials();
+  B.load_end = loadAverage();
+  B.computeRatios();
+  B.printMarkdown();
+  B.writeJson();
   return 0;
 }
 
