@@ -302,15 +302,19 @@ std::string fmtOrDash(double x, const char* f) {
 }
 
 std::string jacName(const IntegratorOptions& o) {
+  if (o.type == IntegratorType::Ros34pw2) return "analytic";
   if (o.type != IntegratorType::Cvode) return "internal";
   return o.analytic_jacobian ? "analytic" : "diff-quot";
 }
 std::string luName(const IntegratorOptions& o) {
   if (o.type == IntegratorType::Cvode) return o.eigen_lu ? "Eigen" : "SUNDIALS";
   if (o.type == IntegratorType::CPodes) return "LAPACK";
+  if (o.type == IntegratorType::Ros34pw2) return o.schur ? "Eigen (Schur)" : "Eigen";
   return "-";
 }
-bool isSimbody(const IntegratorOptions& o) { return o.type != IntegratorType::Cvode; }
+bool isSimbody(const IntegratorOptions& o) {
+  return o.type == IntegratorType::RungeKuttaMerson || o.type == IntegratorType::CPodes;
+}
 
 std::string cnt(long v, bool available) { return available ? std::to_string(v) : std::string("n/a"); }
 
@@ -471,8 +475,8 @@ struct BenchRun {
     const std::vector<double>& rtols = a.rtols;
     std::vector<Variant> variants;
     for (double rt : rtols)
-      for (IntegratorType t :
-           {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
+      for (IntegratorType t : {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson,
+                               IntegratorType::CPodes, IntegratorType::Ros34pw2})
         if (wanted(a, t)) variants.push_back(makeVariant(t, rt));
     if (wanted(a, IntegratorType::Cvode) && !a.no_baselines)
       for (double rt : rtols) {
@@ -751,7 +755,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", a.json, "write the figures as JSON to this file");
   app.add_option("--only", a.only, "integrators to run (cvode, rkm, cpodes); default all")
       ->delimiter(',')
-      ->check(CLI::IsMember({"cvode", "rkm", "cpodes"}));
+      ->check(CLI::IsMember({"cvode", "rkm", "cpodes", "ros34pw2"}));
   app.add_option("--repeat", a.repeat, "repeats of each cheap CVODE trial (min wall reported)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));

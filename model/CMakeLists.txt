@@ -1,3 +1,4 @@
+add_subdirectory(ode)
 add_subdirectory(cvode)
 
 add_library(bruce_model STATIC
@@ -9,6 +10,6 @@ target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 # Simbody headers stay private to model/ (the public headers carry no Simbody types).
 target_link_libraries(bruce_model
   PUBLIC bruce_common bruce_yaml Eigen3::Eigen
-  PRIVATE bruce_ode_cvode SimTKsimbody SimTKmath SimTKcommon urdfdom::urdfdom_model)
+  PRIVATE bruce_ode bruce_ode_cvode SimTKsimbody SimTKmath SimTKcommon urdfdom::urdfdom_model)
 bruce_warnings(bruce_model)
 bruce_simbody_flags(bruce_model)

@@ -228,7 +228,7 @@ Action addSimulate(CLI::App& app) {
   sub->add_option("--config,-c", args->config, "run configuration (YAML)")->capture_default_str();
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--plant", args->plant, "plant parameters (YAML), overriding the config's");
-  sub->add_option("--integrator", args->integrator, "cvode | rkm | cpodes");
+  sub->add_option("--integrator", args->integrator, "cvode | rkm | cpodes | ros34pw2");
   sub->add_option("--rtol", args->rtol, "relative tolerance");
   sub->add_option("--duration", args->duration, "simulated time [s]");
   sub->add_flag("--rigid", args->rigid, "make every elastic joint rigid");

@@ -6,6 +6,7 @@
 add_library(bruce_ode_cvode SHARED src/cvode_solver.cpp)
 add_library(bruce::ode_cvode ALIAS bruce_ode_cvode)
 target_include_directories(bruce_ode_cvode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bruce_ode_cvode PUBLIC bruce_ode_headers)
 target_compile_definitions(bruce_ode_cvode PRIVATE BRUCE_ODE_BUILDING)
 set_target_properties(bruce_ode_cvode PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON

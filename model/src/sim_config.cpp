@@ -42,7 +42,8 @@ SimConfig loadSimConfig(const std::string& path) {
     m->finish();
   }
   if (auto m = root.optionalMap("integrator")) {
-    const std::string t = m->string("type", toString(c.integrator.type), {"cvode", "rkm", "cpodes"});
+    const std::string t =
+        m->string("type", toString(c.integrator.type), {"cvode", "rkm", "cpodes", "ros34pw2"});
     c.integrator.type = integratorFromString(t);
     c.integrator.rtol = m->positive("rtol", c.integrator.rtol, 0.1);
     c.integrator.atol = m->number("atol", c.integrator.atol, 0.0, 1.0);

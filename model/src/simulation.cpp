@@ -1,6 +1,7 @@
 #include "bruce/model/simulation.hpp"
 
 #include "bruce/ode/cvode_solver.hpp"
+#include "bruce/ode/rosenbrock.hpp"
 #include "plant_impl.hpp"
 
 #include <cmath>
@@ -18,6 +19,8 @@ const char* toString(IntegratorType t) {
       return "rkm";
     case IntegratorType::CPodes:
       return "cpodes";
+    case IntegratorType::Ros34pw2:
+      return "ros34pw2";
   }
   return "?";
 }
@@ -26,7 +29,8 @@ IntegratorType integratorFromString(const std::string& s) {
   if (s == "cvode") return IntegratorType::Cvode;
   if (s == "rkm" || s == "rungekuttamerson") return IntegratorType::RungeKuttaMerson;
   if (s == "cpodes") return IntegratorType::CPodes;
-  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes)");
+  if (s == "ros34pw2") return IntegratorType::Ros34pw2;
+  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes, ros34pw2)");
 }
 
 namespace {
@@ -63,6 +67,8 @@ struct Simulation::Impl {
   // CVODE
   std::unique_ptr<PlantOde> ode;
   std::unique_ptr<ode::CvodeSolver> cvode;
+  // ROS34PW2
+  std::unique_ptr<ode::RosenbrockSolver> rosw;
   // Simbody
   std::unique_ptr<SimTK::Integrator> integ;
   long prev_steps = 0, prev_real = 0, prev_etf = 0, prev_conv = 0, prev_iter = 0;
@@ -92,6 +98,18 @@ struct Simulation::Impl {
       // CVODE's counters restart with CVodeReInit: keep the totals.
       accumulated += cvode->counters();
       cvode->reset(t, y.data());
+    } else if (opt.type == IntegratorType::Ros34pw2) {
+      if (!rosw) {
+        ode = std::make_unique<PlantOde>(plant, /*jac=*/true);
+        ode::RosenbrockOptions ro;
+        ro.rtol = opt.rtol;
+        ro.atol = opt.atol > 0 ? opt.atol : opt.rtol / 100.0;
+        ro.max_step = opt.max_step;
+        if (opt.jacobian_every > 0) ro.jacobian_max_age = opt.jacobian_every;
+        ro.schur = opt.schur;
+        rosw = std::make_unique<ode::RosenbrockSolver>(*ode, ro);
+      }
+      rosw->reset(t, y.data());
     } else {
       auto& P = plant.impl();
       if (integ) {
@@ -148,6 +166,16 @@ struct Simulation::Impl {
         std::ostringstream os;
         os << "CVODE failed at t = " << cvode->time() << " s (flag " << flag
            << "): " << cvode->errorMessage();
+        throw SimulationError(os.str());
+      }
+      plant.setTime(t_end);
+      plant.setState(y);
+    } else if (opt.type == IntegratorType::Ros34pw2) {
+      restart_next = false;
+      const int flag = rosw->advance(t_end, y.data());
+      if (flag < 0) {
+        std::ostringstream os;
+        os << "ROS34PW2 failed at t = " << rosw->time() << " s: " << rosw->errorMessage();
         throw SimulationError(os.str());
       }
       plant.setTime(t_end);
@@ -265,6 +293,13 @@ SimulationCounters Simulation::counters() const {
     c.newton_failures = cc.newton_failures;
     c.error_test_failures = cc.error_test_failures;
     c.reinits = now.reinits;
+  } else if (I.rosw) {
+    const ode::RosenbrockCounters r = I.rosw->counters();
+    c.steps = r.steps;
+    c.rhs_evals = r.rhs_evals;
+    c.jacobian_evals = r.jacobian_evals;
+    c.linear_setups = r.factorizations;
+    c.error_test_failures = r.rejected;
   } else if (I.integ) {
     c.steps = I.prev_steps + I.integ->getNumStepsTaken();
     c.rhs_evals = I.prev_real + I.integ->getNumRealizations();

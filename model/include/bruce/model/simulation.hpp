@@ -23,7 +23,9 @@
 
 namespace bruce::model {
 
-enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes };
+/// Ros34pw2: the project's one-step Rosenbrock-W method (bruce/ode/rosenbrock.hpp) on the
+/// analytic Jacobian; jacobian_every is then the number of steps a Jacobian is reused.
+enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes, Ros34pw2 };
 /// CVODE at a control tick (where the zero-order-hold torques jump): Never keeps the multistep
 /// history (stop time only); Always restarts at order 1 with the last step size; Auto restarts
 /// only when the last step was under a quarter of the control period and the Jacobian is the

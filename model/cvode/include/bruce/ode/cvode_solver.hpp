@@ -16,39 +16,13 @@
 //   cv.advance(1e-3, y);                // y now holds y(1 ms)
 #pragma once
 
+#include "bruce/ode/ode_system.hpp"
+
 #include <memory>
 #include <string>
 #include <vector>
 
-#if defined(BRUCE_ODE_BUILDING)
-#define BRUCE_ODE_API __attribute__((visibility("default")))
-#else
-#define BRUCE_ODE_API
-#endif
-
 namespace bruce::ode {
-
-/// The right-hand side (and optionally the Jacobian) of y' = f(t, y).
-class BRUCE_ODE_API OdeSystem {
- public:
-  virtual ~OdeSystem() = default;
-  /// Number of states.
-  virtual int size() const = 0;
-  /// ydot = f(t, y). Return 0 on success, > 0 for a recoverable failure (CVODE retries with a
-  /// smaller step), < 0 for an unrecoverable one.
-  virtual int rhs(double t, const double* y, double* ydot) = 0;
-  /// Whether jacobian() is implemented; if not, CVODE uses difference quotients.
-  virtual bool hasJacobian() const { return false; }
-  /// df/dy at (t, y) into J, column-major n x n; fy = f(t, y) is supplied. Return as rhs().
-  virtual int jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/, double* /*J*/) { return -1; }
-  /// Per-state scale of the absolute tolerance (atol_i = atol * scale_i). Default 1.
-  virtual double absTolScale(int /*i*/) const { return 1.0; }
-  /// States P whose derivatives do not depend on P itself in the Jacobian this system supplies
-  /// (kinematic rows: q_dot = N u, theta_dot = omega). Then the Newton matrix is the identity on
-  /// P x P and the linear solver eliminates P by a Schur complement, factorising only the rest.
-  /// It checks the identity block at every setup and falls back to the full LU when it fails.
-  virtual std::vector<int> eliminableStates() const { return {}; }
-};
 
 /// CVODE settings; every field has its default here.
 struct BRUCE_ODE_API CvodeOptions {
