@@ -365,7 +365,8 @@ struct Args {
   bool no_baselines = false;
   bool no_reference = false;
   std::vector<double> rtols = {1e-4, 1e-6};
-  std::string callgrind;  ///< "integrator:rtol" of the trial to instrument
+  std::vector<double> ros_rtols = {1e-4, 1e-5};  ///< ROS34PW2's own settings
+  std::string callgrind;                         ///< "integrator:rtol" of the trial to instrument
 };
 
 bool wanted(const Args& a, IntegratorType t) {
@@ -475,9 +476,11 @@ struct BenchRun {
     const std::vector<double>& rtols = a.rtols;
     std::vector<Variant> variants;
     for (double rt : rtols)
-      for (IntegratorType t : {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson,
-                               IntegratorType::CPodes, IntegratorType::Ros34pw2})
+      for (IntegratorType t :
+           {IntegratorType::Cvode, IntegratorType::RungeKuttaMerson, IntegratorType::CPodes})
         if (wanted(a, t)) variants.push_back(makeVariant(t, rt));
+    if (wanted(a, IntegratorType::Ros34pw2))
+      for (double rt : a.ros_rtols) variants.push_back(makeVariant(IntegratorType::Ros34pw2, rt));
     if (wanted(a, IntegratorType::Cvode) && !a.no_baselines)
       for (double rt : rtols) {
         variants.push_back(makeVariant(IntegratorType::Cvode, rt, false, true));
@@ -594,6 +597,41 @@ struct BenchRun {
       }
       jratios.push_back(r);
     }
+    rosenbrockTarget(find);
+  }
+
+  /// Issue 18's target: the fastest ROS34PW2 row whose max CoM error is no larger than CVODE's at
+  /// rtol 1e-6 must reach RTF >= 10 and >= 5x that CVODE row (same run).
+  template <class Find>
+  void rosenbrockTarget(Find&& find) {
+    const PushTrial* cv6 = find(IntegratorType::Cvode, 1e-6, true, true);
+    if (!cv6 || !(cv6->max_com_err >= 0)) return;
+    const PushTrial* best = nullptr;
+    for (const PushTrial& T : trials)
+      if (T.v.opt.type == IntegratorType::Ros34pw2 && !T.run.failed && !T.run.budget_hit &&
+          T.max_com_err <= cv6->max_com_err && (!best || T.run.rtf() > best->run.rtf()))
+        best = &T;
+    if (!best) {
+      targets_md << fmt::format(
+          "- ROS34PW2 at CVODE 1e-6's max CoM error ({:.2e} mm): no ROS34PW2 row reaches it\n",
+          1e3 * cv6->max_com_err);
+      return;
+    }
+    const double ratio = best->run.rtf() / cv6->run.rtf();
+    const bool met = best->run.rtf() >= 10.0 && ratio >= 5.0;
+    ratios_md << fmt::format(
+        "- ROS34PW2 rtol {:g} (max CoM err {:.2e} mm) / CVODE rtol 1e-6 ({:.2e} mm) = **{:.2f}x**\n",
+        best->v.opt.rtol, 1e3 * best->max_com_err, 1e3 * cv6->max_com_err, ratio);
+    jtargets.push_back(
+        {{"target", "ROS34PW2 at CoM error <= CVODE rtol 1e-6: RTF >= 10 and >= 5x CVODE 1e-6"},
+         {"ros_rtol", best->v.opt.rtol},
+         {"rtf", best->run.rtf()},
+         {"over_cvode_1e-6", ratio},
+         {"met", met}});
+    targets_md << fmt::format(
+        "- ROS34PW2 at a CoM error <= CVODE rtol 1e-6's: RTF >= 10 and >= 5x CVODE: measured RTF {:.2f}, "
+        "{:.2f}x (rtol {:g}) -> **{}**\n",
+        best->run.rtf(), ratio, best->v.opt.rtol, met ? "met" : "NOT met");
   }
 
   /// The Markdown report on stdout.
@@ -763,6 +801,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-energy", a.no_energy, "skip the passive energy-drift runs");
   app.add_option("--rtols", a.rtols, "relative tolerances of the trials")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--ros-rtols", a.ros_rtols, "relative tolerances of the ROS34PW2 trials")
       ->delimiter(',')
       ->capture_default_str();
   app.add_flag("--no-baselines", a.no_baselines,

@@ -176,7 +176,10 @@ struct RosenbrockSolver::Impl {
   /// One attempted step of size h from (t, y): writes ynew and the weighted error norm.
   /// Returns > 0 when an RHS failed recoverably (treated as a rejection), < 0 when unrecoverable.
   int attempt(double h, const Eigen::VectorXd& f0, double& norm) {
-    if (h != h_lu && !factorize(h)) return 1;
+    // A factorisation for a step within rounding of this one is reused (ticks of equal length
+    // give h = t_end - t differing in the last bits); W keeps h_lu, so the stages stay exact
+    // for the W-method with A = J h_lu / h.
+    if (std::abs(h - h_lu) > 1e-9 * h && !factorize(h)) return 1;
     const double hg = h * K.gamma;
     for (int i = 0; i < kStages; ++i) {
       if (i == 0) {
