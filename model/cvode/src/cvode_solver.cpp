@@ -116,6 +116,39 @@ SUNLinearSolver makeEigenLu(int n, const std::vector<int>& eliminable, SUNContex
   return S;
 }
 
+// CVODE forms its Newton matrix by SUNMatCopy (saved Jacobian -> A) and SUNMatScaleAddI
+// (A = -gamma A + I) at every setup. SUNDIALS' dense versions walk the matrix element by element
+// through column pointers (10 % of a run at rtol 1e-6 here); these do the same arithmetic (one
+// multiply per element, then + 1 on the diagonal: bit-identical results) on the contiguous
+// column-major data. The clone carries them too, since CVODE's saved Jacobian is a clone of A.
+int denseCopyContiguous(SUNMatrix A, SUNMatrix B) {
+  if (SUNDenseMatrix_Rows(A) != SUNDenseMatrix_Rows(B) ||
+      SUNDenseMatrix_Columns(A) != SUNDenseMatrix_Columns(B))
+    return SUNMAT_ILL_INPUT;
+  std::memcpy(SUNDenseMatrix_Data(B), SUNDenseMatrix_Data(A),
+              sizeof(realtype) * static_cast<std::size_t>(SUNDenseMatrix_LData(A)));
+  return SUNMAT_SUCCESS;
+}
+int denseScaleAddIContiguous(realtype c, SUNMatrix A) {
+  const auto r = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(A));
+  const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Columns(A));
+  Eigen::Map<Eigen::MatrixXd> M(SUNDenseMatrix_Data(A), r, n);
+  M *= c;
+  M.diagonal().array() += 1.0;
+  return SUNMAT_SUCCESS;
+}
+void useContiguousOps(SUNMatrix A);
+SUNMatrix denseCloneContiguous(SUNMatrix A) {
+  SUNMatrix B = SUNMatClone_Dense(A);
+  if (B) useContiguousOps(B);
+  return B;
+}
+void useContiguousOps(SUNMatrix A) {
+  A->ops->copy = denseCopyContiguous;
+  A->ops->scaleaddi = denseScaleAddIContiguous;
+  A->ops->clone = denseCloneContiguous;
+}
+
 }  // namespace
 
 struct CvodeSolver::Impl {
@@ -174,6 +207,7 @@ struct CvodeSolver::Impl {
     check(CVodeSetMaxNumSteps(mem, opt.max_num_steps), "CVodeSetMaxNumSteps");
     if (opt.max_step > 0) check(CVodeSetMaxStep(mem, opt.max_step), "CVodeSetMaxStep");
     A = SUNDenseMatrix(n, n, ctx);
+    if (A) useContiguousOps(A);
     LS = opt.eigen_lu ? makeEigenLu(n, opt.schur ? sys.eliminableStates() : std::vector<int>{}, ctx)
                       : SUNLinSol_Dense(y, A, ctx);
     if (!LS) throw std::runtime_error("linear solver creation failed");
