@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""Work-precision figure from bench_integrators --json: max CoM error against the reference
+(log) over wall time (log), one polyline per integrator, each point labelled with its rtol.
+
+usage: scripts/work-precision-svg.py out/bench_integrators.json docs/work_precision.svg
+"""
+import json
+import math
+import sys
+
+
+def main(src, dst):
+    j = json.load(open(src))
+    series = {}
+    for t in j["trials"]:
+        err, wall = t["max_com_error_m"], t["run"]["wall_time_s"]
+        if t["run"]["failed"] or t["run"]["budget_hit"] or err <= 0 or wall <= 0:
+            continue
+        series.setdefault(t["name"], []).append((wall, 1e3 * err, t["rtol"]))
+    pts = [p for s in series.values() for p in s]
+    if not pts:
+        sys.exit("work-precision-svg: no complete trial with an error in " + src)
+    W, H, L, R, T, B = 640, 420, 70, 150, 30, 50
+    lx0, lx1 = math.floor(math.log10(min(p[0] for p in pts))), math.ceil(math.log10(max(p[0] for p in pts)))
+    ly0, ly1 = math.floor(math.log10(min(p[1] for p in pts))), math.ceil(math.log10(max(p[1] for p in pts)))
+    lx1, ly1 = max(lx1, lx0 + 1), max(ly1, ly0 + 1)
+    X = lambda w: L + (math.log10(w) - lx0) / (lx1 - lx0) * (W - L - R)
+    Y = lambda e: H - B - (math.log10(e) - ly0) / (ly1 - ly0) * (H - T - B)
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
+           f'<rect width="{W}" height="{H}" fill="white"/>']
+    for d in range(lx0, lx1 + 1):
+        x = X(10 ** d)
+        out.append(f'<line x1="{x:.1f}" y1="{T}" x2="{x:.1f}" y2="{H - B}" stroke="#ddd"/>')
+        out.append(f'<text x="{x:.1f}" y="{H - B + 15}" text-anchor="middle">1e{d}</text>')
+    for d in range(ly0, ly1 + 1):
+        y = Y(10 ** d)
+        out.append(f'<line x1="{L}" y1="{y:.1f}" x2="{W - R}" y2="{y:.1f}" stroke="#ddd"/>')
+        out.append(f'<text x="{L - 5}" y="{y + 4:.1f}" text-anchor="end">1e{d}</text>')
+    out.append(f'<text x="{(L + W - R) / 2}" y="{H - 12}" text-anchor="middle">wall time of the 2 s trial [s]</text>')
+    out.append(f'<text x="15" y="{(T + H - B) / 2}" text-anchor="middle" transform="rotate(-90 15 {(T + H - B) / 2})">'
+               'max CoM error vs reference [mm]</text>')
+    colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
+    for k, (name, s) in enumerate(sorted(series.items())):
+        c = colours[k % len(colours)]
+        s.sort()
+        out.append('<polyline fill="none" stroke="%s" points="%s"/>' % (c, " ".join(f"{X(w):.1f},{Y(e):.1f}" for w, e, _ in s)))
+        for w, e, rt in s:
+            out.append(f'<circle cx="{X(w):.1f}" cy="{Y(e):.1f}" r="3" fill="{c}"/>')
+            out.append(f'<text x="{X(w) + 5:.1f}" y="{Y(e) - 4:.1f}" fill="{c}">{rt:g}</text>')
+        out.append(f'<text x="{W - R + 10}" y="{T + 15 + 16 * k}" fill="{c}">{name}</text>')
+    ref = j.get("reference", {})
+    out.append(f'<text x="{L}" y="{T - 10}">reference: {ref.get("name", "?")} rtol {ref.get("rtol", "?")}; '
+               f'{j["machine"]["date_utc"]}, load {j["machine"]["load_average_start"]}</text>')
+    out.append("</svg>")
+    open(dst, "w").write("\n".join(out) + "\n")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2])
