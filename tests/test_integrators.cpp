@@ -75,8 +75,10 @@ TEST(Integrators, CvodeAndCpodesAgreeOnTheStandingRobot) {
   EXPECT_LT((res[0] - res[1]).cwiseAbs().maxCoeff(), 1e-4);
 }
 
-TEST(Integrators, SnapshotRestoreReproducesBitForBit) {
+namespace {
+void expectSnapshotRestoreBitForBit(IntegratorType type) {
   SimConfig cfg = loadSimConfig(bruce::test::standConfig());
+  cfg.integrator.type = type;
   auto p = makePlant(cfg);
   placeStanding(*p, cfg);
   Simulation sim(*p, cfg.integrator);
@@ -119,6 +121,15 @@ TEST(Integrators, SnapshotRestoreReproducesBitForBit) {
   EXPECT_EQ(0, std::memcmp(a.data(), c.data(), a.size() * sizeof(double)));
   // The push did move the robot within the window (so equality is not trivial).
   EXPECT_GT(com_excursion, 1e-3);
+}
+}  // namespace
+
+TEST(Integrators, SnapshotRestoreReproducesBitForBit) {
+  expectSnapshotRestoreBitForBit(IntegratorType::Cvode);
+}
+
+TEST(Integrators, SnapshotRestoreReproducesBitForBitWithRos34pw2) {
+  expectSnapshotRestoreBitForBit(IntegratorType::Ros34pw2);
 }
 
 TEST(Integrators, CountersAreExposed) {
