@@ -313,3 +313,25 @@ TEST(IlcPdLaw, MimoTwoByThreeUsesActiveInputs) {
   EXPECT_TRUE(u.col(2).isZero());
   EXPECT_LT(n.back(), 1e-6 * n.front());
 }
+
+TEST(IlcLifted, MaxSingularValueEqualsJacobiOnRandomMatrices) {
+  // Against Eigen's one-sided Jacobi SVD (the method it replaced), on seeded random square,
+  // wide, tall and lower-triangular Toeplitz (lifted-plant-like) matrices.
+  std::mt19937 rng(18);
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto rnd = [&](int r, int c) {
+    Eigen::MatrixXd A(r, c);
+    for (int j = 0; j < c; ++j)
+      for (int i = 0; i < r; ++i) A(i, j) = g(rng);
+    return A;
+  };
+  std::vector<Eigen::MatrixXd> cases = {rnd(5, 5), rnd(40, 40), rnd(120, 30), rnd(30, 120), rnd(200, 200)};
+  Eigen::VectorXd markov(50);
+  for (int i = 0; i < 50; ++i) markov[i] = std::exp(-0.1 * i) * std::sin(0.3 * i + 0.2);
+  cases.push_back(bruce::ilc::toeplitz(markov, 300));
+  for (const Eigen::MatrixXd& A : cases) {
+    const double ref = Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(0);
+    EXPECT_NEAR(maxSingularValue(A), ref, 1e-12 * ref) << A.rows() << " x " << A.cols();
+  }
+  EXPECT_EQ(maxSingularValue(Eigen::MatrixXd(0, 0)), 0.0);
+}

@@ -18,7 +18,11 @@ double spectralRadius(const Eigen::MatrixXd& A) {
 }
 
 double maxSingularValue(const Eigen::MatrixXd& A) {
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(0);
+  // Divide-and-conquer SVD (bidiagonalisation, then D&C on the bidiagonal), values only: the
+  // same largest singular value as one-sided Jacobi to rounding, ~30x faster at 600 x 600
+  // (Jacobi's sweeps are O(n^3) each). Eigen switches to Jacobi itself below 16 x 16.
+  if (A.size() == 0) return 0.0;
+  return Eigen::BDCSVD<Eigen::MatrixXd>(A).singularValues()(0);
 }
 
 }  // namespace bruce::ilc
