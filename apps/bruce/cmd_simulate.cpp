@@ -1,10 +1,11 @@
 // bruce simulate: one run of a configuration (default: standing under the joint PD, pushed).
 #include "bruce/common/error.hpp"
 #include "bruce/control/joint_pd.hpp"
-#include "bruce/model/sim_config.hpp"
+#include "bruce/scenario/config.hpp"
+#include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
-#include "controllers.hpp"
 #include "output.hpp"
 #include "svg_plot.hpp"
 
@@ -33,10 +34,8 @@ struct SimulateArgs {
   std::string controller;
 };
 
-double tiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
-
 int runSimulate(const SimulateArgs& a) {
-  model::SimConfig cfg = model::loadSimConfig(a.config);
+  scenario::SimConfig cfg = scenario::loadSimConfig(a.config);
   if (!a.plant.empty()) cfg.plant = a.plant;
   if (!a.integrator.empty()) {
     try {
@@ -51,11 +50,11 @@ int runSimulate(const SimulateArgs& a) {
   if (a.no_push) cfg.push.enabled = false;
   if (!a.controller.empty()) cfg.controller.type = a.controller;
 
-  auto plant = model::makePlant(cfg);
-  model::placeStanding(*plant, cfg);
+  auto plant = scenario::makePlant(cfg);
+  scenario::placeStanding(*plant, cfg);
   model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
   std::unique_ptr<Controller> controller;
-  if (cfg.controller.type != "none") controller = makeController(cfg.controller.type, cfg);
+  if (cfg.controller.type != "none") controller = scenario::makeController(cfg.controller.type, cfg);
   sim.setController(controller.get());
   sim.start();
   const auto ws = std::chrono::steady_clock::now();
@@ -89,9 +88,9 @@ int runSimulate(const SimulateArgs& a) {
   const bool tty = stderrIsTerminal();
   int last_pct = -1;
   auto write_row = [&](const Observation& o, const Eigen::VectorXd& tau) {
-    const double tilt = tiltOf(o.base_R_W);
+    const double tilt = scenario::baseTilt(o.base_R_W);
     max_tilt = std::max(max_tilt, tilt);
-    if (!fell && (tilt > M_PI / 4 || o.com_W.z() < 0.5 * com_z0)) {
+    if (!fell && scenario::hasFallen(o, com_z0)) {
       fell = true;
       fell_time = o.t;
     }

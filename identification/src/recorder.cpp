@@ -3,8 +3,9 @@
 #include "bruce/common/error.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/model/plant.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
+#include "bruce/scenario/run.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -123,8 +124,8 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   if (o.digits < 4 || o.digits > 17) throw InputError("", "digits", "must be in [4, 17]");
   const auto w0 = std::chrono::steady_clock::now();
   Recording rec;
-  model::SimConfig cfg;
-  if (o.experiment == Experiment::Standing) cfg = model::loadSimConfig(o.config);
+  scenario::SimConfig cfg;
+  if (o.experiment == Experiment::Standing) cfg = scenario::loadSimConfig(o.config);
   model::PlantParams pp =
       model::loadPlantParams(o.experiment == Experiment::Standing && o.plant.empty() ? cfg.plant : o.plant);
   if (o.experiment == Experiment::Hanging) {
@@ -154,7 +155,7 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   }
   if (o.experiment == Experiment::Standing) {
     cfg.push.enabled = false;
-    placeStanding(plant, cfg);
+    scenario::placeStanding(plant, cfg);
   } else {
     const Eigen::VectorXd q0 = hangingPose(plant.jointNames(), pp);
     plant.setTime(0.0);
@@ -210,6 +211,9 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   const double t_start = prev.t;
   char buf[64];
   int last_pct = -1;
+  // The fall rule of every run (scenario/run.hpp), from the CoM height when recording starts.
+  const bool standing = o.experiment == Experiment::Standing;
+  const double com_z_start = sim.observation().com_W.z();
   auto row = [&](const Observation& ob, const Eigen::VectorXd& tau) {
     for (int i = 0; i < nl; ++i) {
       const int a = logged[static_cast<std::size_t>(i)];
@@ -232,7 +236,7 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
       }
     }
     csv << "\n";
-    if (ob.base_R_W(2, 2) < std::cos(M_PI / 4)) rec.fell = true;
+    if (standing && scenario::hasFallen(ob, com_z_start)) rec.fell = true;
   };
   // The callback sees the state at t_{k+1} and the torque held over [t_k, t_{k+1}): a row pairs
   // the state at t_k with the torque applied from t_k on.

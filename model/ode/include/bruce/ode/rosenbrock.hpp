@@ -25,7 +25,7 @@
 namespace bruce::ode {
 
 /// ROS34PW2 settings; every field has its default here.
-struct RosenbrockOptions {
+struct BRUCE_ODE_API RosenbrockOptions {
   double rtol = 1e-4;           ///< relative tolerance of the embedded error estimate
   double atol = 1e-6;           ///< absolute tolerance (scaled per state by OdeSystem::absTolScale)
   double max_step = 0.0;        ///< [s]; 0 = unlimited
@@ -39,7 +39,7 @@ struct RosenbrockOptions {
 };
 
 /// Cumulative counters (since construction).
-struct RosenbrockCounters {
+struct BRUCE_ODE_API RosenbrockCounters {
   long steps = 0;           ///< accepted steps
   long rejected = 0;        ///< steps rejected by the error test (or a failed RHS)
   long rhs_evals = 0;       ///< f calls (4 per attempted step)
@@ -49,7 +49,7 @@ struct RosenbrockCounters {
   double last_step = 0.0;  ///< last accepted step [s]
 };
 
-class RosenbrockSolver {
+class BRUCE_ODE_API RosenbrockSolver {
  public:
   /// system must implement jacobian() (hasJacobian()); throws std::invalid_argument otherwise.
   RosenbrockSolver(OdeSystem& system, const RosenbrockOptions& options);
