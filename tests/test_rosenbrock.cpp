@@ -1,9 +1,9 @@
 // ROS34PW2 (bruce/ode/rosenbrock.hpp) against closed-form solutions and, on the plant, against
 // CVODE at a tight tolerance.
 #include "bruce/control/joint_pd.hpp"
-#include "bruce/model/sim_config.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/ode/rosenbrock.hpp"
+#include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -158,9 +158,9 @@ namespace {
 using namespace bruce::model;
 /// CoM at every tick of 0.3 s of the standing robot (landing on its contacts, PD holding).
 std::vector<Eigen::Vector3d> standingCom(IntegratorType type, double rtol, SimulationCounters* c = nullptr) {
-  SimConfig cfg = loadSimConfig(bruce::test::standConfig());
-  auto p = makePlant(cfg);
-  placeStanding(*p, cfg);
+  bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(bruce::test::standConfig());
+  auto p = bruce::scenario::makePlant(cfg);
+  bruce::scenario::placeStanding(*p, cfg);
   IntegratorOptions o;
   o.type = type;
   o.rtol = rtol;
