@@ -112,7 +112,7 @@ SimConfig loadSimConfig(const std::string& path) {
 }
 
 const std::vector<std::string>& integratorNames() {
-  static const std::vector<std::string> names = {"cvode", "rkm", "cpodes"};
+  static const std::vector<std::string> names = {"cvode", "rkm", "cpodes", "ros34pw2"};
   return names;
 }
 
