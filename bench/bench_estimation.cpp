@@ -18,8 +18,8 @@
 #include "bruce/model/robot_sensing.hpp"
 #include "bruce/model/sensing_params.hpp"
 #include "bruce/model/sensor_model.hpp"
-#include "bruce/scenario/config.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <algorithm>
 #include <chrono>

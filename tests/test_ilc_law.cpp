@@ -1,6 +1,6 @@
 // ILC learning law (ilc/, Eigen only): the lifted system's Toeplitz matrix, Q-filter design, the PD
-// law in lifted and causal form, and the convergence predictions against a synthetic FIR plant (docs/theory.md
-// section 5).
+// law in lifted and causal form, and the convergence predictions against a synthetic FIR plant
+// (docs/theory.md section 5).
 #include "bruce/ilc/lifted.hpp"
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/qfilter.hpp"

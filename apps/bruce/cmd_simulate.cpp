@@ -8,8 +8,8 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
-#include "states_file.hpp"
 #include "sim_options.hpp"
+#include "states_file.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>

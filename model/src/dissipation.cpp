@@ -6,10 +6,6 @@
 
 namespace bruce::model {
 
-namespace {
-inline Eigen::Vector3d toE(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
-}  // namespace
-
 Dissipation dissipatedPower(Plant& plant) {
   Plant::Impl& P = plant.impl();
   SimTK::State& s = P.state;

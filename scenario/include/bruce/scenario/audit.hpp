@@ -1,6 +1,6 @@
 #pragma once
-// scenario/audit.hpp: the numerical Lyapunov-decrease audit of the PSC law (docs/theory.md section 4), evaluated from the
-// SIMULATOR's true state and parameters (the controller runs on its own model). Docs:
+// scenario/audit.hpp: the numerical Lyapunov-decrease audit of the PSC law (docs/theory.md section 4),
+// evaluated from the SIMULATOR's true state and parameters (the controller runs on its own model). Docs:
 // docs/psc.md.
 //
 // Per control step k (t_k -> t_k+1, torques held):
