@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -15,8 +16,15 @@ inline std::string urdf() { return source("data/bruce/bruce.urdf"); }
 inline std::string plantYaml() { return source("data/bruce/plant.yaml"); }
 inline std::string standConfig() { return source("data/configs/stand_push.yaml"); }
 /// ../shared/reference/bruce next to the checkout, or "" when absent.
+/// A reference file of other people's data that the repository does not ship (the manufacturer's
+/// URDF): BRUCE_REFERENCE_DIR/<file> when that variable is set, else a reference/bruce folder
+/// beside an ancestor of the source folder (the workplace's layout); "" when absent.
 inline std::string sharedReference(const std::string& file) {
   namespace fs = std::filesystem;
+  if (const char* dir = std::getenv("BRUCE_REFERENCE_DIR")) {
+    const fs::path cand = fs::path(dir) / file;
+    return fs::exists(cand) ? cand.string() : std::string();
+  }
   for (fs::path p = fs::path(BRUCE_SOURCE_DIR); !p.empty() && p != p.root_path(); p = p.parent_path()) {
     const fs::path cand = p.parent_path() / "shared" / "reference" / "bruce" / file;
     if (fs::exists(cand)) return cand.string();
