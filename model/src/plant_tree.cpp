@@ -18,11 +18,16 @@ void massOf(const SimTK::MassProperties& mp, double& m, Eigen::Vector3d& c, Eige
   m = mp.getMass();
   const SimTK::Vec3 com = mp.getMassCenter();
   const SimTK::Inertia Ic = mp.calcCentralInertia();
-  const SimTK::Mat33 I33 = Ic.toMat33();
+  // From the moments and products, not Inertia::toMat33(): GCC 12 with the sanitizers reports a
+  // false -Warray-bounds inside SimTK's SymMat -> Mat copy.
+  const SimTK::Vec3 mom = Ic.getMoments(), prod = Ic.getProducts();  // xx yy zz; xy xz yz
   for (int i = 0; i < 3; ++i) {
     c[i] = com[i];
-    for (int j = 0; j < 3; ++j) I(i, j) = I33[i][j];
+    I(i, i) = mom[i];
   }
+  I(0, 1) = I(1, 0) = prod[0];
+  I(0, 2) = I(2, 0) = prod[1];
+  I(1, 2) = I(2, 1) = prod[2];
 }
 }  // namespace
 
