@@ -67,11 +67,15 @@ set_tests_properties(estimation_builds_without_simbody PROPERTIES LABELS unit)
 # The package as a downstream project uses it (tests/install_package.cmake): installed into a
 # temporary prefix and found by find_package (default suite, ~30 s), and as a subproject through
 # add_subdirectory (scenario: it compiles the libraries the example needs a second time).
-add_test(NAME install_package_find_package
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test/find_package -DMODE=find_package
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package.cmake)
-set_tests_properties(install_package_find_package PROPERTIES LABELS unit TIMEOUT 900)
+# Not in the sanitizer build: its installed static libraries carry ASan instrumentation that a
+# downstream project (built without -fsanitize) cannot link.
+if(NOT BRUCE_SANITIZE)
+  add_test(NAME install_package_find_package
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test/find_package -DMODE=find_package
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package.cmake)
+  set_tests_properties(install_package_find_package PROPERTIES LABELS unit TIMEOUT 900)
+endif()
 add_test(NAME scenario_install_package_add_subdirectory
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test/add_subdirectory -DMODE=add_subdirectory
