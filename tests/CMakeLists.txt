@@ -43,26 +43,22 @@ add_dependencies(test_cli_sim_options bruce)
 add_dependencies(test_scenario_ilc_pipeline bruce)
 add_dependencies(test_manufacturer_urdf bruce)
 
-# control/ must build without Simbody: compile its sources with only Eigen on the include path.
-file(GLOB BRUCE_CONTROL_SYNTAX_SOURCES ${CMAKE_SOURCE_DIR}/control/src/*.cpp)
-add_test(NAME control_builds_without_simbody
-  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only
-    -I${CMAKE_SOURCE_DIR}/control/include -I${CMAKE_SOURCE_DIR}/common/include
-    -I${CMAKE_BINARY_DIR}/generated -isystem /usr/include/eigen3
-    ${BRUCE_CONTROL_SYNTAX_SOURCES})
-set_tests_properties(control_builds_without_simbody PROPERTIES LABELS unit)
+# control/ and estimation/ must build without Simbody: compile a folder's sources with only Eigen
+# (and common/) on the include path.
+function(bruce_builds_without_simbody folder)
+  file(GLOB srcs ${CMAKE_SOURCE_DIR}/${folder}/src/*.cpp)
+  add_test(NAME ${folder}_builds_without_simbody
+    COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only
+      -I${CMAKE_SOURCE_DIR}/${folder}/include -I${CMAKE_SOURCE_DIR}/common/include
+      -I${CMAKE_BINARY_DIR}/generated -isystem /usr/include/eigen3 ${srcs})
+  set_tests_properties(${folder}_builds_without_simbody PROPERTIES LABELS unit)
+endfunction()
+bruce_builds_without_simbody(control)
+bruce_builds_without_simbody(estimation)
 
 # The dense QP test compares against ALGLIB's minqp directly.
 target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIB})
 
-# estimation/ must build without Simbody too.
-file(GLOB BRUCE_ESTIMATION_SYNTAX_SOURCES ${CMAKE_SOURCE_DIR}/estimation/src/*.cpp)
-add_test(NAME estimation_builds_without_simbody
-  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only
-    -I${CMAKE_SOURCE_DIR}/estimation/include -I${CMAKE_SOURCE_DIR}/common/include
-    -I${CMAKE_BINARY_DIR}/generated -isystem /usr/include/eigen3
-    ${BRUCE_ESTIMATION_SYNTAX_SOURCES})
-set_tests_properties(estimation_builds_without_simbody PROPERTIES LABELS unit)
 
 # The package as a downstream project uses it (tests/install_package.cmake): installed into a
 # temporary prefix and found by find_package (default suite, ~30 s), and as a subproject through
