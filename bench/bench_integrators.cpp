@@ -209,7 +209,7 @@ PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const std::vec
   PushTrial T;
   T.v = v;
   Plant& plant = *S.plant;
-  bruce::control::JointPd pd({S.cfg.controller.kp, S.cfg.controller.kd});
+  bruce::control::JointPd pd(S.cfg.controller.pd);
   pd.setReference(S.pd_ref);
   Simulation sim(plant, v.opt, S.cfg.control_dt);
   sim.setController(&pd);
@@ -304,12 +304,12 @@ std::string fmtOrDash(double x, const char* f) {
 std::string jacName(const IntegratorOptions& o) {
   if (o.type == IntegratorType::Ros34pw2) return "analytic";
   if (o.type != IntegratorType::Cvode) return "internal";
-  return o.analytic_jacobian ? "analytic" : "diff-quot";
+  return o.cvode.use_system_jacobian ? "analytic" : "diff-quot";
 }
 std::string luName(const IntegratorOptions& o) {
-  if (o.type == IntegratorType::Cvode) return o.eigen_lu ? "Eigen" : "SUNDIALS";
+  if (o.type == IntegratorType::Cvode) return o.cvode.eigen_lu ? "Eigen" : "SUNDIALS";
   if (o.type == IntegratorType::CPodes) return "LAPACK";
-  if (o.type == IntegratorType::Ros34pw2) return o.schur ? "Eigen (Schur)" : "Eigen";
+  if (o.type == IntegratorType::Ros34pw2) return o.cvode.schur ? "Eigen (Schur)" : "Eigen";
   return "-";
 }
 bool isSimbody(const IntegratorOptions& o) {
@@ -334,8 +334,8 @@ nlohmann::json toJson(const TickLoopResult& r) {
 nlohmann::json variantJson(const Variant& v) {
   return {{"name", v.name},
           {"integrator", bruce::model::toString(v.opt.type)},
-          {"rtol", v.opt.rtol},
-          {"atol", v.opt.atol > 0 ? v.opt.atol : v.opt.rtol / 100.0},
+          {"rtol", v.opt.cvode.rtol},
+          {"atol", v.opt.cvode.atol > 0 ? v.opt.cvode.atol : v.opt.cvode.rtol / 100.0},
           {"jacobian", jacName(v.opt)},
           {"linear_solver", luName(v.opt)}};
 }
@@ -345,9 +345,9 @@ double jsonNum(double x) { return std::isfinite(x) ? x : -1.0; }
 Variant makeVariant(IntegratorType type, double rtol, bool analytic = true, bool eigen = true) {
   Variant v;
   v.opt.type = type;
-  v.opt.rtol = rtol;
-  v.opt.analytic_jacobian = analytic;
-  v.opt.eigen_lu = eigen;
+  v.opt.cvode.rtol = rtol;
+  v.opt.cvode.use_system_jacobian = analytic;
+  v.opt.cvode.eigen_lu = eigen;
   v.name = bruce::model::toString(type);
   if (type == IntegratorType::Cvode && !analytic) v.name += " (DQ Jacobian)";
   if (type == IntegratorType::Cvode && !eigen) v.name += " (SUNDIALS LU)";
@@ -424,8 +424,8 @@ struct BenchRun {
     {
       IntegratorOptions so;
       so.type = IntegratorType::Cvode;
-      so.rtol = S.settle_rtol;
-      bruce::control::JointPd pd({S.cfg.controller.kp, S.cfg.controller.kd});
+      so.cvode.rtol = S.settle_rtol;
+      bruce::control::JointPd pd(S.cfg.controller.pd);
       Simulation sim(plant, so, S.cfg.control_dt);
       sim.setController(&pd);
       sim.start();
@@ -488,11 +488,11 @@ struct BenchRun {
       }
 
     for (const Variant& v : variants) {
-      std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.rtol) << std::flush;
+      std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.cvode.rtol) << std::flush;
       const bool instrument =
           !a.callgrind.empty() &&
-          a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.rtol) &&
-          v.opt.analytic_jacobian && v.opt.eigen_lu;
+          a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.cvode.rtol) &&
+          v.opt.cvode.use_system_jacobian && v.opt.cvode.eigen_lu;
       PushTrial T = runPushTrial(S, v, a.budget, &ref_com, nullptr, instrument);
       // Cheap trials are repeated: the machine is shared, the minimum is the least disturbed.
       const bool repeatable = !isSimbody(v.opt) && !T.run.budget_hit && !T.run.failed && T.run.wall < 20.0;
@@ -516,7 +516,7 @@ struct BenchRun {
     const std::vector<double>& rtols = a.rtols;
     // --- Energy drift --------------------------------------------------------------------------
     if (!a.no_energy) {
-      bruce::model::PlantParams pp = bruce::model::loadPlantParams(S.cfg.plant);
+      bruce::model::PlantParams pp = S.cfg.plant_params;
       if (S.cfg.rigid) pp.makeRigid();
       pp.removeDamping();
       pp.contact.enabled = false;
@@ -546,8 +546,8 @@ struct BenchRun {
     // --- Ratios --------------------------------------------------------------------------------
     auto find = [&](IntegratorType t, double rt, bool an, bool eig) -> const PushTrial* {
       for (const PushTrial& T : trials)
-        if (T.v.opt.type == t && T.v.opt.rtol == rt && T.v.opt.analytic_jacobian == an &&
-            T.v.opt.eigen_lu == eig && !T.run.failed && T.run.simulated() > 0)
+        if (T.v.opt.type == t && T.v.opt.cvode.rtol == rt && T.v.opt.cvode.use_system_jacobian == an &&
+            T.v.opt.cvode.eigen_lu == eig && !T.run.failed && T.run.simulated() > 0)
           return &T;
       return nullptr;
     };
@@ -621,17 +621,17 @@ struct BenchRun {
     const bool met = best->run.rtf() >= 10.0 && ratio >= 5.0;
     ratios_md << fmt::format(
         "- ROS34PW2 rtol {:g} (max CoM err {:.2e} mm) / CVODE rtol 1e-6 ({:.2e} mm) = **{:.2f}x**\n",
-        best->v.opt.rtol, 1e3 * best->max_com_err, 1e3 * cv6->max_com_err, ratio);
+        best->v.opt.cvode.rtol, 1e3 * best->max_com_err, 1e3 * cv6->max_com_err, ratio);
     jtargets.push_back(
         {{"target", "ROS34PW2 at CoM error <= CVODE rtol 1e-6: RTF >= 10 and >= 5x CVODE 1e-6"},
-         {"ros_rtol", best->v.opt.rtol},
+         {"ros_rtol", best->v.opt.cvode.rtol},
          {"rtf", best->run.rtf()},
          {"over_cvode_1e-6", ratio},
          {"met", met}});
     targets_md << fmt::format(
         "- ROS34PW2 at a CoM error <= CVODE rtol 1e-6's: RTF >= 10 and >= 5x CVODE: measured RTF {:.2f}, "
         "{:.2f}x (rtol {:g}) -> **{}**\n",
-        best->run.rtf(), ratio, best->v.opt.rtol, met ? "met" : "NOT met");
+        best->run.rtf(), ratio, best->v.opt.cvode.rtol, met ? "met" : "NOT met");
   }
 
   /// The Markdown report on stdout.
@@ -656,7 +656,7 @@ struct BenchRun {
       std::cout << fmt::format(
           "| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | "
           "{} | {} | {} | {} |\n",
-          T.v.name, T.v.opt.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall,
+          T.v.name, T.v.opt.cvode.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall,
           T.run.rtf(), c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb), cnt(c.jacobian_evals, !sb),
           cnt(c.linear_setups, !sb), c.newton_iterations, c.newton_failures, c.error_test_failures,
           fmtOrDash(1e3 * T.peak_dev, "{:.3f}"), fmtOrDash(1e3 * T.final_com_err, "{:.2e}"),
@@ -683,7 +683,7 @@ struct BenchRun {
       for (const EnergyTrial& E : energy)
         std::cout << fmt::format(
             "| {} | {:g} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {:.3e} | {:.2e} | {:.2e} | {} |\n", E.v.name,
-            E.v.opt.rtol, E.run.simulated(), E.run.wall, E.run.rtf(), E.run.counters.steps,
+            E.v.opt.cvode.rtol, E.run.simulated(), E.run.wall, E.run.rtf(), E.run.counters.steps,
             E.run.counters.rhs_evals, E.max_drift, E.rel(), E.max_drift / std::abs(E.e_int0), noteOf(E.run));
       std::cout << "\n";
     }
@@ -713,7 +713,7 @@ struct BenchRun {
           {"only", a.only},
           {"trial_duration_s", kTrialDuration},
           {"control_dt_s", S.cfg.control_dt},
-          {"controller", {{"type", "pd"}, {"kp", S.cfg.controller.kp}, {"kd", S.cfg.controller.kd}}},
+          {"controller", {{"type", "pd"}, {"kp", S.cfg.controller.pd.kp}, {"kd", S.cfg.controller.pd.kd}}},
           {"settle",
            {{"duration_s", S.cfg.settle},
             {"damping", S.cfg.settle_damping},

@@ -9,7 +9,7 @@ bruce_install_library(bruce_model)
 target_include_directories(bruce_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Simbody headers stay private to model/ (the public headers carry no Simbody types).
 target_link_libraries(bruce_model
-  PUBLIC bruce_common bruce_yaml bruce_estimation Eigen3::Eigen
-  PRIVATE bruce_ode SimTKsimbody SimTKmath SimTKcommon urdfdom::urdfdom_model)
+  PUBLIC bruce_common bruce_yaml bruce_estimation bruce_ode Eigen3::Eigen
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon urdfdom::urdfdom_model)
 bruce_warnings(bruce_model)
 bruce_simbody_flags(bruce_model)

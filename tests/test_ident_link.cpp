@@ -102,7 +102,7 @@ TEST(IdentLink, ZeroPhaseFilterAndDifferencesOnASine) {
 TEST(IdentLink, NoiseFreeHangingLogGivesLinkDamping) {
   // Truth N = 0.004 (twice the nominal value, so the estimate cannot come from the nominal file).
   RecordOptions o = bruce::test::noiseFreeHanging(kRightLeg, 4.0, 0.3, 21);
-  o.rtol = 1e-8;
+  o.integrator.cvode.rtol = 1e-8;
   const double n_truth = 0.004;
   o.modify = [&](bruce::model::PlantParams& p) {
     for (auto& j : p.joints)

@@ -29,8 +29,8 @@ Eigen::MatrixXd hangingTrajectory(IntegratorType type, double rtol) {
   auto p = hangingBruce();
   IntegratorOptions o;
   o.type = type;
-  o.rtol = rtol;
-  o.atol = rtol * 1e-2;
+  o.cvode.rtol = rtol;
+  o.cvode.atol = rtol * 1e-2;
   Simulation sim(*p, o);
   bruce::control::JointPd pd;
   Eigen::VectorXd ref = Eigen::VectorXd::Zero(p->numActuators());
@@ -66,7 +66,7 @@ TEST(Integrators, CvodeAndCpodesAgreeOnTheStandingRobot) {
     placeStanding(*p, cfg);
     IntegratorOptions o;
     o.type = types[k];
-    o.rtol = 1e-7;
+    o.cvode.rtol = 1e-7;
     Simulation sim(*p, o);
     bruce::control::JointPd pd;
     sim.setController(&pd);

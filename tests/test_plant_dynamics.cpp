@@ -32,8 +32,8 @@ void perturbedStance(Plant& p, double height) {
 /// ~4e-6 of the energy in 2 s (RungeKuttaMerson loses 3e-9). 1e-12 keeps CVODE's own drift near 1e-7.
 IntegratorOptions tight(double rtol = 1e-12) {
   IntegratorOptions o;
-  o.rtol = rtol;
-  o.atol = rtol * 1e-2;
+  o.cvode.rtol = rtol;
+  o.cvode.atol = rtol * 1e-2;
   return o;
 }
 
@@ -84,8 +84,8 @@ double relativeAngleError(IntegratorType type, double rtol) {
   p.setState(y);
   IntegratorOptions o;
   o.type = type;
-  o.rtol = rtol;
-  o.atol = rtol * 1e-2;
+  o.cvode.rtol = rtol;
+  o.cvode.atol = rtol * 1e-2;
   Simulation sim(p, o);
   double worst = 0;
   sim.runUntil(0.5, [&](const bruce::Observation& obs, const Eigen::VectorXd&) {
@@ -191,7 +191,7 @@ TEST(Dynamics, DissipatedPowerIsTheRateOfEnergyLoss) {
   for (std::size_t k = 0; k < n; ++k) e_h += 0.5 * (power[k] + power[k + 1]) * (t[k + 1] - t[k]);
   for (std::size_t k = 0; k < n; k += 2) e_2h += 0.5 * (power[k] + power[k + 2]) * (t[k + 2] - t[k]);
   const double loss = energy[0] - energy[n];
-  const double tol = std::abs(e_h - e_2h) + 10.0 * o.rtol * std::abs(energy[0]);
+  const double tol = std::abs(e_h - e_2h) + 10.0 * o.cvode.rtol * std::abs(energy[0]);
   std::printf(
       "drop: dissipated %.7g J (2h: %.7g J), of which contacts ~%.3g J; energy loss %.7g J; tolerance %.2g "
       "J\n",

@@ -70,7 +70,7 @@ struct Hanging {
   scenario::AuditSummary run(Controller& ctrl, double k_dm, double dt, double duration, double inject_at = -1,
                              double inject = 0) {
     model::IntegratorOptions io;
-    io.rtol = 1e-9;
+    io.cvode.rtol = 1e-9;
     model::Simulation sim(*plant, io, dt);
     sim.setController(&ctrl);
     sim.start();
@@ -117,7 +117,7 @@ struct Standing {
     spec.actuators = test::pscActuators(plant->params());
     spec.actuators.stiffness *= k_scale;
     spec.integrator = cfg.integrator;
-    spec.integrator.rtol = rtol;
+    spec.integrator.cvode.rtol = rtol;
     spec.control_dt = dt;  // the snapshot's tick is recounted in this period
     spec.t_end = snap.t + duration;
     const scenario::AuditedPscRun r = scenario::runAuditedPsc(*plant, snap, spec);

@@ -163,7 +163,7 @@ std::vector<Eigen::Vector3d> standingCom(IntegratorType type, double rtol, Simul
   bruce::scenario::placeStanding(*p, cfg);
   IntegratorOptions o;
   o.type = type;
-  o.rtol = rtol;
+  o.cvode.rtol = rtol;
   Simulation sim(*p, o);
   bruce::control::JointPd pd;
   sim.setController(&pd);

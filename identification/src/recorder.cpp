@@ -126,8 +126,9 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   Recording rec;
   scenario::SimConfig cfg;
   if (o.experiment == Experiment::Standing) cfg = scenario::loadSimConfig(o.config);
-  model::PlantParams pp =
-      model::loadPlantParams(o.experiment == Experiment::Standing && o.plant.empty() ? cfg.plant : o.plant);
+  model::PlantParams pp = o.experiment == Experiment::Standing && o.plant.empty()
+                              ? cfg.plant_params
+                              : model::loadPlantParams(o.plant);
   if (o.experiment == Experiment::Hanging) {
     pp.floating_base = false;
     pp.contact.enabled = false;
@@ -161,14 +162,10 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
     plant.setTime(0.0);
     plant.setPose(q0, pp.fixed_base_position, Eigen::Vector3d::Zero());
   }
-  model::IntegratorOptions io;
-  io.type = o.integrator;
-  io.rtol = o.rtol;
-  model::Simulation sim(plant, io, 1e-3);
+  model::Simulation sim(plant, o.integrator, 1e-3);
   std::unique_ptr<control::JointPd> pd;
   ExcitationOptions eo = o.excitation;
-  if (o.experiment == Experiment::Standing)
-    pd = std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
+  if (o.experiment == Experiment::Standing) pd = std::make_unique<control::JointPd>(cfg.controller.pd);
   // Settle under the plain holding law first (no excitation), then excite.
   ExcitationOptions hold = eo;
   hold.amplitude = 0;

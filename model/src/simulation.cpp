@@ -83,17 +83,8 @@ struct Simulation::Impl {
     const double t = plant.time();
     if (opt.type == IntegratorType::Cvode) {
       if (!cvode) {
-        ode = std::make_unique<PlantOde>(plant, opt.analytic_jacobian);
-        ode::CvodeOptions co;
-        co.rtol = opt.rtol;
-        co.atol = opt.atol > 0 ? opt.atol : opt.rtol / 100.0;
-        co.max_step = opt.max_step;
-        co.jacobian_every = opt.jacobian_every;
-        co.eigen_lu = opt.eigen_lu;
-        co.schur = opt.schur;
-        co.lsetup_every = opt.lsetup_every;
-        co.delta_gamma_max_lsetup = opt.delta_gamma_max_lsetup;
-        cvode = std::make_unique<ode::CvodeSolver>(*ode, co);
+        ode = std::make_unique<PlantOde>(plant, opt.cvode.use_system_jacobian);
+        cvode = std::make_unique<ode::CvodeSolver>(*ode, opt.cvode);
       }
       // CVODE's counters restart with CVodeReInit: keep the totals.
       accumulated += cvode->counters();
@@ -102,11 +93,12 @@ struct Simulation::Impl {
       if (!rosw) {
         ode = std::make_unique<PlantOde>(plant, /*jac=*/true);
         ode::RosenbrockOptions ro;
-        ro.rtol = opt.rtol;
-        ro.atol = opt.atol > 0 ? opt.atol : opt.rtol / 100.0;
-        ro.max_step = opt.max_step;
-        if (opt.jacobian_every > 0) ro.jacobian_max_age = opt.jacobian_every;
-        ro.schur = opt.schur;
+        const ode::CvodeOptions& co = opt.cvode;  // the shared fields (simulation.hpp)
+        ro.rtol = co.rtol;
+        ro.atol = co.atol > 0 ? co.atol : co.rtol / 100.0;
+        ro.max_step = co.max_step;
+        if (co.jacobian_every > 0) ro.jacobian_max_age = co.jacobian_every;
+        ro.schur = co.schur;
         rosw = std::make_unique<ode::RosenbrockSolver>(*ode, ro);
       }
       rosw->reset(t, y.data());
@@ -126,8 +118,8 @@ struct Simulation::Impl {
       else
         integ =
             std::make_unique<SimTK::CPodesIntegrator>(P.system, SimTK::CPodes::BDF, SimTK::CPodes::Newton);
-      integ->setAccuracy(opt.rtol);
-      if (opt.max_step > 0) integ->setMaximumStepSize(opt.max_step);
+      integ->setAccuracy(opt.cvode.rtol);
+      if (opt.cvode.max_step > 0) integ->setMaximumStepSize(opt.cvode.max_step);
       integ->setReturnEveryInternalStep(false);
       integ->initialize(P.state);
     }
@@ -156,7 +148,8 @@ struct Simulation::Impl {
         const double h = cvode->counters().last_step;
         // Auto needs the analytic Jacobian: a restart costs one Jacobian, which by difference
         // quotients is a whole RHS per state.
-        if (opt.tick_restart == TickRestart::Always || (opt.analytic_jacobian && h > 0 && h < 0.125 * dt))
+        if (opt.tick_restart == TickRestart::Always ||
+            (opt.cvode.use_system_jacobian && h > 0 && h < 0.125 * dt))
           cvode->restartAt(plant.time(), y.data(), /*keep_counters=*/true);
       }
       restart_next = false;

@@ -48,41 +48,54 @@ SimConfig loadSimConfig(const std::string& path) {
   }
   if (auto m = root.optionalMap("integrator")) {
     setIntegrator(c.integrator, m->string("type", toString(c.integrator.type)), path, m->keyPath("type"));
-    setRtol(c.integrator, m->number("rtol", c.integrator.rtol), path, m->keyPath("rtol"));
-    c.integrator.atol = m->number("atol", c.integrator.atol, 0.0, 1.0);
-    const std::string jac = m->string("jacobian", c.integrator.analytic_jacobian ? "analytic" : "difference",
-                                      {"analytic", "difference"});
-    c.integrator.analytic_jacobian = jac == "analytic";
-    c.integrator.max_step = m->number("max_step", c.integrator.max_step, 0.0, 1.0);
+    ode::CvodeOptions& cv = c.integrator.cvode;
+    setRtol(c.integrator, m->number("rtol", cv.rtol), path, m->keyPath("rtol"));
+    cv.atol = m->number("atol", cv.atol, 0.0, 1.0);
+    const std::string jac =
+        m->string("jacobian", cv.use_system_jacobian ? "analytic" : "difference", {"analytic", "difference"});
+    cv.use_system_jacobian = jac == "analytic";
+    cv.max_step = m->number("max_step", cv.max_step, 0.0, 1.0);
     const std::string tr = m->string("tick_restart", "auto", {"auto", "never", "always"});
     c.integrator.tick_restart = tr == "auto"    ? TickRestart::Auto
                                 : tr == "never" ? TickRestart::Never
                                                 : TickRestart::Always;
-    c.integrator.delta_gamma_max_lsetup =
-        m->number("delta_gamma_max_lsetup", c.integrator.delta_gamma_max_lsetup, 0.0, 100.0);
+    cv.delta_gamma_max_lsetup = m->number("delta_gamma_max_lsetup", cv.delta_gamma_max_lsetup, 0.0, 100.0);
     m->finish();
   }
   if (auto m = root.optionalMap("controller")) {
     c.controller.type = m->string("type", c.controller.type, {"pd", "cic", "qp", "psc", "none"});
-    c.controller.kp = m->number("kp", c.controller.kp, 0.0, 1e4);
-    c.controller.kd = m->number("kd", c.controller.kd, 0.0, 1e3);
-    c.controller.qp_solver = m->string("qp_solver", c.controller.qp_solver,
-                                       {"goldfarb-idnani", "bleic", "dense-ipm", "dense-aul"});
+    control::JointPdOptions& pd = c.controller.pd;
+    pd.kp = m->number("kp", pd.kp, 0.0, 1e4);
+    pd.kd = m->number("kd", pd.kd, 0.0, 1e3);
+    control::QpAlgorithm& qa = c.controller.qp.algorithm;
+    const auto qp_names = qpSolverNames();
+    std::vector<std::string> names;
+    std::string qp_default;
+    for (const auto& [name, alg] : qp_names) {
+      names.push_back(name);
+      if (alg == qa) qp_default = name;
+    }
+    const std::string qs = m->string("qp_solver", qp_default, names);
+    for (const auto& [name, alg] : qp_names)
+      if (name == qs) qa = alg;
     if (auto ps = m->optionalMap("psc")) {
       PscConfig& q = c.controller.psc;
+      control::PscOptions& po = q.options;
       q.plant = resolve(path, ps->string("plant", q.plant));
-      q.k_dm = ps->number("k_dm", q.k_dm, 0.0, 100.0);
-      q.k_dj = ps->number("k_dj", q.k_dj, 0.0, 100.0);
-      q.k_cm = ps->vec3("k_cm", q.k_cm);
-      q.k_cd = ps->vec3("k_cd", q.k_cd);
+      po.k_dm = ps->number("k_dm", po.k_dm, 0.0, 100.0);
+      po.k_dj = ps->number("k_dj", po.k_dj, 0.0, 100.0);
+      const Eigen::Vector3d k_cm = ps->vec3("k_cm", po.k_cm.diagonal());
+      const Eigen::Vector3d k_cd = ps->vec3("k_cd", po.k_cd.diagonal());
       for (int i = 0; i < 3; ++i) {
-        if (!(q.k_cm[i] >= 0)) ps->fail("k_cm", "must be non-negative");
-        if (!(q.k_cd[i] >= 0)) ps->fail("k_cd", "must be non-negative");
+        if (!(k_cm[i] >= 0)) ps->fail("k_cm", "must be non-negative");
+        if (!(k_cd[i] >= 0)) ps->fail("k_cd", "must be non-negative");
       }
-      q.dead_zone = ps->positive("dead_zone", q.dead_zone, 100.0);
-      q.max_psc_torque = ps->number("max_psc_torque", q.max_psc_torque, 0.0, 1e3);
-      q.max_psc_gain = ps->number("max_psc_gain", q.max_psc_gain, 0.0, 1e3);
-      q.nominal_cic = ps->boolean("nominal_cic", q.nominal_cic);
+      po.k_cm = k_cm.asDiagonal();
+      po.k_cd = k_cd.asDiagonal();
+      po.dead_zone = ps->positive("dead_zone", po.dead_zone, 100.0);
+      po.max_psc_torque = ps->number("max_psc_torque", po.max_psc_torque, 0.0, 1e3);
+      po.max_psc_gain = ps->number("max_psc_gain", po.max_psc_gain, 0.0, 1e3);
+      po.nominal_cic = ps->boolean("nominal_cic", po.nominal_cic);
       ps->finish();
     }
     m->finish();
@@ -108,7 +121,22 @@ SimConfig loadSimConfig(const std::string& path) {
   if (c.settle + c.push.start + (c.push.count - 1) * c.push.interval + c.push.duration > c.duration &&
       c.push.enabled)
     throw InputError(path, "push.start", "the push must end before simulation.duration");
+  setPlant(c, c.plant);
   return c;
+}
+
+void setPlant(SimConfig& cfg, const std::string& file) {
+  cfg.plant_params = loadPlantParams(file);
+  cfg.plant = file;
+}
+
+const std::vector<std::pair<std::string, control::QpAlgorithm>>& qpSolverNames() {
+  static const std::vector<std::pair<std::string, control::QpAlgorithm>> names = {
+      {"goldfarb-idnani", control::QpAlgorithm::GoldfarbIdnani},
+      {"bleic", control::QpAlgorithm::Bleic},
+      {"dense-ipm", control::QpAlgorithm::DenseIpm},
+      {"dense-aul", control::QpAlgorithm::DenseAul}};
+  return names;
 }
 
 const std::vector<std::string>& integratorNames() {
@@ -133,11 +161,11 @@ void setRtol(IntegratorOptions& o, double v, const std::string& file, const std:
   if (!std::isfinite(v)) throw InputError(file, key, "must be a finite number, got " + os.str());
   if (!(v > 0)) throw InputError(file, key, "must be positive, got " + os.str());
   if (v > 0.1) throw InputError(file, key, "must be at most 0.1, got " + os.str());
-  o.rtol = v;
+  o.cvode.rtol = v;
 }
 
 std::unique_ptr<Plant> makePlant(const SimConfig& cfg) {
-  PlantParams pp = loadPlantParams(cfg.plant);
+  PlantParams pp = cfg.plant_params;
   if (cfg.rigid) pp.makeRigid();
   auto plant = std::make_unique<Plant>(cfg.urdf, pp);
   PushParams push = cfg.push;

@@ -13,19 +13,6 @@ const std::vector<std::string>& controllerNames() {
   return names;
 }
 
-control::PscOptions pscOptions(const PscConfig& c) {
-  control::PscOptions o;
-  o.k_dm = c.k_dm;
-  o.k_dj = c.k_dj;
-  o.k_cm = c.k_cm.asDiagonal();
-  o.k_cd = c.k_cd.asDiagonal();
-  o.dead_zone = c.dead_zone;
-  o.max_psc_torque = c.max_psc_torque;
-  o.max_psc_gain = c.max_psc_gain;
-  o.nominal_cic = c.nominal_cic;
-  return o;
-}
-
 control::PscActuators pscActuators(const model::PlantParams& p) {
   const auto n = static_cast<Eigen::Index>(p.actuators.size());
   control::PscActuators a;
@@ -46,22 +33,14 @@ control::PscActuators pscActuators(const model::PlantParams& p) {
 }
 
 std::unique_ptr<Controller> makeController(const std::string& type, const SimConfig& cfg) {
-  if (type == "pd")
-    return std::make_unique<control::JointPd>(control::JointPdOptions{cfg.controller.kp, cfg.controller.kd});
+  if (type == "pd") return std::make_unique<control::JointPd>(cfg.controller.pd);
   if (type == "cic") return std::make_unique<control::CicController>();
-  if (type == "qp") {
-    control::QpBalanceOptions o;
-    const std::string& s = cfg.controller.qp_solver;
-    o.algorithm = s == "bleic"       ? control::QpAlgorithm::Bleic
-                  : s == "dense-ipm" ? control::QpAlgorithm::DenseIpm
-                  : s == "dense-aul" ? control::QpAlgorithm::DenseAul
-                                     : control::QpAlgorithm::GoldfarbIdnani;
-    return std::make_unique<control::QpBalance>(o);
-  }
+  if (type == "qp") return std::make_unique<control::QpBalance>(cfg.controller.qp);
   if (type == "psc") {
-    const std::string file = cfg.controller.psc.plant.empty() ? cfg.plant : cfg.controller.psc.plant;
-    return std::make_unique<control::PscController>(pscActuators(model::loadPlantParams(file)),
-                                                    pscOptions(cfg.controller.psc));
+    const std::string& own = cfg.controller.psc.plant;
+    return std::make_unique<control::PscController>(
+        pscActuators(own.empty() ? cfg.plant_params : model::loadPlantParams(own)),
+        cfg.controller.psc.options);
   }
   throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic, psc)");
 }

@@ -175,9 +175,13 @@ nlohmann::json compensationJson(const CompensationExport& c) {
                  "plant_hash.hpp, docs/ilc.md)"},
                 {"plant_file", c.model_plant},
                 {"source", c.model_source}};
-  j["setup"] = {
-      {"config", c.config},   {"settle_s", c.settle}, {"warmup_s", c.warmup}, {"pre_push_s", c.pre_push},
-      {"window_s", c.window}, {"tail_s", c.tail},     {"rtol", c.rtol}};
+  j["setup"] = {{"config", c.config},
+                {"settle_s", c.trial.settle},
+                {"warmup_s", c.trial.warmup},
+                {"pre_push_s", c.trial.pre_push},
+                {"window_s", c.trial.window},
+                {"tail_s", c.trial.tail},
+                {"rtol", c.rtol}};
   j["version"] = c.version;
   j["seed"] = c.seed;
   j["training"] = c.training;
@@ -253,24 +257,24 @@ CompensationExport readCompensation(const std::string& dir) {
   c.q_order = static_cast<int>(f.integer("q_filter.order", 0, 8));
   c.q_cutoff = f.number("q_filter.cutoff_hz");
   c.config = f.string("setup.config");
-  c.settle = f.number("setup.settle_s");
-  c.warmup = f.number("setup.warmup_s");
-  c.pre_push = f.number("setup.pre_push_s");
-  c.window = f.positive("setup.window_s");
-  c.tail = f.number("setup.tail_s");
+  c.trial.settle = f.number("setup.settle_s");
+  c.trial.warmup = f.number("setup.warmup_s");
+  c.trial.pre_push = f.number("setup.pre_push_s");
+  c.trial.window = f.positive("setup.window_s");
+  c.trial.tail = f.number("setup.tail_s");
   c.rtol = f.positive("setup.rtol");
-  if (c.settle < 0 || c.warmup < 0 || c.pre_push < 0 || c.tail < 0.1)
+  if (c.trial.settle < 0 || c.trial.warmup < 0 || c.trial.pre_push < 0 || c.trial.tail < 0.1)
     throw InputError(jpath, "setup", "settle_s, warmup_s, pre_push_s must be >= 0 and tail_s >= 0.1");
   // Upper bounds as for a run configuration (simulation times at most an hour, rtol at most 0.1):
   // a replay of the setup must end.
-  for (const auto& [key, v] : {std::pair<const char*, double>{"setup.settle_s", c.settle},
-                               {"setup.warmup_s", c.warmup},
-                               {"setup.pre_push_s", c.pre_push},
-                               {"setup.window_s", c.window},
-                               {"setup.tail_s", c.tail}})
+  for (const auto& [key, v] : {std::pair<const char*, double>{"setup.settle_s", c.trial.settle},
+                               {"setup.warmup_s", c.trial.warmup},
+                               {"setup.pre_push_s", c.trial.pre_push},
+                               {"setup.window_s", c.trial.window},
+                               {"setup.tail_s", c.trial.tail}})
     if (v > 3600) throw InputError(jpath, key, "must be at most 3600 s");
   if (c.rtol > 0.1) throw InputError(jpath, "setup.rtol", "must be at most 0.1");
-  if (std::abs(c.window / c.dt - static_cast<double>(n)) > 0.5)
+  if (std::abs(c.trial.window / c.dt - static_cast<double>(n)) > 0.5)
     throw InputError(jpath, "setup.window_s", "must be samples x sample_time_s");
   c.model_hash = f.string("model.hash");
   {

@@ -22,11 +22,7 @@ TrainerOptions replayOptions(const CompensationExport& c) {
   TrainerOptions o;
   o.iterations = 0;
   o.estimate = false;
-  o.settle = c.settle;
-  o.warmup = c.warmup;
-  o.pre_push = c.pre_push;
-  o.window = c.window;
-  o.tail = c.tail;
+  o.trial = c.trial;
   o.error = c.error_signal;
   o.k_dcm = c.k_dcm;
   o.lead = c.lead;

@@ -40,9 +40,10 @@ Trainer::Trainer(const scenario::SimConfig& cfg, const TrainerOptions& opt)
     throw std::invalid_argument("trainer: error must be reference, tracking, regulation or dcm");
   if (opt_.lead > kMaxLead) throw std::invalid_argument("trainer: lead beyond kMaxLead");
   lead_ = opt_.lead >= 0 ? opt_.lead : (opt_.error == "tracking" ? 0 : 1);
-  if (!(opt_.window > 0) || !(opt_.pre_push >= 0) || !(opt_.tail >= 0.1) || opt_.iterations < 0)
+  if (!(opt_.trial.window > 0) || !(opt_.trial.pre_push >= 0) || !(opt_.trial.tail >= 0.1) ||
+      opt_.iterations < 0)
     throw std::invalid_argument("trainer: window, pre_push, iterations must be positive, tail >= 0.1 s");
-  N_ = static_cast<int>(std::lround(opt_.window / cfg_.control_dt));
+  N_ = static_cast<int>(std::lround(opt_.trial.window / cfg_.control_dt));
   prepare();
 }
 
@@ -53,23 +54,23 @@ void Trainer::prepare() {
   I.plant = scenario::makePlant(cfg_);
   scenario::placeStanding(*I.plant, cfg_);
   scenario::clearPush(*I.plant);
-  control::JointPd pd(control::JointPdOptions{cfg_.controller.kp, cfg_.controller.kd});
+  control::JointPd pd(cfg_.controller.pd);
   I.sim = std::make_unique<model::Simulation>(*I.plant, cfg_.integrator, cfg_.control_dt);
   I.sim->setController(&pd);
-  model::Snapshot s = scenario::settledSnapshot(*I.sim, opt_.settle, cfg_.settle_damping);
+  model::Snapshot s = scenario::settledSnapshot(*I.sim, opt_.trial.settle, cfg_.settle_damping);
   // Hand over to CF-CIC (reset from the settled state) and let its transient pass.
   s.controller_state.clear();
   I.sim->setController(&I.cic);
   I.sim->restore(s);
-  I.sim->runUntil(I.sim->time() + opt_.warmup);
+  I.sim->runUntil(I.sim->time() + opt_.trial.warmup);
   I.snap = I.sim->snapshot();
   I.push = cfg_.push;
   I.push.enabled = true;
   I.push.count = 1;
-  const long pre_ticks = std::lround(opt_.pre_push / cfg_.control_dt);
+  const long pre_ticks = std::lround(opt_.trial.pre_push / cfg_.control_dt);
   I.push.start = I.snap.t + static_cast<double>(pre_ticks) * cfg_.control_dt;
   I.tick_push = I.snap.tick + pre_ticks;
-  I.t_end = I.push.start + opt_.window + opt_.tail;
+  I.t_end = I.push.start + opt_.trial.window + opt_.trial.tail;
   I.plant->setPush(I.push);
 }
 
@@ -97,7 +98,7 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
   Impl& I = *impl_;
   TrialRecord tr;
   const int Ne = N_ + kMaxLead;
-  const double t_end = push_start + opt_.window + opt_.tail;
+  const double t_end = push_start + opt_.trial.window + opt_.trial.tail;
   model::PushParams push = I.push;
   push.start = push_start;
   I.plant->setPush(push);
@@ -202,127 +203,109 @@ IterationRow Trainer::metrics(const TrialRecord& tr, int j) {
   return rowOf(j, tr, Eigen::MatrixXd::Zero(1, 3), 0.0);
 }
 
-TrainResult Trainer::run() {
-  Impl& I = *impl_;
-  TrainResult res;
-  res.dt = cfg_.control_dt;
-  res.t_push_rel = I.push.start - I.snap.t;
-  res.q = opt_.q_order > 0 ? QFilter(opt_.q_order, opt_.q_cutoff, cfg_.control_dt) : QFilter();
-  const auto say = [&](const std::string& s) {
-    if (progress_) progress_(s);
-  };
+void Trainer::say(const std::string& s) const {
+  if (progress_) progress_(s);
+}
+
+void Trainer::estimate(TrainResult& res, const TrialRecord& base, int k0, int M) {
   const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(N_, 3);
-
-  // Unperturbed trial (iteration 0) and the perturbation trials for the Markov blocks.
-  auto t0 = std::chrono::steady_clock::now();
-  TrialRecord base = trial(zero);
-  if (base.failed) throw std::runtime_error("trainer: the unperturbed trial failed: " + base.failure);
-  if (opt_.error == "reference") {
-    // The fixed reference: the desired ZMP of trial 0.
-    I.ref = base.zmp_des;
-    base.e_raw = I.ref - base.zmp_meas;
-  }
-  const int k0 = opt_.perturb_at;
-  if (k0 < 0 || k0 >= N_) throw std::invalid_argument("trainer: perturb_at outside the window");
-  const int M = std::min(opt_.markov_length, N_ - k0);
   std::vector<TrialRecord> pert;
-  if (opt_.estimate) {
-    // Perturb sample 0 of u, one trial per axis; difference against trial 0.
-    res.markov_zmp.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
-    res.markov_zmp_d.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
-    for (int ax = 0; ax < 3; ++ax) {
-      Eigen::MatrixXd up = zero;
-      up(k0, ax) = opt_.delta;
-      const TrialRecord tp = trial(up);
-      if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
-      pert.push_back(tp);
-      for (int i = 0; i < M + kMaxLead; ++i) {
-        res.markov_zmp[static_cast<std::size_t>(i)].col(ax) =
-            (tp.zmp_meas.row(k0 + i) - base.zmp_meas.row(k0 + i)).transpose() / opt_.delta;
-        res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) =
-            (tp.zmp_des.row(k0 + i) - base.zmp_des.row(k0 + i)).transpose() / opt_.delta;
-      }
-      say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
+  // Perturb sample k0 of u, one trial per axis; difference against trial 0.
+  res.markov_zmp.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
+  res.markov_zmp_d.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
+  for (int ax = 0; ax < 3; ++ax) {
+    Eigen::MatrixXd up = zero;
+    up(k0, ax) = opt_.delta;
+    const TrialRecord tp = trial(up);
+    if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
+    pert.push_back(tp);
+    for (int i = 0; i < M + kMaxLead; ++i) {
+      res.markov_zmp[static_cast<std::size_t>(i)].col(ax) =
+          (tp.zmp_meas.row(k0 + i) - base.zmp_meas.row(k0 + i)).transpose() / opt_.delta;
+      res.markov_zmp_d[static_cast<std::size_t>(i)].col(ax) =
+          (tp.zmp_des.row(k0 + i) - base.zmp_des.row(k0 + i)).transpose() / opt_.delta;
     }
-    if (opt_.lead < 0 && (opt_.error == "reference" || opt_.error == "dcm")) {
-      // Auto lead: first sample where the measured-ZMP response (x, y block) reaches half its peak.
-      double peak = 0;
-      for (int i = 0; i < kMaxLead; ++i)
-        peak = std::max(peak, res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm());
-      lead_ = 1;
-      for (int i = 1; i < kMaxLead; ++i)
-        if (res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm() >= 0.5 * peak) {
-          lead_ = i;
-          break;
-        }
-    }
-    // docs/theory.md's convention: e = y_d - y with y = P u + d, so P = dy/du = -de/du.
-    res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
-    for (int ax = 0; ax < 3; ++ax)
-      for (int i = 0; i < M; ++i)
-        res.markov[static_cast<std::size_t>(i)].col(ax) =
-            -(pert[static_cast<std::size_t>(ax)].e_raw.row(k0 + lead_ + i) - base.e_raw.row(k0 + lead_ + i))
-                 .transpose() /
-            opt_.delta;
-    say(fmt::format("estimate: lead {} samples, P_1 (x, y) = [{:.4g} {:.4g}; {:.4g} {:.4g}] mm/N", lead_,
-                    1e3 * res.markov[0](0, 0), 1e3 * res.markov[0](0, 1), 1e3 * res.markov[0](1, 0),
-                    1e3 * res.markov[0](1, 1)));
+    say(fmt::format("estimate: axis {} ({:.1f} s)", "xyz"[ax], tp.wall));
   }
-  res.lead = lead_;
-  base.e = shiftLead(base.e_raw, lead_).topRows(N_);
-  res.wall_estimation = seconds(t0);
+  if (opt_.lead < 0 && (opt_.error == "reference" || opt_.error == "dcm")) {
+    // Auto lead: first sample where the measured-ZMP response (x, y block) reaches half its peak.
+    double peak = 0;
+    for (int i = 0; i < kMaxLead; ++i)
+      peak = std::max(peak, res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm());
+    lead_ = 1;
+    for (int i = 1; i < kMaxLead; ++i)
+      if (res.markov_zmp[static_cast<std::size_t>(i)].leftCols(2).norm() >= 0.5 * peak) {
+        lead_ = i;
+        break;
+      }
+  }
+  // docs/theory.md's convention: e = y_d - y with y = P u + d, so P = dy/du = -de/du.
+  res.markov.assign(static_cast<std::size_t>(M), Eigen::MatrixXd::Zero(2, 3));
+  for (int ax = 0; ax < 3; ++ax)
+    for (int i = 0; i < M; ++i)
+      res.markov[static_cast<std::size_t>(i)].col(ax) =
+          -(pert[static_cast<std::size_t>(ax)].e_raw.row(k0 + lead_ + i) - base.e_raw.row(k0 + lead_ + i))
+               .transpose() /
+          opt_.delta;
+  say(fmt::format("estimate: lead {} samples, P_1 (x, y) = [{:.4g} {:.4g}; {:.4g} {:.4g}] mm/N", lead_,
+                  1e3 * res.markov[0](0, 0), 1e3 * res.markov[0](0, 1), 1e3 * res.markov[0](1, 0),
+                  1e3 * res.markov[0](1, 1)));
+}
 
-  // Gains.
+void Trainer::chooseGains(TrainResult& res, int M) {
   res.gamma = opt_.gamma;
   if (opt_.P.size() > 0 || opt_.D.size() > 0) {
     res.law.P = opt_.P.size() > 0 ? opt_.P : Eigen::MatrixXd::Zero(3, 2);
     res.law.D = opt_.D.size() > 0 ? opt_.D : Eigen::MatrixXd::Zero(3, 2);
     if (res.law.P.rows() != 3 || res.law.P.cols() != 2 || res.law.D.rows() != 3 || res.law.D.cols() != 2)
       throw std::invalid_argument("trainer: gains must be 3 x 2");
-  } else {
-    if (!opt_.estimate) throw std::invalid_argument("trainer: derived gains need the estimate");
-    const Eigen::Matrix2d P1 = res.markov[0].leftCols(2);
-    if (std::abs(P1.determinant()) < 1e-12 * std::pow(P1.norm(), 2) || P1.norm() == 0)
-      throw std::runtime_error("trainer: estimated P_1 (x, y) is singular; give the gains");
-    double gamma = opt_.gamma;
-    if (opt_.auto_gain && opt_.law == "pd") {
-      PdLaw unit;
-      unit.P = Eigen::MatrixXd::Zero(3, 2);
-      unit.D = Eigen::MatrixXd::Zero(3, 2);
-      unit.P.topRows(2) = (1.0 - opt_.d_fraction) * P1.inverse();
-      unit.D.topRows(2) = opt_.d_fraction * P1.inverse();
-      const int Ns = std::min(M, opt_.selection_horizon);
-      t0 = std::chrono::steady_clock::now();
-      res.selection = selectGainScale(res.markov, unit, res.q, Ns, opt_.gain_margin, 1e-3, 1.0, 8, 5);
-      res.wall_analysis += seconds(t0);
-      if (!res.selection.found)
-        throw std::runtime_error(fmt::format(
-            "trainer: automatic gain selection: no gamma in [0.001, 1] keeps a margin of {} under the "
-            "monotonic-convergence bound sigma_max < 1 on the estimated plant (horizon {} samples); give "
-            "--gamma",
-            opt_.gain_margin, Ns));
-      gamma = res.selection.scale;
-      say(fmt::format(
-          "automatic gains (horizon {} samples, margin {}): gamma {:.4g}, {} bound, rho {:.4f}, "
-          "sigma_max {:.4f} ({} analyses; gamma {:.4g} rejected)",
-          Ns, opt_.gain_margin, gamma, res.selection.monotonic ? "monotonic" : "stability (NOT monotonic)",
-          res.selection.analysis.rho, res.selection.analysis.sigma_max, res.selection.evaluations,
-          res.selection.rejected));
-    }
-    res.gamma = gamma;
-    const Eigen::Matrix2d L0 = gamma * P1.inverse();
-    res.law.P = Eigen::MatrixXd::Zero(3, 2);
-    res.law.D = Eigen::MatrixXd::Zero(3, 2);
-    res.law.P.topRows(2) = (1.0 - opt_.d_fraction) * L0;
-    res.law.D.topRows(2) = opt_.d_fraction * L0;
+    return;
   }
+  if (!opt_.estimate) throw std::invalid_argument("trainer: derived gains need the estimate");
+  const Eigen::Matrix2d P1 = res.markov[0].leftCols(2);
+  if (std::abs(P1.determinant()) < 1e-12 * std::pow(P1.norm(), 2) || P1.norm() == 0)
+    throw std::runtime_error("trainer: estimated P_1 (x, y) is singular; give the gains");
+  double gamma = opt_.gamma;
+  if (opt_.auto_gain && opt_.law == "pd") {
+    PdLaw unit;
+    unit.P = Eigen::MatrixXd::Zero(3, 2);
+    unit.D = Eigen::MatrixXd::Zero(3, 2);
+    unit.P.topRows(2) = (1.0 - opt_.d_fraction) * P1.inverse();
+    unit.D.topRows(2) = opt_.d_fraction * P1.inverse();
+    const int Ns = std::min(M, opt_.selection_horizon);
+    const auto t0 = std::chrono::steady_clock::now();
+    res.selection = selectGainScale(res.markov, unit, res.q, Ns, opt_.gain_margin, 1e-3, 1.0, 8, 5);
+    res.wall_analysis += seconds(t0);
+    if (!res.selection.found)
+      throw std::runtime_error(fmt::format(
+          "trainer: automatic gain selection: no gamma in [0.001, 1] keeps a margin of {} under the "
+          "monotonic-convergence bound sigma_max < 1 on the estimated plant (horizon {} samples); give "
+          "--gamma",
+          opt_.gain_margin, Ns));
+    gamma = res.selection.scale;
+    say(fmt::format(
+        "automatic gains (horizon {} samples, margin {}): gamma {:.4g}, {} bound, rho {:.4f}, "
+        "sigma_max {:.4f} ({} analyses; gamma {:.4g} rejected)",
+        Ns, opt_.gain_margin, gamma, res.selection.monotonic ? "monotonic" : "stability (NOT monotonic)",
+        res.selection.analysis.rho, res.selection.analysis.sigma_max, res.selection.evaluations,
+        res.selection.rejected));
+  }
+  res.gamma = gamma;
+  const Eigen::Matrix2d L0 = gamma * P1.inverse();
+  res.law.P = Eigen::MatrixXd::Zero(3, 2);
+  res.law.D = Eigen::MatrixXd::Zero(3, 2);
+  res.law.P.topRows(2) = (1.0 - opt_.d_fraction) * L0;
+  res.law.D.topRows(2) = opt_.d_fraction * L0;
+}
+
+Eigen::MatrixXd Trainer::predict(TrainResult& res, int M) {
   res.law_type = opt_.law;
   Eigen::MatrixXd Pg;  // lifted x, y plant over the window (gradient law)
   if (opt_.law == "gradient") {
     if (!opt_.estimate) throw std::invalid_argument("trainer: the gradient law needs the estimate");
     std::vector<Eigen::MatrixXd> mxy;
     for (const auto& m : res.markov) mxy.push_back(m.leftCols(2));
-    t0 = std::chrono::steady_clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
     const Eigen::MatrixXd PM = blockToeplitz(mxy, M);
     const double s = maxSingularValue(PM);
     res.gradient_step = opt_.gamma / (s * s);
@@ -340,17 +323,18 @@ TrainResult Trainer::run() {
   } else if (opt_.law != "pd") {
     throw std::invalid_argument("trainer: law must be pd or gradient");
   } else if (opt_.estimate) {
-    t0 = std::chrono::steady_clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
     res.predicted = analyse(res.markov, res.law, res.q, M);
     res.wall_analysis = seconds(t0);
     say(fmt::format("predicted (horizon {} samples): rho {:.4f}, sigma_max {:.4f}, rho(I - L0 P1) {:.4f}", M,
                     res.predicted.rho, res.predicted.sigma_max, res.predicted.rho_first));
     if (!res.predicted.stable()) say("warning: the estimated plant violates rho < 1 for these gains");
   }
+  return Pg;
+}
 
-  // Learning.
-  t0 = std::chrono::steady_clock::now();
-  Eigen::MatrixXd u = zero;
+void Trainer::learn(TrainResult& res, const TrialRecord& base, const Eigen::MatrixXd& Pg) {
+  Eigen::MatrixXd u = Eigen::MatrixXd::Zero(N_, 3);
   TrialRecord tr = base;
   res.rows.push_back(rowOf(0, tr, u, 0.0));
   res.first = tr;
@@ -400,6 +384,37 @@ TrainResult Trainer::run() {
     }
   }
   if (res.rows.size() == 1) res.last = res.first;
+}
+
+TrainResult Trainer::run() {
+  Impl& I = *impl_;
+  TrainResult res;
+  res.dt = cfg_.control_dt;
+  res.t_push_rel = I.push.start - I.snap.t;
+  res.q = opt_.q_order > 0 ? QFilter(opt_.q_order, opt_.q_cutoff, cfg_.control_dt) : QFilter();
+
+  // Unperturbed trial (iteration 0) and the perturbation trials for the Markov blocks.
+  auto t0 = std::chrono::steady_clock::now();
+  TrialRecord base = trial(Eigen::MatrixXd::Zero(N_, 3));
+  if (base.failed) throw std::runtime_error("trainer: the unperturbed trial failed: " + base.failure);
+  if (opt_.error == "reference") {
+    // The fixed reference: the desired ZMP of trial 0.
+    I.ref = base.zmp_des;
+    base.e_raw = I.ref - base.zmp_meas;
+  }
+  const int k0 = opt_.perturb_at;
+  if (k0 < 0 || k0 >= N_) throw std::invalid_argument("trainer: perturb_at outside the window");
+  const int M = std::min(opt_.markov_length, N_ - k0);
+  if (opt_.estimate) estimate(res, base, k0, M);
+  res.lead = lead_;
+  base.e = shiftLead(base.e_raw, lead_).topRows(N_);
+  res.wall_estimation = seconds(t0);
+
+  chooseGains(res, M);
+  const Eigen::MatrixXd Pg = predict(res, M);
+
+  t0 = std::chrono::steady_clock::now();
+  learn(res, base, Pg);
   res.wall_learning = seconds(t0);
   const IterationRow& r1 = res.rows.front();
   const IterationRow& rb = res.rows[static_cast<std::size_t>(res.best)];

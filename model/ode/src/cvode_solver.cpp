@@ -167,7 +167,9 @@ struct CvodeSolver::Impl {
   CvodeCounters carried;  // totals before the last counter-keeping restart
   std::string message;
 
-  Impl(OdeSystem& s, const CvodeOptions& o) : sys(s), opt(o), n(s.size()) {}
+  Impl(OdeSystem& s, const CvodeOptions& o) : sys(s), opt(o), n(s.size()) {
+    if (opt.atol == 0) opt.atol = opt.rtol / 100.0;  // the documented default
+  }
 
   static int rhsCb(realtype t, N_Vector yv, N_Vector ydot, void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -235,8 +237,8 @@ struct CvodeSolver::Impl {
 CvodeSolver::CvodeSolver(OdeSystem& system, const CvodeOptions& options)
     : impl_(std::make_unique<Impl>(system, options)) {
   if (impl_->n <= 0) throw std::invalid_argument("CvodeSolver: system has no states");
-  if (!(options.rtol > 0) || !(options.atol > 0))
-    throw std::invalid_argument("CvodeSolver: tolerances must be positive");
+  if (!(options.rtol > 0) || !(options.atol >= 0))
+    throw std::invalid_argument("CvodeSolver: rtol must be positive and atol non-negative");
 }
 
 CvodeSolver::~CvodeSolver() = default;

@@ -106,12 +106,16 @@ struct RecordOptions {
   std::string config = "data/configs/stand_push.yaml";  ///< standing: stance and PD gains
   double duration = 10.0;                               ///< recorded time [s] (after settling)
   double settle = 0.5;                                  ///< [s] settling with damping 2 before recording
-  double rtol = 1e-6;                                   ///< CVODE relative tolerance
   unsigned long seed = 1;                               ///< sensor noise and excitation phases
   std::vector<std::string> joints;                      ///< logged joints (empty: all actuators)
   bool link_columns = true;                             ///< write q_, dq_ (external encoder)
   int digits = 9;                                       ///< significant digits of the CSV values (7: compact)
-  model::IntegratorType integrator = model::IntegratorType::Cvode;  ///< at `rtol`
+  /// The loop's integrator: the simulation's defaults but rtol 1e-6 (a log is a reference).
+  model::IntegratorOptions integrator = [] {
+    model::IntegratorOptions o;
+    o.cvode.rtol = 1e-6;
+    return o;
+  }();
   SensorOptions sensor;
   ExcitationOptions excitation;    ///< `bruce record` standing: amplitude 0.8 N m
   bool excite_logged_only = true;  ///< excite only the logged joints

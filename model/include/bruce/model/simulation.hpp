@@ -8,12 +8,13 @@
 // selectable for comparison. Push edges inside a tick are integrated to exactly.
 //
 // Example:
-//   bruce::model::Simulation sim(plant, {});   // CVODE, rtol 1e-4
+//   bruce::model::Simulation sim(plant, {});   // CVODE, rtol 1e-4 (ode::CvodeOptions)
 //   sim.setController(&pd);
 //   sim.start();
 //   sim.runUntil(2.0);
 #include "bruce/common/controller.hpp"
 #include "bruce/model/plant.hpp"
+#include "bruce/ode/cvode_solver.hpp"
 
 #include <Eigen/Core>
 #include <functional>
@@ -34,22 +35,18 @@ enum class TickRestart { Auto, Never, Always };
 const char* toString(IntegratorType t);
 IntegratorType integratorFromString(const std::string& s);  // throws std::invalid_argument
 
+/// The loop's integrator. Every default lives in ode::CvodeOptions (bruce/ode/cvode_solver.hpp);
+/// its fields are CVODE's, and the other integrators read the ones they share:
+///   cvode.rtol       every integrator's relative tolerance (Simbody: setAccuracy)
+///   cvode.atol       CVODE and ROS34PW2: absolute tolerance on positions [m, rad] (velocities
+///                    100x: Plant::absTolScale); 0 = rtol / 100
+///   cvode.max_step   every integrator's maximum step [s]; 0 = unlimited
+///   cvode.use_system_jacobian  CVODE: Plant::approximateJacobian instead of difference quotients
+///   cvode.jacobian_every, cvode.schur  also ROS34PW2's Jacobian age and Schur elimination
 struct IntegratorOptions {
   IntegratorType type = IntegratorType::Cvode;
-  double rtol = 1e-4;             ///< relative tolerance (Simbody: setAccuracy)
-  double atol = 0.0;              ///< CVODE absolute tolerance on positions [m, rad]; velocities
-                                  ///< get 100x (Plant::absTolScale). 0 = rtol / 100.
-  bool analytic_jacobian = true;  ///< CVODE: Plant::approximateJacobian instead of differences
-  double max_step = 0.0;          ///< [s]; 0 = unlimited
-  int jacobian_every = 0;         ///< CVODE: max steps between Jacobians (0 = default)
-  bool eigen_lu = true;           ///< CVODE: Newton systems by Eigen LU (false: SUNDIALS dense)
-  bool schur = true;              ///< CVODE + Eigen LU + analytic Jacobian: eliminate q and theta
+  ode::CvodeOptions cvode;
   TickRestart tick_restart = TickRestart::Auto;
-  int lsetup_every = 0;  ///< CVODE: max steps between Newton-matrix setups (0 = 20)
-  /// CVODE: relative change of gamma = h * beta that forces a new Newton matrix. CVODE's default
-  /// 0.3 refactorises ~5 times per tick at rtol 1e-6 here; 1.0 costs a few more Newton
-  /// convergence failures and saves ~10 % (BENCHMARKS.md). 0 = CVODE's default.
-  double delta_gamma_max_lsetup = 1.0;
 };
 
 struct SimulationCounters {

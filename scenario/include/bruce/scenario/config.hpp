@@ -5,6 +5,9 @@
 // YAML schema in docs/config.md; paths are relative to the config file. Every default is the field
 // initialiser (one default per knob). model/ holds the plant and the loop it configures (Plant,
 // Simulation, IntegratorOptions, PushParams); this file is above it and above control/.
+#include "bruce/control/joint_pd.hpp"
+#include "bruce/control/psc.hpp"
+#include "bruce/control/qp_balance.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
@@ -12,36 +15,36 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bruce::scenario {
 
-/// controller.psc: the power-shaping law's gains (docs/psc.md; defaults = PscOptions').
+/// controller.psc: the power-shaping law (docs/psc.md).
 struct PscConfig {
-  std::string plant;   ///< the controller's own plant.yaml ("" = the simulator's)
-  double k_dm = 0.02;  ///< K_DM [N m s/rad]
-  double k_dj = 0.02;  ///< K_Dj [N m s/rad]
-  Eigen::Vector3d k_cm = Eigen::Vector3d(100.0, 150.0, 1000.0);  ///< diag K_CM [N/m]
-  Eigen::Vector3d k_cd = Eigen::Vector3d(10.0, 15.0, 100.0);     ///< diag K_CD [N/(m s)]
-  double dead_zone = 0.02;                                       ///< [rad/s]
-  double max_psc_torque = 5.0;                                   ///< [N m]
-  double max_psc_gain = 0.36;                                    ///< [N m s/rad] (PscOptions::max_psc_gain)
-  bool nominal_cic = true;
+  std::string plant;            ///< the controller's own plant.yaml ("" = the simulator's)
+  control::PscOptions options;  ///< k_dm, k_dj, k_cm, k_cd (diagonals), dead_zone, max_psc_*, nominal_cic
 };
 
+/// controller: the YAML is read into the controllers' own options (their defaults are the only ones).
 struct ControllerConfig {
-  std::string type = "pd";  ///< pd | cic | qp | psc | none (cic and qp use their documented defaults)
-  double kp = 60.0;         ///< pd: [N m/rad]
-  double kd = 0.6;          ///< pd: [N m s/rad]
-  /// qp: goldfarb-idnani (preallocated, the default) | bleic | dense-ipm | dense-aul (ALGLIB)
-  std::string qp_solver = "goldfarb-idnani";
+  std::string type = "pd";     ///< pd | cic | qp | psc | none (cic uses its documented defaults)
+  control::JointPdOptions pd;  ///< pd: kp [N m/rad], kd [N m s/rad]
+  /// qp: controller.qp_solver sets algorithm: goldfarb-idnani (preallocated, the default) | bleic |
+  /// dense-ipm | dense-aul (ALGLIB); the tasks keep their documented defaults.
+  control::QpBalanceOptions qp;
   PscConfig psc;
 };
 
 struct SimConfig {
   std::string source;  ///< the file read ("" for defaults)
   std::string urdf = "data/bruce/bruce.urdf";
+  /// The plant file: where plant_params came from (recorded in the outputs).
   std::string plant = "data/bruce/plant.yaml";
+  /// The simulated plant: read from `plant` by loadSimConfig (setPlant() replaces both). makePlant()
+  /// and the PSC's own model (controller.psc.plant "") use it, so a command may run parameters it
+  /// made without a file round trip (train: the standing plant with identified joints).
+  model::PlantParams plant_params;
   bool rigid = false;  ///< make every elastic joint rigid
   // Initial stance
   double com_height = 0.365;                      ///< [m] above the soles (docs/robot.md: manufacturer's)
@@ -66,20 +69,24 @@ struct SimConfig {
   unsigned long seed = 0;  ///< recorded in outputs (no randomness yet)
 };
 
-/// Parse and validate; throws bruce::InputError naming the file and key.
+/// Parse and validate, and read the plant file; throws bruce::InputError naming the file and key.
 SimConfig loadSimConfig(const std::string& path);
+/// cfg.plant = file and cfg.plant_params = its parameters.
+void setPlant(SimConfig& cfg, const std::string& file);
 
 // The checks of the knobs that both the YAML and the command line set (one rule for both: the
 // loader above and apps/bruce/sim_options call these). Each throws InputError(file, key, what).
+/// The names controller.qp_solver accepts and the QP algorithm each selects, in help order.
+const std::vector<std::pair<std::string, control::QpAlgorithm>>& qpSolverNames();
 /// The names integrator.type / --integrator accept (model::integratorFromString's), in help order.
 const std::vector<std::string>& integratorNames();
 /// o.type = the integrator called `name` (one of integratorNames()).
 void setIntegrator(model::IntegratorOptions& o, const std::string& name, const std::string& file,
                    const std::string& key);
-/// o.rtol = v, a finite relative tolerance in (0, 0.1].
+/// o.cvode.rtol = v, a finite relative tolerance in (0, 0.1].
 void setRtol(model::IntegratorOptions& o, double v, const std::string& file, const std::string& key);
 
-/// Build a plant from a config: loads plant.yaml and the URDF, applies `rigid`.
+/// Build a plant from a config: plant_params on the URDF, `rigid` applied, the push set.
 std::unique_ptr<model::Plant> makePlant(const SimConfig& cfg);
 /// Put the plant in the configured stance, standing on the ground, at time 0.
 void placeStanding(model::Plant& plant, const SimConfig& cfg);

@@ -21,8 +21,6 @@ std::unique_ptr<Controller> makeController(const std::string& type, const SimCon
 /// The controllers of the push comparison ("pd", "qp", "cic"); "psc" is built by makeController()
 /// too but is not compared there (`bruce verify` runs it).
 const std::vector<std::string>& controllerNames();
-/// The PSC's gains from the configuration (the same defaults as control::PscOptions).
-control::PscOptions pscOptions(const PscConfig& c);
 /// The PSC's actuator model from a plant parameter set, in the file's actuator order: stiffness K
 /// [N m/rad], motor damping D [N m s/rad], motor inertia J [kg m^2] for elastic joints (zero for
 /// rigid ones), link damping N [N m s/rad] and the torque limit [N m] for every actuator.

@@ -15,7 +15,7 @@ namespace bruce::scenario {
 
 struct AuditedPscSpec {
   control::PscActuators actuators;      ///< the controller's own model (pscActuators(), maybe scaled)
-  control::PscOptions options;          ///< the law's gains (pscOptions(cfg.controller.psc))
+  control::PscOptions options;          ///< the law's gains (cfg.controller.psc.options)
   model::IntegratorOptions integrator;  ///< of the simulator
   double control_dt = 1e-3;             ///< [s]; the snapshot's tick is recounted in it
   model::PushParams push;               ///< set on the plant; start is absolute [s]

@@ -7,6 +7,8 @@
 // folder with a JSON has its CSV). readCompensation() validates every field it uses and throws
 // bruce::InputError naming the file and the field; export -> import is exact (tested bit for bit).
 #include "bruce/ilc/player.hpp"
+#include "bruce/ilc/trial_spec.hpp"
+#include "bruce/model/simulation.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -37,9 +39,9 @@ struct CompensationExport {
   int q_order = 0;       ///< 0: no Q-filter
   double q_cutoff = 0;   ///< [Hz]
   // The training run's setup, so that a replay repeats it (bruce evaluate).
-  std::string config;  ///< run configuration file trained with
-  double settle = 8, warmup = 1, pre_push = 0.05, window = 1.5, tail = 1;  ///< [s] (TrainerOptions)
-  double rtol = 1e-4;                                                      ///< integrator tolerance
+  std::string config;                      ///< run configuration file trained with
+  TrialSpec trial;                         ///< the trainer's (TrainerOptions::trial)
+  double rtol = ode::CvodeOptions{}.rtol;  ///< integrator tolerance trained with
   // Provenance.
   std::string model_hash;    ///< plantHash() of the plant trained on
   std::string model_plant;   ///< that plant's file, relative to the export folder

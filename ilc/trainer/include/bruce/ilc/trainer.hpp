@@ -31,6 +31,7 @@
 // iteration count.
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/qfilter.hpp"
+#include "bruce/ilc/trial_spec.hpp"
 #include "bruce/scenario/config.hpp"
 
 #include <Eigen/Core>
@@ -48,11 +49,7 @@ struct TrainerOptions {
   double k_dcm = 1.5;         ///< error "dcm": DCM convergence gain
   int lead = -1;              ///< relative degree used by the law; -1: auto (see above)
   int iterations = 20;        ///< learning trials after the first (u = 0) one
-  double settle = 8.0;        ///< [s] under the joint PD
-  double warmup = 1.0;        ///< [s] of CF-CIC before the snapshot
-  double pre_push = 0.05;     ///< [s] snapshot to push
-  double window = 1.5;        ///< [s] learning window from the push
-  double tail = 1.0;          ///< [s] recorded after the window (metrics only)
+  TrialSpec trial;            ///< settle, warmup, pre_push, window, tail
   /// Gains: if P and D are empty they are derived from the estimated P_1 (x, y inputs):
   /// L_0 = gamma pinv(P_1,xy), P_l = (1 - d_fraction) L_0, D_l = d_fraction L_0 (z row zero),
   /// so that rho(I - L_0 P_1) = 1 - gamma on the estimate.
@@ -152,7 +149,7 @@ class Trainer {
   TrialRecord trialWith(const CompensationSource& source, double push_delay);
   /// Push-recovery row of a trial (the metrics of bruce train's iterations).
   static IterationRow metrics(const TrialRecord& tr, int j = 0);
-  double prePush() const { return opt_.pre_push; }
+  double prePush() const { return opt_.trial.pre_push; }
   double controlDt() const { return cfg_.control_dt; }
   int windowSamples() const { return N_; }
   int lead() const { return lead_; }
@@ -167,6 +164,17 @@ class Trainer {
   std::function<void(const std::string&)> progress_;
   void prepare();
   TrialRecord runTrial(const CompensationSource& source, double push_start, long push_tick);
+  // run()'s stages, in order:
+  /// The Markov blocks from one perturbation trial per axis at window sample k0 (M blocks), and
+  /// the auto lead.
+  void estimate(TrainResult& res, const TrialRecord& base, int k0, int M);
+  /// The law's gains: given, or derived from P_1 (gamma given or selected).
+  void chooseGains(TrainResult& res, int M);
+  /// The predicted convergence on the estimate; returns the lifted x, y plant (gradient law).
+  Eigen::MatrixXd predict(TrainResult& res, int M);
+  /// The learning trials from the unperturbed one: rows, best, stop reason.
+  void learn(TrainResult& res, const TrialRecord& base, const Eigen::MatrixXd& Pg);
+  void say(const std::string& s) const;
 };
 
 }  // namespace bruce::ilc

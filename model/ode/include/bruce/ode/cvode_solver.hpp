@@ -10,7 +10,7 @@
 //
 // Example:
 //   MySystem sys;                       // implements OdeSystem
-//   bruce::ode::CvodeSolver cv(sys, {}); // rtol 1e-4, atol 1e-6 by default
+//   bruce::ode::CvodeSolver cv(sys, {}); // rtol 1e-4, atol rtol / 100 by default
 //   cv.reset(0.0, y0);
 //   cv.setStopTime(1e-3);
 //   cv.advance(1e-3, y);                // y now holds y(1 ms)
@@ -24,19 +24,25 @@
 
 namespace bruce::ode {
 
-/// CVODE settings; every field has its default here.
+/// CVODE settings; every field has its default here, and these are the project's defaults (the
+/// simulation's IntegratorOptions holds one of these: bruce/model/simulation.hpp).
 struct BRUCE_ODE_API CvodeOptions {
-  double rtol = 1e-4;                 ///< relative tolerance
-  double atol = 1e-6;                 ///< absolute tolerance (scaled per state by OdeSystem::absTolScale)
-  int max_order = 5;                  ///< maximum BDF order (1..5)
-  double max_step = 0.0;              ///< maximum step [s]; 0 = unlimited
-  long max_num_steps = 500000;        ///< maximum internal steps per advance() call
-  bool use_system_jacobian = true;    ///< use OdeSystem::jacobian() when available
-  int jacobian_every = 0;             ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
-  int lsetup_every = 0;               ///< max steps between linear-solver setups; 0 = CVODE default (20)
-  bool eigen_lu = true;               ///< Newton systems by Eigen's blocked LU (false: SUNDIALS dense LU)
-  bool schur = true;                  ///< with eigen_lu: eliminate OdeSystem::eliminableStates() first
-  double delta_gamma_max_lsetup = 0;  ///< gamma change forcing a setup; 0 = CVODE default (0.3)
+  double rtol = 1e-4;  ///< relative tolerance
+  /// Absolute tolerance on positions [m, rad] (scaled per state by OdeSystem::absTolScale, so
+  /// velocities get 100x); 0 = rtol / 100.
+  double atol = 0.0;
+  int max_order = 5;                ///< maximum BDF order (1..5)
+  double max_step = 0.0;            ///< maximum step [s]; 0 = unlimited
+  long max_num_steps = 500000;      ///< maximum internal steps per advance() call
+  bool use_system_jacobian = true;  ///< use OdeSystem::jacobian() when available
+  int jacobian_every = 0;           ///< max steps between Jacobian evaluations; 0 = CVODE default (51)
+  int lsetup_every = 0;             ///< max steps between linear-solver setups; 0 = CVODE default (20)
+  bool eigen_lu = true;             ///< Newton systems by Eigen's blocked LU (false: SUNDIALS dense LU)
+  bool schur = true;                ///< with eigen_lu: eliminate OdeSystem::eliminableStates() first
+  /// Relative change of gamma = h * beta that forces a new Newton matrix; 0 = CVODE's default 0.3.
+  /// 0.3 refactorises ~5 times per tick at rtol 1e-6 on the plant; 1.0 costs a few more Newton
+  /// convergence failures and saves ~10 % (BENCHMARKS.md).
+  double delta_gamma_max_lsetup = 1.0;
 };
 
 /// Cumulative solver counters (since construction).
