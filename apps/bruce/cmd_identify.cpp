@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "stages.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -24,26 +25,8 @@ namespace bruce::app {
 
 namespace {
 
-struct IdentifyArgs {
-  std::vector<std::string> logs;
-  std::string out;
-  std::string plant = "data/bruce/plant.yaml";
-  std::string urdf = "data/bruce/bruce.urdf";
-  std::string truth;
-  std::vector<std::string> joints;
-  double segment = 0;
-  double holdout = -1;
-  int threads = 2;
-  bool ignore_filter = false;
-  std::string friction = "auto";
-};
-
-nlohmann::json numberOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 /// --urdf and --out are checked before the fit (which may take seconds), not after it.
-void checkOutputsBeforeFit(const IdentifyArgs& a) {
+void checkOutputsBeforeFit(const IdentifyRequest& a) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!a.urdf.empty() && !fs::is_regular_file(a.urdf, ec))
@@ -56,7 +39,9 @@ void checkOutputsBeforeFit(const IdentifyArgs& a) {
     throw InputError(a.out, "--out", "cannot create or write the output folder (" + p.string() + ")");
 }
 
-int runIdentify(const IdentifyArgs& a) {
+}  // namespace
+
+IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   namespace id = bruce::identification;
   const auto w0 = std::chrono::steady_clock::now();
   const model::PlantParams nominal = model::loadPlantParams(a.plant);
@@ -224,7 +209,7 @@ int runIdentify(const IdentifyArgs& a) {
         for (int y = 0; y < 5; ++y)
           row.push_back(jr.params[static_cast<std::size_t>(x)].identifiable &&
                                 jr.params[static_cast<std::size_t>(y)].identifiable
-                            ? numberOrNull(jr.correlation(x, y))
+                            ? jsonNumber(jr.correlation(x, y))
                             : nlohmann::json(nullptr));
         corr.push_back(row);
       }
@@ -301,13 +286,16 @@ int runIdentify(const IdentifyArgs& a) {
       "report.json, report.md\n",
       fitted, r.joints.size(), logs.size(), total, r.wall_time,
       all_identified ? "" : "; some parameters are NOT identifiable (see report.md)", a.out);
-  return all_identified ? 0 : 1;
+  IdentifyOutcome res;
+  res.exit_code = all_identified ? 0 : 1;
+  res.result = r;
+  res.plant = out;
+  res.plant_file = plant_path;
+  return res;
 }
 
-}  // namespace
-
 Action addIdentify(CLI::App& app) {
-  auto args = std::make_shared<IdentifyArgs>();
+  auto args = std::make_shared<IdentifyRequest>();
   CLI::App* sub = app.add_subcommand(
       "identify", "Identify joint stiffness and damping from logs (Ceres); write plant.yaml and a report");
   sub->add_option("--log,-l", args->logs,
@@ -336,7 +324,7 @@ Action addIdentify(CLI::App& app) {
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(
       "Exit code: 0 every K, D, J identified; 1 some not identifiable (report.md says which); 2 bad input.");
-  return [args] { return runIdentify(*args); };
+  return [args] { return identifyStage(*args).exit_code; };
 }
 
 namespace {

@@ -3,8 +3,9 @@
 //   2. train     on the standing plant with those joints (bruce train --plant-elastic)
 //   3. evaluate  the export on the truth plant, time-indexed, triggered and with random pushes
 //                (bruce evaluate --random-push)
-// and a summary table. Each stage is the subcommand itself, run in-process with the same
-// arguments a user would type (printed), into DIR/identify, DIR/train, DIR/evaluate.
+// and a summary table. Each stage is the subcommand's own stage function (stages.hpp), called
+// in-process with the request the subcommand would build from its options, into DIR/identify,
+// DIR/train, DIR/evaluate; the summary takes its figures from the stages' typed results.
 #include "bruce/common/error.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/scenario/config.hpp"
@@ -13,6 +14,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "sim_options.hpp"
+#include "stages.hpp"
 
 #include <fmt/core.h>
 
@@ -20,7 +22,6 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
-#include <map>
 
 namespace bruce::app {
 
@@ -37,51 +38,61 @@ struct PipelineArgs {
   unsigned long long seed = 1;
 };
 
-/// Run `bruce ARGS` in this process (the same dispatch as main()); returns its exit code.
-int runSubcommand(const std::vector<std::string>& args) {
-  std::cout << "\n$ bruce";
-  for (const auto& s : args) std::cout << ' ' << s;
-  std::cout << "\n" << std::flush;
-  CLI::App app{"bruce"};
-  app.require_subcommand(1);
-  std::map<CLI::App*, Action> actions;
-  for (const auto& entry : commandRegistry()) {
-    if (entry.name == "pipeline") continue;
-    const std::size_t before = app.get_subcommands({}).size();
-    Action a = entry.add(app);
-    auto subs = app.get_subcommands({});
-    if (subs.size() > before) actions[subs.back()] = a;
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// Prints what the stage is and runs it, timed.
+template <class Stage, class Request>
+auto runStage(const std::string& what, Stage stage, const Request& request, double& wall) {
+  std::cout << "\npipeline: " << what << "\n" << std::flush;
+  const auto t = std::chrono::steady_clock::now();
+  auto outcome = stage(request);
+  wall = since(t);
+  return outcome;
+}
+
+struct JointStiffness {
+  std::string joint;
+  double value = 0, sigma = 0;  ///< [N m/rad]; NaN when not identified
+};
+
+std::vector<JointStiffness> identifiedStiffness(const identification::IdentifyResult& r) {
+  std::vector<JointStiffness> out;
+  for (const identification::JointResult& jr : r.joints) {
+    JointStiffness k{jr.joint, std::nan(""), std::nan("")};
+    for (const identification::ParamEstimate& p : jr.params)
+      if (p.name == "stiffness" && jr.fitted && p.identifiable) {
+        k.value = p.value;
+        k.sigma = p.sigma;
+      }
+    out.push_back(k);
   }
-  std::vector<std::string> rev(args.rbegin(), args.rend());
-  app.parse(rev);  // a CLI::ParseError here is a bug in this file's arguments
-  for (auto& [sub, action] : actions)
-    if (sub->parsed()) return action();
-  return 2;
+  return out;
 }
 
-nlohmann::json readJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "missing after its stage ran");
-  return nlohmann::json::parse(in);
-}
+/// The figures of the summary table, from the stages' results.
+struct PipelineFigures {
+  double imp_model = std::nan(""), imp_truth = 0, imp_trig = 0, transfer_gap = std::nan("");
+  double settling_baseline = 0, settling_time_indexed = 0, retention = std::nan("");
+};
 
-double get(const nlohmann::json& j, const std::vector<std::string>& path) {
-  const nlohmann::json* p = &j;
-  for (const auto& k : path) {
-    if (!p->is_object() || !p->contains(k)) return std::nan("");
-    p = &(*p)[k];
+PipelineFigures figuresOf(const EvaluateOutcome& ev) {
+  PipelineFigures f;
+  if (ev.model) {
+    f.imp_model = ev.model->improvement_time;
+    f.transfer_gap = ev.model->improvement_time - ev.truth.improvement_time;
   }
-  return p->is_number() ? p->get<double>() : std::nan("");
+  f.imp_truth = ev.truth.improvement_time;
+  f.imp_trig = ev.truth.improvement_triggered;
+  f.settling_baseline = ev.truth.baseline.settling;
+  f.settling_time_indexed = ev.truth.time_indexed.settling;
+  if (ev.random_summary) f.retention = ev.random_summary->retention;
+  return f;
 }
-
-std::string pct(double v) { return std::isfinite(v) ? fmt::format("{:.2f} %", 100 * v) : "n/a"; }
-std::string sec(double v) { return std::isfinite(v) ? fmt::format("{:.3f} s", v) : "not settled"; }
 
 int runPipeline(const PipelineArgs& a) {
   const auto w0 = std::chrono::steady_clock::now();
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   if (a.iterations < 1) throw InputError("", "--iterations", "must be >= 1");
   if (a.random_push < 1) throw InputError("", "--random-push", "must be >= 1");
   // Bad input fails here, before any stage writes (each stage validates its own inputs again).
@@ -93,54 +104,31 @@ int runPipeline(const PipelineArgs& a) {
     throw InputError(a.sim.plant, "floating_base", "is false: --plant (--truth) must be a standing plant");
   const std::string d_id = a.out + "/identify", d_tr = a.out + "/train", d_ev = a.out + "/evaluate";
 
-  auto t = std::chrono::steady_clock::now();
-  const int c_id = runSubcommand({"identify", "--log", a.log, "--plant", a.standing, "--out", d_id});
-  const double w_id = since(t);
-  if (c_id == 2) return 2;  // (1: some parameter not identifiable; plant.yaml keeps the nominal value)
+  IdentifyRequest ir;
+  ir.logs = {a.log};
+  ir.plant = a.standing;
+  ir.out = d_id;
+  double w_id = 0, w_tr = 0, w_ev = 0;
+  // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
+  const IdentifyOutcome id = runStage("identify " + a.log, identifyStage, ir, w_id);
 
-  t = std::chrono::steady_clock::now();
-  std::vector<std::string> train = {"train",
-                                    "--config",
-                                    a.sim.config,
-                                    "--plant",
-                                    a.standing,
-                                    "--plant-elastic",
-                                    d_id + "/plant.yaml",
-                                    "--iterations",
-                                    std::to_string(a.iterations),
-                                    "--out",
-                                    d_tr};
-  train.push_back("--rtol");
-  train.push_back(fmt::format("{}", *a.sim.rtol));
-  if (a.sim.integrator) {
-    train.push_back("--integrator");
-    train.push_back(*a.sim.integrator);
-  }
-  const int c_tr = runSubcommand(train);
-  const double w_tr = since(t);
+  TrainRequest tq;
+  tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol};
+  tq.plant_elastic = id.plant_file;
+  tq.trainer.iterations = a.iterations;
+  tq.out = d_tr;
+  const TrainOutcome tr = runStage("train on the identified model", trainStage, tq, w_tr);
 
-  t = std::chrono::steady_clock::now();
-  std::vector<std::string> evaluate = {"evaluate",
-                                       "--compensation",
-                                       d_tr,
-                                       "--plant",
-                                       a.sim.plant,
-                                       "--random-push",
-                                       std::to_string(a.random_push),
-                                       "--seed",
-                                       std::to_string(a.seed),
-                                       "--out",
-                                       d_ev};
-  if (a.sim.integrator) {
-    evaluate.push_back("--integrator");
-    evaluate.push_back(*a.sim.integrator);
-  }
-  const int c_ev = runSubcommand(evaluate);
-  const double w_ev = since(t);
+  EvaluateRequest eq;
+  eq.compensation = d_tr;
+  eq.sim.plant = a.sim.plant;
+  eq.sim.integrator = a.sim.integrator;
+  eq.random_push = a.random_push;
+  eq.seed = a.seed;
+  eq.out = d_ev;
+  const EvaluateOutcome ev = runStage("evaluate on " + a.sim.plant, evaluateStage, eq, w_ev);
 
-  const nlohmann::json id = readJson(d_id + "/report.json");
-  const nlohmann::json tr = readJson(d_tr + "/summary.json");
-  const nlohmann::json ev = readJson(d_ev + "/summary.json");
+  const PipelineFigures f = figuresOf(ev);
   nlohmann::json s;
   s["command"] = "pipeline";
   s["version"] = kVersion;
@@ -152,59 +140,48 @@ int runPipeline(const PipelineArgs& a) {
                  {"config", a.sim.config},
                  {"iterations", a.iterations},
                  {"random_push", a.random_push}};
-  s["stages"] = {{"identify", {{"folder", d_id}, {"exit_code", c_id}, {"wall_s", w_id}}},
-                 {"train", {{"folder", d_tr}, {"exit_code", c_tr}, {"wall_s", w_tr}}},
-                 {"evaluate", {{"folder", d_ev}, {"exit_code", c_ev}, {"wall_s", w_ev}}}};
+  s["stages"] = {{"identify", {{"folder", d_id}, {"exit_code", id.exit_code}, {"wall_s", w_id}}},
+                 {"train", {{"folder", d_tr}, {"exit_code", tr.exit_code}, {"wall_s", w_tr}}},
+                 {"evaluate", {{"folder", d_ev}, {"exit_code", ev.exit_code}, {"wall_s", w_ev}}}};
   nlohmann::json joints = nlohmann::json::array();
   std::string ks;
-  if (id.contains("joints") && id["joints"].is_array())
-    for (const auto& jj : id["joints"]) {
-      std::string name = "?";
-      if (jj.is_object())
-        if (const auto it = jj.find("joint"); it != jj.end())
-          if (const std::string d = it->dump(); d.size() >= 2 && d.front() == '"')
-            name = d.substr(1, d.size() - 2);  // (get<std::string>() trips GCC 12's -Wnull-dereference here)
-      const double K = get(jj, {"parameters", "stiffness", "value"});
-      const double sK = get(jj, {"parameters", "stiffness", "sigma"});
-      joints.push_back({{"joint", name}, {"stiffness", K}, {"sigma", sK}});
-      ks += fmt::format("{}{} {}", ks.empty() ? "" : ", ", name,
-                        std::isfinite(K) ? fmt::format("{:.2f}", K) : "n/i");
-    }
-  const double imp_model = get(ev, {"model", "improvement_time_indexed"});
-  const double imp_truth = get(ev, {"truth", "improvement_time_indexed"});
-  const double imp_trig = get(ev, {"truth", "improvement_triggered"});
-  const double retention = get(ev, {"random_push", "retention"});
+  for (const JointStiffness& k : identifiedStiffness(id.result)) {
+    joints.push_back({{"joint", k.joint}, {"stiffness", k.value}, {"sigma", k.sigma}});
+    ks += fmt::format("{}{} {}", ks.empty() ? "" : ", ", k.joint,
+                      std::isfinite(k.value) ? fmt::format("{:.2f}", k.value) : "n/i");
+  }
   s["result"] = {{"identified_stiffness", joints},
-                 {"improvement_training_model", imp_model},
-                 {"improvement_truth_time_indexed", imp_truth},
-                 {"improvement_truth_triggered", imp_trig},
-                 {"transfer_gap", get(ev, {"transfer_gap", "time_indexed"})},
-                 {"settling_baseline_s", get(ev, {"settling", "baseline_s"})},
-                 {"settling_time_indexed_s", get(ev, {"settling", "time_indexed_s"})},
-                 {"random_push_retention", retention},
-                 {"train_wall_s", get(tr, {"result", "wall_total_s"})},
+                 {"improvement_training_model", f.imp_model},
+                 {"improvement_truth_time_indexed", f.imp_truth},
+                 {"improvement_truth_triggered", f.imp_trig},
+                 {"transfer_gap", f.transfer_gap},
+                 {"settling_baseline_s", f.settling_baseline},
+                 {"settling_time_indexed_s", f.settling_time_indexed},
+                 {"random_push_retention", f.retention},
+                 {"train_wall_s", tr.wall_total},
                  {"wall_s", since(w0)}};
   writeJsonAtomic(a.out + "/summary.json", s);
 
+  const ilc::TrainResult& r = tr.result;
   std::cout << "\npipeline: summary (" << a.out << "/summary.json)\n";
   std::cout << fmt::format("  {:<52} {}\n", "stage", "result");
   std::cout << fmt::format("  {:<52} K [N m/rad]: {} ({:.1f} s)\n", "identify " + a.log, ks, w_id);
-  std::cout << fmt::format(
-      "  {:<52} {} iterations run, best {}: improvement {} ({:.1f} s)\n", "train on the identified model",
-      tr.contains("iterations") ? tr["iterations"].size() - 1 : 0, get(tr, {"result", "best_iteration"}),
-      pct(get(tr, {"result", "improvement"})), w_tr);
+  std::cout << fmt::format("  {:<52} {} iterations run, best {}: improvement {} ({:.1f} s)\n",
+                           "train on the identified model", r.rows.size() - 1, r.best, percent(r.improvement),
+                           w_tr);
   std::cout << fmt::format("  {:<52} {} time-indexed, {} triggered (paper 16.85 %)\n",
-                           "evaluate on " + a.sim.plant, pct(imp_truth), pct(imp_trig));
+                           "evaluate on " + a.sim.plant, percent(f.imp_truth), percent(f.imp_trig));
   std::cout << fmt::format("  {:<52} {:.2f} points\n", "transfer gap (training model - truth)",
-                           100 * get(ev, {"transfer_gap", "time_indexed"}));
+                           100 * f.transfer_gap);
   std::cout << fmt::format("  {:<52} {} -> {} (paper: about 0.3 s shorter)\n",
-                           "settling time on the truth plant", sec(get(ev, {"settling", "baseline_s"})),
-                           sec(get(ev, {"settling", "time_indexed_s"})));
+                           "settling time on the truth plant", secondsOrNotSettled(f.settling_baseline),
+                           secondsOrNotSettled(f.settling_time_indexed));
   std::cout << fmt::format("  {:<52} {} of time-indexed ({} pushes, seed {}; required 80 %)\n",
-                           "random-time pushes, trigger-activated", pct(retention), a.random_push, a.seed);
+                           "random-time pushes, trigger-activated", percent(f.retention), a.random_push,
+                           a.seed);
   std::cout << fmt::format("  {:<52} {:.1f} s\n", "wall", since(w0));
   std::cout << "  export: " << d_tr << "/compensation.csv + compensation.json\n";
-  if (c_tr != 0 || c_ev != 0) return 1;
+  if (tr.exit_code != 0 || ev.exit_code != 0) return 1;
   return 0;
 }
 

@@ -206,7 +206,7 @@ int runPush(const PushArgs& a) {
       {"plant", cfg.plant},
       {"plant_fingerprint", fileFingerprint(cfg.plant)},
       {"integrator", model::toString(cfg.integrator.type)},
-      {"rtol", cfg.integrator.rtol},
+      {"rtol", cfg.integrator.cvode.rtol},
       {"settle_s", a.settle},
       {"pre_push_s", a.pre},
       {"window_s", a.window},

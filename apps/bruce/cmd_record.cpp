@@ -49,12 +49,7 @@ int runRecord(const RecordArgs& a) {
   o.plant = a.sim.plant;
   o.urdf = a.urdf;
   o.config = a.sim.config;
-  model::IntegratorOptions io;
-  io.type = o.integrator;
-  io.rtol = o.rtol;
-  applySimOptions(a.sim, io);
-  o.integrator = io.type;
-  o.rtol = io.rtol;
+  applySimOptions(a.sim, o.integrator);
   o.duration = a.duration;
   o.seed = a.seed;
   o.joints = a.joints;

@@ -166,15 +166,16 @@ int runSimulate(const SimulateArgs& a) {
       {"plant_fingerprint", fileFingerprint(cfg.plant)},
       {"rigid", cfg.rigid},
       {"integrator", model::toString(cfg.integrator.type)},
-      {"rtol", cfg.integrator.rtol},
-      {"atol", cfg.integrator.atol},
-      {"jacobian", cfg.integrator.analytic_jacobian ? "analytic" : "difference"},
+      {"rtol", cfg.integrator.cvode.rtol},
+      {"atol", cfg.integrator.cvode.atol},
+      {"jacobian", cfg.integrator.cvode.use_system_jacobian ? "analytic" : "difference"},
       {"duration", cfg.duration},
       {"settle", cfg.settle},
       {"settle_damping", cfg.settle_damping},
       {"control_dt", cfg.control_dt},
       {"com_height", cfg.com_height},
-      {"controller", {{"type", cfg.controller.type}, {"kp", cfg.controller.kp}, {"kd", cfg.controller.kd}}},
+      {"controller",
+       {{"type", cfg.controller.type}, {"kp", cfg.controller.pd.kp}, {"kd", cfg.controller.pd.kd}}},
       {"push",
        {{"enabled", cfg.push.enabled},
         {"link", cfg.push.link},
@@ -217,8 +218,9 @@ int runSimulate(const SimulateArgs& a) {
       "{}; "
       "peak CoM deviation after the push {:.2f} mm; {} steps, {} RHS, {} Jacobians\n  -> {}/summary.json, "
       "trajectory.csv, figure.svg\n",
-      run_time, cfg.settle, model::toString(cfg.integrator.type), cfg.integrator.rtol, wall, run_time / wall,
-      fell ? "FELL" : "did not fall", 1e3 * peak_dev, c.steps, c.rhs_evals, c.jacobian_evals, a.out);
+      run_time, cfg.settle, model::toString(cfg.integrator.type), cfg.integrator.cvode.rtol, wall,
+      run_time / wall, fell ? "FELL" : "did not fall", 1e3 * peak_dev, c.steps, c.rhs_evals, c.jacobian_evals,
+      a.out);
   return fell ? 1 : 0;
 }
 

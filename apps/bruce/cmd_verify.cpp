@@ -95,9 +95,9 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   spec.actuators.stiffness *= c.k_scale;
   spec.actuators.motor_damping *= c.d_scale;
   spec.actuators.motor_inertia *= c.j_scale;
-  spec.options = scenario::pscOptions(sh.cfg.controller.psc);
+  spec.options = sh.cfg.controller.psc.options;
   spec.integrator = sh.cfg.integrator;
-  spec.integrator.rtol = c.rtol;
+  spec.integrator.cvode.rtol = c.rtol;
   spec.control_dt = sh.cfg.control_dt;
   spec.audit.energy_ref = r.energy_ref;
   spec.audit.tol_step = sh.a.tol_step;
@@ -242,7 +242,7 @@ void check(const VerifyArgs& a) {
 
 nlohmann::json inputsJson(const Shared& sh) {
   const auto& a = sh.a;
-  const auto& p = sh.cfg.controller.psc;
+  const control::PscOptions& p = sh.cfg.controller.psc.options;
   const std::string ctrl_plant = a.plant_controller.empty() ? sh.cfg.plant : a.plant_controller;
   return {{"config", a.sim.config},
           {"config_fingerprint", fileFingerprint(a.sim.config)},
@@ -262,8 +262,8 @@ nlohmann::json inputsJson(const Shared& sh) {
           {"psc",
            {{"k_dm", p.k_dm},
             {"k_dj", p.k_dj},
-            {"k_cm", {p.k_cm.x(), p.k_cm.y(), p.k_cm.z()}},
-            {"k_cd", {p.k_cd.x(), p.k_cd.y(), p.k_cd.z()}},
+            {"k_cm", {p.k_cm(0, 0), p.k_cm(1, 1), p.k_cm(2, 2)}},
+            {"k_cd", {p.k_cd(0, 0), p.k_cd(1, 1), p.k_cd(2, 2)}},
             {"dead_zone", p.dead_zone},
             {"max_psc_torque", p.max_psc_torque},
             {"max_psc_gain", p.max_psc_gain},
@@ -271,7 +271,7 @@ nlohmann::json inputsJson(const Shared& sh) {
 }
 
 std::vector<Case> sweepCases(const Shared& sh) {
-  const double rtol = sh.cfg.integrator.rtol;
+  const double rtol = sh.cfg.integrator.cvode.rtol;
   const double f0 = sh.cfg.push.force_W.x() != 0 ? sh.cfg.push.force_W.x() : 25.0;
   std::vector<Case> cs;
   for (double f : {2.5, 6.25, 12.5, 25.0, 37.5, 50.0, 75.0, 100.0})
@@ -291,10 +291,8 @@ int runVerify(const VerifyArgs& a) {
   Shared sh;
   sh.a = a;
   sh.cfg = loadSimConfig(a.sim);
-  sh.ctrl_params = model::loadPlantParams(
-      a.plant_controller.empty()
-          ? (sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant)
-          : a.plant_controller);
+  const std::string& own = a.plant_controller.empty() ? sh.cfg.controller.psc.plant : a.plant_controller;
+  sh.ctrl_params = own.empty() ? sh.cfg.plant_params : model::loadPlantParams(own);
   if (!a.plant_controller.empty()) sh.cfg.controller.psc.plant = a.plant_controller;
   auto plant = scenario::makePlant(sh.cfg);
   if (static_cast<int>(sh.ctrl_params.actuators.size()) != plant->numActuators())
@@ -313,7 +311,7 @@ int runVerify(const VerifyArgs& a) {
   j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
 
   if (!a.sweep) {
-    const Case c{"single", "single", f_cfg, a.k_scale, a.d_scale, a.j_scale, sh.cfg.integrator.rtol};
+    const Case c{"single", "single", f_cfg, a.k_scale, a.d_scale, a.j_scale, sh.cfg.integrator.cvode.rtol};
     const CaseResult r = runCase(*plant, sh, c, true);
     j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
     j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};

@@ -40,7 +40,7 @@ void applySimOptions(const SimOptions& o, model::IntegratorOptions& io) {
 }
 
 void applySimOptions(const SimOptions& o, scenario::SimConfig& cfg) {
-  if (!o.plant.empty()) cfg.plant = o.plant;
+  if (!o.plant.empty()) scenario::setPlant(cfg, o.plant);
   applySimOptions(o, cfg.integrator);
 }
 
