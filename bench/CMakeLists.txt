@@ -38,8 +38,9 @@ add_executable(bench_estimation bench_estimation.cpp)
 target_link_libraries(bench_estimation PRIVATE bruce_scenario bruce_model bruce_control bruce_estimation bruce_common)
 set_target_properties(bench_estimation PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 bruce_warnings(bench_estimation)
-# bench_control, bench_qp and bench_verify start from the tests' standing robot (tests/fixtures.hpp).
-foreach(b bench_control bench_qp bench_verify)
+# bench_control, bench_qp, bench_verify and bench_estimation start from the tests' standing robot
+# (tests/fixtures.hpp).
+foreach(b bench_control bench_qp bench_verify bench_estimation)
   target_include_directories(${b} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${b} PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()

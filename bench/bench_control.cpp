@@ -33,7 +33,7 @@ void report(const char* what, std::vector<double>& ns) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config = argc > 1 ? argv[1] : "data/configs/stand_push.yaml";
+  const std::string config = argc > 1 ? argv[1] : bruce::scenario::kBundledConfig;
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   try {
     bruce::test::StandingRobot robot(true, config);

@@ -20,6 +20,7 @@
 #include "bruce/model/sensor_model.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
+#include "fixtures.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -50,17 +51,15 @@ struct Err {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config = argc > 1 ? argv[1] : "data/configs/stand_push.yaml";
+  const std::string config = argc > 1 ? argv[1] : bruce::scenario::kBundledConfig;
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   const unsigned long seed = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 1;
   try {
-    bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
-    auto plant = bruce::scenario::makePlant(cfg);
-    bruce::scenario::placeStanding(*plant, cfg);
-    bruce::model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+    bruce::test::StandingRobot standing(/*push=*/true, config);
+    const bruce::scenario::SimConfig& cfg = standing.cfg;
+    auto& plant = standing.plant;
     bruce::control::JointPd pd;
-    sim.setController(&pd);
-    sim.settle(cfg.settle, cfg.settle_damping);
+    bruce::model::Simulation& sim = standing.settle(&pd, -1, cfg.control_dt);
     std::vector<bruce::Observation> obs;
     std::vector<Eigen::VectorXd> taus;
     const double push_start = plant->push().start;

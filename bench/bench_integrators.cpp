@@ -355,7 +355,7 @@ Variant makeVariant(IntegratorType type, double rtol, bool analytic = true, bool
 }
 
 struct Args {
-  std::string config = "data/configs/stand_push.yaml";
+  std::string config = bruce::scenario::kBundledConfig;
   double budget = 60.0;
   std::string json;
   std::vector<std::string> only;

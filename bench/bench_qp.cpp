@@ -16,7 +16,7 @@
 #include <vector>
 
 int main(int argc, char** argv) {
-  std::string config = "data/configs/stand_push.yaml";
+  std::string config = bruce::scenario::kBundledConfig;
   double seconds = 3.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--config"))

@@ -21,7 +21,7 @@ using namespace bruce;
 
 /// The settled robot (2 s under the configured joint PD, push cleared) and the PSC's actuator model.
 struct Setup {
-  test::StandingRobot robot{false, "data/configs/stand_push.yaml"};
+  test::StandingRobot robot{false, scenario::kBundledConfig};
   scenario::SimConfig& cfg = robot.cfg;
   model::Plant* plant = robot.plant.get();
   model::Snapshot snap = robot.settleUnderPd(2.0);

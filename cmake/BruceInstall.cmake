@@ -89,3 +89,25 @@ function(bruce_install_package)
     ${PROJECT_BINARY_DIR}/package/bruceConfigVersion.cmake
     DESTINATION ${BRUCE_INSTALL_CMAKEDIR} COMPONENT bruce_development)
 endfunction()
+
+# bruce_add_library(<target> [SOURCES <dir>] [INCLUDE <dir>]): a static library of every
+# <dir>/*.cpp (default src/, so parallel work adds files without editing a list) with <dir>
+# (default include/) as its public include folder, the alias bruce::<name> (<target> without
+# "bruce_"), installed and exported, and the project's warnings. Its dependencies: the caller's
+# target_link_libraries.
+function(bruce_add_library target)
+  cmake_parse_arguments(A "" "SOURCES;INCLUDE" "" ${ARGN})
+  if(NOT A_SOURCES)
+    set(A_SOURCES src)
+  endif()
+  if(NOT A_INCLUDE)
+    set(A_INCLUDE include)
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${A_SOURCES}/*.cpp)
+  add_library(${target} STATIC ${sources})
+  string(REGEX REPLACE "^bruce_" "" name ${target})
+  add_library(bruce::${name} ALIAS ${target})
+  bruce_install_library(${target})
+  target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${A_INCLUDE})
+  bruce_warnings(${target})
+endfunction()

@@ -184,14 +184,14 @@ TEST(BadInput, CompensationSetupTimesAreBounded) {
   bruce::ilc::CompensationExport c;
   c.dt = 0.001;
   c.u = Eigen::MatrixXd::Zero(4, 3);
-  c.window = 0.004;
+  c.trial.window = 0.004;
   c.P = Eigen::MatrixXd::Zero(3, 2);
   c.D = Eigen::MatrixXd::Zero(3, 2);
   c.model_hash = "fnv1a64:0123456789abcdef";
   c.version = "test";
   c.training = nlohmann::json::object();
-  c.settle = 8.0;
-  c.tail = 1.0;
+  c.trial.settle = 8.0;
+  c.trial.tail = 1.0;
   c.rtol = 1e-4;
   bruce::ilc::writeCompensation(dir, c);
   ASSERT_NO_THROW(bruce::ilc::readCompensation(dir));

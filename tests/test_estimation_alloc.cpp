@@ -6,7 +6,7 @@
 #include "bruce/model/plant_tree.hpp"
 #include "bruce/model/robot_sensing.hpp"
 #include "bruce/model/sensor_model.hpp"
-#include "bruce/scenario/config.hpp"
+#include "fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -15,9 +15,8 @@ using namespace bruce;
 
 TEST(EstimationAlloc, RobotSensingTickAllocatesNothing) {
   if (!test::kCountingAllocations) GTEST_SKIP() << "allocation counting is off under the sanitizer";
-  scenario::SimConfig cfg = scenario::loadSimConfig(test::standConfig());
-  auto plant = scenario::makePlant(cfg);
-  scenario::placeStanding(*plant, cfg);
+  test::StandingRobot robot(/*push=*/true);
+  auto& plant = robot.plant;
   Observation truth = plant->makeObservation();
   plant->observe(truth);
   const RobotTree tree = model::describeTree(*plant);

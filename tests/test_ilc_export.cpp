@@ -112,8 +112,8 @@ TEST(CompensationExport, RoundTripIsExactBitForBit) {
                       {a.d_fraction, b.d_fraction},
                       {a.k_dcm, b.k_dcm},
                       {a.q_cutoff, b.q_cutoff},
-                      {a.settle, b.settle},
-                      {a.window, b.window},
+                      {a.trial.settle, b.trial.settle},
+                      {a.trial.window, b.trial.window},
                       {a.rtol, b.rtol}})
     EXPECT_TRUE(sameBits(x, y)) << x << " vs " << y;
   EXPECT_EQ(a.trigger.debounce, b.trigger.debounce);

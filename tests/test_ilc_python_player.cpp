@@ -45,7 +45,7 @@ CompensationExport makeExport(int n, std::uint32_t seed) {
   c.trigger_delay = 2;
   c.P = Eigen::MatrixXd::Zero(3, 2);
   c.D = Eigen::MatrixXd::Zero(3, 2);
-  c.window = n * c.dt;
+  c.trial.window = n * c.dt;
   c.model_hash = "fnv1a64:0123456789abcdef";
   c.version = "test";
   return c;

@@ -20,10 +20,10 @@ scenario::SimConfig config() {
 }
 ilc::TrainerOptions shortOptions() {
   ilc::TrainerOptions o;
-  o.settle = 3.0;
-  o.warmup = 0.5;
-  o.window = 0.3;
-  o.tail = 0.2;
+  o.trial.settle = 3.0;
+  o.trial.warmup = 0.5;
+  o.trial.window = 0.3;
+  o.trial.tail = 0.2;
   o.iterations = 0;
   o.markov_length = 300;
   return o;
@@ -95,8 +95,8 @@ TEST(IlcTrainer, DcmErrorLearnsAndLowersTheComPeak) {
   // 1.5 s window gives 30 % (docs/ilc.md).
   ilc::TrainerOptions o = shortOptions();
   o.error = "dcm";
-  o.window = 0.5;
-  o.tail = 0.5;
+  o.trial.window = 0.5;
+  o.trial.tail = 0.5;
   o.iterations = 3;
   o.tol = 0;
   ilc::Trainer tr(config(), o);

@@ -5,7 +5,7 @@
 #include "bruce/model/plant_tree.hpp"
 #include "bruce/model/robot_sensing.hpp"
 #include "bruce/model/sensor_model.hpp"
-#include "bruce/scenario/config.hpp"
+#include "fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -24,14 +24,10 @@ double tiltBetween(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
 }  // namespace
 
 TEST(StateEstimator, StandingRobotAtRest) {
-  scenario::SimConfig cfg = scenario::loadSimConfig(test::standConfig());
-  cfg.push.enabled = false;
-  auto plant = scenario::makePlant(cfg);
-  scenario::placeStanding(*plant, cfg);
-  model::Simulation sim(*plant, cfg.integrator);
+  test::StandingRobot robot;  // the configured stance, push off
+  auto& plant = robot.plant;
   control::JointPd pd;
-  sim.setController(&pd);
-  sim.settle(cfg.settle, cfg.settle_damping);
+  model::Simulation& sim = robot.settle(&pd);
 
   const RobotTree tree = model::describeTree(*plant);
   estimation::EstimatorOptions opt = model::estimatorOptionsFor(*plant);
@@ -116,9 +112,8 @@ TEST(StateEstimator, StandingRobotAtRest) {
 }
 
 TEST(StateEstimator, ReproducibleFromItsSeed) {
-  scenario::SimConfig cfg = scenario::loadSimConfig(test::standConfig());
-  auto plant = scenario::makePlant(cfg);
-  scenario::placeStanding(*plant, cfg);
+  test::StandingRobot robot(/*push=*/true);
+  auto& plant = robot.plant;
   Observation truth = plant->makeObservation();
   plant->observe(truth);
   const RobotTree tree = model::describeTree(*plant);

@@ -47,14 +47,10 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   const model::PlantParams nominal = model::loadPlantParams(a.plant);
   std::optional<model::PlantParams> truth;
   if (!a.truth.empty()) truth = model::loadPlantParams(a.truth);
-  id::IdentifyOptions o;
-  if (a.segment > 0) o.segment = a.segment;
-  if (a.holdout >= 0) {
-    if (a.holdout >= 0.9) throw InputError("", "--holdout", "must be in [0, 0.9)");
-    o.holdout = a.holdout;
-  }
-  if (a.threads < 1) throw InputError("", "--threads", "must be at least 1");
-  o.threads = a.threads;
+  id::IdentifyOptions o = a.options;
+  if (!(o.segment > 0)) throw InputError("", "--segment", "must be positive");
+  if (!(o.holdout >= 0 && o.holdout < 0.9)) throw InputError("", "--holdout", "must be in [0, 0.9)");
+  if (o.threads < 1) throw InputError("", "--threads", "must be at least 1");
   o.use_filter = !a.ignore_filter;
   if (a.friction == "smooth")
     o.friction = id::FrictionLaw::Smooth;
@@ -64,7 +60,6 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
     o.friction = id::FrictionLaw::Auto;
   else
     throw InputError("", "--friction", "must be smooth, sharp or auto (got '" + a.friction + "')");
-  o.joints = a.joints;
   o.link.urdf = a.urdf;
   const bool tty = stderrIsTerminal();
   std::vector<id::MotorLog> logs;
@@ -309,12 +304,14 @@ Action addIdentify(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--truth", args->truth,
                   "a truth plant.yaml (simulated logs): errors and z-scores in the report");
-  sub->add_option("--joint", args->joints, "only this joint; repeatable");
-  sub->add_option("--segment", args->segment, "multiple-shooting segment length [s] (default 0.25)")
-      ->check(positiveAtMost(3600));
-  sub->add_option("--holdout", args->holdout, "fraction of each log held out for the NRMSE (default 0.15)")
-      ->check(finiteIn(0, 0.9));
-  sub->add_option("--threads", args->threads, "joints fitted in parallel")
+  sub->add_option("--joint", args->options.joints, "only this joint; repeatable");
+  sub->add_option("--segment", args->options.segment, "multiple-shooting segment length [s]")
+      ->check(positiveAtMost(3600))
+      ->capture_default_str();
+  sub->add_option("--holdout", args->options.holdout, "fraction of each log held out for the NRMSE")
+      ->check(finiteIn(0, 0.9))
+      ->capture_default_str();
+  sub->add_option("--threads", args->options.threads, "joints fitted in parallel")
       ->check(integerIn(1, 64))
       ->capture_default_str();
   sub->add_option("--friction", args->friction,

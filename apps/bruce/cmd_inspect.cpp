@@ -2,6 +2,7 @@
 // model can be checked against other tools.
 #include "bruce/common/error.hpp"
 #include "bruce/model/plant.hpp"
+#include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "option_checks.hpp"
@@ -16,8 +17,8 @@ namespace bruce::app {
 namespace {
 
 struct InspectArgs {
-  std::string urdf = "data/bruce/bruce.urdf";
-  std::string plant = "data/bruce/plant.yaml";
+  std::string urdf = scenario::kBundledUrdf;
+  std::string plant = scenario::kBundledPlant;
   std::vector<std::string> q;
   std::vector<double> base{0, 0, 0, 0, 0, 0};
   double stance = 0;

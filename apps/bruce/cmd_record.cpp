@@ -23,38 +23,31 @@ struct RecordArgs {
   std::string experiment = "hanging";
   std::string out;
   std::string name;
-  /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: RecordOptions'.
-  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", "cvode", 1e-6};
-  std::string urdf = "data/bruce/bruce.urdf";
-  double duration = 10.0;
-  unsigned long seed = 1;
+  /// --duration, --seed, --joint, --digits and --urdf are bound to it (its defaults are shown).
+  bruce::identification::RecordOptions options;
+  /// --plant: the truth; --config: standing only (stance, PD gains); their defaults and the
+  /// integrator's: `options`' (set in addRecord).
+  SimOptions sim;
   double amplitude = 0;
   double f_max = 0;
-  std::vector<std::string> joints;
   bool noise_free = false;
   bool no_link = false;
-  int digits = 9;
 };
 
 int runRecord(const RecordArgs& a) {
   namespace id = bruce::identification;
-  id::RecordOptions o;
+  id::RecordOptions o = a.options;
   if (a.experiment == "hanging")
     o.experiment = id::Experiment::Hanging;
   else if (a.experiment == "standing")
     o.experiment = id::Experiment::Standing;
   else
     throw InputError("", "--experiment", "must be hanging or standing, got '" + a.experiment + "'");
-  if (!(a.duration > 0 && a.duration <= 600)) throw InputError("", "--duration", "must be in (0, 600] s");
+  if (!(o.duration > 0 && o.duration <= 600)) throw InputError("", "--duration", "must be in (0, 600] s");
   o.plant = a.sim.plant;
-  o.urdf = a.urdf;
   o.config = a.sim.config;
   applySimOptions(a.sim, o.integrator);
-  o.duration = a.duration;
-  o.seed = a.seed;
-  o.joints = a.joints;
   o.link_columns = !a.no_link;
-  o.digits = a.digits;
   if (a.f_max != 0) {
     if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))
       throw InputError("", "--f-max",
@@ -84,7 +77,7 @@ int runRecord(const RecordArgs& a) {
                   "# truth: " + name + ".truth.yaml\n# version: " + std::string(kVersion) + "\n" + r.csv);
   model::savePlantParams(r.truth, truth);  // atomic
   std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n",
-                           a.experiment, a.duration, a.seed, r.ticks, r.wall_time,
+                           a.experiment, o.duration, o.seed, r.ticks, r.wall_time,
                            r.fell ? "; the robot FELL" : "", log, truth);
   return r.fell ? 1 : 0;
 }
@@ -101,10 +94,10 @@ Action addRecord(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--name", args->name, "file stem (default: the experiment)")->check(plainFileName());
-  sub->add_option("--duration", args->duration, "recorded time [s]")
+  sub->add_option("--duration", args->options.duration, "recorded time [s]")
       ->check(positiveAtMost(600))
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "sensor noise and excitation phases")
+  sub->add_option("--seed", args->options.seed, "sensor noise and excitation phases")
       ->check(integerIn(0, 1LL << 62))
       ->capture_default_str();
   sub->add_option("--amplitude", args->amplitude,
@@ -112,15 +105,18 @@ Action addRecord(CLI::App& app) {
       ->check(positiveAtMost(100));
   sub->add_option("--f-max", args->f_max, "highest multisine frequency [Hz] (default 80)")
       ->check(positiveAtMost(500));
-  sub->add_option("--joint", args->joints,
+  sub->add_option("--joint", args->options.joints,
                   "log (and excite) only this joint; repeatable (default: all leg joints)");
+  args->sim = {args->options.config, args->options.plant, model::toString(args->options.integrator.type),
+               args->options.integrator.cvode.rtol};
   const SimOptionHandles h = addSimOptions(sub, args->sim);
   h.plant->description("truth plant parameters (YAML)");
   h.config->description("standing: run configuration (stance, PD gains)");
-  sub->add_option("--urdf", args->urdf, "URDF")->capture_default_str();
+  sub->add_option("--urdf", args->options.urdf, "URDF")->capture_default_str();
   sub->add_flag("--noise-free", args->noise_free,
                 "no sensor noise and no quantisation (the on-board filter stays)");
-  sub->add_option("--digits", args->digits, "significant digits in the CSV (7 keeps sample logs small)")
+  sub->add_option("--digits", args->options.digits,
+                  "significant digits in the CSV (7 keeps sample logs small)")
       ->check(integerIn(3, 17))
       ->capture_default_str();
   sub->add_flag("--no-link", args->no_link, "omit the link-side columns (as BRUCE itself logs)");

@@ -50,9 +50,9 @@ struct VerifyArgs {
 
 struct Case {
   std::string group, label;
-  double force_x = 25.0;
+  double force_x = 0;  ///< [N]; every case is given one, and its rtol (the configuration's or the sweep's)
   double k_scale = 1, d_scale = 1, j_scale = 1;
-  double rtol = 1e-4;
+  double rtol = 0;
 };
 
 struct CaseResult {

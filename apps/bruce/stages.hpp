@@ -22,15 +22,14 @@ namespace bruce::app {
 struct IdentifyRequest {
   std::vector<std::string> logs;
   std::string out;
-  std::string plant = "data/bruce/plant.yaml";  ///< the nominal plant the identified fields go onto
-  std::string urdf = "data/bruce/bruce.urdf";
+  std::string plant = scenario::kBundledPlant;  ///< the nominal plant the identified fields go onto
+  std::string urdf = scenario::kBundledUrdf;
   std::string truth;  ///< optional: the plant that made the logs (errors and z-scores)
-  std::vector<std::string> joints;
-  double segment = 0;   ///< [s]; 0 = IdentifyOptions'
-  double holdout = -1;  ///< fraction; < 0 = IdentifyOptions'
-  int threads = 2;
+  /// The fit: --joint, --segment, --holdout and --threads are bound to it; use_filter, friction and
+  /// link.urdf come from the three options below.
+  identification::IdentifyOptions options;
   bool ignore_filter = false;
-  std::string friction = "auto";
+  std::string friction = "auto";  ///< smooth | sharp | auto (the command's default: both laws tried)
 };
 
 struct IdentifyOutcome {
@@ -64,7 +63,7 @@ TrainOutcome trainStage(const TrainRequest& r);
 // ---- evaluate (cmd_evaluate.cpp) -------------------------------------------------------------
 struct EvaluateRequest {
   std::string compensation;                                ///< bruce train's folder
-  SimOptions sim = {"", "data/bruce/plant.yaml", {}, {}};  ///< config, rtol: the training's
+  SimOptions sim = {"", scenario::kBundledPlant, {}, {}};  ///< config, rtol: the training's
   std::string out;
   int random_push = 0;
   unsigned long long seed = 1;

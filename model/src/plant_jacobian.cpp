@@ -32,23 +32,21 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
   SimTK::State& s = P.state;
   P.system.realize(s, SimTK::Stage::Velocity);
 
-  // dq/dt = N(q) u.
-  for (int j = 0; j < nu_; ++j) {
-    P.tmp_in.resize(nu_);
-    P.tmp_in = 0;
-    P.tmp_in[j] = 1;
-    P.tmp_out.resize(nq_);
-    P.matter.multiplyByN(s, false, P.tmp_in, P.tmp_out);
-    for (int i = 0; i < nq_; ++i) P.Nmat(i, j) = P.tmp_out[i];
-  }
-  for (int j = 0; j < nq_; ++j) {
-    P.tmp_in.resize(nq_);
-    P.tmp_in = 0;
-    P.tmp_in[j] = 1;
-    P.tmp_out.resize(nu_);
-    P.matter.multiplyByNInv(s, false, P.tmp_in, P.tmp_out);
-    for (int i = 0; i < nu_; ++i) P.Ninv(i, j) = P.tmp_out[i];
-  }
+  // dq/dt = N(q) u. Simbody applies N and N^-1 to vectors only: M = op(I), column by column.
+  auto columns = [&P](int n_in, int n_out, Eigen::MatrixXd& M, auto&& op) {
+    for (int j = 0; j < n_in; ++j) {
+      P.tmp_in.resize(n_in);
+      P.tmp_in = 0;
+      P.tmp_in[j] = 1;
+      P.tmp_out.resize(n_out);
+      op(P.tmp_in, P.tmp_out);
+      for (int i = 0; i < n_out; ++i) M(i, j) = P.tmp_out[i];
+    }
+  };
+  columns(nu_, nq_, P.Nmat,
+          [&](const SimTK::Vector& in, SimTK::Vector& out) { P.matter.multiplyByN(s, false, in, out); });
+  columns(nq_, nu_, P.Ninv,
+          [&](const SimTK::Vector& in, SimTK::Vector& out) { P.matter.multiplyByNInv(s, false, in, out); });
   J.block(0, nq_, nq_, nu_) = P.Nmat;
 
   // Stiff generalised-force derivatives.

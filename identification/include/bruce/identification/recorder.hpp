@@ -19,6 +19,7 @@
 #include "bruce/common/controller.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <Eigen/Core>
 #include <functional>
@@ -101,15 +102,15 @@ enum class Experiment { Hanging, Standing };
 
 struct RecordOptions {
   Experiment experiment = Experiment::Hanging;
-  std::string urdf = "data/bruce/bruce.urdf";
-  std::string plant = "data/bruce/plant.yaml";          ///< nominal; hanging sets floating_base false
-  std::string config = "data/configs/stand_push.yaml";  ///< standing: stance and PD gains
-  double duration = 10.0;                               ///< recorded time [s] (after settling)
-  double settle = 0.5;                                  ///< [s] settling with damping 2 before recording
-  unsigned long seed = 1;                               ///< sensor noise and excitation phases
-  std::vector<std::string> joints;                      ///< logged joints (empty: all actuators)
-  bool link_columns = true;                             ///< write q_, dq_ (external encoder)
-  int digits = 9;                                       ///< significant digits of the CSV values (7: compact)
+  std::string urdf = scenario::kBundledUrdf;
+  std::string plant = scenario::kBundledPlant;    ///< nominal; hanging sets floating_base false
+  std::string config = scenario::kBundledConfig;  ///< standing: stance and PD gains
+  double duration = 10.0;                         ///< recorded time [s] (after settling)
+  double settle = 0.5;                            ///< [s] settling with damping 2 before recording
+  unsigned long seed = 1;                         ///< sensor noise and excitation phases
+  std::vector<std::string> joints;                ///< logged joints (empty: all actuators)
+  bool link_columns = true;                       ///< write q_, dq_ (external encoder)
+  int digits = 9;                                 ///< significant digits of the CSV values (7: compact)
   /// The loop's integrator: the simulation's defaults but rtol 1e-6 (a log is a reference).
   model::IntegratorOptions integrator = [] {
     model::IntegratorOptions o;

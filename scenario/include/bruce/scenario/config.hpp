@@ -20,6 +20,11 @@
 
 namespace bruce::scenario {
 
+/// The bundled files every default names (relative to the source folder, where the commands run).
+inline constexpr const char* kBundledUrdf = "data/bruce/bruce.urdf";
+inline constexpr const char* kBundledPlant = "data/bruce/plant.yaml";  ///< the standing robot
+inline constexpr const char* kBundledConfig = "data/configs/stand_push.yaml";
+
 /// controller.psc: the power-shaping law (docs/psc.md).
 struct PscConfig {
   std::string plant;            ///< the controller's own plant.yaml ("" = the simulator's)
@@ -38,9 +43,9 @@ struct ControllerConfig {
 
 struct SimConfig {
   std::string source;  ///< the file read ("" for defaults)
-  std::string urdf = "data/bruce/bruce.urdf";
+  std::string urdf = kBundledUrdf;
   /// The plant file: where plant_params came from (recorded in the outputs).
-  std::string plant = "data/bruce/plant.yaml";
+  std::string plant = kBundledPlant;
   /// The simulated plant: read from `plant` by loadSimConfig (setPlant() replaces both). makePlant()
   /// and the PSC's own model (controller.psc.plant "") use it, so a command may run parameters it
   /// made without a file round trip (train: the standing plant with identified joints).
