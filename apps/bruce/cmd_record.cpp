@@ -8,6 +8,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "sim_options.hpp"
+#include "stages.hpp"
 
 #include <fmt/core.h>
 
@@ -17,24 +18,7 @@
 
 namespace bruce::app {
 
-namespace {
-
-struct RecordArgs {
-  std::string experiment = "hanging";
-  std::string out;
-  std::string name;
-  /// --duration, --seed, --joint, --digits and --urdf are bound to it (its defaults are shown).
-  bruce::identification::RecordOptions options;
-  /// --plant: the truth; --config: standing only (stance, PD gains); their defaults and the
-  /// integrator's: `options`' (set in addRecord).
-  SimOptions sim;
-  double amplitude = 0;
-  double f_max = 0;
-  bool noise_free = false;
-  bool no_link = false;
-};
-
-int runRecord(const RecordArgs& a) {
+RecordOutcome recordStage(const RecordRequest& a) {
   namespace id = bruce::identification;
   id::RecordOptions o = a.options;
   if (a.experiment == "hanging")
@@ -79,13 +63,11 @@ int runRecord(const RecordArgs& a) {
   std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n",
                            a.experiment, o.duration, o.seed, r.ticks, r.wall_time,
                            r.fell ? "; the robot FELL" : "", log, truth);
-  return r.fell ? 1 : 0;
+  return {r.fell ? 1 : 0, log, truth};
 }
 
-}  // namespace
-
 Action addRecord(CLI::App& app) {
-  auto args = std::make_shared<RecordArgs>();
+  auto args = std::make_shared<RecordRequest>();
   CLI::App* sub = app.add_subcommand(
       "record",
       "Simulate an identification experiment and write a log (docs/logs.md) and its truth plant.yaml");
@@ -107,8 +89,9 @@ Action addRecord(CLI::App& app) {
       ->check(positiveAtMost(500));
   sub->add_option("--joint", args->options.joints,
                   "log (and excite) only this joint; repeatable (default: all leg joints)");
-  args->sim = {args->options.config, args->options.plant, model::toString(args->options.integrator.type),
-               args->options.integrator.cvode.rtol};
+  // --help shows the recorder's integrator (unset, the request keeps it).
+  args->sim.integrator = model::toString(args->options.integrator.type);
+  args->sim.rtol = args->options.integrator.cvode.rtol;
   const SimOptionHandles h = addSimOptions(sub, args->sim);
   h.plant->description("truth plant parameters (YAML)");
   h.config->description("standing: run configuration (stance, PD gains)");
@@ -121,7 +104,7 @@ Action addRecord(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--no-link", args->no_link, "omit the link-side columns (as BRUCE itself logs)");
   sub->footer("Exit code: 0 ok, 1 the standing robot fell, 2 bad input, 3 integration failure.");
-  return [args] { return runRecord(*args); };
+  return [args] { return recordStage(*args).exit_code; };
 }
 
 namespace {

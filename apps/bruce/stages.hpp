@@ -1,11 +1,12 @@
 #pragma once
-// The job's stages as functions with typed results: identify, train and evaluate, each what its
+// The job's stages as functions with typed results: record, identify, train and evaluate, each what its
 // subcommand runs (the CLI commands bind their options to the request and call the stage) and
 // what `bruce pipeline` chains in-process. A stage validates its request (InputError naming the
 // option or the file, exit 2), writes its --out folder and returns its exit code with the figures
 // the next stage or a summary needs. The options' defaults are the request's initialisers (the
 // libraries' own: TrainerOptions, TriggerRule, IdentifyOptions).
 #include "bruce/identification/identify.hpp"
+#include "bruce/identification/recorder.hpp"
 #include "bruce/ilc/evaluate.hpp"
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/model/plant_params.hpp"
@@ -17,6 +18,30 @@
 #include <vector>
 
 namespace bruce::app {
+
+// ---- record (cmd_record.cpp) ----------------------------------------------------------------
+struct RecordRequest {
+  std::string experiment = "hanging";
+  std::string out;
+  std::string name;
+  /// --duration, --seed, --joint, --digits and --urdf are bound to it (its defaults are shown).
+  bruce::identification::RecordOptions options;
+  /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: `options`'
+  /// unless set.
+  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, {}};
+  double amplitude = 0;
+  double f_max = 0;
+  bool noise_free = false;
+  bool no_link = false;
+};
+
+struct RecordOutcome {
+  int exit_code = 0;  ///< 0 done, 1 the standing robot fell
+  std::string log;    ///< out/NAME.csv
+  std::string truth;  ///< out/NAME.truth.yaml, the plant that made it
+};
+
+RecordOutcome recordStage(const RecordRequest& r);
 
 // ---- identify (cmd_identify.cpp) -------------------------------------------------------------
 struct IdentifyRequest {
