@@ -11,6 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libalglib-dev
+  libmujoco-dev  # the independent engine of tests/test_mujoco_peer.cpp
   clang  # the libFuzzer harnesses (preset fuzz, scripts/fuzz.sh)
 )
 for arg in "$@"; do
