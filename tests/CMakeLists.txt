@@ -24,16 +24,9 @@ endfunction()
 # Every tests/test_*.cpp is a test binary linked against all project libraries (label "unit";
 # files named test_scenario_*.cpp get the label "scenario" and are left out of the default run).
 file(GLOB BRUCE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-# The MuJoCo peer (an independent engine on the same URDF) needs Debian's libmujoco-dev.
-# (Found by hand: Debian's mujocoConfig.cmake names /usr/include/libqhull_r, which the package
-# does not depend on, and CMake refuses the imported target when that folder is absent.)
-find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
-find_library(MUJOCO_LIBRARY mujoco)
-if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
-  set(mujoco_FOUND TRUE)
-else()
+# The MuJoCo peer (an independent engine on the same URDF) needs Debian's libmujoco-dev (peer/).
+if(NOT BRUCE_HAVE_MUJOCO)
   list(FILTER BRUCE_TEST_SOURCES EXCLUDE REGEX "test_mujoco_peer\\.cpp$")
-  message(STATUS "libmujoco-dev not found: test_mujoco_peer is not built")
 endif()
 foreach(src ${BRUCE_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -67,9 +60,8 @@ endfunction()
 bruce_builds_without_simbody(control)
 bruce_builds_without_simbody(estimation)
 
-if(mujoco_FOUND)
-  target_include_directories(test_mujoco_peer SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-  target_link_libraries(test_mujoco_peer PRIVATE ${MUJOCO_LIBRARY} urdfdom::urdfdom_model)
+if(BRUCE_HAVE_MUJOCO)
+  target_link_libraries(test_mujoco_peer PRIVATE bruce_mujoco_peer)
 endif()
 
 # The dense QP test compares against ALGLIB's minqp directly.

@@ -1,6 +1,6 @@
 // An independent engine on the same robot: MuJoCo (Debian's libmujoco-dev 2.2) builds the rigid
-// multibody tree of the project's URDF from a model description this test writes itself (from
-// urdfdom's parse, not from the plant's Simbody tree), and its mass matrix, bias forces and the sole
+// multibody tree of the project's URDF from a model description written from urdfdom's parse
+// (peer/mujoco_model.hpp), not from the plant's Simbody tree, and its mass matrix, bias forces and the sole
 // points' Jacobians must equal the plant's at seeded random states.
 //
 // Coordinates. The plant's floating base is Simbody's Free mobilizer: u = [w_W, v_W], the base
@@ -18,10 +18,9 @@
 #include "bruce/model/plant.hpp"
 #include "test_support.hpp"
 
+#include "bruce/peer/mujoco_model.hpp"
+
 #include <gtest/gtest.h>
-#include <mujoco/mujoco.h>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -39,97 +38,16 @@ using namespace bruce;
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
-}
-std::string vec3(const urdf::Vector3& v) { return num(v.x) + " " + num(v.y) + " " + num(v.z); }
-std::string quat(const urdf::Rotation& r) {  // MuJoCo: w x y z
-  return num(r.w) + " " + num(r.x) + " " + num(r.y) + " " + num(r.z);
-}
-
-/// The MJCF body of `link` and its subtree: body frame = the URDF link frame, placed by the joint
-/// origin; inertia at the inertial origin, rotated by its rpy; revolute joints as hinges without
-/// limits, damping or armature (the rigid tree only); fixed joints as welded child bodies.
-/// Each body's inertia about its CoM in the body's axes, as the URDF gives it.
-using Inertias = std::map<std::string, Eigen::Matrix3d>;
-
-void writeBody(const urdf::ModelInterface& m, const urdf::LinkConstSharedPtr& link, std::ostream& o,
-               bool root, bool floating, Inertias& inertias) {
-  o << "<body name=\"" << link->name << "\"";
-  if (!root) {
-    const urdf::Pose& p = link->parent_joint->parent_to_joint_origin_transform;
-    o << " pos=\"" << vec3(p.position) << "\" quat=\"" << quat(p.rotation) << "\"";
-  }
-  o << ">\n";
-  if (root && floating) o << "<freejoint name=\"root\"/>\n";
-  if (!root && link->parent_joint->type == urdf::Joint::REVOLUTE) {
-    const auto& j = link->parent_joint;
-    o << "<joint name=\"" << j->name << "\" type=\"hinge\" axis=\"" << vec3(j->axis)
-      << "\" limited=\"false\"/>\n";
-  }
-  if (link->inertial && link->inertial->mass > 0) {
-    // MuJoCo takes fullinertia only in the body's axes: rotate the URDF's inertial frame into them.
-    const auto& in = *link->inertial;
-    const urdf::Rotation& r = in.origin.rotation;
-    const Eigen::Matrix3d Ri = Eigen::Quaterniond(r.w, r.x, r.y, r.z).toRotationMatrix();
-    Eigen::Matrix3d I;
-    I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    const Eigen::Matrix3d Ib = Ri * I * Ri.transpose();
-    inertias[link->name] = Ib;
-    o << "<inertial pos=\"" << vec3(in.origin.position) << "\" mass=\"" << num(in.mass) << "\" fullinertia=\""
-      << num(Ib(0, 0)) << " " << num(Ib(1, 1)) << " " << num(Ib(2, 2)) << " " << num(Ib(0, 1)) << " "
-      << num(Ib(0, 2)) << " " << num(Ib(1, 2)) << "\"/>\n";
-  }
-  for (const auto& child : link->child_links) writeBody(m, child, o, false, floating, inertias);
-  o << "</body>\n";
-}
-
-std::string mjcfFromUrdf(const std::string& urdf_path, double gravity, bool floating, Inertias& inertias) {
-  std::ifstream f(urdf_path);
-  std::stringstream text;
-  text << f.rdbuf();
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text.str());
-  if (!model) return "";
-  std::ostringstream o;
-  o << "<mujoco model=\"bruce_peer\">\n<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-    << "<option gravity=\"0 0 " << num(-gravity) << "\"/>\n<worldbody>\n";
-  writeBody(*model, model->getRoot(), o, true, floating, inertias);
-  o << "</worldbody>\n</mujoco>\n";
-  return o.str();
-}
-
-/// The MuJoCo model, loaded from a file this test wrote.
+/// The rigid peer of the URDF, compiled (peer/mujoco_model.hpp writes it from urdfdom's parse).
 struct Peer {
   mjModel* m = nullptr;
   mjData* d = nullptr;
   std::string error;
-  Peer(const std::string& urdf_path, double gravity, bool floating) {
-    Inertias inertias;
-    const std::string xml = mjcfFromUrdf(urdf_path, gravity, floating, inertias);
-    const std::string path = test::tempDir("mujoco_peer") + "/bruce.xml";
-    std::ofstream(path) << xml;
-    char err[1000] = "";
-    m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
-    error = err;
-    if (!m) return;
-    // MuJoCo stores a body's inertia as principal moments and axes; its compiler's 3x3 eigen
-    // solver (mju_eig3) leaves about 1e-8 kg m^2 on BRUCE's base link (8e-7 relative), which
-    // would be the peer's representation error, not a disagreement of the two engines' dynamics.
-    // The principal axes are recomputed here to double precision with Eigen.
-    for (const auto& [name, Ib] : inertias) {
-      const int b = mj_name2id(m, mjOBJ_BODY, name.c_str());
-      if (b < 0) continue;
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(Ib);
-      Eigen::Matrix3d V = es.eigenvectors();
-      if (V.determinant() < 0) V.col(2) = -V.col(2);
-      const Eigen::Quaterniond q(V);
-      for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] = es.eigenvalues()[k];
-      m->body_iquat[4 * b + 0] = q.w(), m->body_iquat[4 * b + 1] = q.x();
-      m->body_iquat[4 * b + 2] = q.y(), m->body_iquat[4 * b + 3] = q.z();
-    }
-    d = mj_makeData(m);
+  Peer(const std::string& urdf_path, const model::PlantParams& params, bool floating) {
+    peer::MjcfOptions opt;
+    opt.floating = floating;
+    m = peer::loadPeer(peer::mjcfFromUrdf(urdf_path, params, opt), test::tempDir("mujoco_peer"), error);
+    if (m) d = mj_makeData(m);
   }
   ~Peer() {
     if (d) mj_deleteData(d);
@@ -152,7 +70,7 @@ Worst compareWithPeer(bool floating) {
   model::PlantParams params = model::loadPlantParams(test::plantYaml());
   params.floating_base = floating;
   model::Plant p(test::urdf(), params);
-  Peer peer(test::urdf(), params.gravity, floating);
+  Peer peer(test::urdf(), params, floating);
   Worst w;
   if (!peer.m) {
     ADD_FAILURE() << peer.error;
