@@ -43,3 +43,13 @@ foreach(b bench_control bench_qp bench_verify)
   target_include_directories(${b} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${b} PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()
+
+# The peer a user would pick instead: MuJoCo's integrators on the standard trial (peer/; built when
+# Debian's libmujoco-dev is present).
+if(BRUCE_HAVE_MUJOCO)
+  add_executable(bench_vs_mujoco bench_vs_mujoco.cpp)
+  target_link_libraries(bench_vs_mujoco PRIVATE bruce_mujoco_peer bruce_model bruce_common CLI11::CLI11
+    nlohmann_json::nlohmann_json fmt::fmt)
+  set_target_properties(bench_vs_mujoco PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+  bruce_warnings(bench_vs_mujoco)
+endif()

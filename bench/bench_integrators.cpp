@@ -23,6 +23,7 @@
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
+#include "bench_machine.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -57,6 +58,10 @@
 #include <vector>
 
 namespace {
+using bruce::bench::cpuModel;
+using bruce::bench::loadAverage;
+using bruce::bench::nproc;
+using bruce::bench::utcNow;
 
 using bruce::model::IntegratorOptions;
 using bruce::model::IntegratorType;
@@ -67,49 +72,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kTrialDuration = 2.0;  // [s] of simulated time per trial (the standard)
 constexpr double kPushDelay = 0.5;      // [s] after the snapshot, if the config's push is outside
-
-// ---------------------------------------------------------------------------------------------
-// Machine description
-// ---------------------------------------------------------------------------------------------
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) {
-        std::string s = line.substr(colon + 1);
-        s.erase(0, s.find_first_not_of(" \t"));
-        return s;
-      }
-    }
-  }
-  return "unknown";
-}
-
-/// CPUs this process may run on (what nproc prints).
-int nproc() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0) return CPU_COUNT(&set);
-  return static_cast<int>(std::thread::hardware_concurrency());
-}
-
-std::string loadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string a, b, c;
-  in >> a >> b >> c;
-  return a.empty() ? std::string("unknown") : a + " " + b + " " + c;
-}
-
-std::string utcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Counters

@@ -1,18 +1,21 @@
 #!/usr/bin/env python3
-"""Work-precision figure from bench_integrators --json: max CoM error against the reference
-(log) over wall time (log), one polyline per integrator, each point labelled with its rtol.
+"""Work-precision figure from bench_integrators --json (and bench_vs_mujoco --json): max CoM error
+against each program's reference (log) over wall time (log), one polyline per integrator, each
+point labelled with its rtol (bench_integrators) or its step in seconds (bench_vs_mujoco).
 
-usage: scripts/work-precision-svg.py out/bench_integrators.json docs/work_precision.svg
+usage: scripts/work-precision-svg.py RUN.json [RUN.json ...] OUT.svg
 """
 import json
 import math
 import sys
 
 
-def main(src, dst):
-    j = json.load(open(src))
+def main(srcs, dst):
+    runs = [json.load(open(s)) for s in srcs]
+    src = ", ".join(srcs)
+    j = runs[0]
     series = {}
-    for t in j["trials"]:
+    for t in [t for r in runs for t in r["trials"]]:
         err, wall = t["max_com_error_m"], t["run"]["wall_time_s"]
         if t["run"]["failed"] or t["run"]["budget_hit"] or err <= 0 or wall <= 0:
             continue
@@ -48,14 +51,14 @@ def main(src, dst):
             out.append(f'<circle cx="{X(w):.1f}" cy="{Y(e):.1f}" r="3" fill="{c}"/>')
             out.append(f'<text x="{X(w) + 5:.1f}" y="{Y(e) - 4:.1f}" fill="{c}">{rt:g}</text>')
         out.append(f'<text x="{W - R + 10}" y="{T + 15 + 16 * k}" fill="{c}">{name}</text>')
-    ref = j.get("reference", {})
-    out.append(f'<text x="{L}" y="{T - 10}">reference: {ref.get("name", "?")} rtol {ref.get("rtol", "?")}; '
+    refs = "; ".join(f'{r.get("reference", {}).get("name", "?")} {r.get("reference", {}).get("rtol", "?")}' for r in runs)
+    out.append(f'<text x="{L}" y="{T - 10}">references: {refs}; '
                f'{j["machine"]["date_utc"]}, load {j["machine"]["load_average_start"]}</text>')
     out.append("</svg>")
     open(dst, "w").write("\n".join(out) + "\n")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    if len(sys.argv) < 3:
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1:-1], sys.argv[-1])
