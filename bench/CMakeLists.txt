@@ -53,3 +53,21 @@ if(BRUCE_HAVE_MUJOCO)
   set_target_properties(bench_vs_mujoco PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
   bruce_warnings(bench_vs_mujoco)
 endif()
+
+# PETSc's TSROSW (the same Rang-Angermann ROS34PW2) beside the project's own (issue 18): built when
+# PETSc is present (Debian's libpetsc-real-dev comes with libsundials-dev).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(PETSC QUIET IMPORTED_TARGET PETSc)
+  pkg_check_modules(OMPI QUIET IMPORTED_TARGET ompi)
+endif()
+if(PETSC_FOUND)
+  add_executable(bench_petsc_rosw bench_petsc_rosw.cpp)
+  target_link_libraries(bench_petsc_rosw PRIVATE bruce_scenario bruce_model bruce_control bruce_common
+    PkgConfig::PETSC fmt::fmt)
+  if(OMPI_FOUND)
+    target_link_libraries(bench_petsc_rosw PRIVATE PkgConfig::OMPI)
+  endif()
+  set_target_properties(bench_petsc_rosw PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+  bruce_warnings(bench_petsc_rosw)
+endif()
