@@ -45,7 +45,7 @@ def main(srcs, dst):
     colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
     for k, (name, s) in enumerate(sorted(series.items())):
         c = colours[k % len(colours)]
-        s.sort()
+        s.sort(key=lambda p: -p[2])  # along the tolerance or step, coarse to fine
         out.append('<polyline fill="none" stroke="%s" points="%s"/>' % (c, " ".join(f"{X(w):.1f},{Y(e):.1f}" for w, e, _ in s)))
         for w, e, rt in s:
             out.append(f'<circle cx="{X(w):.1f}" cy="{Y(e):.1f}" r="3" fill="{c}"/>')
