@@ -15,6 +15,7 @@
 //
 // Output: a markdown report on stdout and (--json PATH) the same figures as JSON.
 // This is a program, not a test: BENCHMARKS.md records the figures of one run.
+#include "bench_machine.hpp"
 #include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/control/joint_pd.hpp"
@@ -23,7 +24,6 @@
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
-#include "bench_machine.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>

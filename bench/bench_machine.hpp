@@ -50,5 +50,4 @@ inline std::string utcNow() {
   return buf;
 }
 
-
 }  // namespace bruce::bench

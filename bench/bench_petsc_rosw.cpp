@@ -7,8 +7,8 @@
 // run through model::Simulation; PETSc's runs through its own tick loop on the same plant: at
 // every tick the plant is observed, the PD's torques are held, and TSSolve integrates to the next
 // tick exactly (TS_EXACTFINALTIME_MATCHSTEP) with Plant::rhs and Plant::approximateJacobian (the
-// same analytic Jacobian ROS34PW2 uses) in PETSc's implicit form, a dense LU (KSPPREONLY + PCLU), absolute tolerances
-// scaled per state like the other integrators'. Every run's CoM at each tick is compared with a
+// same analytic Jacobian ROS34PW2 uses) in PETSc's implicit form, a dense LU (KSPPREONLY + PCLU), absolute
+// tolerances scaled per state like the other integrators'. Every run's CoM at each tick is compared with a
 // CVODE rtol 1e-9 reference. PETSc options given after `--` go to PETSc's options database
 // (e.g. `-- -snes_lag_jacobian 20 -snes_lag_jacobian_persists` to reuse Jacobians over steps).
 //
@@ -51,7 +51,7 @@ struct Setup {
 struct Row {
   std::string name;
   double rtol = 0;
-  double wall = std::numeric_limits<double>::infinity();  ///< [s], minimum over repeats
+  double wall = std::numeric_limits<double>::infinity();      ///< [s], minimum over repeats
   double max_err = std::numeric_limits<double>::quiet_NaN();  ///< [m] CoM against the reference
   long steps = 0, rejected = 0, rhs = 0, jacobians = 0, factorizations = 0;
   std::string note;
@@ -84,7 +84,8 @@ Row simulationTrial(Setup& S, const std::string& name, const IntegratorOptions& 
     }
     r.wall = std::min(r.wall, std::chrono::duration<double>(Clock::now() - t0).count());
     const bruce::model::SimulationCounters c = sim.counters().since(c0);
-    r.steps = c.steps, r.rejected = c.error_test_failures, r.rhs = c.rhs_evals, r.jacobians = c.jacobian_evals;
+    r.steps = c.steps, r.rejected = c.error_test_failures, r.rhs = c.rhs_evals,
+    r.jacobians = c.jacobian_evals;
     r.factorizations = c.linear_setups;
   }
   return r;
@@ -133,13 +134,15 @@ PetscErrorCode ijacobianFn(TS, PetscReal t, Vec y, Vec, PetscReal shift, Mat A, 
   return 0;
 }
 
-#define CHK(expr)                                                               \
-  do {                                                                          \
-    const PetscErrorCode ierr_ = (expr);                                        \
-    if (ierr_) throw std::runtime_error(fmt::format("PETSc error {} in {}", static_cast<int>(ierr_), #expr)); \
+#define CHK(expr)                                                                                    \
+  do {                                                                                               \
+    const PetscErrorCode ierr_ = (expr);                                                             \
+    if (ierr_)                                                                                       \
+      throw std::runtime_error(fmt::format("PETSc error {} in {}", static_cast<int>(ierr_), #expr)); \
   } while (0)
 
-Row petscTrial(Setup& S, double rtol, int repeat, const std::string& note, std::vector<Eigen::Vector3d>& com) {
+Row petscTrial(Setup& S, double rtol, int repeat, const std::string& note,
+               std::vector<Eigen::Vector3d>& com) {
   Row r;
   r.name = "petsc tsrosw ra34pw2";
   r.rtol = rtol;
@@ -260,7 +263,8 @@ int main(int argc, char** argv) {
         p = q == std::string::npos ? s.size() : q + 1;
       }
     } else {
-      std::cerr << "usage: bench_petsc_rosw [--config FILE] [--rtols a,b,..] [--repeat N] [--trial S] [-- PETSc options]\n";
+      std::cerr << "usage: bench_petsc_rosw [--config FILE] [--rtols a,b,..] [--repeat N] [--trial S] [-- "
+                   "PETSc options]\n";
       return 2;
     }
   }
@@ -302,15 +306,18 @@ int main(int argc, char** argv) {
     rows.back().max_err = maxErr(com, ref);
   }
   std::cout << fmt::format(
-      "# bench_petsc_rosw\n\n- version: {}\n- machine: {} CPUs (nproc), {}; load average {} at start, {} at end\n"
+      "# bench_petsc_rosw\n\n- version: {}\n- machine: {} CPUs (nproc), {}; load average {} at start, {} at "
+      "end\n"
       "- date: {}\n- config: {}; reference CVODE rtol 1e-9 ({:.1f} s wall)\n- PETSc options: {}\n\n",
-      bruce::kVersion, bruce::bench::nproc(), bruce::bench::cpuModel(), load_start, bruce::bench::loadAverage(),
-      bruce::bench::utcNow(), config, ref_row.wall, petsc_opts.empty() ? "(none)" : petsc_opts);
-  std::cout << "| run | rtol | wall [s] | RTF | steps | rejected | RHS | Jacobians | factorisations | max CoM err [mm] | "
+      bruce::kVersion, bruce::bench::nproc(), bruce::bench::cpuModel(), load_start,
+      bruce::bench::loadAverage(), bruce::bench::utcNow(), config, ref_row.wall,
+      petsc_opts.empty() ? "(none)" : petsc_opts);
+  std::cout << "| run | rtol | wall [s] | RTF | steps | rejected | RHS | Jacobians | factorisations | max "
+               "CoM err [mm] | "
                "note |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
-    std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.2f} | {} | {} | {} | {} | {} | {:.2e} | {} |\n", r.name, r.rtol,
-                             r.wall, kTrial / r.wall, r.steps, r.rejected, r.rhs, r.jacobians,
+    std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.2f} | {} | {} | {} | {} | {} | {:.2e} | {} |\n",
+                             r.name, r.rtol, r.wall, kTrial / r.wall, r.steps, r.rejected, r.rhs, r.jacobians,
                              r.factorizations < 0 ? std::string("n/a") : std::to_string(r.factorizations),
                              1e3 * r.max_err, r.note);
   std::cout << "\nwall = minimum of " << repeat << " runs of the tick loop.\n";

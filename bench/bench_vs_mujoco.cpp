@@ -90,7 +90,8 @@ void pushWrench(const Peer& P, mjData* d, double fx) {
 }
 
 /// Run ticks [0, n) from the current state of `d` with the given step; CoM per tick (after it).
-void runTicks(const Options& o, Peer& P, mjData* d, double dt, int n, bool push, std::vector<Eigen::Vector3d>* com) {
+void runTicks(const Options& o, Peer& P, mjData* d, double dt, int n, bool push,
+              std::vector<Eigen::Vector3d>* com) {
   const int sub = std::max(1, static_cast<int>(std::lround(o.tick / dt)));
   P.m->opt.timestep = o.tick / sub;
   const int k0 = static_cast<int>(std::lround(o.push_at / o.tick));
@@ -104,7 +105,9 @@ void runTicks(const Options& o, Peer& P, mjData* d, double dt, int n, bool push,
     }
     mj_kinematics(P.m, d);  // the state at the tick: CoM, and the push arm of the next tick
     mj_comPos(P.m, d);
-    if (com) com->emplace_back(d->subtree_com[3 * P.base], d->subtree_com[3 * P.base + 1], d->subtree_com[3 * P.base + 2]);
+    if (com)
+      com->emplace_back(d->subtree_com[3 * P.base], d->subtree_com[3 * P.base + 1],
+                        d->subtree_com[3 * P.base + 2]);
   }
 }
 
@@ -167,7 +170,7 @@ void buildPeer(const Options& o, Peer& P) {
 struct Row {
   std::string name;
   double dt = 0;
-  double wall = std::numeric_limits<double>::infinity();  ///< [s], minimum over repeats
+  double wall = std::numeric_limits<double>::infinity();          ///< [s], minimum over repeats
   double max_com_err = std::numeric_limits<double>::quiet_NaN();  ///< [m] against the reference
   double peak_dev = 0;                                            ///< [m] horizontal CoM, after the push
   bool finite = true;
@@ -210,15 +213,18 @@ Row trial(const Options& o, Peer& P, const std::string& name, mjtIntegrator inte
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"bench_vs_mujoco: MuJoCo's integrators on the standard trial, each against its own converged answer"};
+  CLI::App app{
+      "bench_vs_mujoco: MuJoCo's integrators on the standard trial, each against its own converged answer"};
   app.add_option("--urdf", o.urdf, "robot description")->check(CLI::ExistingFile);
-  app.add_option("--plant", o.plant, "plant.yaml (stiffness, motor inertia and damping, contacts)")->check(CLI::ExistingFile);
+  app.add_option("--plant", o.plant, "plant.yaml (stiffness, motor inertia and damping, contacts)")
+      ->check(CLI::ExistingFile);
   app.add_option("--ref-dt", o.ref_dt, "RK4 step of the reference [s]")->check(CLI::Range(1e-7, 1e-3));
   app.add_option("--euler-dts", o.euler_dts, "semi-implicit Euler steps [s]")->delimiter(',');
   app.add_option("--rk4-dts", o.rk4_dts, "RK4 steps [s]")->delimiter(',');
   app.add_option("--implicit-dts", o.implicit_dts, "implicit-in-velocity steps [s]")->delimiter(',');
   app.add_option("--settle", o.settle, "settling before the snapshot [s]")->check(CLI::Range(0.0, 60.0));
-  app.add_option("--repeat", o.repeat, "runs per row; the minimum wall time is reported")->check(CLI::Range(1, 20));
+  app.add_option("--repeat", o.repeat, "runs per row; the minimum wall time is reported")
+      ->check(CLI::Range(1, 20));
   app.add_option("--json", o.json, "write the figures as JSON (bench_integrators' layout)");
   CLI11_PARSE(app, argc, argv);
   for (const auto* v : {&o.euler_dts, &o.rk4_dts, &o.implicit_dts})
@@ -236,8 +242,10 @@ int main(int argc, char** argv) {
   std::vector<Eigen::Vector3d> ref;
   const Row ref_row = trial(o, P, "mujoco rk4 reference", mjINT_RK4, o.ref_dt, 1, nullptr, &ref);
   std::vector<Row> rows;
-  for (double dt : o.euler_dts) rows.push_back(trial(o, P, "mujoco euler", mjINT_EULER, dt, o.repeat, &ref, nullptr));
-  for (double dt : o.rk4_dts) rows.push_back(trial(o, P, "mujoco rk4", mjINT_RK4, dt, o.repeat, &ref, nullptr));
+  for (double dt : o.euler_dts)
+    rows.push_back(trial(o, P, "mujoco euler", mjINT_EULER, dt, o.repeat, &ref, nullptr));
+  for (double dt : o.rk4_dts)
+    rows.push_back(trial(o, P, "mujoco rk4", mjINT_RK4, dt, o.repeat, &ref, nullptr));
   for (double dt : o.implicit_dts)
     rows.push_back(trial(o, P, "mujoco implicit", mjINT_IMPLICIT, dt, o.repeat, &ref, nullptr));
   const std::string load_end = bruce::bench::loadAverage();
@@ -247,17 +255,21 @@ int main(int argc, char** argv) {
       "start, {} at end\n- date: {}\n- model: {} + {} (elastic: {} rotors and tendon springs; {} dof), "
       "settled {} s (setup {:.1f} s wall)\n- trial: {} s, PD kp {} kd {} at {} ms ZOH, push {} N x {} ms at "
       "{} s\n- reference: RK4 at {:g} s ({:.1f} s wall, peak CoM deviation {:.3f} mm)\n\n",
-      bruce::kVersion, mj_versionString(), bruce::bench::nproc(), bruce::bench::cpuModel(), load_start, load_end,
-      bruce::bench::utcNow(), o.urdf, o.plant, P.act.size(), P.m->nv, o.settle, setup_wall, o.trial, o.kp, o.kd,
-      1e3 * o.tick, o.force, 1e3 * o.push_duration, o.push_at, o.ref_dt, ref_row.wall, 1e3 * ref_row.peak_dev);
-  std::cout << "| run | step [s] | wall [s] | RTF | peak dev. [mm] | max CoM err [mm] |\n|---|---|---|---|---|---|\n";
+      bruce::kVersion, mj_versionString(), bruce::bench::nproc(), bruce::bench::cpuModel(), load_start,
+      load_end, bruce::bench::utcNow(), o.urdf, o.plant, P.act.size(), P.m->nv, o.settle, setup_wall, o.trial,
+      o.kp, o.kd, 1e3 * o.tick, o.force, 1e3 * o.push_duration, o.push_at, o.ref_dt, ref_row.wall,
+      1e3 * ref_row.peak_dev);
+  std::cout << "| run | step [s] | wall [s] | RTF | peak dev. [mm] | max CoM err [mm] "
+               "|\n|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
-    std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.1f} | {} | {} |\n", r.name, r.dt, r.wall, o.trial / r.wall,
+    std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.1f} | {} | {} |\n", r.name, r.dt, r.wall,
+                             o.trial / r.wall,
                              r.finite ? fmt::format("{:.3f}", 1e3 * r.peak_dev) : "non-finite",
                              std::isfinite(r.max_com_err) ? fmt::format("{:.2e}", 1e3 * r.max_com_err) : "-");
-  std::cout << "\nRTF = simulated time / wall time of the tick loop (PD, push wrench, mj_step, the CoM per tick); "
-               "wall = minimum of "
-            << o.repeat << " runs.\n";
+  std::cout
+      << "\nRTF = simulated time / wall time of the tick loop (PD, push wrench, mj_step, the CoM per tick); "
+         "wall = minimum of "
+      << o.repeat << " runs.\n";
 
   if (!o.json.empty()) {
     nlohmann::json j;
