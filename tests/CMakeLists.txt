@@ -24,6 +24,10 @@ endfunction()
 # Every tests/test_*.cpp is a test binary linked against all project libraries (label "unit";
 # files named test_scenario_*.cpp get the label "scenario" and are left out of the default run).
 file(GLOB BRUCE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The MuJoCo peer (an independent engine on the same URDF) needs Debian's libmujoco-dev (peer/).
+if(NOT BRUCE_HAVE_MUJOCO)
+  list(FILTER BRUCE_TEST_SOURCES EXCLUDE REGEX "test_mujoco_peer\\.cpp$")
+endif()
 foreach(src ${BRUCE_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   set(label unit)
@@ -55,6 +59,10 @@ function(bruce_builds_without_simbody folder)
 endfunction()
 bruce_builds_without_simbody(control)
 bruce_builds_without_simbody(estimation)
+
+if(BRUCE_HAVE_MUJOCO)
+  target_link_libraries(test_mujoco_peer PRIVATE bruce_mujoco_peer)
+endif()
 
 # The dense QP test compares against ALGLIB's minqp directly.
 target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIB})
