@@ -12,6 +12,7 @@
 #include "bruce/control/contact_map.hpp"
 #include "bruce/model/simulation.hpp"
 #include "fixtures.hpp"
+#include "timing_report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -22,14 +23,6 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-void report(const char* what, std::vector<double>& ns) {
-  std::sort(ns.begin(), ns.end());
-  auto q = [&](double p) {
-    return ns[static_cast<std::size_t>(p * static_cast<double>(ns.size() - 1))] * 1e-3;
-  };
-  std::printf("%-28s n=%zu  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", what, ns.size(), q(0.5),
-              q(0.9), q(0.99), ns.back() * 1e-3);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,8 +66,8 @@ int main(int argc, char** argv) {
     }
     std::printf("bench_control: %zu observations x %d passes (nu = %ld, %d actuators)\n", obs.size(), passes,
                 static_cast<long>(obs.front().u.size()), plant->numActuators());
-    report("CicController::compute", t_step);
-    report("ContactPinv::update", t_pinv);
+    bruce::bench::reportTimes("CicController::compute", t_step);
+    bruce::bench::reportTimes("ContactPinv::update", t_pinv);
     std::printf("(checksum %.6g)\n", sink);
     return 0;
   } catch (const std::exception& e) {

@@ -21,6 +21,7 @@
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
 #include "fixtures.hpp"
+#include "timing_report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -32,15 +33,6 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double report(const char* what, std::vector<double>& ns) {
-  std::sort(ns.begin(), ns.end());
-  auto q = [&](double p) {
-    return ns[static_cast<std::size_t>(p * static_cast<double>(ns.size() - 1))] * 1e-3;
-  };
-  std::printf("%-28s n=%zu  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", what, ns.size(), q(0.5),
-              q(0.9), q(0.99), ns.back() * 1e-3);
-  return q(0.5);
-}
 struct Err {
   double sum2 = 0, peak = 0;
   long n = 0;
@@ -160,8 +152,8 @@ int main(int argc, char** argv) {
             static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(d - c).count()));
       }
     }
-    report("SensorModel::measure", t_sensor);
-    report("StateEstimator::step", t_est);
+    bruce::bench::reportTimes("SensorModel::measure", t_sensor);
+    bruce::bench::reportTimes("StateEstimator::step", t_est);
 
     // End to end: the PD loop standing 1.5 s, oracle vs robot sensing (same plant, same
     // integrator), wall time of the run after settling, best of three.
