@@ -69,9 +69,9 @@ Row simulationTrial(Setup& S, const std::string& name, const IntegratorOptions& 
                     std::vector<Eigen::Vector3d>& com) {
   Row r;
   r.name = name;
-  r.rtol = opt.rtol;
+  r.rtol = opt.cvode.rtol;
   for (int rep = 0; rep < repeat; ++rep) {
-    bruce::control::JointPd pd({S.cfg.controller.kp, S.cfg.controller.kd});
+    bruce::control::JointPd pd(S.cfg.controller.pd);
     bruce::model::Simulation sim(*S.plant, opt, S.cfg.control_dt);
     sim.setController(&pd);
     sim.restore(S.snap);
@@ -150,7 +150,7 @@ Row petscTrial(Setup& S, double rtol, int repeat, const std::string& note,
   Plant& plant = *S.plant;
   const int n = plant.stateSize();
   for (int rep = 0; rep < repeat; ++rep) {
-    bruce::control::JointPd pd({S.cfg.controller.kp, S.cfg.controller.kd});
+    bruce::control::JointPd pd(S.cfg.controller.pd);
     // The plant at the snapshot, the PD with its reference from it.
     bruce::model::Simulation sim(plant, {}, S.cfg.control_dt);
     sim.setController(&pd);
@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
   S.cfg = bruce::scenario::loadSimConfig(config);
   S.plant = bruce::scenario::makePlant(S.cfg);
   bruce::scenario::SimConfig settle_cfg = S.cfg;
-  settle_cfg.integrator.rtol = 1e-8;
+  settle_cfg.integrator.cvode.rtol = 1e-8;
   S.snap = bruce::scenario::settledSnapshot(*S.plant, settle_cfg, 8.0);
   bruce::model::PushParams push = S.cfg.push;
   push.start += S.snap.t;
@@ -290,12 +290,12 @@ int main(int argc, char** argv) {
 
   std::vector<Eigen::Vector3d> ref, com;
   IntegratorOptions ro;
-  ro.rtol = 1e-9;
+  ro.cvode.rtol = 1e-9;
   const Row ref_row = simulationTrial(S, "cvode reference", ro, 1, ref);
   std::vector<Row> rows;
   for (double rtol : rtols) {
     IntegratorOptions o;
-    o.rtol = rtol;
+    o.cvode.rtol = rtol;
     o.type = IntegratorType::Cvode;
     rows.push_back(simulationTrial(S, "cvode", o, repeat, com));
     rows.back().max_err = maxErr(com, ref);

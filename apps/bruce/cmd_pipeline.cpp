@@ -91,44 +91,48 @@ PipelineFigures figuresOf(const EvaluateOutcome& ev) {
   return f;
 }
 
-int runPipeline(const PipelineArgs& a) {
-  const auto w0 = std::chrono::steady_clock::now();
-  if (a.iterations < 1) throw InputError("", "--iterations", "must be >= 1");
-  if (a.random_push < 1) throw InputError("", "--random-push", "must be >= 1");
-  // Bad input fails here, before any stage writes (each stage validates its own inputs again).
-  if (!std::ifstream(a.log)) throw InputError(a.log, "", "cannot read the log");
-  (void)loadSimConfig(a.sim);
-  if (!model::loadPlantParams(a.standing).floating_base)
-    throw InputError(a.standing, "floating_base", "is false: --standing must be the standing plant");
-  if (!model::loadPlantParams(a.sim.plant).floating_base)
-    throw InputError(a.sim.plant, "floating_base", "is false: --plant (--truth) must be a standing plant");
-  const std::string d_id = a.out + "/identify", d_tr = a.out + "/train", d_ev = a.out + "/evaluate";
+/// The three stages' results, in order, each with its wall time [s].
+struct PipelineRun {
+  std::string d_id, d_tr, d_ev;  ///< their folders
+  IdentifyOutcome id;
+  TrainOutcome tr;
+  EvaluateOutcome ev;
+  double w_id = 0, w_tr = 0, w_ev = 0;
+};
 
+/// identify the log, train on the standing plant with the identified joints, evaluate on the truth.
+PipelineRun runStages(const PipelineArgs& a) {
+  PipelineRun p;
+  p.d_id = a.out + "/identify";
+  p.d_tr = a.out + "/train";
+  p.d_ev = a.out + "/evaluate";
   IdentifyRequest ir;
   ir.logs = {a.log};
   ir.plant = a.standing;
-  ir.out = d_id;
-  double w_id = 0, w_tr = 0, w_ev = 0;
+  ir.out = p.d_id;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
-  const IdentifyOutcome id = runStage("identify " + a.log, identifyStage, ir, w_id);
+  p.id = runStage("identify " + a.log, identifyStage, ir, p.w_id);
 
   TrainRequest tq;
   tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol};
-  tq.plant_elastic = id.plant_file;
+  tq.plant_elastic = p.id.plant_file;
   tq.trainer.iterations = a.iterations;
-  tq.out = d_tr;
-  const TrainOutcome tr = runStage("train on the identified model", trainStage, tq, w_tr);
+  tq.out = p.d_tr;
+  p.tr = runStage("train on the identified model", trainStage, tq, p.w_tr);
 
   EvaluateRequest eq;
-  eq.compensation = d_tr;
+  eq.compensation = p.d_tr;
   eq.sim.plant = a.sim.plant;
   eq.sim.integrator = a.sim.integrator;
   eq.random_push = a.random_push;
   eq.seed = a.seed;
-  eq.out = d_ev;
-  const EvaluateOutcome ev = runStage("evaluate on " + a.sim.plant, evaluateStage, eq, w_ev);
+  eq.out = p.d_ev;
+  p.ev = runStage("evaluate on " + a.sim.plant, evaluateStage, eq, p.w_ev);
+  return p;
+}
 
-  const PipelineFigures f = figuresOf(ev);
+nlohmann::json summaryJson(const PipelineArgs& a, const PipelineRun& p, const PipelineFigures& f,
+                           double wall) {
   nlohmann::json s;
   s["command"] = "pipeline";
   s["version"] = kVersion;
@@ -140,16 +144,12 @@ int runPipeline(const PipelineArgs& a) {
                  {"config", a.sim.config},
                  {"iterations", a.iterations},
                  {"random_push", a.random_push}};
-  s["stages"] = {{"identify", {{"folder", d_id}, {"exit_code", id.exit_code}, {"wall_s", w_id}}},
-                 {"train", {{"folder", d_tr}, {"exit_code", tr.exit_code}, {"wall_s", w_tr}}},
-                 {"evaluate", {{"folder", d_ev}, {"exit_code", ev.exit_code}, {"wall_s", w_ev}}}};
+  s["stages"] = {{"identify", {{"folder", p.d_id}, {"exit_code", p.id.exit_code}, {"wall_s", p.w_id}}},
+                 {"train", {{"folder", p.d_tr}, {"exit_code", p.tr.exit_code}, {"wall_s", p.w_tr}}},
+                 {"evaluate", {{"folder", p.d_ev}, {"exit_code", p.ev.exit_code}, {"wall_s", p.w_ev}}}};
   nlohmann::json joints = nlohmann::json::array();
-  std::string ks;
-  for (const JointStiffness& k : identifiedStiffness(id.result)) {
+  for (const JointStiffness& k : identifiedStiffness(p.id.result))
     joints.push_back({{"joint", k.joint}, {"stiffness", k.value}, {"sigma", k.sigma}});
-    ks += fmt::format("{}{} {}", ks.empty() ? "" : ", ", k.joint,
-                      std::isfinite(k.value) ? fmt::format("{:.2f}", k.value) : "n/i");
-  }
   s["result"] = {{"identified_stiffness", joints},
                  {"improvement_training_model", f.imp_model},
                  {"improvement_truth_time_indexed", f.imp_truth},
@@ -158,17 +158,23 @@ int runPipeline(const PipelineArgs& a) {
                  {"settling_baseline_s", f.settling_baseline},
                  {"settling_time_indexed_s", f.settling_time_indexed},
                  {"random_push_retention", f.retention},
-                 {"train_wall_s", tr.wall_total},
-                 {"wall_s", since(w0)}};
-  writeJsonAtomic(a.out + "/summary.json", s);
+                 {"train_wall_s", p.tr.wall_total},
+                 {"wall_s", wall}};
+  return s;
+}
 
-  const ilc::TrainResult& r = tr.result;
+void printSummary(const PipelineArgs& a, const PipelineRun& p, const PipelineFigures& f, double wall) {
+  std::string ks;
+  for (const JointStiffness& k : identifiedStiffness(p.id.result))
+    ks += fmt::format("{}{} {}", ks.empty() ? "" : ", ", k.joint,
+                      std::isfinite(k.value) ? fmt::format("{:.2f}", k.value) : "n/i");
+  const ilc::TrainResult& r = p.tr.result;
   std::cout << "\npipeline: summary (" << a.out << "/summary.json)\n";
   std::cout << fmt::format("  {:<52} {}\n", "stage", "result");
-  std::cout << fmt::format("  {:<52} K [N m/rad]: {} ({:.1f} s)\n", "identify " + a.log, ks, w_id);
+  std::cout << fmt::format("  {:<52} K [N m/rad]: {} ({:.1f} s)\n", "identify " + a.log, ks, p.w_id);
   std::cout << fmt::format("  {:<52} {} iterations run, best {}: improvement {} ({:.1f} s)\n",
                            "train on the identified model", r.rows.size() - 1, r.best, percent(r.improvement),
-                           w_tr);
+                           p.w_tr);
   std::cout << fmt::format("  {:<52} {} time-indexed, {} triggered (paper 16.85 %)\n",
                            "evaluate on " + a.sim.plant, percent(f.imp_truth), percent(f.imp_trig));
   std::cout << fmt::format("  {:<52} {:.2f} points\n", "transfer gap (training model - truth)",
@@ -179,10 +185,26 @@ int runPipeline(const PipelineArgs& a) {
   std::cout << fmt::format("  {:<52} {} of time-indexed ({} pushes, seed {}; required 80 %)\n",
                            "random-time pushes, trigger-activated", percent(f.retention), a.random_push,
                            a.seed);
-  std::cout << fmt::format("  {:<52} {:.1f} s\n", "wall", since(w0));
-  std::cout << "  export: " << d_tr << "/compensation.csv + compensation.json\n";
-  if (tr.exit_code != 0 || ev.exit_code != 0) return 1;
-  return 0;
+  std::cout << fmt::format("  {:<52} {:.1f} s\n", "wall", wall);
+  std::cout << "  export: " << p.d_tr << "/compensation.csv + compensation.json\n";
+}
+
+int runPipeline(const PipelineArgs& a) {
+  const auto w0 = std::chrono::steady_clock::now();
+  if (a.iterations < 1) throw InputError("", "--iterations", "must be >= 1");
+  if (a.random_push < 1) throw InputError("", "--random-push", "must be >= 1");
+  // Bad input fails here, before any stage writes (each stage validates its own inputs again).
+  if (!std::ifstream(a.log)) throw InputError(a.log, "", "cannot read the log");
+  (void)loadSimConfig(a.sim);
+  if (!model::loadPlantParams(a.standing).floating_base)
+    throw InputError(a.standing, "floating_base", "is false: --standing must be the standing plant");
+  if (!model::loadPlantParams(a.sim.plant).floating_base)
+    throw InputError(a.sim.plant, "floating_base", "is false: --plant (--truth) must be a standing plant");
+  const PipelineRun p = runStages(a);
+  const PipelineFigures f = figuresOf(p.ev);
+  writeJsonAtomic(a.out + "/summary.json", summaryJson(a, p, f, since(w0)));
+  printSummary(a, p, f, since(w0));
+  return p.tr.exit_code != 0 || p.ev.exit_code != 0 ? 1 : 0;
 }
 
 }  // namespace
