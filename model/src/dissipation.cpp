@@ -19,8 +19,8 @@ Dissipation dissipatedPower(Plant& plant) {
     if (j.elastic >= 0) {
       const double w = s.getZ()[P.z_offset + 2 * j.elastic + 1];
       d.motor += j.par.motor_damping * w * w;
-      if (j.par.motor_coulomb > 0)
-        d.motor += j.par.motor_coulomb * std::tanh(w / j.par.motor_coulomb_velocity) * w;
+      if (j.par.motor_coulomb > 0 || j.par.motor_static_friction > 0)
+        d.motor += motorDryFriction(j.par, w) * w;
     }
   }
   if (P.settle_damping > 0)

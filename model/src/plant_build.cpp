@@ -111,6 +111,13 @@ void gatherWelded(Plant::Impl& P, const UrdfSource& src, const urdf::LinkConstSh
                   const SimTK::Transform& X_BL, SimTK::MassProperties& mp, MovableJoints& movable) {
   P.frames[l->name] = {SimTK::MobilizedBodyIndex(), X_BL};
   mp = addMass(mp, linkMassProps(*l).calcTransformedMassProps(~X_BL));
+  // Point masses of plant.yaml's `payloads` on this link (none by default).
+  for (const Payload& py : P.params.payloads)
+    if (py.link == l->name) {
+      const SimTK::Vec3 c(py.position.x(), py.position.y(), py.position.z());
+      const SimTK::MassProperties pm(py.mass, c, SimTK::Inertia::pointMassAt(c, py.mass));
+      mp = addMass(mp, pm.calcTransformedMassProps(~X_BL));
+    }
   std::vector<urdf::JointConstSharedPtr> kids(l->child_joints.begin(), l->child_joints.end());
   std::sort(kids.begin(), kids.end(),
             [&](auto& a, auto& b) { return src.rank(a->name) < src.rank(b->name); });
@@ -190,6 +197,10 @@ void addJointBodies(Plant::Impl& P, const UrdfSource& src, const MovableJoints& 
 /// The plant file's parameters onto the joints (unnamed joints are passive), then the actuators
 /// and the elastic (motor-side) state pairs they own.
 void attachJointParams(Plant::Impl& P) {
+  for (const Payload& py : P.params.payloads)
+    if (!P.frames.count(py.link))
+      throw InputError(P.params.source, "payloads." + py.name + ".link",
+                       "names a link ('" + py.link + "') that the URDF " + P.urdf_path + " does not have");
   for (const auto& jp : P.params.joints) {
     auto it =
         std::find_if(P.joints.begin(), P.joints.end(), [&](const JointInfo& j) { return j.name == jp.name; });

@@ -84,7 +84,7 @@ class BruceForces : public SimTK::Force::Custom::Implementation {
       double f = -j.par.link_damping * uj;
       switch (j.par.mode) {
         case JointMode::Elastic:
-          f += j.par.stiffness * (z[P.z_offset + 2 * j.elastic] - qj);
+          f += springTorque(j.par, z[P.z_offset + 2 * j.elastic] - qj);
           break;
         case JointMode::Rigid:
           f += P.tau[j.actuator];
@@ -127,11 +127,12 @@ class BruceForces : public SimTK::Force::Custom::Implementation {
       const double th = z[i], thd = z[i + 1];
       zd[i] = thd;
       // Motor-side friction: viscous D plus, when set, Coulomb F_c with the smooth sign
-      // tanh(theta_dot / v_s) (the identification model's); F_c = 0 leaves the expression as it was.
+      // tanh(theta_dot / v_s) (the identification model's) and the Stribeck rise to F_s at rest
+      // (plant_params.hpp); without them the expression is D theta_dot alone, as it was.
       double friction = j.par.motor_damping * thd;
-      if (j.par.motor_coulomb > 0)
-        friction += j.par.motor_coulomb * std::tanh(thd / j.par.motor_coulomb_velocity);
-      zd[i + 1] = (P.tau[j.actuator] - friction - j.par.stiffness * (th - q[j.q])) / j.par.motor_inertia;
+      if (j.par.motor_coulomb > 0 || j.par.motor_static_friction > 0)
+        friction += motorDryFriction(j.par, thd);
+      zd[i + 1] = (P.tau[j.actuator] - friction - springTorque(j.par, th - q[j.q])) / j.par.motor_inertia;
     }
   }
 
@@ -141,8 +142,7 @@ class BruceForces : public SimTK::Force::Custom::Implementation {
     double pe = 0;
     for (const JointInfo& j : P.joints) {
       if (j.par.mode == JointMode::Elastic) {
-        const double dq = z[P.z_offset + 2 * j.elastic] - q[j.q];
-        pe += 0.5 * j.par.stiffness * dq * dq;
+        pe += springEnergy(j.par, z[P.z_offset + 2 * j.elastic] - q[j.q]);
       } else if (j.par.mode == JointMode::Held) {
         const double dq = q[j.q] - j.par.hold_position;
         pe += 0.5 * j.par.hold_kp * dq * dq;

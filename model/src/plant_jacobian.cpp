@@ -60,8 +60,9 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
   for (const JointInfo& j : P.joints) {
     P.Ku(j.u, j.u) -= j.par.link_damping;
     if (j.par.mode == JointMode::Elastic) {
-      P.Kq(j.u, j.q) -= j.par.stiffness;
-      P.Kz(j.u, 2 * j.elastic) += j.par.stiffness;
+      const double k = springSlope(j.par, s.getZ()[P.z_offset + 2 * j.elastic] - s.getQ()[j.q]);
+      P.Kq(j.u, j.q) -= k;
+      P.Kz(j.u, 2 * j.elastic) += k;
     } else if (j.par.mode == JointMode::Held) {
       P.Kq(j.u, j.q) -= j.par.hold_kp;
       P.Ku(j.u, j.u) -= j.par.hold_kd;
@@ -101,14 +102,18 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
     if (j.elastic < 0) continue;
     const int r = nq_ + nu_ + 2 * j.elastic;
     J(r, r + 1) = 1.0;
-    J(r + 1, r) = -j.par.stiffness / j.par.motor_inertia;
+    const double k = springSlope(j.par, s.getZ()[P.z_offset + 2 * j.elastic] - s.getQ()[j.q]);
+    J(r + 1, r) = -k / j.par.motor_inertia;
     J(r + 1, r + 1) = -j.par.motor_damping / j.par.motor_inertia;
-    if (j.par.motor_coulomb > 0) {  // d/dw of F_c tanh(w / v_s)
+    const double w = s.getZ()[P.z_offset + 2 * j.elastic + 1];
+    if (j.par.motor_static_friction > 0) {  // the Stribeck law (plant_params.hpp)
+      J(r + 1, r + 1) -= motorDryFrictionSlope(j.par, w) / j.par.motor_inertia;
+    } else if (j.par.motor_coulomb > 0) {  // d/dw of F_c tanh(w / v_s)
       const double vs = j.par.motor_coulomb_velocity;
-      const double th = std::tanh(s.getZ()[P.z_offset + 2 * j.elastic + 1] / vs);
+      const double th = std::tanh(w / vs);
       J(r + 1, r + 1) -= j.par.motor_coulomb * (1 - th * th) / (vs * j.par.motor_inertia);
     }
-    J(r + 1, j.q) = j.par.stiffness / j.par.motor_inertia;
+    J(r + 1, j.q) = k / j.par.motor_inertia;
   }
 }
 

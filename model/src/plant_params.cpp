@@ -38,6 +38,7 @@ void PlantParams::removeDamping() {
     j.link_damping = 0;
     j.motor_damping = 0;
     j.motor_coulomb = 0;
+    j.motor_static_friction = 0;
     j.hold_kd = 0;
   }
   contact.dissipation = 0;
@@ -52,6 +53,9 @@ void readElastic(YamlMap& m, JointParams& j) {
   j.motor_damping = m.number("motor_damping", j.motor_damping, 0.0);
   j.motor_coulomb = m.number("motor_coulomb", j.motor_coulomb, 0.0);
   j.motor_coulomb_velocity = m.positive("motor_coulomb_velocity", j.motor_coulomb_velocity);
+  j.motor_static_friction = m.number("motor_static_friction", j.motor_static_friction, 0.0, 100.0);
+  j.motor_stribeck_velocity = m.positive("motor_stribeck_velocity", j.motor_stribeck_velocity, 100.0);
+  j.backlash = m.number("backlash", j.backlash, 0.0, 0.2);
   j.torque_limit = m.number("torque_limit", j.torque_limit, 0.0);
 }
 
@@ -156,6 +160,21 @@ PlantParams loadPlantParams(const std::string& path) {
   }
   pts.finish();
   c.finish();
+
+  if (auto pl = root.optionalMap("payloads")) {
+    for (const std::string& name : pl->keys()) {
+      YamlMap e = pl->map(name);
+      Payload py;
+      py.name = name;
+      py.link = e.string("link", "");
+      if (py.link.empty()) e.fail("link", "is required (the URDF link the mass is fixed to)");
+      py.mass = e.positive("mass", 0.0, 100.0);
+      py.position = e.vec3("position", Eigen::Vector3d::Zero());
+      e.finish();
+      p.payloads.push_back(py);
+    }
+    pl->finish();
+  }
   root.finish();
   return p;
 }
@@ -178,6 +197,10 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
       if (j.motor_coulomb != 0 || j.motor_coulomb_velocity != 0.5)  // written only when not the default
         os << ", motor_coulomb: " << j.motor_coulomb
            << ", motor_coulomb_velocity: " << j.motor_coulomb_velocity;
+      if (j.motor_static_friction != 0)
+        os << ", motor_static_friction: " << j.motor_static_friction
+           << ", motor_stribeck_velocity: " << j.motor_stribeck_velocity;
+      if (j.backlash != 0) os << ", backlash: " << j.backlash;
     } else if (j.mode == JointMode::Held)
       os << ", kp: " << j.hold_kp << ", kd: " << j.hold_kd << ", position: " << j.hold_position
          << ", link_damping: " << j.link_damping;
@@ -196,6 +219,12 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
   for (const auto& pt : c.points)
     os << "    " << pt.name << ": {frame: " << pt.frame << ", position: [" << pt.position.x() << ", "
        << pt.position.y() << ", " << pt.position.z() << "]}\n";
+  if (!p.payloads.empty()) {
+    os << "payloads:\n";
+    for (const auto& py : p.payloads)
+      os << "  " << py.name << ": {link: " << py.link << ", mass: " << py.mass << ", position: ["
+         << py.position.x() << ", " << py.position.y() << ", " << py.position.z() << "]}\n";
+  }
   writeFileAtomic(path, os.str());
 }
 

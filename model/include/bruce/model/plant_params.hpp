@@ -10,6 +10,7 @@
 // rigid-body simulators.
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,15 @@ struct JointParams {
   double motor_damping = 0;             ///< D [N m s/rad] (elastic only)
   double motor_coulomb = 0;             ///< F_c [N m], motor-side Coulomb friction (elastic only), >= 0
   double motor_coulomb_velocity = 0.5;  ///< v_s [rad/s] of its smooth sign tanh(theta_dot / v_s)
-  double torque_limit = 0;              ///< |tau_m| limit [N m]; 0 = unlimited
+  /// Stribeck law (elastic only): the Coulomb level rises to F_s at rest,
+  ///   F(w) = (F_c + (F_s - F_c) exp(-(w / v_st)^2)) tanh(w / v_s);
+  /// 0 = no Stribeck term (the smooth Coulomb law above, unchanged).
+  double motor_static_friction = 0;      ///< F_s [N m], >= 0
+  double motor_stribeck_velocity = 0.1;  ///< v_st [rad/s]
+  /// Transmission backlash (elastic only): a dead band of total width b in the spring,
+  ///   tau_s = K (d - b/2) for d > b/2, K (d + b/2) for d < -b/2, 0 between (d = theta - q).
+  double backlash = 0;      ///< b [rad]; 0 = none
+  double torque_limit = 0;  ///< |tau_m| limit [N m]; 0 = unlimited
   // Held joints (arms: a position servo holds a pose)
   double hold_position = 0;  ///< [rad]
   double hold_kp = 0;        ///< [N m/rad]
@@ -54,6 +63,52 @@ struct ContactParams {
   std::array<ContactPointParams, 4> points;  ///< right toe, right heel, left toe, left heel
 };
 
+/// A mass the URDF does not carry (electronics, battery, a payload), fixed to a link: a point mass.
+struct Payload {
+  std::string name;                                    ///< its key under `payloads`
+  std::string link;                                    ///< URDF link it is fixed to
+  double mass = 0;                                     ///< [kg], > 0
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< in that link's frame [m]
+};
+
+/// The spring of an elastic joint at deflection d = theta - q: torque on the link (and minus it on
+/// the motor), its slope d tau / d d and its energy. Without backlash: K d, K, K d^2 / 2.
+inline double springTorque(const JointParams& j, double d) {
+  if (j.backlash <= 0) return j.stiffness * d;
+  const double h = 0.5 * j.backlash;
+  return d > h ? j.stiffness * (d - h) : d < -h ? j.stiffness * (d + h) : 0.0;
+}
+inline double springSlope(const JointParams& j, double d) {
+  return j.backlash <= 0 || std::fabs(d) > 0.5 * j.backlash ? j.stiffness : 0.0;
+}
+inline double springEnergy(const JointParams& j, double d) {
+  if (j.backlash <= 0) return 0.5 * j.stiffness * d * d;
+  const double t = springTorque(j, d);
+  return j.stiffness > 0 ? 0.5 * t * t / j.stiffness : 0.0;
+}
+/// Motor-side dry friction (the Coulomb or Stribeck part; the viscous D w is separate) at motor
+/// rate w, and its slope d/dw.
+inline double motorDryFriction(const JointParams& j, double w) {
+  if (j.motor_coulomb <= 0 && j.motor_static_friction <= 0) return 0.0;
+  double level = j.motor_coulomb;
+  if (j.motor_static_friction > 0) {
+    const double x = w / j.motor_stribeck_velocity;
+    level += (j.motor_static_friction - j.motor_coulomb) * std::exp(-x * x);
+  }
+  return level * std::tanh(w / j.motor_coulomb_velocity);
+}
+inline double motorDryFrictionSlope(const JointParams& j, double w) {
+  if (j.motor_coulomb <= 0 && j.motor_static_friction <= 0) return 0.0;
+  const double vs = j.motor_coulomb_velocity, th = std::tanh(w / vs);
+  double level = j.motor_coulomb, dlevel = 0;
+  if (j.motor_static_friction > 0) {
+    const double vst = j.motor_stribeck_velocity, x = w / vst, g = std::exp(-x * x);
+    level += (j.motor_static_friction - j.motor_coulomb) * g;
+    dlevel = (j.motor_static_friction - j.motor_coulomb) * g * (-2.0 * x / vst);
+  }
+  return dlevel * th + level * (1 - th * th) / vs;
+}
+
 struct PlantParams {
   std::string source;         ///< file it was read from (for messages and outputs)
   double gravity = 9.80665;   ///< [m/s^2], along -z
@@ -62,6 +117,7 @@ struct PlantParams {
   std::vector<JointParams> joints;     ///< one entry per URDF revolute joint named
   std::vector<std::string> actuators;  ///< actuated joints in controller torque order
   ContactParams contact;
+  std::vector<Payload> payloads;  ///< point masses the URDF does not carry (none by default)
 
   const JointParams* find(const std::string& joint) const;
   /// Every elastic joint becomes rigid (the motor torque acts on the link directly).
