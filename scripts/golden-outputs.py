@@ -75,6 +75,8 @@ def normalise(path, root):
         data = f.read()
     text = data.decode("utf-8", errors="surrogateescape")
     text = text.replace(os.path.abspath(root), "<out>")
+    # The checkout the run came from (a worktree, a clone) is not an output difference.
+    text = re.sub(r"/[^\s,\"']*/data/bruce/", "<checkout>/data/bruce/", text)
     if path.endswith(".json"):
         return json.dumps(mask_json(json.loads(text)), indent=1, sort_keys=True)
     text = VERSION_RE.sub("<version>", text)
