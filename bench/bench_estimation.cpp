@@ -15,11 +15,11 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/estimation/state_estimator.hpp"
 #include "bruce/model/plant_tree.hpp"
-#include "bruce/model/robot_sensing.hpp"
 #include "bruce/model/sensing_params.hpp"
-#include "bruce/model/sensor_model.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
+#include "bruce/scenario/sensor_model.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -71,13 +71,13 @@ int main(int argc, char** argv) {
     });
     const bruce::RobotTree tree = bruce::model::describeTree(*plant);
     bruce::estimation::EstimatorOptions opt =
-        bruce::model::estimatorOptionsFor(*plant, bruce::model::SensorParams{});
+        bruce::scenario::estimatorOptionsFor(*plant, bruce::model::SensorParams{});
     const bruce::model::SensorParams sp;
 
     // Accuracy (one pass each): the driver's low-pass undone (the default) and taken as it comes.
     for (const double alpha : {sp.actuator.filter_alpha, 0.0}) {
       opt.onboard_filter_alpha = alpha;
-      bruce::model::SensorModel sensor(sp, seed);
+      bruce::scenario::SensorModel sensor(sp, seed);
       bruce::estimation::StateEstimator est(tree, opt);
       opt.link_angles = bruce::estimation::LinkAngleModel::Rigid;
       bruce::estimation::StateEstimator rigid(tree, opt);
@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
     std::vector<double> t_sensor, t_est;
     double sink = 0;
     for (int p = 0; p < passes; ++p) {
-      bruce::model::SensorModel sensor(sp, seed + static_cast<unsigned long>(p));
+      bruce::scenario::SensorModel sensor(sp, seed + static_cast<unsigned long>(p));
       bruce::estimation::StateEstimator est(tree, opt);
       bruce::Observation eo = est.makeObservation();
       bruce::estimation::SensorPacket pk;
@@ -171,12 +171,12 @@ int main(int argc, char** argv) {
       for (int rep = 0; rep < 3; ++rep) {
         const bruce::model::SensingParams sensing;
         bruce::model::PlantParams pp = plant->params();
-        if (robot) bruce::model::liftDifferentialLimits(pp, sensing.actuators);
+        if (robot) bruce::scenario::liftDifferentialLimits(pp, sensing.actuators);
         bruce::model::Plant p2(cfg.urdf, pp);
         bruce::scenario::placeStanding(p2, cfg);
         bruce::control::JointPd pd2;
-        bruce::model::RobotSensingController rs(p2, pd2, sensing,
-                                                bruce::model::estimatorOptionsFor(p2, sensing.sensors), seed);
+        bruce::scenario::RobotSensingController rs(
+            p2, pd2, sensing, bruce::scenario::estimatorOptionsFor(p2, sensing.sensors), seed);
         bruce::model::Simulation s2(p2, cfg.integrator, cfg.control_dt);
         s2.setController(robot ? static_cast<bruce::Controller*>(&rs) : &pd2);
         s2.settle(cfg.settle, cfg.settle_damping);

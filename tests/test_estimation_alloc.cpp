@@ -4,9 +4,9 @@
 #include "bruce/estimation/state_estimator.hpp"
 #include "bruce/model/actuator_model.hpp"
 #include "bruce/model/plant_tree.hpp"
-#include "bruce/model/robot_sensing.hpp"
-#include "bruce/model/sensor_model.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
+#include "bruce/scenario/sensor_model.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -21,8 +21,8 @@ TEST(EstimationAlloc, RobotSensingTickAllocatesNothing) {
   Observation truth = plant->makeObservation();
   plant->observe(truth);
   const RobotTree tree = model::describeTree(*plant);
-  estimation::StateEstimator est(tree, model::estimatorOptionsFor(*plant));
-  model::SensorModel sensor(model::SensorParams{}, 1);
+  estimation::StateEstimator est(tree, scenario::estimatorOptionsFor(*plant));
+  scenario::SensorModel sensor(model::SensorParams{}, 1);
   model::ActuatorModel act(model::ActuatorModelParams{}, plant->actuatorNames());
   Observation o = est.makeObservation();
   estimation::SensorPacket pk;

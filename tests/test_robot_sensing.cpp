@@ -2,8 +2,8 @@
 // simulator: the dynamics model set from an estimate reproduces the truth's, the PD-held robot
 // stands on what it senses, and a run is reproducible bit for bit from its seed.
 #include "bruce/control/joint_pd.hpp"
-#include "bruce/model/robot_sensing.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -25,7 +25,7 @@ TEST(RobotSensing, ModelStateFromAnObservationReproducesTheTruth) {
     truth.setState(y);
     truth.observe(a);
     truth.observeDynamics(a);
-    model::setStateFromObservation(mdl, a, ws);
+    scenario::setStateFromObservation(mdl, a, ws);
     mdl.observe(b);
     mdl.observeDynamics(b);
     EXPECT_LT((a.base_R_W - b.base_R_W).norm(), 1e-12);
@@ -46,12 +46,12 @@ SensedRun standWithRobotSensing(unsigned long seed, double seconds) {
   cfg.push.enabled = false;
   const model::SensingParams sensing;
   model::PlantParams pp = model::loadPlantParams(cfg.plant);
-  model::liftDifferentialLimits(pp, sensing.actuators);
+  scenario::liftDifferentialLimits(pp, sensing.actuators);
   model::Plant plant(cfg.urdf, pp);
   scenario::placeStanding(plant, cfg);
   control::JointPd pd;
-  model::RobotSensingController loop(plant, pd, sensing, model::estimatorOptionsFor(plant, sensing.sensors),
-                                     seed);
+  scenario::RobotSensingController loop(plant, pd, sensing,
+                                        scenario::estimatorOptionsFor(plant, sensing.sensors), seed);
   model::Simulation sim(plant, cfg.integrator);
   sim.setController(&loop);
   sim.settle(cfg.settle, cfg.settle_damping);

@@ -5,8 +5,8 @@
 #include "bruce/control/cic.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/robot_sensing.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -28,7 +28,7 @@ Outcome robotSensingRun(const std::string& config, const std::string& type, unsi
   const model::SensingParams sensing;
   model::PlantParams pp = model::loadPlantParams(cfg.plant);
   if (cfg.rigid) pp.makeRigid();
-  model::liftDifferentialLimits(pp, sensing.actuators);
+  scenario::liftDifferentialLimits(pp, sensing.actuators);
   model::Plant plant(cfg.urdf, pp);
   model::Plant dyn_model(cfg.urdf, pp);  // the controller's model (exact here)
   scenario::placeStanding(plant, cfg);
@@ -36,8 +36,8 @@ Outcome robotSensingRun(const std::string& config, const std::string& type, unsi
   if (type == "pd") inner = std::make_unique<control::JointPd>();
   if (type == "qp") inner = std::make_unique<control::QpBalance>();
   if (type == "cic") inner = std::make_unique<control::CicController>();
-  const estimation::EstimatorOptions eopt = model::estimatorOptionsFor(plant, sensing.sensors);
-  model::RobotSensingController loop(plant, *inner, sensing, eopt, seed, &dyn_model);
+  const estimation::EstimatorOptions eopt = scenario::estimatorOptionsFor(plant, sensing.sensors);
+  scenario::RobotSensingController loop(plant, *inner, sensing, eopt, seed, &dyn_model);
   model::Simulation sim(plant, cfg.integrator);
   sim.setController(&loop);
   sim.settle(cfg.settle, cfg.settle_damping);

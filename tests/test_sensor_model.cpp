@@ -1,7 +1,7 @@
 // The sensor model against closed forms: encoder quantisation, the on-board filter's step response
 // and its variance reduction, white-noise levels, the bias random walk, the foot switches' chatter,
 // the orientation filter at rest, and determinism from the seed.
-#include "bruce/model/sensor_model.hpp"
+#include "bruce/scenario/sensor_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 
 using bruce::Observation;
 using bruce::estimation::SensorPacket;
-using bruce::model::SensorModel;
 using bruce::model::SensorParams;
+using bruce::scenario::SensorModel;
 
 namespace {
 Observation restingTruth() {

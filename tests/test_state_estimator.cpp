@@ -3,9 +3,9 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/estimation/state_estimator.hpp"
 #include "bruce/model/plant_tree.hpp"
-#include "bruce/model/robot_sensing.hpp"
-#include "bruce/model/sensor_model.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
+#include "bruce/scenario/sensor_model.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -34,12 +34,12 @@ TEST(StateEstimator, StandingRobotAtRest) {
   sim.settle(cfg.settle, cfg.settle_damping);
 
   const RobotTree tree = model::describeTree(*plant);
-  estimation::EstimatorOptions opt = model::estimatorOptionsFor(*plant);
+  estimation::EstimatorOptions opt = scenario::estimatorOptionsFor(*plant);
   estimation::StateEstimator est(tree, opt);
   opt.link_angles = estimation::LinkAngleModel::Rigid;
   estimation::StateEstimator rigid(tree, opt);
   const model::SensorParams sp;
-  model::SensorModel sensor(sp, 42);
+  scenario::SensorModel sensor(sp, 42);
   Observation eo = est.makeObservation(), ro = rigid.makeObservation();
   estimation::SensorPacket pk;
   bool first = true;
@@ -122,9 +122,9 @@ TEST(StateEstimator, ReproducibleFromItsSeed) {
   Observation truth = plant->makeObservation();
   plant->observe(truth);
   const RobotTree tree = model::describeTree(*plant);
-  const estimation::EstimatorOptions opt = model::estimatorOptionsFor(*plant);
+  const estimation::EstimatorOptions opt = scenario::estimatorOptionsFor(*plant);
   auto run = [&](unsigned long seed) {
-    model::SensorModel sensor(model::SensorParams{}, seed);
+    scenario::SensorModel sensor(model::SensorParams{}, seed);
     estimation::StateEstimator est(tree, opt);
     Observation o = est.makeObservation();
     estimation::SensorPacket pk;

@@ -29,7 +29,7 @@ namespace {
 
 struct EvaluateArgs {
   std::string compensation;
-  SimOptions sim = {"", "data/bruce/plant.yaml", {}, {}};  // config, rtol: the training's
+  SimOptions sim = {"", "data/bruce/plant.yaml", {}, {}, {}, {}};  // config, rtol: the training's
   std::string out;
   int random_push = 0;
   unsigned long long seed = 1;
@@ -119,6 +119,7 @@ int runEvaluate(const EvaluateArgs& a) {
   j["command"] = "evaluate";
   j["version"] = kVersion;
   j["seed"] = a.seed;
+  j["sensing"] = sensingJson(cfg);
   j["inputs"] = {{"compensation", a.compensation},
                  {"compensation_fingerprint", fileFingerprint(a.compensation + "/compensation.csv")},
                  {"compensation_version", c.version},

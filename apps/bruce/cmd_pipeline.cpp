@@ -31,7 +31,7 @@ struct PipelineArgs {
   std::string log = "data/logs/hanging_multisine.csv";
   std::string standing = "data/bruce/plant.yaml";
   /// --plant (alias --truth): the plant to evaluate on; rtol: the documented ILC figures' (docs/ilc.md).
-  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", {}, 1e-6};
+  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", {}, 1e-6, {}, {}};
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;
@@ -116,6 +116,7 @@ int runPipeline(const PipelineArgs& a) {
     train.push_back("--integrator");
     train.push_back(*a.sim.integrator);
   }
+  for (const auto& s : sensingArgs(a.sim)) train.push_back(s);
   const int c_tr = runSubcommand(train);
   const double w_tr = since(t);
 
@@ -135,6 +136,7 @@ int runPipeline(const PipelineArgs& a) {
     evaluate.push_back("--integrator");
     evaluate.push_back(*a.sim.integrator);
   }
+  for (const auto& s : sensingArgs(a.sim)) evaluate.push_back(s);
   const int c_ev = runSubcommand(evaluate);
   const double w_ev = since(t);
 
@@ -145,6 +147,7 @@ int runPipeline(const PipelineArgs& a) {
   s["command"] = "pipeline";
   s["version"] = kVersion;
   s["seed"] = a.seed;
+  s["sensing"] = tr.contains("sensing") ? tr["sensing"] : nlohmann::json(nullptr);
   s["inputs"] = {{"log", a.log},
                  {"log_fingerprint", fileFingerprint(a.log)},
                  {"standing_plant", a.standing},

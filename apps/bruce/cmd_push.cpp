@@ -8,6 +8,7 @@
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
@@ -61,10 +62,11 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
   Trial tr;
   tr.name = type;
   std::unique_ptr<Controller> ctrl = scenario::makeController(type, cfg);
+  scenario::SensedController sensed(cfg, plant, ctrl.get());
   plant.setPush(push);
   StateLog states(plant, cfg.plant);
   model::Simulation sim(plant, cfg.integrator, cfg.control_dt);
-  sim.setController(ctrl.get());
+  sim.setController(sensed.get());
   model::Snapshot s = snap;
   // The snapshot was settled under the PD: the PD keeps its reference (the stance it settled
   // to); any other controller starts fresh from the settled state.
@@ -200,6 +202,7 @@ int runPush(const PushArgs& a) {
   j["command"] = "push";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
+  j["sensing"] = sensingJson(cfg);
   j["inputs"] = {
       {"config", a.sim.config},
       {"config_fingerprint", fileFingerprint(a.sim.config)},

@@ -24,7 +24,7 @@ struct RecordArgs {
   std::string out;
   std::string name;
   /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: RecordOptions'.
-  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", "cvode", 1e-6};
+  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", "cvode", 1e-6, {}, {}};
   std::string urdf = "data/bruce/bruce.urdf";
   double duration = 10.0;
   unsigned long seed = 1;
@@ -54,6 +54,7 @@ int runRecord(const RecordArgs& a) {
   io.rtol = o.rtol;
   applySimOptions(a.sim, io);
   o.integrator = io.type;
+  o.sensing = loadSimConfig(a.sim).sensing;  // the config's sensing, with --sensing / --sensing-seed
   o.rtol = io.rtol;
   o.duration = a.duration;
   o.seed = a.seed;

@@ -3,6 +3,7 @@
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
@@ -56,7 +57,8 @@ int runSimulate(const SimulateArgs& a) {
   model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
   std::unique_ptr<Controller> controller;
   if (cfg.controller.type != "none") controller = scenario::makeController(cfg.controller.type, cfg);
-  sim.setController(controller.get());
+  scenario::SensedController sensed(cfg, *plant, controller.get());
+  sim.setController(sensed.get());
   sim.start();
   const auto ws = std::chrono::steady_clock::now();
   if (cfg.settle > 0) sim.settle(cfg.settle, cfg.settle_damping);
@@ -157,6 +159,7 @@ int runSimulate(const SimulateArgs& a) {
   j["command"] = "simulate";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
+  j["sensing"] = sensingJson(cfg);
   j["inputs"] = {
       {"config", a.sim.config},
       {"config_fingerprint", fileFingerprint(a.sim.config)},

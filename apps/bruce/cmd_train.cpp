@@ -165,6 +165,7 @@ int runTrain(const TrainArgs& a) {
   j["command"] = "train";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
+  j["sensing"] = sensingJson(cfg);
   j["inputs"] = {{"config", a.sim.config},
                  {"config_fingerprint", fileFingerprint(a.sim.config)},
                  {"plant", plant_given},

@@ -98,6 +98,8 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   spec.options = scenario::pscOptions(sh.cfg.controller.psc);
   spec.integrator = sh.cfg.integrator;
   spec.integrator.rtol = c.rtol;
+  spec.sensing = sh.cfg.sensing;
+  spec.urdf = sh.cfg.urdf;
   spec.control_dt = sh.cfg.control_dt;
   spec.audit.energy_ref = r.energy_ref;
   spec.audit.tol_step = sh.a.tol_step;
@@ -309,6 +311,7 @@ int runVerify(const VerifyArgs& a) {
   j["command"] = a.sweep ? "verify --sweep" : "verify";
   j["version"] = kVersion;
   j["seed"] = sh.cfg.seed;
+  j["sensing"] = sensingJson(sh.cfg);
   j["inputs"] = inputsJson(sh);
   j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
 

@@ -31,6 +31,19 @@ SimOptionHandles addSimOptions(CLI::App* sub, SimOptions& o) {
       },
       "integrator relative tolerance, in (0, 0.1]" +
           (o.rtol ? fmt::format(" (default: {:g})", *o.rtol) : std::string(" (default: the config's)")));
+  h.sensing = sub->add_option_function<std::string>(
+      "--sensing",
+      [&o](const std::string& v) {
+        scenario::SensingConfig check;
+        scenario::setSensing(check, v, "", "--sensing");
+        o.sensing = v;
+      },
+      "what the controller sees: oracle (the simulator's truth) | robot (sensors, state estimator, "
+      "actuator model; docs/sensing.md)" +
+          (o.sensing ? " (default: " + *o.sensing + ")" : std::string(" (default: the config's)")));
+  h.sensing_seed = sub->add_option_function<unsigned long>(
+      "--sensing-seed", [&o](unsigned long v) { o.sensing_seed = v; },
+      "seed of the sensor noises under --sensing robot (default: the config's sensing.seed)");
   return h;
 }
 
@@ -42,6 +55,21 @@ void applySimOptions(const SimOptions& o, model::IntegratorOptions& io) {
 void applySimOptions(const SimOptions& o, scenario::SimConfig& cfg) {
   if (!o.plant.empty()) cfg.plant = o.plant;
   applySimOptions(o, cfg.integrator);
+  if (o.sensing) scenario::setSensing(cfg.sensing, *o.sensing, "", "--sensing");
+  if (o.sensing_seed) cfg.sensing.seed = *o.sensing_seed;
+}
+
+std::vector<std::string> sensingArgs(const SimOptions& o) {
+  std::vector<std::string> v;
+  if (o.sensing) v.insert(v.end(), {"--sensing", *o.sensing});
+  if (o.sensing_seed) v.insert(v.end(), {"--sensing-seed", std::to_string(*o.sensing_seed)});
+  return v;
+}
+
+nlohmann::json sensingJson(const scenario::SimConfig& cfg) {
+  nlohmann::json j = {{"mode", cfg.sensing.mode}, {"seed", cfg.sensing.seed}};
+  if (cfg.sensing.robot()) j["params"] = cfg.sensing.params;
+  return j;
 }
 
 scenario::SimConfig loadSimConfig(const SimOptions& o) {

@@ -1,6 +1,7 @@
 #pragma once
 // The simulation options every command that runs the control loop takes (simulate, push, record,
-// train, evaluate, verify, pipeline): --config, --plant, --integrator, --rtol. One function adds them
+// train, evaluate, verify, pipeline): --config, --plant, --integrator, --rtol, --sensing,
+// --sensing-seed. One function adds them
 // and one applies them, validated by the same checks as the YAML (scenario/config.hpp), so a bad
 // value exits 2 with one line naming the option. README.md, "Simulation options".
 //
@@ -9,8 +10,10 @@
 #include "bruce/scenario/config.hpp"
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace bruce::app {
 
@@ -21,6 +24,8 @@ struct SimOptions {
   std::string plant;                                    ///< simulated plant (YAML); "" = config's model.plant
   std::optional<std::string> integrator;                ///< integrator.type
   std::optional<double> rtol;                           ///< integrator.rtol
+  std::optional<std::string> sensing;                   ///< sensing.mode (oracle | robot)
+  std::optional<unsigned long> sensing_seed;            ///< sensing.seed
 };
 
 /// The options that addSimOptions created (a command may reword a description or hide one).
@@ -29,10 +34,13 @@ struct SimOptionHandles {
   CLI::Option* plant = nullptr;
   CLI::Option* integrator = nullptr;
   CLI::Option* rtol = nullptr;
+  CLI::Option* sensing = nullptr;
+  CLI::Option* sensing_seed = nullptr;
 };
 
-/// Adds --config/-c, --plant, --integrator and --rtol to `sub`, bound to `o`. --integrator and --rtol
-/// are checked while parsing (InputError, which main() reports as exit 2), before any command runs.
+/// Adds --config/-c, --plant, --integrator, --rtol, --sensing and --sensing-seed to `sub`, bound to
+/// `o`. --integrator, --rtol and --sensing are checked while parsing (InputError, which main() reports as
+/// exit 2), before any command runs.
 SimOptionHandles addSimOptions(CLI::App* sub, SimOptions& o);
 
 /// Applies the set overrides to `cfg` (a value the YAML would reject throws InputError naming the
@@ -40,6 +48,14 @@ SimOptionHandles addSimOptions(CLI::App* sub, SimOptions& o);
 void applySimOptions(const SimOptions& o, scenario::SimConfig& cfg);
 /// The integrator overrides alone (commands whose loop is not built from a SimConfig).
 void applySimOptions(const SimOptions& o, model::IntegratorOptions& io);
+
+/// What summary.json says about the sensing of a run: {"mode": oracle | robot, "seed": the sensor
+/// noises' seed, "params": the sensing.yaml read (robot only)}.
+nlohmann::json sensingJson(const scenario::SimConfig& cfg);
+
+/// The set sensing overrides as arguments ("--sensing", mode, "--sensing-seed", n) for a command
+/// that passes them on to the stages it runs (pipeline).
+std::vector<std::string> sensingArgs(const SimOptions& o);
 
 /// loadSimConfig(o.config) with the overrides applied.
 scenario::SimConfig loadSimConfig(const SimOptions& o);

@@ -5,6 +5,7 @@
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 
 #include <algorithm>
@@ -134,6 +135,14 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   }
   if (o.modify) o.modify(pp);
   rec.truth = pp;
+  if (o.sensing.robot()) {
+    if (o.experiment != Experiment::Standing)
+      throw InputError("", "--sensing",
+                       "robot sensing needs the standing experiment (the state estimator "
+                       "assumes a floating base on the ground)");
+    // The actuator model enforces the hip differential (the truth file keeps the plant's limits).
+    scenario::liftDifferentialLimits(pp, model::loadSensingParams(o.sensing.params).actuators);
+  }
   model::Plant plant(o.experiment == Experiment::Standing && o.urdf.empty() ? cfg.urdf : o.urdf, pp);
   const auto& an = plant.actuatorNames();
   std::vector<int> logged;  // actuator indices
@@ -184,9 +193,11 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
   }
   // Keep the settled PD reference: reset the new controller on the settled observation, then
   // give it the original hold reference by construction (the pose at the end of settling).
-  sim.setController(&ctl);
+  scenario::SensedController sensed(
+      o.sensing, o.experiment == Experiment::Standing && o.urdf.empty() ? cfg.urdf : o.urdf, plant, &ctl);
+  sim.setController(sensed.get());
   sim.restartIntegrator();
-  ctl.reset(sim.observation());
+  sensed.get()->reset(sim.observation());
 
   const int nl = static_cast<int>(logged.size());
   SensorModel sensor(o.sensor, nl, o.seed);
@@ -198,6 +209,8 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
       << " rad, sigma_theta " << o.sensor.sigma_theta << " rad, sigma_dtheta " << o.sensor.sigma_dtheta
       << " rad/s, sigma_current " << o.sensor.sigma_current << " A, sigma_q " << o.sensor.sigma_q
       << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
+      << (o.sensing.robot() ? "# sensing: robot, seed " + std::to_string(o.sensing.seed) + "\n"
+                            : std::string())
       << "# excitation: multisine amplitude " << eo.amplitude << " N m, " << eo.f_min << "-" << eo.f_max
       << " Hz, " << eo.components << " components\n";
   csv << "time[s]";

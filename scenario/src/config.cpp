@@ -1,6 +1,8 @@
 #include "bruce/scenario/config.hpp"
 
 #include "bruce/common/yaml_reader.hpp"
+#include "bruce/model/sensing_params.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -104,6 +106,13 @@ SimConfig loadSimConfig(const std::string& path) {
     if (p.count > 1 && p.interval <= p.duration) m->fail("interval", "must be longer than push.duration");
     m->finish();
   }
+  if (auto m = root.optionalMap("sensing")) {
+    setSensing(c.sensing, m->string("mode", c.sensing.mode), path, m->keyPath("mode"));
+    c.sensing.params = resolve(path, m->string("params", c.sensing.params));
+    c.sensing.seed =
+        static_cast<unsigned long>(m->integer("seed", static_cast<long>(c.sensing.seed), 0, 1L << 62));
+    m->finish();
+  }
   root.finish();
   if (c.settle + c.push.start + (c.push.count - 1) * c.push.interval + c.push.duration > c.duration &&
       c.push.enabled)
@@ -127,6 +136,18 @@ void setIntegrator(IntegratorOptions& o, const std::string& name, const std::str
   o.type = integratorFromString(name);
 }
 
+const std::vector<std::string>& sensingNames() {
+  static const std::vector<std::string> names = {"oracle", "robot"};
+  return names;
+}
+
+void setSensing(SensingConfig& s, const std::string& name, const std::string& file, const std::string& key) {
+  const auto& names = sensingNames();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw InputError(file, key, "must be one of {oracle, robot}, got '" + name + "'");
+  s.mode = name;
+}
+
 void setRtol(IntegratorOptions& o, double v, const std::string& file, const std::string& key) {
   std::ostringstream os;
   os << v;
@@ -139,6 +160,7 @@ void setRtol(IntegratorOptions& o, double v, const std::string& file, const std:
 std::unique_ptr<Plant> makePlant(const SimConfig& cfg) {
   PlantParams pp = loadPlantParams(cfg.plant);
   if (cfg.rigid) pp.makeRigid();
+  if (cfg.sensing.robot()) liftDifferentialLimits(pp, loadSensingParams(cfg.sensing.params).actuators);
   auto plant = std::make_unique<Plant>(cfg.urdf, pp);
   PushParams push = cfg.push;
   push.start = cfg.settle + cfg.push.start;

@@ -1,5 +1,6 @@
 #include "bruce/scenario/psc_run.hpp"
 
+#include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 
 #include <cmath>
@@ -11,7 +12,8 @@ AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, co
   plant.setPush(spec.push);
   control::PscController psc(spec.actuators, spec.options);
   model::Simulation sim(plant, spec.integrator, spec.control_dt);
-  sim.setController(&psc);
+  SensedController sensed(spec.sensing, spec.urdf, plant, &psc);
+  sim.setController(sensed.get());
   model::Snapshot s = snap;
   s.controller_state.clear();
   s.tick = std::lround((s.t - s.t0) / spec.control_dt);  // the same tick unless the period differs

@@ -6,6 +6,7 @@
 #include "bruce/ilc/lifted.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 
 #include <fmt/core.h>
@@ -26,6 +27,7 @@ struct Trainer::Impl {
   std::unique_ptr<model::Plant> plant;
   std::unique_ptr<model::Simulation> sim;
   control::CicController cic;
+  std::unique_ptr<scenario::SensedController> sensed;  // cic itself, or the robot-sensing loop around it
   model::Snapshot snap;
   model::PushParams push;
   long tick_push = 0;
@@ -59,7 +61,8 @@ void Trainer::prepare() {
   model::Snapshot s = scenario::settledSnapshot(*I.sim, opt_.settle, cfg_.settle_damping);
   // Hand over to CF-CIC (reset from the settled state) and let its transient pass.
   s.controller_state.clear();
-  I.sim->setController(&I.cic);
+  I.sensed = std::make_unique<scenario::SensedController>(cfg_, *I.plant, &I.cic);
+  I.sim->setController(I.sensed->get());
   I.sim->restore(s);
   I.sim->runUntil(I.sim->time() + opt_.warmup);
   I.snap = I.sim->snapshot();
@@ -124,7 +127,12 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
   const bool tracking = opt_.error == "tracking";
   const bool reference = opt_.error == "reference" && I.ref.rows() == Ne;
   const bool dcm = opt_.error == "dcm";
-  auto setComp = [&](long tick, const Observation& o) { I.cic.setCompensation(source(tick - push_tick, o)); };
+  // The compensation source (the trigger) sees what the controller sees: the truth, or under robot
+  // sensing the estimator's latest Observation.
+  const scenario::RobotSensingController* robot = I.sensed->robot();
+  auto setComp = [&](long tick, const Observation& o) {
+    I.cic.setCompensation(source(tick - push_tick, robot ? robot->estimate() : o));
+  };
   setComp(I.snap.tick, prev);
   const auto w0 = std::chrono::steady_clock::now();
   try {

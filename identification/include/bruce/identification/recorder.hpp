@@ -19,6 +19,7 @@
 #include "bruce/common/controller.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <Eigen/Core>
 #include <functional>
@@ -115,6 +116,9 @@ struct RecordOptions {
   SensorOptions sensor;
   ExcitationOptions excitation;    ///< `bruce record` standing: amplitude 0.8 N m
   bool excite_logged_only = true;  ///< excite only the logged joints
+  /// What the standing experiment's controller sees (robot: the loop of scenario/robot_sensing.hpp;
+  /// the log itself comes from `sensor` above either way).
+  scenario::SensingConfig sensing;
   /// Optional change of the truth plant before simulating (tests: other stiffnesses).
   std::function<void(model::PlantParams&)> modify;
 };

@@ -38,6 +38,15 @@ struct ControllerConfig {
   PscConfig psc;
 };
 
+/// sensing: what the controller sees (docs/sensing.md). "oracle": the simulator's truth (the
+/// reference); "robot": the sensor model -> state estimator -> controller -> actuator model loop.
+struct SensingConfig {
+  std::string mode = "oracle";                     ///< oracle | robot (sensingNames())
+  std::string params = "data/bruce/sensing.yaml";  ///< the sensor and actuator models' figures
+  unsigned long seed = 1;                          ///< seed of the sensor noises [-]
+  bool robot() const { return mode == "robot"; }
+};
+
 struct SimConfig {
   std::string source;  ///< the file read ("" for defaults)
   std::string urdf = "data/bruce/bruce.urdf";
@@ -64,6 +73,7 @@ struct SimConfig {
   }
   int decimate = 1;        ///< write every n-th tick to the CSV
   unsigned long seed = 0;  ///< recorded in outputs (no randomness yet)
+  SensingConfig sensing;
 };
 
 /// Parse and validate; throws bruce::InputError naming the file and key.
@@ -78,6 +88,11 @@ void setIntegrator(model::IntegratorOptions& o, const std::string& name, const s
                    const std::string& key);
 /// o.rtol = v, a finite relative tolerance in (0, 0.1].
 void setRtol(model::IntegratorOptions& o, double v, const std::string& file, const std::string& key);
+
+/// The names sensing.mode / --sensing accept, in help order ("oracle", "robot").
+const std::vector<std::string>& sensingNames();
+/// s.mode = `name` (one of sensingNames()).
+void setSensing(SensingConfig& s, const std::string& name, const std::string& file, const std::string& key);
 
 /// Build a plant from a config: loads plant.yaml and the URDF, applies `rigid`.
 std::unique_ptr<model::Plant> makePlant(const SimConfig& cfg);

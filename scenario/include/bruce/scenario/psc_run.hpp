@@ -7,6 +7,7 @@
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/audit.hpp"
+#include "bruce/scenario/config.hpp"
 
 #include <string>
 #include <vector>
@@ -24,6 +25,10 @@ struct AuditedPscSpec {
   double inject = 0;                    ///< [J] added to r_k at inject_at (negative control only)
   double inject_at = -1;                ///< [s] absolute; < 0: never
   bool keep_rows = false;               ///< keep every AuditRow (the CSV of `bruce verify`)
+  /// What the PSC sees (robot: the sensed loop of robot_sensing.hpp around it; the audit stays on
+  /// the simulator's truth and the law's own step) and the URDF of its dynamics model.
+  SensingConfig sensing;
+  std::string urdf = "data/bruce/bruce.urdf";
 };
 
 struct AuditedPscRun {

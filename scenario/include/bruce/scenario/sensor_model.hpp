@@ -30,23 +30,23 @@
 #include <array>
 #include <random>
 
-namespace bruce::model {
+namespace bruce::scenario {
 
 class SensorModel {
  public:
-  SensorModel(const SensorParams& params, unsigned long seed);
+  SensorModel(const model::SensorParams& params, unsigned long seed);
   /// The packet of the current truth. truth: Plant::observe() (motor states, base pose and
   /// velocity, contact forces); tau_applied: the motor torques the plant applies (actuator order).
   void measure(const Observation& truth, const Eigen::Ref<const Eigen::VectorXd>& tau_applied,
                estimation::SensorPacket& out) noexcept;
-  const SensorParams& params() const { return p_; }
+  const model::SensorParams& params() const { return p_; }
   /// Step of the quantised motor angle at the joint [rad].
   double encoderStep() const { return step_; }
   const Eigen::Vector3d& gyroBias() const { return bg_; }
   const Eigen::Vector3d& accelBias() const { return ba_; }
 
  private:
-  SensorParams p_;
+  model::SensorParams p_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
@@ -63,4 +63,4 @@ class SensorModel {
   Eigen::Vector3d gauss3() noexcept;
 };
 
-}  // namespace bruce::model
+}  // namespace bruce::scenario

@@ -1,11 +1,13 @@
-#include "bruce/model/robot_sensing.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 
 #include "bruce/model/plant_tree.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace bruce::model {
+namespace bruce::scenario {
+
+using namespace bruce::model;
 
 estimation::EstimatorOptions estimatorOptionsFor(const Plant& plant, const SensorParams& sensors) {
   estimation::EstimatorOptions o;
@@ -71,6 +73,7 @@ RobotSensingController::RobotSensingController(Plant& truth_plant, Controller& i
       inner_(inner),
       model_(dynamics_model),
       sensor_(sensing.sensors, seed),
+      seed_(seed),
       estimator_(describeTree(truth_plant), estimator),
       actuator_(sensing.actuators, truth_plant.actuatorNames()) {
   if (inner.needsDynamics() && !model_)
@@ -95,6 +98,7 @@ void RobotSensingController::fillDynamics() noexcept {
 }
 
 void RobotSensingController::reset(const Observation& truth) {
+  sensor_ = SensorModel(sensor_.params(), seed_);
   sensor_.measure(truth, plant_.motorTorques(), packet_);
   estimator_.reset(packet_, truth.base_pos_W.head<2>());
   estimator_.step(packet_, est_obs_);
@@ -111,4 +115,19 @@ void RobotSensingController::compute(const Observation& truth, Eigen::Ref<Eigen:
   actuator_.apply(cmd_, tau);
 }
 
-}  // namespace bruce::model
+SensedController::SensedController(const SimConfig& cfg, Plant& plant, Controller* inner)
+    : SensedController(cfg.sensing, cfg.urdf, plant, inner) {}
+
+SensedController::SensedController(const SensingConfig& cfg, const std::string& urdf, Plant& plant,
+                                   Controller* inner)
+    : inner_(inner) {
+  if (!cfg.robot() || !inner) return;
+  const SensingParams sensing = loadSensingParams(cfg.params);
+  if (inner->needsDynamics()) model_ = std::make_unique<Plant>(urdf, plant.params());
+  loop_ = std::make_unique<RobotSensingController>(
+      plant, *inner, sensing, estimatorOptionsFor(plant, sensing.sensors), cfg.seed, model_.get());
+}
+
+SensedController::~SensedController() = default;
+
+}  // namespace bruce::scenario

@@ -1,8 +1,10 @@
-#include "bruce/model/sensor_model.hpp"
+#include "bruce/scenario/sensor_model.hpp"
 
 #include <cmath>
 
-namespace bruce::model {
+namespace bruce::scenario {
+
+using namespace bruce::model;
 
 SensorModel::SensorModel(const SensorParams& params, unsigned long seed) : p_(params), rng_(seed) {
   const double two_pi = 2.0 * 3.14159265358979323846;
@@ -84,4 +86,4 @@ void SensorModel::measure(const Observation& truth, const Eigen::Ref<const Eigen
   first_ = false;
 }
 
-}  // namespace bruce::model
+}  // namespace bruce::scenario
