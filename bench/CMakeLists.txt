@@ -43,3 +43,9 @@ foreach(b bench_control bench_qp bench_verify)
   target_include_directories(${b} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${b} PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()
+
+# Robot sensing: one closed-loop run per call with one factor changed (docs/sensing.md).
+add_executable(bench_sensing_margin bench_sensing_margin.cpp)
+target_link_libraries(bench_sensing_margin PRIVATE bruce_scenario bruce_model bruce_control bruce_estimation bruce_common)
+set_target_properties(bench_sensing_margin PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_sensing_margin)

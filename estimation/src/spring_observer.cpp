@@ -12,6 +12,11 @@ SpringObserver::SpringObserver(const SpringObserverOptions& o) : o_(o) {
   A(2, 3) = 1;
   Vec4 B = Vec4::Zero();
   B[1] = 1.0 / o.motor_inertia;
+  if (o.link_random_walk) {  // d_ddot = omega_dot - q_ddot: the motor's acceleration is the deflection's
+    A(3, 1) = A(1, 1);
+    A(3, 2) = A(1, 2);
+    B[3] = B[1];
+  }
   // Phi = sum (A dt)^k / k!, Gamma = dt sum (A dt)^k / (k + 1)! (so B_d = Gamma B).
   Mat4 term = Mat4::Identity(), Phi = Mat4::Identity(), Gamma = Mat4::Identity() * o.dt;
   const Mat4 Adt = A * o.dt;
@@ -22,8 +27,9 @@ SpringObserver::SpringObserver(const SpringObserverOptions& o) : o_(o) {
   }
   Phi_ = Phi;
   Bd_ = Gamma * B;
-  // Process noise: a torque on the motor (through B) and a deflection acceleration, each constant over
-  // a tick with an independent draw per tick.
+  // Process noise: a torque on the motor (through B) and a deflection acceleration (with
+  // link_random_walk: minus the link's acceleration), each constant over a tick with an
+  // independent draw per tick.
   Vec4 Gt = Gamma * B;
   Vec4 Gd = Gamma.col(3);
   Q_ = Gt * Gt.transpose() * (o.sigma_torque * o.sigma_torque) +

@@ -102,6 +102,12 @@ void StateEstimator::jointsFrom() noexcept {
   }
 }
 
+void StateEstimator::commandAhead(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
+  for (Eigen::Index i = 0; i < tau.size() && i < kNumLegActuators; ++i)
+    tau_ahead_[static_cast<std::size_t>(i)] = tau[i];
+  have_ahead_ = true;
+}
+
 void StateEstimator::debounce(const SensorPacket& p) noexcept {
   for (std::size_t k = 0; k < kNumContacts; ++k) {
     const bool s = p.foot_switch[k];
@@ -176,6 +182,16 @@ void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   for (int a = 0; a < kNumLegActuators; ++a)
     o.motor_pos[a] = raw_pos_[static_cast<std::size_t>(a)],
     o.motor_vel[a] = raw_vel_[static_cast<std::size_t>(a)];
+  // The one-tick prediction of the motor side (the kinematics above stay at the reading's time).
+  if (opt_.predict_ticks > 0 && have_ahead_ && opt_.link_angles == LinkAngleModel::Observer)
+    for (int a = 0; a < kNumLegActuators; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      const int j = act_joint_[sa];
+      if (!has_spring_[sa] || j < 0) continue;
+      const SpringObserver::Vec4 x = spring_[sa].predict(tau_ahead_[sa]);
+      o.motor_pos[a] = x[0], o.motor_vel[a] = x[1];
+      o.joint_pos[j] = x[0] - x[2], o.joint_vel[j] = x[1] - x[3];
+    }
   o.u.segment<3>(0) = omega;
   o.u.segment<3>(3) = vel;
   for (int j = 0; j < nj_; ++j) o.u[kin_.tree().bodies[static_cast<std::size_t>(j)].u_index] = qd_[j];

@@ -19,11 +19,14 @@ ActuatorModel::ActuatorModel(const ActuatorModelParams& params, const std::vecto
       }
     }
   ring_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(names.size()), p_.delay_ticks + 1);
+  ahead_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(names.size()));
 }
 
 void ActuatorModel::reset(const Eigen::Ref<const Eigen::VectorXd>& command) noexcept {
   for (Eigen::Index c = 0; c < ring_.cols(); ++c) ring_.col(c) = command;
   head_ = 0;
+  ahead_ = command;
+  limit(ahead_);
 }
 
 void ActuatorModel::limit(Eigen::Ref<Eigen::VectorXd> tau) const noexcept {
@@ -48,6 +51,8 @@ void ActuatorModel::apply(const Eigen::Ref<const Eigen::VectorXd>& command,
   applied = ring_.col(oldest);
   head_ = static_cast<int>(oldest);
   limit(applied);
+  ahead_ = ring_.col((head_ + 1) % d);
+  limit(ahead_);
 }
 
 }  // namespace bruce::model

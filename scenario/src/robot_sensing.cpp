@@ -109,6 +109,7 @@ void RobotSensingController::reset(const Observation& truth) {
 
 void RobotSensingController::compute(const Observation& truth, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
   sensor_.measure(truth, plant_.motorTorques(), packet_);
+  estimator_.commandAhead(actuator_.ahead());
   estimator_.step(packet_, est_obs_);
   if (inner_.needsDynamics()) fillDynamics();
   inner_.compute(est_obs_, cmd_);

@@ -4,7 +4,8 @@
 //
 // Model (the plant's motor side, docs/plant.md): with theta the motor angle, omega its rate and
 // d = theta - q the spring deflection,
-//   J omega_dot = tau_m - D omega - K d + w_t,   d_ddot = w_d  (w_t, w_d: a draw per tick),
+//   J omega_dot = tau_m - D omega - K d + w_t,   d_ddot = omega_dot - w_q  (w_t, w_q: a draw per tick;
+//   w_q is the link's acceleration; link_random_walk = false: d_ddot = w_d, the older model),
 // so x = [theta, omega, d, d_dot] is linear: x_dot = A x + B tau_m + noise, discretised once at
 // construction (Phi = exp(A dt) by a 10-term series, B_d = int exp(A s) B ds). Measurements: theta
 // (encoder, sigma_theta) and omega (sigma_omega). A spring oscillation moves the motor through K d / J:
@@ -21,7 +22,13 @@ struct SpringObserverOptions {
   double motor_damping = 0.02;     ///< D [N m s/rad]
   double dt = 1e-3;                ///< [s]
   double sigma_torque = 0.02;      ///< unmodelled motor torque, a draw per tick [N m]
-  double sigma_dacc = 20.0;        ///< deflection acceleration, a draw per tick [rad/s^2]
+  double sigma_dacc = 20.0;        ///< deflection (link_random_walk: link) acceleration, a draw per tick [rad/s^2]
+  /// The model of the deflection's acceleration. true: d_ddot = omega_dot - q_ddot with the link's
+  /// acceleration q_ddot the random draw - the link, carrying the robot, is far heavier than the
+  /// motor's reflected inertia and barely moves at the motor mode's frequency (~60 Hz), so a motor
+  /// acceleration is a deflection acceleration. false: d_ddot itself is the draw (phase 1's model;
+  /// its deflection-rate estimate lags the motor mode, docs/sensing.md).
+  bool link_random_walk = true;
   double sigma_theta = 1.3e-5;     ///< motor angle (encoder step / sqrt 12) [rad]
   double sigma_omega = 0.01;       ///< motor rate [rad/s]
 };
@@ -36,6 +43,8 @@ class SpringObserver {
   void reset(double theta, double omega, double tau) noexcept;
   /// One tick: tau = the motor torque that acted over the last tick; then the readings.
   void step(double tau, double theta, double omega) noexcept;
+  /// The state one tick ahead under the torque that will act over it (no measurement).
+  Vec4 predict(double tau_next) const noexcept { return Phi_ * x_ + Bd_ * tau_next; }
   double deflection() const { return x_[2]; }
   double deflectionRate() const { return x_[3]; }
   const Vec4& state() const { return x_; }

@@ -74,6 +74,11 @@ struct EstimatorOptions {
   /// raw = (new - (1 - a) old) / a recovers each raw sample (exactly, up to rounding) and removes
   /// the filter's ~10 ms lag. 0 = use the filtered values as they come.
   double onboard_filter_alpha = 0.1;
+  /// One-tick prediction (Observer link angles): with the torque that will act over the next tick
+  /// known (the command sent last tick, commandAhead()), report the motor and link states of the
+  /// spring observers one tick ahead - at the time the command computed now takes effect under a
+  /// one-tick actuator delay. 0 = the states at the last reading.
+  int predict_ticks = 0;
   ContactKfOptions kf;
 };
 
@@ -88,6 +93,9 @@ class StateEstimator {
   void reset(const SensorPacket& first, const Eigen::Vector2d& base_xy) noexcept;
   /// One tick.
   void step(const SensorPacket& packet, Observation& obs) noexcept;
+  /// The motor torques (actuator order) that will act over the next tick: what the robot's
+  /// computer sent (not a measurement). Used by the next step() when predict_ticks > 0.
+  void commandAhead(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept;
 
   const ContactKF& filter() const { return kf_; }
   const TreeKinematics& kinematics() const { return kin_; }
@@ -99,6 +107,8 @@ class StateEstimator {
   TreeKinematics kin_;
   ContactKF kf_;
   int nj_ = 0, nu_ = 0;
+  std::array<double, kNumLegActuators> tau_ahead_{};
+  bool have_ahead_ = false;
   Eigen::VectorXd q_, qd_, gq_;
   Eigen::MatrixXd J_;                                           ///< 3 x nj workspace
   std::array<Eigen::Matrix<double, 3, 5>, kNumContacts> Jleg_;  ///< contact Jacobians on their leg's joints

@@ -27,6 +27,9 @@ class ActuatorModel {
   void reset(const Eigen::Ref<const Eigen::VectorXd>& command) noexcept;
   /// Push this tick's command, get the torques that act during this tick.
   void apply(const Eigen::Ref<const Eigen::VectorXd>& command, Eigen::Ref<Eigen::VectorXd> applied) noexcept;
+  /// The torques that will act during the next tick, as apply() will return them (the command
+  /// pushed delay_ticks - 1 ticks ago, limited); with no delay, the last command.
+  const Eigen::VectorXd& ahead() const noexcept { return ahead_; }
   /// The limits alone (no delay): the torques the motors can deliver for a joint-torque request.
   void limit(Eigen::Ref<Eigen::VectorXd> tau) const noexcept;
   double motorTorqueLimit() const { return p_.current_limit * p_.torque_constant; }
@@ -37,6 +40,7 @@ class ActuatorModel {
   std::vector<std::pair<int, int>> pairs_;
   std::vector<char> in_pair_;
   Eigen::MatrixXd ring_;  ///< n x (delay + 1)
+  Eigen::VectorXd ahead_;
   int head_ = 0;
 };
 
