@@ -15,6 +15,7 @@
 #include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -135,12 +136,16 @@ int main(int argc, char** argv) {
   }
   const Eigen::Vector3d c0 = sim.observation().com_W;
   double peak = 0, tilt = 0, t_fall = -1;
+  const model::SimulationCounters n0 = sim.counters();
+  const auto w0 = std::chrono::steady_clock::now();
   const std::string why = scenario::runUntilFall(sim, t0 + num("seconds", 2.0),
                                                  [&](const Observation& o, const Eigen::VectorXd&) {
                                                    peak = std::max(peak, (o.com_W - c0).head<2>().norm());
                                                    tilt = std::max(tilt, scenario::baseTilt(o.base_R_W));
                                                    t_fall = o.t - t0;
                                                  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const model::SimulationCounters n1 = sim.counters();
   std::printf("%s", type.c_str());
   for (const auto& [k, v] : kv) std::printf(" %s=%s", k.c_str(), v.c_str());
   if (!why.empty())
@@ -148,5 +153,8 @@ int main(int argc, char** argv) {
   else
     std::printf(": stood, peak CoM %.2f mm, max tilt %.4f rad, end CoM %.2f mm\n", 1e3 * peak, tilt,
                 1e3 * (sim.observation().com_W - c0).head<2>().norm());
+  std::printf("  loop: %.3f s wall, %ld steps, %ld RHS, %ld Jacobians, %ld error-test failures\n", wall,
+              n1.steps - n0.steps, n1.rhs_evals - n0.rhs_evals, n1.jacobian_evals - n0.jacobian_evals,
+              n1.error_test_failures - n0.error_test_failures);
   return 0;
 }

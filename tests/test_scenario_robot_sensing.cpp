@@ -101,14 +101,13 @@ TEST(ScenarioRobotSensing, PdStandsAndRecovers) {
 TEST(ScenarioRobotSensing, QpOnTheRigidPlantStandsAndRecovers) {
   expectStandsAndRecovers(robotSensingRun(test::source("data/configs/stand_push_rigid.yaml"), "qp", 1));
 }
-// NOT REACHED YET (issue 11's "Must reach"; docs/sensing.md, RESULTS.md): on the elastic plant the QP
-// baseline and CF-CIC, tuned on the truth, fall under robot sensing. Measured: the QP stands with
-// exact sensors and the spring observer, but falls with either the one-tick actuator delay alone or
-// 0.01 rad/s of motor-rate noise alone; CF-CIC falls after the push even with exact sensors. Enable
-// with --gtest_also_run_disabled_tests.
-TEST(ScenarioRobotSensing, DISABLED_QpStandsAndRecovers) {
+// On the elastic plant the QP baseline and CF-CIC stand and recover on what they sense. They fell
+// with phase 1's spring observer (deflection acceleration a random walk): its deflection-rate
+// estimate lags the ~60 Hz motor mode, and with the one-tick actuator delay the controllers'
+// motor-side damping on that rate lost its phase margin (docs/sensing.md, bench_sensing_margin).
+TEST(ScenarioRobotSensing, QpStandsAndRecovers) {
   expectStandsAndRecovers(robotSensingRun(test::standConfig(), "qp", 1));
 }
-TEST(ScenarioRobotSensing, DISABLED_CicStandsAndRecovers) {
+TEST(ScenarioRobotSensing, CicStandsAndRecovers) {
   expectStandsAndRecovers(robotSensingRun(test::standConfig(), "cic", 1));
 }

@@ -179,9 +179,15 @@ void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   o.base_vel_W = vel;
   o.joint_pos = q_;
   o.joint_vel = qd_;
-  for (int a = 0; a < kNumLegActuators; ++a)
-    o.motor_pos[a] = raw_pos_[static_cast<std::size_t>(a)],
-    o.motor_vel[a] = raw_vel_[static_cast<std::size_t>(a)];
+  // The motor side: the spring observer's estimate where there is one (it fuses the encoder, the
+  // rate and the torque: the rate's white noise, which the controllers' damping would turn into
+  // torque jumps at every tick, is filtered), else the readings.
+  for (int a = 0; a < kNumLegActuators; ++a) {
+    const auto sa = static_cast<std::size_t>(a);
+    const bool obs_motor = opt_.link_angles == LinkAngleModel::Observer && has_spring_[sa];
+    o.motor_pos[a] = obs_motor ? spring_[sa].state()[0] : raw_pos_[sa];
+    o.motor_vel[a] = obs_motor ? spring_[sa].state()[1] : raw_vel_[sa];
+  }
   // The one-tick prediction of the motor side (the kinematics above stay at the reading's time).
   if (opt_.predict_ticks > 0 && have_ahead_ && opt_.link_angles == LinkAngleModel::Observer)
     for (int a = 0; a < kNumLegActuators; ++a) {
