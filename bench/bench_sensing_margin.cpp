@@ -6,8 +6,8 @@
 //   delay (actuator delay ticks), rate (motor-rate noise [rad/s]), current (current noise [A]),
 //   imu (0: no IMU noise or bias), filter (driver low-pass alpha; 1 = none), dm (the controller's
 //   motor damping d_m [N m s/rad]), link (rigid | deflection | observer), predict (1: the
-//   estimator's one-tick prediction), oracle (1: the controller reads the truth), seed. Prints the first fall (the rule of scenario/run.hpp)
-//   or the peak CoM excursion, and the maximal tilt.
+//   estimator's one-tick prediction), oracle (1: the controller reads the truth), seed. Prints the first fall
+//   (the rule of scenario/run.hpp) or the peak CoM excursion, and the maximal tilt.
 #include "bruce/control/cic.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/qp_balance.hpp"
@@ -33,14 +33,18 @@ struct Mixer final : Controller {
   std::string what;
   Observation o;
   void reset(const Observation& f) override { inner->reset(mix(f)); }
-  void compute(const Observation& e, Eigen::Ref<Eigen::VectorXd> tau) noexcept override { inner->compute(mix(e), tau); }
+  void compute(const Observation& e, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
+    inner->compute(mix(e), tau);
+  }
   const char* name() const noexcept override { return inner->name(); }
   bool needsDynamics() const noexcept override { return inner->needsDynamics(); }
   const Observation& mix(const Observation& e) {
     o = e;
     const Observation& t = sim->observation();
     const bool all = what.find("joints") != std::string::npos;
-    if (all) o.joint_pos = t.joint_pos, o.joint_vel = t.joint_vel, o.motor_pos = t.motor_pos, o.motor_vel = t.motor_vel;
+    if (all)
+      o.joint_pos = t.joint_pos, o.joint_vel = t.joint_vel, o.motor_pos = t.motor_pos,
+      o.motor_vel = t.motor_vel;
     if (what.find("dm") != std::string::npos)  // only the deflection rate: motor rate - link rate
       for (Eigen::Index a = 0; a < o.motor_vel.size(); ++a) {
         const int j = o.actuator_joint[a];
@@ -74,6 +78,11 @@ int main(int argc, char** argv) {
   auto num = [&](const char* k, double d) { return kv.count(k) ? std::atof(kv[k].c_str()) : d; };
   scenario::SimConfig cfg =
       scenario::loadSimConfig(kv.count("config") ? kv["config"] : "data/configs/stand_push.yaml");
+  if (kv.count("restart"))
+    cfg.integrator.tick_restart = kv["restart"] == "always"  ? model::TickRestart::Always
+                                  : kv["restart"] == "never" ? model::TickRestart::Never
+                                                             : model::TickRestart::Auto;
+  if (kv.count("integrator")) scenario::setIntegrator(cfg.integrator, kv["integrator"], "", "integrator");
   model::SensingParams sensing;
   sensing.actuators.delay_ticks = static_cast<int>(num("delay", sensing.actuators.delay_ticks));
   sensing.sensors.actuator.sigma_rate = num("rate", sensing.sensors.actuator.sigma_rate);
@@ -115,8 +124,8 @@ int main(int argc, char** argv) {
   eo.spring.link_random_walk = num("lrw", 1) != 0;
   eo.spring.sigma_dacc = num("dacc", eo.spring.sigma_dacc);
   eo.predict_ticks = static_cast<int>(num("predict", eo.predict_ticks));
-  scenario::RobotSensingController loop(plant, seen, sensing, eo,
-                                        static_cast<unsigned long>(num("seed", 1)), &dyn);
+  scenario::RobotSensingController loop(plant, seen, sensing, eo, static_cast<unsigned long>(num("seed", 1)),
+                                        &dyn);
   // Settled under the oracle PD (as `bruce push` does), then the sensed loop takes over.
   model::Snapshot snap = scenario::settledSnapshot(plant, cfg, num("settle", 2.0));
   snap.controller_state.clear();

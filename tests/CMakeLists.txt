@@ -94,3 +94,9 @@ if(Python3_Interpreter_FOUND)
   # by hand with `ctest -R scenario_view_visualizer` after removing this line.
   set_tests_properties(scenario_view_visualizer PROPERTIES DISABLED TRUE)
 endif()
+
+# model/ (the simulator) neither includes nor links estimation/ (the robot's side): the loop that
+# joins them, the sensor model and RobotSensingController, is scenario/'s.
+add_test(NAME model_does_not_include_estimation
+  COMMAND sh -c "! grep -rln -e 'bruce/estimation' -e 'bruce_estimation' ${CMAKE_SOURCE_DIR}/model")
+set_tests_properties(model_does_not_include_estimation PROPERTIES LABELS unit)

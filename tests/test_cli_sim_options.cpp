@@ -1,7 +1,7 @@
 // The simulation options every loop-running command shares (--config, --plant, --integrator,
-// --rtol; apps/bruce/sim_options.hpp): present on each, checked by the same rule as the YAML
-// (the same message for the same value), a bad value exits 2 with one line and writes nothing, and
-// a good value reaches the run.
+// --rtol, --sensing, --sensing-seed; apps/bruce/sim_options.hpp): present on each, checked by the same rule
+// as the YAML (the same message for the same value), a bad value exits 2 with one line and writes nothing,
+// and a good value reaches the run.
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -44,7 +45,7 @@ TEST(SimOptions, EveryLoopCommandListsTheSharedSet) {
   for (const char* cmd : kLoopCommands) {
     const Result r = run(std::string(cmd) + " --help");
     ASSERT_EQ(r.code, 0) << cmd << "\n" << r.out;
-    for (const char* opt : {"--config", "--plant", "--integrator", "--rtol"})
+    for (const char* opt : {"--config", "--plant", "--integrator", "--rtol", "--sensing", "--sensing-seed"})
       EXPECT_NE(r.out.find(opt), std::string::npos) << cmd << " lacks " << opt << "\n" << r.out;
   }
 }
@@ -53,7 +54,7 @@ TEST(SimOptions, BadValueExitsTwoWithOneLineAndNoOutput) {
   const std::string dir = bruce::test::tempDir("simopt_bad");
   for (const char* cmd : kLoopCommands) {
     for (const std::string bad :
-         {"--rtol -1", "--rtol 0", "--rtol nan", "--rtol 0.5", "--integrator euler"}) {
+         {"--rtol -1", "--rtol 0", "--rtol nan", "--rtol 0.5", "--integrator euler", "--sensing truth"}) {
       const std::string out = dir + "/" + cmd;
       const Result r = run(std::string(cmd) + required(cmd) + " " + bad + " --out " + out);
       const std::string opt = bad.substr(0, bad.find(' '));
@@ -80,7 +81,47 @@ TEST(SimOptions, CommandLineAndYamlRejectAValueWithTheSameWords) {
   const Result y = run("simulate --config " + cfg + " --out " + dir + "/o");
   const Result c = run("simulate --integrator euler --out " + dir + "/o");
   EXPECT_EQ(after(y.out, "integrator.type"), after(c.out, "--integrator")) << y.out << c.out;
+  std::ofstream(cfg) << "sensing: {mode: truth}\n";
+  const Result ys = run("simulate --config " + cfg + " --out " + dir + "/o");
+  const Result cs = run("simulate --sensing truth --out " + dir + "/o");
+  ASSERT_EQ(ys.code, 2) << ys.out;
+  EXPECT_EQ(after(ys.out, "sensing.mode"), after(cs.out, "--sensing")) << ys.out << cs.out;
   EXPECT_FALSE(fs::exists(dir + "/o"));
+}
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+// A robot-sensing run (sensor noises drawn from --sensing-seed) repeats bit for bit from its seed,
+// differs with another seed, and its summary says which sensing ran with which seed.
+TEST(SimOptions, RobotSensingRunRepeatsFromItsSeed) {
+  const std::string dir = bruce::test::tempDir("simopt_sensing");
+  const std::string cfg = dir + "/short.yaml";
+  std::ofstream(cfg) << "simulation: {duration: 0.4, settle: 0.1}\npush: {enabled: false}\n";
+  auto sim = [&](const std::string& name, const std::string& seed) {
+    const Result r = run("simulate --config " + cfg + " --sensing robot --sensing-seed " + seed + " --out " +
+                         dir + "/" + name);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return slurp(dir + "/" + name + "/trajectory.csv");
+  };
+  const std::string a = sim("a", "7"), b = sim("b", "7"), c = sim("c", "8");
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir + "/a/summary.json"));
+  EXPECT_EQ(j["sensing"]["mode"], "robot");
+  EXPECT_EQ(j["sensing"]["seed"].get<unsigned long>(), 7u);
+  // The oracle run of the same configuration is a different run and says so.
+  const Result o = run("simulate --config " + cfg + " --out " + dir + "/o");
+  ASSERT_EQ(o.code, 0) << o.out;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir + "/o/summary.json"))["sensing"]["mode"], "oracle");
+  EXPECT_NE(slurp(dir + "/o/trajectory.csv"), a);
 }
 
 TEST(SimOptions, OverridesReachTheRun) {
