@@ -1,6 +1,6 @@
 #pragma once
 // Parameters of what the simulated robot senses and how its actuators act: the sensor model
-// (model/sensor_model.hpp) and the actuator model (model/actuator_model.hpp). Loaded from
+// (scenario/sensor_model.hpp) and the actuator model (model/actuator_model.hpp). Loaded from
 // data/bruce/sensing.yaml (schema and the reasoning behind each default: docs/sensing.md).
 // Every default is the field initialiser; SI units.
 #include <string>

@@ -1,7 +1,8 @@
 #pragma once
 // The sensor model: from the simulator's truth to what BRUCE measures (estimation::SensorPacket),
-// once per 1 kHz tick, seeded and deterministic. It reads truth, so it lives in model/, never in
-// estimation/.
+// once per 1 kHz tick, seeded and deterministic. It reads the truth and writes the estimator's
+// packet, so it lives in scenario/ (beside the loop that joins the two), never in estimation/ (the
+// robot's side) nor in model/ (the simulator, which does not depend on estimation/).
 //
 // Model (figures: SensingParams, data/bruce/sensing.yaml, docs/sensing.md):
 //  - Actuators: the motor-shaft angle N theta quantised to 2 pi / 2^bits, divided back by the gear N;
