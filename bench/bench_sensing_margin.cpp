@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
                                           : estimation::LinkAngleModel::Observer;
   eo.spring.link_random_walk = num("lrw", 1) != 0;
   eo.spring.sigma_dacc = num("dacc", eo.spring.sigma_dacc);
+  eo.observer_uses_command = num("cmdin", 1) != 0;
   eo.predict_ticks = static_cast<int>(num("predict", eo.predict_ticks));
   scenario::RobotSensingController loop(plant, seen, sensing, eo, static_cast<unsigned long>(num("seed", 1)),
                                         &dyn);

@@ -78,7 +78,8 @@ void StateEstimator::unfilter(const SensorPacket& p, bool first) noexcept {
       if (first)
         spring_[i].reset(raw_pos_[i], raw_vel_[i], raw_tau_[i]);
       else
-        spring_[i].step(raw_tau_[i], raw_pos_[i], raw_vel_[i]);
+        spring_[i].step(opt_.observer_uses_command && have_applied_ ? tau_applied_[i] : raw_tau_[i],
+                        raw_pos_[i], raw_vel_[i]);
     }
   }
 }
@@ -108,6 +109,12 @@ void StateEstimator::commandAhead(const Eigen::Ref<const Eigen::VectorXd>& tau) 
   have_ahead_ = true;
 }
 
+void StateEstimator::commandApplied(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
+  for (Eigen::Index i = 0; i < tau.size() && i < kNumLegActuators; ++i)
+    tau_applied_[static_cast<std::size_t>(i)] = tau[i];
+  have_applied_ = true;
+}
+
 void StateEstimator::debounce(const SensorPacket& p) noexcept {
   for (std::size_t k = 0; k < kNumContacts; ++k) {
     const bool s = p.foot_switch[k];
@@ -118,6 +125,7 @@ void StateEstimator::debounce(const SensorPacket& p) noexcept {
 }
 
 void StateEstimator::reset(const SensorPacket& first, const Eigen::Vector2d& base_xy) noexcept {
+  have_ahead_ = have_applied_ = false;  // no command known yet
   unfilter(first, true);
   jointsFrom();
   kin_.update(q_);

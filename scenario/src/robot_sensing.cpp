@@ -84,7 +84,7 @@ RobotSensingController::RobotSensingController(Plant& truth_plant, Controller& i
     model_obs_ = model_->makeObservation();
     y_ = model_->state();
   }
-  cmd_ = Eigen::VectorXd::Zero(truth_plant.numActuators());
+  cmd_ = applied_ = Eigen::VectorXd::Zero(truth_plant.numActuators());
 }
 
 void RobotSensingController::fillDynamics() noexcept {
@@ -105,15 +105,18 @@ void RobotSensingController::reset(const Observation& truth) {
   if (inner_.needsDynamics()) fillDynamics();
   inner_.reset(est_obs_);
   actuator_.reset(plant_.motorTorques());
+  applied_ = plant_.motorTorques();  // what was sent before the loop took over
 }
 
 void RobotSensingController::compute(const Observation& truth, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
   sensor_.measure(truth, plant_.motorTorques(), packet_);
   estimator_.commandAhead(actuator_.ahead());
+  estimator_.commandApplied(applied_);
   estimator_.step(packet_, est_obs_);
   if (inner_.needsDynamics()) fillDynamics();
   inner_.compute(est_obs_, cmd_);
   actuator_.apply(cmd_, tau);
+  applied_ = tau;
 }
 
 SensedController::SensedController(const SimConfig& cfg, Plant& plant, Controller* inner)

@@ -79,6 +79,11 @@ struct EstimatorOptions {
   /// spring observers one tick ahead - at the time the command computed now takes effect under a
   /// one-tick actuator delay. 0 = the states at the last reading.
   int predict_ticks = 0;
+  /// The spring observers' torque input. true: the torque the robot's computer sent for the last
+  /// tick (commandApplied(); the sensor model's torque-from-current noise is measurement noise, the
+  /// motor delivers the command), so the current noise stays out of the motor-side states; false:
+  /// the measured torque k_t i. The contact-force estimate always uses the measured torque.
+  bool observer_uses_command = true;
   ContactKfOptions kf;
 };
 
@@ -96,6 +101,9 @@ class StateEstimator {
   /// The motor torques (actuator order) that will act over the next tick: what the robot's
   /// computer sent (not a measurement). Used by the next step() when predict_ticks > 0.
   void commandAhead(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept;
+  /// The motor torques (actuator order) sent for the tick that just ended (after the actuator
+  /// limits, which the computer knows). Used by the next step() when observer_uses_command.
+  void commandApplied(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept;
 
   const ContactKF& filter() const { return kf_; }
   const TreeKinematics& kinematics() const { return kin_; }
@@ -107,8 +115,8 @@ class StateEstimator {
   TreeKinematics kin_;
   ContactKF kf_;
   int nj_ = 0, nu_ = 0;
-  std::array<double, kNumLegActuators> tau_ahead_{};
-  bool have_ahead_ = false;
+  std::array<double, kNumLegActuators> tau_ahead_{}, tau_applied_{};
+  bool have_ahead_ = false, have_applied_ = false;
   Eigen::VectorXd q_, qd_, gq_;
   Eigen::MatrixXd J_;                                           ///< 3 x nj workspace
   std::array<Eigen::Matrix<double, 3, 5>, kNumContacts> Jleg_;  ///< contact Jacobians on their leg's joints

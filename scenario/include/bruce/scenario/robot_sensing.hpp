@@ -69,7 +69,7 @@ class RobotSensingController final : public Controller {
   model::ActuatorModel actuator_;
   estimation::SensorPacket packet_;
   Observation est_obs_, model_obs_;
-  Eigen::VectorXd cmd_, y_;
+  Eigen::VectorXd cmd_, applied_, y_;  ///< command, torques sent for the last tick, model state
   void fillDynamics() noexcept;
 };
 
