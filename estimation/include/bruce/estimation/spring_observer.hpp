@@ -22,15 +22,15 @@ struct SpringObserverOptions {
   double motor_damping = 0.02;     ///< D [N m s/rad]
   double dt = 1e-3;                ///< [s]
   double sigma_torque = 0.02;      ///< unmodelled motor torque, a draw per tick [N m]
-  double sigma_dacc = 20.0;        ///< deflection (link_random_walk: link) acceleration, a draw per tick [rad/s^2]
+  double sigma_dacc = 20.0;  ///< deflection (link_random_walk: link) acceleration, a draw per tick [rad/s^2]
   /// The model of the deflection's acceleration. true: d_ddot = omega_dot - q_ddot with the link's
   /// acceleration q_ddot the random draw - the link, carrying the robot, is far heavier than the
   /// motor's reflected inertia and barely moves at the motor mode's frequency (~60 Hz), so a motor
   /// acceleration is a deflection acceleration. false: d_ddot itself is the draw (phase 1's model;
   /// its deflection-rate estimate lags the motor mode, docs/sensing.md).
   bool link_random_walk = true;
-  double sigma_theta = 1.3e-5;     ///< motor angle (encoder step / sqrt 12) [rad]
-  double sigma_omega = 0.01;       ///< motor rate [rad/s]
+  double sigma_theta = 1.3e-5;  ///< motor angle (encoder step / sqrt 12) [rad]
+  double sigma_omega = 0.01;    ///< motor rate [rad/s]
 };
 
 class SpringObserver {
