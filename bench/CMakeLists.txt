@@ -45,6 +45,12 @@ foreach(b bench_control bench_qp bench_verify bench_estimation)
   target_compile_definitions(${b} PRIVATE BRUCE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BRUCE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()
 
+# Robot sensing: one closed-loop run per call with one factor changed (docs/sensing.md).
+add_executable(bench_sensing_margin bench_sensing_margin.cpp)
+target_link_libraries(bench_sensing_margin PRIVATE bruce_scenario bruce_model bruce_control bruce_estimation bruce_common)
+set_target_properties(bench_sensing_margin PROPERTIES BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+bruce_warnings(bench_sensing_margin)
+
 # The peer a user would pick instead: MuJoCo's integrators on the standard trial (peer/; built when
 # Debian's libmujoco-dev is present).
 if(BRUCE_HAVE_MUJOCO)

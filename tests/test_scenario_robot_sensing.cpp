@@ -5,8 +5,8 @@
 #include "bruce/control/cic.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/qp_balance.hpp"
-#include "bruce/model/robot_sensing.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -28,7 +28,7 @@ Outcome robotSensingRun(const std::string& config, const std::string& type, unsi
   const model::SensingParams sensing;
   model::PlantParams pp = model::loadPlantParams(cfg.plant);
   if (cfg.rigid) pp.makeRigid();
-  model::liftDifferentialLimits(pp, sensing.actuators);
+  scenario::liftDifferentialLimits(pp, sensing.actuators);
   model::Plant plant(cfg.urdf, pp);
   model::Plant dyn_model(cfg.urdf, pp);  // the controller's model (exact here)
   scenario::placeStanding(plant, cfg);
@@ -36,8 +36,8 @@ Outcome robotSensingRun(const std::string& config, const std::string& type, unsi
   if (type == "pd") inner = std::make_unique<control::JointPd>();
   if (type == "qp") inner = std::make_unique<control::QpBalance>();
   if (type == "cic") inner = std::make_unique<control::CicController>();
-  const estimation::EstimatorOptions eopt = model::estimatorOptionsFor(plant, sensing.sensors);
-  model::RobotSensingController loop(plant, *inner, sensing, eopt, seed, &dyn_model);
+  const estimation::EstimatorOptions eopt = scenario::estimatorOptionsFor(plant, sensing.sensors);
+  scenario::RobotSensingController loop(plant, *inner, sensing, eopt, seed, &dyn_model);
   model::Simulation sim(plant, cfg.integrator);
   sim.setController(&loop);
   sim.settle(cfg.settle, cfg.settle_damping);
@@ -101,14 +101,13 @@ TEST(ScenarioRobotSensing, PdStandsAndRecovers) {
 TEST(ScenarioRobotSensing, QpOnTheRigidPlantStandsAndRecovers) {
   expectStandsAndRecovers(robotSensingRun(test::source("data/configs/stand_push_rigid.yaml"), "qp", 1));
 }
-// NOT REACHED YET (issue 11's "Must reach"; docs/sensing.md, RESULTS.md): on the elastic plant the QP
-// baseline and CF-CIC, tuned on the truth, fall under robot sensing. Measured: the QP stands with
-// exact sensors and the spring observer, but falls with either the one-tick actuator delay alone or
-// 0.01 rad/s of motor-rate noise alone; CF-CIC falls after the push even with exact sensors. Enable
-// with --gtest_also_run_disabled_tests.
-TEST(ScenarioRobotSensing, DISABLED_QpStandsAndRecovers) {
+// On the elastic plant the QP baseline and CF-CIC stand and recover on what they sense. They fell
+// with phase 1's spring observer (deflection acceleration a random walk): its deflection-rate
+// estimate lags the ~60 Hz motor mode, and with the one-tick actuator delay the controllers'
+// motor-side damping on that rate lost its phase margin (docs/sensing.md, bench_sensing_margin).
+TEST(ScenarioRobotSensing, QpStandsAndRecovers) {
   expectStandsAndRecovers(robotSensingRun(test::standConfig(), "qp", 1));
 }
-TEST(ScenarioRobotSensing, DISABLED_CicStandsAndRecovers) {
+TEST(ScenarioRobotSensing, CicStandsAndRecovers) {
   expectStandsAndRecovers(robotSensingRun(test::standConfig(), "cic", 1));
 }

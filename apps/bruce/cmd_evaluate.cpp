@@ -259,6 +259,7 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
   j["command"] = "evaluate";
   j["version"] = kVersion;
   j["seed"] = a.seed;
+  j["sensing"] = sensingJson(p.cfg);
   j["inputs"] = inputsJson(a, p);
   j["improvement_definition"] =
       "(peak_1 - peak) / (peak_1 - e_ss_1), CoM x error, peak_1 and e_ss_1 of the "

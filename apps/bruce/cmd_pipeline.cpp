@@ -32,7 +32,7 @@ struct PipelineArgs {
   std::string log = "data/logs/hanging_multisine.csv";
   std::string standing = scenario::kBundledPlant;
   /// --plant (alias --truth): the plant to evaluate on; rtol: the documented ILC figures' (docs/ilc.md).
-  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, 1e-6};
+  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, 1e-6, {}, {}};
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;
@@ -114,7 +114,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   p.id = runStage("identify " + a.log, identifyStage, ir, p.w_id);
 
   TrainRequest tq;
-  tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol};
+  tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol, a.sim.sensing, a.sim.sensing_seed};
   tq.plant_elastic = p.id.plant_file;
   tq.trainer.iterations = a.iterations;
   tq.out = p.d_tr;
@@ -124,6 +124,8 @@ PipelineRun runStages(const PipelineArgs& a) {
   eq.compensation = p.d_tr;
   eq.sim.plant = a.sim.plant;
   eq.sim.integrator = a.sim.integrator;
+  eq.sim.sensing = a.sim.sensing;
+  eq.sim.sensing_seed = a.sim.sensing_seed;
   eq.random_push = a.random_push;
   eq.seed = a.seed;
   eq.out = p.d_ev;
@@ -137,6 +139,7 @@ nlohmann::json summaryJson(const PipelineArgs& a, const PipelineRun& p, const Pi
   s["command"] = "pipeline";
   s["version"] = kVersion;
   s["seed"] = a.seed;
+  s["sensing"] = sensingJson(loadSimConfig(a.sim));
   s["inputs"] = {{"log", a.log},
                  {"log_fingerprint", fileFingerprint(a.log)},
                  {"standing_plant", a.standing},

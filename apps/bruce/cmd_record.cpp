@@ -31,6 +31,7 @@ RecordOutcome recordStage(const RecordRequest& a) {
   o.plant = a.sim.plant;
   o.config = a.sim.config;
   applySimOptions(a.sim, o.integrator);
+  o.sensing = loadSimConfig(a.sim).sensing;  // the config's sensing, with --sensing / --sensing-seed
   o.link_columns = !a.no_link;
   if (a.f_max != 0) {
     if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))

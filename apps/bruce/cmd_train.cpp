@@ -366,6 +366,7 @@ TrainOutcome trainStage(const TrainRequest& a) {
   j["command"] = "train";
   j["version"] = kVersion;
   j["seed"] = cfg.seed;
+  j["sensing"] = sensingJson(cfg);
   j["inputs"] = inputsJson(a, cfg, plant_given, model_hash);
   j["error_signal"] = errorSignalJson(a.trainer, r);
   j["law"] = lawJson(a.trainer, r);

@@ -28,7 +28,7 @@ struct RecordRequest {
   bruce::identification::RecordOptions options;
   /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: `options`'
   /// unless set.
-  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, {}};
+  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, {}, {}, {}};
   double amplitude = 0;
   double f_max = 0;
   bool noise_free = false;
@@ -88,7 +88,7 @@ TrainOutcome trainStage(const TrainRequest& r);
 // ---- evaluate (cmd_evaluate.cpp) -------------------------------------------------------------
 struct EvaluateRequest {
   std::string compensation;                                ///< bruce train's folder
-  SimOptions sim = {"", scenario::kBundledPlant, {}, {}};  ///< config, rtol: the training's
+  SimOptions sim = {"", scenario::kBundledPlant, {}, {}, {}, {}};  ///< config, rtol: the training's
   std::string out;
   int random_push = 0;
   unsigned long long seed = 1;

@@ -78,7 +78,8 @@ void StateEstimator::unfilter(const SensorPacket& p, bool first) noexcept {
       if (first)
         spring_[i].reset(raw_pos_[i], raw_vel_[i], raw_tau_[i]);
       else
-        spring_[i].step(raw_tau_[i], raw_pos_[i], raw_vel_[i]);
+        spring_[i].step(opt_.observer_uses_command && have_applied_ ? tau_applied_[i] : raw_tau_[i],
+                        raw_pos_[i], raw_vel_[i]);
     }
   }
 }
@@ -102,6 +103,18 @@ void StateEstimator::jointsFrom() noexcept {
   }
 }
 
+void StateEstimator::commandAhead(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
+  for (Eigen::Index i = 0; i < tau.size() && i < kNumLegActuators; ++i)
+    tau_ahead_[static_cast<std::size_t>(i)] = tau[i];
+  have_ahead_ = true;
+}
+
+void StateEstimator::commandApplied(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
+  for (Eigen::Index i = 0; i < tau.size() && i < kNumLegActuators; ++i)
+    tau_applied_[static_cast<std::size_t>(i)] = tau[i];
+  have_applied_ = true;
+}
+
 void StateEstimator::debounce(const SensorPacket& p) noexcept {
   for (std::size_t k = 0; k < kNumContacts; ++k) {
     const bool s = p.foot_switch[k];
@@ -112,6 +125,7 @@ void StateEstimator::debounce(const SensorPacket& p) noexcept {
 }
 
 void StateEstimator::reset(const SensorPacket& first, const Eigen::Vector2d& base_xy) noexcept {
+  have_ahead_ = have_applied_ = false;  // no command known yet
   unfilter(first, true);
   jointsFrom();
   kin_.update(q_);
@@ -173,9 +187,25 @@ void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   o.base_vel_W = vel;
   o.joint_pos = q_;
   o.joint_vel = qd_;
-  for (int a = 0; a < kNumLegActuators; ++a)
-    o.motor_pos[a] = raw_pos_[static_cast<std::size_t>(a)],
-    o.motor_vel[a] = raw_vel_[static_cast<std::size_t>(a)];
+  // The motor side: the spring observer's estimate where there is one (it fuses the encoder, the
+  // rate and the torque: the rate's white noise, which the controllers' damping would turn into
+  // torque jumps at every tick, is filtered), else the readings.
+  for (int a = 0; a < kNumLegActuators; ++a) {
+    const auto sa = static_cast<std::size_t>(a);
+    const bool obs_motor = opt_.link_angles == LinkAngleModel::Observer && has_spring_[sa];
+    o.motor_pos[a] = obs_motor ? spring_[sa].state()[0] : raw_pos_[sa];
+    o.motor_vel[a] = obs_motor ? spring_[sa].state()[1] : raw_vel_[sa];
+  }
+  // The one-tick prediction of the motor side (the kinematics above stay at the reading's time).
+  if (opt_.predict_ticks > 0 && have_ahead_ && opt_.link_angles == LinkAngleModel::Observer)
+    for (int a = 0; a < kNumLegActuators; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      const int j = act_joint_[sa];
+      if (!has_spring_[sa] || j < 0) continue;
+      const SpringObserver::Vec4 x = spring_[sa].predict(tau_ahead_[sa]);
+      o.motor_pos[a] = x[0], o.motor_vel[a] = x[1];
+      o.joint_pos[j] = x[0] - x[2], o.joint_vel[j] = x[1] - x[3];
+    }
   o.u.segment<3>(0) = omega;
   o.u.segment<3>(3) = vel;
   for (int j = 0; j < nj_; ++j) o.u[kin_.tree().bodies[static_cast<std::size_t>(j)].u_index] = qd_[j];
