@@ -242,6 +242,20 @@ TEST(PlantHash, Fnv1aTestVectorsAndStability) {
   model::PlantParams f = p;  // the motor-side Coulomb friction counts too
   f.joints[2].motor_coulomb = 0.01;
   EXPECT_NE(ilc::plantHash(f), h);
+  // And the hardware-like laws: backlash, the Stribeck rise, payloads (docs/hardware_truth.md);
+  // the hardware-like truth saved and reloaded keeps its hash.
+  model::PlantParams b = p;
+  b.joints[2].backlash = 0.003;
+  EXPECT_NE(ilc::plantHash(b), h);
+  model::PlantParams st = p;
+  st.joints[2].motor_static_friction = 0.045;
+  EXPECT_NE(ilc::plantHash(st), h);
+  model::PlantParams pl = p;
+  pl.payloads.push_back({"electronics", "base_link", 0.35, Eigen::Vector3d(-0.03, 0, 0.1)});
+  EXPECT_NE(ilc::plantHash(pl), h);
+  const model::PlantParams hw = model::loadPlantParams(test::source("data/bruce/plant_hardware.yaml"));
+  model::savePlantParams(hw, dir + "/hw.yaml");
+  EXPECT_EQ(ilc::plantHash(model::loadPlantParams(dir + "/hw.yaml")), ilc::plantHash(hw));
 }
 
 TEST(PlantHash, ElasticJointsComeFromTheIdentifiedFile) {

@@ -29,7 +29,13 @@ std::string canonicalPlantText(const model::PlantParams& p) {
     s += "joint " + j->name + " " + model::toString(j->mode) + " " + hex(j->stiffness) + " " +
          hex(j->link_damping) + " " + hex(j->motor_inertia) + " " + hex(j->motor_damping) + " " +
          hex(j->torque_limit) + " " + hex(j->hold_position) + " " + hex(j->hold_kp) + " " + hex(j->hold_kd) +
-         " " + hex(j->motor_coulomb) + " " + hex(j->motor_coulomb_velocity) + "\n";
+         " " + hex(j->motor_coulomb) + " " + hex(j->motor_coulomb_velocity) +
+         // The hardware-like laws, only when used (every plant without them keeps its hash).
+         (j->motor_static_friction != 0 || j->backlash != 0
+              ? " stribeck " + hex(j->motor_static_friction) + " " + hex(j->motor_stribeck_velocity) + " backlash " +
+                    hex(j->backlash)
+              : std::string()) +
+         "\n";
   s += "actuators";
   for (const auto& a : p.actuators) s += " " + a;
   s += "\n";
@@ -40,6 +46,9 @@ std::string canonicalPlantText(const model::PlantParams& p) {
   for (const auto& pt : c.points)
     s += "point " + pt.name + " " + pt.frame + " " + hex(pt.position.x()) + " " + hex(pt.position.y()) + " " +
          hex(pt.position.z()) + "\n";
+  for (const auto& py : p.payloads)
+    s += "payload " + py.name + " " + py.link + " " + hex(py.mass) + " " + hex(py.position.x()) + " " +
+         hex(py.position.y()) + " " + hex(py.position.z()) + "\n";
   return s;
 }
 
