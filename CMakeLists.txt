@@ -42,6 +42,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+# Serial libhdf5 (Debian libhdf5-dev) for the campaign tables; Debian may also carry an MPI build.
+set(HDF5_PREFER_PARALLEL FALSE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
 
 if(BRUCE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -84,6 +88,7 @@ add_subdirectory(estimation)
 add_subdirectory(scenario)
 add_subdirectory(ilc)
 add_subdirectory(identification)
+add_subdirectory(campaign)
 add_subdirectory(apps)
 
 if(BRUCE_INSTALL)

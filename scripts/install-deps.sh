@@ -3,7 +3,9 @@
 # only what is missing, and runs apt-get update only then.
 #   install-deps.sh             the build and the default test suite
 #   install-deps.sh --scenario  also what the scenario suite's viewer tests use: headless Chromium
-#                               (replay.html), Xvfb + xwd (Simbody's Visualizer), python3
+#                               (replay.html), Xvfb + xwd (Simbody's Visualizer), python3, and a
+#                               single-node Slurm (slurmctld, slurmd, munge; scripts/slurm-local.sh)
+#                               and GNU parallel for the campaign test (docs/campaigns.md)
 set -euo pipefail
 PACKAGES=(
   build-essential cmake git pkg-config python3
@@ -11,11 +13,12 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libalglib-dev
+  libhdf5-dev  # serial HDF5: the campaign tables (bruce campaign collect)
   clang  # the libFuzzer harnesses (preset fuzz, scripts/fuzz.sh)
 )
 for arg in "$@"; do
   case "$arg" in
-    --scenario) PACKAGES+=(chromium xvfb xauth x11-apps) ;;
+    --scenario) PACKAGES+=(chromium xvfb xauth x11-apps slurmctld slurmd slurm-client munge parallel) ;;
     *) echo "install-deps: unknown option $arg (known: --scenario)" >&2; exit 2 ;;
   esac
 done

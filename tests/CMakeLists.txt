@@ -33,7 +33,7 @@ foreach(src ${BRUCE_TEST_SOURCES})
     set(label cli)
   endif()
   bruce_test(${name} SOURCES ${src} LABELS ${label}
-    LIBS bruce_model bruce_ode bruce_control bruce_scenario bruce_estimation bruce_ilc bruce_ilc_trainer bruce_identification nlohmann_json::nlohmann_json)
+    LIBS bruce_model bruce_ode bruce_control bruce_scenario bruce_estimation bruce_ilc bruce_ilc_trainer bruce_identification bruce_campaign nlohmann_json::nlohmann_json)
 endforeach()
 add_dependencies(test_cli bruce)
 add_dependencies(test_bad_input bruce)

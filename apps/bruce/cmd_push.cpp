@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace bruce::app {
@@ -39,7 +40,9 @@ struct PushArgs {
   double settle = 8.0;
   double pre = 1.0;
   double window = 4.0;
-  double force = 0;  // override of the push amplitude along x [N]
+  double force = 0;                 // override of the push amplitude along x [N]
+  std::optional<double> direction;  // push direction in the ground plane [deg from +x towards +y]
+  std::optional<double> impulse;    // push impulse [N s] (amplitude = impulse / duration)
 };
 
 struct Trial {
@@ -183,6 +186,12 @@ int runPush(const PushArgs& a) {
   model::PushParams push = cfg.push;
   push.enabled = true;
   if (a.force != 0) push.force_W = Eigen::Vector3d(a.force, 0, 0);
+  if (a.direction || a.impulse) {  // campaigns: the push as a direction and an impulse
+    const double amp = a.impulse ? *a.impulse / push.duration : push.force_W.norm();
+    const double deg = a.direction ? *a.direction : 0.0;
+    const double rad = deg * 3.14159265358979323846 / 180.0;
+    push.force_W = Eigen::Vector3d(amp * std::cos(rad), amp * std::sin(rad), 0);
+  }
   push.start = snap.t + a.pre;
   push.count = a.pushes;
   push.interval = a.interval;
@@ -341,6 +350,11 @@ Action addPush(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
       ->check(finiteIn(-1e6, 1e6));
+  sub->add_option("--direction", args->direction,
+                  "push direction in the ground plane [deg from +x towards +y] (campaigns; default +x)")
+      ->check(finiteIn(-360, 360));
+  sub->add_option("--impulse", args->impulse, "push impulse [N s], its duration the config's (campaigns)")
+      ->check(finiteIn(0, 1e4));
   sub->footer("Exit code: 0 all recovered, 1 a controller fell, 2 bad input, 3 integration failure.");
   return [args] { return runPush(*args); };
 }
