@@ -48,8 +48,13 @@ void removeStaleStages(const fs::path& cases_dir, const std::string& leaf, const
   const std::string prefix = "." + leaf + ".";
   for (const auto& e : fs::directory_iterator(cases_dir, ec)) {
     const std::string n = e.path().filename().string();
-    if (n.rfind(prefix, 0) != 0 || n.size() < 4 || n.substr(n.size() - 4) != ".tmp") continue;
-    const std::string mid = n.substr(prefix.size(), n.size() - prefix.size() - 4);  // HOST.PID
+    std::string stem = n;
+    for (const char* log : {".stdout", ".stderr"})
+      if (stem.size() > std::strlen(log) &&
+          stem.compare(stem.size() - std::strlen(log), std::strlen(log), log) == 0)
+        stem.resize(stem.size() - std::strlen(log));
+    if (stem.rfind(prefix, 0) != 0 || stem.size() < 4 || stem.substr(stem.size() - 4) != ".tmp") continue;
+    const std::string mid = stem.substr(prefix.size(), stem.size() - prefix.size() - 4);  // HOST.PID
     const auto dot = mid.rfind('.');
     if (dot == std::string::npos || mid.substr(0, dot) != host) continue;  // another machine's
     const long pid = std::strtol(mid.c_str() + dot + 1, nullptr, 10);
@@ -94,7 +99,9 @@ CaseResult runCase(const std::string& dir, const Plan& p, std::size_t index, con
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const std::string out_log = (stage / "stdout.txt").string(), err_log = (stage / "stderr.txt").string();
+  // The logs beside the staging folder while the command runs (its --out must start empty), moved
+  // into it once the command exited.
+  const std::string out_log = stage.string() + ".stdout", err_log = stage.string() + ".stderr";
   const pid_t parent = ::getpid();
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = ::fork();
@@ -111,6 +118,8 @@ CaseResult runCase(const std::string& dir, const Plan& p, std::size_t index, con
   }
   if (pid < 0) {
     fs::remove_all(stage, ec);
+    fs::remove(out_log, ec);
+    fs::remove(err_log, ec);
     r.message = fmt::format("cannot start {}: {}", exe, std::strerror(errno));
     return r;
   }
@@ -120,6 +129,8 @@ CaseResult runCase(const std::string& dir, const Plan& p, std::size_t index, con
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  fs::rename(out_log, stage / "stdout.txt", ec);
+  fs::rename(err_log, stage / "stderr.txt", ec);
   auto keepFailure = [&](const std::string& what) {
     // The failed attempt's folder, for its log: hidden (collect never reads it), replaced by the next.
     const fs::path failed = cases_dir / fmt::format(".{}.failed", leaf);
