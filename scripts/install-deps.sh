@@ -14,6 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libalglib-dev
   libhdf5-dev  # serial HDF5: the campaign tables (bruce campaign collect)
+  libmujoco-dev  # the independent engine of tests/test_mujoco_peer.cpp
   clang  # the libFuzzer harnesses (preset fuzz, scripts/fuzz.sh)
 )
 for arg in "$@"; do
