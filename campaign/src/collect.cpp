@@ -5,6 +5,7 @@
 // re-submitted changes nothing.
 #include "bruce/campaign/campaign.hpp"
 #include "bruce/common/error.hpp"
+#include "csv_field.hpp"
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -21,13 +22,6 @@ namespace fs = std::filesystem;
 namespace bruce::campaign {
 
 namespace {
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string o = "\"";
-  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return o + "\"";
-}
 
 Cell cellOf(const nlohmann::json& v) {
   Cell c;

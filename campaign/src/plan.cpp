@@ -2,6 +2,7 @@
 #include "bruce/campaign/campaign.hpp"
 #include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
+#include "csv_field.hpp"
 
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
@@ -149,13 +150,6 @@ Axis readAxis(const Reader& r, const std::string& name, const YAML::Node& n, std
     }
   }
   return a;
-}
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string o = "\"";
-  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return o + "\"";
 }
 
 }  // namespace
