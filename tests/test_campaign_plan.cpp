@@ -3,6 +3,7 @@
 // named, nothing written).
 #include "bruce/campaign/campaign.hpp"
 #include "bruce/common/error.hpp"
+#include "bruce/model/plant_params.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -221,5 +222,53 @@ TEST(CampaignPlan, TheCliRefusesBadFilesAndValuesWithExit2WritingNothing) {
   err = runBruce("campaign run " + out.string() + " --case 4", rc);
   EXPECT_EQ(rc, 2) << err;
   EXPECT_NE(err.find("--case"), std::string::npos) << err;
+  fs::remove_all(d);
+}
+
+TEST(CampaignPlan, ModelErrorAxesScaleTheBasePlantAsThePlantLoaderReadsIt) {
+  const fs::path d = tempDir("plant");
+  const std::string base = bruce::test::plantYaml();
+  const std::string f = writeText(d / "c.yaml", "command: push\noptions: {plant: " + base +
+                                                    "}\naxes:\n  plant.joints.*.stiffness: [0.5, 1.25]\n"
+                                                    "  plant.elastic_defaults.motor_damping: [3]\n");
+  const Campaign c = loadCampaign(f, anyOption);
+  EXPECT_EQ(c.base_plant, base);
+  const Plan p = writePlan(c, (d / "out").string(), false,
+                           [](const std::vector<std::string>&) { return std::string(); });
+  ASSERT_EQ(p.cases.size(), 2u);
+  // The case's --plant is its scaled copy (the base is not passed); the runner fills in the folder.
+  EXPECT_EQ(p.cases[1].args, (std::vector<std::string>{"push", "--plant", "{campaign}/plants/c0001.yaml"}));
+  // Read back by the project's own plant loader (strict: an unknown or malformed key would throw).
+  const bruce::model::PlantParams ref = bruce::model::loadPlantParams(base);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double factor = k == 0 ? 0.5 : 1.25;
+    const bruce::model::PlantParams q = bruce::model::loadPlantParams(
+        (d / "out" / "plants" / ("c000" + std::to_string(k) + ".yaml")).string());
+    ASSERT_EQ(q.joints.size(), ref.joints.size());
+    int elastic = 0;
+    for (std::size_t j = 0; j < ref.joints.size(); ++j) {
+      if (ref.joints[j].mode != bruce::model::JointMode::Elastic) continue;
+      ++elastic;
+      EXPECT_EQ(q.joints[j].stiffness, factor * ref.joints[j].stiffness) << ref.joints[j].name;
+      EXPECT_EQ(q.joints[j].motor_damping, 3 * ref.joints[j].motor_damping) << ref.joints[j].name;
+      EXPECT_EQ(q.joints[j].motor_inertia, ref.joints[j].motor_inertia) << ref.joints[j].name;
+    }
+    EXPECT_EQ(elastic, 10);
+    EXPECT_EQ(q.contact.stiffness, ref.contact.stiffness);  // another "stiffness", not on the path
+  }
+  // A path that matches nothing, a factor that is not positive, no base plant: refused.
+  for (const auto& [text, key] : std::vector<std::pair<std::string, std::string>>{
+           {"options: {plant: " + base + "}\naxes: {plant.joints.*.stiffnes: [2]}\n",
+            "axes.plant.joints.*.stiffnes"},
+           {"options: {plant: " + base + "}\naxes: {plant.joints.*.stiffness: [0]}\n",
+            "axes.plant.joints.*.stiffness[0]"},
+           {"axes: {plant.joints.*.stiffness: [2]}\n", "options.plant"}}) {
+    try {
+      loadCampaign(writeText(d / "bad.yaml", "command: push\n" + text), anyOption);
+      ADD_FAILURE() << text;
+    } catch (const bruce::InputError& e) {
+      EXPECT_EQ(e.field(), key) << e.what();
+    }
+  }
   fs::remove_all(d);
 }

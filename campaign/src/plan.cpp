@@ -167,6 +167,59 @@ std::string fnv1a64Hex(const std::string& text) {
   return fmt::format("{:016x}", h);
 }
 
+bool isPlantAxis(const std::string& axis) { return axis.rfind("plant.", 0) == 0 && axis.size() > 6; }
+
+namespace {
+
+// Multiplies every number at `segs` (from index i) under `n`; returns how many it scaled.
+int scaleAt(YAML::Node n, const std::vector<std::string>& segs, std::size_t i, double f,
+            const std::string& file, const std::string& path) {
+  if (i == segs.size()) {
+    if (!n.IsScalar()) return 0;
+    double v = 0;
+    std::size_t used = 0;
+    try {
+      v = std::stod(n.Scalar(), &used);
+    } catch (const std::exception&) {
+      throw InputError(file, path, "is not a number ('" + n.Scalar() + "')");
+    }
+    if (used != n.Scalar().size()) throw InputError(file, path, "is not a number ('" + n.Scalar() + "')");
+    n = fmt::format("{}", v * f);
+    return 1;
+  }
+  int count = 0;
+  if (segs[i] == "*") {
+    if (n.IsMap())
+      for (auto kv : n) count += scaleAt(kv.second, segs, i + 1, f, file, path);
+    else if (n.IsSequence())
+      for (std::size_t k = 0; k < n.size(); ++k) count += scaleAt(n[k], segs, i + 1, f, file, path);
+  } else if (n.IsMap() && n[segs[i]]) {
+    count += scaleAt(n[segs[i]], segs, i + 1, f, file, path);
+  }
+  return count;
+}
+
+}  // namespace
+
+std::string scaledPlant(const std::string& base, const std::vector<std::pair<std::string, double>>& factors) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(base);
+  } catch (const YAML::Exception& e) {
+    throw InputError(base, "", std::string("cannot read the plant file: ") + e.what());
+  }
+  for (const auto& [path, f] : factors) {
+    std::vector<std::string> segs;
+    std::stringstream ss(path);
+    for (std::string seg; std::getline(ss, seg, '.');) segs.push_back(seg);
+    if (scaleAt(root, segs, 0, f, base, path) == 0)
+      throw InputError(base, path, "matches no number in the plant file");
+  }
+  YAML::Emitter out;
+  out << root;
+  return out.c_str();
+}
+
 Campaign loadCampaign(const std::string& path, const OptionLookup& lookup) {
   Reader r{path};
   std::ifstream in(path, std::ios::binary);
@@ -222,12 +275,43 @@ Campaign loadCampaign(const std::string& path, const OptionLookup& lookup) {
   std::size_t total = 1;
   for (const auto& kv : axes) {
     const std::string name = kv.first.as<std::string>();
+    if (isPlantAxis(name)) {
+      if (seen.count(name)) r.fail("axes." + name, "is given twice");
+      seen.insert(name);
+      c.axes.push_back(readAxis(r, name, kv.second, c.seed));
+      for (std::size_t i = 0; i < c.axes.back().values.size(); ++i) {
+        const double f = r.number(YAML::Node(c.axes.back().values[i]), fmt::format("axes.{}[{}]", name, i));
+        if (!(f > 0)) r.fail(fmt::format("axes.{}[{}]", name, i), "a model-error factor must be positive");
+      }
+      if (total > kMaxCases / c.axes.back().values.size())
+        r.fail("axes." + name, fmt::format("more than {} cases", kMaxCases));
+      total *= c.axes.back().values.size();
+      continue;
+    }
     if (checkOption("axes." + name, name) == OptionKind::Flag)
       r.fail("axes." + name, "is a flag; an axis needs an option that takes a value");
     c.axes.push_back(readAxis(r, name, kv.second, c.seed));
     if (total > kMaxCases / c.axes.back().values.size())
       r.fail("axes." + name, fmt::format("more than {} cases", kMaxCases));
     total *= c.axes.back().values.size();
+  }
+  bool plant_axes = false;
+  for (const auto& a : c.axes) plant_axes = plant_axes || isPlantAxis(a.name);
+  if (plant_axes) {
+    if (lookup(c.command, "plant") != OptionKind::Value)
+      r.fail("axes", "'" + c.command + "' has no --plant option for the model-error axes (plant.*)");
+    for (const auto& [n, v] : c.options)
+      if (n == "plant") c.base_plant = v;
+    if (c.base_plant.empty())
+      r.fail("options.plant", "the model-error axes (plant.*) scale this plant.yaml: give it");
+    std::vector<std::pair<std::string, double>> unit;
+    for (const auto& a : c.axes)
+      if (isPlantAxis(a.name)) unit.emplace_back(a.name.substr(6), 1.0);
+    try {
+      scaledPlant(c.base_plant, unit);
+    } catch (const InputError& e) {
+      r.fail(e.field().empty() ? "options.plant" : "axes.plant." + e.field(), e.what());
+    }
   }
   if (root["case_seed"]) {
     c.case_seed_option = r.scalar(root["case_seed"], "case_seed");
@@ -289,12 +373,19 @@ std::vector<Case> expandCases(const Campaign& c) {
     }
     k.args = {c.command};
     for (const auto& [name, value] : c.options) {
+      if (name == "plant" && !c.base_plant.empty()) continue;  // replaced by the case's scaled copy
       k.args.push_back("--" + name);
       if (!value.empty()) k.args.push_back(value);
     }
     for (std::size_t a = 0; a < c.axes.size(); ++a) {
+      if (isPlantAxis(c.axes[a].name)) continue;
       k.args.push_back("--" + c.axes[a].name);
       k.args.push_back(k.values[a]);
+    }
+    if (!c.base_plant.empty()) {
+      k.args.push_back("--plant");
+      k.args.push_back(std::string(kCampaignDirToken) + "/plants/" + fs::path(k.folder).filename().string() +
+                       ".yaml");
     }
     if (!c.case_seed_option.empty()) {
       k.args.push_back("--" + c.case_seed_option);
@@ -343,6 +434,19 @@ Plan writePlan(const Campaign& c, const std::string& dir, bool overwrite, const 
   }
   fs::create_directories(fs::path(dir) / "cases", ec);
   if (ec) throw InputError("", "--out", "cannot create '" + dir + "': " + ec.message());
+  if (!c.base_plant.empty()) {
+    fs::create_directories(fs::path(dir) / "plants", ec);
+    for (const auto& k : p.cases) {
+      std::vector<std::pair<std::string, double>> factors;
+      for (std::size_t a = 0; a < c.axes.size(); ++a)
+        if (isPlantAxis(c.axes[a].name))
+          factors.emplace_back(c.axes[a].name.substr(6), std::stod(k.values[a]));
+      writeFileAtomic(
+          (fs::path(dir) / "plants" / (fs::path(k.folder).filename().string() + ".yaml")).string(),
+          "# " + c.base_plant + " with model-error factors (bruce campaign plan, case " +
+              std::to_string(k.index) + ")\n" + scaledPlant(c.base_plant, factors) + "\n");
+    }
+  }
   nlohmann::ordered_json j;
   j["format"] = "bruce-campaign-plan-1";
   j["name"] = c.name;
@@ -351,6 +455,7 @@ Plan writePlan(const Campaign& c, const std::string& dir, bool overwrite, const 
   j["campaign_fingerprint"] = c.fingerprint;
   j["seed"] = c.seed;
   j["case_seed_option"] = c.case_seed_option;
+  j["base_plant"] = c.base_plant;
   j["options"] = nlohmann::ordered_json::array();
   for (const auto& [n, v] : c.options) j["options"].push_back({n, v});
   j["units"] = c.units;
@@ -387,6 +492,7 @@ Plan readPlan(const std::string& dir) {
     c.fingerprint = j.at("campaign_fingerprint");
     c.seed = j.at("seed");
     c.case_seed_option = j.at("case_seed_option");
+    c.base_plant = j.value("base_plant", std::string());
     for (const auto& o : j.at("options")) c.options.emplace_back(o.at(0), o.at(1));
     c.units = j.at("units").get<std::map<std::string, std::string>>();
     for (const auto& a : j.at("axes"))

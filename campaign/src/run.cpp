@@ -94,7 +94,10 @@ CaseResult runCase(const std::string& dir, const Plan& p, std::size_t index, con
     throw InputError(stage.string(), "", "cannot create the staging folder");
 
   std::vector<std::string> args = {exe};
-  args.insert(args.end(), k.args.begin(), k.args.end());
+  for (std::string a : k.args) {
+    if (a.rfind(kCampaignDirToken, 0) == 0) a = dir + a.substr(std::strlen(kCampaignDirToken));
+    args.push_back(a);
+  }
   args.insert(args.end(), {"--out", stage.string()});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -40,6 +40,10 @@ struct Campaign {
   std::vector<std::pair<std::string, std::string>> options;
   std::vector<Axis> axes;                    ///< the cases are their Cartesian product, the last axis fastest
   std::string case_seed_option;              ///< the option that receives each case's seed ("" = none)
+  /// Model error: axes named plant.<key path> ("*" matches every key of a map) are factors on
+  /// those numbers of the fixed option `plant` (the base plant.yaml); each case gets its scaled
+  /// copy DIR/plants/<case>.yaml as --plant instead.
+  std::string base_plant;
   std::map<std::string, std::string> units;  ///< units of fixed options (for the table)
   MapSpec map;
 };
@@ -61,6 +65,14 @@ struct Case {
   std::vector<std::string> values;  ///< one per axis
   std::vector<std::string> args;    ///< the command line after the program name, without --out
 };
+
+/// Whether an axis is a model-error factor (plant.<key path>).
+bool isPlantAxis(const std::string& axis);
+/// The text of `base` (a plant.yaml) with every number at each key path multiplied by its factor.
+/// Throws InputError(base, path) when a path matches no number.
+std::string scaledPlant(const std::string& base, const std::vector<std::pair<std::string, double>>& factors);
+/// Stands for the campaign folder in a case's command line (runCase substitutes it).
+inline constexpr const char* kCampaignDirToken = "{campaign}";
 
 /// The cases of a campaign, in order (deterministic: same file, same cases, bit for bit).
 std::vector<Case> expandCases(const Campaign& c);
