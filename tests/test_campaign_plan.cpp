@@ -272,3 +272,26 @@ TEST(CampaignPlan, ModelErrorAxesScaleTheBasePlantAsThePlantLoaderReadsIt) {
   }
   fs::remove_all(d);
 }
+
+TEST(CampaignPlan, EveryCommandsLineIsCheckedByItsOwnParserWithoutCrashing) {
+  // The check parses each case with the command's own CLI, whose options write into the
+  // command's argument struct: evaluate (defaults captured from it) aborted with a double free
+  // when that struct did not outlive the parse.
+  const fs::path d = tempDir("parsers");
+  const std::vector<std::string> files = {
+      "command: evaluate\noptions: {compensation: out/train}\naxes: {plant: [a.yaml, b.yaml], seed: [1, "
+      "2]}\n",
+      "command: verify\naxes: {k-scale: [0.5, 1], force: [10, 20]}\n",
+      "command: train\naxes: {iterations: [2, 3]}\n",
+      "command: identify\naxes: {log: [a.csv, b.csv]}\n",
+      "command: record\naxes: {seed: {integers: [0, 9], count: 3}}\n",
+      "command: simulate\naxes: {duration: [0.5, 1]}\n"};
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string f = writeText(d / ("c" + std::to_string(i) + ".yaml"), files[i]);
+    int rc = 0;
+    const std::string err =
+        runBruce("campaign plan " + f + " --out " + (d / ("out" + std::to_string(i))).string(), rc);
+    EXPECT_EQ(rc, 0) << files[i] << err;
+  }
+  fs::remove_all(d);
+}

@@ -38,19 +38,21 @@ struct CampaignArgs {
   int jobs = 1;
 };
 
-// The command's CLI as main() builds it (one registry entry), to ask it about its options.
-CLI::App* addCommand(CLI::App& app, const std::string& command) {
+// The command's CLI as main() builds it (one registry entry), to ask it about its options. The
+// options are bound to the arguments the returned action owns: keep `action` alive while `app` is.
+CLI::App* addCommand(CLI::App& app, const std::string& command, Action& action) {
   for (const auto& entry : commandRegistry())
     if (entry.name == command) {
-      entry.add(app);
+      action = entry.add(app);
       return app.get_subcommand(command);
     }
   return nullptr;
 }
 
 OptionKind lookupOption(const std::string& command, const std::string& option) {
+  Action action;
   CLI::App app;
-  CLI::App* sub = addCommand(app, command);
+  CLI::App* sub = addCommand(app, command, action);
   if (!sub) return OptionKind::Unknown;
   const CLI::Option* o = sub->get_option_no_throw("--" + option);
   if (!o) return OptionKind::Unknown;
@@ -58,8 +60,9 @@ OptionKind lookupOption(const std::string& command, const std::string& option) {
 }
 
 std::string checkArguments(const std::vector<std::string>& args) {
+  Action action;  // declared before app: destroyed after it
   CLI::App app;
-  if (args.empty() || !addCommand(app, args.front())) return "unknown command";
+  if (args.empty() || !addCommand(app, args.front(), action)) return "unknown command";
   std::vector<std::string> rev(args.rbegin(), args.rend());  // CLI11 takes the vector reversed
   try {
     app.parse(rev);
