@@ -38,8 +38,8 @@ struct Campaign {
   /// Fixed options in file order: name (without "--") and value; a flag has the value "" (a
   /// false flag is left out).
   std::vector<std::pair<std::string, std::string>> options;
-  std::vector<Axis> axes;                    ///< the cases are their Cartesian product, the last axis fastest
-  std::string case_seed_option;              ///< the option that receives each case's seed ("" = none)
+  std::vector<Axis> axes;        ///< the cases are their Cartesian product, the last axis fastest
+  std::string case_seed_option;  ///< the option that receives each case's seed ("" = none)
   /// Model error: axes named plant.<key path> ("*" matches every key of a map) are factors on
   /// those numbers of the fixed option `plant` (the base plant.yaml); each case gets its scaled
   /// copy DIR/plants/<case>.yaml as --plant instead.
