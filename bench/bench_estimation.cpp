@@ -20,6 +20,8 @@
 #include "bruce/model/sensor_model.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
+#include "fixtures.hpp"
+#include "timing_report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -31,15 +33,6 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double report(const char* what, std::vector<double>& ns) {
-  std::sort(ns.begin(), ns.end());
-  auto q = [&](double p) {
-    return ns[static_cast<std::size_t>(p * static_cast<double>(ns.size() - 1))] * 1e-3;
-  };
-  std::printf("%-28s n=%zu  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", what, ns.size(), q(0.5),
-              q(0.9), q(0.99), ns.back() * 1e-3);
-  return q(0.5);
-}
 struct Err {
   double sum2 = 0, peak = 0;
   long n = 0;
@@ -50,17 +43,15 @@ struct Err {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config = argc > 1 ? argv[1] : "data/configs/stand_push.yaml";
+  const std::string config = argc > 1 ? argv[1] : bruce::scenario::kBundledConfig;
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   const unsigned long seed = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 1;
   try {
-    bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(config);
-    auto plant = bruce::scenario::makePlant(cfg);
-    bruce::scenario::placeStanding(*plant, cfg);
-    bruce::model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
+    bruce::test::StandingRobot standing(/*push=*/true, config);
+    const bruce::scenario::SimConfig& cfg = standing.cfg;
+    auto& plant = standing.plant;
     bruce::control::JointPd pd;
-    sim.setController(&pd);
-    sim.settle(cfg.settle, cfg.settle_damping);
+    bruce::model::Simulation& sim = standing.settle(&pd, -1, cfg.control_dt);
     std::vector<bruce::Observation> obs;
     std::vector<Eigen::VectorXd> taus;
     const double push_start = plant->push().start;
@@ -161,8 +152,8 @@ int main(int argc, char** argv) {
             static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(d - c).count()));
       }
     }
-    report("SensorModel::measure", t_sensor);
-    report("StateEstimator::step", t_est);
+    bruce::bench::reportTimes("SensorModel::measure", t_sensor);
+    bruce::bench::reportTimes("StateEstimator::step", t_est);
 
     // End to end: the PD loop standing 1.5 s, oracle vs robot sensing (same plant, same
     // integrator), wall time of the run after settling, best of three.

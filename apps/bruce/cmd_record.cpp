@@ -8,6 +8,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "sim_options.hpp"
+#include "stages.hpp"
 
 #include <fmt/core.h>
 
@@ -17,49 +18,20 @@
 
 namespace bruce::app {
 
-namespace {
-
-struct RecordArgs {
-  std::string experiment = "hanging";
-  std::string out;
-  std::string name;
-  /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: RecordOptions'.
-  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", "cvode", 1e-6};
-  std::string urdf = "data/bruce/bruce.urdf";
-  double duration = 10.0;
-  unsigned long seed = 1;
-  double amplitude = 0;
-  double f_max = 0;
-  std::vector<std::string> joints;
-  bool noise_free = false;
-  bool no_link = false;
-  int digits = 9;
-};
-
-int runRecord(const RecordArgs& a) {
+RecordOutcome recordStage(const RecordRequest& a) {
   namespace id = bruce::identification;
-  id::RecordOptions o;
+  id::RecordOptions o = a.options;
   if (a.experiment == "hanging")
     o.experiment = id::Experiment::Hanging;
   else if (a.experiment == "standing")
     o.experiment = id::Experiment::Standing;
   else
     throw InputError("", "--experiment", "must be hanging or standing, got '" + a.experiment + "'");
-  if (!(a.duration > 0 && a.duration <= 600)) throw InputError("", "--duration", "must be in (0, 600] s");
+  if (!(o.duration > 0 && o.duration <= 600)) throw InputError("", "--duration", "must be in (0, 600] s");
   o.plant = a.sim.plant;
-  o.urdf = a.urdf;
   o.config = a.sim.config;
-  model::IntegratorOptions io;
-  io.type = o.integrator;
-  io.rtol = o.rtol;
-  applySimOptions(a.sim, io);
-  o.integrator = io.type;
-  o.rtol = io.rtol;
-  o.duration = a.duration;
-  o.seed = a.seed;
-  o.joints = a.joints;
+  applySimOptions(a.sim, o.integrator);
   o.link_columns = !a.no_link;
-  o.digits = a.digits;
   if (a.f_max != 0) {
     if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))
       throw InputError("", "--f-max",
@@ -89,15 +61,13 @@ int runRecord(const RecordArgs& a) {
                   "# truth: " + name + ".truth.yaml\n# version: " + std::string(kVersion) + "\n" + r.csv);
   model::savePlantParams(r.truth, truth);  // atomic
   std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n",
-                           a.experiment, a.duration, a.seed, r.ticks, r.wall_time,
+                           a.experiment, o.duration, o.seed, r.ticks, r.wall_time,
                            r.fell ? "; the robot FELL" : "", log, truth);
-  return r.fell ? 1 : 0;
+  return {r.fell ? 1 : 0, log, truth};
 }
 
-}  // namespace
-
 Action addRecord(CLI::App& app) {
-  auto args = std::make_shared<RecordArgs>();
+  auto args = std::make_shared<RecordRequest>();
   CLI::App* sub = app.add_subcommand(
       "record",
       "Simulate an identification experiment and write a log (docs/logs.md) and its truth plant.yaml");
@@ -106,10 +76,10 @@ Action addRecord(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option("--name", args->name, "file stem (default: the experiment)")->check(plainFileName());
-  sub->add_option("--duration", args->duration, "recorded time [s]")
+  sub->add_option("--duration", args->options.duration, "recorded time [s]")
       ->check(positiveAtMost(600))
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "sensor noise and excitation phases")
+  sub->add_option("--seed", args->options.seed, "sensor noise and excitation phases")
       ->check(integerIn(0, 1LL << 62))
       ->capture_default_str();
   sub->add_option("--amplitude", args->amplitude,
@@ -117,20 +87,24 @@ Action addRecord(CLI::App& app) {
       ->check(positiveAtMost(100));
   sub->add_option("--f-max", args->f_max, "highest multisine frequency [Hz] (default 80)")
       ->check(positiveAtMost(500));
-  sub->add_option("--joint", args->joints,
+  sub->add_option("--joint", args->options.joints,
                   "log (and excite) only this joint; repeatable (default: all leg joints)");
+  // --help shows the recorder's integrator (unset, the request keeps it).
+  args->sim.integrator = model::toString(args->options.integrator.type);
+  args->sim.rtol = args->options.integrator.cvode.rtol;
   const SimOptionHandles h = addSimOptions(sub, args->sim);
   h.plant->description("truth plant parameters (YAML)");
   h.config->description("standing: run configuration (stance, PD gains)");
-  sub->add_option("--urdf", args->urdf, "URDF")->capture_default_str();
+  sub->add_option("--urdf", args->options.urdf, "URDF")->capture_default_str();
   sub->add_flag("--noise-free", args->noise_free,
                 "no sensor noise and no quantisation (the on-board filter stays)");
-  sub->add_option("--digits", args->digits, "significant digits in the CSV (7 keeps sample logs small)")
+  sub->add_option("--digits", args->options.digits,
+                  "significant digits in the CSV (7 keeps sample logs small)")
       ->check(integerIn(3, 17))
       ->capture_default_str();
   sub->add_flag("--no-link", args->no_link, "omit the link-side columns (as BRUCE itself logs)");
   sub->footer("Exit code: 0 ok, 1 the standing robot fell, 2 bad input, 3 integration failure.");
-  return [args] { return runRecord(*args); };
+  return [args] { return recordStage(*args).exit_code; };
 }
 
 namespace {

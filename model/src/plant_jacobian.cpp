@@ -32,23 +32,21 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
   SimTK::State& s = P.state;
   P.system.realize(s, SimTK::Stage::Velocity);
 
-  // dq/dt = N(q) u.
-  for (int j = 0; j < nu_; ++j) {
-    P.tmp_in.resize(nu_);
-    P.tmp_in = 0;
-    P.tmp_in[j] = 1;
-    P.tmp_out.resize(nq_);
-    P.matter.multiplyByN(s, false, P.tmp_in, P.tmp_out);
-    for (int i = 0; i < nq_; ++i) P.Nmat(i, j) = P.tmp_out[i];
-  }
-  for (int j = 0; j < nq_; ++j) {
-    P.tmp_in.resize(nq_);
-    P.tmp_in = 0;
-    P.tmp_in[j] = 1;
-    P.tmp_out.resize(nu_);
-    P.matter.multiplyByNInv(s, false, P.tmp_in, P.tmp_out);
-    for (int i = 0; i < nu_; ++i) P.Ninv(i, j) = P.tmp_out[i];
-  }
+  // dq/dt = N(q) u. Simbody applies N and N^-1 to vectors only: M = op(I), column by column.
+  auto columns = [&P](int n_in, int n_out, Eigen::MatrixXd& M, auto&& op) {
+    for (int j = 0; j < n_in; ++j) {
+      P.tmp_in.resize(n_in);
+      P.tmp_in = 0;
+      P.tmp_in[j] = 1;
+      P.tmp_out.resize(n_out);
+      op(P.tmp_in, P.tmp_out);
+      for (int i = 0; i < n_out; ++i) M(i, j) = P.tmp_out[i];
+    }
+  };
+  columns(nu_, nq_, P.Nmat,
+          [&](const SimTK::Vector& in, SimTK::Vector& out) { P.matter.multiplyByN(s, false, in, out); });
+  columns(nq_, nu_, P.Ninv,
+          [&](const SimTK::Vector& in, SimTK::Vector& out) { P.matter.multiplyByNInv(s, false, in, out); });
   J.block(0, nq_, nq_, nu_) = P.Nmat;
 
   // Stiff generalised-force derivatives.
@@ -60,8 +58,9 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
   for (const JointInfo& j : P.joints) {
     P.Ku(j.u, j.u) -= j.par.link_damping;
     if (j.par.mode == JointMode::Elastic) {
-      P.Kq(j.u, j.q) -= j.par.stiffness;
-      P.Kz(j.u, 2 * j.elastic) += j.par.stiffness;
+      const double k = springSlope(j.par, s.getZ()[P.z_offset + 2 * j.elastic] - s.getQ()[j.q]);
+      P.Kq(j.u, j.q) -= k;
+      P.Kz(j.u, 2 * j.elastic) += k;
     } else if (j.par.mode == JointMode::Held) {
       P.Kq(j.u, j.q) -= j.par.hold_kp;
       P.Ku(j.u, j.u) -= j.par.hold_kd;
@@ -101,14 +100,18 @@ void Plant::approximateJacobian(double t, const double* y, double* Jout) {
     if (j.elastic < 0) continue;
     const int r = nq_ + nu_ + 2 * j.elastic;
     J(r, r + 1) = 1.0;
-    J(r + 1, r) = -j.par.stiffness / j.par.motor_inertia;
+    const double k = springSlope(j.par, s.getZ()[P.z_offset + 2 * j.elastic] - s.getQ()[j.q]);
+    J(r + 1, r) = -k / j.par.motor_inertia;
     J(r + 1, r + 1) = -j.par.motor_damping / j.par.motor_inertia;
-    if (j.par.motor_coulomb > 0) {  // d/dw of F_c tanh(w / v_s)
+    const double w = s.getZ()[P.z_offset + 2 * j.elastic + 1];
+    if (j.par.motor_static_friction > 0) {  // the Stribeck law (plant_params.hpp)
+      J(r + 1, r + 1) -= motorDryFrictionSlope(j.par, w) / j.par.motor_inertia;
+    } else if (j.par.motor_coulomb > 0) {  // d/dw of F_c tanh(w / v_s)
       const double vs = j.par.motor_coulomb_velocity;
-      const double th = std::tanh(s.getZ()[P.z_offset + 2 * j.elastic + 1] / vs);
+      const double th = std::tanh(w / vs);
       J(r + 1, r + 1) -= j.par.motor_coulomb * (1 - th * th) / (vs * j.par.motor_inertia);
     }
-    J(r + 1, j.q) = j.par.stiffness / j.par.motor_inertia;
+    J(r + 1, j.q) = k / j.par.motor_inertia;
   }
 }
 
