@@ -150,8 +150,8 @@ TEST(HardwareTruth, EnergyFallsByTheDissipatedWork) {
   }
   p.setState(y);
   IntegratorOptions o;
-  o.rtol = 1e-9;
-  o.atol = 1e-11;
+  o.cvode.rtol = 1e-9;
+  o.cvode.atol = 1e-11;
   Simulation sim(p, o, 1e-4);
   std::vector<double> t{p.time()}, energy{p.totalEnergy()}, power{dissipatedPower(p).total()};
   double worst_rise = 0;
@@ -166,7 +166,7 @@ TEST(HardwareTruth, EnergyFallsByTheDissipatedWork) {
   for (std::size_t k = 0; k < n; ++k) e_h += 0.5 * (power[k] + power[k + 1]) * (t[k + 1] - t[k]);
   for (std::size_t k = 0; k < n; k += 2) e_2h += 0.5 * (power[k] + power[k + 2]) * (t[k + 2] - t[k]);
   const double loss = energy[0] - energy[n];
-  const double tol = 3 * std::abs(e_h - e_2h) + 10.0 * o.rtol * std::abs(energy[0]);
+  const double tol = 3 * std::abs(e_h - e_2h) + 10.0 * o.cvode.rtol * std::abs(energy[0]);
   std::printf("hardware truth, passive 0.2 s: dissipated %.7g J, energy loss %.7g J, tolerance %.2g J\n", e_h,
               loss, tol);
   EXPECT_GT(loss, 0.05 * energy[0]);
