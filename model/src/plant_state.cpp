@@ -13,7 +13,18 @@ namespace bruce::model {
 Plant::Plant(const std::string& urdf_path, const PlantParams& params) : impl_(std::make_unique<Impl>()) {
   impl_->urdf_path = urdf_path;
   impl_->params = params;
-  impl_->build();
+  // A model that passed the URDF and plant.yaml checks and still fails in Simbody's own checks
+  // (a case the checks do not foresee) is bad input too: one line naming the file.
+  try {
+    impl_->build();
+  } catch (const InputError&) {
+    throw;
+  } catch (const SimTK::Exception::Base& e) {
+    std::string what = e.getMessage();
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    throw InputError(urdf_path, "", "Simbody refused the model built from it: " + what);
+  }
   setPush(impl_->push);
 }
 

@@ -14,6 +14,10 @@ namespace {
 
 constexpr double kMaxMass = 1e6;     // [kg]; far above any robot, far below overflow
 constexpr double kMaxInertia = 1e6;  // [kg m^2]
+// [m]: a joint origin or a CoM offset farther than this from its link frame is not a robot, and
+// beyond it Simbody's inertia shifts (m d^2 against moments of 1e-4 kg m^2) lose the inertia to
+// rounding (found by fuzz_urdf_plant: an offset of 1e8 m broke Inertia::operator-=).
+constexpr double kMaxOffset = 100.0;
 // Relative slack on the triangle inequality: inertias printed with a few digits (CAD exports) may
 // miss it by rounding; a real violation is far larger.
 constexpr double kTriangleSlack = 1e-6;
@@ -30,12 +34,19 @@ bool finitePose(const urdf::Pose& p) {
   return std::all_of(std::begin(v), std::end(v), [](double x) { return std::isfinite(x); });
 }
 
+bool nearPose(const urdf::Pose& p) {
+  return std::abs(p.position.x) <= kMaxOffset && std::abs(p.position.y) <= kMaxOffset &&
+         std::abs(p.position.z) <= kMaxOffset;
+}
+
 void checkLink(const urdf::Link& link, const std::string& path) {
   if (!link.inertial) return;
   const urdf::Inertial& in = *link.inertial;
   const std::string where = "link " + link.name;
   auto fail = [&](const std::string& what) { throw InputError(path, where, what); };
   if (!finitePose(in.origin)) fail("inertial origin must be finite");
+  if (!nearPose(in.origin))
+    fail("inertial origin must be within " + num(kMaxOffset) + " m of the link frame");
   // urdfdom reads a value it cannot parse as a number ("nan", "abc") as 0: say so.
   if (in.mass == 0)
     fail("mass must be positive, got 0 (or a value the URDF parser could not read as a number)");
@@ -62,6 +73,8 @@ void checkLink(const urdf::Link& link, const std::string& path) {
 void checkJoint(const urdf::Joint& j, const std::string& path) {
   const std::string where = "joint " + j.name;
   if (!finitePose(j.parent_to_joint_origin_transform)) throw InputError(path, where, "origin must be finite");
+  if (!nearPose(j.parent_to_joint_origin_transform))
+    throw InputError(path, where, "origin must be within " + num(kMaxOffset) + " m of the parent link frame");
   if (!std::isfinite(j.axis.x) || !std::isfinite(j.axis.y) || !std::isfinite(j.axis.z))
     throw InputError(path, where, "axis must be finite");
   if (j.type == urdf::Joint::REVOLUTE && j.limits) {
