@@ -17,7 +17,9 @@
 #include "test_support.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -105,5 +107,24 @@ class TimedController final : public Controller {
  private:
   Controller& c_;
 };
+
+/// df/dy of the plant's right-hand side at y by central differences (step 1e-7 max(1, |y_j|)),
+/// column-major n x n: the reference the analytic Jacobian (Plant::approximateJacobian) is tested
+/// against.
+inline Eigen::MatrixXd differenceJacobian(model::Plant& p, const Eigen::VectorXd& y, double t = 0.0) {
+  const int n = p.stateSize();
+  Eigen::MatrixXd J(n, n);
+  Eigen::VectorXd f1(n), f2(n);
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-7 * std::max(1.0, std::abs(y[j]));
+    Eigen::VectorXd a = y, b = y;
+    a[j] += h;
+    b[j] -= h;
+    p.rhs(t, a.data(), f1.data());
+    p.rhs(t, b.data(), f2.data());
+    J.col(j) = (f1 - f2) / (2 * h);
+  }
+  return J;
+}
 
 }  // namespace bruce::test

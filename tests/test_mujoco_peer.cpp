@@ -179,28 +179,21 @@ Worst compareWithPeer(bool floating) {
   return w;
 }
 
-TEST(MujocoPeer, FloatingRobotAtRandomStates) {
-  const Worst w = compareWithPeer(true);
+/// The comparison at the bound the header states (1e-9 relative; sole points 1e-12 m).
+void expectAgreement(bool floating) {
+  const Worst w = compareWithPeer(floating);
   std::printf(
-      "MuJoCo peer, floating base, 20 random states: M %.2e, bias %.2e, sole J %.2e (relative), "
+      "MuJoCo peer, %s base, 20 random states: M %.2e, bias %.2e, sole J %.2e (relative), "
       "sole points %.2e m\n",
-      w.M, w.bias, w.J, w.pos);
+      floating ? "floating" : "welded", w.M, w.bias, w.J, w.pos);
   EXPECT_LT(w.M, 1e-9);
   EXPECT_LT(w.bias, 1e-9);
   EXPECT_LT(w.J, 1e-9);
   EXPECT_LT(w.pos, 1e-12);
 }
 
-TEST(MujocoPeer, HangingRobotAtRandomStates) {
-  const Worst w = compareWithPeer(false);
-  std::printf(
-      "MuJoCo peer, welded base, 20 random states: M %.2e, bias %.2e, sole J %.2e (relative), "
-      "sole points %.2e m\n",
-      w.M, w.bias, w.J, w.pos);
-  EXPECT_LT(w.M, 1e-9);
-  EXPECT_LT(w.bias, 1e-9);
-  EXPECT_LT(w.J, 1e-9);
-  EXPECT_LT(w.pos, 1e-12);
-}
+TEST(MujocoPeer, FloatingRobotAtRandomStates) { expectAgreement(true); }
+
+TEST(MujocoPeer, HangingRobotAtRandomStates) { expectAgreement(false); }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include "bruce/model/dissipation.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
+#include "fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -254,18 +255,9 @@ TEST(Dynamics, ApproximateJacobianExactWhereTheModelIsLinear) {
             Eigen::Vector3d::Zero());
   const int n = p.stateSize(), nq = p.nq(), nu = p.nu();
   Eigen::VectorXd y = p.state();
-  Eigen::MatrixXd Ja(n, n), Jfd(n, n);
+  Eigen::MatrixXd Ja(n, n);
   p.approximateJacobian(0.0, y.data(), Ja.data());
-  Eigen::VectorXd f1(n), f2(n);
-  for (int j = 0; j < n; ++j) {
-    const double h = 1e-7 * std::max(1.0, std::abs(y[j]));
-    Eigen::VectorXd a = y, b = y;
-    a[j] += h;
-    b[j] -= h;
-    p.rhs(0.0, a.data(), f1.data());
-    p.rhs(0.0, b.data(), f2.data());
-    Jfd.col(j) = (f1 - f2) / (2 * h);
-  }
+  const Eigen::MatrixXd Jfd = bruce::test::differenceJacobian(p, y);
   // d(u_dot)/d(theta) = M^-1 K: exact (the coupling is linear in theta).
   const auto blockErr = [&](int r0, int nr, int c0, int nc) {
     return (Ja.block(r0, c0, nr, nc) - Jfd.block(r0, c0, nr, nc)).norm() / Jfd.block(r0, c0, nr, nc).norm();

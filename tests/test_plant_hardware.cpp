@@ -6,6 +6,7 @@
 #include "bruce/model/dissipation.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
+#include "fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -109,18 +110,9 @@ double motorRowsError(Plant& p, double deflection, double rate) {
     y[nq + nu + i + 1] = (i % 4 ? -1 : 1) * rate;
   }
   p.setState(y);
-  Eigen::MatrixXd Ja(n, n), Jfd(n, n);
+  Eigen::MatrixXd Ja(n, n);
   p.approximateJacobian(0.0, y.data(), Ja.data());
-  Eigen::VectorXd f1(n), f2(n);
-  for (int c = 0; c < n; ++c) {
-    const double h = 1e-7 * std::max(1.0, std::abs(y[c]));
-    Eigen::VectorXd a = y, b = y;
-    a[c] += h;
-    b[c] -= h;
-    p.rhs(0.0, a.data(), f1.data());
-    p.rhs(0.0, b.data(), f2.data());
-    Jfd.col(c) = (f1 - f2) / (2 * h);
-  }
+  const Eigen::MatrixXd Jfd = bruce::test::differenceJacobian(p, y);
   return (Ja.bottomRows(nz) - Jfd.bottomRows(nz)).norm() / Jfd.bottomRows(nz).norm();
 }
 
