@@ -11,13 +11,7 @@
 
 using bruce::estimation::TreeKinematics;
 
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-}  // namespace
+using bruce::estimation::skew;
 
 TEST(EstimationKinematics, MatchesTheSimbodyPlantAtRandomStates) {
   bruce::model::Plant plant(bruce::test::urdf(), bruce::model::loadPlantParams(bruce::test::plantYaml()));

@@ -1,13 +1,6 @@
 #include "bruce/estimation/state_estimator.hpp"
 
 namespace bruce::estimation {
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-}  // namespace
 
 StateEstimator::StateEstimator(const RobotTree& tree, const EstimatorOptions& options)
     : opt_(options), kin_(tree), kf_(options.kf) {

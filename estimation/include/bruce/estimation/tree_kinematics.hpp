@@ -25,6 +25,13 @@
 
 namespace bruce::estimation {
 
+/// The cross-product matrix: skew(a) b = a x b.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
 class TreeKinematics {
  public:
   explicit TreeKinematics(const RobotTree& tree);
