@@ -73,6 +73,33 @@ if(MODE STREQUAL "find_package")
   if(NOT rc EQUAL 0 OR NOT out MATCHES "simulate")
     message(FATAL_ERROR "the installed CLI failed (${rc}): ${out}${err}")
   endif()
+  # The installed CLI's defaults (config, URDF, plant) come from the prefix's share/bruce, not from
+  # the current folder or the source tree (BRUCE_DATA_DIR unset: the rule "next to the executable").
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=BRUCE_DATA_DIR
+      "${prefix}/bin/bruce" simulate --out run --duration 1.6
+    WORKING_DIRECTORY "${WORK_DIR}/elsewhere" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS "${WORK_DIR}/elsewhere/run/summary.json")
+    message(FATAL_ERROR "the installed `bruce simulate --out run` failed from ${WORK_DIR}/elsewhere (${rc}): ${out}${err}")
+  endif()
+  file(READ "${WORK_DIR}/elsewhere/run/summary.json" summary)
+  string(JSON config GET "${summary}" inputs config)
+  string(JSON urdf GET "${summary}" inputs urdf)
+  foreach(f config urdf)
+    get_filename_component(real "${${f}}" REALPATH)
+    get_filename_component(real_prefix "${prefix}" REALPATH)
+    string(FIND "${real}" "${real_prefix}/share/bruce/" at)
+    if(NOT at EQUAL 0)
+      message(FATAL_ERROR "the installed CLI read its default ${f} from ${${f}}, not from ${prefix}/share/bruce")
+    endif()
+  endforeach()
+  # BRUCE_DATA_DIR wins over the installed data: a folder without the files is named in the error.
+  file(MAKE_DIRECTORY "${WORK_DIR}/empty_data")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env "BRUCE_DATA_DIR=${WORK_DIR}/empty_data"
+      "${prefix}/bin/bruce" simulate --out run2
+    WORKING_DIRECTORY "${WORK_DIR}/elsewhere" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "empty_data/configs/stand_push.yaml" OR EXISTS "${WORK_DIR}/elsewhere/run2")
+    message(FATAL_ERROR "BRUCE_DATA_DIR was not honoured (${rc}): ${out}${err}")
+  endif()
 elseif(MODE STREQUAL "add_subdirectory")
   run(${CMAKE_COMMAND} -S "${example}" -B "${WORK_DIR}/example" "-DBRUCE_SOURCE_DIR=${SOURCE_DIR}"
     -DCMAKE_BUILD_TYPE=Release)

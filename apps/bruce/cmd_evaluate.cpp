@@ -29,7 +29,7 @@ namespace {
 
 struct EvaluateArgs {
   std::string compensation;
-  SimOptions sim = {"", "data/bruce/plant.yaml", {}, {}};  // config, rtol: the training's
+  SimOptions sim = {"", dataPath("bruce/plant.yaml"), {}, {}};  // config, rtol: the training's
   std::string out;
   int random_push = 0;
   unsigned long long seed = 1;
@@ -297,7 +297,7 @@ Action addEvaluate(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "evaluate",
       "Replay a learned compensation (bruce train's export) on a plant: transfer gap, random pushes");
-  sub->add_option("--compensation,-c", args->compensation,
+  sub->add_option("--compensation", args->compensation,
                   "folder with compensation.csv/.json (bruce train --out)")
       ->required();
   sub->add_option("--out,-o", args->out, "output folder")->required();

@@ -1,6 +1,7 @@
 // bruce identify: joint stiffness, motor damping and inertia (plus Coulomb friction and a spring
 // offset) from recorded logs, with Ceres (docs/identification.md). Writes plant.yaml (the
 // nominal plant with the identified fields replaced), report.json and report.md.
+#include "bruce/common/data_paths.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/identification/identify.hpp"
 #include "bruce/identification/motor_log.hpp"
@@ -9,6 +10,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -27,8 +29,8 @@ namespace {
 struct IdentifyArgs {
   std::vector<std::string> logs;
   std::string out;
-  std::string plant = "data/bruce/plant.yaml";
-  std::string urdf = "data/bruce/bruce.urdf";
+  std::string plant = dataPath("bruce/plant.yaml");
+  std::string urdf = dataPath("bruce/bruce.urdf");
   std::string truth;
   std::vector<std::string> joints;
   double segment = 0;
@@ -68,7 +70,7 @@ int runIdentify(const IdentifyArgs& a) {
     if (a.holdout >= 0.9) throw InputError("", "--holdout", "must be in [0, 0.9)");
     o.holdout = a.holdout;
   }
-  if (a.threads < 1) throw InputError("", "--threads", "must be at least 1");
+  if (a.threads < 1) throw InputError("", "--jobs", "must be at least 1");
   o.threads = a.threads;
   o.use_filter = !a.ignore_filter;
   if (a.friction == "smooth")
@@ -81,7 +83,7 @@ int runIdentify(const IdentifyArgs& a) {
     throw InputError("", "--friction", "must be smooth, sharp or auto (got '" + a.friction + "')");
   o.joints = a.joints;
   o.link.urdf = a.urdf;
-  const bool tty = stderrIsTerminal();
+  const bool tty = stderrIsTerminal() || plainProgress();
   std::vector<id::MotorLog> logs;
   for (const std::string& f : a.logs) {
     if (tty) std::cerr << "identify: reading " << f << "\n";
@@ -96,13 +98,13 @@ int runIdentify(const IdentifyArgs& a) {
                      "(docs/logs.md)");
   checkOutputsBeforeFit(a);
   const double read_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  Progress progress("identify", 0, "");
   const id::IdentifyResult r =
       id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
-        if (tty)
-          std::cerr << fmt::format("\ridentify: {}/{} joints ({})            ", done, total, joint)
-                    << std::flush;
+        progress.setTotal(total);
+        progress.update(done, joint);
       });
-  if (tty) std::cerr << "\n";
+  progress.finish();
 
   nlohmann::json j;
   j["command"] = "identify";
@@ -326,9 +328,10 @@ Action addIdentify(CLI::App& app) {
       ->check(positiveAtMost(3600));
   sub->add_option("--holdout", args->holdout, "fraction of each log held out for the NRMSE (default 0.15)")
       ->check(finiteIn(0, 0.9));
-  sub->add_option("--threads", args->threads, "joints fitted in parallel")
+  sub->add_option("--jobs,-j", args->threads, "joints fitted in parallel")
       ->check(integerIn(1, 64))
       ->capture_default_str();
+  CLI::deprecate_option(sub->add_option("--threads", args->threads)->check(integerIn(1, 64)), "--jobs");
   sub->add_option("--friction", args->friction,
                   "motor Coulomb friction law: smooth, sharp or auto (both, kept by held-out NRMSE)")
       ->capture_default_str();

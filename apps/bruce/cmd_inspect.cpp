@@ -1,5 +1,6 @@
 // bruce inspect: kinematics and mass properties at one joint configuration, as JSON, so the
 // model can be checked against other tools.
+#include "bruce/common/data_paths.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/version.hpp"
@@ -16,8 +17,8 @@ namespace bruce::app {
 namespace {
 
 struct InspectArgs {
-  std::string urdf = "data/bruce/bruce.urdf";
-  std::string plant = "data/bruce/plant.yaml";
+  std::string urdf = dataPath("bruce/bruce.urdf");
+  std::string plant = dataPath("bruce/plant.yaml");
   std::vector<std::string> q;
   std::vector<double> base{0, 0, 0, 0, 0, 0};
   double stance = 0;

@@ -28,10 +28,10 @@ namespace {
 
 struct PipelineArgs {
   std::string out;
-  std::string log = "data/logs/hanging_multisine.csv";
-  std::string standing = "data/bruce/plant.yaml";
+  std::string log = dataPath("logs/hanging_multisine.csv");
+  std::string standing = dataPath("bruce/plant.yaml");
   /// --plant (alias --truth): the plant to evaluate on; rtol: the documented ILC figures' (docs/ilc.md).
-  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", {}, 1e-6};
+  SimOptions sim = {dataPath("configs/stand_push.yaml"), dataPath("bruce/plant.yaml"), {}, 1e-6};
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;

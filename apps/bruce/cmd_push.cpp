@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "sim_options.hpp"
 #include "states_file.hpp"
 #include "svg_plot.hpp"
@@ -188,13 +189,15 @@ int runPush(const PushArgs& a) {
   push.interval = a.interval;
   const double t_end = push.start + (a.pushes - 1) * a.interval + a.window;
 
-  const bool tty = stderrIsTerminal();
+  const bool tty = stderrIsTerminal() || plainProgress();
   std::vector<Trial> trials;
+  Progress progress("push", static_cast<double>(types.size()), "");
   for (const auto& type : types) {
-    if (tty) std::cerr << "push: " << type << " ..." << std::flush;
+    progress.update(static_cast<double>(trials.size()), "trial " + type);
     trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end));
-    if (tty) std::cerr << fmt::format(" {:.1f} s\n", trials.back().wall);
   }
+  progress.update(static_cast<double>(trials.size()));
+  progress.finish();
 
   nlohmann::json j;
   j["command"] = "push";

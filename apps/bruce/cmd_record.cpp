@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "sim_options.hpp"
 
 #include <fmt/core.h>
@@ -24,8 +25,8 @@ struct RecordArgs {
   std::string out;
   std::string name;
   /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: RecordOptions'.
-  SimOptions sim = {"data/configs/stand_push.yaml", "data/bruce/plant.yaml", "cvode", 1e-6};
-  std::string urdf = "data/bruce/bruce.urdf";
+  SimOptions sim = {dataPath("configs/stand_push.yaml"), dataPath("bruce/plant.yaml"), "cvode", 1e-6};
+  std::string urdf = dataPath("bruce/bruce.urdf");
   double duration = 10.0;
   unsigned long seed = 1;
   double amplitude = 0;
@@ -72,14 +73,9 @@ int runRecord(const RecordArgs& a) {
     o.sensor.noise = false;
     o.sensor.quantise = false;
   }
-  const bool tty = stderrIsTerminal();
-  int last = -1;
-  const id::Recording r = id::record(o, [&](double f) {
-    const int pct = static_cast<int>(100 * f);
-    if (tty && pct / 5 != last / 5)
-      std::cerr << fmt::format("\rrecord: {:3d}%", pct) << std::flush, last = pct;
-  });
-  if (tty) std::cerr << "\n";
+  Progress progress("record", o.duration, "s");
+  const id::Recording r = id::record(o, [&](double f) { progress.update(f * o.duration); });
+  progress.finish();
   const std::string name = a.name.empty() ? a.experiment : a.name;
   ensureDirectory(a.out);
   const std::string log = a.out + "/" + name + ".csv";

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "sim_options.hpp"
 #include "states_file.hpp"
 #include "svg_plot.hpp"
@@ -87,8 +88,7 @@ int runSimulate(const SimulateArgs& a) {
   double drift_before_push = 0;
   Series com_dx{"CoM x", {}, {}}, com_dy{"CoM y", {}, {}}, zmp_x{"ZMP x", {}, {}}, zmp_y{"ZMP y", {}, {}};
   long row = 0;
-  const bool tty = stderrIsTerminal();
-  int last_pct = -1;
+  Progress progress("simulate", cfg.duration - cfg.settle, "s");  // the recorded run
   auto write_row = [&](const Observation& o, const Eigen::VectorXd& tau) {
     const double tilt = scenario::baseTilt(o.base_R_W);
     max_tilt = std::max(max_tilt, tilt);
@@ -134,20 +134,14 @@ int runSimulate(const SimulateArgs& a) {
       for (Eigen::Index i = 0; i < tau.size(); ++i) csv << ',' << tau[i];
       csv << "\n";
     }
-    if (tty) {
-      const int pct = static_cast<int>(100.0 * o.t / cfg.duration);
-      if (pct / 10 != last_pct / 10) {
-        std::cerr << fmt::format("\rsimulate: {:3d}%  t = {:.2f} s", pct, o.t) << std::flush;
-        last_pct = pct;
-      }
-    }
+    progress.update(o.t - cfg.settle);
   };
   write_row(o0, Eigen::VectorXd::Zero(plant->numActuators()));
   const auto w0 = std::chrono::steady_clock::now();
   const model::SimulationCounters c_settle = sim.counters();
   sim.runUntil(cfg.duration, write_row);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  if (tty) std::cerr << "\n";
+  progress.finish();
   const Observation& of = sim.observation();
   // Counters of the recorded run only (settling is reported apart).
   const model::SimulationCounters c = sim.counters().since(c_settle);

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "sim_options.hpp"
 #include "svg_plot.hpp"
 
@@ -303,7 +304,7 @@ int runVerify(const VerifyArgs& a) {
                      "the controller's model has a different number of actuators than the simulator");
   sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
   const double f_cfg = a.force != 0 ? a.force : sh.cfg.push.force_W.x();
-  const bool tty = stderrIsTerminal();
+  const bool tty = stderrIsTerminal() || plainProgress();
 
   nlohmann::json j;
   j["command"] = a.sweep ? "verify --sweep" : "verify";

@@ -5,6 +5,7 @@
 #include "bruce/version.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 
 #include <fmt/core.h>
 
@@ -45,8 +46,14 @@ int main(int argc, char** argv) {
   for (auto& [sub, action] : actions)
     if (writesFolder(sub))
       sub->add_flag("--overwrite", overwrite, "clear a non-empty --out folder first (default: refuse it)");
+  // --progress on every command: plain progress lines with the time left (apps/bruce/progress.hpp).
+  bool plain_progress = false;
+  for (auto& [sub, action] : actions)
+    sub->add_flag("--progress", plain_progress,
+                  "print plain progress lines with the time left on stderr (for batch logs)");
   try {
     app.parse(argc, argv);
+    bruce::app::setPlainProgress(plain_progress);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const bruce::InputError& e) {  // an option's value checked while parsing (sim_options)

@@ -17,10 +17,10 @@ namespace bruce::app {
 /// The overrides; a command sets its own defaults in the initialiser before addSimOptions (they
 /// are what --help shows). Unset / empty = the run configuration's value.
 struct SimOptions {
-  std::string config = "data/configs/stand_push.yaml";  ///< run configuration (YAML)
-  std::string plant;                                    ///< simulated plant (YAML); "" = config's model.plant
-  std::optional<std::string> integrator;                ///< integrator.type
-  std::optional<double> rtol;                           ///< integrator.rtol
+  std::string config = dataPath("configs/stand_push.yaml");  ///< run configuration (YAML)
+  std::string plant;                      ///< simulated plant (YAML); "" = config's model.plant
+  std::optional<std::string> integrator;  ///< integrator.type
+  std::optional<double> rtol;             ///< integrator.rtol
 };
 
 /// The options that addSimOptions created (a command may reword a description or hide one).

@@ -17,6 +17,7 @@
 //   RecordOptions o; o.experiment = Experiment::Hanging; o.duration = 10; o.seed = 7;
 //   Recording r = record(o);     // r.csv: the log; r.truth: the plant.yaml that made it
 #include "bruce/common/controller.hpp"
+#include "bruce/common/data_paths.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
 
@@ -101,16 +102,16 @@ enum class Experiment { Hanging, Standing };
 
 struct RecordOptions {
   Experiment experiment = Experiment::Hanging;
-  std::string urdf = "data/bruce/bruce.urdf";
-  std::string plant = "data/bruce/plant.yaml";          ///< nominal; hanging sets floating_base false
-  std::string config = "data/configs/stand_push.yaml";  ///< standing: stance and PD gains
-  double duration = 10.0;                               ///< recorded time [s] (after settling)
-  double settle = 0.5;                                  ///< [s] settling with damping 2 before recording
-  double rtol = 1e-6;                                   ///< CVODE relative tolerance
-  unsigned long seed = 1;                               ///< sensor noise and excitation phases
-  std::vector<std::string> joints;                      ///< logged joints (empty: all actuators)
-  bool link_columns = true;                             ///< write q_, dq_ (external encoder)
-  int digits = 9;                                       ///< significant digits of the CSV values (7: compact)
+  std::string urdf = dataPath("bruce/bruce.urdf");
+  std::string plant = dataPath("bruce/plant.yaml");          ///< nominal; hanging sets floating_base false
+  std::string config = dataPath("configs/stand_push.yaml");  ///< standing: stance and PD gains
+  double duration = 10.0;                                    ///< recorded time [s] (after settling)
+  double settle = 0.5;                                       ///< [s] settling with damping 2 before recording
+  double rtol = 1e-6;                                        ///< CVODE relative tolerance
+  unsigned long seed = 1;                                    ///< sensor noise and excitation phases
+  std::vector<std::string> joints;                           ///< logged joints (empty: all actuators)
+  bool link_columns = true;                                  ///< write q_, dq_ (external encoder)
+  int digits = 9;  ///< significant digits of the CSV values (7: compact)
   model::IntegratorType integrator = model::IntegratorType::Cvode;  ///< at `rtol`
   SensorOptions sensor;
   ExcitationOptions excitation;    ///< `bruce record` standing: amplitude 0.8 N m

@@ -5,6 +5,7 @@
 // YAML schema in docs/config.md; paths are relative to the config file. Every default is the field
 // initialiser (one default per knob). model/ holds the plant and the loop it configures (Plant,
 // Simulation, IntegratorOptions, PushParams); this file is above it and above control/.
+#include "bruce/common/data_paths.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
@@ -40,8 +41,8 @@ struct ControllerConfig {
 
 struct SimConfig {
   std::string source;  ///< the file read ("" for defaults)
-  std::string urdf = "data/bruce/bruce.urdf";
-  std::string plant = "data/bruce/plant.yaml";
+  std::string urdf = dataPath("bruce/bruce.urdf");
+  std::string plant = dataPath("bruce/plant.yaml");
   bool rigid = false;  ///< make every elastic joint rigid
   // Initial stance
   double com_height = 0.365;                      ///< [m] above the soles (docs/robot.md: manufacturer's)
