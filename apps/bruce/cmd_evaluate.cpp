@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "svg_plot.hpp"
 
@@ -83,6 +84,7 @@ std::string sec(double v) {
 int runEvaluate(const EvaluateArgs& a) {
   const auto w0 = std::chrono::steady_clock::now();
   const ilc::CompensationExport c = ilc::readCompensation(a.compensation);
+  requireCompleteRun(a.compensation, "--compensation");  // a finished train (run_folder.hpp)
   const std::string jpath = a.compensation + "/compensation.json";
   scenario::SimConfig cfg = scenario::loadSimConfig(a.sim.config.empty() ? c.config : a.sim.config);
   cfg.integrator.rtol = c.rtol;

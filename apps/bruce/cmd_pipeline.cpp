@@ -12,10 +12,12 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -55,7 +57,14 @@ int runSubcommand(const std::vector<std::string>& args) {
   std::vector<std::string> rev(args.rbegin(), args.rend());
   app.parse(rev);  // a CLI::ParseError here is a bug in this file's arguments
   for (auto& [sub, action] : actions)
-    if (sub->parsed()) return action();
+    if (sub->parsed()) {
+      const int rc = action();
+      // Each step's folder is a finished run folder of its own (run_folder.hpp).
+      const auto out = std::find(args.begin(), args.end(), "--out");
+      if ((rc == 0 || rc == 1) && out != args.end() && out + 1 != args.end())
+        writeRunManifest(out[1], args[0], rc);
+      return rc;
+    }
   return 2;
 }
 

@@ -9,6 +9,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "states_file.hpp"
 #include "svg_plot.hpp"
@@ -194,6 +195,7 @@ int runSimulate(const SimulateArgs& a) {
       {"settle_wall_time_s", settle_wall},
       {"wall_time_s", wall},
       {"real_time_factor", run_time / wall}};
+  if (fell) j["failure"] = fallFailureJson(fell_time, "the robot fell (scenario/run.hpp's fall rule)");
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/trajectory.csv", csv.str());
   states.write(a.out + "/states.csv");

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "replay_html.hpp"
+#include "run_folder.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -211,6 +212,7 @@ Replay buildReplay(const StatesFile& s, double rate, bool every_row) {
 
 std::vector<std::string> statesFiles(const ViewArgs& a) {
   if (!fs::is_directory(a.dir)) throw InputError(a.dir, "RUN_DIR", "not a folder");
+  requireCompleteRun(a.dir, "RUN_DIR");  // not a folder an interrupted run left (run_folder.hpp)
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(a.dir)) {
     const std::string n = e.path().filename().string();

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "run_folder.hpp"
 
 #include <fmt/core.h>
 
@@ -39,9 +40,10 @@ int main(int argc, char** argv) {
     if (subs.size() > before) actions[subs.back()] = a;
   }
   // Every command writing an --out folder gets --overwrite (bruce::app::prepareOutputFolder);
-  // inspect's --out is one file, replaced atomically.
+  // inspect's and view's --out are one file, replaced atomically.
   auto writesFolder = [](const CLI::App* sub) {
-    return sub->get_name() != "inspect" && sub->get_option_no_throw("--out") != nullptr;
+    return sub->get_name() != "inspect" && sub->get_name() != "view" &&
+           sub->get_option_no_throw("--out") != nullptr;
   };
   for (auto& [sub, action] : actions)
     if (writesFolder(sub))
@@ -85,7 +87,13 @@ int main(int argc, char** argv) {
         out_dir = out->as<std::string>();
         out_existed = std::filesystem::exists(out_dir);
       }
-      return action();
+      const int rc = action();
+      // The run finished (0 or a result, 1): its folder is complete once the manifest is written.
+      if (!out_dir.empty() && (rc == 0 || rc == 1)) bruce::app::writeRunManifest(out_dir, command, rc);
+      // 2: nothing stays; 3 (a run that started, e.g. verify's audited run): its summary.json only.
+      if (!out_dir.empty() && rc == 2) discardOutputs();
+      if (!out_dir.empty() && rc == 3) bruce::app::keepOnlySummary(out_dir);
+      return rc;
     }
   } catch (const bruce::InputError& e) {
     std::cerr << "bruce: error: " << e.what() << "\n";
@@ -94,7 +102,8 @@ int main(int argc, char** argv) {
   } catch (const bruce::model::SimulationError& e) {
     std::cerr << "bruce: simulation failed: " << e.what() << "\n";
     discardOutputs();
-    if (!out_dir.empty()) bruce::app::writeFailureSummary(out_dir, command, 3, "integration", e.what());
+    if (!out_dir.empty())
+      bruce::app::writeFailureSummary(out_dir, command, 3, bruce::app::integrationFailureJson(e));
     return 3;
   } catch (const std::exception& e) {
     std::cerr << "bruce: error: " << e.what() << "\n";

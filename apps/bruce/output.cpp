@@ -58,13 +58,13 @@ void clearOutputFolder(const std::string& out, bool remove_folder) noexcept {
 }
 
 void writeFailureSummary(const std::string& out, const std::string& command, int exit_code,
-                         const std::string& kind, const std::string& message) noexcept {
+                         const nlohmann::json& failure) noexcept {
   try {
     nlohmann::json j;
     j["command"] = command;
     j["version"] = kVersion;
     j["exit_code"] = exit_code;
-    j["failure"] = {{"kind", kind}, {"message", message}};
+    j["failure"] = failure;
     ensureDirectory(out);
     writeJsonAtomic(out + "/summary.json", j);
   } catch (const std::exception& e) {

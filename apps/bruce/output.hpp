@@ -17,10 +17,11 @@ void prepareOutputFolder(const std::string& out, bool overwrite, const std::vect
 /// After a failed run: remove what it wrote in `out` (the folder was empty or absent before it),
 /// and the folder itself when `remove_folder`. Never throws.
 void clearOutputFolder(const std::string& out, bool remove_folder) noexcept;
-/// The summary.json a failed run leaves: command, version, exit code and the failure (kind, message).
-/// Never throws (a failure to write it is reported on stderr).
+/// The summary.json a failed run leaves: command, version, exit code and the failure block (kind,
+/// message and what else is known: run_folder.hpp's integrationFailureJson). Never throws (a
+/// failure to write it is reported on stderr).
 void writeFailureSummary(const std::string& out, const std::string& command, int exit_code,
-                         const std::string& kind, const std::string& message) noexcept;
+                         const nlohmann::json& failure) noexcept;
 using bruce::writeFileAtomic;  // bruce/common/atomic_file.hpp
 void writeJsonAtomic(const std::string& path, const nlohmann::json& j);
 /// SHA-256-free content fingerprint (FNV-1a 64) of a file, hex, for recording inputs.

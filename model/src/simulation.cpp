@@ -88,6 +88,7 @@ struct Simulation::Impl {
         co.rtol = opt.rtol;
         co.atol = opt.atol > 0 ? opt.atol : opt.rtol / 100.0;
         co.max_step = opt.max_step;
+        co.max_num_steps = opt.max_steps;
         co.jacobian_every = opt.jacobian_every;
         co.eigen_lu = opt.eigen_lu;
         co.schur = opt.schur;
@@ -105,6 +106,7 @@ struct Simulation::Impl {
         ro.rtol = opt.rtol;
         ro.atol = opt.atol > 0 ? opt.atol : opt.rtol / 100.0;
         ro.max_step = opt.max_step;
+        ro.max_num_steps = opt.max_steps;
         if (opt.jacobian_every > 0) ro.jacobian_max_age = opt.jacobian_every;
         ro.schur = opt.schur;
         rosw = std::make_unique<ode::RosenbrockSolver>(*ode, ro);
@@ -166,7 +168,7 @@ struct Simulation::Impl {
         std::ostringstream os;
         os << "CVODE failed at t = " << cvode->time() << " s (flag " << flag
            << "): " << cvode->errorMessage();
-        throw SimulationError(os.str());
+        throw SimulationError(os.str(), toString(opt.type), cvode->time(), flag);
       }
       plant.setTime(t_end);
       plant.setState(y);
@@ -176,7 +178,7 @@ struct Simulation::Impl {
       if (flag < 0) {
         std::ostringstream os;
         os << "ROS34PW2 failed at t = " << rosw->time() << " s: " << rosw->errorMessage();
-        throw SimulationError(os.str());
+        throw SimulationError(os.str(), toString(opt.type), rosw->time(), flag);
       }
       plant.setTime(t_end);
       plant.setState(y);
@@ -192,12 +194,14 @@ struct Simulation::Impl {
         do {
           st = integ->stepTo(t_end, t_end);
           if (st == SimTK::Integrator::EndOfSimulation)
-            throw SimulationError("Simbody integrator ended early");
+            throw SimulationError("Simbody integrator ended early", toString(opt.type), integ->getTime(), 0);
         } while (integ->getTime() < t_end);
         if (integ->getAdvancedTime() != t_end)
-          throw SimulationError("Simbody integrator stepped past the control tick");
+          throw SimulationError("Simbody integrator stepped past the control tick", toString(opt.type),
+                                integ->getTime(), 0);
       } catch (const SimTK::Exception::Base& e) {
-        throw SimulationError(std::string("Simbody integrator failed: ") + e.what());
+        throw SimulationError(std::string("Simbody integrator failed: ") + e.what(), toString(opt.type),
+                              integ->getTime(), 0);
       }
       const SimTK::State& s = integ->getState();
       P.state.setTime(s.getTime());

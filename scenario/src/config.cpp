@@ -54,6 +54,7 @@ SimConfig loadSimConfig(const std::string& path) {
                                       {"analytic", "difference"});
     c.integrator.analytic_jacobian = jac == "analytic";
     c.integrator.max_step = m->number("max_step", c.integrator.max_step, 0.0, 1.0);
+    c.integrator.max_steps = m->integer("max_steps", c.integrator.max_steps, 1, 100000000);
     const std::string tr = m->string("tick_restart", "auto", {"auto", "never", "always"});
     c.integrator.tick_restart = tr == "auto"    ? TickRestart::Auto
                                 : tr == "never" ? TickRestart::Never

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ struct IntegratorOptions {
                                   ///< get 100x (Plant::absTolScale). 0 = rtol / 100.
   bool analytic_jacobian = true;  ///< CVODE: Plant::approximateJacobian instead of differences
   double max_step = 0.0;          ///< [s]; 0 = unlimited
+  long max_steps = 500000;        ///< CVODE, ROS34PW2: internal steps per control tick before failing
   int jacobian_every = 0;         ///< CVODE: max steps between Jacobians (0 = default)
   bool eigen_lu = true;           ///< CVODE: Newton systems by Eigen LU (false: SUNDIALS dense)
   bool schur = true;              ///< CVODE + Eigen LU + analytic Jacobian: eliminate q and theta
@@ -144,9 +146,23 @@ class Simulation {
 };
 
 /// Integration failed (CVODE flag or Simbody exception), with the time it happened.
+/// The fields are what a failed run's summary.json records (apps/bruce/run_folder.hpp).
 class SimulationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  SimulationError(const std::string& what, const char* integrator, double time, int flag)
+      : std::runtime_error(what), integrator_(integrator), time_(time), flag_(flag) {}
+  /// The integrator's name (toString(IntegratorType)), or "" when not known.
+  const std::string& integrator() const { return integrator_; }
+  /// Simulated time of the failure [s]; NaN when not known.
+  double time() const { return time_; }
+  /// The integrator's return flag (CVODE's CV_* codes, negative), 0 when it has none.
+  int flag() const { return flag_; }
+
+ private:
+  std::string integrator_;
+  double time_ = std::numeric_limits<double>::quiet_NaN();
+  int flag_ = 0;
 };
 
 }  // namespace bruce::model

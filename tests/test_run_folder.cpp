@@ -1,0 +1,159 @@
+// A run folder is written as a unit (issue 12, apps/bruce/run_folder.hpp): a finished run ends with
+// manifest.json listing every file it wrote; a run that started and failed (exit 3) leaves its
+// summary.json with the failure and nothing else; a bad option leaves nothing; readers (bruce view,
+// evaluate --compensation) refuse a folder without a complete manifest. The folder listings here
+// are made by the test itself (std::filesystem), not taken from the manifest under test.
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using bruce::test::Result;
+using bruce::test::run;
+
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json readJson(const std::string& path) { return nlohmann::json::parse(readText(path)); }
+
+std::set<std::string> filesBelow(const std::string& dir) {
+  std::set<std::string> s;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) s.insert(e.path().lexically_relative(dir).generic_string());
+  return s;
+}
+
+// The bundled configuration with its model paths made absolute and `extra` lines appended to the
+// integrator section (every key there is one the validator accepts).
+std::string writeConfig(const std::string& dir, const std::string& name, const std::string& integrator_extra,
+                        const std::string& initial_extra = "") {
+  std::string text = readText(bruce::test::standConfig());
+  const std::string data = bruce::test::source("data/bruce/");
+  for (std::size_t at; (at = text.find("../bruce/")) != std::string::npos;) text.replace(at, 9, data);
+  if (!integrator_extra.empty()) {
+    const std::size_t at = text.find("integrator:\n");
+    EXPECT_NE(at, std::string::npos);
+    text.insert(at + 12, integrator_extra);
+  }
+  if (!initial_extra.empty()) {
+    const std::size_t at = text.find("initial:\n");
+    EXPECT_NE(at, std::string::npos);
+    text.insert(at + 9, initial_extra);
+  }
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(RunFolder, IntegrationFailureLeavesOnlyItsSummaryWithTheFailure) {
+  const std::string d = bruce::test::tempDir("run_folder_exit3");
+  // 20 internal steps of at most 1 us cannot cover one 1 ms control tick: CVODE gives up
+  // (CV_TOO_MUCH_WORK, flag -1) within the first tick of the settling.
+  const std::string cfg = writeConfig(d, "too_few_steps.yaml", "  max_step: 1.0e-6\n  max_steps: 20\n");
+  for (const bool existed : {false, true}) {
+    const std::string out = d + (existed ? "/existing" : "/fresh");
+    if (existed) fs::create_directories(out);
+    const Result r = run("simulate -c " + cfg + " --out " + out);
+    ASSERT_EQ(r.code, 3) << r.out;
+    EXPECT_NE(r.out.find("simulation failed"), std::string::npos) << r.out;
+    ASSERT_EQ(filesBelow(out), std::set<std::string>{"summary.json"}) << r.out;
+    const nlohmann::json s = readJson(out + "/summary.json");
+    EXPECT_EQ(s.at("command"), "simulate");
+    EXPECT_EQ(s.at("exit_code"), 3);
+    const nlohmann::json& f = s.at("failure");
+    EXPECT_EQ(f.at("kind"), "integration");
+    EXPECT_EQ(f.at("integrator"), "cvode");
+    EXPECT_EQ(f.at("flag").get<int>(), -1);  // CV_TOO_MUCH_WORK
+    // 20 steps of <= 1 us: the failure is reported before 20 us of simulated time.
+    EXPECT_GE(f.at("time_s").get<double>(), 0.0);
+    EXPECT_LE(f.at("time_s").get<double>(), 20e-6 + 1e-12);
+    EXPECT_NE(f.at("message").get<std::string>().find("CVODE"), std::string::npos);
+    // A reader refuses the failed run's folder and writes nothing into it.
+    const Result v = run("view " + out + " --html");
+    EXPECT_EQ(v.code, 2) << v.out;
+    EXPECT_NE(v.out.find("manifest.json"), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("the run failed"), std::string::npos) << v.out;
+    EXPECT_EQ(filesBelow(out), std::set<std::string>{"summary.json"});
+  }
+}
+
+TEST(RunFolder, BadOptionLeavesNothing) {
+  const std::string d = bruce::test::tempDir("run_folder_exit2");
+  const Result r = run("simulate --duration -1 --out " + d + "/fresh");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--duration"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d + "/fresh"));
+  // Refused after parsing (the duration shorter than the settling and the push): still nothing.
+  fs::create_directories(d + "/existing");
+  const Result r2 = run("simulate --duration 1.2 --out " + d + "/existing");
+  EXPECT_EQ(r2.code, 2) << r2.out;
+  EXPECT_NE(r2.out.find("--duration"), std::string::npos) << r2.out;
+  EXPECT_TRUE(fs::is_directory(d + "/existing"));
+  EXPECT_TRUE(fs::is_empty(d + "/existing"));
+}
+
+TEST(RunFolder, FinishedRunListsEveryFileAndReadersRequireIt) {
+  const std::string d = bruce::test::tempDir("run_folder_ok");
+  const std::string out = d + "/ok";
+  const Result r = run("simulate --no-push --duration 1.3 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json m = readJson(out + "/manifest.json");
+  EXPECT_EQ(m.at("command"), "simulate");
+  EXPECT_EQ(m.at("exit_code"), 0);
+  EXPECT_TRUE(m.at("complete").get<bool>());
+  std::set<std::string> listed;
+  for (const auto& f : m.at("files")) listed.insert(f.get<std::string>());
+  std::set<std::string> present = filesBelow(out);
+  present.erase("manifest.json");
+  EXPECT_EQ(listed, present);
+  EXPECT_TRUE(present.count("summary.json") && present.count("states.csv")) << r.out;
+  EXPECT_FALSE(readJson(out + "/summary.json").contains("failure"));  // it stood
+
+  // The complete folder is read.
+  const Result ok = run("view " + out + " --html --out " + d + "/replay.html");
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  // An interrupted run: no manifest -> refused.
+  fs::copy(out, d + "/interrupted", fs::copy_options::recursive);
+  fs::remove(d + "/interrupted/manifest.json");
+  const Result v = run("view " + d + "/interrupted --html");
+  EXPECT_EQ(v.code, 2) << v.out;
+  EXPECT_NE(v.out.find("manifest.json"), std::string::npos) << v.out;
+  EXPECT_FALSE(fs::exists(d + "/interrupted/replay.html"));
+  // A listed file gone -> refused, naming it.
+  fs::copy(out, d + "/truncated", fs::copy_options::recursive);
+  fs::remove(d + "/truncated/trajectory.csv");
+  const Result t = run("view " + d + "/truncated --html");
+  EXPECT_EQ(t.code, 2) << t.out;
+  EXPECT_NE(t.out.find("trajectory.csv"), std::string::npos) << t.out;
+}
+
+TEST(RunFolder, FallIsAResultWithItsFailureInTheSummary) {
+  const std::string d = bruce::test::tempDir("run_folder_fall");
+  // Started pitched 0.6 rad forward with the PD holding the joints: the robot falls.
+  const std::string cfg = writeConfig(d, "pitched.yaml", "", "  base_rpy: [0, 0.6, 0]\n");
+  const std::string out = d + "/fall";
+  const Result r = run("simulate -c " + cfg + " --no-push --duration 2.5 --out " + out);
+  ASSERT_EQ(r.code, 1) << r.out;
+  const nlohmann::json s = readJson(out + "/summary.json");
+  ASSERT_TRUE(s.at("metrics").at("fell").get<bool>());
+  const nlohmann::json& f = s.at("failure");
+  EXPECT_EQ(f.at("kind"), "fall");
+  EXPECT_DOUBLE_EQ(f.at("time_s").get<double>(), s.at("metrics").at("fell_time").get<double>());
+  EXPECT_TRUE(fs::exists(out + "/manifest.json"));  // a result, not an error: the folder is complete
+}
+
+}  // namespace
