@@ -89,6 +89,14 @@ if(Python3_Interpreter_FOUND)
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(scenario_view_${what} PROPERTIES LABELS scenario TIMEOUT 600 SKIP_RETURN_CODE 77)
   endforeach()
+  # nan, inf, -1, 0 and 1e300 on every numeric option of every command (the options read from
+  # each command's --help): exit 0/1 or exit 2 naming the option with nothing written; never a
+  # crash or a hang (tests/test_scenario_option_values.py; accepted values run the command).
+  add_test(NAME scenario_option_values
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenario_option_values.py $<TARGET_FILE:bruce>
+      ${PROJECT_BINARY_DIR}/option-values-test
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenario_option_values PROPERTIES LABELS scenario TIMEOUT 7200)
   # Disabled: Debian's simbody-visualizer process often dies (SIGPIPE in bruce view) before its first
   # frame when started from the test; it passed once (4145 robot pixels) and fails most runs. Run
   # by hand with `ctest -R scenario_view_visualizer` after removing this line.

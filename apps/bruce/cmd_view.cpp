@@ -7,6 +7,7 @@
 #include "bruce/model/visualizer.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "option_checks.hpp"
 #include "output.hpp"
 #include "replay_html.hpp"
 #include "run_folder.hpp"
@@ -324,9 +325,11 @@ Action addView(CLI::App& app) {
   sub->add_option("--trial", args->trial,
                   "only this one (the file name without _states.csv; 'run' for states.csv)");
   sub->add_option("--speed", args->speed, "Visualizer: playback speed (1 = real time)")
+      ->check(positiveAtMost(1000))
       ->capture_default_str();
   sub->add_flag("--loop", args->loop, "Visualizer: start again at the end");
   sub->add_option("--seconds", args->seconds, "Visualizer: stop after this wall time [s] (0: at the end)")
+      ->check(finiteIn(0, 86400))
       ->capture_default_str();
   sub->footer("Exit code: 0 ok, 2 bad input (no states file, unreadable URDF or plant file).");
   return [args] { return runView(*args); };
