@@ -32,7 +32,7 @@ QUICK = {
               "--markov-length", "50"],
     "evaluate": ["--skip-model"],
     "verify": ["--settle", "0.5", "--pre", "0.2", "--window", "0.3"],
-    "pipeline": ["--iterations", "1", "--random-push", "0"],
+    "pipeline": ["--iterations", "1", "--random-push", "1"],
 }
 OPTION_RE = re.compile(r"^\s+(?:-\w,)?(--[a-z0-9-]+)(?:,-\w)?\s+(FLOAT|INT|UINT)\b(.*)$")
 

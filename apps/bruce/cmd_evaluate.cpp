@@ -15,6 +15,7 @@
 #include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "svg_plot.hpp"
+#include "trial_states.hpp"
 
 #include <fmt/core.h>
 
@@ -115,7 +116,8 @@ int runEvaluate(const EvaluateArgs& a) {
                                      model_file, model_file_hash, c.model_hash));
   }
   for (const auto& w : warnings) std::cerr << "evaluate: warning: " << w << "\n";
-  const ilc::TrainerOptions opt = ilc::replayOptions(c);
+  ilc::TrainerOptions opt = ilc::replayOptions(c);
+  opt.keep_states = true;  // the replay files of the trials on the plant (bruce view)
 
   nlohmann::json j;
   j["command"] = "evaluate";
@@ -232,6 +234,7 @@ int runEvaluate(const EvaluateArgs& a) {
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
   ensureDirectory(a.out);
+  writeEvaluateStates(a.out, cfg, et);
   if (!rp.empty()) {
     std::ostringstream s;
     s.precision(10);

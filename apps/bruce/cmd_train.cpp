@@ -14,6 +14,8 @@
 #include "output.hpp"
 #include "sim_options.hpp"
 #include "svg_plot.hpp"
+#include "train_errors.hpp"
+#include "trial_states.hpp"
 
 #include <fmt/core.h>
 
@@ -154,6 +156,7 @@ int runTrain(const TrainArgs& a) {
   cfg.plant = plant_file;
   const std::string model_hash = ilc::plantHash(model::loadPlantParams(plant_file));
   const auto w0 = std::chrono::steady_clock::now();
+  o.keep_states = true;  // the replay files of iterations 0, best and last (bruce view)
   ilc::Trainer trainer(cfg, o);
   const double wall_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   trainer.setProgress([](const std::string& s) { std::cout << s << '\n' << std::flush; });
@@ -339,6 +342,7 @@ int runTrain(const TrainArgs& a) {
                    {"window_start_relative_to_trigger_s", c.window_start_relative_to_trigger}};
     ilc::writeCompensation(a.out, c);
   }
+  writeTrainStates(a.out, cfg, r);
   Figure fig;
   fig.title = fmt::format("bruce train: CoM error, iteration 0 vs best ({})", r.best);
   fig.x_label = "t from push [s]";
@@ -468,7 +472,7 @@ Action addTrain(CLI::App& app) {
       ->check(integerIn(1, 10000000))
       ->capture_default_str();
   sub->footer("Exit code: 0 learned, 1 diverged (best iteration kept), 2 bad input, 3 integration failure.");
-  return [args] { return runTrain(*args); };
+  return [args] { return withTrainOptionNames([&] { return runTrain(*args); }); };
 }
 
 namespace {

@@ -16,6 +16,7 @@
 #include "output.hpp"
 #include "progress.hpp"
 #include "sim_options.hpp"
+#include "states_file.hpp"
 #include "svg_plot.hpp"
 
 #include <fmt/core.h>
@@ -64,6 +65,8 @@ struct CaseResult {
   bool fell = false, integration_failed = false;
   std::string failure;
   double impulse = 0, energy_ref = 0, wall = 0, t_push = 0, mass = 0;
+  std::vector<Observation> obs;  // with keep_rows: the replay (states.csv)
+  std::vector<Eigen::Vector3d> push_force;
   bool recovered() const { return !fell && !integration_failed; }
 };
 
@@ -114,6 +117,8 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   r.fell = run.fell;
   r.integration_failed = run.integration_failed;
   r.failure = run.failure;
+  r.obs = std::move(run.obs);
+  r.push_force = std::move(run.push_force);
   r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return r;
 }
@@ -322,6 +327,7 @@ int runVerify(const VerifyArgs& a) {
     j["result"] = summaryJson(r);
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows));
+    writeStates(a.out + "/states.csv", *plant, sh.cfg.plant, r.obs, r.push_force);  // for bruce view
     writeFileAtomic(a.out + "/figure.svg", figureOf(r));
     writeJsonAtomic(a.out + "/summary.json", j);
     const auto& s = r.s;

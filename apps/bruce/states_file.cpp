@@ -65,4 +65,12 @@ void StateLog::add(const Observation& o, const Eigen::Vector3d& push_force_W) {
 
 void StateLog::write(const std::string& path) const { writeFileAtomic(path, text_); }
 
+void writeStates(const std::string& path, const model::Plant& plant, const std::string& plant_file,
+                 const std::vector<Observation>& obs, const std::vector<Eigen::Vector3d>& push_force) {
+  StateLog log(plant, plant_file);
+  for (std::size_t i = 0; i < obs.size(); ++i)
+    log.add(obs[i], i < push_force.size() ? push_force[i] : Eigen::Vector3d::Zero());
+  log.write(path);
+}
+
 }  // namespace bruce::app

@@ -18,6 +18,7 @@
 #include "bruce/model/plant.hpp"
 
 #include <string>
+#include <vector>
 
 namespace bruce::app {
 
@@ -39,5 +40,10 @@ class StateLog {
   std::string header_, text_;
   long rows_ = 0;
 };
+
+/// Writes `path` (atomically) from a run's kept observations and push forces (the trials of train
+/// and evaluate: ilc::TrialRecord::obs; verify's audited run: scenario::AuditedPscRun::obs).
+void writeStates(const std::string& path, const model::Plant& plant, const std::string& plant_file,
+                 const std::vector<Observation>& obs, const std::vector<Eigen::Vector3d>& push_force);
 
 }  // namespace bruce::app

@@ -23,11 +23,17 @@ AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, co
                                ? sim.tick() + std::lround((spec.inject_at - sim.time()) / dt)
                                : -1;
   const double com_z_start = sim.observation().com_W.z();
+  auto keep = [&] {
+    if (!spec.keep_rows) return;
+    r.obs.push_back(sim.observation());
+    r.push_force.push_back(spec.push.forceAt(sim.time()));
+  };
   try {
     while (sim.time() < spec.t_end - 1e-9 * dt) {
       const long k = sim.tick();
       sim.step();
       audit.afterStep(psc.lastStep(), k == inject_tick ? spec.inject : 0.0);
+      keep();
       const std::string why = fallReason(sim.observation(), com_z_start);
       if (!why.empty()) {
         r.fell = true;

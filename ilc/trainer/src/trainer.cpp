@@ -153,6 +153,10 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
         e_raw.row(i) = e.transpose();
       }
       tr.t.push_back(prev.t);
+      if (opt_.keep_states) {
+        tr.obs.push_back(prev);
+        tr.push_force.push_back(push.forceAt(prev.t));
+      }
       tr.com_e.push_back(i >= 0 ? prev.com_W.x() - com_ref.x() : 0.0);
       tr.zmp_e_x.push_back(i >= 0 ? zm.x() - zmp_ref.x() : 0.0);
       tr.com_z.push_back(prev.com_W.z());

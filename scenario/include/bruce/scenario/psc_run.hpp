@@ -33,6 +33,9 @@ struct AuditedPscRun {
   bool fell = false;                ///< the fall rule stopped the run
   bool integration_failed = false;  ///< model::SimulationError stopped it
   std::string failure;              ///< why it stopped early ("" if it did not)
+  /// If keep_rows: every tick's observation from the snapshot on, and the push force then [N].
+  std::vector<Observation> obs;
+  std::vector<Eigen::Vector3d> push_force;
 };
 
 /// Restores `snap` on `plant` (the PSC starts fresh: the snapshot's controller state is dropped).

@@ -70,14 +70,15 @@ struct TrainerOptions {
   double gain_margin = 0.1;
   int selection_horizon = 300;
   double d_fraction = 0.3;
-  int q_order = 2;          ///< 0: no Q-filter
-  double q_cutoff = 10.0;   ///< [Hz]
-  double tol = 1e-3;        ///< convergence: | |e_j| - |e_j-1| | / |e_j-1| < tol
-  double divergence = 3.0;  ///< stop if |e_j| > divergence |e_0|
-  double delta = 1.0;       ///< [N] perturbation for the Markov estimate
-  int markov_length = 300;  ///< Markov blocks estimated (and lifted-analysis horizon)
-  int perturb_at = 0;       ///< window sample of the perturbation (0: at the push)
-  bool estimate = true;     ///< run the perturbation trials (needed for derived gains)
+  int q_order = 2;           ///< 0: no Q-filter
+  double q_cutoff = 10.0;    ///< [Hz]
+  double tol = 1e-3;         ///< convergence: | |e_j| - |e_j-1| | / |e_j-1| < tol
+  double divergence = 3.0;   ///< stop if |e_j| > divergence |e_0|
+  double delta = 1.0;        ///< [N] perturbation for the Markov estimate
+  int markov_length = 300;   ///< Markov blocks estimated (and lifted-analysis horizon)
+  int perturb_at = 0;        ///< window sample of the perturbation (0: at the push)
+  bool estimate = true;      ///< run the perturbation trials (needed for derived gains)
+  bool keep_states = false;  ///< keep every tick's observation in TrialRecord::obs (replay files)
 };
 
 /// One trial's record.
@@ -94,6 +95,10 @@ struct TrialRecord {
   bool failed = false;
   std::string failure;
   double wall = 0;
+  /// With TrainerOptions::keep_states: the observation of every tick (snapshot to end, as t) and
+  /// the push force acting then [N] (apps/bruce/states_file.hpp writes them for `bruce view`).
+  std::vector<Observation> obs;
+  std::vector<Eigen::Vector3d> push_force;
 };
 
 /// Per-tick compensation: called once per control tick, before that tick's compute(), with the
