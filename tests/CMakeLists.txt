@@ -90,7 +90,7 @@ set_tests_properties(scenario_install_package_add_subdirectory PROPERTIES LABELS
 # Xvfb; pixel counts on the screenshots (tests/test_scenario_view.py; exit 77 = tool missing).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  foreach(what html visualizer)
+  foreach(what html visualizer report)
     add_test(NAME scenario_view_${what}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenario_view.py $<TARGET_FILE:bruce>
         ${PROJECT_BINARY_DIR}/view-test/${what} ${what}

@@ -5,7 +5,9 @@
               screenshot must show the robot, the CoM, the ZMP / support polygon and the push
               arrow in their colours, the robot as a figure of plausible height in the frame;
   visualizer  Simbody's Visualizer replays the same run under Xvfb; a frame grabbed with xwd must
-              show the robot's skeleton colour over the sky and ground.
+              show the robot's skeleton colour over the sky and ground;
+  report      headless Chromium opens the run folder's report.html from disk: the screenshot must
+              show the figure's lines in their colours, the push marker and the summary table's text.
 
 Pixel counts, not file checks: a blank page, a page whose script failed or a window that shows
 nothing fails. Usage: test_scenario_view.py BRUCE_EXE WORK_DIR {html|visualizer}. Exit 77 when
@@ -159,6 +161,35 @@ def test_html(bruce, work):
     return 0 if ok else 1
 
 
+def test_report(bruce, work):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if not chromium:
+        print("skipped: chromium not installed (scripts/install-deps.sh --scenario)")
+        return SKIP
+    out = simulated_run(bruce, work)
+    page = os.path.join(out, "report.html")
+    if not check("report.html written by the run", os.path.exists(page), page):
+        return 1
+    shot = os.path.join(work, "report.png")
+    if os.path.exists(shot):
+        os.remove(shot)
+    run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1000,1400",
+         f"--screenshot={shot}", f"file://{os.path.abspath(page)}"], cwd=work, timeout=120)
+    w, h, rows = read_png(shot)
+    # The figure's first two series (svg_plot.cpp's kColours), the push marker, and dark text
+    # (the title and the summary table) below the figure.
+    blue, bbox = census(rows, (31, 119, 180), 40)
+    red, _ = census(rows, (214, 39, 40), 40)
+    marker, _ = census(rows, (224, 128, 0), 40)
+    text_rows = rows[bbox[3] + 60:] if bbox[3] > 0 else rows
+    text, _ = census(text_rows, (0, 0, 0), 90)
+    ok = check("first series (CoM x) pixels", blue > 400, f"{blue}, box {bbox}")
+    ok &= check("second series (CoM y) pixels", red > 400, str(red))
+    ok &= check("push marker pixels", marker > 60, str(marker))
+    ok &= check("summary table text below the figure", text > 2000, str(text))
+    return 0 if ok else 1
+
+
 def children(pid):
     """Process ids whose parent is pid (from /proc)."""
     out = []
@@ -242,12 +273,12 @@ def test_visualizer(bruce, work):
 
 
 def main():
-    if len(sys.argv) != 4 or sys.argv[3] not in ("html", "visualizer"):
+    if len(sys.argv) != 4 or sys.argv[3] not in ("html", "visualizer", "report"):
         print(__doc__)
         return 2
     bruce, work, what = os.path.abspath(sys.argv[1]), sys.argv[2], sys.argv[3]
     os.makedirs(work, exist_ok=True)
-    return test_html(bruce, work) if what == "html" else test_visualizer(bruce, work)
+    return {"html": test_html, "visualizer": test_visualizer, "report": test_report}[what](bruce, work)
 
 
 if __name__ == "__main__":

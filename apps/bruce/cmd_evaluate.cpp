@@ -252,17 +252,23 @@ int runEvaluate(const EvaluateArgs& a) {
   Figure fig;
   fig.title = fmt::format("bruce evaluate: CoM error on {}", a.sim.plant);
   fig.x_label = "t from push [s]";
+  fig.markers.push_back({0.0, "push"});
+  // The triggered line often lies on the time-indexed one: dashed, so both show.
+  auto dashed = [](Series s) {
+    s.dashed = true;
+    return s;
+  };
   Panel p{"CoM error x (CoM minus its value at the push)",
           "[mm]",
           {comSeries("no compensation", et.baseline_trial), comSeries("time-indexed", et.time_trial),
-           comSeries("triggered", et.triggered_trial)}};
+           dashed(comSeries("triggered", et.triggered_trial))}};
   fig.panels = {p};
   if (have_model)
     fig.panels.push_back(
         Panel{"the same on the training model",
               "[mm]",
               {comSeries("no compensation", em.baseline_trial), comSeries("time-indexed", em.time_trial),
-               comSeries("triggered", em.triggered_trial)}});
+               dashed(comSeries("triggered", em.triggered_trial))}});
   writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
   writeJsonAtomic(a.out + "/summary.json", j);
 

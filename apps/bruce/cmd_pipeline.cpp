@@ -62,7 +62,7 @@ int runSubcommand(const std::vector<std::string>& args) {
       // Each step's folder is a finished run folder of its own (run_folder.hpp).
       const auto out = std::find(args.begin(), args.end(), "--out");
       if ((rc == 0 || rc == 1) && out != args.end() && out + 1 != args.end())
-        writeRunManifest(out[1], args[0], rc);
+        finishRunFolder(out[1], args[0], rc);
       return rc;
     }
   return 2;

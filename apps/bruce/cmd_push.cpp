@@ -280,11 +280,14 @@ int runPush(const PushArgs& a) {
   Figure fig;
   fig.title = fmt::format("bruce push: {:.2f} N s at t = {:g} s{}", push.impulse().norm(), push.start,
                           a.pushes > 1 ? fmt::format(" (x{} every {:g} s)", a.pushes, a.interval) : "");
-  fig.x_label = "t [s]";
+  fig.x_label = "t from push [s]";  // like train and evaluate
+  for (int k = 0; k < a.pushes; ++k) fig.markers.push_back({k * a.interval, "push"});
   Panel pc{"CoM error x (CoM minus its value at the push)", "[mm]", {}};
   Panel pz{"ZMP error x (ZMP minus its value at the push)", "[mm]", {}};
   for (const auto& tr : trials) {
     Series sc{tr.name, tr.t, tr.com_e}, sz{tr.name, tr.t, tr.zmp_e};
+    for (auto& v : sc.x) v -= push.start;
+    for (auto& v : sz.x) v -= push.start;
     for (auto& v : sc.y) v *= 1e3;
     for (auto& v : sz.y) v *= 1e3;
     pc.series.push_back(sc);
@@ -296,7 +299,7 @@ int runPush(const PushArgs& a) {
 
   std::cout << fmt::format("push: {:.3f} N s on {} (settled {:g} s, controller takes over {:g} s before)\n",
                            push.impulse().norm(), push.link, a.settle, a.pre);
-  std::cout << fmt::format("{:<6} {:>6} {:>12} {:>12} {:>10} {:>12} {:>14} {:>12}{}\n", "ctrl", "fell",
+  std::cout << fmt::format("{:<6} {:>6} {:>12} {:>12} {:>11} {:>12} {:>14} {:>12}{}\n", "ctrl", "fell",
                            "peak CoM [mm]", "e_ss [mm]", "settle [s]", "ZMP RMS [mm]", "ZMP pk-RMS [mm]",
                            "margin [mm]", a.max_impulse ? "  max impulse [N s]" : "");
   for (const auto& tr : trials) {
@@ -304,9 +307,12 @@ int runPush(const PushArgs& a) {
     std::string mi;
     if (a.max_impulse)
       mi = fmt::format("  {:.3f}", j["controllers"][tr.name]["max_impulse_recovered_Ns"].get<double>());
-    std::cout << fmt::format("{:<6} {:>6} {:>12.2f} {:>12.2f} {:>10.2f} {:>12.2f} {:>14.2f} {:>12.1f}{}\n",
-                             tr.name, tr.fellOver() ? "yes" : "no", 1e3 * m.peak.value, 1e3 * m.e_ss,
-                             m.settling_time, 1e3 * (a.pushes > 1 ? tr.zmp_rms_run : m.zmp_rms),
+    // A trial that never settles prints "not settled", not nan.
+    const std::string settle =
+        std::isfinite(m.settling_time) ? fmt::format("{:.2f}", m.settling_time) : std::string("not settled");
+    std::cout << fmt::format("{:<6} {:>6} {:>12.2f} {:>12.2f} {:>11} {:>12.2f} {:>14.2f} {:>12.1f}{}\n",
+                             tr.name, tr.fellOver() ? "yes" : "no", 1e3 * m.peak.value, 1e3 * m.e_ss, settle,
+                             1e3 * (a.pushes > 1 ? tr.zmp_rms_run : m.zmp_rms),
                              1e3 * (a.pushes > 1 ? tr.zmp_peak_rms_run : m.zmp_peak_rms),
                              1e3 * m.min_zmp_margin, mi);
   }

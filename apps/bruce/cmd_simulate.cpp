@@ -205,6 +205,8 @@ int runSimulate(const SimulateArgs& a) {
               model::toString(cfg.integrator.type) +
               (cfg.push.enabled ? ", push at t = " + fmt::format("{:g}", t_push) + " s" : "");
   fig.x_label = "t [s]";
+  if (cfg.push.enabled)
+    for (int k = 0; k < cfg.push.count; ++k) fig.markers.push_back({t_push + k * cfg.push.interval, "push"});
   fig.panels.push_back({"CoM displacement from the settled stance", "[mm]", {com_dx, com_dy}});
   fig.panels.push_back({"ZMP displacement from the settled stance", "[mm]", {zmp_x, zmp_y}});
   writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));

@@ -359,7 +359,8 @@ int runTrain(const TrainArgs& a) {
   Panel pc{"CoM error x (CoM minus its value at the push)",
            "[mm]",
            {series("iteration 0", r.first), series(fmt::format("iteration {}", r.best), r.best_trial)}};
-  Panel pe{"|e|_2 per iteration", "[mm]", {}};
+  fig.markers.push_back({0.0, "push"});
+  Panel pe{"|e|_2 per iteration", "[mm]", {}, "iteration"};  // its own x axis
   Series se{"|e|_2", {}, {}};
   for (const auto& row : r.rows) {
     se.x.push_back(row.j);

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
       }
       const int rc = action();
       // The run finished (0 or a result, 1): its folder is complete once the manifest is written.
-      if (!out_dir.empty() && (rc == 0 || rc == 1)) bruce::app::writeRunManifest(out_dir, command, rc);
+      if (!out_dir.empty() && (rc == 0 || rc == 1)) bruce::app::finishRunFolder(out_dir, command, rc);
       // 2: nothing stays; 3 (a run that started, e.g. verify's audited run): its summary.json only.
       if (!out_dir.empty() && rc == 2) discardOutputs();
       if (!out_dir.empty() && rc == 3) bruce::app::keepOnlySummary(out_dir);

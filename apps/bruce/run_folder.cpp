@@ -3,6 +3,7 @@
 #include "bruce/common/error.hpp"
 #include "bruce/version.hpp"
 #include "output.hpp"
+#include "report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,6 +43,11 @@ void writeRunManifest(const std::string& out, const std::string& command, int ex
   j["complete"] = true;
   j["files"] = files;
   writeJsonAtomic(out + "/" + kManifestName, j);
+}
+
+void finishRunFolder(const std::string& out, const std::string& command, int exit_code) {
+  writeFileAtomic(out + "/report.html", runReportHtml(out, command));
+  writeRunManifest(out, command, exit_code);
 }
 
 std::vector<std::string> requireCompleteRun(const std::string& dir, const std::string& option) {

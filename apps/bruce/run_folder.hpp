@@ -17,6 +17,9 @@ namespace bruce::app {
 /// The manifest's file name inside a run folder.
 inline constexpr const char* kManifestName = "manifest.json";
 
+/// A finished run (exit 0 or 1): writes report.html (report.hpp), then the manifest.
+void finishRunFolder(const std::string& out, const std::string& command, int exit_code);
+
 /// Writes `out`/manifest.json: the command, version, exit code and every file below `out` (sorted,
 /// relative paths; the manifest itself excluded). Throws bruce::InputError when it cannot.
 void writeRunManifest(const std::string& out, const std::string& command, int exit_code);

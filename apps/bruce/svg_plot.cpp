@@ -55,14 +55,26 @@ std::string renderSvg(const Figure& fig) {
     << "</text>\n";
   // Shared x range.
   double x0 = INFINITY, x1 = -INFINITY;
-  for (const auto& p : fig.panels)
+  auto xRange = [](const Panel& p, double& lo, double& hi) {
     for (const auto& s : p.series)
       for (double x : s.x)
-        if (std::isfinite(x)) x0 = std::min(x0, x), x1 = std::max(x1, x);
+        if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+  };
+  for (const auto& p : fig.panels)
+    if (p.x_label.empty()) xRange(p, x0, x1);
   if (!(x1 > x0)) x0 = 0, x1 = 1;
+  const double shared_x0 = x0, shared_x1 = x1;
   const int pw = W - left - right;
   for (std::size_t pi = 0; pi < fig.panels.size(); ++pi) {
     const Panel& p = fig.panels[pi];
+    x0 = shared_x0;
+    x1 = shared_x1;
+    if (!p.x_label.empty()) {
+      x0 = INFINITY;
+      x1 = -INFINITY;
+      xRange(p, x0, x1);
+      if (!(x1 > x0)) x0 = std::isfinite(x0) ? x0 - 0.5 : 0, x1 = x0 + 1;
+    }
     const int y_top = top_title + static_cast<int>(pi) * (fig.panel_height + gap);
     const int ph = fig.panel_height;
     double y0 = INFINITY, y1 = -INFINITY;
@@ -94,6 +106,23 @@ std::string renderSvg(const Figure& fig) {
         << "\" stroke=\"#eee\"/>\n<text x=\"" << X(t) << "\" y=\"" << y_top + ph + 16
         << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
     }
+    // A panel's own x label, or the figure's under the last shared panel when a panel with its own
+    // axis comes last (else the figure's goes at the bottom).
+    const bool own_last = !fig.panels.back().x_label.empty();
+    std::size_t last_shared = fig.panels.size();
+    for (std::size_t k = 0; k < fig.panels.size(); ++k)
+      if (fig.panels[k].x_label.empty()) last_shared = k;
+    const std::string below =
+        !p.x_label.empty() ? p.x_label : (own_last && pi == last_shared ? fig.x_label : std::string());
+    if (!below.empty())
+      o << "<text x=\"" << left + pw / 2 << "\" y=\"" << y_top + ph + 34 << "\" text-anchor=\"middle\">"
+        << esc(below) << "</text>\n";
+    if (p.x_label.empty())
+      for (const Marker& m : fig.markers)
+        if (m.x >= x0 && m.x <= x1)
+          o << "<line x1=\"" << X(m.x) << "\" x2=\"" << X(m.x) << "\" y1=\"" << y_top << "\" y2=\""
+            << y_top + ph << "\" stroke=\"#e08000\" stroke-dasharray=\"4,3\"/>\n<text x=\"" << X(m.x) + 3
+            << "\" y=\"" << y_top + 12 << "\" fill=\"#e08000\">" << esc(m.label) << "</text>\n";
     o << "<text transform=\"translate(" << 18 << "," << y_top + ph / 2
       << ") rotate(-90)\" text-anchor=\"middle\">" << esc(p.y_label) << "</text>\n";
     for (std::size_t si = 0; si < p.series.size(); ++si) {
@@ -101,26 +130,55 @@ std::string renderSvg(const Figure& fig) {
       const char* col = kColours[si % 8];
       std::ostringstream path;
       bool pen = false;
-      // Decimate to at most ~2 points per pixel column.
+      // At most ~2 points per pixel column: a series longer than that is cut into buckets of
+      // `stride` samples and each bucket drawn by its smallest and its largest value, in their
+      // order, so no peak is dropped (a NaN in a bucket breaks the line there).
       const std::size_t n = std::min(s.x.size(), s.y.size());
-      const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(2 * pw));
-      for (std::size_t i = 0; i < n; i += stride) {
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-          pen = false;
-          continue;
-        }
+      const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(pw));
+      auto point = [&](std::size_t i) {
         path << (pen ? " L" : " M") << X(s.x[i]) << "," << Y(s.y[i]);
         pen = true;
+      };
+      if (n <= static_cast<std::size_t>(2 * pw)) {
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+            pen = false;
+            continue;
+          }
+          point(i);
+        }
+      } else {
+        for (std::size_t b = 0; b < n; b += stride) {
+          const std::size_t e = std::min(n, b + stride);
+          std::size_t lo = n, hi = n;
+          for (std::size_t i = b; i < e; ++i) {
+            if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+              if (lo != n) point(std::min(lo, hi)), point(std::max(lo, hi));
+              lo = hi = n;
+              pen = false;
+              continue;
+            }
+            if (lo == n || s.y[i] < s.y[lo]) lo = i;
+            if (hi == n || s.y[i] > s.y[hi]) hi = i;
+          }
+          if (lo != n) {
+            point(std::min(lo, hi));
+            if (hi != lo) point(std::max(lo, hi));
+          }
+        }
       }
-      o << "<path d=\"" << path.str() << "\" fill=\"none\" stroke=\"" << col << "\" stroke-width=\"1.4\"/>\n";
+      o << "<path d=\"" << path.str() << "\" fill=\"none\" stroke=\"" << col << "\" stroke-width=\""
+        << (s.dashed ? "2" : "1.4") << "\"" << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
       const int ly = y_top + 16 + static_cast<int>(si) * 18;
       o << "<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly - 4
         << "\" y2=\"" << ly - 4 << "\" stroke=\"" << col << "\" stroke-width=\"2\"/>\n<text x=\""
         << left + pw + 42 << "\" y=\"" << ly << "\">" << esc(s.label) << "</text>\n";
     }
   }
-  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">"
-    << esc(fig.x_label) << "</text>\n</svg>\n";
+  if (fig.panels.empty() || fig.panels.back().x_label.empty())
+    o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">"
+      << esc(fig.x_label) << "</text>\n";
+  o << "</svg>\n";
   return o.str();
 }
 
