@@ -105,8 +105,6 @@ if(Python3_Interpreter_FOUND)
       ${PROJECT_BINARY_DIR}/option-values-test
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenario_option_values PROPERTIES LABELS scenario TIMEOUT 7200)
-  # Disabled: Debian's simbody-visualizer process often dies (SIGPIPE in bruce view) before its first
-  # frame when started from the test; it passed once (4145 robot pixels) and fails most runs. Run
-  # by hand with `ctest -R scenario_view_visualizer` after removing this line.
-  set_tests_properties(scenario_view_visualizer PROPERTIES DISABLED TRUE)
+  # scenario_view_visualizer was disabled while Debian's simbody-visualizer crashed on commands sent
+  # before its window was open (model/src/visualizer.cpp now waits for it).
 endif()

@@ -100,6 +100,12 @@ void replayInVisualizer(Plant& plant, const std::vector<ReplayFrame>& frames, co
   if (frames.empty()) return;
   Plant::Impl& P = plant.impl();
   SimTK::Visualizer viz(P.system);
+  // Debian's simbody-visualizer (3.7) crashes (SIGSEGV; we then die of SIGPIPE on the next write)
+  // when the first commands (window title, menus, slider, scene) reach it while it is still opening
+  // its GLUT window: under Xvfb it failed 6 runs of 6 without this wait and passed 4 of 4 and the
+  // pixel test 4 of 4 with it (tests/test_scenario_view.py visualizer). The protocol has no
+  // "window ready" message to wait for, so the wait is a fixed one.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   viz.setShutdownWhenDestructed(true);
   viz.setWindowTitle(o.title);
   viz.setShowSimTime(true);
