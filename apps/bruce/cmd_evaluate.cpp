@@ -12,9 +12,11 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
 #include "svg_plot.hpp"
+#include "trial_states.hpp"
 
 #include <fmt/core.h>
 
@@ -75,6 +77,7 @@ struct Replay {
 Replay loadReplay(const EvaluateRequest& a) {
   Replay p;
   p.c = ilc::readCompensation(a.compensation);
+  requireCompleteRun(a.compensation, "--compensation");  // a finished train (run_folder.hpp)
   const ilc::CompensationExport& c = p.c;
   const std::string jpath = a.compensation + "/compensation.json";
   p.config = a.sim.config.empty() ? c.config : a.sim.config;
@@ -201,11 +204,17 @@ Figure evaluateFigure(const EvaluateRequest& a, const EvaluateOutcome& o) {
   Figure fig;
   fig.title = fmt::format("bruce evaluate: CoM error on {}", a.sim.plant);
   fig.x_label = "t from push [s]";
-  auto panel = [](const std::string& title, const ilc::PushEvaluation& e) {
+  fig.markers.push_back({0.0, "push"});
+  // The triggered line often lies on the time-indexed one: dashed, so both show.
+  auto dashed = [](Series s) {
+    s.dashed = true;
+    return s;
+  };
+  auto panel = [&dashed](const std::string& title, const ilc::PushEvaluation& e) {
     return Panel{title,
                  "[mm]",
                  {comSeries("no compensation", e.baseline_trial), comSeries("time-indexed", e.time_trial),
-                  comSeries("triggered", e.triggered_trial)}};
+                  dashed(comSeries("triggered", e.triggered_trial))}};
   };
   fig.panels = {panel("CoM error x (CoM minus its value at the push)", o.truth)};
   if (o.model) fig.panels.push_back(panel("the same on the training model", *o.model));
@@ -253,7 +262,8 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
   const Replay p = loadReplay(a);
   const ilc::CompensationExport& c = p.c;
   for (const auto& w : p.warnings) std::cerr << "evaluate: warning: " << w << "\n";
-  const ilc::TrainerOptions opt = ilc::replayOptions(c);
+  ilc::TrainerOptions opt = ilc::replayOptions(c);
+  opt.keep_states = true;  // the replay files of the trials on the plant (bruce view)
 
   nlohmann::json j;
   j["command"] = "evaluate";
@@ -308,6 +318,7 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
   ensureDirectory(a.out);
+  writeEvaluateStates(a.out, p.cfg, et);
   if (!o.random.empty()) writeFileAtomic(a.out + "/pushes.csv", pushesCsv(o.random));
   writeFileAtomic(a.out + "/figure.svg", renderSvg(evaluateFigure(a, o)));
   writeJsonAtomic(a.out + "/summary.json", j);
@@ -320,7 +331,7 @@ Action addEvaluate(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "evaluate",
       "Replay a learned compensation (bruce train's export) on a plant: transfer gap, random pushes");
-  sub->add_option("--compensation,-c", args->compensation,
+  sub->add_option("--compensation", args->compensation,
                   "folder with compensation.csv/.json (bruce train --out)")
       ->required();
   sub->add_option("--out,-o", args->out, "output folder")->required();

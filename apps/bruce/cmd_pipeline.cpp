@@ -13,11 +13,14 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
+#include "train_errors.hpp"
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -29,10 +32,10 @@ namespace {
 
 struct PipelineArgs {
   std::string out;
-  std::string log = "data/logs/hanging_multisine.csv";
-  std::string standing = scenario::kBundledPlant;
+  std::string log = dataPath("logs/hanging_multisine.csv");
+  std::string standing = scenario::bundledPlant();
   /// --plant (alias --truth): the plant to evaluate on; rtol: the documented ILC figures' (docs/ilc.md).
-  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, 1e-6, {}, {}};
+  SimOptions sim = {scenario::bundledConfig(), scenario::bundledPlant(), {}, 1e-6, {}, {}};
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;
@@ -42,14 +45,27 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-/// Prints what the stage is and runs it, timed.
+/// Prints what the stage is and runs it, timed. A stage that finished (exit 0 or 1) leaves a
+/// finished run folder of its own (run_folder.hpp), as the subcommand `command` would.
 template <class Stage, class Request>
-auto runStage(const std::string& what, Stage stage, const Request& request, double& wall) {
+auto runStage(const std::string& what, const std::string& command, Stage stage, const Request& request,
+              double& wall) {
   std::cout << "\npipeline: " << what << "\n" << std::flush;
   const auto t = std::chrono::steady_clock::now();
   auto outcome = stage(request);
   wall = since(t);
+  if (outcome.exit_code == 0 || outcome.exit_code == 1) finishRunFolder(request.out, command, outcome.exit_code);
   return outcome;
+}
+
+/// trainStage with the trainer's exceptions turned into errors naming the options (train_errors.hpp).
+TrainOutcome trainNamingOptions(const TrainRequest& r) {
+  TrainOutcome o;
+  withTrainOptionNames([&] {
+    o = trainStage(r);
+    return o.exit_code;
+  });
+  return o;
 }
 
 struct JointStiffness {
@@ -111,14 +127,14 @@ PipelineRun runStages(const PipelineArgs& a) {
   ir.plant = a.standing;
   ir.out = p.d_id;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
-  p.id = runStage("identify " + a.log, identifyStage, ir, p.w_id);
+  p.id = runStage("identify " + a.log, "identify", identifyStage, ir, p.w_id);
 
   TrainRequest tq;
   tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol, a.sim.sensing, a.sim.sensing_seed};
   tq.plant_elastic = p.id.plant_file;
   tq.trainer.iterations = a.iterations;
   tq.out = p.d_tr;
-  p.tr = runStage("train on the identified model", trainStage, tq, p.w_tr);
+  p.tr = runStage("train on the identified model", "train", trainNamingOptions, tq, p.w_tr);
 
   EvaluateRequest eq;
   eq.compensation = p.d_tr;
@@ -129,7 +145,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   eq.random_push = a.random_push;
   eq.seed = a.seed;
   eq.out = p.d_ev;
-  p.ev = runStage("evaluate on " + a.sim.plant, evaluateStage, eq, p.w_ev);
+  p.ev = runStage("evaluate on " + a.sim.plant, "evaluate", evaluateStage, eq, p.w_ev);
   return p;
 }
 

@@ -20,7 +20,7 @@ namespace bruce::app {
 /// The overrides; a command sets its own defaults in the initialiser before addSimOptions (they
 /// are what --help shows). Unset / empty = the run configuration's value.
 struct SimOptions {
-  std::string config = scenario::kBundledConfig;  ///< run configuration (YAML)
+  std::string config = scenario::bundledConfig();  ///< run configuration (YAML)
   std::string plant;                              ///< simulated plant (YAML); "" = config's model.plant
   std::optional<std::string> integrator;          ///< integrator.type
   std::optional<double> rtol;                     ///< integrator.rtol

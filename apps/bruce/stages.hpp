@@ -28,7 +28,7 @@ struct RecordRequest {
   bruce::identification::RecordOptions options;
   /// --plant: the truth; --config: standing only (stance, PD gains); the integrator: `options`'
   /// unless set.
-  SimOptions sim = {scenario::kBundledConfig, scenario::kBundledPlant, {}, {}, {}, {}};
+  SimOptions sim = {scenario::bundledConfig(), scenario::bundledPlant(), {}, {}, {}, {}};
   double amplitude = 0;
   double f_max = 0;
   bool noise_free = false;
@@ -47,8 +47,8 @@ RecordOutcome recordStage(const RecordRequest& r);
 struct IdentifyRequest {
   std::vector<std::string> logs;
   std::string out;
-  std::string plant = scenario::kBundledPlant;  ///< the nominal plant the identified fields go onto
-  std::string urdf = scenario::kBundledUrdf;
+  std::string plant = scenario::bundledPlant();  ///< the nominal plant the identified fields go onto
+  std::string urdf = scenario::bundledUrdf();
   std::string truth;  ///< optional: the plant that made the logs (errors and z-scores)
   /// The fit: --joint, --segment, --holdout and --threads are bound to it; use_filter, friction and
   /// link.urdf come from the three options below.
@@ -88,7 +88,7 @@ TrainOutcome trainStage(const TrainRequest& r);
 // ---- evaluate (cmd_evaluate.cpp) -------------------------------------------------------------
 struct EvaluateRequest {
   std::string compensation;                                ///< bruce train's folder
-  SimOptions sim = {"", scenario::kBundledPlant, {}, {}, {}, {}};  ///< config, rtol: the training's
+  SimOptions sim = {"", scenario::bundledPlant(), {}, {}, {}, {}};  ///< config, rtol: the training's
   std::string out;
   int random_push = 0;
   unsigned long long seed = 1;

@@ -97,6 +97,7 @@ struct Simulation::Impl {
         ro.rtol = co.rtol;
         ro.atol = co.atol > 0 ? co.atol : co.rtol / 100.0;
         ro.max_step = co.max_step;
+        ro.max_num_steps = co.max_num_steps;
         if (co.jacobian_every > 0) ro.jacobian_max_age = co.jacobian_every;
         ro.schur = co.schur;
         rosw = std::make_unique<ode::RosenbrockSolver>(*ode, ro);
@@ -159,7 +160,7 @@ struct Simulation::Impl {
         std::ostringstream os;
         os << "CVODE failed at t = " << cvode->time() << " s (flag " << flag
            << "): " << cvode->errorMessage();
-        throw SimulationError(os.str());
+        throw SimulationError(os.str(), toString(opt.type), cvode->time(), flag);
       }
       plant.setTime(t_end);
       plant.setState(y);
@@ -169,7 +170,7 @@ struct Simulation::Impl {
       if (flag < 0) {
         std::ostringstream os;
         os << "ROS34PW2 failed at t = " << rosw->time() << " s: " << rosw->errorMessage();
-        throw SimulationError(os.str());
+        throw SimulationError(os.str(), toString(opt.type), rosw->time(), flag);
       }
       plant.setTime(t_end);
       plant.setState(y);
@@ -185,12 +186,14 @@ struct Simulation::Impl {
         do {
           st = integ->stepTo(t_end, t_end);
           if (st == SimTK::Integrator::EndOfSimulation)
-            throw SimulationError("Simbody integrator ended early");
+            throw SimulationError("Simbody integrator ended early", toString(opt.type), integ->getTime(), 0);
         } while (integ->getTime() < t_end);
         if (integ->getAdvancedTime() != t_end)
-          throw SimulationError("Simbody integrator stepped past the control tick");
+          throw SimulationError("Simbody integrator stepped past the control tick", toString(opt.type),
+                                integ->getTime(), 0);
       } catch (const SimTK::Exception::Base& e) {
-        throw SimulationError(std::string("Simbody integrator failed: ") + e.what());
+        throw SimulationError(std::string("Simbody integrator failed: ") + e.what(), toString(opt.type),
+                              integ->getTime(), 0);
       }
       const SimTK::State& s = integ->getState();
       P.state.setTime(s.getTime());

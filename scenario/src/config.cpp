@@ -57,6 +57,7 @@ SimConfig loadSimConfig(const std::string& path) {
         m->string("jacobian", cv.use_system_jacobian ? "analytic" : "difference", {"analytic", "difference"});
     cv.use_system_jacobian = jac == "analytic";
     cv.max_step = m->number("max_step", cv.max_step, 0.0, 1.0);
+    cv.max_num_steps = m->integer("max_steps", cv.max_num_steps, 1, 100000000);
     const std::string tr = m->string("tick_restart", "auto", {"auto", "never", "always"});
     c.integrator.tick_restart = tr == "auto"    ? TickRestart::Auto
                                 : tr == "never" ? TickRestart::Never

@@ -17,6 +17,7 @@
 //   RecordOptions o; o.experiment = Experiment::Hanging; o.duration = 10; o.seed = 7;
 //   Recording r = record(o);     // r.csv: the log; r.truth: the plant.yaml that made it
 #include "bruce/common/controller.hpp"
+#include "bruce/common/data_paths.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
@@ -102,9 +103,9 @@ enum class Experiment { Hanging, Standing };
 
 struct RecordOptions {
   Experiment experiment = Experiment::Hanging;
-  std::string urdf = scenario::kBundledUrdf;
-  std::string plant = scenario::kBundledPlant;    ///< nominal; hanging sets floating_base false
-  std::string config = scenario::kBundledConfig;  ///< standing: stance and PD gains
+  std::string urdf = scenario::bundledUrdf();
+  std::string plant = scenario::bundledPlant();    ///< nominal; hanging sets floating_base false
+  std::string config = scenario::bundledConfig();  ///< standing: stance and PD gains
   double duration = 10.0;                         ///< recorded time [s] (after settling)
   double settle = 0.5;                            ///< [s] settling with damping 2 before recording
   unsigned long seed = 1;                         ///< sensor noise and excitation phases

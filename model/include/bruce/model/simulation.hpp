@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -141,9 +142,23 @@ class Simulation {
 };
 
 /// Integration failed (CVODE flag or Simbody exception), with the time it happened.
+/// The fields are what a failed run's summary.json records (apps/bruce/run_folder.hpp).
 class SimulationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  SimulationError(const std::string& what, const char* integrator, double time, int flag)
+      : std::runtime_error(what), integrator_(integrator), time_(time), flag_(flag) {}
+  /// The integrator's name (toString(IntegratorType)), or "" when not known.
+  const std::string& integrator() const { return integrator_; }
+  /// Simulated time of the failure [s]; NaN when not known.
+  double time() const { return time_; }
+  /// The integrator's return flag (CVODE's CV_* codes, negative), 0 when it has none.
+  int flag() const { return flag_; }
+
+ private:
+  std::string integrator_;
+  double time_ = std::numeric_limits<double>::quiet_NaN();
+  int flag_ = 0;
 };
 
 }  // namespace bruce::model

@@ -5,6 +5,7 @@
 // YAML schema in docs/config.md; paths are relative to the config file. Every default is the field
 // initialiser (one default per knob). model/ holds the plant and the loop it configures (Plant,
 // Simulation, IntegratorOptions, PushParams); this file is above it and above control/.
+#include "bruce/common/data_paths.hpp"
 #include "bruce/control/joint_pd.hpp"
 #include "bruce/control/psc.hpp"
 #include "bruce/control/qp_balance.hpp"
@@ -20,10 +21,10 @@
 
 namespace bruce::scenario {
 
-/// The bundled files every default names (relative to the source folder, where the commands run).
-inline constexpr const char* kBundledUrdf = "data/bruce/bruce.urdf";
-inline constexpr const char* kBundledPlant = "data/bruce/plant.yaml";  ///< the standing robot
-inline constexpr const char* kBundledConfig = "data/configs/stand_push.yaml";
+/// The bundled files every default names, found by bruce::dataPath() (common/data_paths.hpp).
+inline std::string bundledUrdf() { return dataPath("bruce/bruce.urdf"); }
+inline std::string bundledPlant() { return dataPath("bruce/plant.yaml"); }  ///< the standing robot
+inline std::string bundledConfig() { return dataPath("configs/stand_push.yaml"); }
 
 /// controller.psc: the power-shaping law (docs/psc.md).
 struct PscConfig {
@@ -45,16 +46,16 @@ struct ControllerConfig {
 /// reference); "robot": the sensor model -> state estimator -> controller -> actuator model loop.
 struct SensingConfig {
   std::string mode = "oracle";                     ///< oracle | robot (sensingNames())
-  std::string params = "data/bruce/sensing.yaml";  ///< the sensor and actuator models' figures
+  std::string params = dataPath("bruce/sensing.yaml");  ///< the sensor and actuator models' figures
   unsigned long seed = 1;                          ///< seed of the sensor noises [-]
   bool robot() const { return mode == "robot"; }
 };
 
 struct SimConfig {
   std::string source;  ///< the file read ("" for defaults)
-  std::string urdf = kBundledUrdf;
+  std::string urdf = bundledUrdf();
   /// The plant file: where plant_params came from (recorded in the outputs).
-  std::string plant = kBundledPlant;
+  std::string plant = bundledPlant();
   /// The simulated plant: read from `plant` by loadSimConfig (setPlant() replaces both). makePlant()
   /// and the PSC's own model (controller.psc.plant "") use it, so a command may run parameters it
   /// made without a file round trip (train: the standing plant with identified joints).

@@ -28,7 +28,7 @@ struct AuditedPscSpec {
   /// What the PSC sees (robot: the sensed loop of robot_sensing.hpp around it; the audit stays on
   /// the simulator's truth and the law's own step) and the URDF of its dynamics model.
   SensingConfig sensing;
-  std::string urdf = "data/bruce/bruce.urdf";
+  std::string urdf = bundledUrdf();
 };
 
 struct AuditedPscRun {
@@ -38,6 +38,9 @@ struct AuditedPscRun {
   bool fell = false;                ///< the fall rule stopped the run
   bool integration_failed = false;  ///< model::SimulationError stopped it
   std::string failure;              ///< why it stopped early ("" if it did not)
+  /// If keep_rows: every tick's observation from the snapshot on, and the push force then [N].
+  std::vector<Observation> obs;
+  std::vector<Eigen::Vector3d> push_force;
 };
 
 /// Restores `snap` on `plant` (the PSC starts fresh: the snapshot's controller state is dropped).
