@@ -10,8 +10,8 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
-#include "stages.hpp"
 #include "progress.hpp"
+#include "stages.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -316,7 +316,8 @@ Action addIdentify(CLI::App& app) {
   sub->add_option("--jobs,-j", args->options.threads, "joints fitted in parallel")
       ->check(integerIn(1, 64))
       ->capture_default_str();
-  CLI::deprecate_option(sub->add_option("--threads", args->options.threads)->check(integerIn(1, 64)), "--jobs");
+  CLI::deprecate_option(sub->add_option("--threads", args->options.threads)->check(integerIn(1, 64)),
+                        "--jobs");
   sub->add_option("--friction", args->friction,
                   "motor Coulomb friction law: smooth, sharp or auto (both, kept by held-out NRMSE)")
       ->capture_default_str();

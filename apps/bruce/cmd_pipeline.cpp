@@ -54,7 +54,8 @@ auto runStage(const std::string& what, const std::string& command, Stage stage, 
   const auto t = std::chrono::steady_clock::now();
   auto outcome = stage(request);
   wall = since(t);
-  if (outcome.exit_code == 0 || outcome.exit_code == 1) finishRunFolder(request.out, command, outcome.exit_code);
+  if (outcome.exit_code == 0 || outcome.exit_code == 1)
+    finishRunFolder(request.out, command, outcome.exit_code);
   return outcome;
 }
 

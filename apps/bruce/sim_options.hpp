@@ -21,11 +21,11 @@ namespace bruce::app {
 /// are what --help shows). Unset / empty = the run configuration's value.
 struct SimOptions {
   std::string config = scenario::bundledConfig();  ///< run configuration (YAML)
-  std::string plant;                              ///< simulated plant (YAML); "" = config's model.plant
-  std::optional<std::string> integrator;          ///< integrator.type
-  std::optional<double> rtol;                     ///< integrator.rtol
-  std::optional<std::string> sensing;             ///< sensing.mode (oracle | robot)
-  std::optional<unsigned long> sensing_seed;      ///< sensing.seed
+  std::string plant;                               ///< simulated plant (YAML); "" = config's model.plant
+  std::optional<std::string> integrator;           ///< integrator.type
+  std::optional<double> rtol;                      ///< integrator.rtol
+  std::optional<std::string> sensing;              ///< sensing.mode (oracle | robot)
+  std::optional<unsigned long> sensing_seed;       ///< sensing.seed
 };
 
 /// The options that addSimOptions created (a command may reword a description or hide one).

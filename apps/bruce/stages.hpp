@@ -87,7 +87,7 @@ TrainOutcome trainStage(const TrainRequest& r);
 
 // ---- evaluate (cmd_evaluate.cpp) -------------------------------------------------------------
 struct EvaluateRequest {
-  std::string compensation;                                ///< bruce train's folder
+  std::string compensation;                                         ///< bruce train's folder
   SimOptions sim = {"", scenario::bundledPlant(), {}, {}, {}, {}};  ///< config, rtol: the training's
   std::string out;
   int random_push = 0;

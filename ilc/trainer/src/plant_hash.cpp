@@ -32,8 +32,8 @@ std::string canonicalPlantText(const model::PlantParams& p) {
          " " + hex(j->motor_coulomb) + " " + hex(j->motor_coulomb_velocity) +
          // The hardware-like laws, only when used (every plant without them keeps its hash).
          (j->motor_static_friction != 0 || j->backlash != 0
-              ? " stribeck " + hex(j->motor_static_friction) + " " + hex(j->motor_stribeck_velocity) + " backlash " +
-                    hex(j->backlash)
+              ? " stribeck " + hex(j->motor_static_friction) + " " + hex(j->motor_stribeck_velocity) +
+                    " backlash " + hex(j->backlash)
               : std::string()) +
          "\n";
   s += "actuators";

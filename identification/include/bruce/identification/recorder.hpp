@@ -106,12 +106,12 @@ struct RecordOptions {
   std::string urdf = scenario::bundledUrdf();
   std::string plant = scenario::bundledPlant();    ///< nominal; hanging sets floating_base false
   std::string config = scenario::bundledConfig();  ///< standing: stance and PD gains
-  double duration = 10.0;                         ///< recorded time [s] (after settling)
-  double settle = 0.5;                            ///< [s] settling with damping 2 before recording
-  unsigned long seed = 1;                         ///< sensor noise and excitation phases
-  std::vector<std::string> joints;                ///< logged joints (empty: all actuators)
-  bool link_columns = true;                       ///< write q_, dq_ (external encoder)
-  int digits = 9;                                 ///< significant digits of the CSV values (7: compact)
+  double duration = 10.0;                          ///< recorded time [s] (after settling)
+  double settle = 0.5;                             ///< [s] settling with damping 2 before recording
+  unsigned long seed = 1;                          ///< sensor noise and excitation phases
+  std::vector<std::string> joints;                 ///< logged joints (empty: all actuators)
+  bool link_columns = true;                        ///< write q_, dq_ (external encoder)
+  int digits = 9;                                  ///< significant digits of the CSV values (7: compact)
   /// The loop's integrator: the simulation's defaults but rtol 1e-6 (a log is a reference).
   model::IntegratorOptions integrator = [] {
     model::IntegratorOptions o;

@@ -45,9 +45,9 @@ struct ControllerConfig {
 /// sensing: what the controller sees (docs/sensing.md). "oracle": the simulator's truth (the
 /// reference); "robot": the sensor model -> state estimator -> controller -> actuator model loop.
 struct SensingConfig {
-  std::string mode = "oracle";                     ///< oracle | robot (sensingNames())
+  std::string mode = "oracle";                          ///< oracle | robot (sensingNames())
   std::string params = dataPath("bruce/sensing.yaml");  ///< the sensor and actuator models' figures
-  unsigned long seed = 1;                          ///< seed of the sensor noises [-]
+  unsigned long seed = 1;                               ///< seed of the sensor noises [-]
   bool robot() const { return mode == "robot"; }
 };
 
