@@ -26,7 +26,7 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config = argc > 1 ? argv[1] : bruce::scenario::kBundledConfig;
+  const std::string config = argc > 1 ? argv[1] : bruce::scenario::bundledConfig();
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   try {
     bruce::test::StandingRobot robot(true, config);

@@ -43,7 +43,7 @@ struct Err {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config = argc > 1 ? argv[1] : bruce::scenario::kBundledConfig;
+  const std::string config = argc > 1 ? argv[1] : bruce::scenario::bundledConfig();
   const int passes = argc > 2 ? std::atoi(argv[2]) : 20;
   const unsigned long seed = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 1;
   try {

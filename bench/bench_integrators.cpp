@@ -317,7 +317,7 @@ Variant makeVariant(IntegratorType type, double rtol, bool analytic = true, bool
 }
 
 struct Args {
-  std::string config = bruce::scenario::kBundledConfig;
+  std::string config = bruce::scenario::bundledConfig();
   double budget = 60.0;
   std::string json;
   std::vector<std::string> only;

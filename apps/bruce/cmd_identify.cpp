@@ -1,6 +1,7 @@
 // bruce identify: joint stiffness, motor damping and inertia (plus Coulomb friction and a spring
 // offset) from recorded logs, with Ceres (docs/identification.md). Writes plant.yaml (the
 // nominal plant with the identified fields replaced), report.json and report.md.
+#include "bruce/common/data_paths.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/identification/identify.hpp"
 #include "bruce/identification/motor_log.hpp"
@@ -9,6 +10,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "stages.hpp"
 
 #include <fmt/core.h>
@@ -50,7 +52,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   id::IdentifyOptions o = a.options;
   if (!(o.segment > 0)) throw InputError("", "--segment", "must be positive");
   if (!(o.holdout >= 0 && o.holdout < 0.9)) throw InputError("", "--holdout", "must be in [0, 0.9)");
-  if (o.threads < 1) throw InputError("", "--threads", "must be at least 1");
+  if (o.threads < 1) throw InputError("", "--jobs", "must be at least 1");
   o.use_filter = !a.ignore_filter;
   if (a.friction == "smooth")
     o.friction = id::FrictionLaw::Smooth;
@@ -61,7 +63,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   else
     throw InputError("", "--friction", "must be smooth, sharp or auto (got '" + a.friction + "')");
   o.link.urdf = a.urdf;
-  const bool tty = stderrIsTerminal();
+  const bool tty = stderrIsTerminal() || plainProgress();
   std::vector<id::MotorLog> logs;
   for (const std::string& f : a.logs) {
     if (tty) std::cerr << "identify: reading " << f << "\n";
@@ -76,13 +78,13 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
                      "(docs/logs.md)");
   checkOutputsBeforeFit(a);
   const double read_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  Progress progress("identify", 0, "");
   const id::IdentifyResult r =
       id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
-        if (tty)
-          std::cerr << fmt::format("\ridentify: {}/{} joints ({})            ", done, total, joint)
-                    << std::flush;
+        progress.setTotal(total);
+        progress.update(done, joint);
       });
-  if (tty) std::cerr << "\n";
+  progress.finish();
 
   nlohmann::json j;
   j["command"] = "identify";
@@ -311,9 +313,11 @@ Action addIdentify(CLI::App& app) {
   sub->add_option("--holdout", args->options.holdout, "fraction of each log held out for the NRMSE")
       ->check(finiteIn(0, 0.9))
       ->capture_default_str();
-  sub->add_option("--threads", args->options.threads, "joints fitted in parallel")
+  sub->add_option("--jobs,-j", args->options.threads, "joints fitted in parallel")
       ->check(integerIn(1, 64))
       ->capture_default_str();
+  CLI::deprecate_option(sub->add_option("--threads", args->options.threads)->check(integerIn(1, 64)),
+                        "--jobs");
   sub->add_option("--friction", args->friction,
                   "motor Coulomb friction law: smooth, sharp or auto (both, kept by held-out NRMSE)")
       ->capture_default_str();

@@ -1,5 +1,6 @@
 // bruce inspect: kinematics and mass properties at one joint configuration, as JSON, so the
 // model can be checked against other tools.
+#include "bruce/common/data_paths.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/scenario/config.hpp"
@@ -17,8 +18,8 @@ namespace bruce::app {
 namespace {
 
 struct InspectArgs {
-  std::string urdf = scenario::kBundledUrdf;
-  std::string plant = scenario::kBundledPlant;
+  std::string urdf = scenario::bundledUrdf();
+  std::string plant = scenario::bundledPlant();
   std::vector<std::string> q;
   std::vector<double> base{0, 0, 0, 0, 0, 0};
   double stance = 0;

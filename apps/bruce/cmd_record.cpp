@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
 
@@ -45,14 +46,9 @@ RecordOutcome recordStage(const RecordRequest& a) {
     o.sensor.noise = false;
     o.sensor.quantise = false;
   }
-  const bool tty = stderrIsTerminal();
-  int last = -1;
-  const id::Recording r = id::record(o, [&](double f) {
-    const int pct = static_cast<int>(100 * f);
-    if (tty && pct / 5 != last / 5)
-      std::cerr << fmt::format("\rrecord: {:3d}%", pct) << std::flush, last = pct;
-  });
-  if (tty) std::cerr << "\n";
+  Progress progress("record", o.duration, "s");
+  const id::Recording r = id::record(o, [&](double f) { progress.update(f * o.duration); });
+  progress.finish();
   const std::string name = a.name.empty() ? a.experiment : a.name;
   ensureDirectory(a.out);
   const std::string log = a.out + "/" + name + ".csv";

@@ -15,6 +15,8 @@
 #include "sim_options.hpp"
 #include "stages.hpp"
 #include "svg_plot.hpp"
+#include "train_errors.hpp"
+#include "trial_states.hpp"
 
 #include <fmt/core.h>
 
@@ -309,7 +311,8 @@ Figure trainFigure(const ilc::TrainResult& r) {
   Panel pc{"CoM error x (CoM minus its value at the push)",
            "[mm]",
            {series("iteration 0", r.first), series(fmt::format("iteration {}", r.best), r.best_trial)}};
-  Panel pe{"|e|_2 per iteration", "[mm]", {}};
+  fig.markers.push_back({0.0, "push"});
+  Panel pe{"|e|_2 per iteration", "[mm]", {}, "iteration"};  // its own x axis
   Series se{"|e|_2", {}, {}};
   for (const auto& row : r.rows) {
     se.x.push_back(row.j);
@@ -354,7 +357,9 @@ TrainOutcome trainStage(const TrainRequest& a) {
   model::savePlantParams(m.params, cfg.plant);
   const std::string model_hash = ilc::plantHash(m.params);
   const auto w0 = std::chrono::steady_clock::now();
-  ilc::Trainer trainer(cfg, a.trainer);
+  ilc::TrainerOptions topt = a.trainer;
+  topt.keep_states = true;  // the replay files of iterations 0, best and last (bruce view)
+  ilc::Trainer trainer(cfg, topt);
   const double wall_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   trainer.setProgress([](const std::string& s) { std::cout << s << '\n' << std::flush; });
   TrainOutcome out;
@@ -384,6 +389,7 @@ TrainOutcome trainStage(const TrainRequest& a) {
   j["export"] = {{"trigger_delay_samples", c.trigger_delay},
                  {"window_start_relative_to_trigger_s", c.window_start_relative_to_trigger}};
   ilc::writeCompensation(a.out, c);
+  writeTrainStates(a.out, cfg, r);
   writeFileAtomic(a.out + "/figure.svg", renderSvg(trainFigure(r)));
   writeJsonAtomic(a.out + "/summary.json", j);
   printTrain(a, cfg, r, wall_setup, out.wall_total);
@@ -475,7 +481,7 @@ Action addTrain(CLI::App& app) {
       ->check(integerIn(1, 10000000))
       ->capture_default_str();
   sub->footer("Exit code: 0 learned, 1 diverged (best iteration kept), 2 bad input, 3 integration failure.");
-  return [args] { return trainStage(*args).exit_code; };
+  return [args] { return withTrainOptionNames([&] { return trainStage(*args).exit_code; }); };
 }
 
 namespace {
