@@ -210,30 +210,20 @@ int runPush(const PushArgs& a) {
   progress.update(static_cast<double>(trials.size()));
   progress.finish();
 
-  nlohmann::json j;
-  j["command"] = "push";
-  j["version"] = kVersion;
-  j["seed"] = cfg.seed;
-  j["sensing"] = sensingJson(cfg);
-  j["inputs"] = {
-      {"config", a.sim.config},
-      {"config_fingerprint", fileFingerprint(a.sim.config)},
-      {"plant", cfg.plant},
-      {"plant_fingerprint", fileFingerprint(cfg.plant)},
-      {"integrator", model::toString(cfg.integrator.type)},
-      {"rtol", cfg.integrator.cvode.rtol},
-      {"settle_s", a.settle},
-      {"pre_push_s", a.pre},
-      {"window_s", a.window},
-      {"push",
-       {{"force", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
-        {"duration", push.duration},
-        {"impulse_Ns", push.impulse().norm()},
-        {"start_time", push.start},
-        {"count", push.count},
-        {"interval", push.interval},
-        {"shape", push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
-        {"link", push.link}}}};
+  nlohmann::json j = summaryHead("push", a.sim, cfg);
+  j["inputs"].update(
+      {{"settle_s", a.settle},
+       {"pre_push_s", a.pre},
+       {"window_s", a.window},
+       {"push",
+        {{"force", {push.force_W.x(), push.force_W.y(), push.force_W.z()}},
+         {"duration", push.duration},
+         {"impulse_Ns", push.impulse().norm()},
+         {"start_time", push.start},
+         {"count", push.count},
+         {"interval", push.interval},
+         {"shape", push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+         {"link", push.link}}}});
   j["metrics_definitions"] =
       "com error: CoM x minus its value at the push; peak after the push; e_ss: mean over the last 1 s; "
       "settling: last time |e - e_ss| exceeds 5 % of |peak - e_ss| (after the push); zmp_rms: RMS of the "

@@ -150,39 +150,31 @@ int runSimulate(const SimulateArgs& a) {
   const model::SimulationCounters c = sim.counters().since(c_settle);
   const double run_time = cfg.duration - cfg.settle;
 
-  nlohmann::json j;
-  j["command"] = "simulate";
-  j["version"] = kVersion;
-  j["seed"] = cfg.seed;
-  j["sensing"] = sensingJson(cfg);
-  j["inputs"] = {
-      {"config", a.sim.config},
-      {"config_fingerprint", fileFingerprint(a.sim.config)},
-      {"urdf", cfg.urdf},
-      {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
-      {"plant", cfg.plant},
-      {"plant_fingerprint", fileFingerprint(cfg.plant)},
-      {"rigid", cfg.rigid},
-      {"integrator", model::toString(cfg.integrator.type)},
-      {"rtol", cfg.integrator.cvode.rtol},
-      {"atol", cfg.integrator.cvode.atol},
-      {"jacobian", cfg.integrator.cvode.use_system_jacobian ? "analytic" : "difference"},
-      {"duration", cfg.duration},
-      {"settle", cfg.settle},
-      {"settle_damping", cfg.settle_damping},
-      {"control_dt", cfg.control_dt},
-      {"com_height", cfg.com_height},
-      {"controller",
-       {{"type", cfg.controller.type}, {"kp", cfg.controller.pd.kp}, {"kd", cfg.controller.pd.kd}}},
-      {"push",
-       {{"enabled", cfg.push.enabled},
-        {"link", cfg.push.link},
-        {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
-        {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
-        {"start_time", t_push},
-        {"duration", cfg.push.duration},
-        {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
-        {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}};
+  nlohmann::json j = summaryHead("simulate", a.sim, cfg);
+  j["inputs"].update(
+      {{"urdf", cfg.urdf},
+       {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
+       {"rigid", cfg.rigid},
+       {"integrator", model::toString(cfg.integrator.type)},
+       {"rtol", cfg.integrator.cvode.rtol},
+       {"atol", cfg.integrator.cvode.atol},
+       {"jacobian", cfg.integrator.cvode.use_system_jacobian ? "analytic" : "difference"},
+       {"duration", cfg.duration},
+       {"settle", cfg.settle},
+       {"settle_damping", cfg.settle_damping},
+       {"control_dt", cfg.control_dt},
+       {"com_height", cfg.com_height},
+       {"controller",
+        {{"type", cfg.controller.type}, {"kp", cfg.controller.pd.kp}, {"kd", cfg.controller.pd.kd}}},
+       {"push",
+        {{"enabled", cfg.push.enabled},
+         {"link", cfg.push.link},
+         {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
+         {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
+         {"start_time", t_push},
+         {"duration", cfg.push.duration},
+         {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+         {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}});
   j["counters"] = countersJson(c);
   j["metrics"] = {
       {"fell", fell},

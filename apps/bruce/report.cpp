@@ -1,4 +1,5 @@
 #include "report.hpp"
+#include "svg_plot.hpp"
 
 #include "bruce/version.hpp"
 
@@ -21,23 +22,6 @@ std::string readAll(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
 }
 
 // Rows "key.path" -> value for every scalar (and short numeric array) of the summary.
@@ -69,11 +53,13 @@ void flatten(const nlohmann::json& j, const std::string& path,
 
 std::string runReportHtml(const std::string& dir, const std::string& command) {
   std::ostringstream o;
-  o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>bruce " << esc(command) << ": "
-    << esc(fs::path(dir).filename().string()) << "</title>\n<style>body{font-family:sans-serif;margin:16px}"
+  o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>bruce " << xmlEscape(command) << ": "
+    << xmlEscape(fs::path(dir).filename().string())
+    << "</title>\n<style>body{font-family:sans-serif;margin:16px}"
     << "table{border-collapse:collapse;font-size:13px}td{border-bottom:1px solid #ddd;padding:2px 8px}"
-    << "td.k{color:#555}figure{margin:12px 0}</style></head><body>\n<h1>bruce " << esc(command) << "</h1>\n"
-    << "<p>Run folder <code>" << esc(dir) << "</code>, bruce " << esc(kVersion)
+    << "td.k{color:#555}figure{margin:12px 0}</style></head><body>\n<h1>bruce " << xmlEscape(command)
+    << "</h1>\n"
+    << "<p>Run folder <code>" << xmlEscape(dir) << "</code>, bruce " << xmlEscape(kVersion)
     << ". The figures come first, then summary.json as a table.</p>\n";
   std::vector<fs::path> svgs;
   std::error_code ec;
@@ -83,7 +69,8 @@ std::string runReportHtml(const std::string& dir, const std::string& command) {
   for (const auto& p : svgs) {
     std::string svg = readAll(p);
     if (svg.rfind("<?xml", 0) == 0) svg = svg.substr(svg.find("?>") + 2);
-    o << "<figure>" << svg << "<figcaption>" << esc(p.filename().string()) << "</figcaption></figure>\n";
+    o << "<figure>" << svg << "<figcaption>" << xmlEscape(p.filename().string())
+      << "</figcaption></figure>\n";
   }
   const fs::path summary = fs::path(dir) / "summary.json";
   if (fs::is_regular_file(summary, ec)) {
@@ -95,7 +82,7 @@ std::string runReportHtml(const std::string& dir, const std::string& command) {
     }
     o << "<h2>summary.json</h2>\n<table>\n";
     for (const auto& [k, v] : rows)
-      o << "<tr><td class=\"k\">" << esc(k) << "</td><td>" << esc(v) << "</td></tr>\n";
+      o << "<tr><td class=\"k\">" << xmlEscape(k) << "</td><td>" << xmlEscape(v) << "</td></tr>\n";
     o << "</table>\n";
   }
   o << "</body></html>\n";

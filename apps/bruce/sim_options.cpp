@@ -1,5 +1,8 @@
 #include "sim_options.hpp"
 
+#include "bruce/version.hpp"
+#include "output.hpp"
+
 #include <fmt/core.h>
 
 namespace bruce::app {
@@ -69,6 +72,21 @@ std::vector<std::string> sensingArgs(const SimOptions& o) {
 nlohmann::json sensingJson(const scenario::SimConfig& cfg) {
   nlohmann::json j = {{"mode", cfg.sensing.mode}, {"seed", cfg.sensing.seed}};
   if (cfg.sensing.robot()) j["params"] = cfg.sensing.params;
+  return j;
+}
+
+nlohmann::json summaryHead(const std::string& command, const SimOptions& o, const scenario::SimConfig& cfg) {
+  nlohmann::json j;
+  j["command"] = command;
+  j["version"] = kVersion;
+  j["seed"] = cfg.seed;
+  j["sensing"] = sensingJson(cfg);
+  j["inputs"] = {{"config", o.config},
+                 {"config_fingerprint", fileFingerprint(o.config)},
+                 {"plant", cfg.plant},
+                 {"plant_fingerprint", fileFingerprint(cfg.plant)},
+                 {"integrator", model::toString(cfg.integrator.type)},
+                 {"rtol", cfg.integrator.cvode.rtol}};
   return j;
 }
 

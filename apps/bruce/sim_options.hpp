@@ -52,6 +52,11 @@ void applySimOptions(const SimOptions& o, model::IntegratorOptions& io);
 /// What summary.json says about the sensing of a run: {"mode": oracle | robot, "seed": the sensor
 /// noises' seed, "params": the sensing.yaml read (robot only)}.
 nlohmann::json sensingJson(const scenario::SimConfig& cfg);
+/// The head of a loop command's summary.json: command, version, seed, sensing, and the inputs every
+/// such run has (config and plant with their fingerprints, integrator, rtol); the command adds its
+/// own keys to it (nlohmann::json objects keep their keys sorted, so the order of the additions
+/// does not change the file).
+nlohmann::json summaryHead(const std::string& command, const SimOptions& o, const scenario::SimConfig& cfg);
 
 /// The set sensing overrides as arguments ("--sensing", mode, "--sensing-seed", n) for a command
 /// that passes them on to the stages it runs (pipeline).

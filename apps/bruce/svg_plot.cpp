@@ -27,7 +27,9 @@ std::string num(double v) {
   return b;
 }
 
-std::string esc(const std::string& s) {
+}  // namespace
+
+std::string xmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
     if (c == '<')
@@ -36,13 +38,13 @@ std::string esc(const std::string& s) {
       o += "&gt;";
     else if (c == '&')
       o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
     else
       o += c;
   }
   return o;
 }
-
-}  // namespace
 
 std::string renderSvg(const Figure& fig) {
   const int W = fig.width, left = 80, right = 170, top_title = 60, gap = 50, bottom = 50;
@@ -51,7 +53,7 @@ std::string renderSvg(const Figure& fig) {
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
        "fill=\"white\"/>\n";
-  o << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << esc(fig.title)
+  o << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << xmlEscape(fig.title)
     << "</text>\n";
   // Shared x range.
   double x0 = INFINITY, x1 = -INFINITY;
@@ -92,7 +94,7 @@ std::string renderSvg(const Figure& fig) {
     auto Y = [&](double y) { return y_top + ph - (y - y0) / (y1 - y0) * ph; };
     o << "<rect x=\"" << left << "\" y=\"" << y_top << "\" width=\"" << pw << "\" height=\"" << ph
       << "\" fill=\"none\" stroke=\"#333\"/>\n";
-    o << "<text x=\"" << left << "\" y=\"" << y_top - 8 << "\" font-size=\"13\">" << esc(p.title)
+    o << "<text x=\"" << left << "\" y=\"" << y_top - 8 << "\" font-size=\"13\">" << xmlEscape(p.title)
       << "</text>\n";
     const double ys = niceStep(y1 - y0, 5);
     for (double t = std::ceil(y0 / ys) * ys; t <= y1; t += ys) {
@@ -116,15 +118,15 @@ std::string renderSvg(const Figure& fig) {
         !p.x_label.empty() ? p.x_label : (own_last && pi == last_shared ? fig.x_label : std::string());
     if (!below.empty())
       o << "<text x=\"" << left + pw / 2 << "\" y=\"" << y_top + ph + 34 << "\" text-anchor=\"middle\">"
-        << esc(below) << "</text>\n";
+        << xmlEscape(below) << "</text>\n";
     if (p.x_label.empty())
       for (const Marker& m : fig.markers)
         if (m.x >= x0 && m.x <= x1)
           o << "<line x1=\"" << X(m.x) << "\" x2=\"" << X(m.x) << "\" y1=\"" << y_top << "\" y2=\""
             << y_top + ph << "\" stroke=\"#e08000\" stroke-dasharray=\"4,3\"/>\n<text x=\"" << X(m.x) + 3
-            << "\" y=\"" << y_top + 12 << "\" fill=\"#e08000\">" << esc(m.label) << "</text>\n";
+            << "\" y=\"" << y_top + 12 << "\" fill=\"#e08000\">" << xmlEscape(m.label) << "</text>\n";
     o << "<text transform=\"translate(" << 18 << "," << y_top + ph / 2
-      << ") rotate(-90)\" text-anchor=\"middle\">" << esc(p.y_label) << "</text>\n";
+      << ") rotate(-90)\" text-anchor=\"middle\">" << xmlEscape(p.y_label) << "</text>\n";
     for (std::size_t si = 0; si < p.series.size(); ++si) {
       const Series& s = p.series[si];
       const char* col = kColours[si % 8];
@@ -172,12 +174,12 @@ std::string renderSvg(const Figure& fig) {
       const int ly = y_top + 16 + static_cast<int>(si) * 18;
       o << "<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly - 4
         << "\" y2=\"" << ly - 4 << "\" stroke=\"" << col << "\" stroke-width=\"2\"/>\n<text x=\""
-        << left + pw + 42 << "\" y=\"" << ly << "\">" << esc(s.label) << "</text>\n";
+        << left + pw + 42 << "\" y=\"" << ly << "\">" << xmlEscape(s.label) << "</text>\n";
     }
   }
   if (fig.panels.empty() || fig.panels.back().x_label.empty())
     o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">"
-      << esc(fig.x_label) << "</text>\n";
+      << xmlEscape(fig.x_label) << "</text>\n";
   o << "</svg>\n";
   return o.str();
 }

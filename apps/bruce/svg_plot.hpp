@@ -40,4 +40,7 @@ struct Figure {
 /// SVG text of the figure (finite points only; NaN breaks a line).
 std::string renderSvg(const Figure& fig);
 
+/// Text for XML / HTML content and attributes: <, >, & and " escaped.
+std::string xmlEscape(const std::string& s);
+
 }  // namespace bruce::app
