@@ -2,6 +2,7 @@
 // the promise - exit 2, one message naming the file and key or the option, nothing written in --out.
 // The bad files are made here from the bundled data by plain text edits (not by the readers under
 // test), so a reader that silently accepted them would fail the case.
+#include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/identification/log_table.hpp"
 #include "bruce/ilc/compensation_file.hpp"
@@ -24,12 +25,7 @@ using bruce::test::run;
 
 namespace {
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readText(const std::string& path) { return bruce::readFile(path); }
 
 void writeText(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;

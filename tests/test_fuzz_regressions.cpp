@@ -3,6 +3,7 @@
 // never a crash or another exception. Files: tests/data/fuzz/<harness>/<case>, where <harness> is
 // log_csv, plant_yaml, config_yaml, compensation (JSON, then a line "----csv----", then the CSV)
 // or urdf_plant.
+#include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/identification/log_table.hpp"
 #include "bruce/ilc/compensation_file.hpp"
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readText(const fs::path& p) { return bruce::readFile(p.string()); }
 
 // One replay: write the case where the reader expects it, call the reader.
 using Replay = std::function<void(const std::string& dir, const std::string& data)>;

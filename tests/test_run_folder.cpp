@@ -3,6 +3,7 @@
 // summary.json with the failure and nothing else; a bad option leaves nothing; readers (bruce view,
 // evaluate --compensation) refuse a folder without a complete manifest. The folder listings here
 // are made by the test itself (std::filesystem), not taken from the manifest under test.
+#include "bruce/common/atomic_file.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -21,12 +22,7 @@ using bruce::test::run;
 
 namespace {
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readText(const std::string& path) { return bruce::readFile(path); }
 
 nlohmann::json readJson(const std::string& path) { return nlohmann::json::parse(readText(path)); }
 

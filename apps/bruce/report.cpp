@@ -1,4 +1,5 @@
 #include "report.hpp"
+#include "bruce/common/atomic_file.hpp"
 #include "svg_plot.hpp"
 
 #include "bruce/version.hpp"
@@ -17,12 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readAll(const fs::path& p) { return bruce::readFile(p.string()); }
 
 // Rows "key.path" -> value for every scalar (and short numeric array) of the summary.
 void flatten(const nlohmann::json& j, const std::string& path,

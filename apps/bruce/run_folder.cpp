@@ -1,4 +1,5 @@
 #include "run_folder.hpp"
+#include "bruce/common/atomic_file.hpp"
 
 #include "bruce/common/error.hpp"
 #include "bruce/version.hpp"
@@ -17,12 +18,7 @@ namespace bruce::app {
 namespace fs = std::filesystem;
 
 namespace {
-nlohmann::json readJsonFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return nlohmann::json::parse(ss.str());
-}
+nlohmann::json readJsonFile(const std::string& path) { return nlohmann::json::parse(bruce::readFile(path)); }
 }  // namespace
 
 void writeRunManifest(const std::string& out, const std::string& command, int exit_code) {

@@ -13,6 +13,23 @@
 
 namespace bruce {
 
+/// The whole content of a file ("" when it cannot be opened: callers that must tell the two apart
+/// check std::filesystem::exists first).
+inline std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string s;
+  if (!in) return s;
+  in.seekg(0, std::ios::end);
+  const std::streamoff n = in.tellg();
+  if (n > 0) {
+    s.resize(static_cast<std::size_t>(n));
+    in.seekg(0);
+    in.read(&s[0], n);
+    s.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  return s;
+}
+
 inline void writeFileAtomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
