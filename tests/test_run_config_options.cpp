@@ -100,13 +100,15 @@ TEST(RunConfigOptions, PlantParametersAreCarriedAndBuiltFrom) {
   const double K = j->stiffness * 1.37 + 0.5;
   j->stiffness = K;
   const auto plant = scenario::makePlant(c);
-  const model::JointParams* built = plant->params().find(j->name);
+  const std::string name = j->name;  // j points into c.plant_params, which setPlant replaces
+  const model::JointParams* built = plant->params().find(name);
   ASSERT_NE(built, nullptr);
   EXPECT_EQ(built->stiffness, K);
   // setPlant replaces both the file and the parameters.
   scenario::setPlant(c, test::plantYaml());
   EXPECT_EQ(c.plant, test::plantYaml());
-  EXPECT_EQ(c.plant_params.find(j->name)->stiffness, file.find(j->name)->stiffness);
+  ASSERT_NE(c.plant_params.find(name), nullptr);
+  EXPECT_EQ(c.plant_params.find(name)->stiffness, file.find(name)->stiffness);
 }
 
 TEST(RunConfigOptions, CvodeAtolZeroIsRtolOverHundred) {
