@@ -152,4 +152,73 @@ TEST(RunFolder, FallIsAResultWithItsFailureInTheSummary) {
   EXPECT_TRUE(fs::exists(out + "/manifest.json"));  // a result, not an error: the folder is complete
 }
 
+// The last time of a CSV's first column (the trial's rows end at the tick the fall rule stopped it).
+double lastTime(const std::string& csv) {
+  std::istringstream in(readText(csv));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#' && line[0] != 't') last = line;
+  return std::stod(last.substr(0, last.find(',')));
+}
+
+TEST(RunFolder, PushFallNamesTheControllerAndTheTimeInTheSummary) {
+  const std::string d = bruce::test::tempDir("run_folder_push_fall");
+  const std::string out = d + "/push";
+  // 2000 N for the default 8 ms (16 N s, 80 times the paper's push): no controller recovers.
+  const Result r = run("push --controller qp --force 2000 --out " + out);
+  ASSERT_EQ(r.code, 1) << r.out;
+  const nlohmann::json s = readJson(out + "/summary.json");
+  const nlohmann::json& f = s.at("failure");
+  EXPECT_EQ(f.at("kind"), "fall");
+  EXPECT_EQ(f.at("controller"), "qp");
+  EXPECT_EQ(f.at("controllers"), nlohmann::json::array({"qp"}));
+  nlohmann::json trial = f;  // the trial's own block: the same, without the names
+  trial.erase("controller");
+  trial.erase("controllers");
+  EXPECT_EQ(s.at("controllers").at("qp").at("failure"), trial);
+  const double t_push = s.at("inputs").at("push").at("start_time").get<double>();
+  const double t_fall = f.at("time_s").get<double>();
+  EXPECT_GT(t_fall, t_push);
+  EXPECT_DOUBLE_EQ(t_fall, lastTime(out + "/trial_qp.csv"));  // the trial stops at the fall
+  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
+}
+
+TEST(RunFolder, VerifyFallIsAFailureBlockNotAString) {
+  const std::string d = bruce::test::tempDir("run_folder_verify_fall");
+  const std::string out = d + "/verify";
+  const Result r = run("verify --force 10000 --out " + out);
+  ASSERT_EQ(r.code, 1) << r.out;
+  const nlohmann::json s = readJson(out + "/summary.json");
+  ASSERT_TRUE(s.at("result").at("fell").get<bool>());
+  const nlohmann::json& f = s.at("failure");
+  EXPECT_EQ(f.at("kind"), "fall");
+  EXPECT_EQ(s.at("result").at("failure"), f);
+  EXPECT_GT(f.at("time_s").get<double>(), s.at("push").at("start_s").get<double>());
+  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
+}
+
+TEST(RunFolder, RecordWritesASummaryAndItsFall) {
+  const std::string d = bruce::test::tempDir("run_folder_record_fall");
+  const std::string ok = d + "/hanging";
+  const Result h = run("record -e hanging --duration 0.3 --out " + ok);
+  ASSERT_EQ(h.code, 0) << h.out;
+  const nlohmann::json hs = readJson(ok + "/summary.json");
+  EXPECT_FALSE(hs.at("fell").get<bool>());
+  EXPECT_TRUE(hs.at("failure").is_null());
+  EXPECT_EQ(hs.at("outputs").at("log"), "hanging.csv");
+  EXPECT_TRUE(fs::exists(ok + "/manifest.json"));
+  // A 60 N m multisine on every leg joint of the standing robot throws it over.
+  const std::string out = d + "/standing";
+  const Result r = run("record -e standing --amplitude 60 --duration 0.8 --seed 3 --out " + out);
+  ASSERT_EQ(r.code, 1) << r.out;
+  const nlohmann::json s = readJson(out + "/summary.json");
+  EXPECT_EQ(s.at("seed"), 3);
+  ASSERT_TRUE(s.at("fell").get<bool>());
+  const nlohmann::json& f = s.at("failure");
+  EXPECT_EQ(f.at("kind"), "fall");
+  EXPECT_GT(f.at("time_s").get<double>(), 0.0);
+  EXPECT_LT(f.at("time_s").get<double>(), 0.8);
+  EXPECT_TRUE(fs::exists(out + "/standing.csv"));  // the log is the result, fall included
+}
+
 }  // namespace

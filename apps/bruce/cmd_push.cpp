@@ -15,6 +15,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "states_file.hpp"
 #include "svg_plot.hpp"
@@ -56,6 +57,7 @@ struct Trial {
   bool fell = false;  // the fall rule (scenario/run.hpp) stopped the trial
   bool integration_failed = false;
   std::string failure;
+  nlohmann::json failure_block;  ///< null, or fallFailureJson / integrationFailureJson (run_folder.hpp)
   nlohmann::json counters;
   std::string states;  ///< trial_<name>_states.csv (states_file.hpp)
   bool fellOver() const { return fell || integration_failed || metrics.fell; }
@@ -107,9 +109,11 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
                                                          : std::nan(""));
     });
     tr.fell = !tr.failure.empty();
+    if (tr.fell) tr.failure_block = fallFailureJson(tr.t.empty() ? push.start : tr.t.back(), tr.failure);
   } catch (const model::SimulationError& e) {
     tr.integration_failed = true;
     tr.failure = e.what();
+    tr.failure_block = integrationFailureJson(e);
   }
   tr.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   tr.states = states.text();
@@ -129,6 +133,17 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     tr.zmp_rms_run = control::rms(after);
     tr.zmp_peak_rms_run = control::meanPeakRms(after, 1000, 10);
   }
+  if (tr.metrics.fell && tr.failure_block.is_null()) {  // the metrics' own rule: the CoM dropped
+    const double z0 = tr.com_z.empty() ? 0.0 : tr.com_z.front();
+    double t_drop = tr.t.empty() ? push.start : tr.t.back();
+    for (std::size_t i = 0; i < tr.t.size(); ++i)
+      if (!std::isfinite(tr.com_z[i]) || tr.com_z[i] < z0 - 0.05) {
+        t_drop = tr.t[i];
+        break;
+      }
+    tr.failure = "the CoM dropped more than 5 cm below its height at the start (control/metrics.hpp)";
+    tr.failure_block = fallFailureJson(t_drop, tr.failure);
+  }
   tr.counters = countersJson(sim.counters());
   if (auto* cic = dynamic_cast<control::CicController*>(ctrl.get())) {
     tr.counters["cic_steps"] = cic->counters().steps;
@@ -146,7 +161,7 @@ nlohmann::json metricsJson(const Trial& tr) {
   const auto& m = tr.metrics;
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   return {{"fell", tr.fellOver()},
-          {"failure", tr.failure},
+          {"failure", tr.failure_block},
           {"peak_com_error_m", m.peak.value},
           {"peak_time_s", m.peak.time},
           {"steady_state_error_m", num(m.e_ss)},
@@ -230,6 +245,21 @@ int runPush(const PushArgs& a) {
       "ZMP x error (ZMP minus its value at the push) after the push; zmp_peak_rms: mean over 1000-sample "
       "windows of the RMS of each window's 10 largest local peaks of |ZMP error|; margin: signed distance "
       "of the ZMP to the edge of the loaded contact points' hull";
+  // A trial that fell or failed: the summary's own failure block names it (the first in time).
+  const Trial* first_failed = nullptr;
+  for (const auto& tr : trials)
+    if (!tr.failure_block.is_null() &&
+        (first_failed == nullptr ||
+         tr.failure_block.value("time_s", 0.0) < first_failed->failure_block.value("time_s", 0.0)))
+      first_failed = &tr;
+  if (first_failed != nullptr) {
+    j["failure"] = first_failed->failure_block;
+    j["failure"]["controller"] = first_failed->name;
+    nlohmann::json which = nlohmann::json::array();
+    for (const auto& tr : trials)
+      if (!tr.failure_block.is_null()) which.push_back(tr.name);
+    j["failure"]["controllers"] = which;
+  }
   for (const auto& tr : trials) {
     j["controllers"][tr.name] = metricsJson(tr);
     j["controllers"][tr.name]["counters"] = tr.counters;
@@ -319,6 +349,8 @@ int runPush(const PushArgs& a) {
                              1e3 * m.min_zmp_margin, mi);
   }
   std::cout << "  -> " << a.out << "/summary.json, trial_*.csv, figure.svg\n";
+  for (const auto& tr : trials)
+    if (tr.integration_failed) return 3;  // the summary (with its failure block) stays
   for (const auto& tr : trials)
     if (tr.fellOver()) return 1;
   return 0;

@@ -8,6 +8,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
 
@@ -32,7 +33,8 @@ RecordOutcome recordStage(const RecordRequest& a) {
   o.plant = a.sim.plant;
   o.config = a.sim.config;
   applySimOptions(a.sim, o.integrator);
-  o.sensing = loadSimConfig(a.sim).sensing;  // the config's sensing, with --sensing / --sensing-seed
+  const scenario::SimConfig cfg = loadSimConfig(a.sim);
+  o.sensing = cfg.sensing;  // the config's sensing, with --sensing / --sensing-seed
   o.link_columns = !a.no_link;
   if (a.f_max != 0) {
     if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))
@@ -57,6 +59,25 @@ RecordOutcome recordStage(const RecordRequest& a) {
   writeFileAtomic(log,
                   "# truth: " + name + ".truth.yaml\n# version: " + std::string(kVersion) + "\n" + r.csv);
   model::savePlantParams(r.truth, truth);  // atomic
+  nlohmann::json j = summaryHead("record", a.sim, cfg);
+  j["seed"] = o.seed;  // the recording's: sensor noise and excitation phases
+  j["inputs"].update({{"experiment", a.experiment},
+                      {"duration_s", o.duration},
+                      {"urdf", o.urdf},
+                      {"joints", o.joints},
+                      {"amplitude_Nm", o.excitation.amplitude},
+                      {"f_max_Hz", o.excitation.f_max},
+                      {"noise_free", a.noise_free},
+                      {"link_columns", o.link_columns}});
+  j["outputs"] = {{"log", name + ".csv"}, {"truth", name + ".truth.yaml"}};
+  j["ticks"] = r.ticks;
+  j["wall_time_s"] = r.wall_time;
+  j["fell"] = r.fell;
+  j["failure"] = r.fell ? fallFailureJson(r.fall_time,
+                                          "the standing robot fell (scenario/run.hpp's fall rule); "
+                                          "the log holds the whole record, fall included")
+                        : nlohmann::json(nullptr);
+  writeJsonAtomic(a.out + "/summary.json", j);
   std::cout << fmt::format("record: {} {:g} s (seed {}), {} ticks in {:.1f} s wall{}\n  -> {}, {}\n",
                            a.experiment, o.duration, o.seed, r.ticks, r.wall_time,
                            r.fell ? "; the robot FELL" : "", log, truth);

@@ -15,6 +15,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "states_file.hpp"
 #include "svg_plot.hpp"
@@ -64,6 +65,7 @@ struct CaseResult {
   control::PscCounters pc;
   bool fell = false, integration_failed = false;
   std::string failure;
+  nlohmann::json failure_block;  // null, or the failure block of run_folder.hpp
   double impulse = 0, energy_ref = 0, wall = 0, t_push = 0, mass = 0;
   std::vector<Observation> obs;  // with keep_rows: the replay (states.csv)
   std::vector<Eigen::Vector3d> push_force;
@@ -119,6 +121,10 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   r.fell = run.fell;
   r.integration_failed = run.integration_failed;
   r.failure = run.failure;
+  if (run.error)
+    r.failure_block = integrationFailureJson(*run.error);
+  else if (run.fell)
+    r.failure_block = fallFailureJson(run.failure_time, run.failure);
   r.obs = std::move(run.obs);
   r.push_force = std::move(run.push_force);
   r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -144,7 +150,7 @@ nlohmann::json summaryJson(const CaseResult& r) {
       {"steps", s.steps},
       {"fell", r.fell},
       {"integration_failed", r.integration_failed},
-      {"failure", r.failure},
+      {"failure", r.failure_block},
       {"tolerance",
        {{"energy_ref_J", E},
         {"step_J", s.tol_step_J},
@@ -326,6 +332,7 @@ int runVerify(const VerifyArgs& a) {
     j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
     j["injected_J"] = a.inject;
     j["result"] = summaryJson(r);
+    if (!r.failure_block.is_null()) j["failure"] = r.failure_block;
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows));
     writeStates(a.out + "/states.csv", *plant, sh.cfg.plant, r.obs, r.push_force);  // for bruce view

@@ -247,7 +247,10 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
       }
     }
     csv << "\n";
-    if (standing && scenario::hasFallen(ob, com_z_start)) rec.fell = true;
+    if (standing && !rec.fell && scenario::hasFallen(ob, com_z_start)) {
+      rec.fell = true;
+      rec.fall_time = ob.t - t_start;
+    }
   };
   // The callback sees the state at t_{k+1} and the torque held over [t_k, t_{k+1}): a row pairs
   // the state at t_k with the torque applied from t_k on.

@@ -40,12 +40,15 @@ AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, co
       if (!why.empty()) {
         r.fell = true;
         r.failure = why;
+        r.failure_time = sim.time();
         break;
       }
     }
   } catch (const model::SimulationError& e) {
     r.integration_failed = true;
     r.failure = e.what();
+    r.failure_time = std::isfinite(e.time()) ? e.time() : sim.time();
+    r.error = e;
   }
   r.summary = audit.summary();
   r.counters = psc.counters();

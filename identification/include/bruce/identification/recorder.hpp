@@ -133,7 +133,8 @@ struct Recording {
   model::PlantParams truth;  ///< the plant that made it (save with savePlantParams)
   double wall_time = 0;      ///< [s]
   long ticks = 0;
-  bool fell = false;  ///< standing: base tilt beyond pi/4
+  bool fell = false;        ///< standing: the fall rule of scenario/run.hpp
+  double fall_time = -1.0;  ///< [s] from the log's start, the first tick the rule held; -1: none
 };
 
 /// The hanging experiment's initial pose (URDF joint order): legs slightly bent (hip pitch 0.2,

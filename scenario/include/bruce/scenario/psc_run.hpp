@@ -9,6 +9,7 @@
 #include "bruce/scenario/audit.hpp"
 #include "bruce/scenario/config.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,9 +36,11 @@ struct AuditedPscRun {
   AuditSummary summary;
   std::vector<AuditRow> rows;  ///< if keep_rows
   control::PscCounters counters;
-  bool fell = false;                ///< the fall rule stopped the run
-  bool integration_failed = false;  ///< model::SimulationError stopped it
-  std::string failure;              ///< why it stopped early ("" if it did not)
+  bool fell = false;                            ///< the fall rule stopped the run
+  bool integration_failed = false;              ///< model::SimulationError stopped it
+  std::string failure;                          ///< why it stopped early ("" if it did not)
+  double failure_time = -1.0;                   ///< [s] when it stopped early; -1 if it did not
+  std::optional<model::SimulationError> error;  ///< the integration failure, if one stopped it
   /// If keep_rows: every tick's observation from the snapshot on, and the push force then [N].
   std::vector<Observation> obs;
   std::vector<Eigen::Vector3d> push_force;
