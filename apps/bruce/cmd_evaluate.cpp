@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
@@ -20,6 +21,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -132,12 +134,13 @@ nlohmann::json inputsJson(const EvaluateRequest& a, const Replay& p) {
 /// The hardware-like check: pushes at random times (the time-indexed trials know them, the
 /// triggered player does not), on the trainer of the plant under test.
 RandomPushSummary randomPushes(const EvaluateRequest& a, const ilc::CompensationExport& c, ilc::Trainer& tt,
-                               std::vector<ilc::PushEvaluation>& rp) {
+                               std::vector<ilc::PushEvaluation>& rp, Progress& progress, double done) {
   const std::vector<double> delays = ilc::randomPushDelays(a.random_push, a.seed, a.push_min, a.push_max);
   double sum_t = 0, sum_g = 0;
   RandomPushSummary s;
   s.min_ratio = INFINITY;
   for (std::size_t i = 0; i < delays.size(); ++i) {
+    progress.update(done + static_cast<double>(i), fmt::format("random push {}/{}", i + 1, delays.size()));
     rp.push_back(
         ilc::evaluatePush(tt, c, delays[i], ilc::TriggerNoise{a.trigger_noise, a.seed + 1000003 * (i + 1)}));
     const auto& e = rp.back();
@@ -276,7 +279,11 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
       "uncompensated trial with the same push (paper: 16.85 %)";
 
   EvaluateOutcome o;
+  // One unit of work per push evaluation (each replays the baseline, time-indexed and triggered).
+  Progress progress("evaluate", (p.have_model ? 1.0 : 0.0) + 1.0 + std::max(0, a.random_push), "");
+  double done = 0;
   if (p.have_model) {  // on the training model (replayed from the export's plant file)
+    progress.update(done, "on the training model");
     scenario::SimConfig mcfg = p.cfg;
     scenario::setPlant(mcfg, p.model_file);
     std::cout << "evaluate: replaying on the training model " << p.model_file << "\n" << std::flush;
@@ -285,10 +292,13 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
     j["model"] = pushJson(*o.model);
     j["model"]["plant"] = p.model_file;
     j["model"]["plant_hash"] = p.model_file_hash;
+    done += 1;
   }
+  progress.update(done, "on the plant");
   std::cout << "evaluate: replaying on " << a.sim.plant << "\n" << std::flush;
   ilc::Trainer tt(p.cfg, opt);
   o.truth = ilc::evaluatePush(tt, c, tt.prePush());
+  done += 1;
   const ilc::PushEvaluation& et = o.truth;
   j["truth"] = pushJson(et);
   j["training_reported_improvement"] = jsonNumber(c.training.value("improvement", std::nan("")));
@@ -305,7 +315,8 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
                    {"change_triggered_s", jsonNumber(et.triggered.settling - et.baseline.settling)},
                    {"paper_change_s", -0.3}};
   if (a.random_push > 0) {
-    o.random_summary = randomPushes(a, c, tt, o.random);
+    o.random_summary = randomPushes(a, c, tt, o.random, progress, done);
+    done += static_cast<double>(a.random_push);
     j["random_push"] = randomPushJson(a, *o.random_summary, o.random);
     if (!o.random_summary->pass) o.exit_code = 1;
   }
@@ -314,6 +325,8 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
   for (const auto& e : o.random)
     compensated_fell = compensated_fell || e.time_indexed.fell || e.triggered.fell;
   if (compensated_fell) o.exit_code = 1;
+  progress.update(done);
+  progress.finish();
   j["warnings"] = p.warnings;
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 

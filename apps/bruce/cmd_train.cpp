@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
 #include "svg_plot.hpp"
@@ -362,8 +363,14 @@ TrainOutcome trainStage(const TrainRequest& a) {
   ilc::Trainer trainer(cfg, topt);
   const double wall_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   trainer.setProgress([](const std::string& s) { std::cout << s << '\n' << std::flush; });
+  Progress progress("train", static_cast<double>(topt.iterations + 1), "");
+  trainer.setTrialProgress([&progress](int done, int total) {
+    progress.update(static_cast<double>(done),
+                    fmt::format("trials, iteration {} of {}", done - 1, total - 1));
+  });
   TrainOutcome out;
   out.result = trainer.run();
+  progress.finish();
   const ilc::TrainResult& r = out.result;
   out.wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 

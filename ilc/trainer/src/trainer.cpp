@@ -357,6 +357,7 @@ void Trainer::learn(TrainResult& res, const TrialRecord& base, const Eigen::Matr
     say(fmt::format("{:>3} {:>10.4f} {:>9.4f} {:>9.4f} {:>7.4f} {:>10.3f} {:>9.3f} {:>9.3f} {:>8.2f}", r.j,
                     1e3 * r.e_norm, 1e3 * r.e_rms, 1e3 * r.e_peak, r.ratio, 1e3 * r.com_peak, r.settling,
                     1e3 * r.e_ss, r.u_peak));
+    if (trial_progress_) trial_progress_(r.j + 1, opt_.iterations + 1);
   };
   say(fmt::format("{:>3} {:>10} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9} {:>8}", "j", "|e|2[mm]", "RMS[mm]",
                   "peak[mm]", "ratio", "CoMpk[mm]", "settle[s]", "e_ss[mm]", "|u|[N]"));

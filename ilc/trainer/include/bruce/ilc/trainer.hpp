@@ -145,6 +145,9 @@ class Trainer {
   ~Trainer();
   /// Progress callback (one call per iteration row, and for the estimation stage).
   void setProgress(std::function<void(const std::string&)> cb) { progress_ = std::move(cb); }
+  /// Called after every learning trial with (trials done, trials planned: iterations + 1); a run
+  /// that stops early (its stop rule) ends below the total.
+  void setTrialProgress(std::function<void(int, int)> cb) { trial_progress_ = std::move(cb); }
   TrainResult run();
   /// One trial with the given compensation (N x 3, window samples); public for tests.
   TrialRecord trial(const Eigen::MatrixXd& u);
@@ -167,6 +170,7 @@ class Trainer {
   int N_ = 0;
   int lead_ = 0;
   std::function<void(const std::string&)> progress_;
+  std::function<void(int, int)> trial_progress_;
   void prepare();
   TrialRecord runTrial(const CompensationSource& source, double push_start, long push_tick);
   // run()'s stages, in order:
