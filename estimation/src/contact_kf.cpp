@@ -22,6 +22,13 @@ void ContactKF::reset(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
     }
 }
 
+void ContactKF::saveState(StateWriter& w) const {
+  w.put(x_);
+  w.put(P_);
+}
+
+bool ContactKF::restoreState(StateReader& r) { return r.get(x_) && r.get(P_); }
+
 void ContactKF::predict(const Eigen::Vector3d& a_W, double dt, const std::array<bool, 4>& stance) noexcept {
   // x+ = F x + B a with F = [I dt I 0; 0 I 0; 0 0 I].
   x_.segment<3>(0) += dt * x_.segment<3>(3) + 0.5 * dt * dt * a_W;

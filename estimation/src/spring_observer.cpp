@@ -45,6 +45,13 @@ void SpringObserver::reset(double theta, double omega, double tau) noexcept {
   P_(3, 3) = 1e-2;
 }
 
+void SpringObserver::saveState(StateWriter& w) const {
+  w.put(x_);
+  w.put(P_);
+}
+
+bool SpringObserver::restoreState(StateReader& r) { return r.get(x_) && r.get(P_); }
+
 void SpringObserver::step(double tau, double theta, double omega) noexcept {
   x_ = Phi_ * x_ + Bd_ * tau;
   P_ = Phi_ * P_ * Phi_.transpose() + Q_;

@@ -139,6 +139,31 @@ void StateEstimator::reset(const SensorPacket& first, const Eigen::Vector2d& bas
   kf_.reset(Eigen::Vector3d(base_xy.x(), base_xy.y(), z / n), Eigen::Vector3d::Zero(), r_W_);
 }
 
+void StateEstimator::saveState(StateWriter& w) const {
+  w.put(tau_ahead_);
+  w.put(tau_applied_);
+  w.put(have_ahead_);
+  w.put(have_applied_);
+  w.put(stance_);
+  w.put(last_reading_);
+  w.put(same_count_);
+  w.put(last_pos_);
+  w.put(last_vel_);
+  w.put(last_tau_);
+  for (std::size_t a = 0; a < kNumLegActuators; ++a)
+    if (has_spring_[a]) spring_[a].saveState(w);
+  kf_.saveState(w);
+}
+
+bool StateEstimator::restoreState(StateReader& r) {
+  bool ok = r.get(tau_ahead_) && r.get(tau_applied_) && r.get(have_ahead_) && r.get(have_applied_) &&
+            r.get(stance_) && r.get(last_reading_) && r.get(same_count_) && r.get(last_pos_) &&
+            r.get(last_vel_) && r.get(last_tau_);
+  for (std::size_t a = 0; a < kNumLegActuators && ok; ++a)
+    if (has_spring_[a]) ok = spring_[a].restoreState(r);
+  return ok && kf_.restoreState(r);
+}
+
 void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   unfilter(p, false);
   jointsFrom();

@@ -29,6 +29,16 @@ void ActuatorModel::reset(const Eigen::Ref<const Eigen::VectorXd>& command) noex
   limit(ahead_);
 }
 
+void ActuatorModel::saveState(StateWriter& w) const {
+  w.put(ring_);
+  w.put(ahead_);
+  w.put(head_);
+}
+
+bool ActuatorModel::restoreState(StateReader& r) {
+  return r.get(ring_) && r.get(ahead_) && r.get(head_) && head_ >= 0 && head_ < ring_.cols();
+}
+
 void ActuatorModel::limit(Eigen::Ref<Eigen::VectorXd> tau) const noexcept {
   const double bmax = motorTorqueLimit();
   const auto clip = [bmax](double b) { return std::clamp(b, -bmax, bmax); };

@@ -313,6 +313,7 @@ Snapshot Simulation::snapshot() {
   s.tick = I.k;
   s.t0 = I.t0;
   s.y = I.plant.state();
+  s.tau = I.plant.motorTorques();
   if (I.controller) s.controller_state = I.controller->saveState();
   // Restart the integrator here so that continuing and restoring follow the same path.
   I.startIntegrator();
@@ -323,6 +324,7 @@ void Simulation::restore(const Snapshot& s) {
   Impl& I = *impl_;
   I.plant.setTime(s.t);
   I.plant.setState(s.y);
+  if (s.tau.size() == I.plant.numActuators()) I.plant.setMotorTorques(s.tau);
   I.t0 = s.t0;
   I.k = s.tick;
   I.startIntegrator();

@@ -1,9 +1,11 @@
 #include "bruce/scenario/robot_sensing.hpp"
 
+#include "bruce/common/state_buffer.hpp"
 #include "bruce/model/plant_tree.hpp"
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace bruce::scenario {
 
@@ -106,6 +108,96 @@ void RobotSensingController::reset(const Observation& truth) {
   inner_.reset(est_obs_);
   actuator_.reset(plant_.motorTorques());
   applied_ = plant_.motorTorques();  // what was sent before the loop took over
+}
+
+namespace {
+
+// Marks a state that RobotSensingController::saveState wrote (a controller's own state does not
+// start with this value), then a layout version.
+constexpr double kLoopStateTag = -0x1.b5e7c0ffeep+900;
+constexpr double kLoopStateVersion = 1;
+
+// The fields of an Observation that the estimator and fillDynamics write (the layout fields,
+// mass and actuator indices, are fixed by makeObservation).
+void putObservation(StateWriter& w, const Observation& o) {
+  w.put(o.t);
+  w.put(o.base_pos_W);
+  w.put(o.base_quat_W.coeffs());
+  w.put(o.base_R_W);
+  w.put(o.base_omega_W);
+  w.put(o.base_vel_W);
+  w.put(o.com_W);
+  w.put(o.com_vel_W);
+  w.put(o.joint_pos);
+  w.put(o.joint_vel);
+  w.put(o.motor_pos);
+  w.put(o.motor_vel);
+  w.put(o.u);
+  w.put(o.contact_pos_W);
+  w.put(o.contact_vel_W);
+  w.put(o.contact_force_W);
+  w.put(o.contact_jacobian);
+  w.put(o.has_dynamics);
+  w.put(o.mass_matrix);
+  w.put(o.bias);
+  w.put(o.contact_bias_acc_W);
+  w.put(o.zmp_W);
+  w.put(o.zmp_valid);
+  w.put(o.normal_force_total);
+}
+
+bool getObservation(StateReader& r, Observation& o) {
+  return r.get(o.t) && r.get(o.base_pos_W) && r.get(o.base_quat_W.coeffs()) && r.get(o.base_R_W) &&
+         r.get(o.base_omega_W) && r.get(o.base_vel_W) && r.get(o.com_W) && r.get(o.com_vel_W) &&
+         r.get(o.joint_pos) && r.get(o.joint_vel) && r.get(o.motor_pos) && r.get(o.motor_vel) && r.get(o.u) &&
+         r.get(o.contact_pos_W) && r.get(o.contact_vel_W) && r.get(o.contact_force_W) &&
+         r.get(o.contact_jacobian) && r.get(o.has_dynamics) && r.get(o.mass_matrix) && r.get(o.bias) &&
+         r.get(o.contact_bias_acc_W) && r.get(o.zmp_W) && r.get(o.zmp_valid) && r.get(o.normal_force_total);
+}
+
+}  // namespace
+
+// Layout: tag, version, n, the inner controller's n values, the sensor model, the estimator, the
+// actuator model, the last command and the torques sent, the last estimate, and the total size.
+std::vector<double> RobotSensingController::saveState() const {
+  std::vector<double> s;
+  StateWriter w(s);
+  w.put(kLoopStateTag);
+  w.put(kLoopStateVersion);
+  const std::vector<double> inner = inner_.saveState();
+  w.put(static_cast<double>(inner.size()));
+  s.insert(s.end(), inner.begin(), inner.end());
+  sensor_.saveState(w);
+  estimator_.saveState(w);
+  actuator_.saveState(w);
+  w.put(cmd_);
+  w.put(applied_);
+  putObservation(w, est_obs_);
+  w.put(static_cast<double>(s.size() + 1));
+  return s;
+}
+
+void RobotSensingController::restoreState(const std::vector<double>& s) {
+  if (s.size() < 3 || !(s[0] == kLoopStateTag)) {
+    inner_.restoreState(s);
+    return;
+  }
+  const auto bad = [](const char* what) {
+    return std::invalid_argument(std::string("robot sensing: snapshot state does not fit this loop (") +
+                                 what + ")");
+  };
+  if (s[1] != kLoopStateVersion) throw bad("layout version");
+  if (s.back() != static_cast<double>(s.size())) throw bad("size");
+  const double n_inner = s[2];
+  if (!(n_inner >= 0) || n_inner > static_cast<double>(s.size() - 3)) throw bad("inner controller");
+  const auto ni = static_cast<std::size_t>(n_inner);
+  StateReader r(s.data() + 3 + ni, s.data() + s.size() - 1);
+  if (!sensor_.restoreState(r)) throw bad("sensor model");
+  if (!estimator_.restoreState(r)) throw bad("estimator");
+  if (!actuator_.restoreState(r)) throw bad("actuator model");
+  if (!r.get(cmd_) || !r.get(applied_) || !getObservation(r, est_obs_)) throw bad("estimate");
+  if (r.remaining() != 0) throw bad("size");
+  inner_.restoreState(std::vector<double>(s.begin() + 3, s.begin() + 3 + static_cast<std::ptrdiff_t>(ni)));
 }
 
 void RobotSensingController::compute(const Observation& truth, Eigen::Ref<Eigen::VectorXd> tau) noexcept {

@@ -1,6 +1,9 @@
 #include "bruce/scenario/sensor_model.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string>
 
 namespace bruce::scenario {
 
@@ -12,6 +15,51 @@ SensorModel::SensorModel(const SensorParams& params, unsigned long seed) : p_(pa
   chatter_ticks_ = static_cast<int>(std::lround(p_.foot_switch.chatter_duration / p_.dt));
   bg_ = p_.imu.gyro_bias_initial * gauss3();
   ba_ = p_.imu.accel_bias_initial * gauss3();
+}
+
+// The random generator and the distributions (the normal one caches its second draw) go through
+// their standard text form, 6 bytes to a double (exact below 2^53).
+void SensorModel::saveState(StateWriter& w) const {
+  std::ostringstream os;
+  os << rng_ << ' ' << n01_ << ' ' << u01_;
+  const std::string text = os.str();
+  w.put(static_cast<double>(text.size()));
+  for (std::size_t i = 0; i < text.size(); i += 6) {
+    std::uint64_t v = 0;
+    for (std::size_t b = 0; b < 6 && i + b < text.size(); ++b)
+      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(text[i + b])) << (8 * b);
+    w.put(static_cast<double>(v));
+  }
+  w.put(first_);
+  w.put(f_pos_);
+  w.put(f_vel_);
+  w.put(f_tau_);
+  w.put(bg_);
+  w.put(ba_);
+  w.put(bhat_);
+  w.put(v_prev_);
+  w.put(q_filter_.coeffs());
+  w.put(loaded_);
+  w.put(chatter_left_);
+}
+
+bool SensorModel::restoreState(StateReader& r) {
+  double len = 0;
+  if (!r.get(len) || !(len >= 0) || len > 1e6) return false;
+  const auto n = static_cast<std::size_t>(len);
+  std::string text(n, ' ');
+  for (std::size_t i = 0; i < n; i += 6) {
+    double d = 0;
+    if (!r.get(d)) return false;
+    const auto v = static_cast<std::uint64_t>(d);
+    for (std::size_t b = 0; b < 6 && i + b < n; ++b) text[i + b] = static_cast<char>((v >> (8 * b)) & 0xff);
+  }
+  std::istringstream is(text);
+  is >> rng_ >> n01_ >> u01_;
+  if (!is) return false;
+  return r.get(first_) && r.get(f_pos_) && r.get(f_vel_) && r.get(f_tau_) && r.get(bg_) && r.get(ba_) &&
+         r.get(bhat_) && r.get(v_prev_) && r.get(q_filter_.coeffs()) && r.get(loaded_) &&
+         r.get(chatter_left_);
 }
 
 Eigen::Vector3d SensorModel::gauss3() noexcept {

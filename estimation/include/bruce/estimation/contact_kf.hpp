@@ -15,6 +15,8 @@
 //   s_k.z  = ground      (flat ground, noise sh)
 // Update: Kalman gain through a Cholesky factor of S, Joseph form for P. All matrices are fixed
 // size: no allocation, no exception.
+#include "bruce/common/state_buffer.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
@@ -62,6 +64,9 @@ class ContactKF {
   Eigen::Vector3d position() const { return x_.segment<3>(0); }
   Eigen::Vector3d velocity() const { return x_.segment<3>(3); }
   const ContactKfOptions& options() const { return opt_; }
+  /// The state and its covariance, for a snapshot (everything else is per-update workspace).
+  void saveState(StateWriter& w) const;
+  bool restoreState(StateReader& r);
 
  private:
   ContactKfOptions opt_;

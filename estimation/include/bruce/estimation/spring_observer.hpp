@@ -12,6 +12,8 @@
 // that is what makes d and d_dot observable. The link angle and rate follow as q = theta - d,
 // q_dot = omega - d_dot.
 // step() allocates nothing and throws nothing (fixed-size 4 x 4 matrices).
+#include "bruce/common/state_buffer.hpp"
+
 #include <Eigen/Core>
 
 namespace bruce::estimation {
@@ -48,6 +50,9 @@ class SpringObserver {
   double deflection() const { return x_[2]; }
   double deflectionRate() const { return x_[3]; }
   const Vec4& state() const { return x_; }
+  /// The filter's state and covariance, for a snapshot (the model matrices are the options').
+  void saveState(StateWriter& w) const;
+  bool restoreState(StateReader& r);
 
  private:
   SpringObserverOptions o_;

@@ -105,6 +105,13 @@ class StateEstimator {
   /// limits, which the computer knows). Used by the next step() when observer_uses_command.
   void commandApplied(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept;
 
+  /// Everything the next step() depends on (the filters' states and covariances, the debouncers,
+  /// the last readings, the commands), for a snapshot: restoreState() on an estimator of the same
+  /// tree and options continues the saved one's run bit for bit. Not for the control loop (allocates).
+  void saveState(StateWriter& w) const;
+  /// False (the estimator then in an unspecified state: reset() it) when the list is too short.
+  bool restoreState(StateReader& r);
+
   const ContactKF& filter() const { return kf_; }
   const TreeKinematics& kinematics() const { return kin_; }
   const std::array<bool, kNumContacts>& stance() const { return stance_; }

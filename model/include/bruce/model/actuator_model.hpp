@@ -9,6 +9,7 @@
 //  Other joints have one motor each. Not modelled: the knee-ankle coupling of the lower leg (its
 //  motors' torques are treated as independent), motor dynamics beyond the plant's own.
 // apply() allocates nothing and throws nothing.
+#include "bruce/common/state_buffer.hpp"
 #include "bruce/model/sensing_params.hpp"
 
 #include <Eigen/Core>
@@ -34,6 +35,10 @@ class ActuatorModel {
   void limit(Eigen::Ref<Eigen::VectorXd> tau) const noexcept;
   double motorTorqueLimit() const { return p_.current_limit * p_.torque_constant; }
   const std::vector<std::pair<int, int>>& hipPairs() const { return pairs_; }  ///< (pitch, roll)
+  /// The delay line (the commands in flight), for a snapshot; restoreState() on a model of the
+  /// same parameters and actuators continues it exactly. False when the list is too short.
+  void saveState(StateWriter& w) const;
+  bool restoreState(StateReader& r);
 
  private:
   ActuatorModelParams p_;

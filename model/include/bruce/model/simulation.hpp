@@ -98,6 +98,9 @@ struct Snapshot {
   long tick = 0;
   double t0 = 0;
   Eigen::VectorXd y;
+  /// The motor torques applied over the tick before the snapshot (Plant::motorTorques()): a
+  /// controller that reads them (the robot-sensing loop's current sensors) sees them again.
+  Eigen::VectorXd tau;
   std::vector<double> controller_state;  ///< Controller::saveState() at the snapshot
 };
 

@@ -50,10 +50,17 @@ class RobotSensingController final : public Controller {
   void compute(const Observation& truth, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
   const char* name() const noexcept override { return inner_.name(); }
   bool needsDynamics() const noexcept override { return false; }
-  /// A snapshot holds the inner controller's state; the sensors and the estimator restart at the
-  /// restore (reset above), so every trial restored from one snapshot is the same run.
-  std::vector<double> saveState() const override { return inner_.saveState(); }
-  void restoreState(const std::vector<double>& s) override { inner_.restoreState(s); }
+  /// A snapshot holds the whole sensed loop: the inner controller's state, the sensor model's
+  /// (its filters, biases, IMU filter, chatter and random generator), the estimator's (filter
+  /// states and covariances, debouncers, last readings and commands), the actuator model's delay
+  /// line, the last command and the last estimate. A restore continues the saved run bit for bit,
+  /// so every trial restored from one snapshot is the same run, without a restart transient.
+  std::vector<double> saveState() const override;
+  /// A state this class saved: all of the above. Any other list (e.g. the settling controller's
+  /// state in a snapshot taken before the loop took over): handed to the inner controller, and the
+  /// sensors and the estimator keep their restart from the restored truth (reset()). Throws
+  /// std::invalid_argument on a state this class saved for another loop (sizes differ).
+  void restoreState(const std::vector<double>& s) override;
   /// The estimator's latest Observation (what the controller saw) and its last command.
   const Observation& estimate() const { return est_obs_; }
   const Eigen::VectorXd& command() const { return cmd_; }

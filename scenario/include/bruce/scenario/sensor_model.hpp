@@ -23,6 +23,7 @@
 // measure() allocates nothing and throws nothing. Random numbers: one std::mt19937_64 seeded with the
 // run's seed, drawn in a fixed order.
 #include "bruce/common/observation.hpp"
+#include "bruce/common/state_buffer.hpp"
 #include "bruce/estimation/sensor_packet.hpp"
 #include "bruce/model/sensing_params.hpp"
 
@@ -45,6 +46,12 @@ class SensorModel {
   double encoderStep() const { return step_; }
   const Eigen::Vector3d& gyroBias() const { return bg_; }
   const Eigen::Vector3d& accelBias() const { return ba_; }
+  /// Everything the next measure() depends on - the on-board filters, the biases, the IMU
+  /// filter, the switches' chatter and the random generator with its distributions' cached
+  /// draws - for a snapshot: restoreState() on a model of the same parameters draws the same
+  /// noises from there on. Not for the control loop (allocates). False when the list is malformed.
+  void saveState(StateWriter& w) const;
+  bool restoreState(StateReader& r);
 
  private:
   model::SensorParams p_;
