@@ -6,7 +6,8 @@
 //   delay (actuator delay ticks), rate (motor-rate noise [rad/s]), current (current noise [A]),
 //   imu (0: no IMU noise or bias), filter (driver low-pass alpha; 1 = none), dm (the controller's
 //   motor damping d_m [N m s/rad]), link (rigid | deflection | observer), predict (1: the
-//   estimator's one-tick prediction), oracle (1: the controller reads the truth), seed. Prints the first fall
+//   estimator's one-tick prediction), ratelp (the estimator's low-pass on the CoM and base rates
+//   [Hz], 0 = off), oracle (1: the controller reads the truth), seed. Prints the first fall
 //   (the rule of scenario/run.hpp) or the peak CoM excursion, and the maximal tilt.
 #include "bruce/control/cic.hpp"
 #include "bruce/control/joint_pd.hpp"
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
   eo.spring.sigma_dacc = num("dacc", eo.spring.sigma_dacc);
   eo.observer_uses_command = num("cmdin", 1) != 0;
   eo.predict_ticks = static_cast<int>(num("predict", eo.predict_ticks));
+  eo.balance_rate_cutoff_hz = num("ratelp", eo.balance_rate_cutoff_hz);
   scenario::RobotSensingController loop(plant, seen, sensing, eo, static_cast<unsigned long>(num("seed", 1)),
                                         &dyn);
   // Settled under the oracle PD (as `bruce push` does), then the sensed loop takes over.

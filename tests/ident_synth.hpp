@@ -61,7 +61,7 @@ inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, 
   MotorLog log;
   log.source = "<synthetic>";
   log.dt = h;
-  log.filter_alpha = sensor.filter_alpha;
+  log.filter_alpha = sensor.actuator.filter_alpha;
   log.time = Eigen::VectorXd::LinSpaced(n, 0.0, h * static_cast<double>(n - 1));
   const int nj = static_cast<int>(joints.size());
   std::vector<Eigen::MatrixXd> truth(static_cast<std::size_t>(nj), Eigen::MatrixXd(n, 5));

@@ -39,6 +39,7 @@ struct PipelineArgs {
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;
+  ilc::TriggerRule trigger{0.0, 0};  ///< the training's export trigger (0: the sensing's default)
 };
 
 double since(std::chrono::steady_clock::time_point t) {
@@ -134,6 +135,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol, a.sim.sensing, a.sim.sensing_seed};
   tq.plant_elastic = p.id.plant_file;
   tq.trainer.iterations = a.iterations;
+  tq.trigger = a.trigger;
   tq.out = p.d_tr;
   p.tr = runStage("train on the identified model", "train", trainNamingOptions, tq, p.w_tr);
 
@@ -251,6 +253,14 @@ Action addPipeline(CLI::App& app) {
   sub->add_option("--seed", args->seed, "seed of the random push times")
       ->check(integerIn(0, 1LL << 62))
       ->capture_default_str();
+  sub->add_option("--trigger-threshold", args->trigger.threshold,
+                  "as bruce train's: the player's trigger threshold [m/s] (default 0.006; under --sensing "
+                  "robot 0.015)")
+      ->check(positiveAtMost(10));
+  sub->add_option(
+         "--debounce", args->trigger.debounce,
+         "as bruce train's: samples above the threshold to fire (default 1; under --sensing robot 2)")
+      ->check(integerIn(1, 1000000));
   sub->footer("Exit code: 0 done, 1 training diverged or the random-push check failed, 2 bad input.");
   return [args] { return runPipeline(*args); };
 }

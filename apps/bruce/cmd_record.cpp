@@ -33,6 +33,8 @@ RecordOutcome recordStage(const RecordRequest& a) {
   o.config = a.sim.config;
   applySimOptions(a.sim, o.integrator);
   o.sensing = loadSimConfig(a.sim).sensing;  // the config's sensing, with --sensing / --sensing-seed
+  // The motor columns' sensors are the loop's (one model, one file: sensing.params).
+  o.sensor.actuator = model::loadSensingParams(o.sensing.params).sensors.actuator;
   o.link_columns = !a.no_link;
   if (a.f_max != 0) {
     if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))

@@ -60,8 +60,8 @@ nlohmann::json qJson(const ilc::QFilter& q) {
 /// The options and their relations with the run configuration, checked before anything is written.
 void checkRequest(const TrainRequest& a, const scenario::SimConfig& cfg) {
   const ilc::TrainerOptions& o = a.trainer;
-  if (!(a.trigger.threshold > 0)) throw InputError("", "--trigger-threshold", "must be positive");
-  if (a.trigger.debounce < 1) throw InputError("", "--debounce", "must be >= 1");
+  if (!(a.trigger.threshold >= 0)) throw InputError("", "--trigger-threshold", "must be positive");
+  if (a.trigger.debounce < 0) throw InputError("", "--debounce", "must be >= 1");
   if (!(a.holdoff_s >= 0)) throw InputError("", "--holdoff", "must be >= 0");
   if (o.iterations < 0) throw InputError("", "--iterations", "must be >= 0");
   if (o.error != "tracking" && o.error != "regulation" && o.error != "reference" && o.error != "dcm")
@@ -344,9 +344,32 @@ void printTrain(const TrainRequest& a, const scenario::SimConfig& cfg, const ilc
 
 }  // namespace
 
-TrainOutcome trainStage(const TrainRequest& a) {
-  scenario::SimConfig cfg = loadSimConfig(a.sim);
-  checkRequest(a, cfg);
+ilc::TriggerRule defaultTrigger(bool robot_sensing) {
+  ilc::TriggerRule t;
+  if (robot_sensing) {
+    t.threshold = 0.015;
+    t.debounce = 2;
+  }
+  return t;
+}
+
+namespace {
+
+/// The request with the trigger's unset fields (0) at the default of the run's sensing.
+TrainRequest withTriggerDefaults(const TrainRequest& r, const scenario::SimConfig& cfg) {
+  TrainRequest a = r;
+  const ilc::TriggerRule d = defaultTrigger(cfg.sensing.robot());
+  if (a.trigger.threshold == 0) a.trigger.threshold = d.threshold;
+  if (a.trigger.debounce == 0) a.trigger.debounce = d.debounce;
+  return a;
+}
+
+}  // namespace
+
+TrainOutcome trainStage(const TrainRequest& request) {
+  scenario::SimConfig cfg = loadSimConfig(request.sim);
+  checkRequest(request, cfg);
+  const TrainRequest a = withTriggerDefaults(request, cfg);
   const TrainedModel m = trainedModel(a, cfg);
   // The trained plant goes into the output folder (savePlantParams prints every number with 17
   // digits: the file holds the same doubles) and, as parameters, to the trainer.
@@ -408,12 +431,12 @@ Action addTrain(CLI::App& app) {
                   "take every elastic joint's parameters from this plant.yaml (e.g. bruce identify's, from a "
                   "hanging log) onto the standing plant");
   sub->add_option("--trigger-threshold", args->trigger.threshold,
-                  "export: the player fires when |c_dot_xy| exceeds this [m/s]")
-      ->check(positiveAtMost(10))
-      ->capture_default_str();
-  sub->add_option("--debounce", args->trigger.debounce, "export: samples above the threshold to fire")
-      ->check(integerIn(1, 1000000))
-      ->capture_default_str();
+                  "export: the player fires when |c_dot_xy| exceeds this [m/s] (default 0.006; under "
+                  "--sensing robot 0.015)")
+      ->check(positiveAtMost(10));
+  sub->add_option("--debounce", args->trigger.debounce,
+                  "export: samples above the threshold to fire (default 1; under --sensing robot 2)")
+      ->check(integerIn(1, 1000000));
   sub->add_option("--holdoff", args->holdoff_s, "export: zero output after the window before re-arming [s]")
       ->check(finiteIn(0, 3600))
       ->capture_default_str();

@@ -72,7 +72,9 @@ struct TrainRequest {
   std::string plant_elastic;  ///< the elastic joints from this plant.yaml onto the standing plant
   std::string out;
   ilc::TrainerOptions trainer;
-  ilc::TriggerRule trigger;  ///< the export's player trigger (holdoff: from holdoff_s)
+  /// The export's player trigger (holdoff: from holdoff_s); threshold 0 and debounce 0 stand for
+  /// the default of the run's sensing (defaultTrigger()).
+  ilc::TriggerRule trigger{0.0, 0};
   /// [s]: the rule's default holdoff at the default 1 kHz control rate (SimConfig::control_dt).
   double holdoff_s = ilc::TriggerRule{}.holdoff * 1e-3;
 };
@@ -84,6 +86,11 @@ struct TrainOutcome {
 };
 
 TrainOutcome trainStage(const TrainRequest& r);
+
+/// The player trigger's default rule: oracle sensing ilc::TriggerRule's (|c_dot_xy| > 6 mm/s, one
+/// sample); robot sensing a threshold above the state estimator's noise on the CoM rate and two
+/// samples (docs/sensing.md, "The ILC trigger under robot sensing").
+ilc::TriggerRule defaultTrigger(bool robot_sensing);
 
 // ---- evaluate (cmd_evaluate.cpp) -------------------------------------------------------------
 struct EvaluateRequest {

@@ -1,5 +1,7 @@
 #include "bruce/estimation/state_estimator.hpp"
 
+#include <cmath>
+
 namespace bruce::estimation {
 
 StateEstimator::StateEstimator(const RobotTree& tree, const EstimatorOptions& options)
@@ -26,6 +28,8 @@ StateEstimator::StateEstimator(const RobotTree& tree, const EstimatorOptions& op
     spring_[a] = SpringObserver(so);
   }
   for (auto& J : Jleg_) J.setZero();
+  if (opt_.balance_rate_cutoff_hz > 0)
+    rate_lp_alpha_ = 1.0 - std::exp(-2.0 * 3.14159265358979323846 * opt_.balance_rate_cutoff_hz * opt_.dt);
 }
 
 Observation StateEstimator::makeObservation() const {
@@ -119,6 +123,7 @@ void StateEstimator::debounce(const SensorPacket& p) noexcept {
 
 void StateEstimator::reset(const SensorPacket& first, const Eigen::Vector2d& base_xy) noexcept {
   have_ahead_ = have_applied_ = false;  // no command known yet
+  rate_lp_started_ = false;
   unfilter(first, true);
   jointsFrom();
   kin_.update(q_);
@@ -153,6 +158,9 @@ void StateEstimator::saveState(StateWriter& w) const {
   for (std::size_t a = 0; a < kNumLegActuators; ++a)
     if (has_spring_[a]) spring_[a].saveState(w);
   kf_.saveState(w);
+  w.put(rate_lp_started_);
+  w.put(lp_com_vel_);
+  w.put(lp_omega_);
 }
 
 bool StateEstimator::restoreState(StateReader& r) {
@@ -161,7 +169,7 @@ bool StateEstimator::restoreState(StateReader& r) {
             r.get(last_vel_) && r.get(last_tau_);
   for (std::size_t a = 0; a < kNumLegActuators && ok; ++a)
     if (has_spring_[a]) ok = spring_[a].restoreState(r);
-  return ok && kf_.restoreState(r);
+  return ok && kf_.restoreState(r) && r.get(rate_lp_started_) && r.get(lp_com_vel_) && r.get(lp_omega_);
 }
 
 void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
@@ -237,6 +245,13 @@ void StateEstimator::step(const SensorPacket& p, Observation& o) noexcept {
   Eigen::Vector3d Jqd;
   Jqd.noalias() = J_ * qd_;
   o.com_vel_W = vel + omega.cross(c_W) + R * Jqd;
+  if (rate_lp_alpha_ > 0) {
+    if (!rate_lp_started_) lp_com_vel_ = o.com_vel_W, lp_omega_ = o.base_omega_W, rate_lp_started_ = true;
+    lp_com_vel_ += rate_lp_alpha_ * (o.com_vel_W - lp_com_vel_);
+    lp_omega_ += rate_lp_alpha_ * (o.base_omega_W - lp_omega_);
+    o.com_vel_W = lp_com_vel_;
+    o.base_omega_W = lp_omega_;
+  }
   o.has_dynamics = false;
   contactForces(R, o);
   o.normal_force_total = 0;

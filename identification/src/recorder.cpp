@@ -19,7 +19,7 @@ namespace bruce::identification {
 
 // --- Sensor model ------------------------------------------------------------------------------
 SensorModel::SensorModel(const SensorOptions& options, int joints, unsigned long seed)
-    : opt_(options), rng_(seed), f_theta_(joints), f_dtheta_(joints), f_tau_(joints) {}
+    : opt_(options), rng_(seed), motor_(options.actuator, joints, options.noise, options.quantise) {}
 
 double SensorModel::noise(double sigma) { return opt_.noise ? sigma * n01_(rng_) : 0.0; }
 
@@ -32,23 +32,14 @@ void SensorModel::measure(const Eigen::VectorXd& theta, const Eigen::VectorXd& d
   auto quant = [&](double v, double step) {
     return opt_.quantise && step > 0 ? step * std::round(v / step) : v;
   };
-  const double a = opt_.filter_alpha;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double rt = quant(theta[i] + noise(opt_.sigma_theta), opt_.motor_step);
-    const double rw = dtheta[i] + noise(opt_.sigma_dtheta);
-    const double ri = tau[i] + opt_.torque_constant * noise(opt_.sigma_current);
-    if (first_) {
-      f_theta_[i] = rt, f_dtheta_[i] = rw, f_tau_[i] = ri;
-    } else {
-      f_theta_[i] = (1 - a) * f_theta_[i] + a * rt;
-      f_dtheta_[i] = (1 - a) * f_dtheta_[i] + a * rw;
-      f_tau_[i] = (1 - a) * f_tau_[i] + a * ri;
-    }
-    m_theta[i] = f_theta_[i], m_dtheta[i] = f_dtheta_[i], m_tau[i] = f_tau_[i];
+    const int ii = static_cast<int>(i);
+    motor_.measure(ii, theta[i], dtheta[i], tau[i], rng_, n01_);
+    m_theta[i] = motor_.angle(ii), m_dtheta[i] = motor_.rate(ii), m_tau[i] = motor_.torque(ii);
     m_q[i] = quant(q[i] + noise(opt_.sigma_q), opt_.link_step);
     m_dq[i] = dq[i] + noise(opt_.sigma_dq);
   }
-  first_ = false;
+  motor_.endTick();
 }
 
 // --- Excitation --------------------------------------------------------------------------------
@@ -198,14 +189,15 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
 
   const int nl = static_cast<int>(logged.size());
   SensorModel sensor(o.sensor, nl, o.seed);
+  const model::ActuatorSensorParams& A = o.sensor.actuator;
   std::ostringstream csv;
   csv << "# bruce-log: 1\n# experiment: " << (o.experiment == Experiment::Hanging ? "hanging" : "standing")
-      << "\n# seed: " << o.seed << "\n# onboard_filter: " << o.sensor.filter_alpha << "\n# sensor: noise "
+      << "\n# seed: " << o.seed << "\n# onboard_filter: " << A.filter_alpha << "\n# sensor: noise "
       << (o.sensor.noise ? "on" : "off") << ", quantise " << (o.sensor.quantise ? "on" : "off")
-      << ", motor_step " << o.sensor.motor_step << " rad, link_step " << o.sensor.link_step
-      << " rad, sigma_theta " << o.sensor.sigma_theta << " rad, sigma_dtheta " << o.sensor.sigma_dtheta
-      << " rad/s, sigma_current " << o.sensor.sigma_current << " A, sigma_q " << o.sensor.sigma_q
-      << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
+      << ", motor_step " << sensor.motorStep() << " rad (" << A.encoder_bits << "-bit encoder, gear "
+      << A.gear_ratio << "), link_step " << o.sensor.link_step << " rad, sigma_dtheta " << A.sigma_rate
+      << " rad/s, sigma_current " << A.sigma_current << " A, torque_constant " << A.torque_constant
+      << " N m/A, sigma_q " << o.sensor.sigma_q << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
       << (o.sensing.robot() ? "# sensing: robot, seed " + std::to_string(o.sensing.seed) + "\n"
                             : std::string())
       << "# excitation: multisine amplitude " << eo.amplitude << " N m, " << eo.f_min << "-" << eo.f_max

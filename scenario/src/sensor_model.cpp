@@ -9,9 +9,8 @@ namespace bruce::scenario {
 
 using namespace bruce::model;
 
-SensorModel::SensorModel(const SensorParams& params, unsigned long seed) : p_(params), rng_(seed) {
-  const double two_pi = 2.0 * 3.14159265358979323846;
-  step_ = two_pi / std::ldexp(1.0, p_.actuator.encoder_bits) / p_.actuator.gear_ratio;
+SensorModel::SensorModel(const SensorParams& params, unsigned long seed)
+    : p_(params), rng_(seed), actuators_(params.actuator, estimation::kNumLegActuators) {
   chatter_ticks_ = static_cast<int>(std::lround(p_.foot_switch.chatter_duration / p_.dt));
   bg_ = p_.imu.gyro_bias_initial * gauss3();
   ba_ = p_.imu.accel_bias_initial * gauss3();
@@ -31,9 +30,7 @@ void SensorModel::saveState(StateWriter& w) const {
     w.put(static_cast<double>(v));
   }
   w.put(first_);
-  w.put(f_pos_);
-  w.put(f_vel_);
-  w.put(f_tau_);
+  actuators_.saveState(w);
   w.put(bg_);
   w.put(ba_);
   w.put(bhat_);
@@ -57,9 +54,8 @@ bool SensorModel::restoreState(StateReader& r) {
   std::istringstream is(text);
   is >> rng_ >> n01_ >> u01_;
   if (!is) return false;
-  return r.get(first_) && r.get(f_pos_) && r.get(f_vel_) && r.get(f_tau_) && r.get(bg_) && r.get(ba_) &&
-         r.get(bhat_) && r.get(v_prev_) && r.get(q_filter_.coeffs()) && r.get(loaded_) &&
-         r.get(chatter_left_);
+  return r.get(first_) && actuators_.restoreState(r) && r.get(bg_) && r.get(ba_) && r.get(bhat_) &&
+         r.get(v_prev_) && r.get(q_filter_.coeffs()) && r.get(loaded_) && r.get(chatter_left_);
 }
 
 Eigen::Vector3d SensorModel::gauss3() noexcept {
@@ -74,26 +70,16 @@ void SensorModel::measure(const Observation& truth, const Eigen::Ref<const Eigen
   const double dt = p_.dt;
   out.t = truth.t;
   // Actuators.
-  const ActuatorSensorParams& A = p_.actuator;
-  const double alpha = A.filter_alpha;
   const Eigen::Index na = std::min<Eigen::Index>(truth.motor_pos.size(), estimation::kNumLegActuators);
   for (Eigen::Index i = 0; i < na; ++i) {
     const auto si = static_cast<std::size_t>(i);
-    const double raw_pos = step_ * std::round(truth.motor_pos[i] / step_);
-    const double raw_vel = truth.motor_vel[i] + A.sigma_rate * n01_(rng_);
-    const double raw_tau =
-        A.torque_constant * (tau_applied[i] / A.torque_constant + A.sigma_current * n01_(rng_));
-    if (first_) {
-      f_pos_[si] = raw_pos, f_vel_[si] = raw_vel, f_tau_[si] = raw_tau;
-    } else {
-      f_pos_[si] = (1 - alpha) * f_pos_[si] + alpha * raw_pos;
-      f_vel_[si] = (1 - alpha) * f_vel_[si] + alpha * raw_vel;
-      f_tau_[si] = (1 - alpha) * f_tau_[si] + alpha * raw_tau;
-    }
-    out.motor_pos[si] = f_pos_[si];
-    out.motor_vel[si] = f_vel_[si];
-    out.motor_torque[si] = f_tau_[si];
+    const int ii = static_cast<int>(i);
+    actuators_.measure(ii, truth.motor_pos[i], truth.motor_vel[i], tau_applied[i], rng_, n01_);
+    out.motor_pos[si] = actuators_.angle(ii);
+    out.motor_vel[si] = actuators_.rate(ii);
+    out.motor_torque[si] = actuators_.torque(ii);
   }
+  actuators_.endTick();
   // IMU.
   const ImuParams& I = p_.imu;
   const Eigen::Matrix3d& R = truth.base_R_W;

@@ -169,7 +169,8 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
       tr.com_e.push_back(i >= 0 ? prev.com_W.x() - com_ref.x() : 0.0);
       tr.zmp_e_x.push_back(i >= 0 ? zm.x() - zmp_ref.x() : 0.0);
       tr.com_z.push_back(prev.com_W.z());
-      tr.com_rate.push_back(prev.com_vel_W.head<2>().norm());
+      // The trigger quantity as the player sees it: the truth, or the estimate under robot sensing.
+      tr.com_rate.push_back((robot ? robot->estimate() : prev).com_vel_W.head<2>().norm());
       prev = o;
       setComp(k + 1, o);
     });

@@ -84,6 +84,11 @@ struct EstimatorOptions {
   /// motor delivers the command), so the current noise stays out of the motor-side states; false:
   /// the measured torque k_t i. The contact-force estimate always uses the measured torque.
   bool observer_uses_command = true;
+  /// First-order low-pass [Hz] on the reported CoM velocity and base angular velocity (the rates
+  /// the balance controllers damp with, not the motor side's deflection rate); 0 = off (default).
+  /// A loop-cost experiment (BENCHMARKS.md, "Robot sensing"): it keeps the estimate's white noise
+  /// above the balance bandwidth out of the torque command, at the price of its phase lag.
+  double balance_rate_cutoff_hz = 0;
   ContactKfOptions kf;
 };
 
@@ -135,6 +140,9 @@ class StateEstimator {
   std::array<double, kNumLegActuators> raw_pos_{}, raw_vel_{}, raw_tau_{};     ///< this tick's raw values
   std::array<SpringObserver, kNumLegActuators> spring_;
   std::array<bool, kNumLegActuators> has_spring_{};
+  double rate_lp_alpha_ = 0;  ///< balance_rate_cutoff_hz as a per-tick weight (0: off)
+  bool rate_lp_started_ = false;
+  Eigen::Vector3d lp_com_vel_ = Eigen::Vector3d::Zero(), lp_omega_ = Eigen::Vector3d::Zero();
   void unfilter(const SensorPacket& p, bool first) noexcept;
   void jointsFrom() noexcept;
   void debounce(const SensorPacket& p) noexcept;

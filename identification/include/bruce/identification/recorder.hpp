@@ -2,12 +2,15 @@
 // `bruce record`: identification logs (docs/logs.md) from the simulator through a sensor model.
 //
 // Sensor model (per joint, at every 1 kHz tick, seeded explicitly):
-//   motor angle   raw = quantise(theta + n_theta, motor encoder step), motor rate raw = theta_dot + n_w,
-//   torque        raw = tau_m + k_t n_i (current noise n_i [A], torque constant k_t [N m/A]),
-//   link angle    raw = quantise(q + n_q, link encoder step), link rate raw = q_dot + n_dq,
-// and the on-board low-pass new = (1 - a) old + a raw (a = 0.1, docs/robot.md) on the three motor
-// columns (not on the link columns: they come from an external test-rig encoder, which BRUCE
-// lacks). Noise is white and Gaussian (std::mt19937_64 seeded with `seed`).
+//   motor columns  the robot-sensing loop's actuator sensors (scenario::ActuatorSensors, one model
+//                  for both, figures model::ActuatorSensorParams = data/bruce/sensing.yaml): the angle
+//                  quantised to the 14-bit motor encoder's step behind the gear, the rate plus white
+//                  noise, the torque from the current k_t (tau / k_t + n_i), each through the
+//                  on-board low-pass new = (1 - a) old + a raw (a = 0.1, docs/robot.md);
+//   link columns   raw = quantise(q + n_q, link encoder step), link rate raw = q_dot + n_dq, not
+//                  filtered: an external test-rig encoder, which BRUCE lacks (the recorder's own).
+// Noise is white and Gaussian (std::mt19937_64 seeded with `seed`), drawn per joint: motor rate,
+// current, link angle, link rate.
 //
 // Excitation: a random-phase multisine per joint (frequencies log-spaced over [f_min, f_max],
 // every joint its own phases), added to a motor-side PD (hanging: holds the initial pose;
@@ -19,7 +22,9 @@
 #include "bruce/common/controller.hpp"
 #include "bruce/common/data_paths.hpp"
 #include "bruce/model/plant_params.hpp"
+#include "bruce/model/sensing_params.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/actuator_sensors.hpp"
 #include "bruce/scenario/config.hpp"
 
 #include <Eigen/Core>
@@ -31,17 +36,15 @@
 namespace bruce::identification {
 
 struct SensorOptions {
-  bool noise = true;              ///< add the noises below
-  bool quantise = true;           ///< encoder quantisation
-  double filter_alpha = 0.1;      ///< on-board low-pass weight of the raw sample; 1 = none
-  double motor_step = 4.2610e-5;  ///< [rad] at the joint: 2 pi / (2^14 counts x gear 9)
-  double link_step = 4.7937e-5;   ///< [rad]: 2 pi / 2^17 (17-bit absolute test-rig encoder)
-  double sigma_theta = 2e-5;      ///< [rad] motor angle noise
-  double sigma_dtheta = 0.01;     ///< [rad/s] motor rate noise
-  double sigma_current = 0.03;    ///< [A] current noise
-  double torque_constant = 0.35;  ///< [N m/A] at the output (docs/robot.md)
-  double sigma_q = 1e-5;          ///< [rad] link angle noise
-  double sigma_dq = 0.005;        ///< [rad/s] link rate noise
+  bool noise = true;     ///< add the noises
+  bool quantise = true;  ///< encoder quantisation
+  /// The motor columns: the loop's actuator sensors (encoder bits, gear, rate and current noise,
+  /// torque constant, on-board filter; filter_alpha 1 = none). `bruce record` reads them from the
+  /// run's sensing.params file (data/bruce/sensing.yaml), like the loop.
+  model::ActuatorSensorParams actuator;
+  double link_step = 4.7937e-5;  ///< [rad]: 2 pi / 2^17 (17-bit absolute test-rig encoder)
+  double sigma_q = 1e-5;         ///< [rad] link angle noise
+  double sigma_dq = 0.005;       ///< [rad/s] link rate noise
 };
 
 /// One tick of true signals in, measured signals out (filter state kept inside).
@@ -53,13 +56,14 @@ class SensorModel {
                const Eigen::VectorXd& q, const Eigen::VectorXd& dq, Eigen::VectorXd& m_theta,
                Eigen::VectorXd& m_dtheta, Eigen::VectorXd& m_tau, Eigen::VectorXd& m_q,
                Eigen::VectorXd& m_dq);
+  /// The motor encoder's step at the joint [rad].
+  double motorStep() const { return motor_.encoderStep(); }
 
  private:
   SensorOptions opt_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};
-  bool first_ = true;
-  Eigen::VectorXd f_theta_, f_dtheta_, f_tau_;
+  scenario::ActuatorSensors motor_;
   double noise(double sigma);
 };
 

@@ -5,7 +5,8 @@
 // robot's side) nor in model/ (the simulator, which does not depend on estimation/).
 //
 // Model (figures: SensingParams, data/bruce/sensing.yaml, docs/sensing.md):
-//  - Actuators: the motor-shaft angle N theta quantised to 2 pi / 2^bits, divided back by the gear N;
+//  - Actuators (ActuatorSensors, actuator_sensors.hpp: the model the identification recorder uses
+//    too): the motor-shaft angle N theta quantised to 2 pi / 2^bits, divided back by the gear N;
 //    the motor rate theta_dot plus white noise; the torque k_t (tau / k_t + n_i) from the current with
 //    white current noise n_i. Each goes through the on-board low-pass new = (1 - a) old + a raw,
 //    which starts at the first raw sample.
@@ -26,6 +27,7 @@
 #include "bruce/common/state_buffer.hpp"
 #include "bruce/estimation/sensor_packet.hpp"
 #include "bruce/model/sensing_params.hpp"
+#include "bruce/scenario/actuator_sensors.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -43,7 +45,7 @@ class SensorModel {
                estimation::SensorPacket& out) noexcept;
   const model::SensorParams& params() const { return p_; }
   /// Step of the quantised motor angle at the joint [rad].
-  double encoderStep() const { return step_; }
+  double encoderStep() const { return actuators_.encoderStep(); }
   const Eigen::Vector3d& gyroBias() const { return bg_; }
   const Eigen::Vector3d& accelBias() const { return ba_; }
   /// Everything the next measure() depends on - the on-board filters, the biases, the IMU
@@ -58,9 +60,8 @@ class SensorModel {
   std::mt19937_64 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
-  double step_ = 0;
+  ActuatorSensors actuators_;
   bool first_ = true;
-  std::array<double, estimation::kNumLegActuators> f_pos_{}, f_vel_{}, f_tau_{};
   Eigen::Vector3d bg_ = Eigen::Vector3d::Zero(), ba_ = Eigen::Vector3d::Zero(),
                   bhat_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_prev_ = Eigen::Vector3d::Zero();

@@ -81,14 +81,16 @@ struct TrainerOptions {
 /// One trial's record.
 struct TrialRecord {
   std::vector<double> t, com_e, zmp_e_x, com_z;  ///< whole trial (snapshot to end)
-  Eigen::MatrixXd e;             ///< e_l(k) = e(k + lead) over the window [m], rows = samples, cols x, y
-  Eigen::MatrixXd e_raw;         ///< e(k) over the window + kMaxLead samples [m]
-  Eigen::MatrixXd zmp_meas;      ///< measured ZMP over the window [m]
-  Eigen::MatrixXd zmp_des;       ///< CIC desired ZMP over the window [m]
-  std::vector<double> com_rate;  ///< |c_dot_xy| of each tick's observation (the player's trigger quantity)
-  double t_push = 0;             ///< push start [s] (simulation time)
-  long push_tick = 0;            ///< first tick at or after the push start (window sample 0)
-  long first_tick = 0;           ///< tick of t[0]
+  Eigen::MatrixXd e;         ///< e_l(k) = e(k + lead) over the window [m], rows = samples, cols x, y
+  Eigen::MatrixXd e_raw;     ///< e(k) over the window + kMaxLead samples [m]
+  Eigen::MatrixXd zmp_meas;  ///< measured ZMP over the window [m]
+  Eigen::MatrixXd zmp_des;   ///< CIC desired ZMP over the window [m]
+  /// |c_dot_xy| of each tick's observation as the controller saw it (the player's trigger
+  /// quantity): the truth's, or under robot sensing the estimate's.
+  std::vector<double> com_rate;
+  double t_push = 0;    ///< push start [s] (simulation time)
+  long push_tick = 0;   ///< first tick at or after the push start (window sample 0)
+  long first_tick = 0;  ///< tick of t[0]
   bool failed = false;
   std::string failure;
   double wall = 0;
