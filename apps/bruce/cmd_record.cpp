@@ -35,6 +35,8 @@ RecordOutcome recordStage(const RecordRequest& a) {
   applySimOptions(a.sim, o.integrator);
   const scenario::SimConfig cfg = loadSimConfig(a.sim);
   o.sensing = cfg.sensing;  // the config's sensing, with --sensing / --sensing-seed
+  // The motor columns' sensors are the loop's (one model, one file: sensing.params).
+  o.sensor.actuator = model::loadSensingParams(o.sensing.params).sensors.actuator;
   o.link_columns = !a.no_link;
   if (a.f_max != 0) {
     if (!(a.f_max > o.excitation.f_min && a.f_max < 500.0))
