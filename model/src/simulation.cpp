@@ -73,10 +73,35 @@ struct Simulation::Impl {
   std::unique_ptr<SimTK::Integrator> integ;
   long prev_steps = 0, prev_real = 0, prev_etf = 0, prev_conv = 0, prev_iter = 0;
   bool started = false;
+  // The state and time `obs` was taken at (runUntil's per-tick observation): the next step()
+  // reuses it instead of observing the same state again (an observation is a function of the
+  // state and time only; the parameters it reads are fixed at build).
+  std::vector<double> obs_y;
+  double obs_t = 0;
+  bool obs_marked = false;
 
   Impl(Plant& p, const IntegratorOptions& o, double d) : plant(p), opt(o), dt(d) {}
 
   double tickTime(long kk) const { return t0 + static_cast<double>(kk) * dt; }
+
+  void observe() {
+    plant.observe(obs);
+    const SimTK::Vector& Y = plant.impl().state.getY();
+    obs_y.resize(static_cast<std::size_t>(Y.size()));
+    for (int i = 0; i < Y.size(); ++i) obs_y[static_cast<std::size_t>(i)] = Y[i];
+    obs_t = plant.time();
+    obs_marked = true;
+  }
+  /// Observe unless `obs` is already of the plant's current state and time (bit for bit).
+  void observeIfChanged() {
+    if (obs_marked && plant.time() == obs_t) {
+      const SimTK::Vector& Y = plant.impl().state.getY();
+      bool same = static_cast<std::size_t>(Y.size()) == obs_y.size();
+      for (int i = 0; same && i < Y.size(); ++i) same = Y[i] == obs_y[static_cast<std::size_t>(i)];
+      if (same) return;
+    }
+    observe();
+  }
 
   void startIntegrator() {
     y = plant.state();
@@ -218,7 +243,7 @@ void Simulation::start() {
   I.t0 = I.plant.time();
   I.k = 0;
   I.startIntegrator();
-  I.plant.observe(I.obs);
+  I.observe();
   if (I.controller) I.controller->reset(I.obs);
   I.started = true;
 }
@@ -226,7 +251,7 @@ void Simulation::start() {
 void Simulation::step() {
   Impl& I = *impl_;
   if (!I.started) start();
-  I.plant.observe(I.obs);
+  I.observeIfChanged();
   if (I.controller && I.controller->needsDynamics()) I.plant.observeDynamics(I.obs);
   if (I.controller)
     I.controller->compute(I.obs, I.tau);
@@ -245,11 +270,11 @@ void Simulation::runUntil(double t_end, const TickCallback& on_tick) {
   while (I.tickTime(I.k) < t_end - 1e-9 * I.dt) {
     step();
     if (on_tick) {
-      I.plant.observe(I.obs);
+      I.observe();
       on_tick(I.obs, I.plant.motorTorques());
     }
   }
-  I.plant.observe(I.obs);
+  I.observeIfChanged();
 }
 
 void Simulation::restartIntegrator() { impl_->startIntegrator(); }
@@ -326,7 +351,7 @@ void Simulation::restore(const Snapshot& s) {
   I.t0 = s.t0;
   I.k = s.tick;
   I.startIntegrator();
-  I.plant.observe(I.obs);
+  I.observe();
   if (I.controller) {
     I.controller->reset(I.obs);
     I.controller->restoreState(s.controller_state);
