@@ -111,3 +111,77 @@ TEST(IlcTrainer, DcmErrorLearnsAndLowersTheComPeak) {
   EXPECT_EQ(r.u_best.rows(), tr.windowSamples());
   EXPECT_TRUE(r.u_best.col(2).isZero());  // the z row of L is zero
 }
+
+namespace {
+void expectSameRecord(const ilc::TrialRecord& a, const ilc::TrialRecord& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_FALSE(a.failed) << a.failure;
+  EXPECT_EQ(a.failed, b.failed);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.com_e, b.com_e);
+  EXPECT_EQ(a.zmp_e_x, b.zmp_e_x);
+  EXPECT_EQ(a.com_z, b.com_z);
+  EXPECT_EQ(a.com_rate, b.com_rate);
+  EXPECT_TRUE(a.e_raw == b.e_raw);
+  EXPECT_TRUE(a.zmp_meas == b.zmp_meas);
+  EXPECT_TRUE(a.zmp_des == b.zmp_des);
+}
+}  // namespace
+
+// The estimation stage's trials run on several rigs at once (Trainer::trials): every record must
+// be the one the serial path (the main rig, one trial after another) gives, bit for bit, under
+// both sensing modes.
+TEST(IlcTrainer, ParallelTrialsAreBitIdenticalToSerial) {
+  for (const char* sensing : {"oracle", "robot"}) {
+    scenario::SimConfig cfg = config();
+    cfg.sensing.mode = sensing;
+    ilc::TrainerOptions o1 = shortOptions();
+    o1.threads = 1;
+    ilc::TrainerOptions o3 = o1;
+    o3.threads = 3;
+    ilc::Trainer serial(cfg, o1), parallel(cfg, o3);
+    const int N = serial.windowSamples();
+    std::vector<Eigen::MatrixXd> us(4, Eigen::MatrixXd::Zero(N, 3));
+    for (int ax = 0; ax < 3; ++ax) us[static_cast<std::size_t>(ax + 1)](0, ax) = 1.0;
+    us[2](5, 1) = -0.5;
+    const std::vector<ilc::TrialRecord> s = serial.trials(us);
+    const std::vector<ilc::TrialRecord> p = parallel.trials(us);
+    const std::vector<ilc::TrialRecord> p2 = parallel.trials({us[3], us[0]});  // other rigs, other order
+    ASSERT_EQ(s.size(), us.size());
+    ASSERT_EQ(p.size(), us.size());
+    for (std::size_t k = 0; k < us.size(); ++k)
+      expectSameRecord(s[k], p[k], std::string(sensing) + " trial " + std::to_string(k));
+    if (std::string(sensing) == "oracle") {
+      // Each oracle trial is a function of its compensation alone: any rig, any order.
+      for (std::size_t k = 0; k < us.size(); ++k)
+        expectSameRecord(s[k], serial.trial(us[k]), std::string(sensing) + " trial(u) " + std::to_string(k));
+      expectSameRecord(s[3], p2[0], std::string(sensing) + " reordered 3");
+      expectSameRecord(s[0], p2[1], std::string(sensing) + " reordered 0");
+    }
+    // Under robot sensing a trial still depends on the one before it (the actuator model restarts
+    // from the plant's last torques), so trials() keeps the serial order there: p equals s above.
+    // The perturbed trials differ from the unperturbed one (the comparison is not vacuous).
+    EXPECT_GT((s[1].zmp_meas - s[0].zmp_meas).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+// The whole training (estimation in parallel, then the learning) gives the same rows and
+// estimate with one thread and with several.
+TEST(IlcTrainer, RunDoesNotDependOnTheThreadCount) {
+  ilc::TrainerOptions o1 = shortOptions();
+  o1.iterations = 2;
+  o1.threads = 1;
+  ilc::TrainerOptions o4 = o1;
+  o4.threads = 4;
+  const ilc::TrainResult a = ilc::Trainer(config(), o1).run();
+  const ilc::TrainResult b = ilc::Trainer(config(), o4).run();
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t j = 0; j < a.rows.size(); ++j) {
+    EXPECT_EQ(a.rows[j].e_norm, b.rows[j].e_norm) << j;
+    EXPECT_EQ(a.rows[j].com_peak, b.rows[j].com_peak) << j;
+  }
+  ASSERT_EQ(a.markov.size(), b.markov.size());
+  for (std::size_t i = 0; i < a.markov.size(); ++i) EXPECT_TRUE(a.markov[i] == b.markov[i]) << i;
+  EXPECT_EQ(a.lead, b.lead);
+  EXPECT_TRUE(a.u_best == b.u_best);
+}

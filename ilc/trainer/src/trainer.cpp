@@ -11,9 +11,13 @@
 
 #include <fmt/core.h>
 #include <Eigen/LU>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace bruce::ilc {
 
@@ -33,6 +37,22 @@ struct Trainer::Impl {
   long tick_push = 0;
   double t_end = 0;
   Eigen::MatrixXd ref;  // reference ZMP (error "reference"), N + kMaxLead rows
+  /// Further rigs for trials run in parallel (trials()): each its own plant built from the same
+  /// config, simulation and controller, restored from `snap` like the main one.
+  struct Worker {
+    std::unique_ptr<model::Plant> plant;
+    std::unique_ptr<model::Simulation> sim;
+    control::CicController cic;
+    std::unique_ptr<scenario::SensedController> sensed;
+  };
+  std::vector<std::unique_ptr<Worker>> workers;
+};
+
+struct Trainer::Rig {
+  model::Plant& plant;
+  model::Simulation& sim;
+  control::CicController& cic;
+  scenario::SensedController& sensed;
 };
 
 Trainer::Trainer(const scenario::SimConfig& cfg, const TrainerOptions& opt)
@@ -99,12 +119,81 @@ TrialRecord Trainer::trialWith(const CompensationSource& source, double push_del
 
 TrialRecord Trainer::runTrial(const CompensationSource& source, double push_start, long push_tick) {
   Impl& I = *impl_;
+  return runTrialOn(Rig{*I.plant, *I.sim, I.cic, *I.sensed}, source, push_start, push_tick);
+}
+
+std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us) {
+  Impl& I = *impl_;
+  for (const auto& u : us)
+    if (u.rows() != N_ || u.cols() != 3) throw std::invalid_argument("trainer: u must be N x 3");
+  std::vector<TrialRecord> out(us.size());
+  const int hw = static_cast<int>(std::thread::hardware_concurrency());
+  int n =
+      std::max(1, std::min(opt_.threads > 0 ? opt_.threads : std::max(1, hw), static_cast<int>(us.size())));
+  // Under robot sensing a restore does not (yet) reset the whole loop (one cause: the actuator model
+  // restarts from the plant's last torques, the previous trial's), so a trial depends on the one before
+  // it (measured: IlcTrainer.ParallelTrialsAreBitIdenticalToSerial). Keep the serial order there.
+  if (I.sensed->robot()) n = 1;
+  const int N = N_;
+  auto run = [&](const Rig& rig, std::size_t k) {
+    const Eigen::MatrixXd& u = us[k];
+    out[k] = runTrialOn(
+        rig,
+        [&u, N](long i, const Observation&) -> Eigen::Vector3d {
+          if (i >= 0 && i < N) return u.row(i).transpose();
+          return Eigen::Vector3d::Zero();
+        },
+        I.push.start, I.tick_push);
+  };
+  if (n == 1) {
+    for (std::size_t k = 0; k < us.size(); ++k) run(Rig{*I.plant, *I.sim, I.cic, *I.sensed}, k);
+    return out;
+  }
+  // Trial k on whichever rig takes it: every trial restores the same snapshot into a rig built
+  // from the same config, so its record does not depend on the rig or on the order (tested bit for
+  // bit against the serial path: IlcTrainer.ParallelTrialsAreBitIdenticalToSerial).
+  while (static_cast<int>(I.workers.size()) < n - 1) I.workers.push_back(nullptr);
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::exception_ptr failure;
+  auto work = [&](int w) {
+    try {
+      if (w > 0 && !I.workers[static_cast<std::size_t>(w - 1)]) {
+        auto wk = std::make_unique<Impl::Worker>();
+        wk->plant = scenario::makePlant(cfg_);
+        scenario::clearPush(*wk->plant);
+        wk->sim = std::make_unique<model::Simulation>(*wk->plant, cfg_.integrator, cfg_.control_dt);
+        wk->sensed = std::make_unique<scenario::SensedController>(cfg_, *wk->plant, &wk->cic);
+        wk->sim->setController(wk->sensed->get());
+        wk->plant->setPush(I.push);
+        I.workers[static_cast<std::size_t>(w - 1)] = std::move(wk);
+      }
+      Impl::Worker* wk = w > 0 ? I.workers[static_cast<std::size_t>(w - 1)].get() : nullptr;
+      const Rig rig =
+          wk ? Rig{*wk->plant, *wk->sim, wk->cic, *wk->sensed} : Rig{*I.plant, *I.sim, I.cic, *I.sensed};
+      for (std::size_t k = next++; k < us.size(); k = next++) run(rig, k);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < n; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return out;
+}
+
+TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, double push_start,
+                                long push_tick) {
+  const Impl& I = *impl_;
   TrialRecord tr;
   const int Ne = N_ + kMaxLead;
   const double t_end = push_start + opt_.trial.window + opt_.trial.tail;
   model::PushParams push = I.push;
   push.start = push_start;
-  I.plant->setPush(push);
+  R.plant.setPush(push);
   tr.t_push = push_start;
   tr.push_tick = push_tick;
   tr.first_tick = I.snap.tick;
@@ -118,11 +207,11 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
   tr.zmp_e_x.reserve(cap);
   tr.com_z.reserve(cap);
   tr.com_rate.reserve(cap);
-  I.sim->restore(I.snap);
-  I.cic.resetCounters();
-  I.cic.setCompensation(Eigen::Vector3d::Zero());
+  R.sim.restore(I.snap);
+  R.cic.resetCounters();
+  R.cic.setCompensation(Eigen::Vector3d::Zero());
   // The observation the next compute() sees (restore observed the plant).
-  Observation prev = I.sim->observation();
+  Observation prev = R.sim.observation();
   Eigen::Vector3d com_ref = prev.com_W;
   Eigen::Vector2d zmp_ref = prev.zmp_W;
   const bool tracking = opt_.error == "tracking";
@@ -130,23 +219,23 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
   const bool dcm = opt_.error == "dcm";
   // The compensation source (the trigger) sees what the controller sees: the truth, or under robot
   // sensing the estimator's latest Observation.
-  const scenario::RobotSensingController* robot = I.sensed->robot();
+  const scenario::RobotSensingController* robot = R.sensed.robot();
   auto setComp = [&](long tick, const Observation& o) {
-    I.cic.setCompensation(source(tick - push_tick, robot ? robot->estimate() : o));
+    R.cic.setCompensation(source(tick - push_tick, robot ? robot->estimate() : o));
   };
   setComp(I.snap.tick, prev);
   const auto w0 = std::chrono::steady_clock::now();
   try {
-    tr.failure = scenario::runUntilFall(*I.sim, t_end, [&](const Observation& o, const Eigen::VectorXd&) {
+    tr.failure = scenario::runUntilFall(R.sim, t_end, [&](const Observation& o, const Eigen::VectorXd&) {
       // The tick just computed: k = tick() - 1, observed as `prev`, desired ZMP from its f_cd.
-      const long k = I.sim->tick() - 1;
+      const long k = R.sim.tick() - 1;
       const long i = k - push_tick;
       if (i == 0) {
         com_ref = prev.com_W;
         if (prev.zmp_valid) zmp_ref = prev.zmp_W;
       }
       Eigen::Vector2d zd = zmp_ref;
-      const bool have_d = I.cic.desiredZmp(zd);
+      const bool have_d = R.cic.desiredZmp(zd);
       const Eigen::Vector2d zm = prev.zmp_valid ? Eigen::Vector2d(prev.zmp_W) : zmp_ref;
       if (i >= 0 && i < Ne) {
         tr.zmp_meas.row(i) = zm.transpose();
@@ -155,8 +244,8 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
         if (tracking) e = have_d ? Eigen::Vector2d(zd - zm) : Eigen::Vector2d::Zero();
         if (reference) e = I.ref.row(i).transpose() - zm;
         if (dcm) {
-          const Eigen::Vector2d p = (prev.com_W + I.cic.b() * prev.com_vel_W).head<2>();
-          const Eigen::Vector2d pd = I.cic.dcmReference().head<2>();
+          const Eigen::Vector2d p = (prev.com_W + R.cic.b() * prev.com_vel_W).head<2>();
+          const Eigen::Vector2d pd = R.cic.dcmReference().head<2>();
           e = pd + (1.0 + opt_.k_dcm) * (p - pd) - zm;
         }
         e_raw.row(i) = e.transpose();
@@ -219,18 +308,14 @@ void Trainer::say(const std::string& s) const {
   if (progress_) progress_(s);
 }
 
-void Trainer::estimate(TrainResult& res, const TrialRecord& base, int k0, int M) {
-  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(N_, 3);
-  std::vector<TrialRecord> pert;
-  // Perturb sample k0 of u, one trial per axis; difference against trial 0.
+void Trainer::estimate(TrainResult& res, const TrialRecord& base, const std::vector<TrialRecord>& pert,
+                       int k0, int M) {
+  // Sample k0 of u perturbed, one trial per axis; differenced against trial 0.
   res.markov_zmp.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
   res.markov_zmp_d.assign(static_cast<std::size_t>(M + kMaxLead), Eigen::MatrixXd::Zero(2, 3));
   for (int ax = 0; ax < 3; ++ax) {
-    Eigen::MatrixXd up = zero;
-    up(k0, ax) = opt_.delta;
-    const TrialRecord tp = trial(up);
+    const TrialRecord& tp = pert[static_cast<std::size_t>(ax)];
     if (tp.failed) throw std::runtime_error("trainer: a perturbation trial failed: " + tp.failure);
-    pert.push_back(tp);
     for (int i = 0; i < M + kMaxLead; ++i) {
       res.markov_zmp[static_cast<std::size_t>(i)].col(ax) =
           (tp.zmp_meas.row(k0 + i) - base.zmp_meas.row(k0 + i)).transpose() / opt_.delta;
@@ -405,19 +490,32 @@ TrainResult Trainer::run() {
   res.t_push_rel = I.push.start - I.snap.t;
   res.q = opt_.q_order > 0 ? QFilter(opt_.q_order, opt_.q_cutoff, cfg_.control_dt) : QFilter();
 
-  // Unperturbed trial (iteration 0) and the perturbation trials for the Markov blocks.
+  // Unperturbed trial (iteration 0) and the perturbation trials for the Markov blocks
+  // (independent: run together, in parallel).
   auto t0 = std::chrono::steady_clock::now();
-  TrialRecord base = trial(Eigen::MatrixXd::Zero(N_, 3));
-  if (base.failed) throw std::runtime_error("trainer: the unperturbed trial failed: " + base.failure);
-  if (opt_.error == "reference") {
-    // The fixed reference: the desired ZMP of trial 0.
-    I.ref = base.zmp_des;
-    base.e_raw = I.ref - base.zmp_meas;
-  }
   const int k0 = opt_.perturb_at;
   if (k0 < 0 || k0 >= N_) throw std::invalid_argument("trainer: perturb_at outside the window");
   const int M = std::min(opt_.markov_length, N_ - k0);
-  if (opt_.estimate) estimate(res, base, k0, M);
+  std::vector<Eigen::MatrixXd> us(1, Eigen::MatrixXd::Zero(N_, 3));
+  for (int ax = 0; opt_.estimate && ax < 3; ++ax) {
+    us.push_back(Eigen::MatrixXd::Zero(N_, 3));
+    us.back()(k0, ax) = opt_.delta;
+  }
+  // Error "reference": the perturbation trials' error is against trial 0's desired ZMP, so they
+  // run after it.
+  const bool reference = opt_.error == "reference";
+  std::vector<TrialRecord> recs = trials(reference ? std::vector<Eigen::MatrixXd>(1, us[0]) : us);
+  TrialRecord base = std::move(recs[0]);
+  if (base.failed) throw std::runtime_error("trainer: the unperturbed trial failed: " + base.failure);
+  if (reference) {
+    // The fixed reference: the desired ZMP of trial 0.
+    I.ref = base.zmp_des;
+    base.e_raw = I.ref - base.zmp_meas;
+    recs = trials(std::vector<Eigen::MatrixXd>(us.begin() + 1, us.end()));
+  } else {
+    recs.erase(recs.begin());
+  }
+  if (opt_.estimate) estimate(res, base, recs, k0, M);
   res.lead = lead_;
   base.e = shiftLead(base.e_raw, lead_).topRows(N_);
   res.wall_estimation = seconds(t0);

@@ -76,6 +76,9 @@ struct TrainerOptions {
   int perturb_at = 0;        ///< window sample of the perturbation (0: at the push)
   bool estimate = true;      ///< run the perturbation trials (needed for derived gains)
   bool keep_states = false;  ///< keep every tick's observation in TrialRecord::obs (replay files)
+  /// Threads for the independent trials of the estimation stage (the unperturbed trial and the
+  /// perturbation trials, Trainer::trials()); 0: the hardware's. The result does not depend on it.
+  int threads = 0;
 };
 
 /// One trial's record.
@@ -152,6 +155,10 @@ class Trainer {
   /// integrator stops at the push edges) and the compensation from `source`; the window starts
   /// at the first tick at or after the push. trial(u) is trialWith(time-indexed u, pre_push).
   TrialRecord trialWith(const CompensationSource& source, double push_delay);
+  /// Independent trials, one per compensation (each N x 3), on up to TrainerOptions::threads rigs
+  /// (each its own plant built from the same config and restored from the same snapshot): the
+  /// records in the order of `us`, each bit-identical to trial(us[k]) whatever the thread count.
+  std::vector<TrialRecord> trials(const std::vector<Eigen::MatrixXd>& us);
   /// Push-recovery row of a trial (the metrics of bruce train's iterations).
   static IterationRow metrics(const TrialRecord& tr, int j = 0);
   double prePush() const { return opt_.trial.pre_push; }
@@ -161,6 +168,7 @@ class Trainer {
 
  private:
   struct Impl;
+  struct Rig;  ///< the plant, simulation and controllers one trial runs on
   std::unique_ptr<Impl> impl_;
   scenario::SimConfig cfg_;
   TrainerOptions opt_;
@@ -169,10 +177,12 @@ class Trainer {
   std::function<void(const std::string&)> progress_;
   void prepare();
   TrialRecord runTrial(const CompensationSource& source, double push_start, long push_tick);
+  TrialRecord runTrialOn(const Rig& rig, const CompensationSource& source, double push_start, long push_tick);
   // run()'s stages, in order:
-  /// The Markov blocks from one perturbation trial per axis at window sample k0 (M blocks), and
-  /// the auto lead.
-  void estimate(TrainResult& res, const TrialRecord& base, int k0, int M);
+  /// The Markov blocks from the perturbation trials (one per axis, at window sample k0; pert
+  /// from trials()) against the unperturbed one (M blocks), and the auto lead.
+  void estimate(TrainResult& res, const TrialRecord& base, const std::vector<TrialRecord>& pert, int k0,
+                int M);
   /// The law's gains: given, or derived from P_1 (gamma given or selected).
   void chooseGains(TrainResult& res, int M);
   /// The predicted convergence on the estimate; returns the lifted x, y plant (gradient law).
