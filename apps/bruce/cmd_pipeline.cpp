@@ -34,8 +34,9 @@ struct PipelineArgs {
   std::string out;
   std::string log = dataPath("logs/hanging_multisine.csv");
   std::string standing = scenario::bundledPlant();
-  /// --plant (alias --truth): the plant to evaluate on; rtol: the documented ILC figures' (docs/ilc.md).
-  SimOptions sim = {scenario::bundledConfig(), scenario::bundledPlant(), {}, 1e-6, {}, {}};
+  /// --plant (alias --truth): the plant to evaluate on; rtol 1e-5: the documented ILC figures'
+  /// (docs/ilc.md "The trainer's tolerance": the same results as 1e-6 to 0.03 points, about 1.5x faster).
+  SimOptions sim = {scenario::bundledConfig(), scenario::bundledPlant(), {}, 1e-5, {}, {}};
   int iterations = 20;
   int random_push = 5;
   unsigned long long seed = 1;

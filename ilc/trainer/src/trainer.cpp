@@ -15,9 +15,11 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace bruce::ilc {
 
@@ -46,6 +48,9 @@ struct Trainer::Impl {
     std::unique_ptr<scenario::SensedController> sensed;
   };
   std::vector<std::unique_ptr<Worker>> workers;
+  /// The PD law's predicted convergence (the lifted analysis, ~2 s at 300 samples), computed
+  /// beside the learning trials, which do not need it; with its wall time [s].
+  std::future<std::pair<Analysis, double>> analysis;
 };
 
 struct Trainer::Rig {
@@ -420,14 +425,25 @@ Eigen::MatrixXd Trainer::predict(TrainResult& res, int M) {
   } else if (opt_.law != "pd") {
     throw std::invalid_argument("trainer: law must be pd or gradient");
   } else if (opt_.estimate) {
-    const auto t0 = std::chrono::steady_clock::now();
-    res.predicted = analyse(res.markov, res.law, res.q, M);
-    res.wall_analysis = seconds(t0);
-    say(fmt::format("predicted (horizon {} samples): rho {:.4f}, sigma_max {:.4f}, rho(I - L0 P1) {:.4f}", M,
-                    res.predicted.rho, res.predicted.sigma_max, res.predicted.rho_first));
-    if (!res.predicted.stable()) say("warning: the estimated plant violates rho < 1 for these gains");
+    // Reported, not used by the learning: run it on its own thread (copies of its inputs) and
+    // collect it after the learning (reportPrediction).
+    impl_->analysis = std::async(std::launch::async, [markov = res.markov, law = res.law, q = res.q, M] {
+      const auto t0 = std::chrono::steady_clock::now();
+      Analysis a = analyse(markov, law, q, M);
+      return std::make_pair(a, seconds(t0));
+    });
   }
   return Pg;
+}
+
+void Trainer::reportPrediction(TrainResult& res, int M) {
+  if (!impl_->analysis.valid()) return;
+  const std::pair<Analysis, double> a = impl_->analysis.get();
+  res.predicted = a.first;
+  res.wall_analysis = a.second;
+  say(fmt::format("predicted (horizon {} samples): rho {:.4f}, sigma_max {:.4f}, rho(I - L0 P1) {:.4f}", M,
+                  res.predicted.rho, res.predicted.sigma_max, res.predicted.rho_first));
+  if (!res.predicted.stable()) say("warning: the estimated plant violates rho < 1 for these gains");
 }
 
 void Trainer::learn(TrainResult& res, const TrialRecord& base, const Eigen::MatrixXd& Pg) {
@@ -526,6 +542,7 @@ TrainResult Trainer::run() {
   t0 = std::chrono::steady_clock::now();
   learn(res, base, Pg);
   res.wall_learning = seconds(t0);
+  reportPrediction(res, M);
   const IterationRow& r1 = res.rows.front();
   const IterationRow& rb = res.rows[static_cast<std::size_t>(res.best)];
   res.improvement = control::improvement(r1.com_peak, rb.com_peak, r1.e_ss);

@@ -187,6 +187,8 @@ class Trainer {
   void chooseGains(TrainResult& res, int M);
   /// The predicted convergence on the estimate; returns the lifted x, y plant (gradient law).
   Eigen::MatrixXd predict(TrainResult& res, int M);
+  /// The PD law's prediction, computed beside the learning: waits for it, fills res.predicted.
+  void reportPrediction(TrainResult& res, int M);
   /// The learning trials from the unperturbed one: rows, best, stop reason.
   void learn(TrainResult& res, const TrialRecord& base, const Eigen::MatrixXd& Pg);
   void say(const std::string& s) const;
