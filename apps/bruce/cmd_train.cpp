@@ -386,6 +386,10 @@ TrainOutcome trainStage(const TrainRequest& a) {
   writeFileAtomic(a.out + "/iterations.csv", iterationsCsv(r.rows));
   ilc::CompensationExport c = exportOf(a, cfg, r, m, model_hash);
   c.training = trainingJson(r, j["inputs"]["push"], out.wall_total);
+  if (a.trainer.psc) {  // learned inside the power-shaping law (bruce verify --compensation plays it so)
+    c.training["loop"] = "psc";
+    j["loop"] = "psc";
+  }
   j["export"] = {{"trigger_delay_samples", c.trigger_delay},
                  {"window_start_relative_to_trigger_s", c.window_start_relative_to_trigger}};
   ilc::writeCompensation(a.out, c);
@@ -450,6 +454,9 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--gamma", o.gamma, "L_0 = gamma P_1^-1 (x, y)")
       ->check(positiveAtMost(100))
       ->capture_default_str();
+  sub->add_flag("--psc", o.psc,
+                "learn with the power-shaping law (controller.psc) around the CF-CIC, the loop that bruce "
+                "verify --compensation audits");
   sub->add_flag("--auto-gain", o.auto_gain,
                 "choose gamma: the largest in [0.001, 1] keeping --gain-margin under the monotonic bound "
                 "sigma_max < 1 (hence under rho < 1) on the estimated plant");

@@ -5,6 +5,8 @@
 // cores and tabulates the largest running residual against the push energy.
 #include "bruce/common/error.hpp"
 #include "bruce/control/psc.hpp"
+#include "bruce/ilc/compensation_file.hpp"
+#include "bruce/ilc/evaluate.hpp"
 #include "bruce/scenario/audit.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
@@ -16,6 +18,7 @@
 #include "output.hpp"
 #include "progress.hpp"
 #include "sim_options.hpp"
+#include "stages.hpp"
 #include "states_file.hpp"
 #include "svg_plot.hpp"
 
@@ -26,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -48,6 +52,11 @@ struct VerifyArgs {
   double inject_time = -1;  // [s] after the push start
   bool sweep = false;
   int jobs = 2;
+  std::string compensation;  // an export folder (bruce train / pipeline): CF-IL-CIC under PSC
+  std::string formulation;   // "": the config's controller.psc.formulation
+  std::string playback;      // "" or "triggered": the export's player; "time-indexed": from the push tick
+  // Which options the command line gave (--compensation takes the others from the export).
+  bool config_given = false, settle_given = false, pre_given = false, window_given = false;
 };
 
 struct Case {
@@ -55,6 +64,7 @@ struct Case {
   double force_x = 0;  ///< [N]; every case is given one, and its rtol (the configuration's or the sweep's)
   double k_scale = 1, d_scale = 1, j_scale = 1;
   double rtol = 0;
+  bool compensation = false;  ///< play Shared::play (CF-IL-CIC)
 };
 
 struct CaseResult {
@@ -67,6 +77,8 @@ struct CaseResult {
   double impulse = 0, energy_ref = 0, wall = 0, t_push = 0, mass = 0;
   std::vector<Observation> obs;  // with keep_rows: the replay (states.csv)
   std::vector<Eigen::Vector3d> push_force;
+  long player_triggers = 0, trigger_tick = -1, push_tick = 0;
+  control::PscFormulation formulation = control::PscFormulation::MinNorm;
   bool recovered() const { return !fell && !integration_failed; }
 };
 
@@ -75,6 +87,7 @@ struct Shared {
   model::PlantParams ctrl_params;  // the controller's own plant.yaml
   model::Snapshot snap;
   VerifyArgs a;
+  scenario::CompensationPlayback play;  // --compensation
 };
 
 /// One audited PSC run from the shared snapshot, on `plant` (owned by the calling thread).
@@ -112,6 +125,7 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   spec.inject = sh.a.inject;
   spec.inject_at = sh.a.inject != 0 && sh.a.inject_time >= 0 ? spec.push.start + sh.a.inject_time : -1;
   spec.keep_rows = keep_rows;
+  if (c.compensation) spec.compensation = sh.play;
   scenario::AuditedPscRun run = scenario::runAuditedPsc(plant, sh.snap, spec);
   r.s = run.summary;
   r.rows = std::move(run.rows);
@@ -121,6 +135,10 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   r.failure = run.failure;
   r.obs = std::move(run.obs);
   r.push_force = std::move(run.push_force);
+  r.formulation = spec.options.formulation;
+  r.player_triggers = run.player_triggers;
+  r.trigger_tick = run.trigger_tick;
+  r.push_tick = run.push_tick;
   r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return r;
 }
@@ -175,7 +193,7 @@ nlohmann::json summaryJson(const CaseResult& r) {
         {"E_jump", s.E_jump},
         {"E_model", s.E_model},
         {"closure_J", (s.VN - s.V0) - (-s.E_diss + s.E_ext + s.E_push_dcm + s.E_sat + s.E_deadzone +
-                                       s.E_jump + s.E_model)},
+                                       s.E_comp + s.E_jump + s.E_model)},
         {"H_0", s.H0},
         {"H_N", s.HN}}},
       {"controller",
@@ -189,19 +207,60 @@ nlohmann::json summaryJson(const CaseResult& r) {
       {"wall_time_s", r.wall}};
 }
 
-std::string rowsCsv(const std::vector<scenario::AuditRow>& rows) {
+/// summaryJson() with the compensation's term in the balance (--compensation).
+nlohmann::json resultJson(const CaseResult& r) {
+  nlohmann::json j = summaryJson(r);
+  const control::PscFormulation form = r.formulation;
+  if (form != control::PscFormulation::MinNorm) {
+    j["formulation"] = control::pscFormulationName(form);
+    j["controller"]["limited_steps"] = r.pc.limited;
+    j["controller"]["limited_definition"] =
+        "steps with a cap or motor limit active (the min_norm meaning of saturated_steps)";
+  }
+  if (form == control::PscFormulation::Tank) {
+    const auto& s = r.s;
+    auto& b = j["energy_balance"];
+    b["equation"] =
+        "V_N - V_0 = -E_diss + E_ext + E_push_dcm + E_sat + E_deadzone + E_tank + E_comp + E_jump + "
+        "E_model";
+    b["E_tank"] = s.E_tank;
+    b["closure_J"] = (s.VN - s.V0) - (-s.E_diss + s.E_ext + s.E_push_dcm + s.E_sat + s.E_deadzone + s.E_tank +
+                                      s.E_comp + s.E_jump + s.E_model);
+    j["tank"] = {
+        {"min_J", s.tank_min},
+        {"final_J", s.tank_final},
+        {"filled_J", s.tank_filled},
+        {"max_R_on_V_plus_T_J", s.max_R_tank},
+        {"max_R_on_V_plus_T_percent_of_push_energy", 100 * s.max_R_tank / r.energy_ref},
+        {"definition",
+         "E_tank: what the tank paid for undelivered power (E_sat, E_deadzone: the unpaid rest, flagged); "
+         "R on V + T: docs/theory.md's residual with the tank in the storage and its fill out of W"}};
+  }
+  if (!r.c.compensation) return j;
+  auto& b = j["energy_balance"];
+  if (form != control::PscFormulation::Tank)
+    b["equation"] =
+        "V_N - V_0 = -E_diss + E_ext + E_push_dcm + E_sat + E_deadzone + E_comp + E_jump + E_model";
+  b["E_comp"] = r.s.E_comp;
+  return j;
+}
+
+std::string rowsCsv(const std::vector<scenario::AuditRow>& rows, bool compensation) {
   std::ostringstream o;
   o.precision(12);
   o << "t[s],V[J],W[W],r[J],R[J],rho[J],R_model[J],rho_window[J],H[J],P_ext[W],e_sat[J],e_deadzone[J],e_jump["
        "J],"
        "e_push_dcm[J],dead_zone,"
-       "saturation,infeasible_force,slip,p_vn_switch,push,violation\n";
+       "saturation,infeasible_force,slip,p_vn_switch,push,violation"
+    << (compensation ? ",p_comp[W],e_comp[J],comp_drives_V_up\n" : "\n");
   for (const auto& r : rows) {
     o << r.t << ',' << r.V << ',' << r.W << ',' << r.r << ',' << r.R << ',' << r.rho << ',' << r.R_model
       << ',' << r.rho_window << ',' << r.H << ',' << r.P_ext << ',' << r.e_sat << ',' << r.e_dz << ','
       << r.e_jump << ',' << r.e_pdcm;
     for (int b = 0; b < scenario::kNumAuditFlags; ++b) o << ',' << ((r.flags >> b) & 1u);
-    o << ',' << (r.violation ? 1 : 0) << '\n';
+    o << ',' << (r.violation ? 1 : 0);
+    if (compensation) o << ',' << r.p_comp << ',' << r.e_comp << ',' << (r.e_comp > 0 ? 1 : 0);
+    o << '\n';
   }
   return o.str();
 }
@@ -246,36 +305,50 @@ void check(const VerifyArgs& a) {
   if (!std::isfinite(a.force)) throw InputError("", "--force", "must be finite");
   if (a.inject != 0 && !(a.inject_time >= 0))
     throw InputError("", "--inject-time", "must be >= 0 with --inject");
+  if (!a.playback.empty() && a.compensation.empty())
+    throw InputError("", "--playback", "needs --compensation");
+  if (!a.compensation.empty() && a.sweep)
+    throw InputError("", "--compensation", "cannot be combined with --sweep");
 }
 
 nlohmann::json inputsJson(const Shared& sh) {
   const auto& a = sh.a;
   const control::PscOptions& p = sh.cfg.controller.psc.options;
   const std::string ctrl_plant = a.plant_controller.empty() ? sh.cfg.plant : a.plant_controller;
-  return {{"config", a.sim.config},
-          {"config_fingerprint", fileFingerprint(a.sim.config)},
-          {"plant", sh.cfg.plant},
-          {"plant_fingerprint", fileFingerprint(sh.cfg.plant)},
-          {"plant_controller", ctrl_plant},
-          {"plant_controller_fingerprint", fileFingerprint(ctrl_plant)},
-          {"integrator", model::toString(sh.cfg.integrator.type)},
-          {"control_dt_s", sh.cfg.control_dt},
-          {"settle_s", a.settle},
-          {"pre_push_s", a.pre},
-          {"window_s", a.window},
-          {"tol_step", a.tol_step},
-          {"tol_trial", a.tol_trial},
-          {"push_duration_s", sh.cfg.push.duration},
-          {"push_link", sh.cfg.push.link},
-          {"psc",
-           {{"k_dm", p.k_dm},
-            {"k_dj", p.k_dj},
-            {"k_cm", {p.k_cm(0, 0), p.k_cm(1, 1), p.k_cm(2, 2)}},
-            {"k_cd", {p.k_cd(0, 0), p.k_cd(1, 1), p.k_cd(2, 2)}},
-            {"dead_zone", p.dead_zone},
-            {"max_psc_torque", p.max_psc_torque},
-            {"max_psc_gain", p.max_psc_gain},
-            {"nominal_cic", p.nominal_cic}}}};
+  nlohmann::json j = {{"config", a.sim.config},
+                      {"config_fingerprint", fileFingerprint(a.sim.config)},
+                      {"plant", sh.cfg.plant},
+                      {"plant_fingerprint", fileFingerprint(sh.cfg.plant)},
+                      {"plant_controller", ctrl_plant},
+                      {"plant_controller_fingerprint", fileFingerprint(ctrl_plant)},
+                      {"integrator", model::toString(sh.cfg.integrator.type)},
+                      {"control_dt_s", sh.cfg.control_dt},
+                      {"settle_s", a.settle},
+                      {"pre_push_s", a.pre},
+                      {"window_s", a.window},
+                      {"tol_step", a.tol_step},
+                      {"tol_trial", a.tol_trial},
+                      {"push_duration_s", sh.cfg.push.duration},
+                      {"push_link", sh.cfg.push.link},
+                      {"psc",
+                       {{"k_dm", p.k_dm},
+                        {"k_dj", p.k_dj},
+                        {"k_cm", {p.k_cm(0, 0), p.k_cm(1, 1), p.k_cm(2, 2)}},
+                        {"k_cd", {p.k_cd(0, 0), p.k_cd(1, 1), p.k_cd(2, 2)}},
+                        {"dead_zone", p.dead_zone},
+                        {"max_psc_torque", p.max_psc_torque},
+                        {"max_psc_gain", p.max_psc_gain},
+                        {"nominal_cic", p.nominal_cic}}}};
+  if (p.formulation != control::PscFormulation::MinNorm) {  // the default's inputs stay as they were
+    auto& q = j["psc"];
+    q["formulation"] = control::pscFormulationName(p.formulation);
+    if (p.formulation == control::PscFormulation::Tank) {
+      q["tank_initial_J"] = p.tank_initial;
+      q["tank_max_J"] = p.tank_max;
+      q["tank_fill"] = p.tank_fill;
+    }
+  }
+  return j;
 }
 
 std::vector<Case> sweepCases(const Shared& sh) {
@@ -294,11 +367,85 @@ std::vector<Case> sweepCases(const Shared& sh) {
   return cs;
 }
 
-int runVerify(const VerifyArgs& a) {
-  check(a);
+/// --compensation: the export, read and checked; the setup it was trained with replaces the
+/// defaults of --config, --rtol, --settle, --pre and --window (not what the command line gave).
+ilc::CompensationExport loadCompensation(VerifyArgs& a) {
+  ilc::CompensationExport c = ilc::readCompensation(a.compensation);
+  if (!a.config_given) a.sim.config = c.config;
+  if (!a.sim.rtol) a.sim.rtol = c.rtol;
+  if (!a.settle_given) a.settle = c.trial.settle;
+  if (!a.pre_given) a.pre = c.trial.warmup + c.trial.pre_push;  // the trainer's CF-CIC warm-up, then the push
+  if (!a.window_given) a.window = c.trial.window + c.trial.tail;
+  if (a.playback != "" && a.playback != "triggered" && a.playback != "time-indexed")
+    throw InputError("", "--playback", "must be triggered or time-indexed");
+  return c;
+}
+
+std::string trainedLoop(const ilc::CompensationExport& c) {
+  return c.training.contains("loop") && c.training["loop"].is_string() ? c.training["loop"].get<std::string>()
+                                                                       : "cic";
+}
+
+/// The improvement of the compensation with and without PSC around it: bruce evaluate's three trials
+/// (no compensation, time-indexed, triggered) on the export's training setup, once with CF-CIC alone
+/// and once with PSC around it (TrainerOptions::psc).
+nlohmann::json improvementJson(const scenario::SimConfig& cfg, const ilc::CompensationExport& c,
+                               bool triggered, double& with_psc, double& without_psc) {
+  nlohmann::json j;
+  for (const bool psc : {false, true}) {
+    ilc::TrainerOptions o = ilc::replayOptions(c);
+    o.psc = psc;
+    ilc::Trainer t(cfg, o);
+    const ilc::PushEvaluation ev = ilc::evaluatePush(t, c, o.trial.pre_push);
+    const double imp = triggered ? ev.improvement_triggered : ev.improvement_time;
+    (psc ? with_psc : without_psc) = imp;
+    j[psc ? "with_psc" : "without_psc"] = {
+        {"com_peak_no_compensation_m", ev.baseline.com_peak},
+        {"com_peak_time_indexed_m", ev.time_indexed.com_peak},
+        {"com_peak_triggered_m", ev.triggered.com_peak},
+        {"steady_state_error_no_compensation_m", ev.baseline.e_ss},
+        {"improvement_time_indexed",
+         std::isfinite(ev.improvement_time) ? nlohmann::json(ev.improvement_time) : nlohmann::json(nullptr)},
+        {"improvement_triggered", std::isfinite(ev.improvement_triggered)
+                                      ? nlohmann::json(ev.improvement_triggered)
+                                      : nlohmann::json(nullptr)},
+        {"fell", ev.baseline.fell || ev.time_indexed.fell || ev.triggered.fell}};
+  }
+  j["playback"] = triggered ? "triggered" : "time-indexed";
+  j["retention"] = without_psc != 0 && std::isfinite(with_psc / without_psc)
+                       ? nlohmann::json(with_psc / without_psc)
+                       : nlohmann::json(nullptr);
+  j["definition"] =
+      "improvement = (peak_1 - peak) / (peak_1 - e_ss_1) of the CoM x error (bruce evaluate), on the "
+      "export's "
+      "training setup; retention = with_psc / without_psc for the playback of the audited run";
+  return j;
+}
+
+int runVerify(const VerifyArgs& given) {
+  check(given);
+  VerifyArgs a = given;
+  std::optional<ilc::CompensationExport> comp;
+  if (!a.compensation.empty()) comp = loadCompensation(a);
   Shared sh;
   sh.a = a;
   sh.cfg = loadSimConfig(a.sim);
+  if (!a.formulation.empty()) {
+    control::PscOptions& po = sh.cfg.controller.psc.options;
+    po.formulation = a.formulation == "tank"       ? control::PscFormulation::Tank
+                     : a.formulation == "headroom" ? control::PscFormulation::Headroom
+                                                   : control::PscFormulation::MinNorm;
+  }
+  if (comp) {
+    if (std::abs(comp->dt - sh.cfg.control_dt) > 1e-12)
+      throw InputError(
+          a.compensation + "/compensation.json", "sample_time_s",
+          fmt::format("{} s differs from the config's control_dt {} s", comp->dt, sh.cfg.control_dt));
+    sh.play.u = comp->u;
+    sh.play.triggered = a.playback != "time-indexed";
+    sh.play.rule = comp->trigger;
+    sh.play.start_offset = comp->startOffset();
+  }
   const std::string& own = a.plant_controller.empty() ? sh.cfg.controller.psc.plant : a.plant_controller;
   sh.ctrl_params = own.empty() ? sh.cfg.plant_params : model::loadPlantParams(own);
   if (!a.plant_controller.empty()) sh.cfg.controller.psc.plant = a.plant_controller;
@@ -320,14 +467,41 @@ int runVerify(const VerifyArgs& a) {
   j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
 
   if (!a.sweep) {
-    const Case c{"single", "single", f_cfg, a.k_scale, a.d_scale, a.j_scale, sh.cfg.integrator.cvode.rtol};
+    const Case c{
+        "single",        "single", f_cfg, a.k_scale, a.d_scale, a.j_scale, sh.cfg.integrator.cvode.rtol,
+        comp.has_value()};
     const CaseResult r = runCase(*plant, sh, c, true);
+    double imp_psc = 0, imp_cic = 0;
+    if (comp) {
+      const auto& s = r.s;
+      j["compensation"] = {
+          {"folder", a.compensation},
+          {"fingerprint", fileFingerprint(a.compensation + "/compensation.csv")},
+          {"trained_in_loop", trainedLoop(*comp)},
+          {"samples", comp->u.rows()},
+          {"playback", sh.play.triggered ? "triggered" : "time-indexed"},
+          {"player_windows", r.player_triggers},
+          {"trigger_sample_after_push",
+           r.trigger_tick >= 0 ? nlohmann::json(r.trigger_tick - r.push_tick) : nlohmann::json(nullptr)},
+          {"E_comp_J", s.E_comp},
+          {"E_comp_injected_J", s.E_comp_injected},
+          {"E_comp_through_motors_J", s.E_comp_gross},
+          {"steps_driving_V_up", s.comp_up_steps},
+          {"definition",
+           "E_comp: the compensation's energy the law did not cancel (its share of the uncancelled part of "
+           "tau_f "
+           "per step), a term of the balance taken out of E_sat and E_deadzone; injected: its positive part; "
+           "through_motors: sum theta_dot^T tau_c dt before the cancellation; a step drives V up when its "
+           "share "
+           "is positive"}};
+      j["improvement"] = improvementJson(sh.cfg, *comp, sh.play.triggered, imp_psc, imp_cic);
+    }
     j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
     j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
     j["injected_J"] = a.inject;
-    j["result"] = summaryJson(r);
+    j["result"] = resultJson(r);
     ensureDirectory(a.out);
-    writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows));
+    writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows, comp.has_value()));
     writeStates(a.out + "/states.csv", *plant, sh.cfg.plant, r.obs, r.push_force);  // for bruce view
     writeFileAtomic(a.out + "/figure.svg", figureOf(r));
     writeJsonAtomic(a.out + "/summary.json", j);
@@ -343,6 +517,27 @@ int runVerify(const VerifyArgs& a) {
         "{:.4g} "
         "(dead zone) + {:.4g} (jump) + {:.4g} (model) J\n",
         s.VN - s.V0, s.E_diss, s.E_ext, s.E_push_dcm, s.E_sat, s.E_deadzone, s.E_jump, s.E_model);
+    if (comp) std::cout << fmt::format("           + {:.4g} (compensation, E_comp) J\n", s.E_comp);
+    if (comp) {
+      std::cout << fmt::format(
+          "  compensation ({}, trained with {}): {:.4g} J through the motors, {:.4g} J not cancelled "
+          "(E_comp), "
+          "{:.4g} J injected on {} steps driving V up\n",
+          sh.play.triggered ? "triggered" : "time-indexed", trainedLoop(*comp), s.E_comp_gross, s.E_comp,
+          s.E_comp_injected, s.comp_up_steps);
+      std::cout << fmt::format("  improvement: {} without PSC, {} with PSC (retention {})\n",
+                               percent(imp_cic), percent(imp_psc),
+                               imp_cic != 0 ? percent(imp_psc / imp_cic) : "n/a");
+    }
+    if (r.formulation != control::PscFormulation::MinNorm)
+      std::cout << fmt::format("  formulation {}: {} steps with a cap or motor limit active\n",
+                               control::pscFormulationName(r.formulation), r.pc.limited);
+    if (r.formulation == control::PscFormulation::Tank)
+      std::cout << fmt::format(
+          "  tank: paid {:.4g} J (E_tank), lowest {:.4g} J, last {:.4g} J, filled {:.4g} J; max R on V + T "
+          "{:.3g} J "
+          "({:.2f} % of the push energy)\n",
+          s.E_tank, s.tank_min, s.tank_final, s.tank_filled, s.max_R_tank, 100 * s.max_R_tank / r.energy_ref);
     std::cout << "  flags:";
     for (int b = 0; b < scenario::kNumAuditFlags; ++b)
       std::cout << ' ' << scenario::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
@@ -414,7 +609,7 @@ int runVerify(const VerifyArgs& a) {
         r.c.group, r.c.label, r.impulse, r.recovered() ? "yes" : "no", 100 * s.max_R / r.energy_ref,
         100 * s.max_R_model / r.energy_ref, 1e3 * s.E_model, s.violations, s.violations_unflagged, v[0], v[1],
         v[2], v[3], v[4], v[5]);
-    nlohmann::json e = summaryJson(r);
+    nlohmann::json e = resultJson(r);
     e["group"] = r.c.group;
     e["case"] = r.c.label;
     e["impulse_Ns"] = r.impulse;
@@ -447,20 +642,20 @@ Action addVerify(CLI::App& app) {
   auto args = std::make_shared<VerifyArgs>();
   CLI::App* sub =
       app.add_subcommand("verify", "Numerical Lyapunov-decrease audit of the PSC law (docs/psc.md)");
-  addSimOptions(sub, args->sim);
+  const SimOptionHandles handles = addSimOptions(sub, args->sim);
   sub->add_option("--out,-o", args->out, "output folder")->required();
   sub->add_option(
       "--plant-controller", args->plant_controller,
       "the controller's own plant parameters (YAML; default: controller.psc.plant, else the simulator's)");
-  sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")
-      ->check(finiteIn(0, 3600))
-      ->capture_default_str();
-  sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")
-      ->check(finiteIn(0, 3600))
-      ->capture_default_str();
-  sub->add_option("--window", args->window, "audited window after the push [s]")
-      ->check(positiveAtMost(3600))
-      ->capture_default_str();
+  CLI::Option* settle = sub->add_option("--settle", args->settle, "settling time under the joint PD [s]")
+                            ->check(finiteIn(0, 3600))
+                            ->capture_default_str();
+  CLI::Option* pre = sub->add_option("--pre", args->pre, "time PSC runs before the push [s]")
+                         ->check(finiteIn(0, 3600))
+                         ->capture_default_str();
+  CLI::Option* window = sub->add_option("--window", args->window, "audited window after the push [s]")
+                            ->check(positiveAtMost(3600))
+                            ->capture_default_str();
   sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
       ->check(finiteIn(-1e6, 1e6));
   sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
@@ -480,13 +675,33 @@ Action addVerify(CLI::App& app) {
       ->check(finiteIn(-1e6, 1e6));
   sub->add_option("--inject-time", args->inject_time, "time of --inject after the push start [s]")
       ->check(finiteIn(-1, 3600));
+  sub->add_option(
+         "--compensation", args->compensation,
+         "an export folder (bruce train/pipeline): audit CF-IL-CIC, the compensation playing inside PSC; "
+         "--config, --rtol, --settle, --pre and --window default to its training setup")
+      ->check(CLI::ExistingDirectory);
+  sub->add_option(
+         "--playback", args->playback,
+         "with --compensation: triggered (the export's player, default) or time-indexed (from the push "
+         "tick, as the trainer applied it)")
+      ->check(CLI::IsMember({"triggered", "time-indexed"}));
+  sub->add_option(
+         "--formulation", args->formulation,
+         "the PSC's formulation (docs/psc.md section 7; default: controller.psc.formulation, min_norm)")
+      ->check(CLI::IsMember({"min_norm", "headroom", "tank"}));
   sub->add_flag("--sweep", args->sweep,
                 "impulses, model mismatch and integrator tolerances (sweep.csv/json)");
   sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")
       ->check(integerIn(1, 64))
       ->capture_default_str();
   sub->footer("Exit code: 0 no violation, 1 violated or the robot fell, 2 bad input, 3 integration failure.");
-  return [args] { return runVerify(*args); };
+  return [args, handles, settle, pre, window] {
+    args->config_given = handles.config->count() > 0;
+    args->settle_given = settle->count() > 0;
+    args->pre_given = pre->count() > 0;
+    args->window_given = window->count() > 0;
+    return runVerify(*args);
+  };
 }
 
 namespace {

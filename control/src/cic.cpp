@@ -21,6 +21,7 @@ void CicController::reset(const Observation& first) {
   err_ = ComError{};
   f_gd_.setZero();
   f_cd_.setZero();
+  comp_power_ = 0;
   tau_u_ = Eigen::VectorXd::Zero(first.u.size());
   counters_ = {};
 }
@@ -109,6 +110,19 @@ void CicController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
     if (bias) t += obs.bias[iu];
     t -= opt_.motor_damping * (obs.motor_vel[a] - obs.joint_vel[obs.actuator_joint[a]]);
     tau[a] = t;
+  }
+  // The compensation's share of tau (f_cd is linear in f_GD): tau_c = -(sum_k J_k^T f_c,k)[u_a] with
+  // f_c = Phi_c^# [f_GD^c; 0]; its power at the motor rates theta_dot^T tau_c = -sum_k f_c,k^T (J_k w),
+  // w the motor rates placed at the actuated velocity indices.
+  comp_power_ = 0;
+  if (f_comp_.squaredNorm() > 0) {
+    const Vector12d f_c = pinv_.matrix().leftCols<3>() * f_comp_;
+    for (int k = 0; k < kNumContacts; ++k) {
+      const auto& Jk = obs.contact_jacobian[static_cast<std::size_t>(k)];
+      Eigen::Vector3d Jw = Eigen::Vector3d::Zero();
+      for (Eigen::Index a = 0; a < tau.size(); ++a) Jw += Jk.col(obs.actuator_u[a]) * obs.motor_vel[a];
+      comp_power_ -= f_c.segment<3>(3 * k).dot(Jw);
+    }
   }
 }
 

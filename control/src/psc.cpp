@@ -2,14 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bruce::control {
+
+const char* pscFormulationName(PscFormulation f) noexcept {
+  switch (f) {
+    case PscFormulation::Headroom:
+      return "headroom";
+    case PscFormulation::Tank:
+      return "tank";
+    case PscFormulation::MinNorm:
+      break;
+  }
+  return "min_norm";
+}
 
 PscController::PscController(const PscActuators& model, const PscOptions& options)
     : model_(model), opt_(options), cic_(options.cic) {}
 
+PscController::PscController(const PscActuators& model, const PscOptions& options, CicController& nominal)
+    : model_(model), opt_(options), cic_(options.cic), nominal_(&nominal) {}
+
 void PscController::reset(const Observation& first) {
-  cic_.reset(first);
+  nominal_->reset(first);
   const Eigen::Index na = first.motor_vel.size();
   auto fit = [na](Eigen::VectorXd& v, double def) {
     if (v.size() != na) v = Eigen::VectorXd::Constant(na, def);
@@ -21,7 +37,9 @@ void PscController::reset(const Observation& first) {
   fit(model_.torque_limit, 0.0);
   tau_cic_ = Eigen::VectorXd::Zero(na);
   tau_cmd_ = Eigen::VectorXd::Zero(na);
+  lo_ = hi_ = alloc_ = Eigen::VectorXd::Zero(na);
   c_z0_ = first.com_W.z();
+  tank_ = opt_.tank_initial;
   last_t_ = first.t;
   first_ = true;
   prev_p_vn_ = true;
@@ -31,18 +49,22 @@ void PscController::reset(const Observation& first) {
 
 // State: the CIC's (21), then c_z0, last_t, first, prev_p_vn.
 std::vector<double> PscController::saveState() const {
-  std::vector<double> s = cic_.saveState();
+  std::vector<double> s = nominal_->saveState();
   s.push_back(c_z0_);
   s.push_back(last_t_);
   s.push_back(first_ ? 1.0 : 0.0);
   s.push_back(prev_p_vn_ ? 1.0 : 0.0);
+  if (opt_.formulation == PscFormulation::Tank) s.push_back(tank_);
   return s;
 }
 
 void PscController::restoreState(const std::vector<double>& s) {
-  if (s.size() < 4) return;
-  cic_.restoreState(std::vector<double>(s.begin(), s.end() - 4));
-  const std::size_t n = s.size();
+  const bool tank = opt_.formulation == PscFormulation::Tank;
+  const std::size_t own = tank ? 5 : 4;
+  if (s.size() < own) return;
+  const std::size_t n = s.size() - (tank ? 1 : 0);
+  if (tank) tank_ = s[n];
+  nominal_->restoreState(std::vector<double>(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n - 4)));
   c_z0_ = s[n - 4];
   last_t_ = s[n - 3];
   first_ = s[n - 2] != 0.0;
@@ -56,11 +78,12 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   if (first_ || !(dt > 0) || dt > 10 * opt_.cic.nominal_dt) dt = opt_.cic.nominal_dt;
   // Nominal torque: CF-CIC.
   if (opt_.nominal_cic)
-    cic_.compute(obs, tau_cic_);
+    nominal_->compute(obs, tau_cic_);
   else
     tau_cic_.setZero();
 
   PscStep st;
+  st.p_comp = opt_.nominal_cic ? nominal_->compensationPower() : 0.0;
   // Slip power: every contact's v^T f (fixed feet: zero).
   for (int k = 0; k < kNumContacts; ++k) {
     const auto kk = static_cast<std::size_t>(k);
@@ -68,7 +91,7 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   }
   // Spring power with the controller's K: link side q_dot^T K (theta - q), motor side
   // -theta_dot^T K (theta - q); the nominal torque's power; the link damping demand.
-  double th2 = 0;
+  double th2 = 0, w_model = 0;
   for (Eigen::Index a = 0; a < na; ++a) {
     const int j = obs.actuator_joint[a];
     const double qd = obs.joint_vel[j], thd = obs.motor_vel[a];
@@ -77,20 +100,22 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
     st.p_nominal += thd * tau_cic_[a];
     st.p_dj += opt_.k_dj * qd * qd;
     th2 += thd * thd;
+    w_model += (model_.motor_damping[a] + opt_.k_dm) * thd * thd + model_.link_damping[a] * qd * qd;
   }
+  const bool tank = opt_.formulation == PscFormulation::Tank;
   st.theta_dot_norm = std::sqrt(th2);
   st.dead_zone = !(st.theta_dot_norm >= opt_.dead_zone);
-  st.p_vn = !st.dead_zone;
+  st.p_vn = tank || !st.dead_zone;
   // DCM storage: p_E = p_d - p, p_E_dot = -(c_dot + b c_ddot), c_ddot from the measured
   // contact forces (the push is unknown to the controller: a model error while it acts).
-  const double b = cic_.b();
+  const double b = nominal_->b();
   const double m = obs.mass;
   Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();
   for (const auto& f : obs.contact_force_W) f_sum += f;
   const Eigen::Vector3d c_ddot =
       m > 0 ? Eigen::Vector3d(f_sum / m - Eigen::Vector3d(0, 0, opt_.cic.gravity)) : Eigen::Vector3d::Zero();
   const Eigen::Vector3d p = obs.com_W + b * obs.com_vel_W;
-  const Eigen::Vector3d p_E = cic_.dcmReference() - p;
+  const Eigen::Vector3d p_E = nominal_->dcmReference() - p;
   const Eigen::Vector3d p_E_dot = -(obs.com_vel_W + b * c_ddot);
   if (st.p_vn) {
     st.p_dcm = p_E.dot(opt_.k_cm * p_E_dot);
@@ -98,9 +123,23 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   }
   st.tau_f = -(st.p_slip + st.p_spring + st.p_nominal + st.p_dcm + st.p_cd) - st.p_dj;
 
-  // Allocation (minimum norm along theta_dot), the cap, the motor limits.
-  double scale = st.dead_zone ? 0.0 : st.tau_f / th2;
+  // Tank: delivering nothing leaves -tau_f dt to the tank; the law brakes only as much as keeps
+  // it >= 0 (the target power), and only then can the dead zone stop it.
+  double target = st.tau_f, fill = 0, avail = 0;
+  bool act = !st.dead_zone;
+  if (tank) {
+    fill = opt_.tank_fill * (w_model + st.p_cd + st.p_dj) * dt;
+    avail = tank_ + fill;
+    const bool must = -st.tau_f * dt > avail;
+    if (must) target = st.tau_f + avail / dt;
+    act = must && !st.dead_zone;
+    st.dead_zone = must && st.dead_zone;
+  }
+  const bool headroom = opt_.formulation == PscFormulation::Headroom;
   const double cap = opt_.max_psc_torque;
+  if (headroom && act) st.saturated = !allocateHeadroom(obs, target);
+  // Allocation (minimum norm along theta_dot), the cap, the motor limits.
+  double scale = act && !headroom ? target / th2 : 0.0;
   if (cap > 0 && std::abs(scale) * st.theta_dot_norm > cap) {
     scale = std::copysign(cap / st.theta_dot_norm, scale);
     st.saturated = true;
@@ -114,7 +153,7 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   double delivered = 0, sat = 0;
   for (Eigen::Index a = 0; a < na; ++a) {
     const double thd = obs.motor_vel[a];
-    const double t_psc = scale * thd;
+    const double t_psc = headroom ? (act ? alloc_[a] : 0.0) : scale * thd;
     const double cmd = tau_cic_[a] - opt_.k_dm * thd + t_psc;
     tau_cmd_[a] = cmd;
     double out = cmd;
@@ -129,7 +168,21 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   }
   st.power_saturation = sat;
   st.power_delivered = delivered + sat;
-  const ForceViolations v = checkContactForces(cic_.contactForces(), opt_.cic.friction_mu);
+  st.limited = st.saturated;
+  if (tank) {
+    // The step's undelivered energy is paid from the tank as far as it holds; only the unpaid
+    // rest is flagged (saturation, or the dead zone when the law could not act).
+    const double shortfall = (st.power_delivered - st.tau_f) * dt;
+    st.tank_before = tank_;
+    st.tank_fill = fill;
+    st.tank_paid = std::min(shortfall, avail);
+    const bool unpaid = shortfall > avail;
+    st.saturated = unpaid && !st.dead_zone;
+    st.dead_zone = unpaid && st.dead_zone;
+    tank_ = std::min(opt_.tank_max, avail - st.tank_paid);
+    st.tank_after = tank_;
+  }
+  const ForceViolations v = checkContactForces(nominal_->contactForces(), opt_.cic.friction_mu);
   st.infeasible_force = opt_.nominal_cic && (v.pulling > 0 || v.friction > 0);
   st.p_vn_switched = !first_ && st.p_vn != prev_p_vn_;
   prev_p_vn_ = st.p_vn;
@@ -139,11 +192,76 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   ++counters_.steps;
   if (st.dead_zone) ++counters_.dead_zone;
   if (st.saturated) ++counters_.saturated;
+  if (st.limited) ++counters_.limited;
   if (st.p_vn_switched) ++counters_.p_vn_switches;
   if (st.infeasible_force) ++counters_.infeasible_force;
   counters_.energy_demanded += st.tau_f * dt;
   counters_.energy_delivered += st.power_delivered * dt;
   step_ = st;
+}
+
+bool PscController::allocateHeadroom(const Observation& obs, double target) noexcept {
+  // The box of each motor's tau_psc: the cap, the gain limit, the motor limit around the rest of
+  // its torque (a motor already beyond its limit is pulled back to it: a forced, flagged value).
+  const Eigen::Index na = alloc_.size();
+  bool ok = true;
+  double th2 = 0;
+  for (Eigen::Index a = 0; a < na; ++a) {
+    const double thd = obs.motor_vel[a];
+    th2 += thd * thd;
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    if (opt_.max_psc_torque > 0) {
+      lo = -opt_.max_psc_torque;
+      hi = opt_.max_psc_torque;
+    }
+    if (opt_.max_psc_gain > 0) {
+      lo = std::max(lo, -opt_.max_psc_gain * std::abs(thd));
+      hi = std::min(hi, opt_.max_psc_gain * std::abs(thd));
+    }
+    const double lim = model_.torque_limit[a];
+    if (lim > 0) {
+      const double base = tau_cic_[a] - opt_.k_dm * thd;
+      lo = std::max(lo, -lim - base);
+      hi = std::min(hi, lim - base);
+      if (lo > hi) {
+        lo = hi = base > 0 ? lim - base : -lim - base;
+        ok = false;
+      }
+    }
+    lo_[a] = lo;
+    hi_[a] = hi;
+  }
+  // P(lambda) = sum theta_dot_a clamp(lambda theta_dot_a, lo_a, hi_a) is non-decreasing: bracket
+  // the target, then bisect (bounded: 64 + 64 evaluations).
+  auto power = [&](double lam) {
+    double p = 0;
+    for (Eigen::Index a = 0; a < na; ++a) {
+      const double thd = obs.motor_vel[a];
+      p += thd * std::clamp(lam * thd, lo_[a], hi_[a]);
+    }
+    return p;
+  };
+  const double lam0 = th2 > 0 ? target / th2 : 0.0;
+  double a = std::min(0.0, lam0), b = std::max(0.0, lam0);
+  for (int i = 0; i < 64 && power(b) < target; ++i) b = 2 * b + 1;
+  for (int i = 0; i < 64 && power(a) > target; ++i) a = 2 * a - 1;
+  const double p_hi = power(b), p_lo = power(a);
+  double lam;
+  if (p_hi < target) {
+    lam = b;
+    ok = false;
+  } else if (p_lo > target) {
+    lam = a;
+    ok = false;
+  } else {
+    for (int i = 0; i < 64; ++i) {
+      const double mid = 0.5 * (a + b);
+      (power(mid) < target ? a : b) = mid;
+    }
+    lam = 0.5 * (a + b);
+  }
+  for (Eigen::Index k = 0; k < na; ++k) alloc_[k] = std::clamp(lam * obs.motor_vel[k], lo_[k], hi_[k]);
+  return ok;
 }
 
 }  // namespace bruce::control

@@ -102,14 +102,14 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
 void LyapunovAudit::begin() {
   prev_ = evaluate();
   started_ = true;
-  R_ = R_model_ = 0;
+  R_ = R_model_ = R_tank_ = 0;
   rows_.clear();
   window_steps_ = 0;
   sum_ = AuditSummary{};
   sum_.tol_step_J = opt_.tol_step * opt_.energy_ref;
   sum_.tol_trial_J = opt_.tol_trial * opt_.energy_ref;
   sum_.H0 = prev_.H;
-  sum_.max_R = sum_.max_R_model = -INFINITY;
+  sum_.max_R = sum_.max_R_model = sum_.max_R_tank = -INFINITY;
 }
 
 void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
@@ -132,13 +132,46 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   row.H = prev_.H;
   row.P_ext = dt > 0 ? e_ext / dt : 0.0;
   row.r = (next.V(m) - prev_.V(m)) + e_diss - e_ext + injected;
-  if (!design_.passive) {
+  const bool tank = !design_.passive && design_.gains.formulation == control::PscFormulation::Tank;
+  if (tank) {
+    // The tank paid for the step's undelivered energy; the unpaid rest is the flagged one.
+    row.e_tank = c.tank_paid;
+    const double rest = (c.power_delivered - c.tau_f) * dt - c.tank_paid;
+    (c.dead_zone ? row.e_dz : row.e_sat) = rest;
+    row.tank = c.tank_before;
+  } else if (!design_.passive) {
     row.e_dz = c.dead_zone ? -c.tau_f * dt : 0.0;
     row.e_sat = c.dead_zone ? c.power_saturation * dt : (c.power_delivered - c.tau_f) * dt;
   }
   if (m && F.squaredNorm() > 0)
     row.e_pdcm = -(design_.b / obs_.mass) * (0.5 * (prev_.p_E + next.p_E)).dot(design_.gains.k_cm * F) * dt;
-  row.rho = row.r - row.e_dz - row.e_sat - row.e_pdcm;
+  if (!design_.passive && c.p_comp != 0) {
+    // The compensation's share of what the law did not deliver (audit.hpp, AuditRow::e_comp).
+    double frac = 1.0;
+    if (!c.dead_zone)
+      frac = std::abs(c.tau_f) > 0 ? std::clamp(1.0 - c.power_delivered / c.tau_f, 0.0, 1.0) : 0.0;
+    row.p_comp = c.p_comp;
+    row.e_comp = frac * c.p_comp * dt;
+    if (tank && std::abs(row.e_sat + row.e_dz) <= std::abs(row.e_tank))
+      row.e_tank -= row.e_comp;  // the tank took the step's shortfall: the compensation's share out of it
+    else if (c.dead_zone)
+      row.e_dz -= row.e_comp;
+    else
+      row.e_sat -= row.e_comp;
+  }
+  row.rho = row.r - row.e_dz - row.e_sat - row.e_comp - row.e_tank - row.e_pdcm;
+  if (tank) {
+    // docs/theory.md's residual on the tank's storage V + T, with the stored part of W out of W.
+    R_tank_ += row.r + (c.tank_after - c.tank_before) - c.tank_fill;
+    if (R_tank_ > sum_.max_R_tank) {
+      sum_.max_R_tank = R_tank_;
+      sum_.max_R_tank_time = row.t;
+    }
+    sum_.E_tank += row.e_tank;
+    sum_.tank_min = rows_.empty() ? c.tank_after : std::min(sum_.tank_min, c.tank_after);
+    sum_.tank_final = c.tank_after;
+    sum_.tank_filled += c.tank_fill;
+  }
   R_ += row.r;
   R_model_ += row.rho;
   row.R = R_;
@@ -207,6 +240,12 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   s.E_sat += row.e_sat;
   s.E_deadzone += row.e_dz;
   s.E_jump += row.e_jump;
+  s.E_comp += row.e_comp;
+  s.E_comp_gross += row.p_comp * dt;
+  if (row.e_comp > 0) {
+    s.E_comp_injected += row.e_comp;
+    ++s.comp_up_steps;
+  }
   s.E_model += row.rho;
   s.VN = next.V(m);
   s.HN = next.H;

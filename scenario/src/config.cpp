@@ -99,6 +99,15 @@ SimConfig loadSimConfig(const std::string& path) {
       po.max_psc_torque = ps->number("max_psc_torque", po.max_psc_torque, 0.0, 1e3);
       po.max_psc_gain = ps->number("max_psc_gain", po.max_psc_gain, 0.0, 1e3);
       po.nominal_cic = ps->boolean("nominal_cic", po.nominal_cic);
+      const std::string form = ps->string("formulation", control::pscFormulationName(po.formulation),
+                                          {"min_norm", "headroom", "tank"});
+      po.formulation = form == "tank"       ? control::PscFormulation::Tank
+                       : form == "headroom" ? control::PscFormulation::Headroom
+                                            : control::PscFormulation::MinNorm;
+      po.tank_initial = ps->number("tank_initial", po.tank_initial, 0.0, 1e3);
+      po.tank_max = ps->number("tank_max", po.tank_max, 0.0, 1e3);
+      po.tank_fill = ps->number("tank_fill", po.tank_fill, 0.0, 1.0);
+      if (po.tank_initial > po.tank_max) ps->fail("tank_initial", "must not exceed tank_max");
       ps->finish();
     }
     m->finish();

@@ -45,4 +45,11 @@ std::unique_ptr<Controller> makeController(const std::string& type, const SimCon
   throw InputError("", "--controller", "unknown controller '" + type + "' (pd, qp, cic, psc)");
 }
 
+std::unique_ptr<control::PscController> makePscAround(const SimConfig& cfg, control::CicController& cic) {
+  const std::string& own = cfg.controller.psc.plant;
+  return std::make_unique<control::PscController>(
+      pscActuators(own.empty() ? cfg.plant_params : model::loadPlantParams(own)), cfg.controller.psc.options,
+      cic);
+}
+
 }  // namespace bruce::scenario

@@ -6,6 +6,7 @@
 #include "bruce/ilc/lifted.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
+#include "bruce/scenario/controllers.hpp"
 #include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 
@@ -27,6 +28,7 @@ struct Trainer::Impl {
   std::unique_ptr<model::Plant> plant;
   std::unique_ptr<model::Simulation> sim;
   control::CicController cic;
+  std::unique_ptr<control::PscController> psc;         // TrainerOptions::psc: the law around cic
   std::unique_ptr<scenario::SensedController> sensed;  // cic itself, or the robot-sensing loop around it
   model::Snapshot snap;
   model::PushParams push;
@@ -62,7 +64,9 @@ void Trainer::prepare() {
   model::Snapshot s = scenario::settledSnapshot(*I.sim, opt_.trial.settle, cfg_.settle_damping);
   // Hand over to CF-CIC (reset from the settled state) and let its transient pass.
   s.controller_state.clear();
-  I.sensed = std::make_unique<scenario::SensedController>(cfg_, *I.plant, &I.cic);
+  if (opt_.psc) I.psc = scenario::makePscAround(cfg_, I.cic);
+  Controller* loop = I.psc ? static_cast<Controller*>(I.psc.get()) : static_cast<Controller*>(&I.cic);
+  I.sensed = std::make_unique<scenario::SensedController>(cfg_, *I.plant, loop);
   I.sim->setController(I.sensed->get());
   I.sim->restore(s);
   I.sim->runUntil(I.sim->time() + opt_.trial.warmup);

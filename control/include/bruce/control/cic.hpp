@@ -100,6 +100,9 @@ class CicController final : public Controller {
   /// ZMP of f_cd (eq. 15); false when its normal force is below min_normal_force.
   bool desiredZmp(Eigen::Vector2d& zmp) const noexcept;
   const Eigen::Vector3d& integral() const noexcept { return integral_; }  ///< int c_E [m s]
+  /// The power of the compensation's share of the last tau at the motor rates, theta_dot^T tau_c [W]
+  /// (tau_c: the torque f_GD^c alone produces through (12)-(14); zero without a compensation).
+  double compensationPower() const noexcept { return comp_power_; }
 
  private:
   CicOptions opt_;
@@ -118,6 +121,7 @@ class CicController final : public Controller {
   Vector12d f_cd_ = Vector12d::Zero();
   std::array<Eigen::Vector3d, kNumContacts> pos_{};  ///< contact points of the last tick
   Eigen::VectorXd tau_u_;                            ///< sum_k J_k^T f_k (nu), sized in reset()
+  double comp_power_ = 0;                            ///< theta_dot^T tau_c of the last tick [W]
   CicCounters counters_;
 };
 

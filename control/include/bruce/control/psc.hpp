@@ -40,6 +40,25 @@ struct PscActuators {
   Eigen::VectorXd torque_limit;   ///< [N m], 0 = unlimited
 };
 
+/// How tau_psc delivers tau_f (docs/psc.md section 7).
+///   MinNorm   the paper's: tau_psc = s theta_dot, s = tau_f / |theta_dot|^2, |tau_psc| <= max_psc_torque,
+///             |s| <= max_psc_gain, then the motor limits clip (the default).
+///   Headroom  the same power allocated over the motors within a box per motor: |tau_psc,a| <=
+///   max_psc_torque,
+///             |tau_psc,a| <= max_psc_gain |theta_dot_a| and tau_cic,a - K_DM theta_dot_a + tau_psc,a inside
+///             the motor limit; min |tau_psc|^2 subject to theta_dot^T tau_psc = tau_f and the box:
+///             tau_psc,a = clamp(lambda theta_dot_a) with the scalar lambda by bisection (a small QP with
+///             the limits as constraints; nothing is clipped after it).
+///   Tank      an energy tank T (Ferraguti et al. 2013; Kronander and Billard 2016): what the law does not
+///             deliver, (delivered - tau_f) dt, is paid from T, which is filled by tank_fill times the
+///             dissipation of the controller's model (theta_dot^T (D + K_DM) theta_dot + q_dot^T N q_dot
+///             + p_E^T K_CD p_E) and capped at tank_max. The law delivers nothing while T can pay, and
+///             brakes (MinNorm, with its limits) only as much as keeps T >= 0; the storage is V + T.
+///             Dead zone and saturation are flagged only when T cannot pay. p_vn stays 1.
+enum class PscFormulation { MinNorm, Headroom, Tank };
+/// "min_norm", "headroom", "tank".
+const char* pscFormulationName(PscFormulation f) noexcept;
+
 struct PscOptions {
   CicOptions cic;           ///< the nominal torque tau_cic (CF-CIC, paper gains)
   bool nominal_cic = true;  ///< false: tau_cic = 0 (the bare power-shaping law)
@@ -55,6 +74,11 @@ struct PscOptions {
   /// by at most 20 % of itself (without it, the braking torque |tau_f| / |theta_dot| reverses
   /// the motors within a tick and the loop chatters: docs/psc.md). 0 = off.
   double max_psc_gain = 0.36;
+  PscFormulation formulation = PscFormulation::MinNorm;
+  double tank_initial = 0.01;  ///< Tank: T at reset() [J]
+  double tank_max = 0.05;      ///< Tank: cap on T [J] (what is above it is dropped: extra dissipation)
+  double tank_fill =
+      0.5;  ///< Tank: fraction of the model's dissipation stored in T (< 1: margin for D, N errors)
 };
 
 /// What the last compute() did (for the audit and logs).
@@ -63,16 +87,25 @@ struct PscStep {
   double power_delivered = 0;   ///< theta_dot^T (tau - tau_cic + K_DM theta_dot) actually sent [W]
   double power_saturation = 0;  ///< theta_dot^T (tau_sent - tau_unclipped) [W] (<= 0 typically)
   double p_slip = 0, p_spring = 0, p_nominal = 0, p_dcm = 0, p_cd = 0, p_dj = 0;  ///< terms [W]
-  double theta_dot_norm = 0;                                                      ///< |theta_dot| [rad/s]
+  /// The learned compensation's share of p_nominal, theta_dot^T tau_c [W] (CicController::
+  /// compensationPower(); zero without one). tau_f cancels it with the rest of p_nominal.
+  double p_comp = 0;
+  double theta_dot_norm = 0;  ///< |theta_dot| [rad/s]
   bool dead_zone = false;
-  bool saturated = false;         ///< |tau_psc| cap or a motor limit was active
+  bool saturated = false;         ///< |tau_psc| cap or a motor limit was active (Tank: and T could not pay)
+  bool limited = false;           ///< a cap or a motor limit was active (the MinNorm meaning of saturated)
   bool p_vn = true;               ///< DCM storage term active
   bool p_vn_switched = false;     ///< p_vn differs from the previous tick
   bool infeasible_force = false;  ///< the CIC's f_cd pulls (fz < 0) or leaves the friction cone
+  // Tank (zero otherwise): the tank before and after this tick's step [J], what it paid for the
+  // step's undelivered power and what it was filled with [J]. tank_after = min(tank_max,
+  // tank_before + fill - paid).
+  double tank_before = 0, tank_after = 0, tank_paid = 0, tank_fill = 0;
 };
 
 struct PscCounters {
   long steps = 0, dead_zone = 0, saturated = 0, p_vn_switches = 0, infeasible_force = 0;
+  long limited = 0;             ///< steps with a cap or motor limit active (PscStep::limited)
   double energy_demanded = 0;   ///< sum tau_f dt [J]
   double energy_delivered = 0;  ///< sum delivered dt [J]
 };
@@ -80,6 +113,12 @@ struct PscCounters {
 class PscController final : public Controller {
  public:
   PscController(const PscActuators& model, const PscOptions& options = {});
+  /// The law around an external CF-CIC (the ILC trainer's, which sets its compensation): `nominal`
+  /// must outlive this controller; options.cic is then used only for gravity, the nominal period
+  /// and the friction cone of the infeasibility flag.
+  PscController(const PscActuators& model, const PscOptions& options, CicController& nominal);
+  PscController(const PscController&) = delete;
+  PscController& operator=(const PscController&) = delete;
   void reset(const Observation& first) override;
   void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
   const char* name() const noexcept override { return "psc"; }
@@ -92,24 +131,30 @@ class PscController final : public Controller {
   void resetCounters() noexcept { counters_ = {}; }
   const PscOptions& options() const noexcept { return opt_; }
   const PscActuators& model() const noexcept { return model_; }
-  const CicController& cic() const noexcept { return cic_; }
-  CicController& cic() noexcept { return cic_; }
+  const CicController& cic() const noexcept { return *nominal_; }
+  CicController& cic() noexcept { return *nominal_; }
   /// Reference height of the gravity storage m g (c_z - c_z0) (the CoM at reset()).
   double gravityReference() const noexcept { return c_z0_; }
   /// The unclipped torque of the last tick [N m].
   const Eigen::VectorXd& unclippedTorque() const noexcept { return tau_cmd_; }
+  double tank() const noexcept { return tank_; }  ///< Tank: the energy in the tank [J]
 
  private:
   PscActuators model_;
   PscOptions opt_;
   CicController cic_;
+  CicController* nominal_ = &cic_;  ///< cic_, or the external CF-CIC
   Eigen::VectorXd tau_cic_, tau_cmd_;
+  Eigen::VectorXd lo_, hi_, alloc_;  ///< Headroom: the box and the allocation (sized in reset())
   double c_z0_ = 0;
+  double tank_ = 0;
   double last_t_ = 0;
   bool first_ = true;
   bool prev_p_vn_ = true;
   PscStep step_;
   PscCounters counters_;
+  /// Headroom: alloc_ = the box-constrained allocation of `target` [W]; false if it cannot meet it.
+  bool allocateHeadroom(const Observation& obs, double target) noexcept;
 };
 
 }  // namespace bruce::control

@@ -18,7 +18,7 @@
 // step). rho_k = r_k - e_dz,k - e_sat,k - e_pdcm,k is the unexplained (model-error) residual;
 // E_model = sum rho. A p_vn switch at t_k moves V by
 // E_jump,k = (p_vn,k - p_vn,k-1) 1/2 p_E^T K_CM p_E. Telescoping:
-//   V_N - V_0 = -sum W dt + E_ext + E_push_dcm + E_sat + E_deadzone + E_jump + E_model  (exactly, by
+//   V_N - V_0 = -sum W dt + E_ext + E_push_dcm + E_sat + E_deadzone [+ E_comp] + E_jump + E_model  (by
 //   construction of E_model; the trapezoid sum is "sum W dt").
 // A step violates when the windowed residual rho_w,k = sum of rho over the last `window` seconds
 // exceeds tol_step (a window, not one step: at 1 kHz the trapezoid cannot resolve W of the
@@ -88,6 +88,14 @@ struct AuditRow {
   double H = 0;               ///< physical energy (Plant::totalEnergy) at t_k [J]
   double P_ext = 0;           ///< push port power over the step [W]
   double e_sat = 0, e_dz = 0, e_jump = 0, e_pdcm = 0;
+  /// The learned compensation: its power theta_dot^T tau_c at the tick [W] and the part of its
+  /// energy over the step that the law did not cancel [J] (e_comp > 0: it drove V up). The share
+  /// is the step's uncancelled fraction of tau_f (1 in the dead zone, 1 - delivered / demanded,
+  /// clamped to [0, 1], otherwise), taken out of e_deadzone or e_sat: the sum is unchanged.
+  double p_comp = 0, e_comp = 0;
+  /// Tank formulation: the tank's energy at t_k and what it paid for the step [J] (the flagged
+  /// e_sat / e_dz are then only what it could not pay).
+  double tank = 0, e_tank = 0;
   unsigned flags = 0;
   bool violation = false;
 };
@@ -113,6 +121,14 @@ struct AuditSummary {
   double V0 = 0, VN = 0, E_diss = 0, E_ext = 0, E_push_dcm = 0, E_sat = 0, E_deadzone = 0, E_jump = 0,
          E_model = 0;
   double H0 = 0, HN = 0;
+  // The learned compensation (zero without one): E_comp, its term of the balance (taken out of
+  // E_sat and E_deadzone), the positive part of it, the steps where it drove V up, and the
+  // energy it pushed through the motors before the law's cancellation (sum p_comp dt).
+  double E_comp = 0, E_comp_injected = 0, E_comp_gross = 0;
+  long comp_up_steps = 0;
+  // Tank formulation: E_tank (paid by the tank, a term of the balance), the tank's lowest and last
+  // level, what the dissipation stored in it, and docs/theory.md's R on V + T (W less the stored part).
+  double E_tank = 0, tank_min = 0, tank_final = 0, tank_filled = 0, max_R_tank = 0, max_R_tank_time = 0;
   std::string verdict;
 };
 
@@ -163,7 +179,7 @@ class LyapunovAudit {
   Terms prev_;
   bool prev_mode_ = true;
   bool started_ = false;
-  double R_ = 0, R_model_ = 0;
+  double R_ = 0, R_model_ = 0, R_tank_ = 0;
   std::vector<double> ring_rho_;
   std::vector<unsigned> ring_flags_;
   std::array<long, kNumAuditFlags> window_flag_count_{};

@@ -25,5 +25,9 @@ const std::vector<std::string>& controllerNames();
 /// [N m/rad], motor damping D [N m s/rad], motor inertia J [kg m^2] for elastic joints (zero for
 /// rigid ones), link damping N [N m s/rad] and the torque limit [N m] for every actuator.
 control::PscActuators pscActuators(const model::PlantParams& p);
+/// The PSC of the configuration (controller.psc: gains, and its own model from controller.psc.plant
+/// or the simulator's plant) around an external CF-CIC `cic`, which must outlive it (the ILC
+/// trainer's, whose compensation it sets: TrainerOptions::psc).
+std::unique_ptr<control::PscController> makePscAround(const SimConfig& cfg, control::CicController& cic);
 
 }  // namespace bruce::scenario

@@ -4,6 +4,7 @@
 // every control step is audited (audit.hpp) from the simulator's true state until t_end or the
 // fall rule (run.hpp) fires. Units: s, J; each field says its own.
 #include "bruce/control/psc.hpp"
+#include "bruce/ilc/player.hpp"
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/audit.hpp"
@@ -13,6 +14,15 @@
 #include <vector>
 
 namespace bruce::scenario {
+
+/// CF-IL-CIC: a learned compensation f_GD^c played into the PSC's CF-CIC, tick by tick, before the
+/// law's compute() (ilc/player.hpp; the player sees what the controller sees).
+struct CompensationPlayback {
+  Eigen::MatrixXd u;       ///< N x 3 [N] from the window start; empty: none (plain CF-CIC)
+  bool triggered = false;  ///< false: time-indexed, sample 0 at the push tick (what the trainer applied)
+  ilc::TriggerRule rule;   ///< triggered: the export's trigger rule
+  int start_offset = 0;    ///< triggered: the export's window start relative to the trigger [samples]
+};
 
 struct AuditedPscSpec {
   control::PscActuators actuators;      ///< the controller's own model (pscActuators(), maybe scaled)
@@ -29,6 +39,7 @@ struct AuditedPscSpec {
   /// the simulator's truth and the law's own step) and the URDF of its dynamics model.
   SensingConfig sensing;
   std::string urdf = bundledUrdf();
+  CompensationPlayback compensation;  ///< the learned compensation (none by default)
 };
 
 struct AuditedPscRun {
@@ -41,6 +52,9 @@ struct AuditedPscRun {
   /// If keep_rows: every tick's observation from the snapshot on, and the push force then [N].
   std::vector<Observation> obs;
   std::vector<Eigen::Vector3d> push_force;
+  long player_triggers = 0;  ///< windows the compensation player started
+  long trigger_tick = -1;    ///< tick of its first trigger (-1: never)
+  long push_tick = 0;        ///< first tick at or after the push start
 };
 
 /// Restores `snap` on `plant` (the PSC starts fresh: the snapshot's controller state is dropped).

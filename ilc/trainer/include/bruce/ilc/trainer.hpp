@@ -76,6 +76,10 @@ struct TrainerOptions {
   int perturb_at = 0;        ///< window sample of the perturbation (0: at the push)
   bool estimate = true;      ///< run the perturbation trials (needed for derived gains)
   bool keep_states = false;  ///< keep every tick's observation in TrialRecord::obs (replay files)
+  /// Learn with the power-shaping law around the CF-CIC (bruce train --psc): the trials run PSC
+  /// (controller.psc of the configuration, scenario::makePscAround) with the compensation in its
+  /// CF-CIC, so the export is what the verified loop plays (bruce verify --compensation).
+  bool psc = false;
 };
 
 /// One trial's record.
