@@ -4,8 +4,9 @@
 // - Headroom: the allocation stays inside every motor's box (cap, gain limit, motor limit) and
 //   delivers tau_f exactly when it reports no saturation; with no limit binding it is the
 //   minimum-norm direction; an unreachable demand is flagged;
-// - Tank: T never goes below zero, T_after = min(T_max, T_before + fill - paid) on every step, the
-//   law delivers nothing while the tank can pay, and a step is flagged only when the tank cannot;
+// - Tank: T never goes below zero, T_after = T_before - paid + fill - clip <= T_max on every step,
+//   paid + unpaid = the booking, an unpaid booking empties the tank and is flagged, and the law both
+//   idles (the tank pays) and brakes (it would not);
 // - compute() of both and the compensated law allocate nothing.
 #include "alloc_counter.hpp"
 #include "bruce/control/cic.hpp"
@@ -158,15 +159,15 @@ TEST(PscFormulations, TankNeverGoesNegativeAndFlagsOnlyWhatItCannotPay) {
   Fixture fx;
   const control::PscActuators act = test::pscActuators(fx.params);
   control::PscOptions o = formulation(control::PscFormulation::Tank);
-  o.tank_initial = 2e-4;  // small: the tank runs dry within the run, both regimes occur
-  o.tank_max = 1e-3;
+  o.tank_initial = 2e-3;  // small: the tank runs dry within the run, both regimes occur
+  o.tank_max = 4e-3;
   control::PscController psc(act, o);
   std::mt19937 rng(13);
   fx.randomState(rng, 0.3);
   psc.reset(fx.obs);
   EXPECT_EQ(psc.tank(), o.tank_initial);
   Eigen::VectorXd tau(fx.plant->numActuators());
-  int idle = 0, braked = 0, flagged = 0;
+  int idle = 0, braked = 0, unpaid = 0, clipped = 0;
   for (int i = 0; i < 300; ++i) {
     fx.randomState(rng, 0.02 + 0.3 * ((i / 30) % 3));
     fx.obs.t = 1e-3 * (i + 1);
@@ -174,23 +175,24 @@ TEST(PscFormulations, TankNeverGoesNegativeAndFlagsOnlyWhatItCannotPay) {
     const control::PscStep& s = psc.lastStep();
     ASSERT_GE(s.tank_after, 0.0) << i;
     EXPECT_LE(s.tank_after, o.tank_max);
-    const double expected = std::min(o.tank_max, s.tank_before + s.tank_fill - s.tank_paid);
-    EXPECT_NEAR(s.tank_after, expected, 1e-15);
-    EXPECT_TRUE(s.p_vn);
-    const double shortfall = (s.power_delivered - s.tau_f) * 1e-3;
-    if (s.saturated || s.dead_zone) {
-      ++flagged;
-      EXPECT_GT(shortfall, s.tank_before + s.tank_fill);  // flagged only when the tank could not pay
-      EXPECT_EQ(s.tank_after, 0.0);
-    } else {
-      EXPECT_NEAR(s.tank_paid, shortfall, 1e-15);
+    EXPECT_GE(s.tank_clip, 0.0);
+    // The ledger: T_after = T_before - paid + fill - clip, paid + unpaid = the booking.
+    EXPECT_NEAR(s.tank_after, s.tank_before - s.tank_paid + s.tank_fill - s.tank_clip, 1e-15);
+    EXPECT_NEAR(s.tank_paid + s.tank_unpaid, s.tank_booked, 1e-15);
+    EXPECT_GE(s.tank_unpaid, 0.0);
+    if (s.tank_unpaid > 0) {
+      ++unpaid;
+      EXPECT_EQ(s.tank_paid, s.tank_before);  // it paid all it had
+      EXPECT_TRUE(s.saturated);
     }
+    EXPECT_TRUE(s.p_vn);
+    if (s.tank_clip > 0) ++clipped;
     if (s.power_delivered == s.power_saturation) ++idle;
     if (s.power_delivered - s.power_saturation < 0) ++braked;
   }
   EXPECT_GT(idle, 0);
   EXPECT_GT(braked, 0);
-  EXPECT_GT(flagged, 0);
+  EXPECT_GT(unpaid + clipped, 0);
 }
 
 TEST(PscFormulations, StepsAllocateNothing) {

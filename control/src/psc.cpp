@@ -40,6 +40,8 @@ void PscController::reset(const Observation& first) {
   lo_ = hi_ = alloc_ = Eigen::VectorXd::Zero(na);
   c_z0_ = first.com_W.z();
   tank_ = opt_.tank_initial;
+  u_spring_prev_ = s_dcm_prev_ = g_prev_ = 0;
+  tau_out_ = theta_prev_ = Eigen::VectorXd::Zero(na);
   last_t_ = first.t;
   first_ = true;
   prev_p_vn_ = true;
@@ -54,16 +56,38 @@ std::vector<double> PscController::saveState() const {
   s.push_back(last_t_);
   s.push_back(first_ ? 1.0 : 0.0);
   s.push_back(prev_p_vn_ ? 1.0 : 0.0);
-  if (opt_.formulation == PscFormulation::Tank) s.push_back(tank_);
+  if (opt_.formulation == PscFormulation::Tank) {  // then tank, the booking memory, torque, angles, size
+    s.push_back(tank_);
+    s.push_back(u_spring_prev_);
+    s.push_back(s_dcm_prev_);
+    s.push_back(g_prev_);
+    for (Eigen::Index a = 0; a < tau_out_.size(); ++a) s.push_back(tau_out_[a]);
+    for (Eigen::Index a = 0; a < theta_prev_.size(); ++a) s.push_back(theta_prev_[a]);
+    s.push_back(static_cast<double>(tau_out_.size()));
+  }
   return s;
 }
 
 void PscController::restoreState(const std::vector<double>& s) {
   const bool tank = opt_.formulation == PscFormulation::Tank;
-  const std::size_t own = tank ? 5 : 4;
-  if (s.size() < own) return;
-  const std::size_t n = s.size() - (tank ? 1 : 0);
-  if (tank) tank_ = s[n];
+  std::size_t n = s.size();
+  if (tank) {
+    if (n < 9) return;
+    const auto na = static_cast<std::size_t>(s.back());
+    if (n < 9 + 2 * na) return;
+    n -= 5 + 2 * na;
+    tank_ = s[n];
+    u_spring_prev_ = s[n + 1];
+    s_dcm_prev_ = s[n + 2];
+    g_prev_ = s[n + 3];
+    tau_out_.resize(static_cast<Eigen::Index>(na));
+    theta_prev_.resize(static_cast<Eigen::Index>(na));
+    for (std::size_t a = 0; a < na; ++a) {
+      tau_out_[static_cast<Eigen::Index>(a)] = s[n + 4 + a];
+      theta_prev_[static_cast<Eigen::Index>(a)] = s[n + 4 + na + a];
+    }
+  }
+  if (n < 4) return;
   nominal_->restoreState(std::vector<double>(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n - 4)));
   c_z0_ = s[n - 4];
   last_t_ = s[n - 3];
@@ -123,17 +147,52 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   }
   st.tau_f = -(st.p_slip + st.p_spring + st.p_nominal + st.p_dcm + st.p_cd) - st.p_dj;
 
+  // Tank: the exact booking of the previous step (k) at this tick (k + 1). What entered V beyond
+  // -W over it is the integral of theta_dot^T (tau_sent + K_DM theta_dot) + P_slip + P_spring + P_dcm
+  // + P_cd + P_dj (tau_cic cancels out of delivered - tau_f): the held torque's work
+  // (theta_k+1 - theta_k)^T tau_sent,k, minus the change of the spring energy 1/2 (theta - q)^T K
+  // (theta - q), plus the change of the DCM storage 1/2 p_E^T K_CM p_E (the push's share included:
+  // differences of measured states), plus the trapezoid of the rest. The tank pays it.
+  double u_spring = 0, g = st.p_slip + st.p_cd + st.p_dj, work = 0;
+  const double s_dcm = 0.5 * p_E.dot(opt_.k_cm * p_E);
+  if (tank) {
+    for (Eigen::Index a = 0; a < na; ++a) {
+      const int j = obs.actuator_joint[a];
+      const double thd = obs.motor_vel[a];
+      const double defl = obs.motor_pos[a] - obs.joint_pos[j];
+      u_spring += 0.5 * model_.stiffness[a] * defl * defl;
+      g += opt_.k_dm * thd * thd;
+      work += (obs.motor_pos[a] - theta_prev_[a]) * tau_out_[a];
+    }
+    st.tank_before = tank_;
+    if (!first_) {
+      st.tank_booked = work - (u_spring - u_spring_prev_) + (s_dcm - s_dcm_prev_) + 0.5 * (g + g_prev_) * dt;
+      st.tank_paid = std::min(st.tank_booked, tank_);
+      st.tank_unpaid = st.tank_booked - st.tank_paid;
+      tank_ -= st.tank_paid;
+    }
+  }
   // Tank: delivering nothing leaves -tau_f dt to the tank; the law brakes only as much as keeps
   // it >= 0 (the target power), and only then can the dead zone stop it.
   double target = st.tau_f, fill = 0, avail = 0;
   bool act = !st.dead_zone;
+  bool must = false;
   if (tank) {
     fill = opt_.tank_fill * (w_model + st.p_cd + st.p_dj) * dt;
-    avail = tank_ + fill;
-    const bool must = -st.tau_f * dt > avail;
+    tank_ += fill;
+    st.tank_fill = fill;
+    if (tank_ > opt_.tank_max) {
+      st.tank_clip = tank_ - opt_.tank_max;
+      tank_ = opt_.tank_max;
+    }
+    // Delivering nothing would leave about -tau_f dt to the tank over this step (first order): brake
+    // only when that would take it below tank_min, to the power that keeps it there.
+    avail = tank_ - opt_.tank_min;
+    must = -st.tau_f * dt > avail;
     if (must) target = st.tau_f + avail / dt;
     act = must && !st.dead_zone;
     st.dead_zone = must && st.dead_zone;
+    (void)avail;
   }
   const bool headroom = opt_.formulation == PscFormulation::Headroom;
   const double cap = opt_.max_psc_torque;
@@ -170,17 +229,17 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   st.power_delivered = delivered + sat;
   st.limited = st.saturated;
   if (tank) {
-    // The step's undelivered energy is paid from the tank as far as it holds; only the unpaid
-    // rest is flagged (saturation, or the dead zone when the law could not act).
-    const double shortfall = (st.power_delivered - st.tau_f) * dt;
-    st.tank_before = tank_;
-    st.tank_fill = fill;
-    st.tank_paid = std::min(shortfall, avail);
-    const bool unpaid = shortfall > avail;
-    st.saturated = unpaid && !st.dead_zone;
-    st.dead_zone = unpaid && st.dead_zone;
-    tank_ = std::min(opt_.tank_max, avail - st.tank_paid);
+    // Flagged only what the tank cannot pay: the brake could not reach its target (saturation) or
+    // could not act (dead zone), or the last step's booking exceeded the tank.
+    st.saturated = (must && st.saturated) || st.tank_unpaid > 0;
     st.tank_after = tank_;
+    for (Eigen::Index a = 0; a < na; ++a) {
+      tau_out_[a] = tau[a];
+      theta_prev_[a] = obs.motor_pos[a];
+    }
+    u_spring_prev_ = u_spring;
+    s_dcm_prev_ = s_dcm;
+    g_prev_ = g;
   }
   const ForceViolations v = checkContactForces(nominal_->contactForces(), opt_.cic.friction_mu);
   st.infeasible_force = opt_.nominal_cic && (v.pulling > 0 || v.friction > 0);

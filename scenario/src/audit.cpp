@@ -103,6 +103,8 @@ void LyapunovAudit::begin() {
   prev_ = evaluate();
   started_ = true;
   R_ = R_model_ = R_tank_ = 0;
+  seen_ = 0;
+  pending_ = Pending{};
   rows_.clear();
   window_steps_ = 0;
   sum_ = AuditSummary{};
@@ -119,10 +121,11 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   AuditRow row;
   row.t = prev_.t;
   const double dt = next.t - prev_.t;
-  if (rows_.empty())
+  if (seen_ == 0)
     sum_.V0 = prev_.V(m);
   else
     row.e_jump = prev_.V(m) - prev_.V(prev_mode_);
+  ++seen_;
   const PushParams& push = plant_.push();
   const Eigen::Vector3d F = push.enabled ? push.forceAt(prev_.t + 0.5 * dt) : Eigen::Vector3d::Zero();
   const double e_ext = F.dot(0.5 * (prev_.push_vel + next.push_vel)) * dt;
@@ -132,14 +135,33 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   row.H = prev_.H;
   row.P_ext = dt > 0 ? e_ext / dt : 0.0;
   row.r = (next.V(m) - prev_.V(m)) + e_diss - e_ext + injected;
+  unsigned f = 0;
+  if (c.dead_zone) f |= kFlagDeadZone;
+  if (c.saturated) f |= kFlagSaturation;
+  if (c.infeasible_force) f |= kFlagInfeasibleForce;
+  if (prev_.slip || next.slip) f |= kFlagSlip;
+  if (c.p_vn_switched) f |= kFlagPvnSwitch;
+  if (push.enabled && (push.forceAt(prev_.t).squaredNorm() > 0 || F.squaredNorm() > 0)) f |= kFlagPush;
+  row.flags = f;
+  if (!design_.passive && c.p_comp != 0) row.p_comp = c.p_comp;
   const bool tank = !design_.passive && design_.gains.formulation == control::PscFormulation::Tank;
   if (tank) {
-    // The tank paid for the step's undelivered energy; the unpaid rest is the flagged one.
-    row.e_tank = c.tank_paid;
-    const double rest = (c.power_delivered - c.tau_f) * dt - c.tank_paid;
-    (c.dead_zone ? row.e_dz : row.e_sat) = rest;
+    // The law books step k exactly at tick k + 1 (PscStep::tank_booked): the row waits for it.
+    if (pending_.active) closeTankRow(c);
     row.tank = c.tank_before;
-  } else if (!design_.passive) {
+    pending_.active = true;
+    pending_row_ = row;
+    pending_step_ = c;
+    pending_.dt = dt;
+    pending_.e_diss = e_diss;
+    pending_.e_ext = e_ext;
+    pending_.V_next = next.V(m);
+    pending_.H_next = next.H;
+    prev_ = next;
+    prev_mode_ = m;
+    return;
+  }
+  if (!design_.passive) {
     row.e_dz = c.dead_zone ? -c.tau_f * dt : 0.0;
     row.e_sat = c.dead_zone ? c.power_saturation * dt : (c.power_delivered - c.tau_f) * dt;
   }
@@ -150,40 +172,57 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
     double frac = 1.0;
     if (!c.dead_zone)
       frac = std::abs(c.tau_f) > 0 ? std::clamp(1.0 - c.power_delivered / c.tau_f, 0.0, 1.0) : 0.0;
-    row.p_comp = c.p_comp;
     row.e_comp = frac * c.p_comp * dt;
-    if (tank && std::abs(row.e_sat + row.e_dz) <= std::abs(row.e_tank))
-      row.e_tank -= row.e_comp;  // the tank took the step's shortfall: the compensation's share out of it
-    else if (c.dead_zone)
+    if (c.dead_zone)
       row.e_dz -= row.e_comp;
     else
       row.e_sat -= row.e_comp;
   }
-  row.rho = row.r - row.e_dz - row.e_sat - row.e_comp - row.e_tank - row.e_pdcm;
-  if (tank) {
-    // docs/theory.md's residual on the tank's storage V + T, with the stored part of W out of W.
-    R_tank_ += row.r + (c.tank_after - c.tank_before) - c.tank_fill;
-    if (R_tank_ > sum_.max_R_tank) {
-      sum_.max_R_tank = R_tank_;
-      sum_.max_R_tank_time = row.t;
-    }
-    sum_.E_tank += row.e_tank;
-    sum_.tank_min = rows_.empty() ? c.tank_after : std::min(sum_.tank_min, c.tank_after);
-    sum_.tank_final = c.tank_after;
-    sum_.tank_filled += c.tank_fill;
+  row.rho = row.r - row.e_dz - row.e_sat - row.e_comp - row.e_pdcm;
+  finishRow(row, dt, e_diss, e_ext, next.V(m), next.H);
+  prev_ = next;
+  prev_mode_ = m;
+}
+
+void LyapunovAudit::closeTankRow(const control::PscStep& c) {
+  // Step k's energy entering V beyond -W and the port: booked exactly by the law at tick k + 1
+  // (motor work of the held torque, spring and DCM storage differences, the trapezoid of the
+  // rest, the push's effect on the DCM storage included); the tank paid tank_paid of it and the
+  // unpaid rest is flagged as saturation.
+  AuditRow& row = pending_row_;
+  const control::PscStep& own = pending_step_;
+  const double dt = pending_.dt;
+  row.e_tank = c.tank_paid;
+  row.e_sat = c.tank_unpaid;
+  if (c.tank_unpaid > 0) row.flags |= kFlagSaturation;
+  if (own.p_comp != 0) {
+    const double frac =
+        std::abs(own.tau_f) > 0 ? std::clamp(1.0 - own.power_delivered / own.tau_f, 0.0, 1.0) : 0.0;
+    row.e_comp = frac * own.p_comp * dt;
+    (std::abs(row.e_sat) <= std::abs(row.e_tank) ? row.e_tank : row.e_sat) -= row.e_comp;
   }
+  row.rho = row.r - row.e_sat - row.e_comp - row.e_tank;
+  // docs/theory.md's residual on V + T: the tank's change over the step is fill - paid - clip.
+  R_tank_ += row.r - c.tank_paid - c.tank_clip;
+  if (R_tank_ > sum_.max_R_tank) {
+    sum_.max_R_tank = R_tank_;
+    sum_.max_R_tank_time = row.t;
+  }
+  sum_.E_tank += row.e_tank;
+  sum_.tank_min = rows_.empty() ? c.tank_after : std::min(sum_.tank_min, c.tank_after);
+  sum_.tank_final = c.tank_after;
+  sum_.tank_filled += c.tank_fill;
+  finishRow(row, dt, pending_.e_diss, pending_.e_ext, pending_.V_next, pending_.H_next);
+  pending_.active = false;
+}
+
+void LyapunovAudit::finishRow(AuditRow row, double dt, double e_diss, double e_ext, double V_next,
+                              double H_next) {
+  const unsigned f = row.flags;
   R_ += row.r;
   R_model_ += row.rho;
   row.R = R_;
   row.R_model = R_model_;
-  unsigned f = 0;
-  if (c.dead_zone) f |= kFlagDeadZone;
-  if (c.saturated) f |= kFlagSaturation;
-  if (c.infeasible_force) f |= kFlagInfeasibleForce;
-  if (prev_.slip || next.slip) f |= kFlagSlip;
-  if (c.p_vn_switched) f |= kFlagPvnSwitch;
-  if (push.enabled && (push.forceAt(prev_.t).squaredNorm() > 0 || F.squaredNorm() > 0)) f |= kFlagPush;
-  row.flags = f;
   // The window: ring buffers of rho and flags (sized on the first step from its dt).
   if (window_steps_ == 0) {
     window_steps_ = std::max(1L, std::lround(opt_.window / (dt > 0 ? dt : 1e-3)));
@@ -247,11 +286,9 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
     ++s.comp_up_steps;
   }
   s.E_model += row.rho;
-  s.VN = next.V(m);
-  s.HN = next.H;
+  s.VN = V_next;
+  s.HN = H_next;
   rows_.push_back(row);
-  prev_ = next;
-  prev_mode_ = m;
 }
 
 AuditSummary LyapunovAudit::summary() const {

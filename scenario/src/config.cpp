@@ -106,6 +106,7 @@ SimConfig loadSimConfig(const std::string& path) {
                                             : control::PscFormulation::MinNorm;
       po.tank_initial = ps->number("tank_initial", po.tank_initial, 0.0, 1e3);
       po.tank_max = ps->number("tank_max", po.tank_max, 0.0, 1e3);
+      po.tank_min = ps->number("tank_min", po.tank_min, 0.0, 1e3);
       po.tank_fill = ps->number("tank_fill", po.tank_fill, 0.0, 1.0);
       if (po.tank_initial > po.tank_max) ps->fail("tank_initial", "must not exceed tank_max");
       ps->finish();

@@ -53,7 +53,8 @@ struct PscActuators {
 ///             deliver, (delivered - tau_f) dt, is paid from T, which is filled by tank_fill times the
 ///             dissipation of the controller's model (theta_dot^T (D + K_DM) theta_dot + q_dot^T N q_dot
 ///             + p_E^T K_CD p_E) and capped at tank_max. The law delivers nothing while T can pay, and
-///             brakes (MinNorm, with its limits) only as much as keeps T >= 0; the storage is V + T.
+///             brakes (MinNorm, with its limits) only as much as keeps T >= tank_min; the storage is V + T.
+///             Sampled data: step k is booked exactly at tick k + 1 from measured differences (PscStep).
 ///             Dead zone and saturation are flagged only when T cannot pay. p_vn stays 1.
 enum class PscFormulation { MinNorm, Headroom, Tank };
 /// "min_norm", "headroom", "tank".
@@ -77,8 +78,9 @@ struct PscOptions {
   PscFormulation formulation = PscFormulation::MinNorm;
   double tank_initial = 0.01;  ///< Tank: T at reset() [J]
   double tank_max = 0.05;      ///< Tank: cap on T [J] (what is above it is dropped: extra dissipation)
-  double tank_fill =
-      0.5;  ///< Tank: fraction of the model's dissipation stored in T (< 1: margin for D, N errors)
+  double tank_min = 1e-3;  ///< Tank: the law brakes to keep T above this [J] (margin of the look-ahead)
+  /// Tank: fraction of the model's dissipation stored in T (< 1: a margin for errors in D and N).
+  double tank_fill = 0.5;
 };
 
 /// What the last compute() did (for the audit and logs).
@@ -97,10 +99,12 @@ struct PscStep {
   bool p_vn = true;               ///< DCM storage term active
   bool p_vn_switched = false;     ///< p_vn differs from the previous tick
   bool infeasible_force = false;  ///< the CIC's f_cd pulls (fz < 0) or leaves the friction cone
-  // Tank (zero otherwise): the tank before and after this tick's step [J], what it paid for the
-  // step's undelivered power and what it was filled with [J]. tank_after = min(tank_max,
-  // tank_before + fill - paid).
-  double tank_before = 0, tank_after = 0, tank_paid = 0, tank_fill = 0;
+  // Tank (zero otherwise) [J]: the tank at the tick's start; the exact booking of the previous
+  // step (what entered V beyond -W over it, known now: PscController::compute), what the tank paid
+  // of it and the unpaid rest (flagged as saturation); the fill added for this step, what the cap
+  // dropped, and the tank after all of it.
+  double tank_before = 0, tank_booked = 0, tank_paid = 0, tank_unpaid = 0, tank_fill = 0, tank_clip = 0,
+         tank_after = 0;
 };
 
 struct PscCounters {
@@ -148,6 +152,10 @@ class PscController final : public Controller {
   Eigen::VectorXd lo_, hi_, alloc_;  ///< Headroom: the box and the allocation (sized in reset())
   double c_z0_ = 0;
   double tank_ = 0;
+  // Tank: the last tick's spring energy, DCM storage [J], trapezoid integrand [W], torque sent (held
+  // over the step) and motor angles.
+  double u_spring_prev_ = 0, s_dcm_prev_ = 0, g_prev_ = 0;
+  Eigen::VectorXd tau_out_, theta_prev_;
   double last_t_ = 0;
   bool first_ = true;
   bool prev_p_vn_ = true;

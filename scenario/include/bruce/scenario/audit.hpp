@@ -138,7 +138,9 @@ class LyapunovAudit {
   /// Evaluate at the plant's current state (t_0, before the first step).
   void begin();
   /// After Simulation::step(): the controller's report of the tick that started the step
-  /// (PscController::lastStep(); a default PscStep for no PSC); the plant is now at t_k+1.
+  /// (PscController::lastStep(); a default PscStep for no PSC); the plant is now at t_k+1. Under the
+  /// Tank formulation the row of step k is closed by the report of tick k + 1 (the law books the
+  /// step's energy exactly when it knows its end): the last step stays open and is not counted.
   /// `injected` [J] is added to r_k (for negative controls only).
   void afterStep(const control::PscStep& control, double injected = 0.0);
   const std::vector<AuditRow>& rows() const { return rows_; }
@@ -180,6 +182,16 @@ class LyapunovAudit {
   bool prev_mode_ = true;
   bool started_ = false;
   double R_ = 0, R_model_ = 0, R_tank_ = 0;
+  long seen_ = 0;  ///< afterStep() calls since begin()
+  /// Tank formulation: step k's row waits for the law's exact booking of it at tick k + 1.
+  struct Pending {
+    bool active = false;
+    double dt = 0, e_diss = 0, e_ext = 0, V_next = 0, H_next = 0;
+  } pending_;
+  AuditRow pending_row_;
+  control::PscStep pending_step_;
+  void closeTankRow(const control::PscStep& next_tick);
+  void finishRow(AuditRow row, double dt, double e_diss, double e_ext, double V_next, double H_next);
   std::vector<double> ring_rho_;
   std::vector<unsigned> ring_flags_;
   std::array<long, kNumAuditFlags> window_flag_count_{};
