@@ -102,7 +102,11 @@ TEST(PscFormulations, HeadroomStaysInItsBoxAndDeliversTheDemand) {
   int delivered_exactly = 0, flagged = 0;
   for (int i = 0; i < 40; ++i) {
     fx.randomState(rng, 0.05 + 0.05 * (i % 8));
-    control::PscController psc(act, formulation(control::PscFormulation::Headroom));
+    // The default limits (the gain limit binds at most states: flagged) and a generous gain limit
+    // (the cap and the motor limits remain: mostly delivered).
+    control::PscOptions o = formulation(control::PscFormulation::Headroom);
+    if (i % 2) o.max_psc_gain = 50;
+    control::PscController psc(act, o);
     psc.reset(fx.obs);
     Eigen::VectorXd tau(fx.plant->numActuators());
     psc.compute(fx.obs, tau);
@@ -113,13 +117,14 @@ TEST(PscFormulations, HeadroomStaysInItsBoxAndDeliversTheDemand) {
     cic.reset(fx.obs);
     Eigen::VectorXd tc(tau.size());
     cic.compute(fx.obs, tc);
-    const control::PscOptions& o = psc.options();
     for (Eigen::Index a = 0; a < tau.size(); ++a) {
       const double thd = fx.obs.motor_vel[a];
       const double t_psc = tau[a] - tc[a] + o.k_dm * thd;
       EXPECT_LE(std::abs(t_psc), o.max_psc_torque + 1e-12);
       EXPECT_LE(std::abs(t_psc), o.max_psc_gain * std::abs(thd) + 1e-12);
-      if (act.torque_limit[a] > 0) EXPECT_LE(std::abs(tau[a]), act.torque_limit[a] + 1e-12);
+      if (act.torque_limit[a] > 0) {
+        EXPECT_LE(std::abs(tau[a]), act.torque_limit[a] + 1e-12);
+      }
     }
     if (!s.saturated) {
       EXPECT_NEAR(s.power_delivered, s.tau_f, 1e-9 * (1 + std::abs(s.tau_f)));
