@@ -78,7 +78,7 @@ struct PscOptions {
   PscFormulation formulation = PscFormulation::MinNorm;
   double tank_initial = 0.01;  ///< Tank: T at reset() [J]
   double tank_max = 0.05;      ///< Tank: cap on T [J] (what is above it is dropped: extra dissipation)
-  double tank_min = 1e-3;  ///< Tank: the law brakes to keep T above this [J] (margin of the look-ahead)
+  double tank_min = 1e-3;      ///< Tank: the law brakes to keep T above this [J] (margin of the look-ahead)
   /// Tank: fraction of the model's dissipation stored in T (< 1: a margin for errors in D and N).
   double tank_fill = 0.5;
 };
