@@ -1,6 +1,7 @@
 // bench_verify (Google Benchmark): the cost of the Lyapunov audit. The same PSC run (settled
 // BRUCE, stand_push.yaml, default 0.2 N s push 0.1 s after the hand-over, 1 s simulated) with
-// and without LyapunovAudit::afterStep at every tick. Target: audited / plain <= 2.
+// and without LyapunovAudit::afterStep at every tick, for the min_norm law and the tank formulation
+// (docs/psc.md section 7). Target: audited / plain <= 2 (issue 17: <= 1.5).
 //
 // Usage: bench_verify [--benchmark_repetitions=N] [google benchmark flags]
 //        (run from the repository root: it reads data/configs/stand_push.yaml)
@@ -34,14 +35,17 @@ Setup& setup() {
   return s;
 }
 
-void run(benchmark::State& state, bool audited) {
+void run(benchmark::State& state, bool audited,
+         control::PscFormulation formulation = control::PscFormulation::MinNorm) {
   Setup& S = setup();
   model::PushParams push = scenario::SimConfig::defaultPush();
   push.start = S.snap.t + 0.1;
   S.plant->setPush(push);
   long steps = 0;
   for (auto _ : state) {
-    control::PscController psc(S.act);
+    control::PscOptions opt;
+    opt.formulation = formulation;
+    control::PscController psc(S.act, opt);
     model::Simulation sim(*S.plant, S.cfg.integrator, S.cfg.control_dt);
     sim.setController(&psc);
     sim.restore(S.snap);
@@ -65,9 +69,13 @@ void run(benchmark::State& state, bool audited) {
 
 void BM_PscRun(benchmark::State& state) { run(state, false); }
 void BM_PscRunAudited(benchmark::State& state) { run(state, true); }
+void BM_PscTankRun(benchmark::State& state) { run(state, false, control::PscFormulation::Tank); }
+void BM_PscTankRunAudited(benchmark::State& state) { run(state, true, control::PscFormulation::Tank); }
 
 }  // namespace
 
 BENCHMARK(BM_PscRun)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PscRunAudited)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PscTankRun)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PscTankRunAudited)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();
