@@ -34,15 +34,7 @@ struct Fixture {
   }
   /// Standing pose with random speeds (u, theta_dot) and spring deflections.
   Eigen::VectorXd randomState(std::mt19937& rng, double speed) {
-    std::uniform_real_distribution<double> U(-1.0, 1.0);
-    Eigen::VectorXd y = y0;
-    const int nq = plant->nq(), nu = plant->nu(), nz = plant->nz();
-    for (int i = 0; i < nu; ++i) y[nq + i] = (i < 6 ? 0.05 : 1.0) * speed * U(rng);
-    for (int e = 0; e < nz / 2; ++e) {
-      y[nq + nu + 2 * e] += 0.01 * U(rng);
-      y[nq + nu + 2 * e + 1] = speed * U(rng);
-    }
-    return y;
+    return test::randomSpeeds(*plant, y0, rng, speed);
   }
 };
 
