@@ -39,7 +39,7 @@ std::string writeExport(const std::string& dir, double fx) {
   c.P = c.D = Eigen::MatrixXd::Zero(3, 2);
   c.config = test::standConfig();
   c.rtol = 1e-4;
-  c.model_hash = "0";
+  c.model_hash = "fnv1a64:0000000000000000";
   c.version = "test";
   ilc::writeCompensation(dir, c);
   return dir;
