@@ -18,7 +18,7 @@
 // step). rho_k = r_k - e_dz,k - e_sat,k - e_pdcm,k is the unexplained (model-error) residual;
 // E_model = sum rho. A p_vn switch at t_k moves V by
 // E_jump,k = (p_vn,k - p_vn,k-1) 1/2 p_E^T K_CM p_E. Telescoping:
-//   V_N - V_0 = -sum W dt + E_ext + E_push_dcm + E_sat + E_deadzone + E_jump + E_model  (exactly, by
+//   V_N - V_0 = -sum W dt + E_ext + E_push_dcm + E_sat + E_deadzone [+ E_comp] + E_jump + E_model  (by
 //   construction of E_model; the trapezoid sum is "sum W dt").
 // A step violates when the windowed residual rho_w,k = sum of rho over the last `window` seconds
 // exceeds tol_step (a window, not one step: at 1 kHz the trapezoid cannot resolve W of the
@@ -88,6 +88,14 @@ struct AuditRow {
   double H = 0;               ///< physical energy (Plant::totalEnergy) at t_k [J]
   double P_ext = 0;           ///< push port power over the step [W]
   double e_sat = 0, e_dz = 0, e_jump = 0, e_pdcm = 0;
+  /// The learned compensation: its power theta_dot^T tau_c at the tick [W] and the part of its
+  /// energy over the step that the law did not cancel [J] (e_comp > 0: it drove V up). The share
+  /// is the step's uncancelled fraction of tau_f (1 in the dead zone, 1 - delivered / demanded,
+  /// clamped to [0, 1], otherwise), taken out of e_deadzone or e_sat: the sum is unchanged.
+  double p_comp = 0, e_comp = 0;
+  /// Tank formulation: the tank's energy at t_k and what it paid for the step [J] (the flagged
+  /// e_sat / e_dz are then only what it could not pay).
+  double tank = 0, e_tank = 0;
   unsigned flags = 0;
   bool violation = false;
 };
@@ -113,6 +121,14 @@ struct AuditSummary {
   double V0 = 0, VN = 0, E_diss = 0, E_ext = 0, E_push_dcm = 0, E_sat = 0, E_deadzone = 0, E_jump = 0,
          E_model = 0;
   double H0 = 0, HN = 0;
+  // The learned compensation (zero without one): E_comp, its term of the balance (taken out of
+  // E_sat and E_deadzone), the positive part of it, the steps where it drove V up, and the
+  // energy it pushed through the motors before the law's cancellation (sum p_comp dt).
+  double E_comp = 0, E_comp_injected = 0, E_comp_gross = 0;
+  long comp_up_steps = 0;
+  // Tank formulation: E_tank (paid by the tank, a term of the balance), the tank's lowest and last
+  // level, what the dissipation stored in it, and docs/theory.md's R on V + T (W less the stored part).
+  double E_tank = 0, tank_min = 0, tank_final = 0, tank_filled = 0, max_R_tank = 0, max_R_tank_time = 0;
   std::string verdict;
 };
 
@@ -122,7 +138,9 @@ class LyapunovAudit {
   /// Evaluate at the plant's current state (t_0, before the first step).
   void begin();
   /// After Simulation::step(): the controller's report of the tick that started the step
-  /// (PscController::lastStep(); a default PscStep for no PSC); the plant is now at t_k+1.
+  /// (PscController::lastStep(); a default PscStep for no PSC); the plant is now at t_k+1. Under the
+  /// Tank formulation the row of step k is closed by the report of tick k + 1 (the law books the
+  /// step's energy exactly when it knows its end): the last step stays open and is not counted.
   /// `injected` [J] is added to r_k (for negative controls only).
   void afterStep(const control::PscStep& control, double injected = 0.0);
   const std::vector<AuditRow>& rows() const { return rows_; }
@@ -163,7 +181,17 @@ class LyapunovAudit {
   Terms prev_;
   bool prev_mode_ = true;
   bool started_ = false;
-  double R_ = 0, R_model_ = 0;
+  double R_ = 0, R_model_ = 0, R_tank_ = 0;
+  long seen_ = 0;  ///< afterStep() calls since begin()
+  /// Tank formulation: step k's row waits for the law's exact booking of it at tick k + 1.
+  struct Pending {
+    bool active = false;
+    double dt = 0, e_diss = 0, e_ext = 0, V_next = 0, H_next = 0;
+  } pending_;
+  AuditRow pending_row_;
+  control::PscStep pending_step_;
+  void closeTankRow(const control::PscStep& next_tick);
+  void finishRow(AuditRow row, double dt, double e_diss, double e_ext, double V_next, double H_next);
   std::vector<double> ring_rho_;
   std::vector<unsigned> ring_flags_;
   std::array<long, kNumAuditFlags> window_flag_count_{};

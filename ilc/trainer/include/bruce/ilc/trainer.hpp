@@ -79,6 +79,10 @@ struct TrainerOptions {
   /// Threads for the independent trials of the estimation stage (the unperturbed trial and the
   /// perturbation trials, Trainer::trials()); 0: the hardware's. The result does not depend on it.
   int threads = 0;
+  /// Learn with the power-shaping law around the CF-CIC (bruce train --psc): the trials run PSC
+  /// (controller.psc of the configuration, scenario::makePscAround) with the compensation in its
+  /// CF-CIC, so the export is what the verified loop plays (bruce verify --compensation).
+  bool psc = false;
 };
 
 /// One trial's record.
