@@ -151,18 +151,39 @@ TEST(IlcTrainer, ParallelTrialsAreBitIdenticalToSerial) {
     ASSERT_EQ(p.size(), us.size());
     for (std::size_t k = 0; k < us.size(); ++k)
       expectSameRecord(s[k], p[k], std::string(sensing) + " trial " + std::to_string(k));
-    if (std::string(sensing) == "oracle") {
-      // Each oracle trial is a function of its compensation alone: any rig, any order.
+    {
+      // Each trial is a function of its compensation alone: any rig, any order (under robot sensing
+      // too: the snapshot holds the sensed loop, scenario/robot_sensing.hpp).
       for (std::size_t k = 0; k < us.size(); ++k)
         expectSameRecord(s[k], serial.trial(us[k]), std::string(sensing) + " trial(u) " + std::to_string(k));
       expectSameRecord(s[3], p2[0], std::string(sensing) + " reordered 3");
       expectSameRecord(s[0], p2[1], std::string(sensing) + " reordered 0");
     }
-    // Under robot sensing a trial still depends on the one before it (the actuator model restarts
-    // from the plant's last torques), so trials() keeps the serial order there: p equals s above.
     // The perturbed trials differ from the unperturbed one (the comparison is not vacuous).
     EXPECT_GT((s[1].zmp_meas - s[0].zmp_meas).cwiseAbs().maxCoeff(), 0.0);
   }
+}
+
+// With PSC around the CF-CIC (train --psc) every rig runs the same loop: the parallel rigs give the
+// serial records, and the records differ from those without PSC (the law is in the loop).
+TEST(IlcTrainer, ParallelTrialsUnderPscAreBitIdenticalToSerial) {
+  const scenario::SimConfig cfg = config();
+  ilc::TrainerOptions o1 = shortOptions();
+  o1.threads = 1;
+  o1.psc = true;
+  ilc::TrainerOptions o3 = o1;
+  o3.threads = 3;
+  ilc::TrainerOptions plain = o1;
+  plain.psc = false;
+  ilc::Trainer serial(cfg, o1), parallel(cfg, o3), without(cfg, plain);
+  const int N = serial.windowSamples();
+  std::vector<Eigen::MatrixXd> us(3, Eigen::MatrixXd::Zero(N, 3));
+  us[1](0, 0) = 1.0;
+  us[2](0, 1) = 1.0;
+  const std::vector<ilc::TrialRecord> s = serial.trials(us);
+  const std::vector<ilc::TrialRecord> p = parallel.trials(us);
+  for (std::size_t k = 0; k < us.size(); ++k) expectSameRecord(s[k], p[k], "psc trial " + std::to_string(k));
+  EXPECT_GT((s[0].zmp_meas - without.trial(us[0]).zmp_meas).cwiseAbs().maxCoeff(), 0.0);
 }
 
 // The whole training (estimation in parallel, then the learning) gives the same rows and

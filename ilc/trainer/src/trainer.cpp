@@ -47,6 +47,7 @@ struct Trainer::Impl {
     std::unique_ptr<model::Plant> plant;
     std::unique_ptr<model::Simulation> sim;
     control::CicController cic;
+    std::unique_ptr<control::PscController> psc;  // as the main rig's: TrainerOptions::psc
     std::unique_ptr<scenario::SensedController> sensed;
   };
   std::vector<std::unique_ptr<Worker>> workers;
@@ -139,10 +140,6 @@ std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us)
   const int hw = static_cast<int>(std::thread::hardware_concurrency());
   int n =
       std::max(1, std::min(opt_.threads > 0 ? opt_.threads : std::max(1, hw), static_cast<int>(us.size())));
-  // Under robot sensing a restore does not (yet) reset the whole loop (one cause: the actuator model
-  // restarts from the plant's last torques, the previous trial's), so a trial depends on the one before
-  // it (measured: IlcTrainer.ParallelTrialsAreBitIdenticalToSerial). Keep the serial order there.
-  if (I.sensed->robot()) n = 1;
   const int N = N_;
   auto run = [&](const Rig& rig, std::size_t k) {
     const Eigen::MatrixXd& u = us[k];
@@ -172,7 +169,10 @@ std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us)
         wk->plant = scenario::makePlant(cfg_);
         scenario::clearPush(*wk->plant);
         wk->sim = std::make_unique<model::Simulation>(*wk->plant, cfg_.integrator, cfg_.control_dt);
-        wk->sensed = std::make_unique<scenario::SensedController>(cfg_, *wk->plant, &wk->cic);
+        if (opt_.psc) wk->psc = scenario::makePscAround(cfg_, wk->cic);
+        Controller* loop =
+            wk->psc ? static_cast<Controller*>(wk->psc.get()) : static_cast<Controller*>(&wk->cic);
+        wk->sensed = std::make_unique<scenario::SensedController>(cfg_, *wk->plant, loop);
         wk->sim->setController(wk->sensed->get());
         wk->plant->setPush(I.push);
         I.workers[static_cast<std::size_t>(w - 1)] = std::move(wk);
