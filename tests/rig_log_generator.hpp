@@ -12,7 +12,9 @@
 //   rad/s, 50x sharper, integrated with steps short enough for its time constant) or Stribeck
 //   (a breakaway torque F_s > F_c decaying over v_st, on the sharp sign) plus viscous D;
 // - sensors: its own noise levels, encoder steps and sample rate; the on-board low-pass
-//   y_k = (1 - a) y_{k-1} + a x_k on the three motor columns as docs/logs.md describes.
+//   y_k = (1 - a) y_{k-1} + a x_k on the three motor columns as docs/logs.md describes;
+// - logs as rigs write them (RigOptions): a slower link stream with dropouts (empty cells),
+//   timestamp jitter (the plant sampled at the jittered times), a clamped link (fixture).
 // The truth stays with the test; the fit sees only the CSV file.
 //
 // Example:
@@ -54,6 +56,13 @@ struct RigOptions {
   double motor_step = 2 * M_PI / (8192.0 * 9.0);  ///< 13-bit motor encoder behind a gear of 9
   double link_step = 2 * M_PI / 65536.0;          ///< 16-bit link encoder
   double n_theta = 3e-5, n_dtheta = 0.02, n_tau = 0.01, n_q = 2e-5, n_dq = 0.008;
+  // Logs as rigs write them (docs/logs.md); the defaults give a plain 1 kHz log.
+  double link_rate = 0;      ///< [Hz] link stream (q, dq) rate, 0 = every sample; a divisor of `rate`
+  double link_dropout = 0;   ///< probability that a link sample starts a dropout (NaN cells)
+  int link_dropout_max = 8;  ///< longest dropout [link samples]
+  double jitter = 0;         ///< timestamps t_k = (k + U(-jitter, jitter)) / rate; the plant is sampled then
+  bool clamped = false;      ///< link held in a fixture at q = `clamp_angle` (q column constant, dq 0)
+  double clamp_angle = 0.2;
 };
 
 struct RigLog {
@@ -120,8 +129,30 @@ inline RigLog generateRigLog(const std::vector<RigJoint>& joints, const RigOptio
   const long n = static_cast<long>(std::floor(o.duration * o.rate)) + 1;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
+  // Timestamps and link dropouts from their own streams (the sensor noise draws stay as without them).
+  std::mt19937_64 rng_t(seed * 31ul + 7);
+  std::uniform_real_distribution<double> uj(-1.0, 1.0);
   log.time.resize(static_cast<std::size_t>(n));
-  for (long k = 0; k < n; ++k) log.time[static_cast<std::size_t>(k)] = static_cast<double>(k) * h;
+  for (long k = 0; k < n; ++k)
+    log.time[static_cast<std::size_t>(k)] =
+        (static_cast<double>(k) + (k > 0 && o.jitter > 0 ? o.jitter * uj(rng_t) : 0.0)) * h;
+  // Rows with a link sample: every (rate / link_rate)-th, minus the dropouts.
+  std::vector<bool> link_ok(static_cast<std::size_t>(n), true);
+  {
+    const long every = o.link_rate > 0 ? std::max(1L, std::lround(o.rate / o.link_rate)) : 1;
+    std::mt19937_64 rng_d(seed * 131ul + 3);
+    std::uniform_real_distribution<double> ud(0.0, 1.0);
+    long drop = 0;
+    for (long k = 0; k < n; ++k) {
+      if (k % every != 0) {
+        link_ok[static_cast<std::size_t>(k)] = false;
+        continue;
+      }
+      if (drop == 0 && o.link_dropout > 0 && ud(rng_d) < o.link_dropout)
+        drop = 1 + static_cast<long>(ud(rng_d) * o.link_dropout_max);
+      if (drop > 0) link_ok[static_cast<std::size_t>(k)] = false, --drop;
+    }
+  }
   log.rows.assign(joints.size(), std::vector<std::array<double, 5>>(static_cast<std::size_t>(n)));
   auto quant = [](double v, double step) { return step * std::round(v / step); };
   for (std::size_t ji = 0; ji < joints.size(); ++ji) {
@@ -134,25 +165,29 @@ inline RigLog generateRigLog(const std::vector<RigJoint>& joints, const RigOptio
       // Mirror: the down-sweep continues the phase with a falling frequency.
       return std::sin(2.0 * phaseUp(T2) - phaseUp(2 * T2 - t));
     };
-    // Equilibrium at rest (hanging straight down, no torque): q = 0, theta = delta.
-    double th = j.delta, w = 0, q = 0, dq = 0;
+    // Equilibrium at rest (hanging straight down, no torque): q = 0, theta = delta. Clamped: the
+    // link held at the clamp angle, the PD holding the motor where the spring is relaxed.
+    const double q_c = o.clamped ? o.clamp_angle : 0.0;
+    double th = j.delta + q_c, w = 0, q = q_c, dq = 0;
     double fth = 0, fw = 0, ftau = 0;  // on-board filter states
-    const double hold = j.delta;
+    const double hold = j.delta + q_c;
     auto deriv = [&](double tau, const std::array<double, 4>& x, std::array<double, 4>& dx) {
       const double spring = j.K * (x[0] - x[2] - j.delta);
       dx[0] = x[1];
       dx[1] = (tau - j.D * x[1] - rigFriction(j, x[1]) - spring) / j.J;
-      dx[2] = x[3];
-      dx[3] = (spring - j.N * x[3] - j.mgl * std::sin(x[2])) / j.I;
+      dx[2] = o.clamped ? 0.0 : x[3];
+      dx[3] = o.clamped ? 0.0 : (spring - j.N * x[3] - j.mgl * std::sin(x[2])) / j.I;
     };
     double m_th = th, m_w = 0;  // last raw measurement (what the PD sees)
     for (long k = 0; k < n; ++k) {
-      const double t = static_cast<double>(k) * h;
+      const double t = log.time[static_cast<std::size_t>(k)];
       // Measure.
       const double raw_th = quant(th + o.n_theta * g(rng), o.motor_step);
       const double raw_w = w + o.n_dtheta * g(rng);
-      const double raw_q = quant(q + o.n_q * g(rng), o.link_step);
-      const double raw_dq = dq + o.n_dq * g(rng);
+      double raw_q = quant(q + o.n_q * g(rng), o.link_step);
+      double raw_dq = dq + o.n_dq * g(rng);
+      if (o.clamped) raw_q = q_c, raw_dq = 0.0;  // a fixture: the clamp angle, no encoder
+      if (!link_ok[static_cast<std::size_t>(k)]) raw_q = raw_dq = std::nan("");
       m_th = raw_th, m_w = raw_w;
       // Command held over [t_k, t_k+1): PD on the measured motor state plus the chirp.
       const double tau = j.kp * (hold - m_th) - j.kd * m_w + j.A * chirp(t);
@@ -165,8 +200,9 @@ inline RigLog generateRigLog(const std::vector<RigJoint>& joints, const RigOptio
         ftau = (1 - o.alpha) * ftau + o.alpha * raw_tau;
       }
       log.rows[ji][static_cast<std::size_t>(k)] = {fth, fw, ftau, raw_q, raw_dq};
-      // Integrate to the next sample.
-      const double hs = h / o.substeps;
+      // Integrate to the next sample (at its own, jittered time).
+      const double step = o.jitter > 0 && k + 1 < n ? log.time[static_cast<std::size_t>(k + 1)] - t : h;
+      const double hs = step / o.substeps;
       std::array<double, 4> x{th, w, q, dq}, k1, k2, k3, k4, y;
       for (int s = 0; s < o.substeps; ++s) {
         deriv(tau, x, k1);
@@ -186,6 +222,7 @@ inline RigLog generateRigLog(const std::vector<RigJoint>& joints, const RigOptio
 }
 
 /// The log as docs/logs.md specifies it.
+/// Missing link cells (NaN) are written empty, as a logger merging a slower stream would.
 inline void writeRigCsv(const RigLog& log, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + path);
@@ -199,7 +236,11 @@ inline void writeRigCsv(const RigLog& log, const std::string& path) {
   for (std::size_t k = 0; k < log.time.size(); ++k) {
     std::fprintf(f, "%.10g", log.time[k]);
     for (std::size_t ji = 0; ji < log.joints.size(); ++ji)
-      for (const double v : log.rows[ji][k]) std::fprintf(f, ",%.10g", v);
+      for (const double v : log.rows[ji][k])
+        if (std::isnan(v))
+          std::fprintf(f, ",");
+        else
+          std::fprintf(f, ",%.10g", v);
     std::fprintf(f, "\n");
   }
   std::fclose(f);

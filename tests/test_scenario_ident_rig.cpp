@@ -27,9 +27,10 @@ RigRun fitTwentyLogs() {
   for (const RigTally* t : {&r.matched, &r.mismatched})
     std::printf(
         "%s: converged %d / %d, worst K %.2f %% (hip/knee %.2f %%), worst D/J/F_c %.1f %%, 3-sigma "
-        "coverage %d / %d\n",
+        "coverage %d / %d (sandwich alone %d, with the bootstrap %d)\n",
         t == &r.matched ? "matched friction" : "mismatched friction", t->converged, t->joints,
-        100 * t->worst_k, 100 * t->worst_k_hip_knee, 100 * t->worst_other, t->covered, t->params);
+        100 * t->worst_k, 100 * t->worst_k_hip_knee, 100 * t->worst_other, t->covered, t->params,
+        t->covered_sandwich, t->covered_no_law);
   return r;
 }
 
@@ -56,4 +57,34 @@ TEST(IdentRigScenario, DISABLED_TwentySeededLogsIssue15Targets) {
   EXPECT_LT(r.mismatched.worst_k, 0.03);
   EXPECT_LT(std::max(r.matched.worst_other, r.mismatched.worst_other), 0.10);
   EXPECT_GE(r.matched.covered + r.mismatched.covered, 0.95 * (r.matched.params + r.mismatched.params));
+}
+
+// The hanging ankle's K (diagnosis, docs/identification.md): its link (I 0.0004 kg m^2) is light
+// against the reflected motor inertia, so below the coupled mode sqrt(K (1/J + 1/I)) (about
+// 95 Hz here) the spring deflects by only I q_dd / K, a few encoder steps at the 40 Hz top of the
+// rig's chirp: K and J are nearly degenerate (the motor sees J + I). The same seeds with the
+// ankle's chirp swept to 150 Hz, above that mode, where the deflection is of the order of the
+// motor motion: K within issue 15's 1 %.
+TEST(IdentRigScenario, HangingAnkleStiffnessWithExcitationAboveTheCoupledMode) {
+  identification::IdentifyOptions io;
+  io.segment = 0.05;
+  double worst = 0, worst_40 = 0;
+  for (unsigned long seed = 1; seed <= 10; ++seed) {
+    for (const double f1 : {40.0, 150.0}) {
+      std::vector<RigJoint> js = rigJoints(seed, RigFriction::Smooth);
+      RigJoint ankle = js.back();
+      ankle.f1 = f1;
+      const RigLog rl = generateRigLog({ankle}, RigOptions{}, seed);
+      const identification::IdentifyResult r =
+          identification::identify({rigLogThroughCsv(rl, fmt::format("ankle{}", static_cast<int>(f1)))},
+                                   model::loadPlantParams(plantYaml()), io);
+      RigTally t;
+      tallyRigFit(rl.joints, r, fmt::format("seed {} ankle chirp to {} Hz", seed, f1), t);
+      EXPECT_EQ(t.converged, 1);
+      (f1 > 100 ? worst : worst_40) = std::max(f1 > 100 ? worst : worst_40, t.worst_k);
+    }
+  }
+  std::printf("hanging ankle: worst K error %.2f %% (chirp to 40 Hz), %.2f %% (to 150 Hz)\n", 100 * worst_40,
+              100 * worst);
+  EXPECT_LT(worst, 0.01);
 }

@@ -8,6 +8,7 @@
 #include "bruce/model/plant_params.hpp"
 #include "bruce/version.hpp"
 #include "commands.hpp"
+#include "identify_figure.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -58,10 +59,12 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
     o.friction = id::FrictionLaw::Smooth;
   else if (a.friction == "sharp")
     o.friction = id::FrictionLaw::Sharp;
+  else if (a.friction == "stribeck")
+    o.friction = id::FrictionLaw::Stribeck;
   else if (a.friction == "auto")
     o.friction = id::FrictionLaw::Auto;
   else
-    throw InputError("", "--friction", "must be smooth, sharp or auto (got '" + a.friction + "')");
+    throw InputError("", "--friction", "must be smooth, sharp, stribeck or auto (got '" + a.friction + "')");
   o.link.urdf = a.urdf;
   const bool tty = stderrIsTerminal() || plainProgress();
   std::vector<id::MotorLog> logs;
@@ -110,6 +113,11 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
                   {"huber_sigmas", o.huber},
                   {"continuity_weight", o.continuity_weight},
                   {"max_relative_sigma", o.max_relative_sigma},
+                  {"bootstrap",
+                   {{"method", "linearised circular block bootstrap over segments"},
+                    {"block_s", o.bootstrap_block},
+                    {"replicates", o.bootstrap_replicates},
+                    {"seed", o.bootstrap_seed}}},
                   {"threads", o.threads},
                   {"link_damping",
                    {{"urdf", o.link.urdf},
@@ -122,7 +130,8 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   md << "# Identification report\n\n"
      << "Logs: ";
   for (std::size_t i = 0; i < a.logs.size(); ++i) md << (i ? ", " : "") << "`" << a.logs[i] << "`";
-  md << ". Estimates +- 2 sigma (sigma: the larger of the Ceres covariance and the segment sandwich); "
+  md << ". Estimates +- 2 sigma (sigma: the largest of the Ceres covariance, the segment sandwich and the "
+        "segment block bootstrap, with the spread over the friction laws added); "
         "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a "
         "joint whose fit "
         "did not converge, listed below). "
@@ -153,6 +162,8 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
         pj["sigma"] = p.sigma;
         pj["sigma_model"] = p.sigma_model;
         pj["sigma_robust"] = p.sigma_robust;
+        pj["sigma_bootstrap"] = p.sigma_bootstrap;
+        pj["sigma_friction_law"] = p.sigma_law;
         pj["ci_2sigma"] = {p.value - 2 * p.sigma, p.value + 2 * p.sigma};
         md << " | " << fmt::format("{:.5g} +- {:.2g}", p.value, 2 * p.sigma);
       } else {
@@ -229,6 +240,9 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
                          {"stiffness", c.stiffness}});
       jj["friction"] = {
           {"law", jr.friction_law}, {"smooth_sign_velocity", jr.smooth_sign_velocity}, {"candidates", cands}};
+      if (jr.friction_law == "stribeck")
+        jj["friction"]["stribeck"] = {{"breakaway_excess_N_m", jr.stribeck_excess},
+                                      {"velocity_rad_s", jr.stribeck_velocity}};
       jj["solver"] = {{"converged", jr.converged},   {"termination", jr.termination},
                       {"iterations", jr.iterations}, {"final_cost", jr.final_cost},
                       {"segments", jr.segments},     {"samples", jr.samples},
@@ -246,8 +260,11 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
         "the kept law has the lower NRMSE sum):\n";
   for (const id::JointResult& jr : r.joints) {
     if (!jr.fitted) continue;
-    md << "\n- " << jr.joint << ": " << jr.friction_law << " (v_s " << jr.smooth_sign_velocity << " rad/s); "
-       << (jr.converged ? "converged" : "not converged") << " by " << jr.termination << " in "
+    md << "\n- " << jr.joint << ": " << jr.friction_law << " (v_s " << jr.smooth_sign_velocity << " rad/s"
+       << (jr.friction_law == "stribeck" ? fmt::format(", breakaway excess F_s {:.4g} N m, v_st {:.3g} rad/s",
+                                                       jr.stribeck_excess, jr.stribeck_velocity)
+                                         : std::string())
+       << "); " << (jr.converged ? "converged" : "not converged") << " by " << jr.termination << " in "
        << jr.iterations << " iterations";
     for (const auto& c : jr.friction_candidates)
       md << fmt::format("; {} {:.4f} / {:.4f}, AIC {:.6g}{}", c.law, c.nrmse_deflection, c.nrmse_rate, c.aic,
@@ -275,7 +292,14 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   const model::PlantParams out = id::applyResult(nominal, r);
   const std::string plant_path = a.out + "/plant.yaml";
   model::savePlantParams(out, plant_path);  // atomic
+  const std::vector<std::string> figures = writeValidationFigures(a.out, r);
+  j["validation_figures"] = figures;
   writeJsonAtomic(a.out + "/report.json", j);
+  if (!figures.empty()) {
+    md << "\nValidation figures (measured against the model's free run on the held-out part):";
+    for (const std::string& f : figures) md << " [" << f << "](" << f << ")";
+    md << "\n";
+  }
   writeFileAtomic(a.out + "/report.md", md.str());
   std::cout << fmt::format(
       "identify: {} of {} joints fitted from {} log(s) in {:.2f} s wall (fit {:.2f} s){}\n  -> "
@@ -318,8 +342,9 @@ Action addIdentify(CLI::App& app) {
       ->capture_default_str();
   CLI::deprecate_option(sub->add_option("--threads", args->options.threads)->check(integerIn(1, 64)),
                         "--jobs");
-  sub->add_option("--friction", args->friction,
-                  "motor Coulomb friction law: smooth, sharp or auto (both, kept by held-out NRMSE)")
+  sub->add_option(
+         "--friction", args->friction,
+         "motor Coulomb friction law: smooth, sharp, stribeck or auto (all three, kept by held-out NRMSE)")
       ->capture_default_str();
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");

@@ -18,13 +18,15 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <random>
 #include <thread>
 
 namespace bruce::identification {
 
 namespace {
 
-constexpr int kNp = 5;  // K, D, J, F_c, delta
+constexpr int kNp = 5;                          // K, D, J, F_c, delta
+constexpr double kStribeckVelocityScale = 0.1;  // [rad/s] scale of v_st
 
 /// One log's signals for one joint, as the fit uses them (raw: inverse-filtered when asked).
 struct Series {
@@ -32,7 +34,9 @@ struct Series {
   std::vector<double> th_log, w_log;  ///< the motor columns as logged (filtered), same indices
   double alpha = 1.0;                 ///< on-board filter weight the fit assumes (1: none)
   double h = 1e-3;
-  long fit_end = 0;  ///< samples [0, fit_end) fit, [fit_end, size) held out
+  double t0 = 0;              ///< time of the first sample [s]
+  std::vector<double> t, hk;  ///< sample times and the step to the next sample (timestamp jitter)
+  long fit_end = 0;           ///< samples [0, fit_end) fit, [fit_end, size) held out
   long size() const { return static_cast<long>(th.size()); }
 };
 
@@ -43,7 +47,15 @@ struct Weights {
   double v_s = 0.5;
   int substeps = 1;
   std::array<double, kNp> scale{};
+  bool stribeck = false;                    ///< the Stribeck law (third parameter block)
+  std::array<double, 2> fscale{0.05, 0.1};  ///< scales of F_s [N m] and v_st [rad/s]
 };
+
+/// RK4 steps per sample: `substeps` per millisecond of the log's period (at least one), so the
+/// step stays the same at 500 Hz - 2 kHz.
+inline int substepsFor(const Series& s, const Weights& wt) {
+  return std::max(1, static_cast<int>(std::lround(wt.substeps * s.h / 1e-3)));
+}
 
 inline bool finite(double v) { return std::isfinite(v); }
 template <typename T, int N>
@@ -68,7 +80,8 @@ T huberTransform(const T& r, double c) {
 
 /// Residuals of one segment [s, s + n): theta and theta_dot at every sample; with `next`, two
 /// more entries: the model state at sample s + n (the continuity residual is formed outside, so
-/// the automatic differentiation carries 7 partials, not 9).
+/// the automatic differentiation carries 7 partials, not 9). The Stribeck law adds a third
+/// parameter block (F_s, v_st, scaled), shared by every segment.
 struct SegmentCore {
   const Series* d;
   const Weights* wt;
@@ -76,16 +89,30 @@ struct SegmentCore {
   bool next;
   template <typename T>
   bool operator()(const T* p, const T* x0, T* r) const {
+    return run(p, x0, static_cast<const T*>(nullptr), r);
+  }
+  template <typename T>
+  bool operator()(const T* p, const T* x0, const T* f, T* r) const {
+    return run(p, x0, f, r);
+  }
+  template <typename T>
+  bool run(const T* p, const T* x0, const T* f, T* r) const {
     if (!(p[0] > T(1e-3) && p[1] > T(1e-3) && p[2] > T(1e-3))) return false;  // K, D, J > 0
     const MotorParams<T> mp = unscale(p, wt->scale);
+    StribeckParams<T> sp{T(0), T(1)};
+    if (f) {
+      if (!(f[1] > T(0.02))) return false;  // v_st > 0
+      sp = StribeckParams<T>{f[0] * wt->fscale[0], f[1] * wt->fscale[1]};
+    }
+    const int sub = substepsFor(*d, *wt);
     std::array<T, 2> x{x0[0], x0[1]};
     for (long k = 0; k < n; ++k) {
       const auto i = static_cast<std::size_t>(s + k);
       r[2 * k] = huberTransform(T((x[0] - d->th[i]) / wt->s_th), wt->huber);
       r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
       if (k + 1 < n || next) {
-        rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->h, wt->substeps,
-                  x);
+        rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->hk[i], sub, x,
+                  f ? &sp : nullptr);
         if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
       }
     }
@@ -95,33 +122,41 @@ struct SegmentCore {
 };
 
 /// A segment with a successor: the core's residuals plus the continuity defect
-/// (x_end - x0_next) * weight, parameter blocks (p, x0, x0_next).
+/// (x_end - x0_next) * weight, parameter blocks (p, x0, [f,] x0_next).
 class SegmentCost final : public ceres::CostFunction {
  public:
-  SegmentCost(const SegmentCore& core, double c_th, double c_w)
-      : n_(core.n),
-        c_th_(c_th),
-        c_w_(c_w),
-        core_(new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
-            new SegmentCore(core), static_cast<int>(2 * core.n + 2))) {
-    set_num_residuals(static_cast<int>(2 * n_ + 2));
-    mutable_parameter_block_sizes()->assign({kNp, 2, 2});
+  SegmentCost(const SegmentCore& core, double c_th, double c_w, bool stribeck)
+      : n_(core.n), c_th_(c_th), c_w_(c_w), nb_(stribeck ? 3 : 2) {
+    const int nr = static_cast<int>(2 * core.n + 2);
+    if (stribeck)
+      core_.reset(
+          new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2, 2>(new SegmentCore(core), nr));
+    else
+      core_.reset(
+          new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(new SegmentCore(core), nr));
+    set_num_residuals(nr);
+    if (stribeck)
+      mutable_parameter_block_sizes()->assign({kNp, 2, 2, 2});
+    else
+      mutable_parameter_block_sizes()->assign({kNp, 2, 2});
   }
   bool Evaluate(double const* const* x, double* r, double** jac) const override {
-    double* jc[2] = {jac ? jac[0] : nullptr, jac ? jac[1] : nullptr};
+    double* jc[3] = {jac ? jac[0] : nullptr, jac ? jac[1] : nullptr, jac && nb_ == 3 ? jac[2] : nullptr};
     if (!core_->Evaluate(x, r, jac ? jc : nullptr)) return false;
     const long e = 2 * n_;
-    r[e] = (r[e] - x[2][0]) * c_th_;
-    r[e + 1] = (r[e + 1] - x[2][1]) * c_w_;
+    const double* xn = x[nb_];
+    r[e] = (r[e] - xn[0]) * c_th_;
+    r[e + 1] = (r[e + 1] - xn[1]) * c_w_;
     if (jac) {
       if (jac[0])
         for (int c = 0; c < kNp; ++c) jac[0][e * kNp + c] *= c_th_, jac[0][(e + 1) * kNp + c] *= c_w_;
-      if (jac[1])
-        for (int c = 0; c < 2; ++c) jac[1][e * 2 + c] *= c_th_, jac[1][(e + 1) * 2 + c] *= c_w_;
-      if (jac[2]) {
-        std::fill(jac[2], jac[2] + (e + 2) * 2, 0.0);
-        jac[2][e * 2] = -c_th_;
-        jac[2][(e + 1) * 2 + 1] = -c_w_;
+      for (int b = 1; b < nb_; ++b)
+        if (jac[b])
+          for (int c = 0; c < 2; ++c) jac[b][e * 2 + c] *= c_th_, jac[b][(e + 1) * 2 + c] *= c_w_;
+      if (double* jn = jac[nb_]) {
+        std::fill(jn, jn + (e + 2) * 2, 0.0);
+        jn[e * 2] = -c_th_;
+        jn[(e + 1) * 2 + 1] = -c_w_;
       }
     }
     return true;
@@ -130,47 +165,98 @@ class SegmentCost final : public ceres::CostFunction {
  private:
   long n_;
   double c_th_, c_w_;
+  int nb_;  ///< blocks the core sees (2, or 3 with the Stribeck block); the next state is block nb_
   std::unique_ptr<ceres::CostFunction> core_;
 };
 
-Series prepare(const MotorLog& log, const JointSeries& j, const IdentifyOptions& o) {
-  Series s;
-  s.h = log.dt;
+/// The link angle and rate at every sample: where the link stream has no sample (a lower rate,
+/// dropped samples), the cubic Hermite interpolant of the neighbouring link samples when they
+/// are at most `max_gap` apart; `ok[k]` false where there is none (a longer gap, the ends).
+void fillLink(const MotorLog& log, const JointSeries& j, double max_gap, std::vector<double>& q,
+              std::vector<double>& dq, std::vector<bool>& ok) {
+  const long n = static_cast<long>(j.q.size());
+  q.assign(static_cast<std::size_t>(n), 0.0), dq.assign(static_cast<std::size_t>(n), 0.0);
+  ok.assign(static_cast<std::size_t>(n), false);
+  long prev = -1;
+  for (long k = 0; k < n; ++k) {
+    if (std::isnan(j.q[k])) continue;
+    const auto u = static_cast<std::size_t>(k);
+    q[u] = j.q[k], dq[u] = j.dq[k], ok[u] = true;
+    if (prev >= 0 && k - prev > 1) {
+      const double H = log.time[k] - log.time[prev];
+      if (H <= max_gap + 1e-12)
+        for (long i = prev + 1; i < k; ++i) {
+          const auto v = static_cast<std::size_t>(i);
+          hermite(j.q[prev], j.dq[prev], j.q[k], j.dq[k], H, (log.time[i] - log.time[prev]) / H, q[v], dq[v]);
+          ok[v] = true;
+        }
+    }
+    prev = k;
+  }
+}
+
+/// The fit's series of one joint in one log: inverse-filtered motor signals, the link stream
+/// filled (fillLink), one series per run of samples with a link angle (a longer link gap splits
+/// the log; runs under 50 samples are dropped), each with its held-out end.
+std::vector<Series> prepare(const MotorLog& log, const JointSeries& j, const IdentifyOptions& o) {
   const long n = static_cast<long>(j.theta.size());
   const double a = log.filter_alpha;
   const bool inv = o.use_filter && a < 1.0;
+  std::vector<double> lq, ldq;
+  std::vector<bool> ok;
+  fillLink(log, j, o.max_link_gap, lq, ldq, ok);
+  std::vector<Series> out;
   // Inverse filter: x_k = (y_k - (1 - a) y_{k-1}) / a, defined from the second sample on.
   const long first = inv ? 1 : 0;
-  for (long k = first; k < n; ++k) {
-    auto raw = [&](const Eigen::VectorXd& y) { return inv ? (y[k] - (1 - a) * y[k - 1]) / a : y[k]; };
-    s.th.push_back(raw(j.theta));
-    s.w.push_back(raw(j.dtheta));
-    s.tau.push_back(raw(j.tau));
-    s.q.push_back(j.q[k]);
-    s.dq.push_back(j.dq[k]);
-    s.th_log.push_back(j.theta[k]);
-    s.w_log.push_back(j.dtheta[k]);
+  for (long k = first; k < n;) {
+    if (!ok[static_cast<std::size_t>(k)]) {
+      ++k;
+      continue;
+    }
+    Series s;
+    s.h = log.dt;
+    s.alpha = inv ? a : 1.0;
+    s.t0 = log.time[k];
+    for (; k < n && ok[static_cast<std::size_t>(k)]; ++k) {
+      auto raw = [&](const Eigen::VectorXd& y) { return inv ? (y[k] - (1 - a) * y[k - 1]) / a : y[k]; };
+      s.th.push_back(raw(j.theta));
+      s.w.push_back(raw(j.dtheta));
+      s.tau.push_back(raw(j.tau));
+      s.q.push_back(lq[static_cast<std::size_t>(k)]);
+      s.dq.push_back(ldq[static_cast<std::size_t>(k)]);
+      s.th_log.push_back(j.theta[k]);
+      s.w_log.push_back(j.dtheta[k]);
+      s.t.push_back(log.time[k]);
+      s.hk.push_back(k + 1 < n ? log.time[k + 1] - log.time[k] : log.dt);
+    }
+    const long m = s.size();
+    if (m < 50) continue;
+    s.fit_end = std::max<long>(2, static_cast<long>(std::lround((1.0 - o.holdout) * static_cast<double>(m))));
+    if (o.holdout <= 0) s.fit_end = m;
+    out.push_back(std::move(s));
   }
-  s.alpha = inv ? a : 1.0;
-  const long m = s.size();
-  s.fit_end = std::max<long>(2, static_cast<long>(std::lround((1.0 - o.holdout) * static_cast<double>(m))));
-  if (o.holdout <= 0) s.fit_end = m;
-  return s;
+  return out;
 }
 
 /// Equation-error least squares for a starting point: tau = J a + D w + F_c s(w) + K (th - q) + c.
 bool equationError(const std::vector<Series>& ss, double v_s, std::array<double, kNp>& out) {
   Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
   Eigen::Matrix<double, 5, 1> b = Eigen::Matrix<double, 5, 1>::Zero();
-  for (const Series& s : ss)
-    for (long k = 1; k + 1 < s.fit_end; ++k) {
-      const auto u = static_cast<std::size_t>(k);
+  for (const Series& s : ss) {
+    // The acceleration by a central difference over about +-1 ms whatever the rate: over +-1
+    // sample at 2 kHz its noise (the inverse-filtered rate noise / h) would bias J towards 0
+    // (errors in variables) and start the fit in a wrong minimum.
+    const long m = std::max(1L, std::lround(1e-3 / s.h));
+    for (long k = m; k + m < s.fit_end; ++k) {
+      const auto u = static_cast<std::size_t>(k), um = static_cast<std::size_t>(m);
       Eigen::Matrix<double, 5, 1> phi;
-      phi << (s.w[u + 1] - s.w[u - 1]) / (2 * s.h), s.w[u], std::tanh(s.w[u] / v_s), s.th[u] - s.q[u], 1.0;
+      phi << (s.w[u + um] - s.w[u - um]) / (s.t[u + um] - s.t[u - um]), s.w[u], std::tanh(s.w[u] / v_s),
+          s.th[u] - s.q[u], 1.0;
       const double y = 0.5 * (s.tau[u - 1] + s.tau[u]);
       A += phi * phi.transpose();
       b += phi * y;
     }
+  }
   const Eigen::Matrix<double, 5, 1> d = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
   const Eigen::Matrix<double, 5, 5> As = d.asDiagonal() * A * d.asDiagonal();
   Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(As);
@@ -183,10 +269,18 @@ bool equationError(const std::vector<Series>& ss, double v_s, std::array<double,
 /// Free-run simulation over the held-out samples from the measured state at their start; the
 /// model output goes through the on-board filter and is compared with the logged columns
 /// (deflection theta - q and theta_dot), so the figure is not dominated by the raw noise.
-void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& wt, double& sum_sq_def,
-                  double& sum_sq_w, double& var_def, double& var_w, long& count) {
+void holdoutNrmse(const Series& s, const MotorParams<double>& p, const StribeckParams<double>* st,
+                  const Weights& wt, double& sum_sq_def, double& sum_sq_w, double& var_def, double& var_w,
+                  long& count, JointResult::Trace* trace) {
   const long a = s.fit_end, b = s.size();
   if (b - a < 10) return;
+  if (trace) {
+    trace->t.reserve(static_cast<std::size_t>(b - a));
+    trace->deflection_measured.reserve(static_cast<std::size_t>(b - a));
+    trace->deflection_model.reserve(static_cast<std::size_t>(b - a));
+    trace->rate_measured.reserve(static_cast<std::size_t>(b - a));
+    trace->rate_model.reserve(static_cast<std::size_t>(b - a));
+  }
   count += b - a;
   std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
   double md = 0, mw = 0;
@@ -202,8 +296,16 @@ void holdoutNrmse(const Series& s, const MotorParams<double>& p, const Weights& 
     const double dm = s.th_log[u] - s.q[u], dp = yth - s.q[u];
     sum_sq_def += (dm - dp) * (dm - dp), var_def += (dm - md) * (dm - md);
     sum_sq_w += (s.w_log[u] - yw) * (s.w_log[u] - yw), var_w += (s.w_log[u] - mw) * (s.w_log[u] - mw);
+    if (trace) {
+      trace->t.push_back(s.t[u]);
+      trace->deflection_measured.push_back(dm);
+      trace->deflection_model.push_back(dp);
+      trace->rate_measured.push_back(s.w_log[u]);
+      trace->rate_model.push_back(yw);
+    }
     if (k + 1 < b)
-      rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.h, wt.substeps, x);
+      rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.hk[u], substepsFor(s, wt), x,
+                st);
   }
 }
 
@@ -289,22 +391,39 @@ std::vector<Seg> cutSegments(const std::vector<Series>& ss, double length, long&
 struct ShootingProblem {
   Weights wt;
   std::array<double, kNp> p{};
+  std::array<double, 2> f{0.0, 1.0};  ///< Stribeck F_s, v_st (scaled; used when wt.stribeck)
   std::vector<Seg> segs;
   bool fix_fc = false;
+
+  /// The Stribeck part at the current estimate (nullptr for the other laws).
+  const StribeckParams<double>* stribeck(StribeckParams<double>& buf) const {
+    if (!wt.stribeck) return nullptr;
+    buf = {f[0] * wt.fscale[0], f[1] * wt.fscale[1]};
+    return &buf;
+  }
 
   /// Every `stride`-th segment; stride 1: all of them with continuity, else each alone.
   void build(ceres::Problem& prob, int stride) {
     prob.AddParameterBlock(p.data(), kNp);
+    const bool st = wt.stribeck;
     for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
       Seg& g = segs[i];
       if (g.next >= 0 && stride == 1) {
-        auto* f = new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w);
-        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data(),
-                              segs[static_cast<std::size_t>(g.next)].x0.data());
-      } else {
-        auto* f = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
+        auto* c =
+            new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w, st);
+        double* xn = segs[static_cast<std::size_t>(g.next)].x0.data();
+        if (st)
+          prob.AddResidualBlock(c, nullptr, {p.data(), g.x0.data(), f.data(), xn});
+        else
+          prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data(), xn);
+      } else if (st) {
+        auto* c = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2, 2>(
             new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
-        prob.AddResidualBlock(f, nullptr, p.data(), g.x0.data());
+        prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data(), f.data());
+      } else {
+        auto* c = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
+            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
+        prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data());
       }
     }
     // Positivity: K, D, J > 0 is enforced by the cost functions (a trial step leaving the domain
@@ -319,6 +438,8 @@ struct ShootingProblem {
   void residualStd(int stride) {
     std::vector<double> rt, rw;
     const MotorParams<double> mp = unscale(p.data(), wt.scale);
+    StribeckParams<double> sb{};
+    const StribeckParams<double>* st = stribeck(sb);
     for (std::size_t gi = 0; gi < segs.size(); gi += static_cast<std::size_t>(stride)) {
       const Seg& g = segs[gi];
       std::array<double, 2> x = g.x0;
@@ -327,8 +448,8 @@ struct ShootingProblem {
         rt.push_back(std::abs(x[0] - g.s->th[i]));
         rw.push_back(std::abs(x[1] - g.s->w[i]));
         if (k + 1 < g.n)
-          rk4Sample(mp, wt.v_s, g.s->tau[i], g.s->q[i], g.s->dq[i], g.s->q[i + 1], g.s->dq[i + 1], g.s->h,
-                    wt.substeps, x);
+          rk4Sample(mp, wt.v_s, g.s->tau[i], g.s->q[i], g.s->dq[i], g.s->q[i + 1], g.s->dq[i + 1], g.s->hk[i],
+                    substepsFor(*g.s, wt), x, st);
       }
     }
     wt.s_th = std::max(1e-9, 1.4826 * median(rt));
@@ -468,7 +589,51 @@ struct Information {
   bool finite = true;  ///< residuals and Jacobian finite at the solution (else nothing else is set)
   Eigen::Matrix<double, kNp, 1> lam =
       Eigen::Matrix<double, kNp, 1>::Zero();  ///< eigenvalues of S, clipped at 0
+  /// Influence of each segment on the (scaled) joint parameters, H^-1 J_c^T r_c (sandwich only).
+  std::vector<Eigen::Matrix<double, kNp, 1>> y;
 };
+
+/// Linearised circular block bootstrap over segments: each replicate draws blocks of `block`
+/// consecutive segments (seconds, rounded to whole segments) of each log with replacement, with
+/// wrap-around so that every segment has expected weight 1, and moves the estimate by the
+/// weighted sum of the segment influences, theta_b = theta_hat + sum_c (w_c - 1) y_c (one
+/// Gauss-Newton step from the solution). Its covariance over `replicates` draws, from an
+/// mt19937_64 seeded with `seed` (modulo reduction: the same draws on every platform).
+Eigen::Matrix<double, kNp, kNp> blockBootstrap(const Information& info, const std::vector<Seg>& segs,
+                                               double block, int replicates, unsigned long seed) {
+  Eigen::Matrix<double, kNp, kNp> C = Eigen::Matrix<double, kNp, kNp>::Zero();
+  if (info.y.size() != segs.size() || segs.empty() || replicates < 2) return C;
+  // Logs as runs of consecutive segments of the same series.
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  for (std::size_t c = 0; c < segs.size(); ++c)
+    if (c == 0 || segs[c].s != segs[c - 1].s)
+      runs.emplace_back(c, c + 1);
+    else
+      runs.back().second = c + 1;
+  std::mt19937_64 rng(seed);
+  std::vector<Eigen::Matrix<double, kNp, 1>> d(static_cast<std::size_t>(replicates));
+  Eigen::Matrix<double, kNp, 1> mean = Eigen::Matrix<double, kNp, 1>::Zero();
+  std::vector<double> w(segs.size());
+  for (auto& db : d) {
+    std::fill(w.begin(), w.end(), -1.0);
+    for (const auto& [a, b] : runs) {
+      const std::size_t m = b - a;
+      const double seg_s = static_cast<double>(segs[a].n) * segs[a].s->h;
+      const std::size_t L = std::clamp<std::size_t>(
+          static_cast<std::size_t>(std::lround(block / std::max(seg_s, 1e-12))), 1, m);
+      for (std::size_t drawn = 0; drawn < m;) {
+        const std::size_t start = static_cast<std::size_t>(rng() % m);
+        for (std::size_t i = 0; i < L && drawn < m; ++i, ++drawn) w[a + (start + i) % m] += 1.0;
+      }
+    }
+    db.setZero();
+    for (std::size_t c = 0; c < segs.size(); ++c) db += w[c] * info.y[c];
+    mean += db;
+  }
+  mean /= static_cast<double>(replicates);
+  for (const auto& db : d) C += (db - mean) * (db - mean).transpose();
+  return C / static_cast<double>(replicates - 1);
+}
 
 /// The Jacobian at the solution, the marginal information by one Cholesky factorisation of the
 /// whole information matrix (the Schur complement over the states where H is not positive
@@ -483,6 +648,8 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
   eo.num_threads = so.num_threads;
   std::vector<double*> blocks{sp.p.data()};
   for (Seg& g : segs) blocks.push_back(g.x0.data());
+  // The Stribeck parameters are nuisance parameters: marginalised with the segment states.
+  if (sp.wt.stribeck) blocks.push_back(sp.f.data());
   eo.parameter_blocks = blocks;
   std::vector<double> resid;
   problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
@@ -552,6 +719,7 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
       if (segs[c].next >= 0) Csand += 0.5 * (y[c] * y[c + 1].transpose() + y[c + 1] * y[c].transpose());
     }
     info.sand_ok = Csand.allFinite() && row == jac.num_rows;
+    info.y = std::move(y);
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
   info.lam = es.eigenvalues().cwiseMax(0.0);
@@ -605,8 +773,8 @@ bool covarianceOf(const Eigen::Matrix<double, kNp, kNp>& S, const std::vector<in
 
 /// Which parameters the data determine, their sigmas (the larger of the white-noise and the
 /// sandwich one), the correlation matrix and its condition number; the message lists the rest.
-void identifiability(const Information& info, const std::array<double, kNp>& p, const Weights& wt,
-                     const IdentifyOptions& o, JointResult& res) {
+void identifiability(const Information& info, const std::vector<Seg>& segs, const std::array<double, kNp>& p,
+                     const Weights& wt, const IdentifyOptions& o, JointResult& res) {
   const Eigen::Matrix<double, kNp, kNp>& S = info.S;
   std::vector<int> all{0, 1, 2, 3, 4};
   Eigen::MatrixXd C;
@@ -656,6 +824,9 @@ void identifiability(const Information& info, const std::array<double, kNp>& p, 
   }
   const bool full = ident.size() == static_cast<std::size_t>(kNp) && info.sand_ok;
   const Eigen::Matrix<double, kNp, kNp>& Csand = info.Csand;
+  const Eigen::Matrix<double, kNp, kNp> Cboot =
+      full ? blockBootstrap(info, segs, o.bootstrap_block, o.bootstrap_replicates, o.bootstrap_seed)
+           : Eigen::Matrix<double, kNp, kNp>::Zero();
   for (std::size_t a = 0; a < ident.size(); ++a) {
     const int i = ident[a];
     ParamEstimate& pe = res.params[static_cast<std::size_t>(i)];
@@ -664,7 +835,9 @@ void identifiability(const Information& info, const std::array<double, kNp>& p, 
                      wt.scale[static_cast<std::size_t>(i)];
     pe.sigma_robust =
         full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
-    pe.sigma = std::max(pe.sigma_model, pe.sigma_robust);
+    pe.sigma_bootstrap =
+        full ? std::sqrt(std::max(0.0, Cboot(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
+    pe.sigma = std::max({pe.sigma_model, pe.sigma_robust, pe.sigma_bootstrap});
     // The robust sigma may exceed the limit where the white-noise one did not.
     if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)])
       pe.identifiable = false, pe.sigma = 0;
@@ -710,6 +883,10 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   wt.v_s = o.v_s;
   wt.substeps = std::max(1, o.substeps);
   wt.scale = {st.nominal[0], st.nominal[1], st.nominal[2], o.friction_scale, o.offset_scale};
+  wt.stribeck = o.friction == FrictionLaw::Stribeck;
+  wt.fscale = {o.friction_scale, kStribeckVelocityScale};
+  // Breakaway excess and Stribeck velocity start at half the friction scale and half the scale.
+  sp.f = {0.5, 0.5};
   aprioriNoise(ss, wt);
   for (int i = 0; i < kNp; ++i)
     sp.p[static_cast<std::size_t>(i)] =
@@ -738,57 +915,101 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     return res;
   }
-  identifiability(info, sp.p, wt, o, res);
+  identifiability(info, sp.segs, sp.p, wt, o, res);
+  if (wt.stribeck) {
+    res.stribeck_excess = sp.f[0] * wt.fscale[0];
+    res.stribeck_velocity = sp.f[1] * wt.fscale[1];
+  }
   // Held-out NRMSE.
   const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
+  StribeckParams<double> sb{};
+  const StribeckParams<double>* stp = sp.stribeck(sb);
   double sd = 0, sw = 0, vd = 0, vw = 0;
   for (const Series& s : ss) {
-    holdoutNrmse(s, est, wt, sd, sw, vd, vw, res.holdout_samples);
+    res.validation.emplace_back();
+    holdoutNrmse(s, est, stp, wt, sd, sw, vd, vw, res.holdout_samples, &res.validation.back());
     res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
   }
   res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
   res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
   if (res.holdout_samples > 0) {
     const double n = static_cast<double>(res.holdout_samples);
-    res.aic = n * std::log(std::max(sd, 1e-300) / n) + n * std::log(std::max(sw, 1e-300) / n) + 2.0 * kNp;
+    res.aic = n * std::log(std::max(sd, 1e-300) / n) + n * std::log(std::max(sw, 1e-300) / n) +
+              2.0 * (kNp + (wt.stribeck ? 2 : 0));
   }
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return res;
 }
 
-/// The fit with the friction law(s) asked for; with FrictionLaw::Auto both laws, keeping the
+/// The fit with the friction law(s) asked for; with FrictionLaw::Auto every law, keeping the
 /// converged one with the lower held-out NRMSE (deflection plus rate).
 JointResult fitWithFriction(const std::string& name, const std::vector<Series>& ss,
                             const model::JointParams* nom, const IdentifyOptions& o) {
   auto fitLaw = [&](FrictionLaw law) {
     IdentifyOptions lo = o;
-    if (law == FrictionLaw::Sharp) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
+    lo.friction = law;
+    // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
+    if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
     JointResult r = fitJoint(name, ss, nom, lo);
-    r.friction_law = law == FrictionLaw::Sharp ? "sharp" : "smooth";
+    r.friction_law = law == FrictionLaw::Sharp      ? "sharp"
+                     : law == FrictionLaw::Stribeck ? "stribeck"
+                                                    : "smooth";
     return r;
   };
   std::vector<JointResult> tried;
   if (o.friction == FrictionLaw::Auto) {
     tried.push_back(fitLaw(FrictionLaw::Smooth));
     tried.push_back(fitLaw(FrictionLaw::Sharp));
+    tried.push_back(fitLaw(FrictionLaw::Stribeck));
   } else {
     tried.push_back(fitLaw(o.friction));
   }
+  // Model selection on the held-out data: the converged law with the lowest information criterion
+  // (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5).
   std::size_t best = 0;
-  auto score = [](const JointResult& r) {
-    return r.fitted && r.converged ? r.nrmse_deflection + r.nrmse_rate : 1e300;
-  };
-  // The smooth law (tried first) is kept unless another lowers the held-out NRMSE by over 1 %.
+  auto score = [](const JointResult& r) { return r.fitted && r.converged ? r.aic : 1e300; };
   for (std::size_t i = 1; i < tried.size(); ++i)
-    if (score(tried[i]) < 0.99 * score(tried[best])) best = i;
+    if (score(tried[i]) < score(tried[best])) best = i;
   JointResult r = tried[best];
   double wall = 0;
   for (const JointResult& t : tried) {
-    r.friction_candidates.push_back({t.friction_law, t.fitted && t.converged, t.nrmse_deflection,
-                                     t.nrmse_rate, t.aic, t.params[0].value});
+    JointResult::Candidate c;
+    c.law = t.friction_law;
+    c.converged = t.fitted && t.converged;
+    c.nrmse_deflection = t.nrmse_deflection;
+    c.nrmse_rate = t.nrmse_rate;
+    c.aic = t.aic;
+    c.stiffness = t.params[0].value;
+    for (int i = 0; i < kNp; ++i) {
+      c.values[static_cast<std::size_t>(i)] = t.params[static_cast<std::size_t>(i)].value;
+      c.identifiable[static_cast<std::size_t>(i)] = t.params[static_cast<std::size_t>(i)].identifiable;
+    }
+    r.friction_candidates.push_back(c);
     wall += t.wall_time;
   }
   r.wall_time = wall;
+  // Uncertainty of the choice of law (Buckland, Burnham & Augustin 1997, Biometrics 53:603): the
+  // Akaike weights w_l = exp(-(AIC_l - AIC_min) / 2) of the converged laws give the spread
+  // sigma_law^2 = sum_l w_l (theta_l - theta_kept)^2, added to the kept law's sigma in quadrature.
+  // Laws the held-out data clearly reject have weight ~0; it matters when they cannot tell.
+  if (tried.size() > 1 && score(tried[best]) < 1e300) {
+    double wsum = 0;
+    std::vector<double> w(tried.size(), 0.0);
+    for (std::size_t l = 0; l < tried.size(); ++l)
+      if (score(tried[l]) < 1e300) w[l] = std::exp(-0.5 * (tried[l].aic - tried[best].aic)), wsum += w[l];
+    for (int i = 0; i < kNp; ++i) {
+      ParamEstimate& pe = r.params[static_cast<std::size_t>(i)];
+      if (!pe.identifiable) continue;
+      double v = 0;
+      for (std::size_t l = 0; l < tried.size(); ++l)
+        if (w[l] > 0 && tried[l].params[static_cast<std::size_t>(i)].identifiable) {
+          const double d = tried[l].params[static_cast<std::size_t>(i)].value - pe.value;
+          v += w[l] / wsum * d * d;
+        }
+      pe.sigma_law = std::sqrt(v);
+      pe.sigma = std::sqrt(pe.sigma * pe.sigma + v);
+    }
+  }
   return r;
 }
 
@@ -855,14 +1076,17 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
           }
           if (j->theta.size() < 50)
             throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
-          ss.push_back(prepare(l, *j, jo));
+          for (Series& s : prepare(l, *j, jo)) ss.push_back(std::move(s));
         }
         JointResult r;
         if (ss.empty()) {
           r.joint = name;
           r.message = link_missing
                           ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
-                          : "not in the logs";
+                          : fmt::format(
+                                "no stretch of 50 samples with a link angle (link-stream gaps over {} s "
+                                "are not bridged): not fitted",
+                                jo.max_link_gap);
         } else {
           r = fitWithFriction(name, ss, nominal.find(name), jo);
         }

@@ -115,6 +115,8 @@ struct Rows {
 /// Why N cannot come from this log for a joint (no link columns, not hanging): into `out`.
 void noteLogKind(const MotorLog& log, bool hanging, const std::vector<std::string>& joints,
                  std::vector<LinkDampingEstimate>& out) {
+  bool gaps = false;
+  for (const JointSeries& js : log.joints) gaps = gaps || (js.has_link && js.link_samples < js.q.size());
   for (std::size_t ji = 0; ji < joints.size(); ++ji) {
     const JointSeries* js = log.find(joints[ji]);
     if (!js) continue;
@@ -123,6 +125,11 @@ void noteLogKind(const MotorLog& log, bool hanging, const std::vector<std::strin
       if (e.message.empty())
         e.message = "link damping N: no link-side columns (q_, dq_) in " + log.source +
                     ": N needs the link motion q(t) (BRUCE measures at the motors); not identifiable";
+    } else if (gaps) {
+      if (e.message.empty())
+        e.message = "link damping N: a link stream of " + log.source +
+                    " has missing samples (a lower rate or dropped samples): N needs q_d and q_dd from a "
+                    "complete link stream at the log rate; not attempted on this log";
     } else if (!hanging && e.message.empty()) {
       e.message = "link damping N: " + log.source +
                   " is not a hanging (fixed-base) log (`# experiment: hanging`); the link-side balance of a "
@@ -136,6 +143,10 @@ void noteLogKind(const MotorLog& log, bool hanging, const std::vector<std::strin
 void appendHangingRows(model::Plant& plant, const model::PlantParams& pp, const MotorLog& log, std::size_t li,
                        const std::vector<std::string>& joints, const LinkDampingOptions& o,
                        std::vector<std::vector<Rows>>& rows, int& blocks) {
+  // A link stream with missing samples (any joint: the inverse dynamics couples them): no rows
+  // from this log (noteLogKind says why).
+  for (const JointSeries& js : log.joints)
+    if (js.has_link && js.link_samples < js.q.size()) return;
   const auto& jn = plant.jointNames();
   const Eigen::VectorXd pose = hangingPose(jn, pp);
   const auto nj = static_cast<Eigen::Index>(jn.size());

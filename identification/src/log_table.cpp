@@ -60,6 +60,10 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
   std::vector<double> values;
   long rows = 0;
   const std::size_t nc = t.names.size();
+  std::vector<bool> may_miss(nc, false);
+  for (std::size_t c = 0; c < nc; ++c)
+    for (const std::string& p : opt.missing_allowed)
+      if (t.names[c].compare(0, p.size(), p) == 0) may_miss[c] = true;
   while (std::getline(in, line)) {
     chompCr(line);
     ++lineno;
@@ -70,6 +74,10 @@ LogTable readLogCsv(const std::string& path, const LogReadOptions& opt) {
           path, "line " + std::to_string(lineno),
           "has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(nc));
     for (std::size_t c = 0; c < nc; ++c) {
+      if (may_miss[c] && (cells[c].empty() || cells[c] == "nan" || cells[c] == "NaN")) {
+        values.push_back(std::nan(""));
+        continue;
+      }
       const char* s = cells[c].c_str();
       char* end = nullptr;
       errno = 0;

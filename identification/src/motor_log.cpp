@@ -106,22 +106,42 @@ MotorLog motorLogFromTable(const LogTable& t) {
       s.has_link = true;
       s.q = t.data.col(t.column("q_" + j));
       s.dq = t.data.col(t.column("dq_" + j));
+      // A link stream at a lower rate or with dropped samples: missing cells (NaN), q and dq together.
+      long valid = 0;
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        if (std::isnan(s.q[r]) != std::isnan(s.dq[r]))
+          throw InputError(f, (std::isnan(s.q[r]) ? "q_" : "dq_") + j,
+                           "row " + std::to_string(r + 1) +
+                               ": missing while its pair is present (q_ and dq_ are sampled together)");
+        if (!std::isnan(s.q[r])) ++valid;
+      }
+      if (valid < 10)
+        throw InputError(
+            f, "q_" + j,
+            "has " + std::to_string(valid) + " samples (at least 10 needed; the others are missing)");
+      s.link_samples = valid;
     }
     log.joints.push_back(std::move(s));
   }
-  // Uniform sampling (the integrator and the on-board filter assume one period).
+  // Sampling: one nominal period (the on-board filter runs once a sample) with timestamp jitter
+  // up to 25 % of it (the fit integrates each sample over its own step).
   log.dt = (log.time(rows - 1) - log.time(0)) / static_cast<double>(rows - 1);
   for (Eigen::Index r = 1; r < rows; ++r) {
     const double d = log.time(r) - log.time(r - 1);
-    if (std::abs(d - log.dt) > 0.01 * log.dt)
+    log.max_jitter = std::max(log.max_jitter, std::abs(d - log.dt) / log.dt);
+    if (std::abs(d - log.dt) > kMaxJitter * log.dt)
       throw InputError(f, "time",
                        "row " + std::to_string(r + 1) + ": step " + std::to_string(d) +
-                           " s differs from the mean period " + std::to_string(log.dt) +
-                           " s by more than 1 %");
+                           " s differs from the mean period " + std::to_string(log.dt) + " s by more than " +
+                           std::to_string(static_cast<int>(100 * kMaxJitter)) + " % (jitter allowed)");
   }
   return log;
 }
 
-MotorLog readMotorLog(const std::string& path) { return motorLogFromTable(readLogCsv(path)); }
+MotorLog readMotorLog(const std::string& path) {
+  LogReadOptions o;
+  o.missing_allowed = {"q_", "dq_"};
+  return motorLogFromTable(readLogCsv(path, o));
+}
 
 }  // namespace bruce::identification

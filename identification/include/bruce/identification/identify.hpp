@@ -40,20 +40,24 @@ namespace bruce::identification {
 
 /// Motor-side Coulomb friction law of the fit (docs/identification.md).
 enum class FrictionLaw {
-  Smooth,  ///< F_c tanh(theta_d / 0.5 rad/s): smooth sign (today's law)
-  Sharp,   ///< F_c tanh(theta_d / 0.02 rad/s) with 4 RK4 sub-steps a sample: a sharp sign
-  Auto     ///< both fitted; the one with the lower held-out NRMSE is kept
+  Smooth,    ///< F_c tanh(theta_d / 0.5 rad/s): smooth sign (today's law)
+  Sharp,     ///< F_c tanh(theta_d / 0.02 rad/s) with 4 RK4 sub-steps a sample: a sharp sign
+  Stribeck,  ///< (F_c + F_s exp(-(theta_d / v_st)^2)) tanh(theta_d / 0.02 rad/s): breakaway, sharp sign
+  Auto       ///< all three fitted; the converged one with the lowest held-out information criterion kept
 };
 
 struct IdentifyOptions {
   /// Multiple-shooting segment length [s]. Shorter (0.05) removes the bias that torque-from-current
   /// noise (process noise) gives long free runs, at ~3x the time (docs/identification.md).
   double segment = 0.25;
-  double holdout = 0.15;   ///< fraction of each log held out at its end (NRMSE)
-  int substeps = 2;        ///< RK4 steps per sample period
+  double holdout = 0.15;  ///< fraction of each log held out at its end (NRMSE)
+  int substeps = 2;       ///< RK4 steps per millisecond of sample period (at least one a sample)
+  /// [s] longest gap of the link stream (q_, dq_ missing) bridged by Hermite interpolation; a
+  /// longer one splits the log (docs/logs.md).
+  double max_link_gap = 0.05;
   double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
   bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
-  FrictionLaw friction = FrictionLaw::Smooth;  ///< Sharp / Auto override v_s and substeps
+  FrictionLaw friction = FrictionLaw::Smooth;  ///< Sharp / Stribeck / Auto override v_s, substeps
   double huber = 3.0;                          ///< Huber threshold in noise standard deviations; 0 = none
   double continuity_weight = 3.0;              ///< continuity residual std = channel noise std / weight
   int max_iterations = 200;                    ///< per pass (a safety net: fits end by a tolerance first)
@@ -65,7 +69,12 @@ struct IdentifyOptions {
   double max_relative_sigma = 0.25;   ///< sigma / scale above which a parameter is not identifiable
   double friction_scale = 0.05;       ///< [N m] scale of F_c (and its starting value = 0)
   double offset_scale = 0.01;         ///< [rad] scale of delta
-  std::vector<std::string> joints;    ///< only these joints (empty: every joint in the logs)
+  /// Block bootstrap over segments (sigma_bootstrap, docs/identification.md): block length [s],
+  /// replicates and the seed of its draws (recorded in report.json).
+  double bootstrap_block = 1.0;
+  int bootstrap_replicates = 400;
+  unsigned long bootstrap_seed = 15;
+  std::vector<std::string> joints;  ///< only these joints (empty: every joint in the logs)
   /// Link damping N from the link-side balance (link_damping.hpp); `link.urdf` empty: not attempted.
   LinkDampingOptions link;
 };
@@ -74,9 +83,13 @@ struct ParamEstimate {
   std::string name;  ///< stiffness, motor_damping, motor_inertia, coulomb_friction, spring_offset
   std::string unit;
   double value = 0;
-  double sigma = 0;         ///< standard deviation reported: max of the two below
-  double sigma_model = 0;   ///< from ceres::Covariance (white residuals assumed)
-  double sigma_robust = 0;  ///< sandwich over segments (coloured residuals), 0 if not computed
+  /// Standard deviation reported: the largest of sigma_model, sigma_robust and sigma_bootstrap,
+  /// with sigma_law added in quadrature.
+  double sigma = 0;
+  double sigma_model = 0;      ///< from ceres::Covariance (white residuals assumed)
+  double sigma_robust = 0;     ///< sandwich over segments (coloured residuals), 0 if not computed
+  double sigma_bootstrap = 0;  ///< linearised circular block bootstrap over segments, 0 if not computed
+  double sigma_law = 0;        ///< spread over the friction laws by their Akaike weights (FrictionLaw::Auto)
   bool identifiable = false;
 };
 
@@ -104,6 +117,9 @@ struct JointResult {
   double smooth_sign_velocity = 0.5;    ///< v_s of the F_c term [rad/s] (written with F_c to plant.yaml)
   LinkDampingEstimate link_damping;     ///< N (link side)
   std::string friction_law = "smooth";  ///< the law of the kept fit
+  /// Stribeck law only: breakaway excess F_s [N m] and Stribeck velocity v_st [rad/s] (nuisance
+  /// parameters: marginalised in the covariance of the five; not written to plant.yaml).
+  double stribeck_excess = 0, stribeck_velocity = 0;
   long holdout_samples = 0;
   double aic = 0;  ///< held-out information criterion: sum over both channels of n ln(SSE / n) + 2 k
   /// Every law tried (FrictionLaw::Auto: both), in the order tried.
@@ -111,8 +127,17 @@ struct JointResult {
     std::string law;
     bool converged = false;
     double nrmse_deflection = 0, nrmse_rate = 0, aic = 0, stiffness = 0;
+    std::array<double, 5> values{};      ///< K, D, J, F_c, delta of this law's fit
+    std::array<bool, 5> identifiable{};  ///< of this law's fit
   };
   std::vector<Candidate> friction_candidates;
+  /// The held-out free run of the kept fit, one per log (empty when a log has < 10 held-out
+  /// samples): time [s], measured and model deflection theta - q [rad] and motor rate [rad/s],
+  /// the model output through the on-board filter as the columns are logged.
+  struct Trace {
+    std::vector<double> t, deflection_measured, deflection_model, rate_measured, rate_model;
+  };
+  std::vector<Trace> validation;
 };
 
 struct IdentifyResult {

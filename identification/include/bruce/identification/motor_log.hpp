@@ -28,13 +28,18 @@ struct JointSeries {
   Eigen::VectorXd tau;     ///< motor torque from current [N m] (filtered)
   bool has_link = false;   ///< link-side columns present
   Eigen::VectorXd q;       ///< link angle [rad] (external encoder, not filtered)
-  Eigen::VectorXd dq;      ///< link rate [rad/s]
+  Eigen::VectorXd dq;      ///< link rate [rad/s]; q and dq NaN where the link stream has no sample
+  long link_samples = 0;   ///< samples with q, dq present
 };
+
+/// Largest timestamp jitter accepted: a step may differ from the mean period by this fraction.
+constexpr double kMaxJitter = 0.25;
 
 struct MotorLog {
   std::string source;
-  Eigen::VectorXd time;  ///< [s]
-  double dt = 0;         ///< sample period [s] (uniform within 1 %)
+  Eigen::VectorXd time;   ///< [s]
+  double dt = 0;          ///< mean sample period [s] (every step within kMaxJitter of it)
+  double max_jitter = 0;  ///< largest |step - dt| / dt in the log
   /// Weight of the raw sample in the on-board low-pass new = (1 - a) old + a raw on the motor
   /// columns (`# onboard_filter: a`); 1 = unfiltered. Default 0.1 (BRUCE, docs/robot.md).
   double filter_alpha = 0.1;
@@ -43,9 +48,10 @@ struct MotorLog {
   const JointSeries* find(const std::string& joint) const;
 };
 
-/// Read and validate a log: LogTable's checks (numbers, finite, increasing time, no gaps) plus
-/// known units, the unit of each joint column, complete column sets per joint, a uniform sample
-/// period and a valid onboard_filter. Every failure is one InputError naming file, column, row.
+/// Read and validate a log: LogTable's checks (numbers, finite, increasing time, no gaps; missing
+/// cells only in q_, dq_ columns, and then in both) plus known units, the unit of each joint
+/// column, complete column sets per joint, a sample period with at most kMaxJitter jitter and a
+/// valid onboard_filter. Every failure is one InputError naming file, column, row.
 MotorLog readMotorLog(const std::string& path);
 
 /// Check an already-read table (readMotorLog = readLogCsv + this).

@@ -35,17 +35,35 @@ inline void hermite(double q0, double dq0, double q1, double dq1, double h, doub
        h;
 }
 
+/// The Stribeck part of the friction law (docs/identification.md): a breakaway excess F_s over
+/// the Coulomb level that decays with the rate, F_s exp(-(theta_d / v_st)^2) s(theta_d), on the
+/// same sign function s as the Coulomb term.
 template <typename T>
-inline T motorAccel(const MotorParams<T>& p, double v_s, double tau, double q, const T& th, const T& dth) {
+struct StribeckParams {
+  T Fs;   ///< breakaway excess over F_c [N m]
+  T vst;  ///< Stribeck velocity [rad/s]
+};
+
+template <typename T>
+inline T motorAccel(const MotorParams<T>& p, double v_s, double tau, double q, const T& th, const T& dth,
+                    const StribeckParams<T>* st = nullptr) {
+  using std::exp;
   using std::tanh;
-  return (tau - p.D * dth - p.Fc * tanh(dth / v_s) - p.K * (th - q - p.delta)) / p.J;
+  const T sgn = tanh(dth / v_s);
+  T fr = p.Fc * sgn;
+  if (st) {
+    const T u = dth / st->vst;
+    fr += st->Fs * exp(-(u * u)) * sgn;
+  }
+  return (tau - p.D * dth - fr - p.K * (th - q - p.delta)) / p.J;
 }
 
 /// Advance x = (theta, theta_dot) by one sample period h with `substeps` RK4 steps. The link
 /// angle inside the period comes from Hermite interpolation of (q0, dq0) -> (q1, dq1).
 template <typename T>
 inline void rk4Sample(const MotorParams<T>& p, double v_s, double tau, double q0, double dq0, double q1,
-                      double dq1, double h, int substeps, std::array<T, 2>& x) {
+                      double dq1, double h, int substeps, std::array<T, 2>& x,
+                      const StribeckParams<T>* st = nullptr) {
   const double hs = h / substeps;
   double qa, qm, qb, dummy;
   hermite(q0, dq0, q1, dq1, h, 0.0, qa, dummy);
@@ -54,10 +72,10 @@ inline void rk4Sample(const MotorParams<T>& p, double v_s, double tau, double q0
     hermite(q0, dq0, q1, dq1, h, s0 + 0.5 / substeps, qm, dummy);
     hermite(q0, dq0, q1, dq1, h, s0 + 1.0 / substeps, qb, dummy);
     const T th = x[0], w = x[1];
-    const T k1x = w, k1v = motorAccel(p, v_s, tau, qa, th, w);
-    const T k2x = w + 0.5 * hs * k1v, k2v = motorAccel(p, v_s, tau, qm, T(th + 0.5 * hs * k1x), k2x);
-    const T k3x = w + 0.5 * hs * k2v, k3v = motorAccel(p, v_s, tau, qm, T(th + 0.5 * hs * k2x), k3x);
-    const T k4x = w + hs * k3v, k4v = motorAccel(p, v_s, tau, qb, T(th + hs * k3x), k4x);
+    const T k1x = w, k1v = motorAccel(p, v_s, tau, qa, th, w, st);
+    const T k2x = w + 0.5 * hs * k1v, k2v = motorAccel(p, v_s, tau, qm, T(th + 0.5 * hs * k1x), k2x, st);
+    const T k3x = w + 0.5 * hs * k2v, k3v = motorAccel(p, v_s, tau, qm, T(th + 0.5 * hs * k2x), k3x, st);
+    const T k4x = w + hs * k3v, k4v = motorAccel(p, v_s, tau, qb, T(th + hs * k3x), k4x, st);
     x[0] = th + (hs / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
     x[1] = w + (hs / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     qa = qb;
