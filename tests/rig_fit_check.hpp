@@ -66,6 +66,11 @@ inline void tallyRigFit(const std::vector<RigJoint>& truth, const identification
                           100 * (p.value / tv[i] - 1), z, p.identifiable ? "" : ", n/i");
     }
     line += fmt::format(" | nrmse {:.4f}/{:.4f} {}", jr.nrmse_deflection, jr.nrmse_rate, jr.friction_law);
+    for (const auto& c : jr.friction_candidates)
+      line += fmt::format(" [{}{} AIC {:.6g} K {:.4g} D {:.3g} F_c {:.3g}]", c.law,
+                          c.converged ? "" : " (n/c)", c.aic, c.values[0], c.values[1], c.values[3]);
+    if (jr.friction_law == "stribeck")
+      line += fmt::format(" F_s {:.3g} v_st {:.3g}", jr.stribeck_excess, jr.stribeck_velocity);
     if (verbose) std::printf("%s\n", line.c_str());
     if (!jr.message.empty() && verbose) std::printf("    %s\n", jr.message.c_str());
   }

@@ -57,15 +57,27 @@ TEST(IdentRigLogs, LinkStreamAt200HzWithDropouts) {
 }
 
 TEST(IdentRigLogs, ClampedLinkFixture) {
-  // q constant: the motor works against the spring alone, so K, D, J, F_c are all seen.
+  // q constant: the motor works against the spring alone, so K and J are seen at every joint,
+  // the ankle included (its spring deflects by the whole motor motion).
   RigOptions ro;
   ro.clamped = true;
-  const RigTally t = fitOne(ro, "clamped");
+  const RigLog rl = generateRigLog(rigJoints(1, RigFriction::Smooth), ro, 1);
+  const id::IdentifyResult r =
+      id::identify({rigLogThroughCsv(rl, "clamped")}, model::loadPlantParams(plantYaml()), rigOptions());
+  RigTally t;
+  tallyRigFit(rl.joints, r, "clamped", t);
   EXPECT_EQ(t.converged, t.joints);
-  EXPECT_LT(t.worst_k, 0.01);  // the ankle too: its spring deflects by the whole motor motion
-  // D is weakly excited against a clamp (the motor barely moves: knee D -12 % at 1.3 sigma), so
-  // D, J, F_c are held to their reported intervals, not to 10 %.
-  EXPECT_EQ(t.covered, t.params);
+  for (std::size_t k = 0; k < rl.joints.size(); ++k) {
+    const RigJoint& tj = rl.joints[k];
+    const auto& p = r.joints[k].params;
+    EXPECT_NEAR(p[0].value / tj.K, 1.0, 0.01) << tj.name;
+    EXPECT_NEAR(p[2].value / tj.J, 1.0, 0.01) << tj.name;
+    // D is weakly excited against a clamp (the motor barely moves; knee D -12 %): D and F_c are
+    // held to their reported 3-sigma intervals, not to 10 %.
+    EXPECT_LE(std::abs(p[1].value - tj.D), 3 * p[1].sigma) << tj.name;
+    EXPECT_LE(std::abs(p[3].value - tj.Fc), 3 * p[3].sigma) << tj.name;
+    EXPECT_FALSE(r.joints[k].link_damping.identifiable);
+  }
 }
 
 TEST(IdentRigLogs, TimestampJitter) {

@@ -257,7 +257,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
     joints.push_back(jj);
   }
   md << "\nFriction law and solver per joint (held-out NRMSE deflection / rate and AIC of each law tried; "
-        "the kept law has the lower NRMSE sum):\n";
+        "the kept law is the converged one with the lowest AIC):\n";
   for (const id::JointResult& jr : r.joints) {
     if (!jr.fitted) continue;
     md << "\n- " << jr.joint << ": " << jr.friction_law << " (v_s " << jr.smooth_sign_velocity << " rad/s"

@@ -967,7 +967,12 @@ JointResult fitWithFriction(const std::string& name, const std::vector<Series>& 
   // Model selection on the held-out data: the converged law with the lowest information criterion
   // (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5).
   std::size_t best = 0;
-  auto score = [](const JointResult& r) { return r.fitted && r.converged ? r.aic : 1e300; };
+  // A Stribeck fit whose breakaway excess came out negative has no Stribeck effect (static
+  // friction above the Coulomb level): its F_c and D mean something else, so it is not a candidate.
+  auto score = [](const JointResult& r) {
+    const bool physical = r.friction_law != "stribeck" || r.stribeck_excess >= 0;
+    return r.fitted && r.converged && physical ? r.aic : 1e300;
+  };
   for (std::size_t i = 1; i < tried.size(); ++i)
     if (score(tried[i]) < score(tried[best])) best = i;
   JointResult r = tried[best];
