@@ -157,9 +157,9 @@ TEST(IdentRigLogs, BadLinkStreamsAreInputErrorsNamingFileAndColumn) {
   }
   EXPECT_NE(e.find("time"), std::string::npos) << e;
   EXPECT_NE(e.find("jitter"), std::string::npos) << e;
-  // A link column with fewer than 10 samples.
+  // A link column with no sample at all.
   std::string sparse = head;
-  for (int k = 0; k < 40; ++k) sparse += fmt::format("{},0,0,0,{}\n", 0.001 * k, k % 5 ? "," : "0,0");
+  for (int k = 0; k < 40; ++k) sparse += fmt::format("{},0,0,0,,\n", 0.001 * k);
   e.clear();
   try {
     (void)id::readMotorLog(write("sparse.csv", sparse));

@@ -309,6 +309,26 @@ void holdoutNrmse(const Series& s, const MotorParams<double>& p, const StribeckP
   }
 }
 
+/// Sums of squared errors of theta and theta_dot (raw) over the held-out samples, predicted
+/// segment by segment (`length` seconds) from the measured state at each segment's start.
+void holdoutPredictionSse(const Series& s, const MotorParams<double>& p, const StribeckParams<double>* st,
+                          const Weights& wt, double length, double& sse_th, double& sse_w, long& count) {
+  const long L = std::max<long>(2, std::lround(length / s.h));
+  const int sub = substepsFor(s, wt);
+  for (long a = s.fit_end; a + 1 < s.size(); a += L) {
+    std::array<double, 2> x{s.th[static_cast<std::size_t>(a)], s.w[static_cast<std::size_t>(a)]};
+    for (long k = a; k < std::min(a + L, s.size()); ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      if (k > a) {
+        sse_th += (x[0] - s.th[u]) * (x[0] - s.th[u]), sse_w += (x[1] - s.w[u]) * (x[1] - s.w[u]);
+        ++count;
+      }
+      if (k + 1 < s.size())
+        rk4Sample(p, wt.v_s, s.tau[u], s.q[u], s.dq[u], s.q[u + 1], s.dq[u + 1], s.hk[u], sub, x, st);
+    }
+  }
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -932,9 +952,15 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   }
   res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
   res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
-  if (res.holdout_samples > 0) {
-    const double n = static_cast<double>(res.holdout_samples);
-    res.aic = n * std::log(std::max(sd, 1e-300) / n) + n * std::log(std::max(sw, 1e-300) / n) +
+  // Information criterion on the held-out part from predictions over the segment length, each
+  // started from the measured (raw) state: the free run over the whole held-out part (the NRMSE
+  // above) drifts with the initial error and ranks the friction laws by that drift.
+  double pt = 0, pw = 0;
+  long pn = 0;
+  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, o.segment, pt, pw, pn);
+  if (pn > 0) {
+    const double n = static_cast<double>(pn);
+    res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
               2.0 * (kNp + (wt.stribeck ? 2 : 0));
   }
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();

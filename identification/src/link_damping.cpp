@@ -116,7 +116,7 @@ struct Rows {
 void noteLogKind(const MotorLog& log, bool hanging, const std::vector<std::string>& joints,
                  std::vector<LinkDampingEstimate>& out) {
   bool gaps = false;
-  for (const JointSeries& js : log.joints) gaps = gaps || (js.has_link && js.link_samples < js.q.size());
+  for (const JointSeries& js : log.joints) gaps = gaps || (js.has_link && js.q.array().isNaN().any());
   for (std::size_t ji = 0; ji < joints.size(); ++ji) {
     const JointSeries* js = log.find(joints[ji]);
     if (!js) continue;
@@ -146,7 +146,7 @@ void appendHangingRows(model::Plant& plant, const model::PlantParams& pp, const 
   // A link stream with missing samples (any joint: the inverse dynamics couples them): no rows
   // from this log (noteLogKind says why).
   for (const JointSeries& js : log.joints)
-    if (js.has_link && js.link_samples < js.q.size()) return;
+    if (js.has_link && js.q.array().isNaN().any()) return;
   const auto& jn = plant.jointNames();
   const Eigen::VectorXd pose = hangingPose(jn, pp);
   const auto nj = static_cast<Eigen::Index>(jn.size());

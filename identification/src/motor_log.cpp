@@ -115,10 +115,7 @@ MotorLog motorLogFromTable(const LogTable& t) {
                                ": missing while its pair is present (q_ and dq_ are sampled together)");
         if (!std::isnan(s.q[r])) ++valid;
       }
-      if (valid < 10)
-        throw InputError(
-            f, "q_" + j,
-            "has " + std::to_string(valid) + " samples (at least 10 needed; the others are missing)");
+      if (valid == 0) throw InputError(f, "q_" + j, "has no samples (every cell is missing)");
       s.link_samples = valid;
     }
     log.joints.push_back(std::move(s));

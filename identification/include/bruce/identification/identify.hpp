@@ -121,7 +121,9 @@ struct JointResult {
   /// parameters: marginalised in the covariance of the five; not written to plant.yaml).
   double stribeck_excess = 0, stribeck_velocity = 0;
   long holdout_samples = 0;
-  double aic = 0;  ///< held-out information criterion: sum over both channels of n ln(SSE / n) + 2 k
+  /// Held-out information criterion: sum over theta and theta_dot of n ln(SSE / n) + 2 k, the SSE
+  /// of predictions over the segment length from the measured state (k = 5; Stribeck 7).
+  double aic = 0;
   /// Every law tried (FrictionLaw::Auto: both), in the order tried.
   struct Candidate {
     std::string law;

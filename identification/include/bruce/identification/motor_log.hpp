@@ -29,7 +29,7 @@ struct JointSeries {
   bool has_link = false;   ///< link-side columns present
   Eigen::VectorXd q;       ///< link angle [rad] (external encoder, not filtered)
   Eigen::VectorXd dq;      ///< link rate [rad/s]; q and dq NaN where the link stream has no sample
-  long link_samples = 0;   ///< samples with q, dq present
+  long link_samples = 0;   ///< samples with q, dq present (set by readMotorLog)
 };
 
 /// Largest timestamp jitter accepted: a step may differ from the mean period by this fraction.
@@ -49,7 +49,7 @@ struct MotorLog {
 };
 
 /// Read and validate a log: LogTable's checks (numbers, finite, increasing time, no gaps; missing
-/// cells only in q_, dq_ columns, and then in both) plus known units, the unit of each joint
+/// cells only in q_, dq_ columns, and then in both, not all) plus known units, the unit of each joint
 /// column, complete column sets per joint, a sample period with at most kMaxJitter jitter and a
 /// valid onboard_filter. Every failure is one InputError naming file, column, row.
 MotorLog readMotorLog(const std::string& path);
