@@ -121,50 +121,38 @@ TEST(IdentRigLogs, BadLinkStreamsAreInputErrorsNamingFileAndColumn) {
     std::fclose(f);
     return p;
   };
+  auto errorOf = [&](const std::string& name, const std::string& body) {
+    try {
+      (void)id::readMotorLog(write(name, body));
+    } catch (const InputError& x) {
+      return std::string(x.what());
+    }
+    return std::string();
+  };
   const std::string head = "time[s],theta_k[rad],dtheta_k[rad/s],tau_k[N m],q_k[rad],dq_k[rad/s]\n";
   std::string rows;
   for (int k = 0; k < 20; ++k) rows += fmt::format("{},0,0,0,{}\n", 0.001 * k, k % 5 ? "," : "0,0");
   // q present, dq missing in the same row.
   std::string half = rows;
   half.replace(half.find(",0,0,0,0,0\n"), 11, ",0,0,0,0,\n");
-  std::string e;
-  try {
-    (void)id::readMotorLog(write("half.csv", head + half));
-  } catch (const InputError& x) {
-    e = x.what();
-  }
+  std::string e = errorOf("half.csv", head + half);
   EXPECT_NE(e.find("bruce_rig_bad_half.csv"), std::string::npos) << e;
   EXPECT_NE(e.find("q_k"), std::string::npos) << e;
   // A missing motor cell stays an error (only link columns may have gaps).
   std::string motor = rows;
   motor.replace(motor.find(",0,0,0,0,0\n"), 11, ",,0,0,0,0\n");
-  e.clear();
-  try {
-    (void)id::readMotorLog(write("motor.csv", head + motor));
-  } catch (const InputError& x) {
-    e = x.what();
-  }
+  e = errorOf("motor.csv", head + motor);
   EXPECT_NE(e.find("theta_k"), std::string::npos) << e;
   EXPECT_NE(e.find("not a number"), std::string::npos) << e;
   // Jitter beyond 25 % of the period.
   std::string jit = head;
   for (int k = 0; k < 20; ++k) jit += fmt::format("{},0,0,0,0,0\n", 0.001 * k + (k == 7 ? 0.0004 : 0.0));
-  e.clear();
-  try {
-    (void)id::readMotorLog(write("jitter.csv", jit));
-  } catch (const InputError& x) {
-    e = x.what();
-  }
+  e = errorOf("jitter.csv", jit);
   EXPECT_NE(e.find("time"), std::string::npos) << e;
   EXPECT_NE(e.find("jitter"), std::string::npos) << e;
   // A link column with no sample at all.
   std::string sparse = head;
   for (int k = 0; k < 40; ++k) sparse += fmt::format("{},0,0,0,,\n", 0.001 * k);
-  e.clear();
-  try {
-    (void)id::readMotorLog(write("sparse.csv", sparse));
-  } catch (const InputError& x) {
-    e = x.what();
-  }
+  e = errorOf("sparse.csv", sparse);
   EXPECT_NE(e.find("q_k"), std::string::npos) << e;
 }

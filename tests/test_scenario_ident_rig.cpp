@@ -1,7 +1,8 @@
 // Issue 15's acceptance check on 20 seeded logs of the independent rig generator
 // (rig_log_generator.hpp), 3 joints each (hip pitch, knee, ankle of the right leg): seeds 1-10
 // with the fit's smooth friction law, 11-15 sharp Coulomb, 16-20 Stribeck; the fit chooses its
-// friction law on held-out data (FrictionLaw::Auto). Prints the table summarised in RESULTS.md.
+// friction law on held-out data (FrictionLaw::Auto: smooth, sharp, Stribeck). Prints the table
+// summarised in RESULTS.md, with the coverage of each sigma variant.
 #include "rig_fit_check.hpp"
 
 using namespace bruce::test;
@@ -47,10 +48,12 @@ TEST(IdentRigScenario, TwentySeededLogsConvergeHipKneeStiffness) {
 }
 
 // Issue 15's full acceptance targets. NOT REACHED yet (RESULTS.md, issue 15): the hanging ankle's K
-// (its spring barely deflects; up to 15 % with the matched law, 59 % under Stribeck friction, which
-// no fitted law has), D/J/F_c within 10 % under mismatch (38.6 %), and the 3-sigma coverage (85 % /
-// 53 %: the sandwich sigma does not cover a model bias). Disabled so that CI's scenario suite runs;
-// run it with --gtest_also_run_disabled_tests.
+// (its spring barely deflects below the coupled mode the 40 Hz chirp does not reach; up to 15 %
+// with the matched law, 59 % under Stribeck friction), D/J/F_c within 10 % under mismatch (knee
+// F_c +15 % where the sharp law wins the held-out criterion on a Stribeck log), and the 3-sigma
+// coverage (215 / 240 = 90 % with the block bootstrap and the law spread; the ankle's bias is
+// not covered). Disabled so that CI's scenario suite runs; run it with
+// --gtest_also_run_disabled_tests.
 TEST(IdentRigScenario, DISABLED_TwentySeededLogsIssue15Targets) {
   const RigRun r = fitTwentyLogs();
   EXPECT_LT(r.matched.worst_k, 0.01);
