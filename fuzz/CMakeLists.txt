@@ -10,7 +10,8 @@ target_link_libraries(fuzz_log_csv PRIVATE bruce_common)
 add_executable(fuzz_compensation fuzz_compensation.cpp ${CMAKE_SOURCE_DIR}/ilc/trainer/src/compensation_file.cpp)
 target_include_directories(fuzz_compensation PRIVATE ${CMAKE_SOURCE_DIR}/ilc/trainer/include
   ${CMAKE_SOURCE_DIR}/ilc/include)
-target_link_libraries(fuzz_compensation PRIVATE bruce_common nlohmann_json::nlohmann_json)
+# compensation_file.hpp carries the TrialSpec with its integrator options (model/simulation.hpp).
+target_link_libraries(fuzz_compensation PRIVATE bruce_common bruce_model nlohmann_json::nlohmann_json)
 foreach(h fuzz_plant_yaml fuzz_urdf_plant)
   add_executable(${h} ${h}.cpp)
   target_link_libraries(${h} PRIVATE bruce_model)
@@ -18,7 +19,8 @@ endforeach()
 # The run configuration's reader lives in scenario/ (which needs control/): its one file suffices.
 add_executable(fuzz_config_yaml fuzz_config_yaml.cpp ${CMAKE_SOURCE_DIR}/scenario/src/config.cpp)
 target_include_directories(fuzz_config_yaml PRIVATE ${CMAKE_SOURCE_DIR}/scenario/include)
-target_link_libraries(fuzz_config_yaml PRIVATE bruce_model)
+# config.cpp names control/ enums and their words (pscFormulationName): bruce_control is Eigen only.
+target_link_libraries(fuzz_config_yaml PRIVATE bruce_model bruce_control)
 foreach(h ${BRUCE_FUZZ_HARNESSES})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer)
   bruce_warnings(${h})
