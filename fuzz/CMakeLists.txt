@@ -16,11 +16,10 @@ foreach(h fuzz_plant_yaml fuzz_urdf_plant)
   add_executable(${h} ${h}.cpp)
   target_link_libraries(${h} PRIVATE bruce_model)
 endforeach()
-# The run configuration's reader lives in scenario/ (which needs control/): its one file suffices.
-add_executable(fuzz_config_yaml fuzz_config_yaml.cpp ${CMAKE_SOURCE_DIR}/scenario/src/config.cpp)
-target_include_directories(fuzz_config_yaml PRIVATE ${CMAKE_SOURCE_DIR}/scenario/include)
-# config.cpp names control/ enums and their words (pscFormulationName): bruce_control is Eigen only.
-target_link_libraries(fuzz_config_yaml PRIVATE bruce_model bruce_control)
+# The run configuration's reader (scenario/src/config.cpp) calls into the rest of scenario/ (the
+# actuator model's hip limits): the harness links the scenario library (no Ceres, no ILC).
+add_executable(fuzz_config_yaml fuzz_config_yaml.cpp)
+target_link_libraries(fuzz_config_yaml PRIVATE bruce_scenario)
 foreach(h ${BRUCE_FUZZ_HARNESSES})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer)
   bruce_warnings(${h})
