@@ -134,13 +134,9 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     tr.zmp_peak_rms_run = control::meanPeakRms(after, 1000, 10);
   }
   if (tr.metrics.fell && tr.failure_block.is_null()) {  // the metrics' own rule: the CoM dropped
-    const double z0 = tr.com_z.empty() ? 0.0 : tr.com_z.front();
-    double t_drop = tr.t.empty() ? push.start : tr.t.back();
-    for (std::size_t i = 0; i < tr.t.size(); ++i)
-      if (!std::isfinite(tr.com_z[i]) || tr.com_z[i] < z0 - 0.05) {
-        t_drop = tr.t[i];
-        break;
-      }
+    const long k = control::fallIndex(tr.com_z);
+    const double t_drop =
+        k >= 0 ? tr.t[static_cast<std::size_t>(k)] : (tr.t.empty() ? push.start : tr.t.back());
     tr.failure = "the CoM dropped more than 5 cm below its height at the start (control/metrics.hpp)";
     tr.failure_block = fallFailureJson(t_drop, tr.failure);
   }

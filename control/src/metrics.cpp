@@ -147,12 +147,13 @@ double supportMargin(const Eigen::Vector2d& x, const std::vector<Eigen::Vector2d
   return inside ? d : -d;
 }
 
-bool fell(const std::vector<double>& com_z, double drop) {
-  if (com_z.empty()) return false;
-  for (double z : com_z)
-    if (!std::isfinite(z) || z < com_z.front() - drop) return true;
-  return false;
+long fallIndex(const std::vector<double>& com_z, double drop) {
+  for (std::size_t i = 0; i < com_z.size(); ++i)
+    if (!std::isfinite(com_z[i]) || com_z[i] < com_z.front() - drop) return static_cast<long>(i);
+  return -1;
 }
+
+bool fell(const std::vector<double>& com_z, double drop) { return fallIndex(com_z, drop) >= 0; }
 
 PushRecovery pushRecovery(const std::vector<double>& t, const std::vector<double>& e,
                           const std::vector<double>& zmp_e, const std::vector<double>& com_z, double t_push,

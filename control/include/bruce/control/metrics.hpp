@@ -61,6 +61,8 @@ double supportMargin(const Eigen::Vector2d& x, const std::vector<Eigen::Vector2d
 
 /// Fell: the CoM dropped more than `drop` below its start (or left the finite numbers).
 bool fell(const std::vector<double>& com_z, double drop = 0.05);
+/// The first sample at which fell()'s rule holds, or -1 when it never does.
+long fallIndex(const std::vector<double>& com_z, double drop = 0.05);
 
 /// The metrics of one push trial.
 struct PushRecovery {
