@@ -126,7 +126,8 @@ TEST(RobotSensingSnapshot, EstimatorAndActuatorModelRestoredContinueTheOriginal)
   model::ActuatorModel aa(sp.actuators, plant.actuatorNames()), ab(sp.actuators, plant.actuatorNames());
   scenario::SensorModel sensor(sp.sensors, 5);
   const int na = plant.numActuators();
-  Eigen::VectorXd cmd(na), ta(na), tb(na);
+  // Zero-initialised: the first tick measures the torque applied before any command (none).
+  Eigen::VectorXd cmd = Eigen::VectorXd::Zero(na), ta = Eigen::VectorXd::Zero(na), tb = ta;
   estimation::SensorPacket p;
   Observation oa = ea.makeObservation(), ob = eb.makeObservation();
   const auto command = [&](int k) {
@@ -165,6 +166,7 @@ TEST(RobotSensingSnapshot, EstimatorAndActuatorModelRestoredContinueTheOriginal)
     eb.step(p, ob);
     aa.apply(command(k), ta);
     ab.apply(command(k), tb);
+    ASSERT_TRUE(oa.com_vel_W.allFinite()) << "tick " << k;
     ASSERT_EQ(oa.com_vel_W, ob.com_vel_W) << "tick " << k;
     ASSERT_EQ(oa.base_pos_W, ob.base_pos_W) << "tick " << k;
     ASSERT_EQ(oa.joint_vel, ob.joint_vel) << "tick " << k;
