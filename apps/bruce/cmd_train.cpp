@@ -343,19 +343,6 @@ void printTrain(const TrainRequest& a, const scenario::SimConfig& cfg, const ilc
                "figure.svg\n";
 }
 
-}  // namespace
-
-ilc::TriggerRule defaultTrigger(bool robot_sensing) {
-  ilc::TriggerRule t;
-  if (robot_sensing) {
-    t.threshold = 0.015;
-    t.debounce = 2;
-  }
-  return t;
-}
-
-namespace {
-
 /// The request with the trigger's unset fields (0) at the default of the run's sensing.
 TrainRequest withTriggerDefaults(const TrainRequest& r, const scenario::SimConfig& cfg) {
   TrainRequest a = r;

@@ -10,6 +10,7 @@
 #include "bruce/ilc/evaluate.hpp"
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/model/plant_params.hpp"
+#include "bruce/scenario/trigger.hpp"
 #include "sim_options.hpp"
 
 #include <nlohmann/json.hpp>
@@ -87,10 +88,8 @@ struct TrainOutcome {
 
 TrainOutcome trainStage(const TrainRequest& r);
 
-/// The player trigger's default rule: oracle sensing ilc::TriggerRule's (|c_dot_xy| > 6 mm/s, one
-/// sample); robot sensing a threshold above the state estimator's noise on the CoM rate and two
-/// samples (docs/sensing.md, "The ILC trigger under robot sensing").
-ilc::TriggerRule defaultTrigger(bool robot_sensing);
+/// The player trigger's default rule for the run's sensing (scenario/trigger.hpp).
+using scenario::defaultTrigger;
 
 // ---- evaluate (cmd_evaluate.cpp) -------------------------------------------------------------
 struct EvaluateRequest {
