@@ -74,13 +74,6 @@ std::string checkArguments(const std::vector<std::string>& args) {
   return {};
 }
 
-std::string selfExe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the bruce binary (/proc/self/exe)");
-  return p.string();
-}
-
 int runPlan(const CampaignArgs& a) {
   const Campaign c = loadCampaign(a.file, lookupOption);
   const Plan p = writePlan(c, a.dir, a.overwrite, checkArguments);
@@ -93,7 +86,7 @@ int runPlan(const CampaignArgs& a) {
 
 int runCases(const CampaignArgs& a) {
   const Plan p = readPlan(a.dir);
-  const std::string exe = selfExe();
+  const std::string exe = currentExecutable();
   if (a.local) {
     if (a.case_index) throw InputError("", "--case", "cannot be combined with --local");
     const bool tty = stderrIsTerminal();

@@ -11,6 +11,7 @@
 #include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
+#include "command_cases.hpp"
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
@@ -46,6 +47,7 @@ struct PushArgs {
   double force = 0;                 // override of the push amplitude along x [N]
   std::optional<double> direction;  // push direction in the ground plane [deg from +x towards +y]
   std::optional<double> impulse;    // push impulse [N s] (amplitude = impulse / duration)
+  std::vector<double> push_force;   // the force vector [N] itself (--max-impulse's probes)
 };
 
 struct Trial {
@@ -200,6 +202,15 @@ int runPush(const PushArgs& a) {
   model::PushParams push = cfg.push;
   push.enabled = true;
   if (a.force != 0) push.force_W = Eigen::Vector3d(a.force, 0, 0);
+  if (!a.push_force.empty()) {
+    if (a.push_force.size() != 3) throw InputError("", "--push-force", "takes three numbers x,y,z [N]");
+    for (double v : a.push_force)
+      if (!std::isfinite(v) || std::abs(v) > 1e6)
+        throw InputError("", "--push-force", "must be finite numbers within 1e6 N");
+    if (a.force != 0 || a.direction || a.impulse)
+      throw InputError("", "--push-force", "cannot be combined with --force, --direction or --impulse");
+    push.force_W = Eigen::Vector3d(a.push_force[0], a.push_force[1], a.push_force[2]);
+  }
   if (a.direction || a.impulse) {  // campaigns: the push as a direction and an impulse
     const double amp = a.impulse ? *a.impulse / push.duration : push.force_W.norm();
     const double deg = a.direction ? *a.direction : 0.0;
@@ -265,38 +276,69 @@ int runPush(const PushArgs& a) {
     }
   }
 
-  // Largest impulse recovered, by bisection on the amplitude (duration fixed).
+  // Largest impulse recovered, by bisection on the amplitude (duration fixed). Every probe is a
+  // `bruce push` case of its own, run by the campaign's runner into OUT/max_impulse/<controller>/
+  // (command_cases.hpp).
   if (a.max_impulse) {
-    for (const auto& type : types) {
+    std::vector<std::string> fixed = {"push"};
+    const std::vector<std::string> sim = simOptionArgs(a.sim);
+    fixed.insert(fixed.end(), sim.begin(), sim.end());
+    fixed.insert(fixed.end(),
+                 {"--settle", exactNumber(a.settle), "--pre", exactNumber(a.pre), "--window", "3"});
+    struct Bisection {
       double lo = 0, hi = 0;
-      double amp = push.force_W.norm();
-      const Eigen::Vector3d dir = push.force_W.normalized();
-      auto recovers = [&](double f) {
-        model::PushParams p = push;
-        p.count = 1;
-        p.force_W = f * dir;
-        const Trial tr = runTrial(*plant, cfg, snap, type, p, p.start + 3.0);
-        return !tr.fellOver();
-      };
-      // Bracket: double until it falls (at most 2^6 times the default).
-      for (int i = 0; i < 7; ++i, amp *= 2) {
-        if (recovers(amp))
-          lo = amp;
-        else {
-          hi = amp;
-          break;
+      std::string error;
+    };
+    std::vector<Bisection> found(types.size());
+    auto bisect = [&](std::size_t t) {
+      const std::string& type = types[t];
+      Bisection& b = found[t];
+      try {
+        CommandSweep sweep;
+        sweep.name = "push --max-impulse " + type;
+        sweep.command = "push";
+        sweep.axes = {{"push-force", "list", "N", {}}};
+        sweep.outcome_exit_codes = {0, 1, 3};  // fell and an integration failure are "not recovered"
+        SequentialCases probes(a.out + "/max_impulse/" + type, sweep);
+        double amp = push.force_W.norm();
+        const Eigen::Vector3d dir = push.force_W.normalized();
+        auto recovers = [&](double f) {
+          const Eigen::Vector3d force = f * dir;
+          CommandCase k;
+          k.values = {exactNumber(force.x()) + "," + exactNumber(force.y()) + "," + exactNumber(force.z())};
+          k.args = fixed;
+          k.args.insert(k.args.end(), {"--controller", type, "--push-force", k.values[0]});
+          int code = 0;
+          probes.run(k, code);
+          return code == 0;
+        };
+        // Bracket: double until it falls (at most 2^6 times the default).
+        for (int i = 0; i < 7; ++i, amp *= 2) {
+          if (recovers(amp))
+            b.lo = amp;
+          else {
+            b.hi = amp;
+            break;
+          }
         }
+        if (b.hi > 0)
+          for (int iters = 0; iters < 8; ++iters) {
+            const double mid = 0.5 * (b.lo + b.hi);
+            (recovers(mid) ? b.lo : b.hi) = mid;
+          }
+      } catch (const std::exception& e) {
+        b.error = e.what();
       }
-      int iters = 0;
-      if (hi > 0)
-        for (; iters < 8; ++iters) {
-          const double mid = 0.5 * (lo + hi);
-          (recovers(mid) ? lo : hi) = mid;
-        }
-      j["controllers"][type]["max_impulse_recovered_Ns"] = lo * push.duration;
-      j["controllers"][type]["max_impulse_first_failure_Ns"] =
-          hi > 0 ? nlohmann::json(hi * push.duration) : nlohmann::json(nullptr);
-      if (tty) std::cerr << fmt::format("push: {} recovers up to {:.3f} N s\n", type, lo * push.duration);
+    };
+    for (std::size_t t = 0; t < types.size(); ++t) bisect(t);
+    for (std::size_t t = 0; t < types.size(); ++t) {
+      const Bisection& b = found[t];
+      if (!b.error.empty()) throw std::runtime_error("push --max-impulse: " + b.error);
+      j["controllers"][types[t]]["max_impulse_recovered_Ns"] = b.lo * push.duration;
+      j["controllers"][types[t]]["max_impulse_first_failure_Ns"] =
+          b.hi > 0 ? nlohmann::json(b.hi * push.duration) : nlohmann::json(nullptr);
+      if (tty)
+        std::cerr << fmt::format("push: {} recovers up to {:.3f} N s\n", types[t], b.lo * push.duration);
     }
   }
 
@@ -385,6 +427,10 @@ Action addPush(CLI::App& app) {
       ->check(finiteIn(-360, 360));
   sub->add_option("--impulse", args->impulse, "push impulse [N s], its duration the config's (campaigns)")
       ->check(finiteIn(0, 1e4));
+  sub->add_option("--push-force", args->push_force,
+                  "the push force x,y,z [N] itself, its duration the config's (--max-impulse's probes)")
+      ->delimiter(',')
+      ->expected(3);
   sub->footer("Exit code: 0 all recovered, 1 a controller fell, 2 bad input, 3 integration failure.");
   return [args] { return runPush(*args); };
 }

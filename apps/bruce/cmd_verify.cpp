@@ -13,6 +13,7 @@
 #include "bruce/scenario/psc_run.hpp"
 #include "bruce/scenario/run.hpp"
 #include "bruce/version.hpp"
+#include "command_cases.hpp"
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
@@ -29,6 +30,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -49,8 +51,9 @@ struct VerifyArgs {
   double tol_step = 0.01;
   double tol_trial = 0.01;
   double k_scale = 1, d_scale = 1, j_scale = 1;
-  double inject = 0;        // [J] added to r_k at inject_time (negative control)
-  double inject_time = -1;  // [s] after the push start
+  double inject = 0;                 // [J] added to r_k at inject_time (negative control)
+  double inject_time = -1;           // [s] after the push start
+  std::optional<double> audit_rtol;  // the integrator rtol after the hand-over (a --sweep case's)
   bool sweep = false;
   int jobs = 2;
   std::string compensation;  // an export folder (bruce train / pipeline): CF-IL-CIC under PSC
@@ -77,6 +80,7 @@ struct CaseResult {
   std::string failure;
   nlohmann::json failure_block;  // null, or the failure block of run_folder.hpp
   double impulse = 0, energy_ref = 0, wall = 0, t_push = 0, mass = 0;
+  nlohmann::json result;         // a --sweep case: its resultJson(), read back from its summary.json
   std::vector<Observation> obs;  // with keep_rows: the replay (states.csv)
   std::vector<Eigen::Vector3d> push_force;
   long player_triggers = 0, trigger_tick = -1, push_tick = 0;
@@ -315,6 +319,7 @@ void check(const VerifyArgs& a) {
     throw InputError("", "--playback", "needs --compensation");
   if (!a.compensation.empty() && a.sweep)
     throw InputError("", "--compensation", "cannot be combined with --sweep");
+  if (a.audit_rtol && a.sweep) throw InputError("", "--audit-rtol", "cannot be combined with --sweep");
 }
 
 nlohmann::json inputsJson(const Shared& sh) {
@@ -428,6 +433,80 @@ nlohmann::json improvementJson(const scenario::SimConfig& cfg, const ilc::Compen
   return j;
 }
 
+/// The sweep's cases as a campaign (command_cases.hpp): each case runs `bruce verify` with the
+/// sweep's options and its own push, model scales and post-hand-over rtol; what the table needs is
+/// read back from its summary.json (the same resultJson) and verify.csv (the violating steps).
+std::vector<CaseResult> verifySweep(const VerifyArgs& a, const std::vector<Case>& cases, int jobs, bool tty) {
+  std::vector<std::string> fixed = {"verify"};
+  const std::vector<std::string> sim = simOptionArgs(a.sim);
+  fixed.insert(fixed.end(), sim.begin(), sim.end());
+  fixed.insert(fixed.end(), {"--settle", exactNumber(a.settle), "--pre", exactNumber(a.pre), "--window",
+                             exactNumber(a.window), "--tol-step", exactNumber(a.tol_step), "--tol-trial",
+                             exactNumber(a.tol_trial)});
+  if (!a.plant_controller.empty()) fixed.insert(fixed.end(), {"--plant-controller", a.plant_controller});
+  if (!a.formulation.empty()) fixed.insert(fixed.end(), {"--formulation", a.formulation});
+  if (a.inject != 0)
+    fixed.insert(fixed.end(),
+                 {"--inject", exactNumber(a.inject), "--inject-time", exactNumber(a.inject_time)});
+  CommandSweep sweep;
+  sweep.name = "verify --sweep";
+  sweep.command = "verify";
+  sweep.axes = {{"force", "list", "N", {}},
+                {"k-scale", "list", "", {}},
+                {"d-scale", "list", "", {}},
+                {"j-scale", "list", "", {}},
+                {"audit-rtol", "list", "", {}}};
+  sweep.outcome_exit_codes = {0, 1, 3};  // violated, fell and an integration failure are results
+  std::vector<CommandCase> planned;
+  for (const Case& c : cases) {
+    CommandCase k;
+    k.values = {exactNumber(c.force_x), exactNumber(c.k_scale), exactNumber(c.d_scale),
+                exactNumber(c.j_scale), exactNumber(c.rtol)};
+    k.args = fixed;
+    for (std::size_t i = 0; i < sweep.axes.size(); ++i)
+      k.args.insert(k.args.end(), {"--" + sweep.axes[i].name, k.values[i]});
+    planned.push_back(std::move(k));
+  }
+  const std::vector<std::string> folders =
+      runCommandCases(a.out + "/campaign", sweep, planned, jobs, [&](std::size_t i, double wall) {
+        if (tty) std::cerr << fmt::format("verify: {} {} ({:.1f} s)\n", cases[i].group, cases[i].label, wall);
+      });
+  std::vector<CaseResult> results(cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string file = folders[i] + "/summary.json";
+    CaseResult& r = results[i];
+    r.c = cases[i];
+    try {
+      const nlohmann::json j = nlohmann::json::parse(readFile(file));
+      r.result = j.at("result");
+      const nlohmann::json& x = r.result;
+      auto number = [](const nlohmann::json& v) { return v.is_null() ? std::nan("") : v.get<double>(); };
+      r.impulse = j.at("push").at("impulse_Ns").get<double>();
+      r.energy_ref = x.at("tolerance").at("energy_ref_J").get<double>();
+      r.fell = x.at("fell").get<bool>();
+      r.integration_failed = x.at("integration_failed").get<bool>();
+      r.s.violated = x.at("violated").get<bool>();
+      r.s.steps = x.at("steps").get<long>();
+      r.s.max_R = number(x.at("max_R_J"));
+      r.s.max_R_model = number(x.at("max_R_model_J"));
+      r.s.E_model = x.at("energy_balance").at("E_model").get<double>();
+      r.s.violations_unflagged = x.at("violations").at("no_flag").get<long>();
+      for (int b = 0; b < scenario::kNumAuditFlags; ++b)
+        r.s.violations_by_flag[static_cast<std::size_t>(b)] =
+            x.at("violations").at(scenario::auditFlagName(b)).get<long>();
+      r.wall = x.at("wall_time_s").get<double>();
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(fmt::format("verify --sweep: {}: {}", file, e.what()));
+    }
+    // The violating steps, as the verdict counts them ("violated: N of M steps ..."; the summary
+    // counts them by class only, and an integration failure keeps summary.json alone).
+    if (r.s.violated && std::sscanf(r.result.at("verdict").get<std::string>().c_str(), "violated: %ld of",
+                                    &r.s.violations) != 1)
+      throw std::runtime_error("verify --sweep: " + file + ": unexpected verdict");
+  }
+  return results;
+}
+
 int runVerify(const VerifyArgs& given) {
   check(given);
   VerifyArgs a = given;
@@ -460,7 +539,8 @@ int runVerify(const VerifyArgs& given) {
     throw InputError(sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant,
                      "actuators",
                      "the controller's model has a different number of actuators than the simulator");
-  sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
+  // The sweep's cases settle in their own processes (verifySweep).
+  if (!a.sweep) sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
   const double f_cfg = a.force != 0 ? a.force : sh.cfg.push.force_W.x();
   const bool tty = stderrIsTerminal() || plainProgress();
 
@@ -473,9 +553,14 @@ int runVerify(const VerifyArgs& given) {
   j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
 
   if (!a.sweep) {
-    const Case c{
-        "single",        "single", f_cfg, a.k_scale, a.d_scale, a.j_scale, sh.cfg.integrator.cvode.rtol,
-        comp.has_value()};
+    const Case c{"single",
+                 "single",
+                 f_cfg,
+                 a.k_scale,
+                 a.d_scale,
+                 a.j_scale,
+                 a.audit_rtol ? *a.audit_rtol : sh.cfg.integrator.cvode.rtol,
+                 comp.has_value()};
     const CaseResult r = runCase(*plant, sh, c, true);
     double imp_psc = 0, imp_cic = 0;
     if (comp) {
@@ -505,6 +590,7 @@ int runVerify(const VerifyArgs& given) {
     j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
     j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
     j["injected_J"] = a.inject;
+    if (a.audit_rtol) j["inputs"]["audit_rtol"] = *a.audit_rtol;
     j["result"] = resultJson(r);
     if (!r.failure_block.is_null()) j["failure"] = r.failure_block;
     ensureDirectory(a.out);
@@ -555,34 +641,12 @@ int runVerify(const VerifyArgs& given) {
     return s.violated || r.fell ? 1 : 0;
   }
 
-  // Sweep: one plant per worker (built here, in this thread), cases taken in order.
+  // Sweep: every case is a `bruce verify` of its own, run by the campaign's runner into
+  // OUT/campaign/cases/cNNNN (command_cases.hpp), jobs at a time; the table is read back from them.
   const std::vector<Case> cases = sweepCases(sh);
   const int jobs = std::min<int>(a.jobs, static_cast<int>(cases.size()));
-  std::vector<std::unique_ptr<model::Plant>> plants;
-  plants.push_back(std::move(plant));
-  for (int w = 1; w < jobs; ++w) plants.push_back(scenario::makePlant(sh.cfg));
-  std::vector<CaseResult> results(cases.size());
-  std::atomic<std::size_t> next{0};
-  std::vector<std::string> errors(static_cast<std::size_t>(jobs));
-  auto worker = [&](int w) {
-    try {
-      for (std::size_t i; (i = next.fetch_add(1)) < cases.size();) {
-        results[i] = runCase(*plants[static_cast<std::size_t>(w)], sh, cases[i], false);
-        if (tty)
-          std::cerr << fmt::format("verify: {} {} ({:.1f} s)\n", cases[i].group, cases[i].label,
-                                   results[i].wall);
-      }
-    } catch (const std::exception& e) {
-      errors[static_cast<std::size_t>(w)] = e.what();
-    }
-  };
   const auto w0 = std::chrono::steady_clock::now();
-  std::vector<std::thread> threads;
-  for (int w = 1; w < jobs; ++w) threads.emplace_back(worker, w);
-  worker(0);
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors)
-    if (!e.empty()) throw std::runtime_error("verify --sweep: " + e);
+  const std::vector<CaseResult> results = verifySweep(a, cases, jobs, tty);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
   double largest = 0;
@@ -616,7 +680,7 @@ int runVerify(const VerifyArgs& given) {
         r.c.group, r.c.label, r.impulse, r.recovered() ? "yes" : "no", 100 * s.max_R / r.energy_ref,
         100 * s.max_R_model / r.energy_ref, 1e3 * s.E_model, s.violations, s.violations_unflagged, v[0], v[1],
         v[2], v[3], v[4], v[5]);
-    nlohmann::json e = resultJson(r);
+    nlohmann::json e = r.result;
     e["group"] = r.c.group;
     e["case"] = r.c.label;
     e["impulse_Ns"] = r.impulse;
@@ -637,7 +701,8 @@ int runVerify(const VerifyArgs& given) {
       results.size(), jobs, wall);
   std::cout << table;
   std::cout << fmt::format("largest impulse recovered (of the ladder): {:.3f} N s\n", largest);
-  std::cout << "  -> " << a.out << "/sweep.json, sweep.csv\n";
+  std::cout << "  -> " << a.out << "/sweep.json, sweep.csv; every case's run in " << a.out
+            << "/campaign/cases/ (bruce campaign collect " << a.out << "/campaign)\n";
   for (const auto& r : results)
     if (r.s.violated) return 1;
   return 0;
@@ -696,6 +761,9 @@ Action addVerify(CLI::App& app) {
          "--formulation", args->formulation,
          "the PSC's formulation (docs/psc.md section 7; default: controller.psc.formulation, min_norm)")
       ->check(CLI::IsMember({"min_norm", "headroom", "tank"}));
+  sub->add_option("--audit-rtol", args->audit_rtol,
+                  "the integrator's rtol from the hand-over on (the settle keeps --rtol; --sweep's cases)")
+      ->check(positiveAtMost(1));
   sub->add_flag("--sweep", args->sweep,
                 "impulses, model mismatch and integrator tolerances (sweep.csv/json)");
   sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")

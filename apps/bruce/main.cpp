@@ -1,5 +1,6 @@
 // bruce: simulation-first control of articulated-soft humanoids (BRUCE).
 // One binary, one subcommand per job; each writes a folder with summary.json and CSV files.
+#include "bruce/campaign/campaign.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/version.hpp"
@@ -17,7 +18,10 @@
 #include <string>
 #include <vector>
 
-int main(int argc, char** argv) {
+namespace {
+
+// The whole command line; also what a campaign case's child process runs (campaign::setInProcessCommand).
+int runCommandLine(int argc, char** argv) {
   CLI::App app{"bruce: stiff-ODE simulation and control of the BRUCE articulated-soft humanoid"};
   app.set_version_flag("--version", bruce::kVersion);
   app.require_subcommand(1);
@@ -111,4 +115,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // A campaign's cases (campaign run, verify --sweep, push --max-impulse) run this same function in a
+  // forked child instead of exec'ing the binary again.
+  bruce::campaign::setInProcessCommand(&runCommandLine);
+  return runCommandLine(argc, argv);
 }

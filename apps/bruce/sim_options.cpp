@@ -69,6 +69,16 @@ std::vector<std::string> sensingArgs(const SimOptions& o) {
   return v;
 }
 
+std::vector<std::string> simOptionArgs(const SimOptions& o) {
+  std::vector<std::string> v = {"--config", o.config};
+  if (!o.plant.empty()) v.insert(v.end(), {"--plant", o.plant});
+  if (o.integrator) v.insert(v.end(), {"--integrator", *o.integrator});
+  if (o.rtol) v.insert(v.end(), {"--rtol", fmt::format("{}", *o.rtol)});  // shortest round trip
+  const std::vector<std::string> s = sensingArgs(o);
+  v.insert(v.end(), s.begin(), s.end());
+  return v;
+}
+
 nlohmann::json sensingJson(const scenario::SimConfig& cfg) {
   nlohmann::json j = {{"mode", cfg.sensing.mode}, {"seed", cfg.sensing.seed}};
   if (cfg.sensing.robot()) j["params"] = cfg.sensing.params;

@@ -61,6 +61,9 @@ nlohmann::json summaryHead(const std::string& command, const SimOptions& o, cons
 /// The set sensing overrides as arguments ("--sensing", mode, "--sensing-seed", n) for a command
 /// that passes them on to the stages it runs (pipeline).
 std::vector<std::string> sensingArgs(const SimOptions& o);
+/// Every set option as arguments (--config always; the others when given): the command line of a
+/// child run with the same simulation (verify --sweep's and push --max-impulse's cases).
+std::vector<std::string> simOptionArgs(const SimOptions& o);
 
 /// loadSimConfig(o.config) with the overrides applied.
 scenario::SimConfig loadSimConfig(const SimOptions& o);

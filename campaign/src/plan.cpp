@@ -14,6 +14,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -409,9 +410,48 @@ std::string casesCsv(const Plan& p) {
   return o.str();
 }
 
+namespace {
+
+nlohmann::ordered_json planJson(const Plan& p) {
+  const Campaign& c = p.campaign;
+  nlohmann::ordered_json j;
+  j["format"] = "bruce-campaign-plan-1";
+  j["name"] = c.name;
+  j["command"] = c.command;
+  j["campaign_file"] = c.file;
+  j["campaign_fingerprint"] = c.fingerprint;
+  j["seed"] = c.seed;
+  j["case_seed_option"] = c.case_seed_option;
+  j["base_plant"] = c.base_plant;
+  j["options"] = nlohmann::ordered_json::array();
+  for (const auto& [n, v] : c.options) j["options"].push_back({n, v});
+  j["units"] = c.units;
+  j["axes"] = nlohmann::ordered_json::array();
+  for (const auto& a : c.axes)
+    j["axes"].push_back({{"name", a.name}, {"kind", a.kind}, {"unit", a.unit}, {"values", a.values}});
+  j["map"] = {{"x", c.map.x}, {"y", c.map.y}, {"series", c.map.series}, {"title", c.map.title}};
+  // Only a plan that changes the default says so: the plans of campaign files stay as they were.
+  if (c.outcome_exit_codes != std::vector<int>{0, 1}) j["outcome_exit_codes"] = c.outcome_exit_codes;
+  j["cases"] = nlohmann::ordered_json::array();
+  for (const auto& k : p.cases)
+    j["cases"].push_back(
+        {{"case", k.index}, {"seed", k.seed}, {"folder", k.folder}, {"values", k.values}, {"args", k.args}});
+  return j;
+}
+
+}  // namespace
+
 Plan writePlan(const Campaign& c, const std::string& dir, bool overwrite, const ArgumentCheck& check) {
-  Plan p{c, expandCases(c)};
+  return writePlan(Plan{c, expandCases(c)}, dir, overwrite, check);
+}
+
+Plan writePlan(const Plan& plan, const std::string& dir, bool overwrite, const ArgumentCheck& check) {
+  const Plan& p = plan;
+  const Campaign& c = p.campaign;
   for (const auto& k : p.cases) {
+    if (k.values.size() != c.axes.size())
+      throw std::logic_error(fmt::format("writePlan: case {} has {} values for {} axes", k.index,
+                                         k.values.size(), c.axes.size()));
     std::vector<std::string> args = k.args;
     args.insert(args.end(), {"--out", (fs::path(dir) / k.folder).string()});
     const std::string err = check(args);
@@ -447,33 +487,20 @@ Plan writePlan(const Campaign& c, const std::string& dir, bool overwrite, const 
               std::to_string(k.index) + ")\n" + scaledPlant(c.base_plant, factors) + "\n");
     }
   }
-  nlohmann::ordered_json j;
-  j["format"] = "bruce-campaign-plan-1";
-  j["name"] = c.name;
-  j["command"] = c.command;
-  j["campaign_file"] = c.file;
-  j["campaign_fingerprint"] = c.fingerprint;
-  j["seed"] = c.seed;
-  j["case_seed_option"] = c.case_seed_option;
-  j["base_plant"] = c.base_plant;
-  j["options"] = nlohmann::ordered_json::array();
-  for (const auto& [n, v] : c.options) j["options"].push_back({n, v});
-  j["units"] = c.units;
-  j["axes"] = nlohmann::ordered_json::array();
-  for (const auto& a : c.axes)
-    j["axes"].push_back({{"name", a.name}, {"kind", a.kind}, {"unit", a.unit}, {"values", a.values}});
-  j["map"] = {{"x", c.map.x}, {"y", c.map.y}, {"series", c.map.series}, {"title", c.map.title}};
-  j["cases"] = nlohmann::ordered_json::array();
-  for (const auto& k : p.cases)
-    j["cases"].push_back(
-        {{"case", k.index}, {"seed", k.seed}, {"folder", k.folder}, {"values", k.values}, {"args", k.args}});
-  std::ifstream in(c.file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  writeFileAtomic((fs::path(dir) / "campaign.yaml").string(), text.str());
-  writeFileAtomic((fs::path(dir) / "cases.csv").string(), casesCsv(p));
-  writeFileAtomic((fs::path(dir) / "plan.json").string(), j.dump(1) + "\n");  // last: marks the plan done
+  if (!c.file.empty()) {
+    std::ifstream in(c.file, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    writeFileAtomic((fs::path(dir) / "campaign.yaml").string(), text.str());
+  }
+  updatePlan(p, dir);
   return p;
+}
+
+void updatePlan(const Plan& p, const std::string& dir) {
+  writeFileAtomic((fs::path(dir) / "cases.csv").string(), casesCsv(p));
+  writeFileAtomic((fs::path(dir) / "plan.json").string(),
+                  planJson(p).dump(1) + "\n");  // last: marks the plan done
 }
 
 Plan readPlan(const std::string& dir) {
@@ -498,6 +525,8 @@ Plan readPlan(const std::string& dir) {
     for (const auto& a : j.at("axes"))
       c.axes.push_back({a.at("name"), a.at("kind"), a.at("unit"), a.at("values")});
     c.map = {j.at("map").at("x"), j.at("map").at("y"), j.at("map").at("series"), j.at("map").at("title")};
+    if (j.contains("outcome_exit_codes"))
+      c.outcome_exit_codes = j.at("outcome_exit_codes").get<std::vector<int>>();
     for (const auto& k : j.at("cases"))
       p.cases.push_back({k.at("case"), k.at("seed"), k.at("folder"), k.at("values"), k.at("args")});
   } catch (const nlohmann::json::exception& e) {

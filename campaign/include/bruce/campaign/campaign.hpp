@@ -46,6 +46,10 @@ struct Campaign {
   std::string base_plant;
   std::map<std::string, std::string> units;  ///< units of fixed options (for the table)
   MapSpec map;
+  /// The command's exit codes that are results, not failures (default 0 and 1: push's 1 = a
+  /// controller fell). A generated plan may add others (verify --sweep: 3, an integration failure,
+  /// is one point of the sweep).
+  std::vector<int> outcome_exit_codes = {0, 1};
 };
 
 /// What a command accepts, asked of the CLI itself (apps/bruce/cmd_campaign.cpp).
@@ -87,6 +91,13 @@ struct Plan {
 /// be absent or empty unless `overwrite` (then only a previous plan's folder may be replaced).
 /// Every case's command line is parsed by `check` first: a bad value exits 2 before anything is written.
 Plan writePlan(const Campaign& c, const std::string& dir, bool overwrite, const ArgumentCheck& check);
+/// The same for a plan whose cases were built by the caller (a command's own sweep: verify --sweep,
+/// push --max-impulse) instead of expanded from axes: every case's `values` has one entry per axis,
+/// its `args` are the command line. A campaign without a file (c.file empty) writes no campaign.yaml.
+Plan writePlan(const Plan& p, const std::string& dir, bool overwrite, const ArgumentCheck& check);
+/// Rewrites DIR/plan.json and DIR/cases.csv of an existing plan folder (cases appended while it
+/// runs: a bisection's probes); the finished cases stay.
+void updatePlan(const Plan& p, const std::string& dir);
 /// Reads DIR/plan.json (InputError naming the file when absent or malformed).
 Plan readPlan(const std::string& dir);
 /// The case table as CSV: case, seed, folder, then one column per axis.
@@ -103,12 +114,23 @@ struct CaseResult {
 };
 /// The exit codes of a command that are results, not failures (push: 1 = a controller fell).
 bool isOutcome(int exit_code);
+/// The same for a plan's own list (Campaign::outcome_exit_codes).
+bool isOutcome(const Plan& p, int exit_code);
+/// The bruce binary running now (/proc/self/exe), the program of runCase.
+std::string currentExecutable();
 /// Whether case `index` finished (its folder holds case.json).
 bool caseFinished(const std::string& dir, const Plan& p, std::size_t index);
 /// Runs case `index` of the plan in DIR with the program `exe` (the bruce binary) as a child process.
 CaseResult runCase(const std::string& dir, const Plan& p, std::size_t index, const std::string& exe);
-/// Every case not finished yet, `jobs` at a time; `progress` (may be empty) after each case.
-/// Returns the results by case index (AlreadyFinished for the skipped ones).
+/// The command line of the binary as a function (argc, argv with argv[0] the program): when set, a
+/// case's child process runs it in the forked copy of this process instead of exec'ing `exe` again,
+/// which saves the child's start-up (loading and relocating the shared libraries: BENCHMARKS.md,
+/// "Campaign throughput"). Outputs, logs, exit codes and the isolation of a child process stay.
+/// Set by the bruce binary; tests that run a fake command leave it unset (exec).
+using InProcessCommand = int (*)(int argc, char** argv);
+void setInProcessCommand(InProcessCommand command);
+/// Every case not finished yet, `jobs` at a time (one thread, one child process per running case); `progress`
+/// (may be empty) after each case. Returns the results by case index (AlreadyFinished for the skipped ones).
 std::vector<CaseResult> runLocal(const std::string& dir, const Plan& p, int jobs, const std::string& exe,
                                  const std::function<void(std::size_t, const CaseResult&)>& progress);
 
