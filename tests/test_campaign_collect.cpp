@@ -3,6 +3,7 @@
 // HDF5 file with libhdf5 itself), timings are left out, and the map's boundary is the stand-in
 // command's known threshold (campaign_fake_command.hpp: it "falls" above an impulse of 1).
 #include "bruce/campaign/campaign.hpp"
+#include "bruce/common/error.hpp"
 #include "campaign_fake_command.hpp"
 #include "test_support.hpp"
 
@@ -145,4 +146,35 @@ TEST_F(CollectTest, TheMapIsTheLargestImpulseBelowTheFirstFall) {
   }
   EXPECT_EQ(mapCsv(p, m).substr(0, mapCsv(p, m).find('\n')),
             "series,direction[deg],largest_recovered_impulse[N s],first_failure_impulse[N s],cases");
+}
+
+TEST_F(CollectTest, AValueMapDrawsASummaryColumnAgainstAnAxis) {
+  // The stand-in writes value_m = impulse and dir_deg = direction: the value map of value_m against
+  // direction, per impulse series, is the impulse itself at every point (one case per point), and
+  // without a series the mean over the impulses of each direction.
+  const Plan p =
+      bruce::test::fakePlan(dir,
+                            "command: push\naxes:\n  impulse: [0.5, 2]\n  direction: [0, 90, 180]\n"
+                            "map: {x: direction, y: summary.value_m, series: impulse}\n");
+  ASSERT_TRUE(p.campaign.map.valueMap());
+  const std::string d = (dir / "plan").string();
+  runLocal(d, p, 2, exe, {});
+  const Table t = collectTable(d, p);
+  const auto m = largestRecovered(p, t);
+  ASSERT_EQ(m.size(), 6u);
+  for (const auto& pt : m) {
+    EXPECT_EQ(pt.largest_ok, std::stod(pt.series))
+        << pt.series << " " << pt.x;  // a fall (2 > 1) is a value too
+    EXPECT_EQ(pt.cases, 1u);
+  }
+  EXPECT_EQ(mapCsv(p, m).rfind("impulse,direction,summary.value_m,cases\n", 0), 0u);
+  Plan q = p;
+  q.campaign.map.series.clear();
+  const auto mean = largestRecovered(q, t);
+  ASSERT_EQ(mean.size(), 3u);
+  for (const auto& pt : mean) EXPECT_EQ(pt.largest_ok, 1.25);
+  // y must be an axis or a summary column.
+  const fs::path f = dir / "bad.yaml";
+  std::ofstream(f) << "command: push\naxes: {impulse: [1]}\nmap: {x: impulse, y: value_m}\n";
+  EXPECT_THROW(loadCampaign(f.string(), bruce::test::anyValueOption), bruce::InputError);
 }

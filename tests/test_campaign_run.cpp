@@ -3,17 +3,20 @@
 // SIGKILL mid-case leaves nothing collect reads, and the next attempt finishes the case. The
 // command is a shell stand-in (campaign_fake_command.hpp), so what ran is known independently.
 #include "bruce/campaign/campaign.hpp"
+#include "bruce/common/atomic_file.hpp"
 #include "campaign_fake_command.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -166,4 +169,108 @@ TEST_F(RunTest, LocalRunsEveryCaseNotFinishedThroughTheSameRunner) {
     }
   }
   EXPECT_EQ(lines(dir / "invocations.txt"), 12u);  // 1 + 11: nothing ran twice
+}
+
+namespace {
+
+// The in-process command of the tests below: writes summary.json with its own PID into --out, exits
+// with the integer of --code (default 0). What it sees is the case's full command line.
+int inProcessCommand(int argc, char** argv) {
+  std::string out;
+  int code = 0;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--out") out = argv[i + 1];
+    if (std::string(argv[i]) == "--code") code = std::atoi(argv[i + 1]);
+  }
+  std::ofstream(out + "/summary.json") << "{\"pid\": " << ::getpid() << ", \"code\": " << code << "}\n";
+  std::cout << "buffered, flushed by the runner before _exit\n";
+  return code;
+}
+
+struct InProcess {
+  InProcess() { setInProcessCommand(&inProcessCommand); }
+  ~InProcess() { setInProcessCommand(nullptr); }
+};
+
+}  // namespace
+
+TEST_F(RunTest, AnInProcessCommandRunsInAForkedChildNotInTheRunner) {
+  const Plan p =
+      bruce::test::fakePlan(dir, "command: push\naxes: {code: [0, 1, 0, 1], direction: [0, 90]}\n");
+  const std::string cdir = (dir / "plan").string();
+  const InProcess hook;
+  std::cout << "the runner's own unflushed output\n";
+  const auto results = runLocal(cdir, p, 2, exe, {});
+  ASSERT_EQ(results.size(), 8u);
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    EXPECT_EQ(results[i].status, CaseStatus::Finished) << results[i].message;
+    EXPECT_EQ(results[i].exit_code, i / 2 % 2 == 0 ? 0 : 1) << i;  // the axes: code slow, direction fast
+    const fs::path c = fs::path(cdir) / p.cases[i].folder;
+    const std::string text = bruce::readFile((c / "summary.json").string());
+    EXPECT_EQ(text.find("\"pid\": " + std::to_string(::getpid()) + ","), std::string::npos)
+        << "ran in the runner itself: " << text;
+    const std::string log = bruce::readFile((c / "stdout.txt").string());
+    EXPECT_EQ(log, "buffered, flushed by the runner before _exit\n")
+        << "the child repeated the runner's buffer";
+  }
+  EXPECT_FALSE(fs::exists(dir / "invocations.txt")) << "the fake binary was exec'd";
+}
+
+TEST_F(RunTest, AGeneratedPlanKeepsItsCasesAndItsOutcomeExitCodes) {
+  Plan p;
+  p.campaign.name = "generated";
+  p.campaign.command = "push";
+  p.campaign.axes = {{"code", "list", "", {"0", "3", "4"}}};
+  p.campaign.outcome_exit_codes = {0, 1, 3};
+  for (const char* code : {"0", "3", "4"}) {
+    Case k;
+    k.index = p.cases.size();
+    k.folder = "cases/c" + std::to_string(k.index);
+    k.values = {code};
+    k.args = {"push", "--code", code};
+    p.cases.push_back(k);
+  }
+  const std::string cdir = (dir / "generated").string();
+  writePlan(p, cdir, false, [](const std::vector<std::string>&) { return std::string(); });
+  EXPECT_FALSE(fs::exists(fs::path(cdir) / "campaign.yaml"));  // no campaign file to copy
+  const Plan back = readPlan(cdir);
+  EXPECT_EQ(back.campaign.outcome_exit_codes, (std::vector<int>{0, 1, 3}));
+  ASSERT_EQ(back.cases.size(), 3u);
+  EXPECT_EQ(back.cases[1].args, (std::vector<std::string>{"push", "--code", "3"}));
+  const InProcess hook;
+  const auto r = runLocal(cdir, back, 3, exe, {});
+  EXPECT_EQ(r[0].status, CaseStatus::Finished);
+  EXPECT_EQ(r[1].status, CaseStatus::Finished);  // 3 is a result of this plan
+  EXPECT_EQ(r[1].exit_code, 3);
+  EXPECT_EQ(r[2].status, CaseStatus::Failed);  // 4 is not
+  EXPECT_TRUE(fs::exists(fs::path(cdir) / "cases/.c2.failed"));
+  // A campaign file's plan does not carry the default list (its plan.json is unchanged).
+  bruce::test::fakePlan(dir, "command: push\naxes: {impulse: [0.5]}\n", "plain");
+  const std::string text = bruce::readFile((dir / "plain" / "plan.json").string());
+  EXPECT_EQ(text.find("outcome_exit_codes"), std::string::npos);
+  EXPECT_EQ(readPlan((dir / "plain").string()).campaign.outcome_exit_codes, (std::vector<int>{0, 1}));
+}
+
+TEST_F(RunTest, AnArrayTaskReadsItsOwnCaseAsTheWholePlanHasIt) {
+  const Plan p = bruce::test::fakePlan(
+      dir,
+      "command: push\nseed: 7\naxes: {impulse: [0.5, 1.5, 2.5], direction: {from: 0, to: 90, step: 45}}\n");
+  const std::string cdir = (dir / "plan").string();
+  const Plan whole = readPlan(cdir);
+  for (std::size_t i = 0; i < whole.cases.size(); ++i) {
+    const Plan one = readPlanForCase(cdir, i);
+    ASSERT_EQ(one.cases.size(), whole.cases.size());
+    EXPECT_EQ(one.campaign.name, whole.campaign.name);
+    EXPECT_EQ(one.campaign.command, whole.campaign.command);
+    EXPECT_EQ(one.campaign.fingerprint, whole.campaign.fingerprint);
+    ASSERT_EQ(one.campaign.axes.size(), whole.campaign.axes.size());
+    EXPECT_EQ(one.campaign.axes[1].values, whole.campaign.axes[1].values);
+    EXPECT_EQ(one.cases[i].seed, whole.cases[i].seed) << i;
+    EXPECT_EQ(one.cases[i].folder, whole.cases[i].folder) << i;
+    EXPECT_EQ(one.cases[i].values, whole.cases[i].values) << i;
+    EXPECT_EQ(one.cases[i].args, whole.cases[i].args) << i;
+  }
+  // A plan written before cases.jsonl existed: the whole plan.
+  fs::remove(fs::path(cdir) / "cases.jsonl");
+  EXPECT_EQ(readPlanForCase(cdir, 4).cases[2].args, whole.cases[2].args);
 }

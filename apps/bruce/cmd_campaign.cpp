@@ -84,10 +84,46 @@ int runPlan(const CampaignArgs& a) {
   return 0;
 }
 
+// One case (--case N or the array task's index): reads the plan's header and that case alone.
+int runOneCase(const CampaignArgs& a) {
+  long long index = 0;
+  if (a.case_index) {
+    index = *a.case_index;
+  } else {
+    const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
+    if (!env) throw InputError("", "--case", "give --case N, --local, or run inside a Slurm array job");
+    char* end = nullptr;
+    index = std::strtoll(env, &end, 10);
+    if (*env == '\0' || *end != '\0' || index < 0)
+      throw InputError("", "SLURM_ARRAY_TASK_ID", fmt::format("is not a case index: '{}'", env));
+  }
+  index += a.offset;
+  const Plan p = readPlanForCase(a.dir, index < 0 ? 0 : static_cast<std::size_t>(index));
+  const std::string exe = currentExecutable();
+  if (index < 0 || static_cast<std::size_t>(index) >= p.cases.size())
+    throw InputError("", "--case",
+                     fmt::format("case {} is not in the plan (0 to {})", index, p.cases.size() - 1));
+  const CaseResult r = runCase(a.dir, p, static_cast<std::size_t>(index), exe);
+  switch (r.status) {
+    case CaseStatus::AlreadyFinished:
+      std::cout << fmt::format("campaign run: case {} finished before, skipped\n", index);
+      return 0;
+    case CaseStatus::Finished:
+      std::cout << fmt::format("campaign run: case {} -> {} (exit {}, {:.2f} s)\n", index,
+                               p.cases[static_cast<std::size_t>(index)].folder, r.exit_code, r.wall_s);
+      return 0;
+    case CaseStatus::Failed:
+      break;
+  }
+  std::cerr << "bruce: campaign: " << r.message << "\n";
+  return r.exit_code == 2 ? 2 : 3;
+}
+
 int runCases(const CampaignArgs& a) {
+  if (!a.local) return runOneCase(a);
   const Plan p = readPlan(a.dir);
   const std::string exe = currentExecutable();
-  if (a.local) {
+  {
     if (a.case_index) throw InputError("", "--case", "cannot be combined with --local");
     const bool tty = stderrIsTerminal();
     std::size_t done = 0;
@@ -114,35 +150,6 @@ int runCases(const CampaignArgs& a) {
                              failed, p.cases.size());
     return failed == 0 ? 0 : (bad_input ? 2 : 3);
   }
-  long long index = 0;
-  if (a.case_index) {
-    index = *a.case_index;
-  } else {
-    const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
-    if (!env) throw InputError("", "--case", "give --case N, --local, or run inside a Slurm array job");
-    char* end = nullptr;
-    index = std::strtoll(env, &end, 10);
-    if (*env == '\0' || *end != '\0' || index < 0)
-      throw InputError("", "SLURM_ARRAY_TASK_ID", fmt::format("is not a case index: '{}'", env));
-  }
-  index += a.offset;
-  if (index < 0 || static_cast<std::size_t>(index) >= p.cases.size())
-    throw InputError("", "--case",
-                     fmt::format("case {} is not in the plan (0 to {})", index, p.cases.size() - 1));
-  const CaseResult r = runCase(a.dir, p, static_cast<std::size_t>(index), exe);
-  switch (r.status) {
-    case CaseStatus::AlreadyFinished:
-      std::cout << fmt::format("campaign run: case {} finished before, skipped\n", index);
-      return 0;
-    case CaseStatus::Finished:
-      std::cout << fmt::format("campaign run: case {} -> {} (exit {}, {:.2f} s)\n", index,
-                               p.cases[static_cast<std::size_t>(index)].folder, r.exit_code, r.wall_s);
-      return 0;
-    case CaseStatus::Failed:
-      break;
-  }
-  std::cerr << "bruce: campaign: " << r.message << "\n";
-  return r.exit_code == 2 ? 2 : 3;
 }
 
 int runCollect(const CampaignArgs& a) {
@@ -165,12 +172,16 @@ int runCollect(const CampaignArgs& a) {
     Figure fig;
     fig.title = s.title;
     fig.x_label = s.x + " " + unitOf(s.x);
-    Panel panel{"largest " + s.y + " recovered (exit 0), below the first that was not", unitOf(s.y), {}};
+    Panel panel{s.valueMap() ? s.y + " (mean over the cases of each point)"
+                             : "largest " + s.y + " recovered (exit 0), below the first that was not",
+                unitOf(s.y),
+                {}};
     for (const auto& pt : m) {
       if (panel.series.empty() || panel.series.back().label != pt.series)
         panel.series.push_back({pt.series.empty() ? s.y : pt.series, {}, {}});
       panel.series.back().x.push_back(pt.x);
-      panel.series.back().y.push_back(std::isfinite(pt.largest_ok) ? pt.largest_ok : 0.0);
+      panel.series.back().y.push_back(std::isfinite(pt.largest_ok) ? pt.largest_ok
+                                                                   : (s.valueMap() ? std::nan("") : 0.0));
     }
     fig.panels = {panel};
     writeFileAtomic((d / "map.svg").string(), renderSvg(fig));

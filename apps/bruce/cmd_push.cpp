@@ -6,6 +6,7 @@
 #include "bruce/control/cic.hpp"
 #include "bruce/control/metrics.hpp"
 #include "bruce/control/qp_balance.hpp"
+#include "bruce/ilc/compensation_file.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
 #include "bruce/scenario/robot_sensing.hpp"
@@ -13,6 +14,7 @@
 #include "bruce/version.hpp"
 #include "command_cases.hpp"
 #include "commands.hpp"
+#include "compensated_cic.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -48,6 +50,7 @@ struct PushArgs {
   std::optional<double> direction;  // push direction in the ground plane [deg from +x towards +y]
   std::optional<double> impulse;    // push impulse [N s] (amplitude = impulse / duration)
   std::vector<double> push_force;   // the force vector [N] itself (--max-impulse's probes)
+  std::string compensation;         // an export folder: the controller ilc (CF-IL-CIC, triggered)
 };
 
 struct Trial {
@@ -66,10 +69,13 @@ struct Trial {
 };
 
 Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model::Snapshot& snap,
-               const std::string& type, const model::PushParams& push, double t_end) {
+               const std::string& type, const model::PushParams& push, double t_end,
+               const ilc::CompensationExport* comp) {
   Trial tr;
   tr.name = type;
-  std::unique_ptr<Controller> ctrl = scenario::makeController(type, cfg);
+  std::unique_ptr<Controller> ctrl =
+      type == "ilc" ? std::make_unique<CompensatedCic>(scenario::makeController("cic", cfg), *comp)
+                    : scenario::makeController(type, cfg);
   scenario::SensedController sensed(cfg, plant, ctrl.get());
   plant.setPush(push);
   StateLog states(plant, cfg.plant);
@@ -150,6 +156,11 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     tr.counters["cic_integral_clamped_steps"] = cic->counters().integral_clamped_steps;
     tr.counters["cic_max_condition"] = cic->counters().max_condition;
   }
+  if (auto* il = dynamic_cast<CompensatedCic*>(ctrl.get())) {
+    tr.counters["cic_steps"] = il->cic().counters().steps;
+    tr.counters["cic_pulling_steps"] = il->cic().counters().pulling_steps;
+    tr.counters["player_windows"] = il->triggers();
+  }
   if (auto* qp = dynamic_cast<control::QpBalance*>(ctrl.get()))
     tr.counters["qp_failures"] = qp->info().failures;
   return tr;
@@ -187,13 +198,31 @@ int runPush(const PushArgs& a) {
   if (a.pushes < 1) throw InputError("", "--pushes", "must be at least 1");
   if (!(a.settle >= 0) || !(a.pre > 0) || !(a.window > 0))
     throw InputError("", "--settle/--pre/--window", "must be positive");
+  if (!a.push_force.empty()) {
+    if (a.push_force.size() != 3) throw InputError("", "--push-force", "takes three numbers x,y,z [N]");
+    for (double v : a.push_force)
+      if (!std::isfinite(v) || std::abs(v) > 1e6)
+        throw InputError("", "--push-force", "must be finite numbers within 1e6 N");
+    if (a.force != 0 || a.direction || a.impulse)
+      throw InputError("", "--push-force", "cannot be combined with --force, --direction or --impulse");
+  }
   std::vector<std::string> types;
+  std::vector<std::string> names = scenario::controllerNames();
+  std::optional<ilc::CompensationExport> comp;
+  if (!a.compensation.empty()) {  // CF-IL-CIC: the export, played by the triggered player
+    comp = ilc::readCompensation(a.compensation);
+    if (std::abs(comp->dt - cfg.control_dt) > 1e-12)
+      throw InputError(
+          a.compensation + "/compensation.json", "sample_time_s",
+          fmt::format("{} s differs from the config's control_dt {} s", comp->dt, cfg.control_dt));
+    names.push_back("ilc");
+  }
   if (a.compare)
-    types = scenario::controllerNames();
+    types = names;
   else {
-    if (std::find(scenario::controllerNames().begin(), scenario::controllerNames().end(), a.controller) ==
-        scenario::controllerNames().end())
-      throw InputError("", "--controller", "unknown controller '" + a.controller + "' (pd, qp, cic)");
+    if (std::find(names.begin(), names.end(), a.controller) == names.end())
+      throw InputError("", "--controller",
+                       "unknown controller '" + a.controller + "' (pd, qp, cic; ilc with --compensation)");
     types = {a.controller};
   }
   auto plant = scenario::makePlant(cfg);
@@ -203,12 +232,6 @@ int runPush(const PushArgs& a) {
   push.enabled = true;
   if (a.force != 0) push.force_W = Eigen::Vector3d(a.force, 0, 0);
   if (!a.push_force.empty()) {
-    if (a.push_force.size() != 3) throw InputError("", "--push-force", "takes three numbers x,y,z [N]");
-    for (double v : a.push_force)
-      if (!std::isfinite(v) || std::abs(v) > 1e6)
-        throw InputError("", "--push-force", "must be finite numbers within 1e6 N");
-    if (a.force != 0 || a.direction || a.impulse)
-      throw InputError("", "--push-force", "cannot be combined with --force, --direction or --impulse");
     push.force_W = Eigen::Vector3d(a.push_force[0], a.push_force[1], a.push_force[2]);
   }
   if (a.direction || a.impulse) {  // campaigns: the push as a direction and an impulse
@@ -227,7 +250,7 @@ int runPush(const PushArgs& a) {
   Progress progress("push", static_cast<double>(types.size()), "");
   for (const auto& type : types) {
     progress.update(static_cast<double>(trials.size()), "trial " + type);
-    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end));
+    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end, comp ? &*comp : nullptr));
   }
   progress.update(static_cast<double>(trials.size()));
   progress.finish();
@@ -246,6 +269,10 @@ int runPush(const PushArgs& a) {
          {"interval", push.interval},
          {"shape", push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
          {"link", push.link}}}});
+  if (comp)
+    j["inputs"]["compensation"] = {{"folder", a.compensation},
+                                   {"fingerprint", fileFingerprint(a.compensation + "/compensation.csv")},
+                                   {"playback", "triggered"}};
   j["metrics_definitions"] =
       "com error: CoM x minus its value at the push; peak after the push; e_ss: mean over the last 1 s; "
       "settling: last time |e - e_ss| exceeds 5 % of |peak - e_ss| (after the push); zmp_rms: RMS of the "
@@ -308,6 +335,7 @@ int runPush(const PushArgs& a) {
           k.values = {exactNumber(force.x()) + "," + exactNumber(force.y()) + "," + exactNumber(force.z())};
           k.args = fixed;
           k.args.insert(k.args.end(), {"--controller", type, "--push-force", k.values[0]});
+          if (comp) k.args.insert(k.args.end(), {"--compensation", a.compensation});
           int code = 0;
           probes.run(k, code);
           return code == 0;
@@ -401,7 +429,12 @@ Action addPush(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("push", "The standing push-recovery experiment: metrics per controller");
   addSimOptions(sub, args->sim);
   sub->add_option("--out,-o", args->out, "output folder")->required();
-  sub->add_option("--controller", args->controller, "pd | qp | cic")->capture_default_str();
+  sub->add_option("--controller", args->controller, "pd | qp | cic | ilc (CF-IL-CIC, needs --compensation)")
+      ->capture_default_str();
+  sub->add_option("--compensation", args->compensation,
+                  "an export folder (bruce train/pipeline): adds the controller ilc, CF-CIC with the export "
+                  "played by its trigger-activated player (with --compare: a fourth trial)")
+      ->check(CLI::ExistingDirectory);
   sub->add_flag("--compare", args->compare, "every controller from the same settled snapshot");
   sub->add_option("--pushes", args->pushes, "number of impacts (repeated like the pendulum experiment)")
       ->check(integerIn(1, 1000))

@@ -54,6 +54,9 @@ struct VerifyArgs {
   double inject = 0;                 // [J] added to r_k at inject_time (negative control)
   double inject_time = -1;           // [s] after the push start
   std::optional<double> audit_rtol;  // the integrator rtol after the hand-over (a --sweep case's)
+  std::optional<double> direction;   // [deg from +x towards +y] in the ground plane (campaigns)
+  std::optional<double> impulse;     // [N s]: the push amplitude is impulse / the config's duration
+  bool no_improvement = false;       // --compensation: leave out the improvement trials (regions)
   bool sweep = false;
   int jobs = 2;
   std::string compensation;  // an export folder (bruce train / pipeline): CF-IL-CIC under PSC
@@ -68,7 +71,8 @@ struct Case {
   double force_x = 0;  ///< [N]; every case is given one, and its rtol (the configuration's or the sweep's)
   double k_scale = 1, d_scale = 1, j_scale = 1;
   double rtol = 0;
-  bool compensation = false;  ///< play Shared::play (CF-IL-CIC)
+  bool compensation = false;            ///< play Shared::play (CF-IL-CIC)
+  std::optional<double> direction_deg;  ///< the push along (cos, sin, 0) instead of +x
 };
 
 struct CaseResult {
@@ -105,6 +109,10 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   spec.push = sh.cfg.push;
   spec.push.enabled = c.force_x != 0;
   spec.push.force_W = Eigen::Vector3d(c.force_x, 0, 0);
+  if (c.direction_deg) {
+    const double rad = *c.direction_deg * 3.14159265358979323846 / 180.0;
+    spec.push.force_W = Eigen::Vector3d(c.force_x * std::cos(rad), c.force_x * std::sin(rad), 0);
+  }
   spec.push.start = sh.snap.t + sh.a.pre;
   spec.push.count = 1;
   r.t_push = spec.push.start;
@@ -315,11 +323,16 @@ void check(const VerifyArgs& a) {
   if (!std::isfinite(a.force)) throw InputError("", "--force", "must be finite");
   if (a.inject != 0 && !(a.inject_time >= 0))
     throw InputError("", "--inject-time", "must be >= 0 with --inject");
+  if (a.no_improvement && a.compensation.empty())
+    throw InputError("", "--no-improvement", "needs --compensation");
   if (!a.playback.empty() && a.compensation.empty())
     throw InputError("", "--playback", "needs --compensation");
   if (!a.compensation.empty() && a.sweep)
     throw InputError("", "--compensation", "cannot be combined with --sweep");
   if (a.audit_rtol && a.sweep) throw InputError("", "--audit-rtol", "cannot be combined with --sweep");
+  if ((a.direction || a.impulse) && a.sweep)
+    throw InputError("", "--direction/--impulse", "cannot be combined with --sweep");
+  if (a.impulse && a.force != 0) throw InputError("", "--impulse", "cannot be combined with --force");
 }
 
 nlohmann::json inputsJson(const Shared& sh) {
@@ -367,14 +380,15 @@ std::vector<Case> sweepCases(const Shared& sh) {
   const double f0 = sh.cfg.push.force_W.x() != 0 ? sh.cfg.push.force_W.x() : 25.0;
   std::vector<Case> cs;
   for (double f : {2.5, 6.25, 12.5, 25.0, 37.5, 50.0, 75.0, 100.0})
-    cs.push_back({"impulse", fmt::format("{:.3f} N s", f * sh.cfg.push.duration), f, 1, 1, 1, rtol});
+    cs.push_back({"impulse", fmt::format("{:.3f} N s", f * sh.cfg.push.duration), f, 1, 1, 1, rtol, false,
+                  std::nullopt});
   for (double m : {0.9, 1.1, 1.2, 1.5}) {
-    cs.push_back({"mismatch", fmt::format("K x {:.2f}", m), f0, m, 1, 1, rtol});
-    cs.push_back({"mismatch", fmt::format("D x {:.2f}", m), f0, 1, m, 1, rtol});
-    cs.push_back({"mismatch", fmt::format("J x {:.2f}", m), f0, 1, 1, m, rtol});
+    cs.push_back({"mismatch", fmt::format("K x {:.2f}", m), f0, m, 1, 1, rtol, false, std::nullopt});
+    cs.push_back({"mismatch", fmt::format("D x {:.2f}", m), f0, 1, m, 1, rtol, false, std::nullopt});
+    cs.push_back({"mismatch", fmt::format("J x {:.2f}", m), f0, 1, 1, m, rtol, false, std::nullopt});
   }
   for (double t : {1e-3, 1e-5, 1e-6})
-    if (t != rtol) cs.push_back({"rtol", fmt::format("rtol {:.0e}", t), f0, 1, 1, 1, t});
+    if (t != rtol) cs.push_back({"rtol", fmt::format("rtol {:.0e}", t), f0, 1, 1, 1, t, false, std::nullopt});
   return cs;
 }
 
@@ -541,7 +555,8 @@ int runVerify(const VerifyArgs& given) {
                      "the controller's model has a different number of actuators than the simulator");
   // The sweep's cases settle in their own processes (verifySweep).
   if (!a.sweep) sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
-  const double f_cfg = a.force != 0 ? a.force : sh.cfg.push.force_W.x();
+  const double f_cfg =
+      a.impulse ? *a.impulse / sh.cfg.push.duration : (a.force != 0 ? a.force : sh.cfg.push.force_W.x());
   const bool tty = stderrIsTerminal() || plainProgress();
 
   nlohmann::json j;
@@ -560,7 +575,8 @@ int runVerify(const VerifyArgs& given) {
                  a.d_scale,
                  a.j_scale,
                  a.audit_rtol ? *a.audit_rtol : sh.cfg.integrator.cvode.rtol,
-                 comp.has_value()};
+                 comp.has_value(),
+                 a.direction};
     const CaseResult r = runCase(*plant, sh, c, true);
     double imp_psc = 0, imp_cic = 0;
     if (comp) {
@@ -585,9 +601,15 @@ int runVerify(const VerifyArgs& given) {
            "through_motors: sum theta_dot^T tau_c dt before the cancellation; a step drives V up when its "
            "share "
            "is positive"}};
-      j["improvement"] = improvementJson(sh.cfg, *comp, sh.play.triggered, imp_psc, imp_cic);
+      if (!a.no_improvement)
+        j["improvement"] = improvementJson(sh.cfg, *comp, sh.play.triggered, imp_psc, imp_cic);
     }
     j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
+    if (a.direction) {  // the amplitude along the direction (force_x_N is then its size)
+      j["push"]["direction_deg"] = *a.direction;
+      j["push"]["force_N"] = {c.force_x * std::cos(*a.direction * 3.14159265358979323846 / 180.0),
+                              c.force_x * std::sin(*a.direction * 3.14159265358979323846 / 180.0), 0.0};
+    }
     j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
     j["injected_J"] = a.inject;
     if (a.audit_rtol) j["inputs"]["audit_rtol"] = *a.audit_rtol;
@@ -618,9 +640,10 @@ int runVerify(const VerifyArgs& given) {
           "{:.4g} J injected on {} steps driving V up\n",
           sh.play.triggered ? "triggered" : "time-indexed", trainedLoop(*comp), s.E_comp_gross, s.E_comp,
           s.E_comp_injected, s.comp_up_steps);
-      std::cout << fmt::format("  improvement: {} without PSC, {} with PSC (retention {})\n",
-                               percent(imp_cic), percent(imp_psc),
-                               imp_cic != 0 ? percent(imp_psc / imp_cic) : "n/a");
+      if (!a.no_improvement)
+        std::cout << fmt::format("  improvement: {} without PSC, {} with PSC (retention {})\n",
+                                 percent(imp_cic), percent(imp_psc),
+                                 imp_cic != 0 ? percent(imp_psc / imp_cic) : "n/a");
     }
     if (r.formulation != control::PscFormulation::MinNorm)
       std::cout << fmt::format("  formulation {}: {} steps with a cap or motor limit active\n",
@@ -730,6 +753,11 @@ Action addVerify(CLI::App& app) {
                             ->capture_default_str();
   sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
       ->check(finiteIn(-1e6, 1e6));
+  sub->add_option("--direction", args->direction,
+                  "push direction in the ground plane [deg from +x towards +y] (campaigns; default +x)")
+      ->check(finiteIn(-360, 360));
+  sub->add_option("--impulse", args->impulse, "push impulse [N s], its duration the config's (campaigns)")
+      ->check(finiteIn(0, 1e4));
   sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
       ->check(positiveAtMost(1e3))
       ->capture_default_str();
@@ -757,6 +785,10 @@ Action addVerify(CLI::App& app) {
          "with --compensation: triggered (the export's player, default) or time-indexed (from the push "
          "tick, as the trainer applied it)")
       ->check(CLI::IsMember({"triggered", "time-indexed"}));
+  sub->add_flag(
+      "--no-improvement", args->no_improvement,
+      "with --compensation: leave out the six improvement trials (the audit alone; campaigns over a "
+      "region)");
   sub->add_option(
          "--formulation", args->formulation,
          "the PSC's formulation (docs/psc.md section 7; default: controller.psc.formulation, min_norm)")

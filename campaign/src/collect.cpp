@@ -221,9 +221,25 @@ std::vector<MapPoint> largestRecovered(const Plan& p, const Table& t) {
     const std::string s = cser ? cser->cells[r].text : "";
     const std::size_t si = static_cast<std::size_t>(std::find(series_order.begin(), series_order.end(), s) -
                                                     series_order.begin());
-    groups[{si, cx->cells[r].number}].push_back({cy->cells[r].number, ce->cells[r].text == "0"});
+    const Cell& cell = cy->cells[r];
+    groups[{si, cx->cells[r].number}].push_back(
+        {cell.present ? cell.number : std::nan(""), ce->cells[r].text == "0"});
   }
   for (auto& [key, ys] : groups) {
+    if (m.valueMap()) {  // the mean of the group's values (NaN cells left out)
+      MapPoint pt;
+      pt.series = series_order[std::min(key.first, series_order.size() - 1)];
+      pt.x = key.second;
+      pt.cases = ys.size();
+      pt.first_failure = std::nan("");
+      double sum = 0;
+      std::size_t n = 0;
+      for (const auto& [y, ok] : ys)
+        if (std::isfinite(y)) sum += y, ++n;
+      pt.largest_ok = n > 0 ? sum / static_cast<double>(n) : std::nan("");
+      out.push_back(pt);
+      continue;
+    }
     std::sort(ys.begin(), ys.end());
     MapPoint pt;
     pt.series = series_order[std::min(key.first, series_order.size() - 1)];
@@ -251,9 +267,15 @@ std::string mapCsv(const Plan& p, const std::vector<MapPoint>& m) {
     return std::string();
   };
   std::ostringstream o;
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); };
+  if (s.valueMap()) {
+    o << (s.series.empty() ? "series" : s.series) << ',' << s.x << unitOf(s.x) << ',' << s.y << ",cases\n";
+    for (const auto& pt : m)
+      o << csvField(pt.series) << ',' << num(pt.x) << ',' << num(pt.largest_ok) << ',' << pt.cases << '\n';
+    return o.str();
+  }
   o << (s.series.empty() ? "series" : s.series) << ',' << s.x << unitOf(s.x) << ",largest_recovered_" << s.y
     << unitOf(s.y) << ",first_failure_" << s.y << unitOf(s.y) << ",cases\n";
-  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); };
   for (const auto& pt : m)
     o << csvField(pt.series) << ',' << num(pt.x) << ',' << num(pt.largest_ok) << ',' << num(pt.first_failure)
       << ',' << pt.cases << '\n';

@@ -344,7 +344,10 @@ Campaign loadCampaign(const std::string& path, const OptionLookup& lookup) {
       const std::string v = r.scalar(m[k], key);
       for (const auto& a : c.axes)
         if (a.name == v) return v;
-      r.fail(key, "'" + v + "' is not an axis");
+      // y may name a column of the table instead: a value map (MapSpec::valueMap).
+      if (std::string(k) == "y" && v.rfind("summary.", 0) == 0 && v.size() > 8) return v;
+      r.fail(key,
+             "'" + v + "' is not an axis" + (std::string(k) == "y" ? " (nor a summary.<key> column)" : ""));
     };
     c.map.x = axisName("x", true);
     c.map.y = axisName("y", true);
@@ -499,9 +502,46 @@ Plan writePlan(const Plan& plan, const std::string& dir, bool overwrite, const A
 
 void updatePlan(const Plan& p, const std::string& dir) {
   writeFileAtomic((fs::path(dir) / "cases.csv").string(), casesCsv(p));
+  // One case a line (line i = case i): what an array task reads instead of the whole plan.
+  std::string lines;
+  for (const auto& k : p.cases)
+    lines += nlohmann::ordered_json({{"case", k.index},
+                                     {"seed", k.seed},
+                                     {"folder", k.folder},
+                                     {"values", k.values},
+                                     {"args", k.args}})
+                 .dump() +
+             "\n";
+  writeFileAtomic((fs::path(dir) / "cases.jsonl").string(), lines);
   writeFileAtomic((fs::path(dir) / "plan.json").string(),
                   planJson(p).dump(1) + "\n");  // last: marks the plan done
 }
+
+namespace {
+
+void readHeader(const nlohmann::json& j, const std::string& file, Campaign& c) {
+  if (j.at("format") != "bruce-campaign-plan-1") throw InputError(file, "format", "not a campaign plan");
+  c.name = j.at("name");
+  c.command = j.at("command");
+  c.file = j.at("campaign_file");
+  c.fingerprint = j.at("campaign_fingerprint");
+  c.seed = j.at("seed");
+  c.case_seed_option = j.at("case_seed_option");
+  c.base_plant = j.value("base_plant", std::string());
+  for (const auto& o : j.at("options")) c.options.emplace_back(o.at(0), o.at(1));
+  c.units = j.at("units").get<std::map<std::string, std::string>>();
+  for (const auto& a : j.at("axes"))
+    c.axes.push_back({a.at("name"), a.at("kind"), a.at("unit"), a.at("values")});
+  c.map = {j.at("map").at("x"), j.at("map").at("y"), j.at("map").at("series"), j.at("map").at("title")};
+  if (j.contains("outcome_exit_codes"))
+    c.outcome_exit_codes = j.at("outcome_exit_codes").get<std::vector<int>>();
+}
+
+Case readCase(const nlohmann::json& k) {
+  return {k.at("case"), k.at("seed"), k.at("folder"), k.at("values"), k.at("args")};
+}
+
+}  // namespace
 
 Plan readPlan(const std::string& dir) {
   const std::string file = (fs::path(dir) / "plan.json").string();
@@ -511,29 +551,53 @@ Plan readPlan(const std::string& dir) {
   Plan p;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.at("format") != "bruce-campaign-plan-1") throw InputError(file, "format", "not a campaign plan");
-    Campaign& c = p.campaign;
-    c.name = j.at("name");
-    c.command = j.at("command");
-    c.file = j.at("campaign_file");
-    c.fingerprint = j.at("campaign_fingerprint");
-    c.seed = j.at("seed");
-    c.case_seed_option = j.at("case_seed_option");
-    c.base_plant = j.value("base_plant", std::string());
-    for (const auto& o : j.at("options")) c.options.emplace_back(o.at(0), o.at(1));
-    c.units = j.at("units").get<std::map<std::string, std::string>>();
-    for (const auto& a : j.at("axes"))
-      c.axes.push_back({a.at("name"), a.at("kind"), a.at("unit"), a.at("values")});
-    c.map = {j.at("map").at("x"), j.at("map").at("y"), j.at("map").at("series"), j.at("map").at("title")};
-    if (j.contains("outcome_exit_codes"))
-      c.outcome_exit_codes = j.at("outcome_exit_codes").get<std::vector<int>>();
-    for (const auto& k : j.at("cases"))
-      p.cases.push_back({k.at("case"), k.at("seed"), k.at("folder"), k.at("values"), k.at("args")});
+    readHeader(j, file, p.campaign);
+    for (const auto& k : j.at("cases")) p.cases.push_back(readCase(k));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file, "", std::string("malformed plan: ") + e.what());
   }
   for (std::size_t i = 0; i < p.cases.size(); ++i)
     if (p.cases[i].index != i) throw InputError(file, "cases", "cases out of order");
+  return p;
+}
+
+Plan readPlanForCase(const std::string& dir, std::size_t index) {
+  const std::string file = (fs::path(dir) / "plan.json").string();
+  const std::string lines_file = (fs::path(dir) / "cases.jsonl").string();
+  if (!fs::exists(lines_file)) return readPlan(dir);  // a plan written before cases.jsonl
+  std::string text;
+  try {
+    text = readFile(file);
+  } catch (const std::exception&) {
+    throw InputError(file, "", "cannot read the plan (run `bruce campaign plan FILE --out DIR` first)");
+  }
+  // plan.json is written with one-space indentation and "cases" last: the header is what precedes
+  // the top-level key (JSON strings hold no raw newline, so the token is the key's).
+  const std::string key = "\n \"cases\": [";
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) return readPlan(dir);
+  Plan p;
+  try {
+    readHeader(nlohmann::json::parse(text.substr(0, at) + "\n}"), file, p.campaign);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file, "", std::string("malformed plan: ") + e.what());
+  }
+  const std::string lines = readFile(lines_file);
+  std::size_t n = 0, begin = std::string::npos, end = 0;
+  for (std::size_t pos = 0; pos < lines.size(); ++n) {
+    const std::size_t nl = lines.find('\n', pos);
+    const std::size_t stop = nl == std::string::npos ? lines.size() : nl;
+    if (n == index) begin = pos, end = stop;
+    pos = stop + 1;
+  }
+  p.cases.resize(n);  // the others stay empty: only `index` is run
+  if (begin == std::string::npos) return p;
+  try {
+    p.cases[index] = readCase(nlohmann::json::parse(lines.substr(begin, end - begin)));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(lines_file, "", std::string("malformed case line: ") + e.what());
+  }
+  if (p.cases[index].index != index) throw InputError(lines_file, "case", "cases out of order");
   return p;
 }
 

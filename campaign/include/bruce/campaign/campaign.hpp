@@ -24,9 +24,12 @@ struct Axis {
 
 /// The optional map: for each `series` value and `x` value, the largest `y` recovered (exit 0)
 /// below the first case that was not (the y values sorted ascending).
+/// A `y` that names a table column (`summary.<path>`) instead of an axis draws that value against x
+/// per series (the mean when several cases share a series and x value): a value map.
 struct MapSpec {
   std::string x, y, series, title;
   bool enabled() const { return !x.empty(); }
+  bool valueMap() const { return y.rfind("summary.", 0) == 0; }
 };
 
 struct Campaign {
@@ -100,6 +103,10 @@ Plan writePlan(const Plan& p, const std::string& dir, bool overwrite, const Argu
 void updatePlan(const Plan& p, const std::string& dir);
 /// Reads DIR/plan.json (InputError naming the file when absent or malformed).
 Plan readPlan(const std::string& dir);
+/// What one array task needs: the plan's header and case `index` alone (DIR/cases.jsonl, one case a
+/// line), so a task of a 10,000-case campaign does not parse the whole plan; the other entries of
+/// `cases` are empty (only their count is right). Falls back to readPlan for a plan without it.
+Plan readPlanForCase(const std::string& dir, std::size_t index);
 /// The case table as CSV: case, seed, folder, then one column per axis.
 std::string casesCsv(const Plan& p);
 
@@ -167,7 +174,7 @@ void writeHdf5(const Table& t, const Plan& p, const std::string& path);
 struct MapPoint {
   std::string series;
   double x = 0;
-  double largest_ok = 0;     ///< NaN when even the smallest y failed
+  double largest_ok = 0;     ///< NaN when even the smallest y failed (a value map: the value, NaN if none)
   double first_failure = 0;  ///< NaN when every y recovered
   std::size_t cases = 0;     ///< finished cases in this (series, x) group
 };

@@ -1,0 +1,13 @@
+# ILC improvement on the truth against the model error of one parameter (K, every joint's spring stiffness; issue 14
+# item 3): the pipeline's export (trained on the nominal model) replayed by `bruce evaluate` on
+# plants whose stiffness is the nominal times 0.7 ... 1.3 (a model-error axis: each case gets a scaled
+# copy of options.plant; docs/campaigns.md). The map is a value map: the triggered playback's
+# improvement on that plant (summary.truth.improvement_triggered) against the factor. 7 cases.
+# Run `bruce pipeline --out out/pipeline` first. The plant file has no link masses (they are the
+# URDF's), so the mass error is not an axis of this kind.
+name: ilc-model-error-stiffness
+command: evaluate
+options: {compensation: out/pipeline/train, plant: data/bruce/plant.yaml, skip-model: true}
+axes:
+  plant.joints.*.stiffness: {from: 0.7, to: 1.3, step: 0.1}
+map: {x: plant.joints.*.stiffness, y: summary.truth.improvement_triggered, title: "ILC improvement on the truth against the error of stiffness (factor on the nominal)"}
