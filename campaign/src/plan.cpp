@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -578,7 +579,10 @@ Plan readPlanForCase(const std::string& dir, std::size_t index) {
   if (at == std::string::npos) return readPlan(dir);
   Plan p;
   try {
-    readHeader(nlohmann::json::parse(text.substr(0, at) + "\n}"), file, p.campaign);
+    std::string head = text.substr(0, at);
+    while (!head.empty() && (head.back() == ',' || std::isspace(static_cast<unsigned char>(head.back()))))
+      head.pop_back();
+    readHeader(nlohmann::json::parse(head + "\n}"), file, p.campaign);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file, "", std::string("malformed plan: ") + e.what());
   }
