@@ -4,7 +4,7 @@
 # 3 x 8 x 6 = 144 cases. Run `bruce pipeline --out out/pipeline` first.
 name: psc-region-ilc-small
 command: verify
-options: {compensation: out/pipeline/train, no-improvement: true}
+options: {compensation: out/pipeline/train, no-improvement: true, formulation: tank}
 axes:
   k-scale: [0.8, 1.0, 1.25]
   direction: {from: 0, to: 315, step: 45, unit: deg}
