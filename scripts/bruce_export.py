@@ -19,6 +19,11 @@ As a program:
 
     bruce_export.py info DIR                      # the export's metadata, checked
     bruce_export.py play DIR --quantity Q.csv     # one trigger quantity [m/s] per row -> f_GD^c rows
+    bruce_export.py play DIR --rates V.csv        # c_dot_x, c_dot_y [m/s] per row (last two columns)
+
+An export with the push adaptation (format_version 2, docs/ilc.md "Pushes from other directions")
+rotates and scales its series into the push it sees: feed it the CoM-rate vector,
+player.step_rate(com_vel_x, com_vel_y); step(quantity) then plays it unadapted.
 
 Errors name the file and the field and exit with status 2.
 """
@@ -32,6 +37,8 @@ import sys
 
 FORMAT = "bruce-compensation"
 FORMAT_VERSION = 1
+FORMAT_VERSION_ADAPTED = 2  # with the optional "adaptation"
+MAX_BASELINE = 60
 TRIGGER_QUANTITY = "com_error_rate_horizontal_norm"
 CSV_HEADER = ["t_from_window_start[s]", "f_x[N]", "f_y[N]", "f_z[N]"]
 
@@ -57,6 +64,19 @@ class Export:
         self.holdoff = holdoff
         self.rearm_quiet = rearm_quiet
         self.meta = meta
+        self.adaptation = None  # an Adaptation (format_version 2) or None
+
+
+class Adaptation:
+    """The push adaptation of a version-2 export (the C++ ilc::Adaptation)."""
+
+    def __init__(self, mode, baseline, estimate, ref_x, ref_y, scale_min, scale_max, max_angle):
+        self.mode = mode  # "rotate" or "project"
+        self.baseline = baseline  # ticks before the trigger: the pre-push CoM rate
+        self.estimate = estimate  # ticks after the trigger: the rate after the push
+        self.ref_x, self.ref_y = ref_x, ref_y  # the training push's rate change [m/s]
+        self.scale_min, self.scale_max = scale_min, scale_max
+        self.max_angle = max_angle  # [rad]
 
 
 def _get(obj, path, file):
@@ -98,8 +118,13 @@ def read_export(folder):
         raise ExportError(jpath, "", f"not valid JSON: {e}")
     if _get(meta, "format", jpath) != FORMAT:
         raise ExportError(jpath, "format", f"must be '{FORMAT}'")
-    if _integer(meta, "format_version", jpath, 1, 1 << 30) != FORMAT_VERSION:
-        raise ExportError(jpath, "format_version", f"this reader knows version {FORMAT_VERSION}")
+    version = _integer(meta, "format_version", jpath, 1, 1 << 30)
+    if version not in (FORMAT_VERSION, FORMAT_VERSION_ADAPTED):
+        raise ExportError(jpath, "format_version", f"this reader knows versions {FORMAT_VERSION} and "
+                          f"{FORMAT_VERSION_ADAPTED}")
+    if (version == FORMAT_VERSION_ADAPTED) != ("adaptation" in meta):
+        raise ExportError(jpath, "adaptation", "missing (format_version 2 has it)"
+                          if version == FORMAT_VERSION_ADAPTED else "only format_version 2 has it")
     if _get(meta, "trigger.quantity", jpath) != TRIGGER_QUANTITY:
         raise ExportError(jpath, "trigger.quantity", f"must be '{TRIGGER_QUANTITY}'")
     if _get(meta, "trigger.comparison", jpath) != ">":
@@ -125,8 +150,37 @@ def read_export(folder):
     csv_name = _get(meta, "csv", jpath)
     if not isinstance(csv_name, str) or not csv_name or "/" in csv_name:
         raise ExportError(jpath, "csv", "must be a file name in the same folder")
+    adaptation = _read_adaptation(meta, jpath) if version == FORMAT_VERSION_ADAPTED else None
     series = _read_series(os.path.join(folder, csv_name), dt, samples)
-    return Export(series, dt, offset, threshold, debounce, holdoff, rearm, meta)
+    exp = Export(series, dt, offset, threshold, debounce, holdoff, rearm, meta)
+    exp.adaptation = adaptation
+    return exp
+
+
+def _pair(obj, path, file):
+    v = _get(obj, path, file)
+    if (not isinstance(v, list) or len(v) != 2 or any(isinstance(x, bool) or not isinstance(x, (int, float))
+                                                       or not math.isfinite(x) for x in v)):
+        raise ExportError(file, path, "must be an array of two finite numbers")
+    return float(v[0]), float(v[1])
+
+
+def _read_adaptation(meta, jpath):
+    mode = _get(meta, "adaptation.mode", jpath)
+    if mode not in ("rotate", "project"):
+        raise ExportError(jpath, "adaptation.mode", "must be \"rotate\" or \"project\"")
+    baseline = _integer(meta, "adaptation.baseline_samples", jpath, 1, MAX_BASELINE)
+    estimate = _integer(meta, "adaptation.estimate_samples", jpath, 0, 1000000)
+    rx, ry = _pair(meta, "adaptation.reference_rate_change_m_per_s", jpath)
+    if rx * rx + ry * ry <= 0:
+        raise ExportError(jpath, "adaptation.reference_rate_change_m_per_s", "must not be zero")
+    lo, hi = _pair(meta, "adaptation.scale_range", jpath)
+    if not lo <= hi:
+        raise ExportError(jpath, "adaptation.scale_range", "needs min <= max")
+    max_angle = _number(meta, "adaptation.max_angle_rad", jpath)
+    if not max_angle >= 0:
+        raise ExportError(jpath, "adaptation.max_angle_rad", "must be >= 0")
+    return Adaptation(mode, baseline, estimate, rx, ry, lo, hi, max_angle)
 
 
 def _read_series(cpath, dt, samples):
@@ -185,6 +239,12 @@ class Player:
         self._fire = False
         self._count = 0
         self._since = 0
+        # The push adaptation: the rates of the last ticks (by tick), the window's gain.
+        self._hist = {}
+        self._base = (0.0, 0.0)
+        self.adaptation_known = self.adaptation_valid = False
+        self.adaptation_scale = self.adaptation_angle = 0.0
+        self._g = (0.0, 0.0)
 
     def fire(self):
         self._fire = True
@@ -192,6 +252,51 @@ class Player:
     def reset(self):
         self.state, self.output = Player.DISARMED, Player.ZERO
         self._fire, self._count, self._since = False, 0, 0
+        self.adaptation_known = self.adaptation_valid = False
+
+    def step_rate(self, vx, vy):
+        """One tick fed the CoM-rate vector [m/s]: the trigger sees its norm; a version-2 export's
+        series is rotated and scaled into the push d = v(T + estimate) - v(T - baseline), T the
+        trigger tick, against the training push's r: G = [r.d, -(r x d); r x d, r.d] / |r|^2
+        (rotate; s = |G|, theta its angle, played within scale_range and max_angle), or a = r.d / |r|^2
+        times the series (project, a within scale_range); zero before T + estimate and when not played."""
+        a = self.exp.adaptation
+        k = self.ticks
+        self._hist[k] = (vx, vy)
+        self._hist.pop(k - MAX_BASELINE - 1, None)
+        before = self.triggers
+        fx, fy, fz = self.step(math.sqrt(vx * vx + vy * vy))
+        if a is None:
+            return self.output
+        if self.triggers != before:
+            self._base = self._hist[max(k - a.baseline, 0)]
+            self.adaptation_known = self.adaptation_valid = False
+            self.adaptation_scale = self.adaptation_angle = 0.0
+            self._g = (0.0, 0.0)
+        if self.triggers > 0 and not self.adaptation_known and k - self.last_trigger_tick == a.estimate:
+            dx, dy = vx - self._base[0], vy - self._base[1]
+            rx, ry = a.ref_x, a.ref_y
+            rr = rx * rx + ry * ry
+            c, sn = (rx * dx + ry * dy) / rr, (rx * dy - ry * dx) / rr
+            self.adaptation_known = True
+            if a.mode == "rotate":
+                self.adaptation_scale = math.sqrt(c * c + sn * sn)
+                self.adaptation_angle = math.atan2(sn, c)
+                self.adaptation_valid = (a.scale_min <= self.adaptation_scale <= a.scale_max
+                                         and abs(self.adaptation_angle) <= a.max_angle)
+                self._g = (c, sn)
+            else:
+                self.adaptation_scale, self.adaptation_angle = c, 0.0
+                self.adaptation_valid = a.scale_min <= c <= a.scale_max
+                self._g = (c, 0.0)
+            if not self.adaptation_valid:
+                self._g = (0.0, 0.0)
+        if not (self.adaptation_known and self.adaptation_valid):
+            self.output = Player.ZERO
+            return self.output
+        gc, gs = self._g
+        self.output = (gc * fx - gs * fy, gs * fx + gc * fy, self.adaptation_scale * fz)
+        return self.output
 
     def step(self, quantity):
         e = self.exp
@@ -244,6 +349,24 @@ def _read_quantities(path):
     return values
 
 
+def _read_rates(path):
+    """Two numbers per row (the last two columns of a CSV; a non-numeric first row is a header)."""
+    values = []
+    with open(path, newline="", encoding="utf-8") as f:
+        for i, row in enumerate(csv.reader(f), start=1):
+            if not row:
+                continue
+            try:
+                if len(row) < 2:
+                    raise ValueError
+                values.append((float(row[-2]), float(row[-1])))
+            except ValueError:
+                if i == 1:
+                    continue
+                raise ExportError(path, f"row {i}", f"needs two numbers: '{','.join(row)}'")
+    return values
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -251,7 +374,10 @@ def main(argv=None):
     info.add_argument("dir")
     play = sub.add_parser("play", help="play the export on a series of trigger quantities")
     play.add_argument("dir")
-    play.add_argument("--quantity", required=True, help="CSV, one trigger quantity [m/s] per row (last column)")
+    src = play.add_mutually_exclusive_group(required=True)
+    src.add_argument("--quantity", help="CSV, one trigger quantity [m/s] per row (last column)")
+    src.add_argument("--rates", help="CSV, c_dot_x and c_dot_y [m/s] per row (last two columns): the "
+                     "CoM-rate vector (a version-2 export adapts to it)")
     play.add_argument("--fire-at", type=int, action="append", default=[],
                       help="trigger by hand before this tick (0-based; repeatable): time-indexed playback")
     play.add_argument("--out", help="write here instead of stdout")
@@ -263,14 +389,19 @@ def main(argv=None):
                   f"trigger > {exp.threshold} m/s (debounce {exp.debounce}, holdoff {exp.holdoff}, "
                   f"rearm {exp.rearm_quiet}), model {exp.meta.get('model', {}).get('hash', '?')}")
             return 0
-        quantities = _read_quantities(a.quantity)
+        rates = _read_rates(a.rates) if a.rates else None
+        quantities = _read_quantities(a.quantity) if a.quantity else rates
         player = Player(exp)
         fire = set(a.fire_at)
         lines = ["tick,quantity[m/s],state,f_x[N],f_y[N],f_z[N]"]
         for k, q in enumerate(quantities):
             if k in fire:
                 player.fire()
-            fx, fy, fz = player.step(q)
+            if rates is None:
+                fx, fy, fz = player.step(q)
+            else:
+                fx, fy, fz = player.step_rate(q[0], q[1])
+                q = math.sqrt(q[0] * q[0] + q[1] * q[1])
             lines.append(f"{k},{q!r},{player.state},{fx!r},{fy!r},{fz!r}")
         text = "\n".join(lines) + "\n"
         if a.out:

@@ -219,3 +219,77 @@ TEST(IlcPythonPlayer, BadExportNamesTheFileAndTheField) {
   EXPECT_NE(log.find("compensation.json"), std::string::npos) << log;
   EXPECT_NE(log.find("trigger.debounce_samples"), std::string::npos) << log;
 }
+
+// The push adaptation (format_version 2): both players fed the same CoM-rate vectors (pushes of
+// three sizes from several directions, some outside the validity range, a NaN) rotate, scale or
+// stay silent alike, bit for bit.
+TEST(IlcPythonPlayer, AdaptedExportPlaysTheSameOnCoMRateVectors) {
+  if (!havePython()) GTEST_SKIP() << "python3 not found";
+  for (const auto mode : {bruce::ilc::Adaptation::Mode::Rotate, bruce::ilc::Adaptation::Mode::Project}) {
+    const std::string dir = bruce::test::tempDir("py_player_adapt");
+    CompensationExport c = makeExport(300, 14);
+    c.trigger.debounce = 2;
+    c.adaptation.enabled = true;
+    c.adaptation.mode = mode;
+    c.adaptation.baseline_samples = 5;
+    c.adaptation.estimate_samples = 6;
+    c.adaptation.ref_x = 0.0448;
+    c.adaptation.ref_y = 0.0011;
+    c.adaptation.scale_min = 0.4;
+    c.adaptation.scale_max = 1.6;
+    c.adaptation.max_angle = 2.5;
+    bruce::ilc::writeCompensation(dir, c);
+    // Quiet noise, then a push every 600 ticks: sizes 0.02-0.09 m/s, directions 0-337.5 deg.
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> quiet(-0.002, 0.002);
+    std::vector<Eigen::Vector2d> v(5000);
+    for (auto& x : v) x = Eigen::Vector2d(quiet(rng), quiet(rng));
+    for (int p = 0; p < 8; ++p) {
+      const double m = 0.02 + 0.01 * p, phi = p * 2.0 * 3.14159265358979323846 * 7.0 / 16.0;
+      for (int i = 0; i < 400; ++i) {
+        const double f = std::min(1.0, (i + 1) / 8.0) * std::exp(-0.005 * i);
+        v[static_cast<std::size_t>(300 + 600 * p + i)] +=
+            f * m * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+      }
+    }
+    v[4000] = Eigen::Vector2d(std::nan(""), 0.0);
+    CompensationPlayer cp = bruce::ilc::readCompensation(dir).player();
+    Played cpp;
+    int played = 0, silent = 0;
+    for (const auto& x : v) {
+      cpp.f.push_back(cp.step(x));
+      cpp.state.emplace_back(stateName(cp.state()));
+      if (cp.adaptationKnown() && cpp.f.back().squaredNorm() > 0) ++played;
+      if (cp.adaptationKnown() && !cp.adaptationValid()) ++silent;
+    }
+    EXPECT_GE(cp.triggers(), 8);
+    EXPECT_GT(played, 0);
+    EXPECT_GT(silent, 0);  // some pushes are outside the range
+    const std::string vfile = dir + "/rates.csv", ofile = dir + "/python.csv";
+    {
+      std::ofstream f(vfile);
+      f << "c_dot_x[m/s],c_dot_y[m/s]\n";
+      char buf[96];
+      for (const auto& x : v) {
+        std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", x.x(), x.y());
+        f << buf;
+      }
+    }
+    const std::string cmd = "python3 " + bruce::test::source("scripts/bruce_export.py") + " play " + dir +
+                            " --rates " + vfile + " --out " + ofile + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    Played py;
+    std::ifstream in(ofile);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string cell[6];
+      for (auto& cl : cell) std::getline(ss, cl, ',');
+      py.state.push_back(cell[2]);
+      py.f.emplace_back(std::strtod(cell[3].c_str(), nullptr), std::strtod(cell[4].c_str(), nullptr),
+                        std::strtod(cell[5].c_str(), nullptr));
+    }
+    expectSame(cpp, py);
+  }
+}

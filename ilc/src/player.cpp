@@ -1,5 +1,6 @@
 #include "bruce/ilc/player.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace bruce::ilc {
@@ -16,6 +17,76 @@ CompensationPlayer::CompensationPlayer(const Eigen::MatrixXd& series, const Trig
   u_ = series;
 }
 
+CompensationPlayer::CompensationPlayer(const Eigen::MatrixXd& series, const TriggerRule& rule,
+                                       int start_offset, const Adaptation& a)
+    : CompensationPlayer(series, rule, start_offset) {
+  if (a.enabled) {
+    if (a.baseline_samples < 1 || a.baseline_samples > Adaptation::kMaxBaseline || a.estimate_samples < 0)
+      throw std::invalid_argument(
+          "CompensationPlayer: adaptation needs 1 <= baseline_samples <= 60 and "
+          "estimate_samples >= 0");
+    if (!std::isfinite(a.ref_x) || !std::isfinite(a.ref_y) || a.ref_x * a.ref_x + a.ref_y * a.ref_y <= 0)
+      throw std::invalid_argument(
+          "CompensationPlayer: the adaptation's reference rate change must be finite "
+          "and non-zero");
+    if (!std::isfinite(a.scale_min) || !std::isfinite(a.scale_max) || !(a.scale_min <= a.scale_max) ||
+        !(a.max_angle >= 0))
+      throw std::invalid_argument(
+          "CompensationPlayer: adaptation needs finite scale_min <= scale_max and "
+          "max_angle >= 0");
+  }
+  adapt_ = a;
+}
+
+const Eigen::Vector3d& CompensationPlayer::step(const Eigen::Vector2d& v) noexcept {
+  const long k = tick_;
+  hist_x_[k % kHistory] = v.x();
+  hist_y_[k % kHistory] = v.y();
+  const long before = triggers_;
+  step(v.norm());
+  if (!adapt_.enabled) return out_;
+  if (triggers_ != before) {  // this tick is a trigger tick: the pre-push rate, a new estimate
+    const long b = k >= adapt_.baseline_samples ? k - adapt_.baseline_samples : 0;
+    base_x_ = hist_x_[b % kHistory];
+    base_y_ = hist_y_[b % kHistory];
+    gain_known_ = gain_valid_ = false;
+    gain_scale_ = gain_angle_ = g_c_ = g_s_ = 0;
+  }
+  if (triggers_ > 0 && !gain_known_ && k - last_trigger_ == adapt_.estimate_samples) {
+    // G = s R(theta) = [r.d, -(r x d); r x d, r.d] / |r|^2: no trigonometry needed for it.
+    const double dx = v.x() - base_x_, dy = v.y() - base_y_;
+    const double rx = adapt_.ref_x, ry = adapt_.ref_y;
+    const double rr = rx * rx + ry * ry;
+    const double c = (rx * dx + ry * dy) / rr, sn = (rx * dy - ry * dx) / rr;
+    gain_known_ = true;
+    if (adapt_.mode == Adaptation::Mode::Rotate) {
+      gain_scale_ = std::sqrt(c * c + sn * sn);
+      gain_angle_ = std::atan2(sn, c);
+      gain_valid_ = gain_scale_ >= adapt_.scale_min && gain_scale_ <= adapt_.scale_max &&
+                    std::abs(gain_angle_) <= adapt_.max_angle;
+      g_c_ = c;
+      g_s_ = sn;
+    } else {
+      gain_scale_ = c;
+      gain_angle_ = 0;
+      gain_valid_ = c >= adapt_.scale_min && c <= adapt_.scale_max;
+      g_c_ = c;
+      g_s_ = 0;
+    }
+    // The estimate may be NaN (a NaN rate): then nothing is valid and nothing plays.
+    if (!gain_valid_) g_c_ = g_s_ = 0;
+  }
+  if (!(gain_known_ && gain_valid_)) {
+    out_.setZero();
+    return out_;
+  }
+  const double ux = out_.x(), uy = out_.y(), uz = out_.z();
+  out_.x() = g_c_ * ux - g_s_ * uy;
+  out_.y() = g_s_ * ux + g_c_ * uy;
+  out_.z() = gain_scale_ * uz;
+  return out_;
+}
+
 void CompensationPlayer::fire() noexcept { fire_pending_ = true; }
 
 void CompensationPlayer::reset() noexcept {
@@ -24,6 +95,7 @@ void CompensationPlayer::reset() noexcept {
   count_ = 0;
   since_ = 0;
   out_.setZero();
+  gain_known_ = gain_valid_ = false;
 }
 
 const Eigen::Vector3d& CompensationPlayer::step(double quantity) noexcept {

@@ -30,6 +30,13 @@ const char* const kTriggerDefinition =
     "rearm_quiet consecutive samples at or below it; after the window, holdoff samples of zero output "
     "before it can arm again";
 
+const char* const kAdaptationDefinition =
+    "d = v(T + estimate_samples) - v(T - baseline_samples), v = (c_dot_x, c_dot_y) as the player sees it, "
+    "T the trigger tick; r = reference_rate_change_m_per_s (the training push's d); rotate: G = [r.d, "
+    "-(r x d); r x d, r.d] / |r|^2 = s R(theta), played if scale_range[0] <= s <= scale_range[1] and "
+    "|theta| <= max_angle_rad; project: a = r.d / |r|^2, G = a I, played if a is in scale_range; played "
+    "f_xy = G u_xy, f_z = s u_z (a u_z), from tick T + estimate_samples on; otherwise zero";
+
 std::string g17(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -72,6 +79,14 @@ class Fields {
     if (v < lo || v > hi)
       throw InputError(file_, f, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
+  }
+  /// A JSON array of exactly two finite numbers.
+  Eigen::Vector2d pair(const std::string& f) const {
+    const nlohmann::json& j = at(f);
+    if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number() ||
+        !std::isfinite(j[0].get<double>()) || !std::isfinite(j[1].get<double>()))
+      throw InputError(file_, f, "must be an array of two finite numbers");
+    return {j[0].get<double>(), j[1].get<double>()};
   }
   std::string string(const std::string& f) const {
     const nlohmann::json& j = at(f);
@@ -116,6 +131,10 @@ int CompensationExport::startOffset() const {
   return static_cast<int>(std::lround(window_start_relative_to_trigger / dt));
 }
 
+CompensationPlayer CompensationExport::player() const {
+  return CompensationPlayer(u, trigger, startOffset(), adaptation);
+}
+
 nlohmann::json matrixJson(const Eigen::MatrixXd& m) {
   nlohmann::json j = nlohmann::json::array();
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
@@ -138,7 +157,7 @@ std::string compensationCsv(const CompensationExport& c) {
 nlohmann::json compensationJson(const CompensationExport& c) {
   nlohmann::json j;
   j["format"] = kCompensationFormat;
-  j["format_version"] = kCompensationFormatVersion;
+  j["format_version"] = c.adaptation.enabled ? kCompensationFormatVersionAdapted : kCompensationFormatVersion;
   j["what"] =
       "learned CF-IL-CIC compensation f_GD^c (the force rows of the CIC wrench), one row per control sample, "
       "applied with CicController::setCompensation() from the window start on";
@@ -182,6 +201,16 @@ nlohmann::json compensationJson(const CompensationExport& c) {
                 {"window_s", c.trial.window},
                 {"tail_s", c.trial.tail},
                 {"rtol", c.rtol}};
+  if (c.adaptation.enabled) {
+    const Adaptation& a = c.adaptation;
+    j["adaptation"] = {{"mode", a.mode == Adaptation::Mode::Rotate ? "rotate" : "project"},
+                       {"definition", kAdaptationDefinition},
+                       {"baseline_samples", a.baseline_samples},
+                       {"estimate_samples", a.estimate_samples},
+                       {"reference_rate_change_m_per_s", {a.ref_x, a.ref_y}},
+                       {"scale_range", {a.scale_min, a.scale_max}},
+                       {"max_angle_rad", a.max_angle}};
+  }
   j["version"] = c.version;
   j["seed"] = c.seed;
   j["training"] = c.training;
@@ -223,8 +252,13 @@ CompensationExport readCompensation(const std::string& dir) {
   const Fields f(root, jpath);
   if (f.string("format") != kCompensationFormat)
     throw InputError(jpath, "format", std::string("must be \"") + kCompensationFormat + "\"");
-  if (f.integer("format_version", 1, 1000) != kCompensationFormatVersion)
-    throw InputError(jpath, "format_version", "unsupported (this build reads version 1)");
+  const long long version = f.integer("format_version", 1, 1000);
+  if (version != kCompensationFormatVersion && version != kCompensationFormatVersionAdapted)
+    throw InputError(jpath, "format_version", "unsupported (this build reads versions 1 and 2)");
+  if ((version == kCompensationFormatVersionAdapted) != root.contains("adaptation"))
+    throw InputError(jpath, "adaptation",
+                     version == kCompensationFormatVersionAdapted ? "missing (format_version 2 has it)"
+                                                                  : "only format_version 2 has it");
   if (f.string("units.force") != "N") throw InputError(jpath, "units.force", "must be \"N\"");
   if (f.string("units.time") != "s") throw InputError(jpath, "units.time", "must be \"s\"");
   if (f.string("units.trigger_quantity") != "m/s")
@@ -246,6 +280,28 @@ CompensationExport readCompensation(const std::string& dir) {
   c.trigger.holdoff = static_cast<int>(f.integer("trigger.holdoff_samples", 0, 100000000));
   c.trigger.rearm_quiet = static_cast<int>(f.integer("trigger.rearm_quiet_samples", 1, 1000000));
   c.trigger_delay = static_cast<int>(f.integer("trigger.delay_samples_in_training", 0, 1000000));
+  if (version == kCompensationFormatVersionAdapted) {
+    Adaptation& a = c.adaptation;
+    a.enabled = true;
+    const std::string mode = f.string("adaptation.mode");
+    if (mode != "rotate" && mode != "project")
+      throw InputError(jpath, "adaptation.mode", "must be \"rotate\" or \"project\"");
+    a.mode = mode == "rotate" ? Adaptation::Mode::Rotate : Adaptation::Mode::Project;
+    a.baseline_samples =
+        static_cast<int>(f.integer("adaptation.baseline_samples", 1, Adaptation::kMaxBaseline));
+    a.estimate_samples = static_cast<int>(f.integer("adaptation.estimate_samples", 0, 1000000));
+    const Eigen::Vector2d r = f.pair("adaptation.reference_rate_change_m_per_s");
+    const Eigen::Vector2d range = f.pair("adaptation.scale_range");
+    a.ref_x = r.x();
+    a.ref_y = r.y();
+    if (a.ref_x * a.ref_x + a.ref_y * a.ref_y <= 0)
+      throw InputError(jpath, "adaptation.reference_rate_change_m_per_s", "must not be zero");
+    a.scale_min = range.x();
+    a.scale_max = range.y();
+    if (!(a.scale_min <= a.scale_max)) throw InputError(jpath, "adaptation.scale_range", "needs min <= max");
+    a.max_angle = f.number("adaptation.max_angle_rad");
+    if (!(a.max_angle >= 0)) throw InputError(jpath, "adaptation.max_angle_rad", "must be >= 0");
+  }
   c.law = f.string("gains.law");
   c.error_signal = f.string("gains.error_signal");
   c.lead = static_cast<int>(f.integer("gains.lead_samples", 0, 1000000));

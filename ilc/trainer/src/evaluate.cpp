@@ -45,7 +45,8 @@ PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, doubl
         return Eigen::Vector3d::Zero();
       },
       push_delay);
-  CompensationPlayer player(c.u, c.trigger, c.startOffset());
+  CompensationPlayer player = c.player();
+  const bool adapt = c.adaptation.enabled;  // fed the CoM-rate vector (player.hpp, Adaptation)
   bool fired = false;
   long fired_at = 0;
   std::mt19937_64 g(noise.seed);
@@ -58,11 +59,18 @@ PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, doubl
   };
   const double sigma = noise.sigma;
   ev.triggered_trial = trainer.trialWith(
-      [&player, &fired, &fired_at, &gauss2, sigma](long i, const Observation& o) -> Eigen::Vector3d {
+      [&player, &fired, &fired_at, &gauss2, sigma, adapt](long i, const Observation& o) -> Eigen::Vector3d {
         const long before = player.triggers();
-        double q = CompensationPlayer::triggerQuantity(o);
-        if (sigma > 0) q = (o.com_vel_W.head<2>() + sigma * gauss2()).norm();
-        const Eigen::Vector3d f = player.step(q);
+        Eigen::Vector3d f;
+        if (adapt) {
+          Eigen::Vector2d v = o.com_vel_W.head<2>();
+          if (sigma > 0) v += sigma * gauss2();
+          f = player.step(v);
+        } else {
+          double q = CompensationPlayer::triggerQuantity(o);
+          if (sigma > 0) q = (o.com_vel_W.head<2>() + sigma * gauss2()).norm();
+          f = player.step(q);
+        }
         if (player.triggers() > before && !fired) {
           fired = true;
           fired_at = i;
@@ -75,6 +83,10 @@ PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, doubl
     if (ev.baseline_trial.first_tick + static_cast<long>(k) < ev.baseline_trial.push_tick)
       ev.quiet_max = std::max(ev.quiet_max, ev.baseline_trial.com_rate[k]);
   ev.trigger_sample = fired_at;
+  ev.adaptation_known = player.adaptationKnown();
+  ev.adaptation_valid = player.adaptationValid();
+  ev.adaptation_scale = player.adaptationScale();
+  ev.adaptation_angle = player.adaptationAngle();
   ev.triggers = player.triggers();
   ev.baseline = Trainer::metrics(ev.baseline_trial, 0);
   ev.time_indexed = Trainer::metrics(ev.time_trial, 1);

@@ -118,6 +118,15 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
       impl_->push.start, impl_->tick_push);
 }
 
+void Trainer::setPushForce(const Eigen::Vector3d& force_W) {
+  if (!force_W.allFinite()) throw std::invalid_argument("trainer: the push force must be finite");
+  impl_->push.force_W = force_W;
+}
+
+Eigen::Vector3d Trainer::pushForce() const { return impl_->push.force_W; }
+
+double Trainer::pushDuration() const { return impl_->push.duration; }
+
 TrialRecord Trainer::trialWith(const CompensationSource& source, double push_delay) {
   if (!(push_delay >= 0)) throw std::invalid_argument("trainer: push_delay must be >= 0");
   const Impl& I = *impl_;
@@ -216,6 +225,7 @@ TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, 
   tr.zmp_e_x.reserve(cap);
   tr.com_z.reserve(cap);
   tr.com_rate.reserve(cap);
+  tr.com_rate_xy.reserve(cap);
   R.sim.restore(I.snap);
   R.cic.resetCounters();
   R.cic.setCompensation(Eigen::Vector3d::Zero());
@@ -269,6 +279,7 @@ TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, 
       tr.com_z.push_back(prev.com_W.z());
       // The trigger quantity as the player sees it: the truth, or the estimate under robot sensing.
       tr.com_rate.push_back((robot ? robot->estimate() : prev).com_vel_W.head<2>().norm());
+      tr.com_rate_xy.push_back((robot ? robot->estimate() : prev).com_vel_W.head<2>());
       prev = o;
       setComp(k + 1, o);
     });

@@ -32,6 +32,30 @@
 
 namespace bruce::ilc {
 
+/// Direction and size of the push (docs/ilc.md, "Pushes from other directions"; export
+/// format_version 2, field "adaptation"): the series was learned for one push; a push of another
+/// size or from another direction is estimated from the CoM-rate vector the player is fed
+/// (step(Eigen::Vector2d)) and the series is rotated and scaled into it, or not played at all.
+///   d   = v(T + estimate_samples) - v(T - baseline_samples), T the trigger tick, v the CoM rate
+///         (the change the push made; the reference r is the same quantity of the training push)
+///   s   = |d| / |r|, theta = the angle from r to d
+///   mode Rotate:  G = s R(theta) if s_min <= s <= s_max and |theta| <= max_angle, else 0
+///   mode Project: a = d.r / |r|^2 (the impulse along the training push, signed);
+///                 G = a I if s_min <= a <= s_max, else 0
+///   played: f_xy = G u_xy(i), f_z = (G != 0 ? s or a : 0) u_z(i), from the sample at
+///   T + estimate_samples on (before it the player does not know the push: zero output).
+struct Adaptation {
+  enum class Mode { Rotate, Project };
+  bool enabled = false;
+  Mode mode = Mode::Rotate;
+  int baseline_samples = 5;     ///< [1, kMaxBaseline]: the pre-push rate, ticks before the trigger tick
+  int estimate_samples = 6;     ///< >= 0: the rate after the push, ticks after the trigger tick
+  double ref_x = 0, ref_y = 0;  ///< r [m/s]: the training push's d (non-zero)
+  double scale_min = 0.4, scale_max = 1.6;
+  double max_angle = 3.141592653589793;  ///< [rad] (mode Rotate)
+  static constexpr int kMaxBaseline = 60;
+};
+
 struct TriggerRule {
   double threshold = 0.006;  ///< [m/s] on |e_E_dot|_xy (strictly greater fires)
   int debounce = 1;          ///< consecutive samples above the threshold (>= 1)
@@ -47,12 +71,18 @@ class CompensationPlayer {
   /// series: N x 3 [N]; start_offset [samples] (window start relative to the trigger).
   /// Throws std::invalid_argument on an empty or non-finite series or an impossible rule.
   CompensationPlayer(const Eigen::MatrixXd& series, const TriggerRule& rule, int start_offset);
+  /// The same with the push adaptation (throws std::invalid_argument on an impossible one).
+  CompensationPlayer(const Eigen::MatrixXd& series, const TriggerRule& rule, int start_offset,
+                     const Adaptation& adaptation);
 
   /// The trigger quantity from an observation: sqrt(c_dot_x^2 + c_dot_y^2) [m/s].
   static double triggerQuantity(const Observation& o) noexcept { return o.com_vel_W.head<2>().norm(); }
 
   /// One control tick: update the trigger with this tick's quantity, return f_GD^c for it.
   const Eigen::Vector3d& step(double quantity) noexcept;
+  /// One control tick fed the CoM-rate vector (c_dot_x, c_dot_y) [m/s]: the trigger sees its norm;
+  /// with an enabled Adaptation the output is the adapted one. Without, equal to step(v.norm()).
+  const Eigen::Vector3d& step(const Eigen::Vector2d& com_rate_xy) noexcept;
   /// Trigger now (from any state); the next step() is the trigger tick.
   void fire() noexcept;
   /// Back to Disarmed, zero output, counters kept.
@@ -66,6 +96,12 @@ class CompensationPlayer {
   long triggers() const noexcept { return triggers_; }             ///< windows started so far
   long ticks() const noexcept { return tick_; }                    ///< step() calls so far
   long lastTriggerTick() const noexcept { return last_trigger_; }  ///< -1 before the first
+  const Adaptation& adaptation() const noexcept { return adapt_; }
+  /// The current window's adaptation: known (estimate taken), valid (played), scale, angle [rad].
+  bool adaptationKnown() const noexcept { return gain_known_; }
+  bool adaptationValid() const noexcept { return gain_valid_; }
+  double adaptationScale() const noexcept { return gain_scale_; }
+  double adaptationAngle() const noexcept { return gain_angle_; }
 
  private:
   Eigen::Matrix<double, Eigen::Dynamic, 3> u_;
@@ -79,6 +115,14 @@ class CompensationPlayer {
   long triggers_ = 0;
   long last_trigger_ = -1;
   Eigen::Vector3d out_ = Eigen::Vector3d::Zero();
+  // Adaptation: the last kHistory CoM-rate vectors (ring, by tick), the window's gain.
+  static constexpr int kHistory = 64;
+  Adaptation adapt_;
+  double hist_x_[kHistory] = {};
+  double hist_y_[kHistory] = {};
+  double base_x_ = 0, base_y_ = 0;
+  bool gain_known_ = false, gain_valid_ = false;
+  double gain_scale_ = 0, gain_angle_ = 0, g_c_ = 0, g_s_ = 0;  ///< G = [g_c -g_s; g_s g_c]
 };
 
 }  // namespace bruce::ilc

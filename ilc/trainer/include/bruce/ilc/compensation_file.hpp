@@ -18,6 +18,9 @@ namespace bruce::ilc {
 
 inline constexpr const char* kCompensationFormat = "bruce-compensation";
 inline constexpr int kCompensationFormatVersion = 1;
+/// The version written when the export carries the optional "adaptation" (player.hpp's Adaptation:
+/// pushes of other sizes and directions). A version-1 file has none and plays as before.
+inline constexpr int kCompensationFormatVersionAdapted = 2;
 /// The trigger quantity's name in the file: |e_E_dot|_xy = sqrt(c_dot_x^2 + c_dot_y^2) [m/s].
 inline constexpr const char* kTriggerQuantity = "com_error_rate_horizontal_norm";
 
@@ -29,6 +32,7 @@ struct CompensationExport {
   double window_start_relative_to_trigger = 0;
   double window_start_relative_to_push = 0;  ///< [s] (0: the learning window starts at the push)
   TriggerRule trigger;                       ///< threshold [m/s], debounce, holdoff, rearm_quiet [samples]
+  Adaptation adaptation;                     ///< enabled: format_version 2 (docs/ilc.md)
   int trigger_delay = 0;                     ///< samples from the push to the trigger in the training trial 0
   // Learning law and Q-filter (what produced u).
   std::string law = "pd";
@@ -52,6 +56,8 @@ struct CompensationExport {
 
   /// Start offset in samples for CompensationPlayer (window_start_relative_to_trigger / dt).
   int startOffset() const;
+  /// The real-time player of this export (its series, trigger, offset and adaptation).
+  CompensationPlayer player() const;
 };
 
 /// A matrix as a JSON array of its rows (the export's P and D; train's summary.json uses it too).

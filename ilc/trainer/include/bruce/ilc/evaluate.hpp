@@ -28,6 +28,9 @@ struct PushEvaluation {
   bool fired = false;       ///< the player's trigger fired during the trial
   long trigger_sample = 0;  ///< window sample of its first trigger (negative: before the push tick)
   long triggers = 0;        ///< windows the player started during the trial
+  /// With an adapting export: the last window's estimate (player.hpp, Adaptation).
+  bool adaptation_known = false, adaptation_valid = false;
+  double adaptation_scale = 0, adaptation_angle = 0;  ///< [-, rad]
   TrialRecord baseline_trial, time_trial, triggered_trial;
 };
 

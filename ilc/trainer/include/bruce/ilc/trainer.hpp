@@ -95,6 +95,8 @@ struct TrialRecord {
   /// |c_dot_xy| of each tick's observation as the controller saw it (the player's trigger
   /// quantity): the truth's, or under robot sensing the estimate's.
   std::vector<double> com_rate;
+  /// The same observation's (c_dot_x, c_dot_y) [m/s]: what a direction-adapting player is fed.
+  std::vector<Eigen::Vector2d> com_rate_xy;
   double t_push = 0;    ///< push start [s] (simulation time)
   long push_tick = 0;   ///< first tick at or after the push start (window sample 0)
   long first_tick = 0;  ///< tick of t[0]
@@ -171,6 +173,11 @@ class Trainer {
   /// Push-recovery row of a trial (the metrics of bruce train's iterations).
   static IterationRow metrics(const TrialRecord& tr, int j = 0);
   double prePush() const { return opt_.trial.pre_push; }
+  /// The push of the following trials: its force [N] (world frame, rectangular amplitude; the
+  /// duration and point stay the config's). The constructor sets the config's push.
+  void setPushForce(const Eigen::Vector3d& force_W);
+  Eigen::Vector3d pushForce() const;
+  double pushDuration() const;
   double controlDt() const { return cfg_.control_dt; }
   int windowSamples() const { return N_; }
   int lead() const { return lead_; }
