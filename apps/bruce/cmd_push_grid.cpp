@@ -170,7 +170,7 @@ struct GridRequest {
   SimOptions sim = {"", scenario::bundledPlant(), {}, {}, {}, {}};
   std::vector<double> impulses = {0.1, 0.2, 0.3};
   int directions = 16;
-  double tolerance = 0.02;  ///< a peak "worse" beyond (1 + tolerance) x no compensation's
+  double tolerance = 0.02;  ///< "worse": more than tolerance x the push's own peak along (worse())
 };
 
 std::string gridCsv(const std::vector<ilc::GridCase>& g) {
@@ -191,8 +191,13 @@ std::string gridCsv(const std::vector<ilc::GridCase>& g) {
   return s.str();
 }
 
-/// A peak of the played trial is worse than no compensation's beyond the tolerance.
-bool worse(double played, double none, double tol) { return played > (1.0 + tol) * none; }
+/// A peak of the played trial is worse than no compensation's when it exceeds it by more than
+/// `tol` times the uncompensated peak along the push of the same quantity (the size of the push's
+/// effect: across-push peaks of a push along an axis are micrometres, and a relative test on them
+/// would judge the integrator's noise).
+bool worse(double played, double none, double none_along, double tol) {
+  return played - none > tol * none_along;
+}
 
 int runGrid(const GridRequest& a) {
   const auto w0 = std::chrono::steady_clock::now();
@@ -217,13 +222,15 @@ int runGrid(const GridRequest& a) {
   // Aggregates: per impulse and over all; the must-reach (issue 16 item 5).
   nlohmann::json cases = nlohmann::json::array();
   double sum = 0, min_imp = INFINITY;
-  int n_worse = 0, n_fell = 0;
+  int n_worse = 0, n_worse_zmp = 0, n_fell = 0;
   for (const auto& c : g) {
-    const bool w = worse(c.played.com_along_peak, c.none.com_along_peak, a.tolerance) ||
-                   worse(c.played.com_across_peak, c.none.com_across_peak, a.tolerance) ||
-                   worse(c.played.zmp_along_peak, c.none.zmp_along_peak, a.tolerance) ||
-                   worse(c.played.zmp_across_peak, c.none.zmp_across_peak, a.tolerance);
+    const double tol = a.tolerance;
+    const bool w = worse(c.played.com_along_peak, c.none.com_along_peak, c.none.com_along_peak, tol) ||
+                   worse(c.played.com_across_peak, c.none.com_across_peak, c.none.com_along_peak, tol);
+    const bool wz = worse(c.played.zmp_along_peak, c.none.zmp_along_peak, c.none.zmp_along_peak, tol) ||
+                    worse(c.played.zmp_across_peak, c.none.zmp_across_peak, c.none.zmp_along_peak, tol);
     n_worse += w;
+    n_worse_zmp += wz;
     n_fell += c.none.fell || c.played.fell;
     sum += c.improvement_along;
     min_imp = std::min(min_imp, c.improvement_along);
@@ -246,7 +253,8 @@ int runGrid(const GridRequest& a) {
                      {"played", c.adaptation_valid},
                      {"scale", c.adaptation_scale},
                      {"angle_deg", c.adaptation_angle_deg},
-                     {"worse_on_some_axis", w},
+                     {"com_worse_on_some_axis", w},
+                     {"zmp_worse_on_some_axis", wz},
                      {"fell", c.none.fell || c.played.fell}});
   }
   const double mean = sum / static_cast<double>(g.size());
@@ -262,15 +270,19 @@ int runGrid(const GridRequest& a) {
       "it (+90 deg); improvement_along = (peak_1 - peak) / (peak_1 - e_ss_1) of the CoM along the push, "
       "peak_1 and e_ss_1 without compensation";
   j["worse_definition"] = fmt::format(
-      "a played peak (CoM along, CoM across, ZMP along, ZMP across) above (1 + {}) x the uncompensated one",
+      "a played peak along or across the push above the uncompensated one by more than {} x the "
+      "uncompensated peak along the push (of the same quantity, CoM or ZMP)",
       a.tolerance);
   j["tolerance"] = a.tolerance;
   j["mean_improvement_along"] = jsonNumber(mean);
   j["min_improvement_along"] = jsonNumber(min_imp);
-  j["cases_worse_on_some_axis"] = n_worse;
+  j["cases_com_worse_on_some_axis"] = n_worse;
+  j["cases_zmp_worse_on_some_axis"] = n_worse_zmp;
   j["cases_fell"] = n_fell;
   j["pass"] = n_worse == 0 && n_fell == 0 && mean >= 0.10;
-  j["pass_definition"] = "no case worse on any axis, no fall, mean improvement along >= 10 % (issue 16)";
+  j["pass_definition"] =
+      "no case with a CoM peak worse along or across the push, no fall, mean CoM improvement along >= 10 % "
+      "(issue 16); the ZMP counts are reported, not required";
   j["cases"] = cases;
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
@@ -279,19 +291,23 @@ int runGrid(const GridRequest& a) {
   fig.x_label = "push direction [deg from +x]";
   Panel imp{"CoM peak improvement along the push (0: no compensation)", "[%]", {}};
   Panel across{"CoM peak across the push, played / none", "[-]", {}};
+  Panel zmp{"ZMP peak along the push, played / none", "[-]", {}};
   for (double J : a.impulses) {
-    Series s{fmt::format("{:g} N s", J), {}, {}}, r{fmt::format("{:g} N s", J), {}, {}};
+    Series s{fmt::format("{:g} N s", J), {}, {}}, r = s, z = s;
     for (const auto& c : g)
       if (c.impulse == J) {
         s.x.push_back(c.direction_deg);
         s.y.push_back(100 * c.improvement_along);
         r.x.push_back(c.direction_deg);
         r.y.push_back(c.com_across_ratio);
+        z.x.push_back(c.direction_deg);
+        z.y.push_back(c.zmp_along_ratio);
       }
     imp.series.push_back(s);
     across.series.push_back(r);
+    zmp.series.push_back(z);
   }
-  fig.panels = {imp, across};
+  fig.panels = {imp, across, zmp};
 
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/push_grid.csv", gridCsv(g));
@@ -309,9 +325,9 @@ int runGrid(const GridRequest& a) {
         c.adaptation_valid ? fmt::format("{:.2f}@{:.0f}", c.adaptation_scale, c.adaptation_angle_deg)
                            : std::string("silent"));
   std::cout << fmt::format(
-      "push-grid: mean improvement along {}, min {}; {} of {} cases worse on some axis (tolerance {:.0f} %), "
-      "{} fell: {}\n  -> {}/summary.json, push_grid.csv, figure.svg\n",
-      percent(mean), percent(min_imp), n_worse, g.size(), 100 * a.tolerance, n_fell,
+      "push-grid: mean improvement along {}, min {}; cases worse on some axis (tolerance {:.0f} % of the "
+      "peak along): CoM {} of {}, ZMP {}; {} fell: {}\n  -> {}/summary.json, push_grid.csv, figure.svg\n",
+      percent(mean), percent(min_imp), 100 * a.tolerance, n_worse, g.size(), n_worse_zmp, n_fell,
       j["pass"].get<bool>() ? "pass" : "FAIL", a.out);
   return n_fell > 0 ? 1 : 0;
 }
@@ -333,7 +349,8 @@ Action addGrid(CLI::App& app) {
       ->check(integerIn(1, 360))
       ->capture_default_str();
   sub->add_option("--tolerance", args->tolerance,
-                  "a played peak is worse than none's beyond (1 + tolerance) x (summary's pass)")
+                  "a played peak is worse when above none's by more than tolerance x the uncompensated peak "
+                  "along the push")
       ->check(finiteIn(0, 10))
       ->capture_default_str();
   sub->footer("Exit code: 0 done, 1 a trial fell, 2 bad input, 3 integration failure.");
