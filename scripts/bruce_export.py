@@ -333,38 +333,32 @@ class Player:
         return self.output
 
 
-def _read_quantities(path):
-    """One number per row (the last column of a CSV; a non-numeric first row is a header)."""
+def _read_columns(path, n):
+    """The last n columns of each row as floats (a non-numeric first row is a header)."""
     values = []
     with open(path, newline="", encoding="utf-8") as f:
         for i, row in enumerate(csv.reader(f), start=1):
             if not row:
                 continue
             try:
-                values.append(float(row[-1]))
+                if len(row) < n:
+                    raise ValueError
+                values.append(tuple(float(x) for x in row[-n:]))
             except ValueError:
                 if i == 1:
                     continue
-                raise ExportError(path, f"row {i}", f"not a number: '{row[-1]}'")
+                raise ExportError(path, f"row {i}", f"not {n} number(s): '{','.join(row[-n:])}'")
     return values
+
+
+def _read_quantities(path):
+    """One number per row (the last column of a CSV)."""
+    return [v[0] for v in _read_columns(path, 1)]
 
 
 def _read_rates(path):
-    """Two numbers per row (the last two columns of a CSV; a non-numeric first row is a header)."""
-    values = []
-    with open(path, newline="", encoding="utf-8") as f:
-        for i, row in enumerate(csv.reader(f), start=1):
-            if not row:
-                continue
-            try:
-                if len(row) < 2:
-                    raise ValueError
-                values.append((float(row[-2]), float(row[-1])))
-            except ValueError:
-                if i == 1:
-                    continue
-                raise ExportError(path, f"row {i}", f"needs two numbers: '{','.join(row)}'")
-    return values
+    """Two numbers per row (the last two columns of a CSV): c_dot_x, c_dot_y."""
+    return _read_columns(path, 2)
 
 
 def main(argv=None):

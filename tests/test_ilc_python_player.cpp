@@ -107,20 +107,12 @@ Played playCpp(const std::string& dir, const std::vector<double>& q, const std::
   return out;
 }
 
-int playPython(const std::string& dir, const std::vector<double>& q, const std::set<int>& fire, Played& out,
-               std::string& log) {
-  const std::string qfile = dir + "/quantity.csv", ofile = dir + "/python.csv";
-  {
-    std::ofstream f(qfile);
-    f << "quantity[m/s]\n";
-    char buf[64];
-    for (double v : q) {
-      std::snprintf(buf, sizeof buf, "%.17g\n", v);
-      f << buf;
-    }
-  }
-  std::string cmd = "python3 " + bruce::test::source("scripts/bruce_export.py") + " play " + dir +
-                    " --quantity " + qfile + " --out " + ofile;
+/// Runs `bruce_export.py play DIR FLAG FILE [--fire-at K ...]` and reads its states and forces.
+int runPythonPlay(const std::string& dir, const std::string& flag, const std::string& input,
+                  const std::set<int>& fire, Played& out, std::string& log) {
+  const std::string ofile = dir + "/python.csv";
+  std::string cmd = "python3 " + bruce::test::source("scripts/bruce_export.py") + " play " + dir + " " +
+                    flag + " " + input + " --out " + ofile;
   for (int k : fire) cmd += " --fire-at " + std::to_string(k);
   cmd += " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -140,6 +132,21 @@ int playPython(const std::string& dir, const std::vector<double>& q, const std::
                        std::strtod(cell[5].c_str(), nullptr));
   }
   return 0;
+}
+
+int playPython(const std::string& dir, const std::vector<double>& q, const std::set<int>& fire, Played& out,
+               std::string& log) {
+  const std::string qfile = dir + "/quantity.csv";
+  {
+    std::ofstream f(qfile);
+    f << "quantity[m/s]\n";
+    char buf[64];
+    for (double v : q) {
+      std::snprintf(buf, sizeof buf, "%.17g\n", v);
+      f << buf;
+    }
+  }
+  return runPythonPlay(dir, "--quantity", qfile, fire, out, log);
 }
 
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -265,7 +272,7 @@ TEST(IlcPythonPlayer, AdaptedExportPlaysTheSameOnCoMRateVectors) {
     EXPECT_GE(cp.triggers(), 8);
     EXPECT_GT(played, 0);
     EXPECT_GT(silent, 0);  // some pushes are outside the range
-    const std::string vfile = dir + "/rates.csv", ofile = dir + "/python.csv";
+    const std::string vfile = dir + "/rates.csv";
     {
       std::ofstream f(vfile);
       f << "c_dot_x[m/s],c_dot_y[m/s]\n";
@@ -275,21 +282,9 @@ TEST(IlcPythonPlayer, AdaptedExportPlaysTheSameOnCoMRateVectors) {
         f << buf;
       }
     }
-    const std::string cmd = "python3 " + bruce::test::source("scripts/bruce_export.py") + " play " + dir +
-                            " --rates " + vfile + " --out " + ofile + " 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     Played py;
-    std::ifstream in(ofile);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string cell[6];
-      for (auto& cl : cell) std::getline(ss, cl, ',');
-      py.state.push_back(cell[2]);
-      py.f.emplace_back(std::strtod(cell[3].c_str(), nullptr), std::strtod(cell[4].c_str(), nullptr),
-                        std::strtod(cell[5].c_str(), nullptr));
-    }
+    std::string log;
+    ASSERT_EQ(runPythonPlay(dir, "--rates", vfile, {}, py, log), 0) << log;
     expectSame(cpp, py);
   }
 }

@@ -33,6 +33,7 @@ QUICK = {
     "evaluate": ["--skip-model"],
     "verify": ["--settle", "0.5", "--pre", "0.2", "--window", "0.3"],
     "pipeline": ["--iterations", "1", "--random-push", "1"],
+    "push-grid": ["--impulses", "0.2", "--directions", "1"],
 }
 OPTION_RE = re.compile(r"^\s+(?:-\w,)?(--[a-z0-9-]+)(?:,-\w)?\s+(FLOAT|INT|UINT)\b(.*)$")
 
@@ -84,11 +85,13 @@ def main():
     sim_dir, train_dir = os.path.join(work, "sim"), os.path.join(work, "train")
     code, text = run([bruce, "simulate", "--out", sim_dir] + QUICK["simulate"], src)
     assert code == 0, text
-    if "evaluate" in commands:
+    if {"evaluate", "adapt", "push-grid"} & set(commands):
         code, text = run([bruce, "train", "--out", train_dir] + QUICK["train"], src)
         assert code in (0, 1), text
     required = {
         "evaluate": ["--compensation", train_dir],
+        "adapt": ["--compensation", train_dir],
+        "push-grid": ["--compensation", train_dir],
         "identify": ["--log", "data/logs/hanging_multisine.csv"],
         "view": [sim_dir, "--html"],
     }
