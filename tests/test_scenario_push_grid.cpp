@@ -37,12 +37,22 @@ TEST(ScenarioPushGrid, AdaptedPlayerNeverWorseOverThePushDistribution) {
   EXPECT_EQ(g["cases_com_worse_on_some_axis"].get<int>(), 0) << r.out;
   EXPECT_GE(g["mean_improvement_along"].get<double>(), 0.10) << r.out;
   EXPECT_TRUE(g["pass"].get<bool>()) << r.out;
-  // The training push itself (0.2 N s, 0 deg) still plays and still improves by the paper's figure.
+  // The training push itself (0.2 N s, 0 deg) still plays and still improves by the paper's figure,
+  // and `evaluate` (its own trials, x error) finds the same triggered improvement for the adapted
+  // export (the grid's amplitude is 0.2 / 0.008 N, the config's 25 N: equal to rounding).
+  r = bruce::test::run("evaluate --compensation " + d + "/adapted --skip-model" + cfg + " --out " + d +
+                       "/eval");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const double ev = readJson(d + "/eval/summary.json")["truth"]["improvement_triggered"].get<double>();
+  int found = 0;
   for (const auto& c : g["cases"])
     if (c["impulse_Ns"].get<double>() == 0.2 && c["direction_deg"].get<double>() == 0.0) {
+      ++found;
       EXPECT_TRUE(c["played"].get<bool>());
       EXPECT_GE(c["improvement_along"].get<double>(), 0.1685) << r.out;
+      EXPECT_NEAR(c["improvement_along"].get<double>(), ev, 1e-3);
     }
+  EXPECT_EQ(found, 1);
   // The same grid with the version-1 export: the side pushes make the across error worse.
   r = bruce::test::run("push-grid --compensation " + d + "/train --impulses 0.2 --directions 4" + cfg +
                        " --out " + d + "/grid_v1");
