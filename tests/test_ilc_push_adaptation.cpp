@@ -7,6 +7,7 @@
 #include "bruce/common/error.hpp"
 #include "bruce/ilc/compensation_file.hpp"
 #include "bruce/ilc/player.hpp"
+#include "bruce/ilc/push_grid.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -237,6 +238,7 @@ TEST(PushAdaptationExport, VersionOneUnchangedVersionTwoRoundTrips) {
   c.adaptation = adaptation(Adaptation::Mode::Project, 1.0 / 3.0, 7, 4);
   c.adaptation.ref_y = -1e-310;  // a subnormal: exact through %.17g-free JSON numbers too
   c.adaptation.max_angle = 0.1;
+  c.adaptation.along_only = true;
   bruce::ilc::writeCompensation(dir, c);
   const std::string v2 = slurp(dir + "/compensation.json");
   EXPECT_NE(v2.find("\"format_version\": 2"), std::string::npos);
@@ -250,6 +252,7 @@ TEST(PushAdaptationExport, VersionOneUnchangedVersionTwoRoundTrips) {
   EXPECT_EQ(r2.adaptation.scale_min, 0.4);
   EXPECT_EQ(r2.adaptation.scale_max, 1.6);
   EXPECT_EQ(r2.adaptation.max_angle, 0.1);
+  EXPECT_TRUE(r2.adaptation.along_only);
   bruce::ilc::writeCompensation(dir, r2);
   EXPECT_EQ(slurp(dir + "/compensation.json"), v2);  // export -> import -> export: the same bytes
 
@@ -277,4 +280,22 @@ TEST(PushAdaptationExport, VersionOneUnchangedVersionTwoRoundTrips) {
   expectError(replaced(v2, "\"baseline_samples\": 4", "\"baseline_samples\": 0"),
               "'adaptation.baseline_samples'");
   std::filesystem::remove_all(dir);
+}
+
+// bruce adapt's default removes the series' force across the training push: the projection on
+// the reference direction, closed form on a 3-4-5 direction.
+TEST(PushAdaptation, AlongReferenceKeepsOnlyThePartAlongThePush) {
+  Eigen::MatrixXd u(3, 3);
+  u << 5.0, 0.0, 1.0,  //
+      0.0, 5.0, -2.0,  //
+      -4.0, 3.0, 0.5;
+  const Eigen::MatrixXd p = bruce::ilc::alongReference(u, 0.3, 0.4);  // direction (0.6, 0.8)
+  EXPECT_NEAR(p(0, 0), 1.8, 1e-15);                                   // (5, 0) . (0.6, 0.8) = 3 -> (1.8, 2.4)
+  EXPECT_NEAR(p(0, 1), 2.4, 1e-15);
+  EXPECT_NEAR(p(1, 0), 2.4, 1e-15);  // 4 -> (2.4, 3.2)
+  EXPECT_NEAR(p(1, 1), 3.2, 1e-15);
+  EXPECT_NEAR(p(2, 0), 0.0, 1e-15);  // (-4, 3) is across: removed
+  EXPECT_NEAR(p(2, 1), 0.0, 1e-15);
+  EXPECT_EQ(p.col(2), u.col(2));
+  EXPECT_THROW(bruce::ilc::alongReference(u, 0.0, 0.0), std::invalid_argument);
 }

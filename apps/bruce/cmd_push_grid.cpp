@@ -72,6 +72,7 @@ struct AdaptRequest {
   double scale_min = 0.4, scale_max = 1.6, max_angle_deg = 180;
   int estimate_samples = 6;
   int baseline_samples = 0;  ///< 0: the training delay + 3
+  bool keep_across = false;  ///< keep the series' part across the reference (default: removed)
 };
 
 int runAdapt(const AdaptRequest& a) {
@@ -98,6 +99,10 @@ int runAdapt(const AdaptRequest& a) {
       t.trialWith([](long, const Observation&) { return Eigen::Vector3d::Zero(); }, t.prePush());
   if (tr0.failed) throw std::runtime_error("adapt: the training push's trial failed: " + tr0.failure);
   c.adaptation = ilc::measureAdaptation(tr0, c, p);
+  if (!a.keep_across) {  // u_xy <- (u_xy . r^) r^: the learned part along the training push only
+    c.u = ilc::alongReference(c.u, c.adaptation.ref_x, c.adaptation.ref_y);
+    c.adaptation.along_only = true;
+  }
   ensureDirectory(a.out);
   if (!c.model_plant.empty() && std::filesystem::exists(model))
     writeFileAtomic(a.out + "/" + c.model_plant, [&] {
@@ -118,6 +123,7 @@ int runAdapt(const AdaptRequest& a) {
                  {"plant", a.sim.plant.empty() ? model : a.sim.plant},
                  {"config", l.config}};
   j["adaptation"] = ilc::compensationJson(c)["adaptation"];
+  j["series_along_reference_only"] = c.adaptation.along_only;
   j["reference_norm_m_per_s"] = std::hypot(r.ref_x, r.ref_y);
   j["reference_direction_deg"] = std::atan2(r.ref_y, r.ref_x) * 180.0 / kPi;
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -160,6 +166,8 @@ Action addAdapt(CLI::App& app) {
                   "the pre-push CoM rate, ticks before the trigger (0: the training delay + 3)")
       ->check(integerIn(0, ilc::Adaptation::kMaxBaseline))
       ->capture_default_str();
+  sub->add_flag("--keep-across", args->keep_across,
+                "keep the series' force across the training push (default: removed, see docs/ilc.md)");
   return [args] { return runAdapt(*args); };
 }
 

@@ -209,7 +209,8 @@ nlohmann::json compensationJson(const CompensationExport& c) {
                        {"estimate_samples", a.estimate_samples},
                        {"reference_rate_change_m_per_s", {a.ref_x, a.ref_y}},
                        {"scale_range", {a.scale_min, a.scale_max}},
-                       {"max_angle_rad", a.max_angle}};
+                       {"max_angle_rad", a.max_angle},
+                       {"series_along_reference_only", a.along_only}};
   }
   j["version"] = c.version;
   j["seed"] = c.seed;
@@ -301,6 +302,10 @@ CompensationExport readCompensation(const std::string& dir) {
     if (!(a.scale_min <= a.scale_max)) throw InputError(jpath, "adaptation.scale_range", "needs min <= max");
     a.max_angle = f.number("adaptation.max_angle_rad");
     if (!(a.max_angle >= 0)) throw InputError(jpath, "adaptation.max_angle_rad", "must be >= 0");
+    const nlohmann::json& along = f.at("adaptation.series_along_reference_only");
+    if (!along.is_boolean())
+      throw InputError(jpath, "adaptation.series_along_reference_only", "must be true or false");
+    a.along_only = along.get<bool>();
   }
   c.law = f.string("gains.law");
   c.error_signal = f.string("gains.error_signal");

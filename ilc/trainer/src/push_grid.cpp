@@ -117,6 +117,20 @@ std::vector<GridCase> evaluatePushGrid(Trainer& trainer, const CompensationExpor
   return out;
 }
 
+Eigen::MatrixXd alongReference(const Eigen::MatrixXd& u, double ref_x, double ref_y) {
+  const double n = std::sqrt(ref_x * ref_x + ref_y * ref_y);
+  if (!(n > 0) || u.cols() != 3)
+    throw std::invalid_argument("alongReference: N x 3 series, non-zero direction");
+  const double ex = ref_x / n, ey = ref_y / n;
+  Eigen::MatrixXd out = u;
+  for (Eigen::Index k = 0; k < u.rows(); ++k) {
+    const double a = u(k, 0) * ex + u(k, 1) * ey;
+    out(k, 0) = a * ex;
+    out(k, 1) = a * ey;
+  }
+  return out;
+}
+
 Adaptation measureAdaptation(const TrialRecord& trial0, const CompensationExport& c, Adaptation params) {
   if (trial0.com_rate_xy.size() != trial0.com_rate.size())
     throw std::runtime_error("measureAdaptation: the trial has no CoM-rate vectors");

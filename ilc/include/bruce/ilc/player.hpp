@@ -53,6 +53,9 @@ struct Adaptation {
   double ref_x = 0, ref_y = 0;  ///< r [m/s]: the training push's d (non-zero)
   double scale_min = 0.4, scale_max = 1.6;
   double max_angle = 3.141592653589793;  ///< [rad] (mode Rotate)
+  /// Provenance only (the player does not read it): `bruce adapt` removed the series' part across
+  /// the reference (what the learning fitted across the training push).
+  bool along_only = false;
   static constexpr int kMaxBaseline = 60;
 };
 

@@ -64,6 +64,10 @@ std::vector<GridCase> evaluatePushGrid(Trainer& trainer, const CompensationExpor
 /// (TrialRecord::com_rate_xy), exactly what the player computes for that push. Returns `params`
 /// with ref_x, ref_y set and enabled; throws std::runtime_error when the rule never fires or the
 /// record is too short.
+/// The series with each row's (f_x, f_y) replaced by its projection on the direction (ref_x, ref_y)
+/// (non-zero); f_z unchanged.
+Eigen::MatrixXd alongReference(const Eigen::MatrixXd& u, double ref_x, double ref_y);
+
 Adaptation measureAdaptation(const TrialRecord& trial0, const CompensationExport& c, Adaptation params);
 
 }  // namespace bruce::ilc
