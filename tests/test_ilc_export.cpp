@@ -162,7 +162,7 @@ TEST(CompensationExport, MissingOrBadFieldsNameFileAndField) {
        [](nlohmann::json& j) { j["window_start_relative_to_trigger_s"] = -0.0025; }},
       {"units", "units.force", [](nlohmann::json& j) { j["units"]["force"] = "kN"; }},
       {"format", "format", [](nlohmann::json& j) { j["format"] = "other"; }},
-      {"version_fmt", "format_version", [](nlohmann::json& j) { j["format_version"] = 2; }},
+      {"version_fmt", "format_version", [](nlohmann::json& j) { j["format_version"] = 3; }},  // 1, 2 are read
       {"hash", "model.hash", [](nlohmann::json& j) { j["model"]["hash"] = "md5:abc"; }},
       {"gains", "gains.P_l_N_per_m",
        [](nlohmann::json& j) {
