@@ -25,8 +25,11 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <iostream>
+#include <memory>
 #include <sstream>
+#include <thread>
 
 namespace bruce::app {
 
@@ -131,31 +134,35 @@ nlohmann::json inputsJson(const EvaluateRequest& a, const Replay& p) {
             {"window_start_relative_to_trigger_s", c.window_start_relative_to_trigger}}}};
 }
 
-/// The hardware-like check: pushes at random times (the time-indexed trials know them, the
-/// triggered player does not), on the trainer of the plant under test.
-RandomPushSummary randomPushes(const EvaluateRequest& a, const ilc::CompensationExport& c, ilc::Trainer& tt,
-                               std::vector<ilc::PushEvaluation>& rp, Progress& progress, double done) {
+/// The hardware-like check's pushes at random times (the time-indexed trials know them, the
+/// triggered player does not): delays and trigger noise, in order.
+std::vector<ilc::PushRequest> randomPushRequests(const EvaluateRequest& a) {
+  std::vector<ilc::PushRequest> r;
   const std::vector<double> delays = ilc::randomPushDelays(a.random_push, a.seed, a.push_min, a.push_max);
+  for (std::size_t i = 0; i < delays.size(); ++i)
+    r.push_back({delays[i], ilc::TriggerNoise{a.trigger_noise, a.seed + 1000003 * (i + 1)}});
+  return r;
+}
+
+/// The random pushes' report lines and their summary (retention against --min-retention).
+RandomPushSummary randomPushSummary(const EvaluateRequest& a, const std::vector<ilc::PushEvaluation>& rp) {
   double sum_t = 0, sum_g = 0;
   RandomPushSummary s;
   s.min_ratio = INFINITY;
-  for (std::size_t i = 0; i < delays.size(); ++i) {
-    progress.update(done + static_cast<double>(i), fmt::format("random push {}/{}", i + 1, delays.size()));
-    rp.push_back(
-        ilc::evaluatePush(tt, c, delays[i], ilc::TriggerNoise{a.trigger_noise, a.seed + 1000003 * (i + 1)}));
-    const auto& e = rp.back();
+  for (std::size_t i = 0; i < rp.size(); ++i) {
+    const auto& e = rp[i];
     sum_t += e.improvement_time;
     sum_g += e.improvement_triggered;
     s.min_ratio = std::min(s.min_ratio, e.improvement_triggered / e.improvement_time);
     std::cout << fmt::format(
                      "evaluate: random push {}/{} at snapshot + {:.4f} s: improvement time-indexed {}, "
                      "triggered {} (trigger at sample {})\n",
-                     i + 1, delays.size(), delays[i], percent(e.improvement_time),
+                     i + 1, rp.size(), e.push_delay, percent(e.improvement_time),
                      percent(e.improvement_triggered),
                      e.fired ? std::to_string(e.trigger_sample) : std::string("never"))
               << std::flush;
   }
-  const double n = static_cast<double>(delays.size());
+  const double n = static_cast<double>(rp.size());
   s.mean_time_indexed = sum_t / n;
   s.mean_triggered = sum_g / n;
   s.retention = sum_t > 0 ? sum_g / sum_t : std::nan("");
@@ -279,26 +286,46 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
       "uncompensated trial with the same push (paper: 16.85 %)";
 
   EvaluateOutcome o;
-  // One unit of work per push evaluation (each replays the baseline, time-indexed and triggered).
-  Progress progress("evaluate", (p.have_model ? 1.0 : 0.0) + 1.0 + std::max(0, a.random_push), "");
-  double done = 0;
-  if (p.have_model) {  // on the training model (replayed from the export's plant file)
-    progress.update(done, "on the training model");
-    scenario::SimConfig mcfg = p.cfg;
+  // The trials on each plant run together on up to --jobs rigs (ilc::evaluatePushes; every figure
+  // bit-identical to one trial after another); the two trainers (each settles its plant) are
+  // built side by side.
+  opt.threads = a.jobs;
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const std::vector<ilc::PushRequest> random = randomPushRequests(a);
+  // One unit per plant settled and per push evaluation (each the baseline, time-indexed and triggered).
+  const double n_model = p.have_model ? 2.0 : 0.0;
+  Progress progress("evaluate", n_model + 2.0 + static_cast<double>(random.size()), "");
+  progress.update(0, "settling");
+  scenario::SimConfig mcfg = p.cfg;
+  if (p.have_model) {
     scenario::setPlant(mcfg, p.model_file);
-    std::cout << "evaluate: replaying on the training model " << p.model_file << "\n" << std::flush;
-    ilc::Trainer tm(mcfg, opt);
-    o.model = ilc::evaluatePush(tm, c, tm.prePush());
+    std::cout << "evaluate: replaying on the training model " << p.model_file << "\n";
+  }
+  std::cout << "evaluate: replaying on " << a.sim.plant << "\n" << std::flush;
+  std::future<std::unique_ptr<ilc::Trainer>> model_trainer;
+  if (p.have_model)
+    model_trainer = std::async(jobs > 1 ? std::launch::async : std::launch::deferred,
+                               [&mcfg, &opt] { return std::make_unique<ilc::Trainer>(mcfg, opt); });
+  ilc::Trainer tt(p.cfg, opt);
+  double done = 1;
+  if (p.have_model) {  // on the training model (replayed from the export's plant file)
+    const std::unique_ptr<ilc::Trainer> tm = model_trainer.get();
+    progress.update(done += 1, "on the training model");
+    o.model = ilc::evaluatePushes(*tm, c, {ilc::PushRequest{tm->prePush(), {}}}).front();
     j["model"] = pushJson(*o.model);
     j["model"]["plant"] = p.model_file;
     j["model"]["plant_hash"] = p.model_file_hash;
     done += 1;
   }
-  progress.update(done, "on the plant");
-  std::cout << "evaluate: replaying on " << a.sim.plant << "\n" << std::flush;
-  ilc::Trainer tt(p.cfg, opt);
-  o.truth = ilc::evaluatePush(tt, c, tt.prePush());
-  done += 1;
+  progress.update(done, random.empty() ? "on the plant" : "on the plant and the random pushes");
+  {
+    std::vector<ilc::PushRequest> pushes{ilc::PushRequest{tt.prePush(), {}}};
+    pushes.insert(pushes.end(), random.begin(), random.end());
+    std::vector<ilc::PushEvaluation> ev = ilc::evaluatePushes(tt, c, pushes);
+    o.truth = std::move(ev.front());
+    o.random.assign(std::make_move_iterator(ev.begin() + 1), std::make_move_iterator(ev.end()));
+  }
+  done += 1 + static_cast<double>(random.size());
   const ilc::PushEvaluation& et = o.truth;
   j["truth"] = pushJson(et);
   j["training_reported_improvement"] = jsonNumber(c.training.value("improvement", std::nan("")));
@@ -315,8 +342,7 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
                    {"change_triggered_s", jsonNumber(et.triggered.settling - et.baseline.settling)},
                    {"paper_change_s", -0.3}};
   if (a.random_push > 0) {
-    o.random_summary = randomPushes(a, c, tt, o.random, progress, done);
-    done += static_cast<double>(a.random_push);
+    o.random_summary = randomPushSummary(a, o.random);
     j["random_push"] = randomPushJson(a, *o.random_summary, o.random);
     if (!o.random_summary->pass) o.exit_code = 1;
   }
@@ -372,6 +398,11 @@ Action addEvaluate(CLI::App& app) {
   sub->add_option("--trigger-noise", args->trigger_noise,
                   "random pushes: estimator noise on the player's c_dot_x, c_dot_y [m/s, per axis]")
       ->check(finiteIn(0, 10))
+      ->capture_default_str();
+  sub->add_option("--jobs,-j", args->jobs,
+                  "trials run at a time (each on its own copy of the plant; 0: the hardware's threads); "
+                  "the results do not depend on it")
+      ->check(integerIn(0, 64))
       ->capture_default_str();
   sub->add_flag("--skip-model", args->skip_model, "do not replay on the training model (no transfer gap)");
   sub->footer(

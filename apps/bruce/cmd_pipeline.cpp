@@ -25,6 +25,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
 namespace bruce::app {
 
@@ -41,6 +42,7 @@ struct PipelineArgs {
   int random_push = 5;
   unsigned long long seed = 1;
   ilc::TriggerRule trigger{0.0, 0};  ///< the training's export trigger (0: the sensing's default)
+  int jobs = 0;  ///< threads of every stage (0: the hardware's); the results do not depend on it
 };
 
 double since(std::chrono::steady_clock::time_point t) {
@@ -129,6 +131,8 @@ PipelineRun runStages(const PipelineArgs& a) {
   ir.logs = {a.log};
   ir.plant = a.standing;
   ir.out = p.d_id;
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  ir.options.threads = jobs;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
   p.id = runStage("identify " + a.log, "identify", identifyStage, ir, p.w_id);
 
@@ -137,6 +141,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   tq.plant_elastic = p.id.plant_file;
   tq.trainer.iterations = a.iterations;
   tq.trigger = a.trigger;
+  tq.trainer.threads = jobs;
   tq.out = p.d_tr;
   p.tr = runStage("train on the identified model", "train", trainNamingOptions, tq, p.w_tr);
 
@@ -148,6 +153,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   eq.sim.sensing_seed = a.sim.sensing_seed;
   eq.random_push = a.random_push;
   eq.seed = a.seed;
+  eq.jobs = jobs;
   eq.out = p.d_ev;
   p.ev = runStage("evaluate on " + a.sim.plant, "evaluate", evaluateStage, eq, p.w_ev);
   return p;
@@ -262,6 +268,11 @@ Action addPipeline(CLI::App& app) {
          "--debounce", args->trigger.debounce,
          "as bruce train's: samples above the threshold to fire (default 1; under --sensing robot 2)")
       ->check(integerIn(1, 1000000));
+  sub->add_option("--jobs,-j", args->jobs,
+                  "threads of each stage: joints and friction laws fitted, estimation and evaluation trials "
+                  "run at a time (0: the hardware's); the results do not depend on it")
+      ->check(integerIn(0, 64))
+      ->capture_default_str();
   sub->footer("Exit code: 0 done, 1 training diverged or the random-push check failed, 2 bad input.");
   return [args] { return runPipeline(*args); };
 }

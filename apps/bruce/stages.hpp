@@ -104,6 +104,7 @@ struct EvaluateRequest {
   double min_retention = 0.8;
   bool skip_model = false;
   double trigger_noise = 0;  ///< [m/s]
+  int jobs = 0;              ///< trials at a time (0: the hardware's threads); results independent of it
 };
 
 struct RandomPushSummary {

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -886,8 +887,17 @@ void identifiability(const Information& info, const std::vector<Seg>& segs, cons
   }
 }
 
+/// What a law's fit hands to the other laws of the same joint (IdentifyOptions::warm_start): its
+/// solution (scaled parameters), its segment states and its final noise levels.
+struct WarmStart {
+  bool ok = false;  ///< a converged, finite fit
+  std::array<double, kNp> p{};
+  std::vector<std::array<double, 2>> x0;
+  double s_th = 0, s_w = 0;
+};
+
 JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
-                     const IdentifyOptions& o) {
+                     const IdentifyOptions& o, const WarmStart* warm = nullptr, WarmStart* keep = nullptr) {
   const auto w0 = std::chrono::steady_clock::now();
   JointResult res;
   res.joint = name;
@@ -914,7 +924,17 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   sp.segs = cutSegments(ss, o.segment, res.samples);
   res.segments = static_cast<int>(sp.segs.size());
   const ceres::Solver::Options so = solverOptions(o);
-  solveTwoPass(sp, so, o, res);
+  IdentifyOptions po = o;
+  if (warm && warm->ok && warm->x0.size() == sp.segs.size()) {
+    // Warm start from another law's solution on the same segments: its parameters, segment
+    // states and noise levels replace the first pass (which exists to find exactly those).
+    sp.p = warm->p;
+    for (std::size_t i = 0; i < sp.segs.size(); ++i) sp.segs[i].x0 = warm->x0[i];
+    wt.s_th = warm->s_th;
+    wt.s_w = warm->s_w;
+    po.two_pass = false;
+  }
+  solveTwoPass(sp, so, po, res);
   const bool p_finite = std::all_of(sp.p.begin(), sp.p.end(), [](double v) { return std::isfinite(v); });
   if (res.fitted && (!p_finite || !std::isfinite(res.final_cost))) {
     res.fitted = res.converged = false;
@@ -925,6 +945,14 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   if (!res.fitted) {
     res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     return res;
+  }
+  if (keep && res.converged) {
+    keep->ok = true;
+    keep->p = sp.p;
+    keep->x0.clear();
+    for (const Seg& g : sp.segs) keep->x0.push_back(g.x0);
+    keep->s_th = wt.s_th;
+    keep->s_w = wt.s_w;
   }
   const Information info = information(sp, so);
   if (!info.finite || !info.S.allFinite() || !info.Csand.allFinite()) {
@@ -967,29 +995,29 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   return res;
 }
 
-/// The fit with the friction law(s) asked for; with FrictionLaw::Auto every law, keeping the
-/// converged one with the lower held-out NRMSE (deflection plus rate).
-JointResult fitWithFriction(const std::string& name, const std::vector<Series>& ss,
-                            const model::JointParams* nom, const IdentifyOptions& o) {
-  auto fitLaw = [&](FrictionLaw law) {
-    IdentifyOptions lo = o;
-    lo.friction = law;
-    // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
-    if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
-    JointResult r = fitJoint(name, ss, nom, lo);
-    r.friction_law = law == FrictionLaw::Sharp      ? "sharp"
-                     : law == FrictionLaw::Stribeck ? "stribeck"
-                                                    : "smooth";
-    return r;
-  };
-  std::vector<JointResult> tried;
-  if (o.friction == FrictionLaw::Auto) {
-    tried.push_back(fitLaw(FrictionLaw::Smooth));
-    tried.push_back(fitLaw(FrictionLaw::Sharp));
-    tried.push_back(fitLaw(FrictionLaw::Stribeck));
-  } else {
-    tried.push_back(fitLaw(o.friction));
-  }
+/// The laws fitted for `asked`: FrictionLaw::Auto every law (the smooth one first), else that one.
+std::vector<FrictionLaw> lawsFor(FrictionLaw asked) {
+  if (asked == FrictionLaw::Auto) return {FrictionLaw::Smooth, FrictionLaw::Sharp, FrictionLaw::Stribeck};
+  return {asked};
+}
+
+/// The fit with one friction law.
+JointResult fitLaw(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
+                   const IdentifyOptions& o, FrictionLaw law, const WarmStart* warm = nullptr,
+                   WarmStart* keep = nullptr) {
+  IdentifyOptions lo = o;
+  lo.friction = law;
+  // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
+  if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
+  JointResult r = fitJoint(name, ss, nom, lo, warm, keep);
+  r.friction_law = law == FrictionLaw::Sharp ? "sharp" : law == FrictionLaw::Stribeck ? "stribeck" : "smooth";
+  return r;
+}
+
+/// The kept fit among the laws tried (with FrictionLaw::Auto every law, in lawsFor's order): the
+/// converged one with the lowest held-out information criterion, with the candidates listed and
+/// the spread over the laws added to its sigma.
+JointResult selectLaw(const std::vector<JointResult>& tried) {
   // Model selection on the held-out data: the converged law with the lowest information criterion
   // (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5).
   std::size_t best = 0;
@@ -1084,47 +1112,103 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   silenceCeresLogging();
   IdentifyResult out;
   out.joints.resize(names.size());
-  // Joints are independent problems: run them on `threads` workers, one Ceres thread each.
-  const int workers = std::max(1, std::min(o.threads, static_cast<int>(names.size())));
+  // Joints and, with FrictionLaw::Auto, their friction laws are independent problems: run them
+  // on `threads` workers, one Ceres thread each. First every joint's first law (which also
+  // prepares its signals), then the other laws of each joint; a task of the second kind waits for
+  // its joint's first (claimed earlier, so running or done). Every fit is a function of its
+  // inputs alone: the results do not depend on the thread count or the order.
+  const std::vector<FrictionLaw> laws = lawsFor(o.friction);
+  const std::size_t nl = laws.size();
   IdentifyOptions jo = o;
   jo.threads = 1;
+  struct JointWork {
+    std::vector<Series> ss;
+    std::vector<JointResult> tried;
+    bool skip = false;  // no fit: `tried` stays empty, `direct` is the result
+    JointResult direct;
+    WarmStart warm;               // the first law's solution (IdentifyOptions::warm_start)
+    std::promise<void> prepared;  // set once the signals are ready (or there is no fit)
+    bool signalled = false;
+    std::shared_future<void> ready = prepared.get_future().share();
+    std::atomic<std::size_t> remaining{0};
+  };
+  std::vector<JointWork> jw(names.size());
+  for (JointWork& w : jw) w.tried.resize(nl), w.remaining = nl;
+  const std::size_t tasks = names.size() * nl;
+  const int workers = std::max(1, std::min(o.threads, static_cast<int>(tasks)));
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
   std::mutex mu;
   std::exception_ptr failure;
+  auto finishTask = [&](std::size_t k) {
+    JointWork& w = jw[k];
+    if (--w.remaining > 0) return;
+    out.joints[k] = w.skip ? std::move(w.direct) : selectLaw(w.tried);
+    w.ss.clear();
+    const int d = ++done;
+    std::lock_guard<std::mutex> lock(mu);
+    if (progress) progress(d, static_cast<int>(names.size()), names[k]);
+  };
+  // Signals of joint k from every log, and its first law's fit (or why there is none).
+  auto first = [&](std::size_t k) {
+    JointWork& w = jw[k];
+    const std::string& name = names[k];
+    bool link_missing = false;
+    for (const MotorLog& l : logs) {
+      const JointSeries* j = l.find(name);
+      if (!j) continue;
+      if (!j->has_link) {
+        link_missing = true;
+        continue;
+      }
+      if (j->theta.size() < 50)
+        throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
+      for (Series& s : prepare(l, *j, jo)) w.ss.push_back(std::move(s));
+    }
+    if (w.ss.empty()) {
+      w.skip = true;
+      w.direct.joint = name;
+      w.direct.message =
+          link_missing ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
+                       : fmt::format(
+                             "no stretch of 50 samples with a link angle (link-stream gaps over {} s "
+                             "are not bridged): not fitted",
+                             jo.max_link_gap);
+      w.signalled = true;
+      w.prepared.set_value();
+      return;
+    }
+    if (!jo.warm_start || nl == 1) {
+      w.signalled = true;
+      w.prepared.set_value();  // the signals are ready for the other laws' tasks
+    }
+    w.tried[0] =
+        fitLaw(name, w.ss, nominal.find(name), jo, laws[0], nullptr, jo.warm_start ? &w.warm : nullptr);
+    if (!w.signalled) {
+      w.signalled = true;
+      w.prepared.set_value();  // the signals and the warm start are ready for the other laws' tasks
+    }
+  };
   auto work = [&] {
-    for (std::size_t k = next++; k < names.size(); k = next++) {
+    for (std::size_t t = next++; t < tasks; t = next++) {
+      const std::size_t k = t < names.size() ? t : (t - names.size()) / (nl - 1);
+      const std::size_t l = t < names.size() ? 0 : 1 + (t - names.size()) % (nl - 1);
+      JointWork& w = jw[k];
       try {
-        const std::string& name = names[k];
-        std::vector<Series> ss;
-        bool link_missing = false;
-        for (const MotorLog& l : logs) {
-          const JointSeries* j = l.find(name);
-          if (!j) continue;
-          if (!j->has_link) {
-            link_missing = true;
-            continue;
+        if (l == 0) {
+          try {
+            first(k);
+          } catch (...) {
+            if (!w.signalled) w.skip = true, w.signalled = true, w.prepared.set_value();
+            throw;
           }
-          if (j->theta.size() < 50)
-            throw InputError(l.source, "time", "too short for identification (fewer than 50 samples)");
-          for (Series& s : prepare(l, *j, jo)) ss.push_back(std::move(s));
-        }
-        JointResult r;
-        if (ss.empty()) {
-          r.joint = name;
-          r.message = link_missing
-                          ? "no link-side columns (q_, dq_): the motor-side fit needs q(t); not identifiable"
-                          : fmt::format(
-                                "no stretch of 50 samples with a link angle (link-stream gaps over {} s "
-                                "are not bridged): not fitted",
-                                jo.max_link_gap);
         } else {
-          r = fitWithFriction(name, ss, nominal.find(name), jo);
+          w.ready.wait();
+          if (!w.skip)
+            w.tried[l] = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l],
+                                jo.warm_start ? &w.warm : nullptr);
         }
-        out.joints[k] = std::move(r);
-        const int d = ++done;
-        std::lock_guard<std::mutex> lock(mu);
-        if (progress) progress(d, static_cast<int>(names.size()), name);
+        finishTask(k);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
         if (!failure) failure = std::current_exception();

@@ -119,12 +119,16 @@ TrialRecord Trainer::trial(const Eigen::MatrixXd& u) {
 }
 
 TrialRecord Trainer::trialWith(const CompensationSource& source, double push_delay) {
+  const std::pair<double, long> p = pushAt(push_delay);
+  return runTrial(source, p.first, p.second);
+}
+
+std::pair<double, long> Trainer::pushAt(double push_delay) const {
   if (!(push_delay >= 0)) throw std::invalid_argument("trainer: push_delay must be >= 0");
   const Impl& I = *impl_;
-  const double start = I.snap.t + push_delay;
   // First tick at or after the push start (1e-9 of a tick absorbs the rounding of t_k).
   const long ticks = static_cast<long>(std::ceil(push_delay / cfg_.control_dt - 1e-9));
-  return runTrial(source, start, I.snap.tick + ticks);
+  return {I.snap.t + push_delay, I.snap.tick + ticks};
 }
 
 TrialRecord Trainer::runTrial(const CompensationSource& source, double push_start, long push_tick) {
@@ -133,15 +137,12 @@ TrialRecord Trainer::runTrial(const CompensationSource& source, double push_star
 }
 
 std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us) {
-  Impl& I = *impl_;
+  const Impl& I = *impl_;
   for (const auto& u : us)
     if (u.rows() != N_ || u.cols() != 3) throw std::invalid_argument("trainer: u must be N x 3");
   std::vector<TrialRecord> out(us.size());
-  const int hw = static_cast<int>(std::thread::hardware_concurrency());
-  int n =
-      std::max(1, std::min(opt_.threads > 0 ? opt_.threads : std::max(1, hw), static_cast<int>(us.size())));
   const int N = N_;
-  auto run = [&](const Rig& rig, std::size_t k) {
+  onRigs(us.size(), [&](const Rig& rig, std::size_t k) {
     const Eigen::MatrixXd& u = us[k];
     out[k] = runTrialOn(
         rig,
@@ -150,10 +151,28 @@ std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us)
           return Eigen::Vector3d::Zero();
         },
         I.push.start, I.tick_push);
-  };
+  });
+  return out;
+}
+
+std::vector<TrialRecord> Trainer::trialsWith(const std::vector<TrialJob>& jobs) {
+  std::vector<std::pair<double, long>> at;
+  for (const TrialJob& j : jobs) at.push_back(pushAt(j.push_delay));
+  std::vector<TrialRecord> out(jobs.size());
+  onRigs(jobs.size(), [&](const Rig& rig, std::size_t k) {
+    out[k] = runTrialOn(rig, jobs[k].source, at[k].first, at[k].second);
+  });
+  return out;
+}
+
+void Trainer::onRigs(std::size_t count, const std::function<void(const Rig&, std::size_t)>& run) {
+  Impl& I = *impl_;
+  const int hw = static_cast<int>(std::thread::hardware_concurrency());
+  const int n =
+      std::max(1, std::min(opt_.threads > 0 ? opt_.threads : std::max(1, hw), static_cast<int>(count)));
   if (n == 1) {
-    for (std::size_t k = 0; k < us.size(); ++k) run(Rig{*I.plant, *I.sim, I.cic, *I.sensed}, k);
-    return out;
+    for (std::size_t k = 0; k < count; ++k) run(Rig{*I.plant, *I.sim, I.cic, *I.sensed}, k);
+    return;
   }
   // Trial k on whichever rig takes it: every trial restores the same snapshot into a rig built
   // from the same config, so its record does not depend on the rig or on the order (tested bit for
@@ -180,7 +199,7 @@ std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us)
       Impl::Worker* wk = w > 0 ? I.workers[static_cast<std::size_t>(w - 1)].get() : nullptr;
       const Rig rig =
           wk ? Rig{*wk->plant, *wk->sim, wk->cic, *wk->sensed} : Rig{*I.plant, *I.sim, I.cic, *I.sensed};
-      for (std::size_t k = next++; k < us.size(); k = next++) run(rig, k);
+      for (std::size_t k = next++; k < count; k = next++) run(rig, k);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu);
       if (!failure) failure = std::current_exception();
@@ -191,7 +210,6 @@ std::vector<TrialRecord> Trainer::trials(const std::vector<Eigen::MatrixXd>& us)
   work(0);
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-  return out;
 }
 
 TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, double push_start,

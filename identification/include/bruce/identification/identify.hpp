@@ -66,9 +66,13 @@ struct IdentifyOptions {
   double parameter_tolerance = 1e-8;  ///< Ceres: stop when the step is below this times |x|
   int threads = 2;                    ///< joints fitted in parallel (one Ceres thread each)
   bool two_pass = true;               ///< re-estimate the noise levels and solve again
-  double max_relative_sigma = 0.25;   ///< sigma / scale above which a parameter is not identifiable
-  double friction_scale = 0.05;       ///< [N m] scale of F_c (and its starting value = 0)
-  double offset_scale = 0.01;         ///< [rad] scale of delta
+  /// FrictionLaw::Auto: the sharp and Stribeck fits start from the smooth fit's solution (its
+  /// parameters, segment states and noise levels: no first pass) when it converged; false: each
+  /// law from its own equation-error start (docs/identification.md, "Wall time").
+  bool warm_start = true;
+  double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
+  double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
+  double offset_scale = 0.01;        ///< [rad] scale of delta
   /// Block bootstrap over segments (sigma_bootstrap, docs/identification.md): block length [s],
   /// replicates and the seed of its draws (recorded in report.json).
   double bootstrap_block = 1.0;

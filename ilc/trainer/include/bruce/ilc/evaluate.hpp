@@ -42,6 +42,18 @@ struct TriggerNoise {
 PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay,
                             const TriggerNoise& noise = {});
 
+/// One push of evaluatePushes().
+struct PushRequest {
+  double push_delay = 0;  ///< [s] after the snapshot
+  TriggerNoise noise;
+};
+
+/// evaluatePush() for every push, their 3 x n trials run together on the trainer's rigs
+/// (Trainer::trialsWith, TrainerOptions::threads): the evaluations in the order of `pushes`, each
+/// bit-identical to evaluatePush() of that push alone, whatever the thread count.
+std::vector<PushEvaluation> evaluatePushes(Trainer& trainer, const CompensationExport& c,
+                                           const std::vector<PushRequest>& pushes);
+
 /// Trainer options that repeat the export's training setup (iterations 0, no estimate).
 TrainerOptions replayOptions(const CompensationExport& c);
 

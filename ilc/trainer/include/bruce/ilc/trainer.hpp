@@ -38,6 +38,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bruce::ilc {
@@ -112,6 +113,13 @@ struct TrialRecord {
 /// see; returns f_GD^c [N] for that tick.
 using CompensationSource = std::function<Eigen::Vector3d(long i, const Observation& obs)>;
 
+/// One trial of Trainer::trialsWith(): its compensation source (called by this trial only, so it
+/// may keep state, e.g. a player) and the push start after the snapshot [s].
+struct TrialJob {
+  CompensationSource source;
+  double push_delay = 0;
+};
+
 struct IterationRow {
   int j = 0;
   double e_norm = 0, e_rms = 0, e_peak = 0;                  ///< of e_l over the window [m]
@@ -168,6 +176,10 @@ class Trainer {
   /// (each its own plant built from the same config and restored from the same snapshot): the
   /// records in the order of `us`, each bit-identical to trial(us[k]) whatever the thread count.
   std::vector<TrialRecord> trials(const std::vector<Eigen::MatrixXd>& us);
+  /// Independent trials with their own sources and push times, on the rigs of trials(): the
+  /// records in the order of `jobs`, each bit-identical to trialWith(source, push_delay) whatever
+  /// the thread count (`bruce evaluate` runs its baseline, time-indexed and triggered trials so).
+  std::vector<TrialRecord> trialsWith(const std::vector<TrialJob>& jobs);
   /// Push-recovery row of a trial (the metrics of bruce train's iterations).
   static IterationRow metrics(const TrialRecord& tr, int j = 0);
   double prePush() const { return opt_.trial.pre_push; }
@@ -187,6 +199,10 @@ class Trainer {
   std::function<void(int, int)> trial_progress_;
   void prepare();
   TrialRecord runTrial(const CompensationSource& source, double push_start, long push_tick);
+  /// Push start [s] and push tick of a push at snapshot + push_delay.
+  std::pair<double, long> pushAt(double push_delay) const;
+  /// run(rig, k) for k in [0, count) on up to TrainerOptions::threads rigs (trials(), trialsWith()).
+  void onRigs(std::size_t count, const std::function<void(const Rig&, std::size_t)>& run);
   TrialRecord runTrialOn(const Rig& rig, const CompensationSource& source, double push_start, long push_tick);
   // run()'s stages, in order:
   /// The Markov blocks from the perturbation trials (one per axis, at window sample k0; pert

@@ -1,0 +1,112 @@
+// bruce evaluate's trials in parallel (ilc::evaluatePushes on Trainer::trialsWith): every push
+// evaluation, with its three trials (baseline, time-indexed, triggered with a stateful player and
+// seeded trigger noise), must be bit for bit the one the serial path gives (one trial after
+// another on the main rig, evaluatePush per push), whatever the thread count, under both sensing
+// modes.
+#include "bruce/ilc/evaluate.hpp"
+#include "bruce/ilc/trainer.hpp"
+#include "bruce/scenario/config.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace bruce;
+
+namespace {
+
+ilc::TrainerOptions shortOptions(int threads) {
+  ilc::TrainerOptions o;
+  o.trial.settle = 3.0;
+  o.trial.warmup = 0.5;
+  o.trial.window = 0.3;
+  o.trial.tail = 0.2;
+  o.iterations = 0;
+  o.estimate = false;
+  o.threads = threads;
+  return o;
+}
+
+/// A compensation that acts (a smooth f_x pulse) and a trigger that fires on the push.
+ilc::CompensationExport exportFor(int N) {
+  ilc::CompensationExport c;
+  c.u = Eigen::MatrixXd::Zero(N, 3);
+  for (int k = 0; k < N; ++k) c.u(k, 0) = -3.0 * std::sin(M_PI * k / N) * std::sin(M_PI * k / N);
+  c.trigger.threshold = 0.006;
+  c.trigger.debounce = 1;
+  c.window_start_relative_to_trigger = -2e-3;
+  return c;
+}
+
+void expectSameRecord(const ilc::TrialRecord& a, const ilc::TrialRecord& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_FALSE(a.failed) << a.failure;
+  EXPECT_EQ(a.failed, b.failed);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.com_e, b.com_e);
+  EXPECT_EQ(a.zmp_e_x, b.zmp_e_x);
+  EXPECT_EQ(a.com_z, b.com_z);
+  EXPECT_EQ(a.com_rate, b.com_rate);
+  EXPECT_EQ(a.t_push, b.t_push);
+  EXPECT_EQ(a.push_tick, b.push_tick);
+  EXPECT_TRUE(a.e_raw == b.e_raw);
+  EXPECT_TRUE(a.zmp_meas == b.zmp_meas);
+}
+
+void expectSameEvaluation(const ilc::PushEvaluation& a, const ilc::PushEvaluation& b,
+                          const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.push_delay, b.push_delay);
+  EXPECT_EQ(a.improvement_time, b.improvement_time);
+  EXPECT_EQ(a.improvement_triggered, b.improvement_triggered);
+  EXPECT_EQ(a.baseline.com_peak, b.baseline.com_peak);
+  EXPECT_EQ(a.baseline.settling, b.baseline.settling);
+  EXPECT_EQ(a.time_indexed.com_peak, b.time_indexed.com_peak);
+  EXPECT_EQ(a.triggered.com_peak, b.triggered.com_peak);
+  EXPECT_EQ(a.quiet_max, b.quiet_max);
+  EXPECT_EQ(a.fired, b.fired);
+  EXPECT_EQ(a.trigger_sample, b.trigger_sample);
+  EXPECT_EQ(a.triggers, b.triggers);
+  expectSameRecord(a.baseline_trial, b.baseline_trial, "baseline");
+  expectSameRecord(a.time_trial, b.time_trial, "time-indexed");
+  expectSameRecord(a.triggered_trial, b.triggered_trial, "triggered");
+}
+
+}  // namespace
+
+TEST(IlcEvaluateParallel, PushEvaluationsAreBitIdenticalToSerial) {
+  for (const char* sensing : {"oracle", "robot"}) {
+    scenario::SimConfig cfg =
+        scenario::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
+    cfg.sensing.mode = sensing;
+    ilc::Trainer serial(cfg, shortOptions(1)), parallel(cfg, shortOptions(3));
+    const ilc::CompensationExport c = exportFor(serial.windowSamples());
+    // The pushes of an evaluation: at the training's time, and two at other times (one off the
+    // tick grid) with trigger noise from their own seeds.
+    const std::vector<ilc::PushRequest> pushes{
+        {serial.prePush(), {}}, {0.1234, ilc::TriggerNoise{0.002, 11}}, {0.05, ilc::TriggerNoise{0.004, 12}}};
+    const std::vector<ilc::PushEvaluation> s = ilc::evaluatePushes(serial, c, pushes);
+    const std::vector<ilc::PushEvaluation> p = ilc::evaluatePushes(parallel, c, pushes);
+    // Other order, other rigs: each evaluation is a function of its own push alone.
+    const std::vector<ilc::PushEvaluation> r = ilc::evaluatePushes(parallel, c, {pushes[2], pushes[0]});
+    ASSERT_EQ(s.size(), pushes.size());
+    ASSERT_EQ(p.size(), pushes.size());
+    ASSERT_EQ(r.size(), 2u);
+    for (std::size_t k = 0; k < pushes.size(); ++k) {
+      const std::string what = std::string(sensing) + " push " + std::to_string(k);
+      expectSameEvaluation(s[k], p[k], what + " parallel");
+      // The single-push function (the serial path of before) gives the same.
+      expectSameEvaluation(s[k], ilc::evaluatePush(serial, c, pushes[k].push_delay, pushes[k].noise),
+                           what + " evaluatePush");
+    }
+    expectSameEvaluation(s[2], r[0], std::string(sensing) + " reordered 2");
+    expectSameEvaluation(s[0], r[1], std::string(sensing) + " reordered 0");
+    // Not vacuous: the compensation and the trigger act, and the pushes differ.
+    EXPECT_NE(s[0].time_indexed.com_peak, s[0].baseline.com_peak);
+    EXPECT_TRUE(s[0].fired);
+    EXPECT_NE(s[1].baseline_trial.push_tick, s[0].baseline_trial.push_tick);
+  }
+}
