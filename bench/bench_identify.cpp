@@ -1,12 +1,13 @@
 // Wall time of the identification target of issues 4 and 15: 10 joints x 60 s at 1 kHz, identified
 // with the default options, against baselines in the same run: one thread instead of two, a
-// single pass instead of the default two (noise re-estimation) and, with --friction auto, every law
-// from its own start instead of the sharp and Stribeck fits warm-started from the smooth one.
+// single pass instead of the default two (noise re-estimation) and, with --friction auto, the sharp
+// and Stribeck fits warm-started from the smooth one (IdentifyOptions::warm_start) instead of each
+// law from its own start.
 // The log: by default a synthetic motor-side log through the realistic sensor model
 // (tests/ident_synth.hpp, seed 5); with --log a recorded one (e.g. `bruce record -e hanging
 // --duration 60 --seed 101`), with --truth its truth plant for the K errors.
 // Usage: bench_identify [--repeat N] [--friction smooth|sharp|stribeck|auto] [--log CSV --truth YAML]
-//        [--only default,cold,1thread,single]
+//        [--only default,warm,1thread,single]
 #include "bruce/identification/identify.hpp"
 #include "ident_synth.hpp"
 
@@ -56,8 +57,8 @@ int main(int argc, char** argv) {
   };
   std::vector<Variant> variants(4);
   variants[0] = {"default", "default (2 threads, 2 passes)", {}};
-  variants[1] = {"cold", "no warm start (auto)", {}};
-  variants[1].opt.warm_start = false;
+  variants[1] = {"warm", "warm start (auto)", {}};
+  variants[1].opt.warm_start = true;
   variants[2] = {"1thread", "1 thread", {}};
   variants[2].opt.threads = 1;
   variants[3] = {"single", "single pass", {}};

@@ -119,6 +119,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
                     {"replicates", o.bootstrap_replicates},
                     {"seed", o.bootstrap_seed}}},
                   {"threads", o.threads},
+                  {"warm_start", o.warm_start},
                   {"link_damping",
                    {{"urdf", o.link.urdf},
                     {"zero_phase_cutoff_hz", o.link.cutoff_hz},
@@ -346,6 +347,9 @@ Action addIdentify(CLI::App& app) {
          "--friction", args->friction,
          "motor Coulomb friction law: smooth, sharp, stribeck or auto (all three, kept by held-out NRMSE)")
       ->capture_default_str();
+  sub->add_flag("--warm-start", args->options.warm_start,
+                "--friction auto: start the sharp and Stribeck fits from the smooth fit's solution (faster; "
+                "moves their optima, docs/identification.md)");
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(

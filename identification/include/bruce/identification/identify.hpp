@@ -67,9 +67,10 @@ struct IdentifyOptions {
   int threads = 2;                    ///< joints fitted in parallel (one Ceres thread each)
   bool two_pass = true;               ///< re-estimate the noise levels and solve again
   /// FrictionLaw::Auto: the sharp and Stribeck fits start from the smooth fit's solution (its
-  /// parameters, segment states and noise levels: no first pass) when it converged; false: each
-  /// law from its own equation-error start (docs/identification.md, "Wall time").
-  bool warm_start = true;
+  /// parameters, segment states and noise levels: no first pass) when it converged; false (the
+  /// default): each law from its own start. Off by default because it moves the sharp and Stribeck
+  /// optima and with them the kept law (docs/identification.md, "Wall time").
+  bool warm_start = false;
   double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
   double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
   double offset_scale = 0.01;        ///< [rad] scale of delta
