@@ -7,6 +7,7 @@
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
+#include "trial_record_check.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +16,7 @@
 #include <vector>
 
 using namespace bruce;
+using bruce::test::expectSameRecord;
 
 namespace {
 
@@ -39,21 +41,6 @@ ilc::CompensationExport exportFor(int N) {
   c.trigger.debounce = 1;
   c.window_start_relative_to_trigger = -2e-3;
   return c;
-}
-
-void expectSameRecord(const ilc::TrialRecord& a, const ilc::TrialRecord& b, const std::string& what) {
-  SCOPED_TRACE(what);
-  ASSERT_FALSE(a.failed) << a.failure;
-  EXPECT_EQ(a.failed, b.failed);
-  EXPECT_EQ(a.t, b.t);
-  EXPECT_EQ(a.com_e, b.com_e);
-  EXPECT_EQ(a.zmp_e_x, b.zmp_e_x);
-  EXPECT_EQ(a.com_z, b.com_z);
-  EXPECT_EQ(a.com_rate, b.com_rate);
-  EXPECT_EQ(a.t_push, b.t_push);
-  EXPECT_EQ(a.push_tick, b.push_tick);
-  EXPECT_TRUE(a.e_raw == b.e_raw);
-  EXPECT_TRUE(a.zmp_meas == b.zmp_meas);
 }
 
 void expectSameEvaluation(const ilc::PushEvaluation& a, const ilc::PushEvaluation& b,

@@ -4,6 +4,7 @@
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/scenario/config.hpp"
 #include "test_support.hpp"
+#include "trial_record_check.hpp"
 
 #include <gtest/gtest.h>
 
@@ -112,21 +113,7 @@ TEST(IlcTrainer, DcmErrorLearnsAndLowersTheComPeak) {
   EXPECT_TRUE(r.u_best.col(2).isZero());  // the z row of L is zero
 }
 
-namespace {
-void expectSameRecord(const ilc::TrialRecord& a, const ilc::TrialRecord& b, const std::string& what) {
-  SCOPED_TRACE(what);
-  ASSERT_FALSE(a.failed) << a.failure;
-  EXPECT_EQ(a.failed, b.failed);
-  EXPECT_EQ(a.t, b.t);
-  EXPECT_EQ(a.com_e, b.com_e);
-  EXPECT_EQ(a.zmp_e_x, b.zmp_e_x);
-  EXPECT_EQ(a.com_z, b.com_z);
-  EXPECT_EQ(a.com_rate, b.com_rate);
-  EXPECT_TRUE(a.e_raw == b.e_raw);
-  EXPECT_TRUE(a.zmp_meas == b.zmp_meas);
-  EXPECT_TRUE(a.zmp_des == b.zmp_des);
-}
-}  // namespace
+using bruce::test::expectSameRecord;
 
 // The estimation stage's trials run on several rigs at once (Trainer::trials): every record must
 // be the one the serial path (the main rig, one trial after another) gives, bit for bit, under
