@@ -50,7 +50,9 @@ void expectSameEvaluation(const ilc::PushEvaluation& a, const ilc::PushEvaluatio
   EXPECT_EQ(a.improvement_time, b.improvement_time);
   EXPECT_EQ(a.improvement_triggered, b.improvement_triggered);
   EXPECT_EQ(a.baseline.com_peak, b.baseline.com_peak);
-  EXPECT_EQ(a.baseline.settling, b.baseline.settling);
+  // NaN (not settled within the short tail) on both sides is the same result.
+  EXPECT_TRUE(a.baseline.settling == b.baseline.settling ||
+              (std::isnan(a.baseline.settling) && std::isnan(b.baseline.settling)));
   EXPECT_EQ(a.time_indexed.com_peak, b.time_indexed.com_peak);
   EXPECT_EQ(a.triggered.com_peak, b.triggered.com_peak);
   EXPECT_EQ(a.quiet_max, b.quiet_max);
