@@ -49,13 +49,15 @@ TEST(ProgressLines, TrainAndEvaluatePrintLinesWithTheTimeLeft) {
   expectMonotoneToTheEnd(lines);
   EXPECT_EQ(lines.size(), 3u);  // iterations 0, 1, 2: one line each (every one crosses 10 %)
   EXPECT_NE(lines.back().find("iteration 2 of 2"), std::string::npos) << lines.back();
-  // evaluate: the training model, the plant, one random push: 3 units, one line each.
+  // evaluate: settling, the training model, then the plant's trials and the random pushes as one
+  // parallel batch (their progress line names both).
   const Result e =
       run("evaluate --progress --compensation " + d + "/train --random-push 1 --out " + d + "/ev");
   ASSERT_EQ(e.code, 0) << e.out;
   const auto ev = progressLines(e.out, "evaluate");
   expectMonotoneToTheEnd(ev);
-  EXPECT_NE(e.out.find("random push 1/1)"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("on the plant and the random pushes)"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("random push 1/1 at snapshot"), std::string::npos) << e.out;
   // Without the flag and without a terminal: no progress lines (a pipe is not a terminal).
   const Result q = run("train --iterations 0 --out " + d + "/quiet");
   ASSERT_EQ(q.code, 0) << q.out;
