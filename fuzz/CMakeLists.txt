@@ -10,8 +10,9 @@ target_link_libraries(fuzz_log_csv PRIVATE bruce_common)
 add_executable(fuzz_compensation fuzz_compensation.cpp ${CMAKE_SOURCE_DIR}/ilc/trainer/src/compensation_file.cpp)
 target_include_directories(fuzz_compensation PRIVATE ${CMAKE_SOURCE_DIR}/ilc/trainer/include
   ${CMAKE_SOURCE_DIR}/ilc/include)
-# compensation_file.hpp carries the TrialSpec with its integrator options (model/simulation.hpp).
-target_link_libraries(fuzz_compensation PRIVATE bruce_common bruce_model nlohmann_json::nlohmann_json)
+# compensation_file.hpp carries the TrialSpec with its integrator options (model/simulation.hpp);
+# CompensationExport::player() builds the real-time player (bruce_ilc).
+target_link_libraries(fuzz_compensation PRIVATE bruce_common bruce_model bruce_ilc nlohmann_json::nlohmann_json)
 foreach(h fuzz_plant_yaml fuzz_urdf_plant)
   add_executable(${h} ${h}.cpp)
   target_link_libraries(${h} PRIVATE bruce_model)
