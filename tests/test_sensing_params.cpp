@@ -29,6 +29,8 @@ TEST(SensingParams, ShippedFileIsTheDefaults) {
   EXPECT_EQ(s.sensors.imu.accel_bias_walk, d.sensors.imu.accel_bias_walk);
   EXPECT_EQ(s.sensors.imu.filter_kp, d.sensors.imu.filter_kp);
   EXPECT_EQ(s.sensors.imu.filter_ki, d.sensors.imu.filter_ki);
+  EXPECT_EQ(s.sensors.imu.mounting_roll, d.sensors.imu.mounting_roll);
+  EXPECT_EQ(s.sensors.imu.mounting_pitch, d.sensors.imu.mounting_pitch);
   EXPECT_EQ(s.sensors.foot_switch.threshold, d.sensors.foot_switch.threshold);
   EXPECT_EQ(s.sensors.foot_switch.chatter_duration, d.sensors.foot_switch.chatter_duration);
   EXPECT_EQ(s.sensors.foot_switch.chatter_probability, d.sensors.foot_switch.chatter_probability);
@@ -57,4 +59,17 @@ TEST(SensingParams, BadKeysNameTheFileAndKey) {
   expectError("foot_switches: {chatter_probability: -0.1}\n", "foot_switches.chatter_probability");
   expectError("actuators: {delay_ticks: -1}\n", "actuators.delay_ticks");
   expectError("dt: 0\n", "dt");
+  expectError("imu: {mounting_pitch: 1.0}\n", "imu.mounting_pitch");
+}
+
+// The hardware-like runs' sensing (data/bruce/sensing_hardware.yaml, docs/hardware_truth.md): the
+// defaults with the IMU mounted 1 deg off in pitch.
+TEST(SensingParams, HardwareFileIsTheDefaultsWithTheMountingError) {
+  const SensingParams s = loadSensingParams(bruce::test::source("data/bruce/sensing_hardware.yaml"));
+  const SensingParams d;
+  EXPECT_NEAR(s.sensors.imu.mounting_pitch, 3.14159265358979 / 180, 1e-6);
+  EXPECT_EQ(s.sensors.imu.mounting_roll, 0.0);
+  EXPECT_EQ(s.sensors.imu.gyro_noise_density, d.sensors.imu.gyro_noise_density);
+  EXPECT_EQ(s.sensors.actuator.sigma_current, d.sensors.actuator.sigma_current);
+  EXPECT_EQ(s.actuators.delay_ticks, d.actuators.delay_ticks);
 }

@@ -136,6 +136,34 @@ TEST(SensorModel, OrientationFilterHoldsAtRestWithoutErrors) {
   EXPECT_LT(Eigen::AngleAxisd(pk.imu_quat_W.toRotationMatrix().transpose() * o.base_R_W).angle(), 1e-9);
 }
 
+// A mounting error (roll a, pitch b) turns what the IMU reads: at rest with the base level the
+// specific force in the IMU's axes is R_BI^T g_up = (-g sin b, g cos b sin a, g cos b cos a)
+// (R_BI = Rx(a) Ry(b)), and the board's filter holds the IMU's orientation, which differs from the
+// base's by exactly the mounting angle (|R_BI| = the angle of Rx(a) Ry(b), cos = (trace - 1) / 2).
+TEST(SensorModel, MountingErrorTurnsTheImuAxes) {
+  SensorParams p = quiet();
+  const double a = 0.004, b = 0.0175;  // about 0.23 and 1.0 deg
+  p.imu.mounting_roll = a;
+  p.imu.mounting_pitch = b;
+  SensorModel s(p, 3);
+  Observation o = restingTruth();
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(10);
+  SensorPacket pk;
+  for (int i = 0; i < 2000; ++i) s.measure(o, tau, pk);
+  const double g = 9.80665;
+  EXPECT_NEAR(pk.accel_B.x(), -g * std::sin(b), 1e-9);
+  EXPECT_NEAR(pk.accel_B.y(), g * std::cos(b) * std::sin(a), 1e-9);
+  EXPECT_NEAR(pk.accel_B.z(), g * std::cos(b) * std::cos(a), 1e-9);
+  const double trace = std::cos(b) + std::cos(a) + std::cos(a) * std::cos(b);
+  const double angle = std::acos((trace - 1) / 2);
+  EXPECT_NEAR(Eigen::AngleAxisd(pk.imu_quat_W.toRotationMatrix()).angle(), angle, 1e-9);
+  // And without one the same run reads the base's axes exactly.
+  SensorModel s0(quiet(), 3);
+  for (int i = 0; i < 2000; ++i) s0.measure(o, tau, pk);
+  EXPECT_EQ(pk.accel_B.x(), 0.0);
+  EXPECT_LT(Eigen::AngleAxisd(pk.imu_quat_W.toRotationMatrix()).angle(), 1e-12);
+}
+
 TEST(SensorModel, FootSwitchesChatterOnlyAfterTouchDown) {
   SensorParams p = quiet();
   SensorModel s(p, 5);

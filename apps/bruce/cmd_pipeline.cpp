@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
+#include "pipeline_record.hpp"
 #include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
@@ -41,6 +42,11 @@ struct PipelineArgs {
   int random_push = 5;
   unsigned long long seed = 1;
   ilc::TriggerRule trigger{0.0, 0};  ///< the training's export trigger (0: the sensing's default)
+  /// --record: the identification experiments recorded on the truth (pipeline_record.hpp), not --log.
+  bool record = false;
+  ExperimentsRequest experiments;  ///< --record-hanging, --record-standing, --record-seed
+  std::string truth_config;        ///< --truth-config: evaluate's run configuration ("": the training's)
+  bool hardware = false;           ///< --hardware: the above set for the hardware-like truth
 };
 
 double since(std::chrono::steady_clock::time_point t) {
@@ -112,7 +118,8 @@ PipelineFigures figuresOf(const EvaluateOutcome& ev) {
 
 /// The three stages' results, in order, each with its wall time [s].
 struct PipelineRun {
-  std::string d_id, d_tr, d_ev;  ///< their folders
+  std::string d_rec, d_id, d_tr, d_ev;  ///< their folders
+  ExperimentsOutcome rec;               ///< --record only
   IdentifyOutcome id;
   TrainOutcome tr;
   EvaluateOutcome ev;
@@ -127,6 +134,19 @@ PipelineRun runStages(const PipelineArgs& a) {
   p.d_ev = a.out + "/evaluate";
   IdentifyRequest ir;
   ir.logs = {a.log};
+  if (a.record) {  // the experiments on the truth (its config's sensors), then identify from them
+    p.d_rec = a.out + "/record";
+    ExperimentsRequest xr = a.experiments;
+    xr.truth = a.sim.plant;
+    xr.config = a.truth_config.empty() ? a.sim.config : a.truth_config;
+    xr.sensing = a.sim.sensing;
+    xr.sensing_seed = a.sim.sensing_seed;
+    xr.out = p.d_rec;
+    p.rec = recordExperiments(xr);
+    finishRunFolder(p.d_rec, "record", p.rec.exit_code);
+    ir.logs = p.rec.logs;
+    ir.truth = a.sim.plant;
+  }
   ir.plant = a.standing;
   ir.out = p.d_id;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
@@ -142,6 +162,7 @@ PipelineRun runStages(const PipelineArgs& a) {
 
   EvaluateRequest eq;
   eq.compensation = p.d_tr;
+  eq.sim.config = a.truth_config;
   eq.sim.plant = a.sim.plant;
   eq.sim.integrator = a.sim.integrator;
   eq.sim.sensing = a.sim.sensing;
@@ -173,6 +194,18 @@ nlohmann::json summaryJson(const PipelineArgs& a, const PipelineRun& p, const Pi
   nlohmann::json joints = nlohmann::json::array();
   for (const JointStiffness& k : identifiedStiffness(p.id.result))
     joints.push_back({{"joint", k.joint}, {"stiffness", k.value}, {"sigma", k.sigma}});
+  if (a.record || !a.truth_config.empty()) {  // the pipeline across a truth (absent by default)
+    s["inputs"]["truth_config"] = a.truth_config;
+    s["inputs"]["record"] = a.record;
+    if (a.record) {
+      s["inputs"]["record_experiments"] = {{"hanging_s", a.experiments.hanging_s},
+                                           {"standing_s", a.experiments.standing_s},
+                                           {"seed", a.experiments.seed}};
+      s["stages"]["record"] = {
+          {"folder", p.d_rec}, {"exit_code", p.rec.exit_code}, {"wall_s", p.rec.wall}, {"logs", p.rec.logs}};
+      s["identified_vs_truth"] = identifiedVsTruth(p.id.result, model::loadPlantParams(a.sim.plant));
+    }
+  }
   s["result"] = {{"identified_stiffness", joints},
                  {"improvement_training_model", f.imp_model},
                  {"improvement_truth_time_indexed", f.imp_truth},
@@ -194,7 +227,13 @@ void printSummary(const PipelineArgs& a, const PipelineRun& p, const PipelineFig
   const ilc::TrainResult& r = p.tr.result;
   std::cout << "\npipeline: summary (" << a.out << "/summary.json)\n";
   std::cout << fmt::format("  {:<52} {}\n", "stage", "result");
-  std::cout << fmt::format("  {:<52} K [N m/rad]: {} ({:.1f} s)\n", "identify " + a.log, ks, p.w_id);
+  if (a.record) {
+    std::cout << fmt::format("  {:<52} {} logs ({:.1f} s)\n", "record on " + a.sim.plant, p.rec.logs.size(),
+                             p.rec.wall);
+    std::cout << identifiedVsTruthText(identifiedVsTruth(p.id.result, model::loadPlantParams(a.sim.plant)));
+  }
+  std::cout << fmt::format("  {:<52} K [N m/rad]: {} ({:.1f} s)\n",
+                           "identify " + (a.record ? std::string("the recorded logs") : a.log), ks, p.w_id);
   std::cout << fmt::format("  {:<52} {} iterations run, best {}: improvement {} ({:.1f} s)\n",
                            "train on the identified model", r.rows.size() - 1, r.best, percent(r.improvement),
                            p.w_tr);
@@ -223,6 +262,7 @@ int runPipeline(const PipelineArgs& a) {
     throw InputError(a.standing, "floating_base", "is false: --standing must be the standing plant");
   if (!model::loadPlantParams(a.sim.plant).floating_base)
     throw InputError(a.sim.plant, "floating_base", "is false: --plant (--truth) must be a standing plant");
+  if (!a.truth_config.empty()) (void)scenario::loadSimConfig(a.truth_config);
   const PipelineRun p = runStages(a);
   const PipelineFigures f = figuresOf(p.ev);
   writeJsonAtomic(a.out + "/summary.json", summaryJson(a, p, f, since(w0)));
@@ -262,8 +302,38 @@ Action addPipeline(CLI::App& app) {
          "--debounce", args->trigger.debounce,
          "as bruce train's: samples above the threshold to fire (default 1; under --sensing robot 2)")
       ->check(integerIn(1, 1000000));
+  sub->add_flag("--record", args->record,
+                "record the identification experiments (hanging and standing, all leg joints) on the truth "
+                "plant through the sensor model and identify from them instead of --log");
+  sub->add_option("--record-hanging", args->experiments.hanging_s, "--record: hanging experiment [s]")
+      ->check(positiveAtMost(600))
+      ->capture_default_str();
+  sub->add_option("--record-standing", args->experiments.standing_s, "--record: standing experiment [s]")
+      ->check(positiveAtMost(600))
+      ->capture_default_str();
+  sub->add_option("--record-seed", args->experiments.seed, "--record: excitation phases and log noise")
+      ->check(integerIn(0, 1LL << 62))
+      ->capture_default_str();
+  CLI::Option* truth_config =
+      sub->add_option("--truth-config", args->truth_config,
+                      "run configuration of the evaluation on the truth, e.g. its sensing (default: the "
+                      "training's --config)");
+  sub->add_flag("--hardware", args->hardware,
+                "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
+                "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
+                "--sensing robot, each unless given");
   sub->footer("Exit code: 0 done, 1 training diverged or the random-push check failed, 2 bad input.");
-  return [args] { return runPipeline(*args); };
+  CLI::Option* plant = h.plant;
+  CLI::Option* truth = sub->get_option("--truth");
+  return [args, plant, truth, truth_config] {
+    if (args->hardware) {
+      args->record = true;
+      if (plant->count() == 0 && truth->count() == 0) args->sim.plant = hardwarePlant();
+      if (truth_config->count() == 0) args->truth_config = hardwareConfig();
+      if (!args->sim.sensing) args->sim.sensing = "robot";
+    }
+    return runPipeline(*args);
+  };
 }
 
 namespace {

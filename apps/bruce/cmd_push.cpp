@@ -6,6 +6,8 @@
 #include "bruce/control/cic.hpp"
 #include "bruce/control/metrics.hpp"
 #include "bruce/control/qp_balance.hpp"
+#include "bruce/ilc/compensation_file.hpp"
+#include "bruce/scenario/compensated_cic.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
 #include "bruce/scenario/robot_sensing.hpp"
@@ -46,6 +48,7 @@ struct PushArgs {
   double force = 0;                 // override of the push amplitude along x [N]
   std::optional<double> direction;  // push direction in the ground plane [deg from +x towards +y]
   std::optional<double> impulse;    // push impulse [N s] (amplitude = impulse / duration)
+  std::string compensation;         // bruce train's export: adds CF-IL-CIC ("ilc") to the trials
 };
 
 struct Trial {
@@ -59,15 +62,27 @@ struct Trial {
   std::string failure;
   nlohmann::json failure_block;  ///< null, or fallFailureJson / integrationFailureJson (run_folder.hpp)
   nlohmann::json counters;
-  std::string states;  ///< trial_<name>_states.csv (states_file.hpp)
+  std::string states;                 ///< trial_<name>_states.csv (states_file.hpp)
+  std::vector<double> trigger_times;  ///< "ilc": when the player started a window [s]
   bool fellOver() const { return fell || integration_failed || metrics.fell; }
 };
 
 Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model::Snapshot& snap,
-               const std::string& type, const model::PushParams& push, double t_end) {
+               const std::string& type, const model::PushParams& push, double t_end,
+               const ilc::CompensationExport* comp = nullptr) {
   Trial tr;
   tr.name = type;
-  std::unique_ptr<Controller> ctrl = scenario::makeController(type, cfg);
+  std::unique_ptr<Controller> ctrl;
+  const scenario::CompensatedCic* ilc_ctrl = nullptr;
+  if (type == "ilc" && comp) {  // CF-CIC with the export's triggered player (compensated_cic.hpp)
+    auto c = std::make_unique<scenario::CompensatedCic>(control::CicOptions{}, comp->u, comp->trigger,
+                                                        comp->startOffset());
+    ilc_ctrl = c.get();
+    ctrl = std::move(c);
+  } else {
+    ctrl = scenario::makeController(type, cfg);
+  }
+  long windows = 0;
   scenario::SensedController sensed(cfg, plant, ctrl.get());
   plant.setPush(push);
   StateLog states(plant, cfg.plant);
@@ -91,6 +106,10 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
         have_ref = true;
       }
       states.add(o, push.forceAt(o.t));
+      if (ilc_ctrl && ilc_ctrl->player().triggers() > windows) {
+        windows = ilc_ctrl->player().triggers();
+        tr.trigger_times.push_back(o.t);
+      }
       tr.t.push_back(o.t);
       tr.com_x.push_back(o.com_W.x());
       tr.com_y.push_back(o.com_W.y());
@@ -141,7 +160,12 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     tr.failure_block = fallFailureJson(t_drop, tr.failure);
   }
   tr.counters = countersJson(sim.counters());
-  if (auto* cic = dynamic_cast<control::CicController*>(ctrl.get())) {
+  const control::CicController* cic = dynamic_cast<control::CicController*>(ctrl.get());
+  if (ilc_ctrl) {
+    cic = &ilc_ctrl->cic();
+    tr.counters["player_windows"] = ilc_ctrl->player().triggers();
+  }
+  if (cic) {
     tr.counters["cic_steps"] = cic->counters().steps;
     tr.counters["cic_pulling_steps"] = cic->counters().pulling_steps;
     tr.counters["cic_friction_steps"] = cic->counters().friction_steps;
@@ -194,6 +218,14 @@ int runPush(const PushArgs& a) {
       throw InputError("", "--controller", "unknown controller '" + a.controller + "' (pd, qp, cic)");
     types = {a.controller};
   }
+  std::optional<ilc::CompensationExport> comp;
+  if (!a.compensation.empty()) {
+    comp = ilc::readCompensation(a.compensation);
+    if (std::abs(comp->dt - cfg.control_dt) > 1e-12)
+      throw InputError(a.compensation + "/compensation.json", "sample_time_s",
+                       "differs from the config's control_dt");
+    types.push_back("ilc");
+  }
   auto plant = scenario::makePlant(cfg);
   // Settle once under the joint PD with the settling damping; every trial restores this.
   const model::Snapshot snap = scenario::settledSnapshot(*plant, cfg, a.settle);
@@ -216,7 +248,7 @@ int runPush(const PushArgs& a) {
   Progress progress("push", static_cast<double>(types.size()), "");
   for (const auto& type : types) {
     progress.update(static_cast<double>(trials.size()), "trial " + type);
-    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end));
+    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end, comp ? &*comp : nullptr));
   }
   progress.update(static_cast<double>(trials.size()));
   progress.finish();
@@ -263,6 +295,20 @@ int runPush(const PushArgs& a) {
       j["controllers"][tr.name]["zmp_rms_all_pushes_m"] = tr.zmp_rms_run;
       j["controllers"][tr.name]["zmp_peak_rms_all_pushes_m"] = tr.zmp_peak_rms_run;
     }
+    if (tr.name == "ilc") {
+      nlohmann::json after = nlohmann::json::array();  // each window's start after the push before it
+      for (double t : tr.trigger_times) {
+        const double k = std::floor((t - push.start) / push.interval + 1e-9);
+        after.push_back(
+            {{"time_s", t},
+             {"push", k >= 0 && k < a.pushes ? nlohmann::json(static_cast<int>(k)) : nlohmann::json(nullptr)},
+             {"after_push_s",
+              k >= 0 ? nlohmann::json(t - push.start - k * push.interval) : nlohmann::json(nullptr)}});
+      }
+      j["controllers"][tr.name]["player_windows"] = after;
+      j["inputs"]["compensation"] = a.compensation;
+      j["inputs"]["compensation_fingerprint"] = fileFingerprint(a.compensation + "/compensation.csv");
+    }
   }
 
   // Largest impulse recovered, by bisection on the amplitude (duration fixed).
@@ -275,7 +321,7 @@ int runPush(const PushArgs& a) {
         model::PushParams p = push;
         p.count = 1;
         p.force_W = f * dir;
-        const Trial tr = runTrial(*plant, cfg, snap, type, p, p.start + 3.0);
+        const Trial tr = runTrial(*plant, cfg, snap, type, p, p.start + 3.0, comp ? &*comp : nullptr);
         return !tr.fellOver();
       };
       // Bracket: double until it falls (at most 2^6 times the default).
@@ -385,6 +431,9 @@ Action addPush(CLI::App& app) {
       ->check(finiteIn(-360, 360));
   sub->add_option("--impulse", args->impulse, "push impulse [N s], its duration the config's (campaigns)")
       ->check(finiteIn(0, 1e4));
+  sub->add_option("--compensation", args->compensation,
+                  "bruce train's export: CF-IL-CIC (\"ilc\": CF-CIC with the export's triggered player, "
+                  "re-arming after each window) runs after the other controllers");
   sub->footer("Exit code: 0 all recovered, 1 a controller fell, 2 bad input, 3 integration failure.");
   return [args] { return runPush(*args); };
 }

@@ -23,6 +23,8 @@ imu:
   accel_bias_walk: 1.0e-3       # [m/s^2/sqrt(s)]
   filter_kp: 1.0                # [rad/s] accelerometer correction gain
   filter_ki: 0.0                # [rad/s^2] gyro-bias integral gain
+  mounting_roll: 0.0            # [rad] IMU axes = base axes turned by Rx(roll) Ry(pitch); unknown
+  mounting_pitch: 0.0           # [rad] to the estimator (sensing_hardware.yaml: 1 deg)
 
 # Four binary foot switches (right toe, right heel, left toe, left heel).
 foot_switches:

@@ -28,6 +28,8 @@ SensingParams loadSensingParams(const std::string& path) {
     i.accel_bias_walk = m->number("accel_bias_walk", i.accel_bias_walk, 0);
     i.filter_kp = m->number("filter_kp", i.filter_kp, 0);
     i.filter_ki = m->number("filter_ki", i.filter_ki, 0);
+    i.mounting_roll = m->number("mounting_roll", i.mounting_roll, -0.5, 0.5);
+    i.mounting_pitch = m->number("mounting_pitch", i.mounting_pitch, -0.5, 0.5);
     m->finish();
   }
   if (auto m = top.optionalMap("foot_switches")) {

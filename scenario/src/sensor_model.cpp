@@ -14,6 +14,10 @@ SensorModel::SensorModel(const SensorParams& params, unsigned long seed)
   chatter_ticks_ = static_cast<int>(std::lround(p_.foot_switch.chatter_duration / p_.dt));
   bg_ = p_.imu.gyro_bias_initial * gauss3();
   ba_ = p_.imu.accel_bias_initial * gauss3();
+  mounted_ = p_.imu.mounting_roll != 0.0 || p_.imu.mounting_pitch != 0.0;
+  q_BI_ = Eigen::Quaterniond(Eigen::AngleAxisd(p_.imu.mounting_roll, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(p_.imu.mounting_pitch, Eigen::Vector3d::UnitY()));
+  R_IB_ = q_BI_.toRotationMatrix().transpose();
 }
 
 // The random generator and the distributions (the normal one caches its second draw) go through
@@ -90,11 +94,19 @@ void SensorModel::measure(const Observation& truth, const Eigen::Ref<const Eigen
   const Eigen::Vector3d g_W(0, 0, -9.80665);
   bg_ += I.gyro_bias_walk * rt * gauss3();
   ba_ += I.accel_bias_walk * rt * gauss3();
-  out.gyro_B = R.transpose() * truth.base_omega_W + bg_ + I.gyro_noise_density * inv_rt * gauss3();
-  out.accel_B = R.transpose() * (a_W - g_W) + ba_ + I.accel_noise_density * inv_rt * gauss3();
-  // The IMU board's orientation filter.
+  // The true rate and specific force in the IMU's axes (the base's unless it is mounted askew).
+  Eigen::Vector3d w_I = R.transpose() * truth.base_omega_W;
+  Eigen::Vector3d f_I = R.transpose() * (a_W - g_W);
+  if (mounted_) {
+    w_I = R_IB_ * w_I;
+    f_I = R_IB_ * f_I;
+  }
+  out.gyro_B = w_I + bg_ + I.gyro_noise_density * inv_rt * gauss3();
+  out.accel_B = f_I + ba_ + I.accel_noise_density * inv_rt * gauss3();
+  // The IMU board's orientation filter: it estimates the IMU's orientation, which the estimator
+  // takes for the base's.
   if (first_) {
-    q_filter_ = truth.base_quat_W.normalized();
+    q_filter_ = mounted_ ? (truth.base_quat_W * q_BI_).normalized() : truth.base_quat_W.normalized();
   } else {
     const Eigen::Vector3d up_meas =
         out.accel_B.norm() > 1e-9 ? out.accel_B.normalized() : Eigen::Vector3d::UnitZ();

@@ -27,6 +27,11 @@ struct ImuParams {
   double accel_bias_walk = 1e-3;        ///< [m/s^2/sqrt(s)]
   double filter_kp = 1.0;               ///< orientation filter's accelerometer gain [rad/s]
   double filter_ki = 0.0;               ///< its integral (gyro bias) gain [rad/s^2]
+  /// Mounting error: the IMU's axes are the base's turned by roll about x, then pitch about y
+  /// (R_BI = Rx(roll) Ry(pitch)); the estimator does not know it and takes the IMU's orientation for
+  /// the base's [rad]. 0 = mounted exactly (the paper's "calibration issues": about 1 deg).
+  double mounting_roll = 0.0;
+  double mounting_pitch = 0.0;
 };
 
 struct FootSwitchParams {

@@ -13,7 +13,9 @@
 //  - IMU at the base origin, axes along the base frame: gyro R^T omega + b_g + n_g; accelerometer
 //    R^T (a - g) + b_a + n_a, with a the mean base acceleration over the last tick (velocity
 //    difference / dt, what an averaging accelerometer reports). White noise per sample: density x
-//    sqrt(1 / dt); biases start at a seeded draw and random-walk.
+//    sqrt(1 / dt); biases start at a seeded draw and random-walk. With a mounting error
+//    (imu.mounting_roll / mounting_pitch) both read in the IMU's axes, R_BI = Rx(roll) Ry(pitch) from
+//    the base's, and the board's filter tracks the IMU's orientation R R_BI.
 //  - Orientation: the IMU board's filter, modelled as a Mahony complementary filter on the measured
 //    gyro and accelerometer (q <- q exp(dt (w_m - b_hat + kp e)), e = a_hat x (R_hat^T e_z),
 //    b_hat' = -ki e), started at the true orientation. Its error (tilt from accelerations, yaw drift
@@ -69,6 +71,9 @@ class SensorModel {
   std::array<bool, kNumContacts> loaded_{};
   std::array<int, kNumContacts> chatter_left_{};  ///< ticks of chatter still to come
   int chatter_ticks_ = 0;
+  bool mounted_ = false;                                      ///< a mounting error is set
+  Eigen::Quaterniond q_BI_ = Eigen::Quaterniond::Identity();  ///< the IMU's axes in the base's
+  Eigen::Matrix3d R_IB_ = Eigen::Matrix3d::Identity();        ///< base axes -> IMU axes
   Eigen::Vector3d gauss3() noexcept;
 };
 

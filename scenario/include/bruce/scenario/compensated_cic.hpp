@@ -1,0 +1,33 @@
+#pragma once
+// CF-IL-CIC as the robot runs it: CF-CIC with a learned compensation's trigger-activated player in
+// front of it (ilc/player.hpp). Per tick the player reads the trigger quantity |c_dot_xy| of the
+// observation the controller gets (under robot sensing: the estimate, what the robot's player
+// sees), and its output goes into CF-CIC's compensation before CF-CIC computes. The player re-arms
+// after each window (holdoff, then rearm_quiet quiet samples), so repeated impacts each get the
+// learned window if they come after the player re-armed (`bruce push --compensation`).
+// compute() neither allocates nor throws (the player's step() and CF-CIC's compute() do not).
+#include "bruce/common/controller.hpp"
+#include "bruce/control/cic.hpp"
+#include "bruce/ilc/player.hpp"
+
+#include <Eigen/Core>
+
+namespace bruce::scenario {
+
+class CompensatedCic final : public Controller {
+ public:
+  /// u: N x 3 [N] from the window start; rule and start_offset: the export's (CompensationPlayer).
+  CompensatedCic(const control::CicOptions& options, const Eigen::MatrixXd& u, const ilc::TriggerRule& rule,
+                 int start_offset);
+  void reset(const Observation& first) override;
+  void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
+  const char* name() const noexcept override { return "cic+ilc"; }
+  const control::CicController& cic() const noexcept { return cic_; }
+  const ilc::CompensationPlayer& player() const noexcept { return player_; }
+
+ private:
+  control::CicController cic_;
+  ilc::CompensationPlayer player_;
+};
+
+}  // namespace bruce::scenario
