@@ -137,7 +137,7 @@ TEST(SensorModel, OrientationFilterHoldsAtRestWithoutErrors) {
 }
 
 // A mounting error (roll a, pitch b) turns what the IMU reads: at rest with the base level the
-// specific force in the IMU's axes is R_BI^T g_up = (-g sin b, g cos b sin a, g cos b cos a)
+// specific force in the IMU's axes is R_BI^T (0, 0, g) = (-g cos a sin b, g sin a, g cos a cos b)
 // (R_BI = Rx(a) Ry(b)), and the board's filter holds the IMU's orientation, which differs from the
 // base's by exactly the mounting angle (|R_BI| = the angle of Rx(a) Ry(b), cos = (trace - 1) / 2).
 TEST(SensorModel, MountingErrorTurnsTheImuAxes) {
@@ -151,9 +151,9 @@ TEST(SensorModel, MountingErrorTurnsTheImuAxes) {
   SensorPacket pk;
   for (int i = 0; i < 2000; ++i) s.measure(o, tau, pk);
   const double g = 9.80665;
-  EXPECT_NEAR(pk.accel_B.x(), -g * std::sin(b), 1e-9);
-  EXPECT_NEAR(pk.accel_B.y(), g * std::cos(b) * std::sin(a), 1e-9);
-  EXPECT_NEAR(pk.accel_B.z(), g * std::cos(b) * std::cos(a), 1e-9);
+  EXPECT_NEAR(pk.accel_B.x(), -g * std::cos(a) * std::sin(b), 1e-9);
+  EXPECT_NEAR(pk.accel_B.y(), g * std::sin(a), 1e-9);
+  EXPECT_NEAR(pk.accel_B.z(), g * std::cos(a) * std::cos(b), 1e-9);
   const double trace = std::cos(b) + std::cos(a) + std::cos(a) * std::cos(b);
   const double angle = std::acos((trace - 1) / 2);
   EXPECT_NEAR(Eigen::AngleAxisd(pk.imu_quat_W.toRotationMatrix()).angle(), angle, 1e-9);
