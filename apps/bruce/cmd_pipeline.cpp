@@ -14,6 +14,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "pipeline_record.hpp"
+#include "random_impulses.hpp"
 #include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
@@ -47,6 +48,7 @@ struct PipelineArgs {
   ExperimentsRequest experiments;  ///< --record-hanging, --record-standing, --record-seed
   std::string truth_config;        ///< --truth-config: evaluate's run configuration ("": the training's)
   bool hardware = false;           ///< --hardware: the above set for the hardware-like truth
+  int impulse_pushes = 0;          ///< --impulse-pushes: the fall check (random_impulses.hpp)
 };
 
 double since(std::chrono::steady_clock::time_point t) {
@@ -118,8 +120,10 @@ PipelineFigures figuresOf(const EvaluateOutcome& ev) {
 
 /// The three stages' results, in order, each with its wall time [s].
 struct PipelineRun {
-  std::string d_rec, d_id, d_tr, d_ev;  ///< their folders
-  ExperimentsOutcome rec;               ///< --record only
+  std::string d_rec, d_id, d_tr, d_ev;          ///< their folders
+  ExperimentsOutcome rec;                       ///< --record only
+  std::optional<ImpulseCheckOutcome> impulses;  ///< --impulse-pushes only
+  double w_imp = 0;
   IdentifyOutcome id;
   TrainOutcome tr;
   EvaluateOutcome ev;
@@ -150,7 +154,8 @@ PipelineRun runStages(const PipelineArgs& a) {
   ir.plant = a.standing;
   ir.out = p.d_id;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
-  p.id = runStage("identify " + a.log, "identify", identifyStage, ir, p.w_id);
+  p.id = runStage("identify " + (a.record ? std::string("the recorded logs") : a.log), "identify",
+                  identifyStage, ir, p.w_id);
 
   TrainRequest tq;
   tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol, a.sim.sensing, a.sim.sensing_seed};
@@ -171,6 +176,20 @@ PipelineRun runStages(const PipelineArgs& a) {
   eq.seed = a.seed;
   eq.out = p.d_ev;
   p.ev = runStage("evaluate on " + a.sim.plant, "evaluate", evaluateStage, eq, p.w_ev);
+  if (a.impulse_pushes > 0 && p.tr.exit_code == 0) {  // the fall check on the plant evaluate ran on
+    std::cout << "\npipeline: " << a.impulse_pushes << " pushes of random impulse at random times on "
+              << a.sim.plant << "\n";
+    const auto t = std::chrono::steady_clock::now();
+    const ilc::CompensationExport c = ilc::readCompensation(p.d_tr);
+    ImpulseCheckRequest q;
+    q.cfg = scenario::loadSimConfig(a.truth_config.empty() ? c.config : a.truth_config);
+    q.cfg.integrator.cvode.rtol = c.rtol;
+    applySimOptions(eq.sim, q.cfg);
+    q.pushes = a.impulse_pushes;
+    q.seed = a.seed;
+    p.impulses = randomImpulses(q, c);
+    p.w_imp = since(t);
+  }
   return p;
 }
 
@@ -205,6 +224,13 @@ nlohmann::json summaryJson(const PipelineArgs& a, const PipelineRun& p, const Pi
           {"folder", p.d_rec}, {"exit_code", p.rec.exit_code}, {"wall_s", p.rec.wall}, {"logs", p.rec.logs}};
       s["identified_vs_truth"] = identifiedVsTruth(p.id.result, model::loadPlantParams(a.sim.plant));
     }
+  }
+  if (p.impulses) {
+    ImpulseCheckRequest q;
+    q.pushes = a.impulse_pushes;
+    q.seed = a.seed;
+    s["impulse_pushes"] = impulseCheckJson(q, *p.impulses);
+    s["impulse_pushes"]["wall_s"] = p.w_imp;
   }
   s["result"] = {{"identified_stiffness", joints},
                  {"improvement_training_model", f.imp_model},
@@ -247,6 +273,12 @@ void printSummary(const PipelineArgs& a, const PipelineRun& p, const PipelineFig
   std::cout << fmt::format("  {:<52} {} of time-indexed ({} pushes, seed {}; required 80 %)\n",
                            "random-time pushes, trigger-activated", percent(f.retention), a.random_push,
                            a.seed);
+  if (p.impulses)
+    std::cout << fmt::format("  {:<52} falls {} compensated, {} without; mean improvement {}, worst {}\n",
+                             fmt::format("{} pushes, 0.1-0.3 N s, random times", a.impulse_pushes),
+                             p.impulses->falls_compensated, p.impulses->falls_baseline,
+                             percent(p.impulses->mean_improvement_triggered),
+                             percent(p.impulses->min_improvement_triggered));
   std::cout << fmt::format("  {:<52} {:.1f} s\n", "wall", wall);
   std::cout << "  export: " << p.d_tr << "/compensation.csv + compensation.json\n";
 }
@@ -267,7 +299,8 @@ int runPipeline(const PipelineArgs& a) {
   const PipelineFigures f = figuresOf(p.ev);
   writeJsonAtomic(a.out + "/summary.json", summaryJson(a, p, f, since(w0)));
   printSummary(a, p, f, since(w0));
-  return p.tr.exit_code != 0 || p.ev.exit_code != 0 ? 1 : 0;
+  const bool fell = p.impulses && p.impulses->falls_compensated > 0;
+  return p.tr.exit_code != 0 || p.ev.exit_code != 0 || fell ? 1 : 0;
 }
 
 }  // namespace
@@ -308,11 +341,17 @@ Action addPipeline(CLI::App& app) {
   sub->add_option("--record-hanging", args->experiments.hanging_s, "--record: hanging experiment [s]")
       ->check(positiveAtMost(600))
       ->capture_default_str();
-  sub->add_option("--record-standing", args->experiments.standing_s, "--record: standing experiment [s]")
-      ->check(positiveAtMost(600))
+  sub->add_option("--record-standing", args->experiments.standing_s,
+                  "--record: standing experiment [s] (0: none)")
+      ->check(finiteIn(0, 600))
       ->capture_default_str();
   sub->add_option("--record-seed", args->experiments.seed, "--record: excitation phases and log noise")
       ->check(integerIn(0, 1LL << 62))
+      ->capture_default_str();
+  sub->add_option("--impulse-pushes", args->impulse_pushes,
+                  "fall check: N pushes of random impulse (0.1-0.3 N s) at random times on the truth, "
+                  "each without compensation, time-indexed and triggered (seed --seed; 0: none)")
+      ->check(integerIn(0, 10000))
       ->capture_default_str();
   CLI::Option* truth_config =
       sub->add_option("--truth-config", args->truth_config,
@@ -322,7 +361,9 @@ Action addPipeline(CLI::App& app) {
                 "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
                 "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
                 "--sensing robot, each unless given");
-  sub->footer("Exit code: 0 done, 1 training diverged or the random-push check failed, 2 bad input.");
+  sub->footer(
+      "Exit code: 0 done, 1 training diverged, the random-push check failed or a compensated "
+      "--impulse-pushes trial fell, 2 bad input.");
   CLI::Option* plant = h.plant;
   CLI::Option* truth = sub->get_option("--truth");
   return [args, plant, truth, truth_config] {

@@ -37,7 +37,7 @@ ExperimentsOutcome recordExperiments(const ExperimentsRequest& r) {
   // the estimator needs the feet on the ground). The log's motor columns go through the
   // config's sensors either way.
   one("hanging", r.hanging_s, std::string("oracle"));
-  one("standing", r.standing_s, r.sensing);
+  if (r.standing_s > 0) one("standing", r.standing_s, r.sensing);
   o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
 }

@@ -33,9 +33,11 @@ struct ExperimentsRequest {
   std::optional<std::string> sensing;         ///< --sensing: the standing experiment's loop
   std::optional<unsigned long> sensing_seed;  ///< --sensing-seed
   double hanging_s = 20.0;                    ///< [s] recorded, all ten leg joints
-  double standing_s = 10.0;                   ///< [s] recorded, all ten leg joints
-  unsigned long seed = 1;                     ///< excitation phases and the logs' sensor noise (both)
-  std::string out;                            ///< the logs and their summaries go here
+  /// [s] recorded, all ten leg joints; 0 = not run (the default: on the hardware-like truth the
+  /// standing experiment falls about 1 s in, whatever the excitation: RESULTS.md)
+  double standing_s = 0.0;
+  unsigned long seed = 1;  ///< excitation phases and the logs' sensor noise (both)
+  std::string out;         ///< the logs and their summaries go here
 };
 
 struct ExperimentsOutcome {
