@@ -75,8 +75,11 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
   std::unique_ptr<Controller> ctrl;
   const scenario::CompensatedCic* ilc_ctrl = nullptr;
   if (type == "ilc" && comp) {  // CF-CIC with the export's triggered player (compensated_cic.hpp)
+    // Armed half the take-over time after the hand-over (compensated_cic.hpp: the estimator's
+    // start-up transient would fire it).
+    const double arm_delay = 0.5 * (push.start - snap.t);
     auto c = std::make_unique<scenario::CompensatedCic>(control::CicOptions{}, comp->u, comp->trigger,
-                                                        comp->startOffset());
+                                                        comp->startOffset(), arm_delay);
     ilc_ctrl = c.get();
     ctrl = std::move(c);
   } else {

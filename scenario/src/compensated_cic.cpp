@@ -3,16 +3,18 @@
 namespace bruce::scenario {
 
 CompensatedCic::CompensatedCic(const control::CicOptions& options, const Eigen::MatrixXd& u,
-                               const ilc::TriggerRule& rule, int start_offset)
-    : cic_(options), player_(u, rule, start_offset) {}
+                               const ilc::TriggerRule& rule, int start_offset, double arm_delay)
+    : cic_(options), player_(u, rule, start_offset), arm_delay_(arm_delay) {}
 
 void CompensatedCic::reset(const Observation& first) {
   cic_.reset(first);
   player_.reset();
+  t_reset_ = first.t;
 }
 
 void CompensatedCic::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
-  cic_.setCompensation(player_.step(ilc::CompensationPlayer::triggerQuantity(obs)));
+  const bool arming = obs.t < t_reset_ + arm_delay_;
+  cic_.setCompensation(player_.step(arming ? 0.0 : ilc::CompensationPlayer::triggerQuantity(obs)));
   cic_.compute(obs, tau);
 }
 

@@ -5,6 +5,11 @@
 // sees), and its output goes into CF-CIC's compensation before CF-CIC computes. The player re-arms
 // after each window (holdoff, then rearm_quiet quiet samples), so repeated impacts each get the
 // learned window if they come after the player re-armed (`bruce push --compensation`).
+// `arm_delay` [s]: for this long after reset() the player is fed a quiet quantity (it arms but
+// cannot fire), so the hand-over transient does not start a window: a controller that takes over
+// from the settled PD snapshot restarts the state estimator, whose start-up transient in the CoM
+// rate fires the trigger within milliseconds (docs/sensing.md); the ILC trainer's 1 s of CF-CIC
+// before its snapshot does the same for the training trials.
 // compute() neither allocates nor throws (the player's step() and CF-CIC's compute() do not).
 #include "bruce/common/controller.hpp"
 #include "bruce/control/cic.hpp"
@@ -18,7 +23,7 @@ class CompensatedCic final : public Controller {
  public:
   /// u: N x 3 [N] from the window start; rule and start_offset: the export's (CompensationPlayer).
   CompensatedCic(const control::CicOptions& options, const Eigen::MatrixXd& u, const ilc::TriggerRule& rule,
-                 int start_offset);
+                 int start_offset, double arm_delay = 0.0);
   void reset(const Observation& first) override;
   void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
   const char* name() const noexcept override { return "cic+ilc"; }
@@ -28,6 +33,7 @@ class CompensatedCic final : public Controller {
  private:
   control::CicController cic_;
   ilc::CompensationPlayer player_;
+  double arm_delay_ = 0, t_reset_ = 0;
 };
 
 }  // namespace bruce::scenario
