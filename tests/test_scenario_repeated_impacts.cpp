@@ -28,10 +28,10 @@ struct Windows {
 Windows run(int pushes, double interval) {
   bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(bruce::test::standConfig());
   auto plant = bruce::scenario::makePlant(cfg);
-  const bruce::model::Snapshot snap = bruce::scenario::settledSnapshot(*plant, cfg, 2.0);
+  const bruce::model::Snapshot snap = bruce::scenario::settledSnapshot(*plant, cfg, 8.0);
   bruce::model::PushParams push = cfg.push;
   push.enabled = true;
-  push.start = snap.t + 0.5;
+  push.start = snap.t + 1.0;  // as bruce push: settle 8 s, take over 1 s before
   push.count = pushes;
   push.interval = interval;
   plant->setPush(push);
@@ -39,7 +39,7 @@ Windows run(int pushes, double interval) {
   Eigen::MatrixXd u = Eigen::MatrixXd::Zero(n, 3);
   u.col(0).head(300).setConstant(-0.5);  // [N] against the +x push, first 0.3 s
   bruce::ilc::TriggerRule rule;          // oracle default: 6 mm/s, 1 sample, holdoff 500
-  bruce::scenario::CompensatedCic ctrl(bruce::control::CicOptions{}, u, rule, -3);
+  bruce::scenario::CompensatedCic ctrl(bruce::control::CicOptions{}, u, rule, -3, 0.95);  // as bruce push
   bruce::model::Simulation sim(*plant, cfg.integrator, cfg.control_dt);
   sim.setController(&ctrl);
   bruce::model::Snapshot s = snap;

@@ -75,9 +75,10 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
   std::unique_ptr<Controller> ctrl;
   const scenario::CompensatedCic* ilc_ctrl = nullptr;
   if (type == "ilc" && comp) {  // CF-CIC with the export's triggered player (compensated_cic.hpp)
-    // Armed half the take-over time after the hand-over (compensated_cic.hpp: the estimator's
-    // start-up transient would fire it).
-    const double arm_delay = 0.5 * (push.start - snap.t);
+    // Armed 50 ms before the push, as in the training trials (the trainer's snapshot is 0.05 s
+    // before its push, after 1 s of CF-CIC): the hand-over transient would fire it
+    // (compensated_cic.hpp).
+    const double arm_delay = std::max(0.0, push.start - snap.t - 0.05);
     auto c = std::make_unique<scenario::CompensatedCic>(control::CicOptions{}, comp->u, comp->trigger,
                                                         comp->startOffset(), arm_delay);
     ilc_ctrl = c.get();

@@ -13,8 +13,11 @@ void CompensatedCic::reset(const Observation& first) {
 }
 
 void CompensatedCic::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
+  // While arming the player is told the robot moves (it stays disarmed); after it, it arms by
+  // its own rule, on rearm_quiet quiet samples (a robot still moving does not fire).
   const bool arming = obs.t < t_reset_ + arm_delay_;
-  cic_.setCompensation(player_.step(arming ? 0.0 : ilc::CompensationPlayer::triggerQuantity(obs)));
+  const double moving = player_.rule().threshold + 1.0;
+  cic_.setCompensation(player_.step(arming ? moving : ilc::CompensationPlayer::triggerQuantity(obs)));
   cic_.compute(obs, tau);
 }
 

@@ -5,8 +5,9 @@
 // sees), and its output goes into CF-CIC's compensation before CF-CIC computes. The player re-arms
 // after each window (holdoff, then rearm_quiet quiet samples), so repeated impacts each get the
 // learned window if they come after the player re-armed (`bruce push --compensation`).
-// `arm_delay` [s]: for this long after reset() the player is fed a quiet quantity (it arms but
-// cannot fire), so the hand-over transient does not start a window: a controller that takes over
+// `arm_delay` [s]: for this long after reset() the player is told the robot moves (it stays
+// disarmed), then it arms by its own rule on quiet samples, so the hand-over transient does not
+// start a window: a controller that takes over
 // from the settled PD snapshot restarts the state estimator, whose start-up transient in the CoM
 // rate fires the trigger within milliseconds (docs/sensing.md); the ILC trainer's 1 s of CF-CIC
 // before its snapshot does the same for the training trials.
