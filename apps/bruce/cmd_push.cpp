@@ -7,6 +7,7 @@
 #include "bruce/control/metrics.hpp"
 #include "bruce/control/qp_balance.hpp"
 #include "bruce/ilc/compensation_file.hpp"
+#include "bruce/scenario/compensated_cic.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/scenario/controllers.hpp"
 #include "bruce/scenario/robot_sensing.hpp"
@@ -14,7 +15,6 @@
 #include "bruce/version.hpp"
 #include "command_cases.hpp"
 #include "commands.hpp"
-#include "compensated_cic.hpp"
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -64,18 +64,30 @@ struct Trial {
   std::string failure;
   nlohmann::json failure_block;  ///< null, or fallFailureJson / integrationFailureJson (run_folder.hpp)
   nlohmann::json counters;
-  std::string states;  ///< trial_<name>_states.csv (states_file.hpp)
+  std::string states;                 ///< trial_<name>_states.csv (states_file.hpp)
+  std::vector<double> trigger_times;  ///< "ilc": when the player started a window [s]
   bool fellOver() const { return fell || integration_failed || metrics.fell; }
 };
 
 Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model::Snapshot& snap,
                const std::string& type, const model::PushParams& push, double t_end,
-               const ilc::CompensationExport* comp) {
+               const ilc::CompensationExport* comp = nullptr) {
   Trial tr;
   tr.name = type;
-  std::unique_ptr<Controller> ctrl =
-      type == "ilc" ? std::make_unique<CompensatedCic>(scenario::makeController("cic", cfg), *comp)
-                    : scenario::makeController(type, cfg);
+  std::unique_ptr<Controller> ctrl;
+  const scenario::CompensatedCic* ilc_ctrl = nullptr;
+  if (type == "ilc" && comp) {  // CF-CIC with the export's triggered player (compensated_cic.hpp)
+    // Armed 50 ms before the push, as in the training trials (the trainer's snapshot is 0.05 s
+    // before its push, after 1 s of CF-CIC): the hand-over transient would fire it
+    // (compensated_cic.hpp).
+    const double arm_delay = std::max(0.0, push.start - snap.t - 0.05);
+    auto c = std::make_unique<scenario::CompensatedCic>(control::CicOptions{}, comp->player(), arm_delay);
+    ilc_ctrl = c.get();
+    ctrl = std::move(c);
+  } else {
+    ctrl = scenario::makeController(type, cfg);
+  }
+  long windows = 0;
   scenario::SensedController sensed(cfg, plant, ctrl.get());
   plant.setPush(push);
   StateLog states(plant, cfg.plant);
@@ -99,6 +111,10 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
         have_ref = true;
       }
       states.add(o, push.forceAt(o.t));
+      if (ilc_ctrl && ilc_ctrl->player().triggers() > windows) {
+        windows = ilc_ctrl->player().triggers();
+        tr.trigger_times.push_back(o.t);
+      }
       tr.t.push_back(o.t);
       tr.com_x.push_back(o.com_W.x());
       tr.com_y.push_back(o.com_W.y());
@@ -149,17 +165,17 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     tr.failure_block = fallFailureJson(t_drop, tr.failure);
   }
   tr.counters = countersJson(sim.counters());
-  if (auto* cic = dynamic_cast<control::CicController*>(ctrl.get())) {
+  const control::CicController* cic = dynamic_cast<control::CicController*>(ctrl.get());
+  if (ilc_ctrl) {
+    cic = &ilc_ctrl->cic();
+    tr.counters["player_windows"] = ilc_ctrl->player().triggers();
+  }
+  if (cic) {
     tr.counters["cic_steps"] = cic->counters().steps;
     tr.counters["cic_pulling_steps"] = cic->counters().pulling_steps;
     tr.counters["cic_friction_steps"] = cic->counters().friction_steps;
     tr.counters["cic_integral_clamped_steps"] = cic->counters().integral_clamped_steps;
     tr.counters["cic_max_condition"] = cic->counters().max_condition;
-  }
-  if (auto* il = dynamic_cast<CompensatedCic*>(ctrl.get())) {
-    tr.counters["cic_steps"] = il->cic().counters().steps;
-    tr.counters["cic_pulling_steps"] = il->cic().counters().pulling_steps;
-    tr.counters["player_windows"] = il->triggers();
   }
   if (auto* qp = dynamic_cast<control::QpBalance*>(ctrl.get()))
     tr.counters["qp_failures"] = qp->info().failures;
@@ -300,6 +316,18 @@ int runPush(const PushArgs& a) {
     if (a.pushes > 1) {
       j["controllers"][tr.name]["zmp_rms_all_pushes_m"] = tr.zmp_rms_run;
       j["controllers"][tr.name]["zmp_peak_rms_all_pushes_m"] = tr.zmp_peak_rms_run;
+    }
+    if (tr.name == "ilc") {
+      nlohmann::json after = nlohmann::json::array();  // each window's start after the push before it
+      for (double t : tr.trigger_times) {
+        const double k = std::floor((t - push.start) / push.interval + 1e-9);
+        after.push_back(
+            {{"time_s", t},
+             {"push", k >= 0 && k < a.pushes ? nlohmann::json(static_cast<int>(k)) : nlohmann::json(nullptr)},
+             {"after_push_s",
+              k >= 0 ? nlohmann::json(t - push.start - k * push.interval) : nlohmann::json(nullptr)}});
+      }
+      j["controllers"][tr.name]["player_windows"] = after;
     }
   }
 
