@@ -328,7 +328,9 @@ struct Args {
   bool no_reference = false;
   std::vector<double> rtols = {1e-4, 1e-6};
   std::vector<double> ros_rtols = {1e-4, 1e-5};  ///< ROS34PW2's own settings
-  std::string callgrind;                         ///< "integrator:rtol" of the trial to instrument
+  std::string callgrind;                         ///< "integrator:rtol[:aba]" of the trial to instrument
+  bool articulated = false;                      ///< also CVODE and ROS34PW2 with Plant::rhsArticulated
+  std::vector<double> nonlin_coefs;              ///< also CVODE with these Newton convergence coefficients
 };
 
 bool wanted(const Args& a, IntegratorType t) {
@@ -443,6 +445,25 @@ struct BenchRun {
         if (wanted(a, t)) variants.push_back(makeVariant(t, rt));
     if (wanted(a, IntegratorType::Ros34pw2))
       for (double rt : a.ros_rtols) variants.push_back(makeVariant(IntegratorType::Ros34pw2, rt));
+    if (a.articulated) {
+      auto aba = [](Variant v) {
+        v.opt.articulated_rhs = true;
+        v.name += " (ABA RHS)";
+        return v;
+      };
+      if (wanted(a, IntegratorType::Cvode))
+        for (double rt : rtols) variants.push_back(aba(makeVariant(IntegratorType::Cvode, rt)));
+      if (wanted(a, IntegratorType::Ros34pw2))
+        for (double rt : a.ros_rtols) variants.push_back(aba(makeVariant(IntegratorType::Ros34pw2, rt)));
+    }
+    if (wanted(a, IntegratorType::Cvode))
+      for (double c : a.nonlin_coefs)
+        for (double rt : rtols) {
+          Variant v = makeVariant(IntegratorType::Cvode, rt);
+          v.opt.cvode.nonlin_conv_coef = c;
+          v.name += fmt::format(" (conv. coef. {:g})", c);
+          variants.push_back(v);
+        }
     if (wanted(a, IntegratorType::Cvode) && !a.no_baselines)
       for (double rt : rtols) {
         variants.push_back(makeVariant(IntegratorType::Cvode, rt, false, true));
@@ -453,8 +474,9 @@ struct BenchRun {
       std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.cvode.rtol) << std::flush;
       const bool instrument =
           !a.callgrind.empty() &&
-          a.callgrind == fmt::format("{}:{:g}", bruce::model::toString(v.opt.type), v.opt.cvode.rtol) &&
-          v.opt.cvode.use_system_jacobian && v.opt.cvode.eigen_lu;
+          a.callgrind == fmt::format("{}:{:g}{}", bruce::model::toString(v.opt.type), v.opt.cvode.rtol,
+                                     v.opt.articulated_rhs ? ":aba" : "") &&
+          v.opt.cvode.use_system_jacobian && v.opt.cvode.eigen_lu && v.opt.cvode.nonlin_conv_coef == 0;
       PushTrial T = runPushTrial(S, v, a.budget, &ref_com, nullptr, instrument);
       // Cheap trials are repeated: the machine is shared, the minimum is the least disturbed.
       const bool repeatable = !isSimbody(v.opt) && !T.run.budget_hit && !T.run.failed && T.run.wall < 20.0;
@@ -771,6 +793,12 @@ int main(int argc, char** argv) {
   app.add_flag("--no-baselines", a.no_baselines,
                "skip CVODE's difference-quotient Jacobian and SUNDIALS-LU runs");
   app.add_flag("--no-reference", a.no_reference, "skip the reference run (no accuracy columns)");
+  app.add_flag(
+      "--articulated", a.articulated,
+      "also run CVODE and ROS34PW2 with the articulated-body right-hand side (Plant::rhsArticulated)");
+  app.add_option("--nonlin-conv-coefs", a.nonlin_coefs,
+                 "also run CVODE with these Newton convergence coefficients (CVODE's default 0.1)")
+      ->delimiter(',');
   app.add_option("--callgrind", a.callgrind,
                  "instrument this trial only, e.g. cvode:1e-06 (run under valgrind --tool=callgrind "
                  "--instr-atstart=no)");

@@ -1,7 +1,7 @@
 add_subdirectory(ode)
 
 add_library(bruce_model STATIC
-  src/plant_params.cpp src/plant_build.cpp src/plant_forces.cpp src/plant_state.cpp src/plant_jacobian.cpp
+  src/plant_params.cpp src/plant_build.cpp src/plant_forces.cpp src/plant_state.cpp src/plant_jacobian.cpp src/plant_aba.cpp
   src/plant_observe.cpp src/simulation.cpp src/dissipation.cpp src/urdf_checks.cpp src/plant_tree.cpp
   src/actuator_model.cpp src/sensing_params.cpp src/visualizer.cpp)
 add_library(bruce::model ALIAS bruce_model)

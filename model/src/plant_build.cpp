@@ -267,6 +267,12 @@ void addForcesAndRealize(Plant::Impl& P) {
     j.q = b.getFirstQIndex(P.state);
     j.u = b.getFirstUIndex(P.state);
   }
+  if (P.params.floating_base) {
+    const SimTK::MobilizedBody& b = P.mobod(P.base);
+    P.base_q = b.getFirstQIndex(P.state);
+    P.base_u = b.getFirstUIndex(P.state);
+    P.base_nq = b.getNumQ(P.state);
+  }
   P.system.realize(P.state, SimTK::Stage::Position);
 }
 
@@ -296,6 +302,7 @@ void sizeWorkspaces(Plant::Impl& P) {
   P.Jc.resize(3 * kNumContacts, nu);
   P.Minv_K.resize(nu, nq + nu + std::max(nz, 1));
   P.llt.compute(Eigen::MatrixXd::Identity(nu, nu));  // sizes the factor (no uninitialised copy)
+  P.closed_form_n = closedFormNMatches(P);
 }
 
 }  // namespace
@@ -308,6 +315,7 @@ void Plant::Impl::build() {
   placeContacts(*this);
   addForcesAndRealize(*this);
   sizeWorkspaces(*this);
+  aba.reset(buildArticulatedModel(*this));
 }
 
 void Plant::Impl::setY(double t, const double* y) {

@@ -79,24 +79,9 @@ class BruceForces : public SimTK::Force::Custom::Implementation {
     const SimTK::Vector& q = s.getQ();
     const SimTK::Vector& u = s.getU();
     const SimTK::Vector& z = s.getZ();
-    for (const JointInfo& j : P.joints) {
-      const double qj = q[j.q], uj = u[j.u];
-      double f = -j.par.link_damping * uj;
-      switch (j.par.mode) {
-        case JointMode::Elastic:
-          f += springTorque(j.par, z[P.z_offset + 2 * j.elastic] - qj);
-          break;
-        case JointMode::Rigid:
-          f += P.tau[j.actuator];
-          break;
-        case JointMode::Held:
-          f += j.par.hold_kp * (j.par.hold_position - qj) - j.par.hold_kd * uj;
-          break;
-        case JointMode::Passive:
-          break;
-      }
-      mobilityForces[j.u] += f;
-    }
+    for (const JointInfo& j : P.joints)
+      mobilityForces[j.u] +=
+          jointForce(P, j, q[j.q], u[j.u], j.elastic >= 0 ? z[P.z_offset + 2 * j.elastic] : 0.0);
     if (P.settle_damping > 0)
       for (int i = 0; i < P.nu; ++i) mobilityForces[i] -= P.settle_damping * u[i];
     if (P.law.enabled) {
@@ -124,15 +109,8 @@ class BruceForces : public SimTK::Force::Custom::Implementation {
     for (const JointInfo& j : P.joints) {
       if (j.elastic < 0) continue;
       const int i = P.z_offset + 2 * j.elastic;
-      const double th = z[i], thd = z[i + 1];
-      zd[i] = thd;
-      // Motor-side friction: viscous D plus, when set, Coulomb F_c with the smooth sign
-      // tanh(theta_dot / v_s) (the identification model's) and the Stribeck rise to F_s at rest
-      // (plant_params.hpp); without them the expression is D theta_dot alone, as it was.
-      double friction = j.par.motor_damping * thd;
-      if (j.par.motor_coulomb > 0 || j.par.motor_static_friction > 0)
-        friction += motorDryFriction(j.par, thd);
-      zd[i + 1] = (P.tau[j.actuator] - friction - springTorque(j.par, th - q[j.q])) / j.par.motor_inertia;
+      zd[i] = z[i + 1];
+      zd[i + 1] = motorAcceleration(P, j, z[i], z[i + 1], q[j.q]);
     }
   }
 

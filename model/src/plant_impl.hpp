@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <map>
+#include <memory>
 
 namespace bruce::model {
 
@@ -36,6 +37,12 @@ struct ContactInfo {
   SimTK::Vec3 station;  ///< in the body frame
 };
 
+/// The articulated-body algorithm's view of the tree (plant_aba.cpp).
+struct ArticulatedModel;
+struct ArticulatedModelDeleter {
+  void operator()(ArticulatedModel* m) const;
+};
+
 struct Plant::Impl {
   std::string urdf_path;
   PlantParams params;
@@ -62,7 +69,11 @@ struct Plant::Impl {
   double total_mass = 0;
   double settle_damping = 0;
   int nq = 0, nu = 0, nz = 0;
-  int z_offset = 0;  ///< start of our z in the global z vector
+  int z_offset = 0;                         ///< start of our z in the global z vector
+  int base_q = 0, base_u = 0, base_nq = 0;  ///< the free base's first q and u, its q count (0: welded)
+  bool closed_form_n = false;               ///< approximateJacobian's N(q) in closed form (checked at build)
+  /// Plant::rhsArticulated's model; null when the tree has a mobiliser it does not handle.
+  std::unique_ptr<ArticulatedModel, ArticulatedModelDeleter> aba;
   // Workspaces (sized once).
   SimTK::Matrix M_sim, JS_sim;
   SimTK::Vector tmp_in, tmp_out;
@@ -75,6 +86,46 @@ struct Plant::Impl {
   void setY(double t, const double* y);
   const SimTK::MobilizedBody& mobod(SimTK::MobilizedBodyIndex i) const { return matter.getMobilizedBody(i); }
 };
+
+/// Generalised force on joint j's mobility at link angle q and rate u: link damping, then the
+/// spring (elastic: motor angle th), the motor torque (rigid) or the servo (held). One expression
+/// for Simbody's custom force and the articulated-body path.
+inline double jointForce(const Plant::Impl& P, const JointInfo& j, double qj, double uj, double th) {
+  double f = -j.par.link_damping * uj;
+  switch (j.par.mode) {
+    case JointMode::Elastic:
+      f += springTorque(j.par, th - qj);
+      break;
+    case JointMode::Rigid:
+      f += P.tau[j.actuator];
+      break;
+    case JointMode::Held:
+      f += j.par.hold_kp * (j.par.hold_position - qj) - j.par.hold_kd * uj;
+      break;
+    case JointMode::Passive:
+      break;
+  }
+  return f;
+}
+
+/// Motor acceleration of elastic joint j at motor angle th, rate thd and link angle qj: viscous D
+/// plus, when set, Coulomb F_c with the smooth sign tanh(theta_dot / v_s) (the identification
+/// model's) and the Stribeck rise to F_s at rest (plant_params.hpp); without them the friction is
+/// D theta_dot alone.
+inline double motorAcceleration(const Plant::Impl& P, const JointInfo& j, double th, double thd, double qj) {
+  double friction = j.par.motor_damping * thd;
+  if (j.par.motor_coulomb > 0 || j.par.motor_static_friction > 0) friction += motorDryFriction(j.par, thd);
+  return (P.tau[j.actuator] - friction - springTorque(j.par, th - qj)) / j.par.motor_inertia;
+}
+
+/// N(q) (nq x nu) and N^-1(q) (nu x nq) of the plant's mobilisers in closed form (plant_jacobian.cpp);
+/// closedFormNMatches() says whether they reproduce Simbody's for this model.
+void closedFormN(const Plant::Impl& P, const SimTK::State& s, Eigen::MatrixXd& N, Eigen::MatrixXd& Ninv);
+bool closedFormNMatches(Plant::Impl& P);
+
+/// Reads the tree, joint frames and mass properties from Simbody (after build); null when a
+/// mobiliser is not the plant's own (free or welded root, pins).
+ArticulatedModel* buildArticulatedModel(Plant::Impl& P);
 
 /// The plant's custom force (plant_forces.cpp): elastic couplings, motor-side states, servos,
 /// damping, contacts and the push. The caller hands it to a SimTK::Force::Custom, which owns it.

@@ -36,9 +36,11 @@ IntegratorType integratorFromString(const std::string& s) {
 namespace {
 class PlantOde : public ode::OdeSystem {
  public:
-  explicit PlantOde(Plant& p, bool jac) : plant(p), analytic(jac) {}
+  PlantOde(Plant& p, bool jac, bool aba) : plant(p), analytic(jac), articulated(aba) {}
   int size() const override { return plant.stateSize(); }
-  int rhs(double t, const double* y, double* ydot) override { return plant.rhs(t, y, ydot); }
+  int rhs(double t, const double* y, double* ydot) override {
+    return articulated ? plant.rhsArticulated(t, y, ydot) : plant.rhs(t, y, ydot);
+  }
   bool hasJacobian() const override { return analytic; }
   int jacobian(double t, const double* y, const double*, double* J) override {
     plant.approximateJacobian(t, y, J);
@@ -49,7 +51,7 @@ class PlantOde : public ode::OdeSystem {
     return analytic ? plant.kinematicStates() : std::vector<int>{};
   }
   Plant& plant;
-  bool analytic;
+  bool analytic, articulated;
 };
 }  // namespace
 
@@ -108,7 +110,7 @@ struct Simulation::Impl {
     const double t = plant.time();
     if (opt.type == IntegratorType::Cvode) {
       if (!cvode) {
-        ode = std::make_unique<PlantOde>(plant, opt.cvode.use_system_jacobian);
+        ode = std::make_unique<PlantOde>(plant, opt.cvode.use_system_jacobian, opt.articulated_rhs);
         cvode = std::make_unique<ode::CvodeSolver>(*ode, opt.cvode);
       }
       // CVODE's counters restart with CVodeReInit: keep the totals.
@@ -116,7 +118,7 @@ struct Simulation::Impl {
       cvode->reset(t, y.data());
     } else if (opt.type == IntegratorType::Ros34pw2) {
       if (!rosw) {
-        ode = std::make_unique<PlantOde>(plant, /*jac=*/true);
+        ode = std::make_unique<PlantOde>(plant, /*jac=*/true, opt.articulated_rhs);
         ode::RosenbrockOptions ro;
         const ode::CvodeOptions& co = opt.cvode;  // the shared fields (simulation.hpp)
         ro.rtol = co.rtol;

@@ -30,8 +30,14 @@ struct EigenLu {
   bool use_schur = false;
   long schur_setups = 0;
   sunindextype last_flag = 0;
+  // Own linear system (CvodeSolver's linSysCb): CVODE's matrix A stays unused; the Jacobian
+  // lives here, its blocks gathered once per evaluation, and a setup forms the Newton matrix
+  // (or its Schur complement) for the gamma CVODE passed.
+  bool own_system = false;
+  Eigen::MatrixXd J, J_PS, J_SP, J_SS;
+  bool j_pp_zero = false;  // J_PP == 0: the Newton matrix is the identity on P x P
+  double gamma = 0;
 };
-
 SUNLinearSolver_Type eluType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID eluId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
 int eluInit(SUNLinearSolver) { return SUNLS_SUCCESS; }
@@ -43,28 +49,49 @@ bool identityOnP(const Eigen::Map<const Eigen::MatrixXd>& M, const std::vector<i
   return true;
 }
 
+/// The LU of the Newton matrix M = I - gamma J, or of its Schur complement on S when M is the
+/// identity on P x P: [I A_PS; A_SP A_SS] -> schur = A_SS - A_SP A_PS.
+int factorize(EigenLu* c) {
+  c->lu.compute(c->use_schur ? c->schur : c->A);
+  if (c->use_schur) ++c->schur_setups;
+  // A zero pivot makes the factor unusable: ask CVODE to retry with a smaller step.
+  const double d = c->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+  c->last_flag = (d > 0 && std::isfinite(d)) ? 0 : 1;
+  return c->last_flag ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+}
+
 int eluSetup(SUNLinearSolver S, SUNMatrix Mat) {
   auto* c = static_cast<EigenLu*>(S->content);
+  if (c->own_system) {
+    // From the cached blocks, with the arithmetic CVODE's scale-add and the gather did on the
+    // whole matrix (M_ij = J_ij (-gamma), + 1 on the diagonal): the same bits, without the
+    // 65 x 65 copy, scale and gather at every setup.
+    const double g = -c->gamma;
+    c->use_schur = !c->P.empty() && c->j_pp_zero;
+    if (c->use_schur) {
+      c->A_PS = c->J_PS * g;
+      c->A_SP = c->J_SP * g;
+      c->schur = c->J_SS * g;
+      c->schur.diagonal().array() += 1.0;
+      c->schur.noalias() -= c->A_SP * c->A_PS;
+    } else {
+      c->A = c->J * g;
+      c->A.diagonal().array() += 1.0;
+    }
+    return factorize(c);
+  }
   const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(Mat));
   const Eigen::Map<const Eigen::MatrixXd> M(SUNDenseMatrix_Data(Mat), n, n);
   c->use_schur = !c->P.empty() && identityOnP(M, c->P);
-  double d = 0;
   if (c->use_schur) {
-    // [I A_PS; A_SP A_SS] -> schur = A_SS - A_SP A_PS.
     c->A_PS = M(c->P, c->S);
     c->A_SP = M(c->S, c->P);
     c->schur = M(c->S, c->S);
     c->schur.noalias() -= c->A_SP * c->A_PS;
-    c->lu.compute(c->schur);
-    ++c->schur_setups;
   } else {
     c->A = M;
-    c->lu.compute(c->A);
   }
-  // A zero pivot makes the factor unusable: ask CVODE to retry with a smaller step.
-  d = c->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
-  c->last_flag = (d > 0 && std::isfinite(d)) ? 0 : 1;
-  return c->last_flag ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+  return factorize(c);
 }
 
 int eluSolve(SUNLinearSolver S, SUNMatrix Mat, N_Vector x, N_Vector b, realtype) {
@@ -181,6 +208,32 @@ struct CvodeSolver::Impl {
     // SUNDenseMatrix data is column-major, n x n contiguous.
     return self->sys.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(fy), SUNDenseMatrix_Data(J));
   }
+  /// CVODE's linear-system function (CVodeSetLinSysFn) for the analytic Jacobian and Eigen's
+  /// LU: a new Jacobian (jok false) goes into the solver's own matrix and its blocks; the
+  /// Newton matrix for gamma is formed by the linear solver's setup, which CVODE calls next.
+  /// CVODE decides jok, counts the evaluations and calls the setup exactly as with its own
+  /// function (cvLsLinSys), whose copy and scale-add of A this replaces.
+  static int linSysCb(realtype t, N_Vector yv, N_Vector fy, SUNMatrix, booleantype jok, booleantype* jcur,
+                      realtype gamma, void* user, N_Vector, N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    auto* c = static_cast<EigenLu*>(self->LS->content);
+    if (!jok) {
+      *jcur = SUNTRUE;
+      c->J.setZero();
+      const int r = self->sys.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(fy), c->J.data());
+      if (r != 0) return r;
+      c->j_pp_zero = !c->P.empty() && c->J(c->P, c->P).isZero(0.0);
+      if (c->j_pp_zero) {
+        c->J_PS = c->J(c->P, c->S);
+        c->J_SP = c->J(c->S, c->P);
+        c->J_SS = c->J(c->S, c->S);
+      }
+    } else {
+      *jcur = SUNFALSE;
+    }
+    c->gamma = gamma;
+    return 0;
+  }
   static void errCb(int code, const char* module, const char* function, char* msg, void* user) {
     auto* self = static_cast<Impl*>(user);
     char buf[512];
@@ -214,11 +267,22 @@ struct CvodeSolver::Impl {
                       : SUNLinSol_Dense(y, A, ctx);
     if (!LS) throw std::runtime_error("linear solver creation failed");
     check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
-    if (opt.use_system_jacobian && sys.hasJacobian()) check(CVodeSetJacFn(mem, jacCb), "CVodeSetJacFn");
+    if (opt.use_system_jacobian && sys.hasJacobian()) {
+      if (opt.eigen_lu) {
+        auto* c = static_cast<EigenLu*>(LS->content);
+        c->own_system = true;
+        c->J.setZero(n, n);
+        check(CVodeSetLinSysFn(mem, linSysCb), "CVodeSetLinSysFn");
+      } else {
+        check(CVodeSetJacFn(mem, jacCb), "CVodeSetJacFn");
+      }
+    }
     if (opt.jacobian_every > 0)
       check(CVodeSetJacEvalFrequency(mem, opt.jacobian_every), "CVodeSetJacEvalFrequency");
     if (opt.lsetup_every > 0)
       check(CVodeSetLSetupFrequency(mem, opt.lsetup_every), "CVodeSetLSetupFrequency");
+    if (opt.nonlin_conv_coef > 0)
+      check(CVodeSetNonlinConvCoef(mem, opt.nonlin_conv_coef), "CVodeSetNonlinConvCoef");
     if (opt.delta_gamma_max_lsetup > 0)
       check(CVodeSetDeltaGammaMaxLSetup(mem, opt.delta_gamma_max_lsetup), "CVodeSetDeltaGammaMaxLSetup");
     initialised = true;

@@ -100,6 +100,12 @@ class Plant {
   // --- ODE --------------------------------------------------------------------------------
   /// ydot = f(t, y). Returns 0, or 1 if the state is not finite (a recoverable failure).
   int rhs(double t, const double* y, double* ydot);
+  /// The same f(t, y) by the articulated-body algorithm on Eigen (Featherstone), a fast path:
+  /// Simbody builds the tree it reads, and tests/test_plant_dynamics.cpp holds it to Simbody's
+  /// rhs() (equal to rounding, not bit for bit). Falls back to rhs() when
+  /// hasArticulatedRhs() is false (a tree with mobilisers other than a free or welded root and pins).
+  int rhsArticulated(double t, const double* y, double* ydot);
+  bool hasArticulatedRhs() const;
   /// An approximation of df/dy (column-major, n x n) built from the stiff terms: elastic
   /// couplings, motor dynamics, contact stiffness and friction through the contact Jacobians,
   /// arm servos and link damping, all through M^-1. Good enough for the Newton iteration of an

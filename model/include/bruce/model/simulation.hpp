@@ -48,6 +48,10 @@ struct IntegratorOptions {
   IntegratorType type = IntegratorType::Cvode;
   ode::CvodeOptions cvode;
   TickRestart tick_restart = TickRestart::Auto;
+  /// CVODE and ROS34PW2: the right-hand side by Plant::rhsArticulated (the articulated-body
+  /// algorithm on Eigen) instead of Simbody's realisation (Plant::rhs). Off by default: the
+  /// two agree to rounding, so the outputs would change in their last digits.
+  bool articulated_rhs = false;
 };
 
 struct SimulationCounters {

@@ -43,6 +43,9 @@ struct BRUCE_ODE_API CvodeOptions {
   /// 0.3 refactorises ~5 times per tick at rtol 1e-6 on the plant; 1.0 costs a few more Newton
   /// convergence failures and saves ~10 % (BENCHMARKS.md).
   double delta_gamma_max_lsetup = 1.0;
+  /// Safety factor of the Newton iteration's convergence test (CVodeSetNonlinConvCoef); 0 =
+  /// CVODE's default 0.1 (BENCHMARKS.md measures 0.2 and 0.3).
+  double nonlin_conv_coef = 0.0;
 };
 
 /// Cumulative solver counters (since construction).
