@@ -63,6 +63,9 @@ SimConfig loadSimConfig(const std::string& path) {
                                 : tr == "never" ? TickRestart::Never
                                                 : TickRestart::Always;
     cv.delta_gamma_max_lsetup = m->number("delta_gamma_max_lsetup", cv.delta_gamma_max_lsetup, 0.0, 100.0);
+    cv.nonlin_conv_coef = m->number("nonlin_conv_coef", cv.nonlin_conv_coef, 0.0, 1.0);
+    c.integrator.articulated_rhs = m->string("rhs", c.integrator.articulated_rhs ? "articulated" : "simbody",
+                                             {"simbody", "articulated"}) == "articulated";
     m->finish();
   }
   if (auto m = root.optionalMap("controller")) {
