@@ -100,12 +100,14 @@ void closedFormN(const Plant::Impl& P, const SimTK::State& s, Eigen::MatrixXd& N
   }
 }
 
-/// Whether closedFormN reproduces Simbody's N and N^-1 for this model: the layout (every q and
-/// u is a pin's or the base's) and the entries at a state with every coordinate away from zero.
+/// Whether closedFormN reproduces Simbody's N and N^-1 for this model: the layout (every u is a
+/// pin's or the base's) and the entries at a state with every coordinate away from zero.
 bool closedFormNMatches(Plant::Impl& P) {
   const int njoint = static_cast<int>(P.joints.size());
   const int nbase_u = P.base_nq == 0 ? 0 : 6;
-  if (P.nq != njoint + P.base_nq || P.nu != njoint + nbase_u) return false;
+  // Simbody keeps the quaternion's 7 q slots for a free base in Euler-angle mode (6 used): q
+  // may hold unused slots, whose rows of N are zero in both; u has none.
+  if (P.nq < njoint + P.base_nq || P.nu != njoint + nbase_u) return false;
   if (P.base_nq != 0 && P.base_nq != 6 && P.base_nq != 7) return false;
   SimTK::State s = P.state;
   for (int i = 0; i < P.nq; ++i) s.updQ()[i] = 0.3 + 0.1 * std::sin(1.3 * i);
