@@ -358,6 +358,9 @@ EvaluateOutcome evaluateStage(const EvaluateRequest& a) {
 
   ensureDirectory(a.out);
   writeEvaluateStates(a.out, p.cfg, et);
+  if (o.model) writeEvaluateStates(a.out, mcfg, *o.model, "model_");
+  for (std::size_t k = 0; k < o.random.size(); ++k)
+    writeEvaluateStates(a.out, p.cfg, o.random[k], "random_" + std::to_string(k + 1) + "_");
   if (!o.random.empty()) writeFileAtomic(a.out + "/pushes.csv", pushesCsv(o.random));
   writeFileAtomic(a.out + "/figure.svg", renderSvg(evaluateFigure(a, o)));
   writeJsonAtomic(a.out + "/summary.json", j);

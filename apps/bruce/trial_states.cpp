@@ -20,14 +20,14 @@ void writeTrainStates(const std::string& out, const scenario::SimConfig& cfg, co
   write(r.rows.back().j, r.last);
 }
 
-void writeEvaluateStates(const std::string& out, const scenario::SimConfig& cfg,
-                         const ilc::PushEvaluation& e) {
+void writeEvaluateStates(const std::string& out, const scenario::SimConfig& cfg, const ilc::PushEvaluation& e,
+                         const std::string& prefix) {
   const auto plant = scenario::makePlant(cfg);
   const std::pair<const char*, const ilc::TrialRecord*> trials[] = {
       {"baseline", &e.baseline_trial}, {"time_indexed", &e.time_trial}, {"triggered", &e.triggered_trial}};
   for (const auto& [name, tr] : trials)
     if (!tr->obs.empty())
-      writeStates(out + "/" + name + "_states.csv", *plant, cfg.plant, tr->obs, tr->push_force);
+      writeStates(out + "/" + prefix + name + "_states.csv", *plant, cfg.plant, tr->obs, tr->push_force);
 }
 
 }  // namespace bruce::app
