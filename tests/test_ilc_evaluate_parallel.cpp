@@ -6,6 +6,7 @@
 #include "bruce/ilc/evaluate.hpp"
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/scenario/config.hpp"
+#include "ilc_fixtures.hpp"
 #include "test_support.hpp"
 #include "trial_record_check.hpp"
 
@@ -22,10 +23,7 @@ namespace {
 
 ilc::TrainerOptions shortOptions(int threads) {
   ilc::TrainerOptions o;
-  o.trial.settle = 3.0;
-  o.trial.warmup = 0.5;
-  o.trial.window = 0.3;
-  o.trial.tail = 0.2;
+  o.trial = test::shortTrial();
   o.iterations = 0;
   o.estimate = false;
   o.threads = threads;

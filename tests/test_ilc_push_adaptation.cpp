@@ -8,6 +8,7 @@
 #include "bruce/ilc/compensation_file.hpp"
 #include "bruce/ilc/player.hpp"
 #include "bruce/ilc/push_grid.hpp"
+#include "ilc_fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -192,20 +193,6 @@ TEST(PushAdaptation, StepAllocatesNothing) {
 
 namespace {
 
-bruce::ilc::CompensationExport exportOf(int n) {
-  bruce::ilc::CompensationExport c;
-  c.u = Eigen::MatrixXd::Random(n, 3);
-  c.dt = 1e-3;
-  c.window_start_relative_to_trigger = -2e-3;
-  c.trigger_delay = 2;
-  c.P = Eigen::MatrixXd::Zero(3, 2);
-  c.D = Eigen::MatrixXd::Zero(3, 2);
-  c.trial.window = n * c.dt;
-  c.model_hash = "fnv1a64:0123456789abcdef";
-  c.version = "test";
-  return c;
-}
-
 std::string slurp(const std::string& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
@@ -219,7 +206,7 @@ std::string slurp(const std::string& p) {
 // round-trips the adaptation exactly; a mismatch between version and field is refused by name.
 TEST(PushAdaptationExport, VersionOneUnchangedVersionTwoRoundTrips) {
   const std::string dir = bruce::test::tempDir("push_adaptation_export");
-  bruce::ilc::CompensationExport c = exportOf(40);
+  bruce::ilc::CompensationExport c = bruce::test::minimalExport(Eigen::MatrixXd::Random(40, 3));
   bruce::ilc::writeCompensation(dir, c);
   const std::string v1 = slurp(dir + "/compensation.json");
   EXPECT_NE(v1.find("\"format_version\": 1"), std::string::npos);

@@ -5,6 +5,7 @@
 // for bit. The two players were written separately from the contract in docs/ilc.md.
 #include "bruce/ilc/compensation_file.hpp"
 #include "bruce/ilc/player.hpp"
+#include "ilc_fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -28,26 +30,19 @@ using bruce::ilc::CompensationPlayer;
 bool havePython() { return std::system("python3 -c 'import sys' >/dev/null 2>&1") == 0; }
 
 CompensationExport makeExport(int n, std::uint32_t seed) {
-  CompensationExport c;
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 2.0);
-  c.u.resize(n, 3);
+  Eigen::MatrixXd u(n, 3);
   for (int k = 0; k < n; ++k)
-    for (int j = 0; j < 3; ++j) c.u(k, j) = g(rng) / 3.0;  // not short decimals: exercises %.17g and repr
-  c.u(0, 0) = -0.0;
-  c.u(1, 1) = 4.9e-324;  // a subnormal
-  c.dt = 1e-3;
-  c.window_start_relative_to_trigger = -2e-3;  // the trigger fires 2 samples after the push
+    for (int j = 0; j < 3; ++j) u(k, j) = g(rng) / 3.0;  // not short decimals: exercises %.17g and repr
+  u(0, 0) = -0.0;
+  u(1, 1) = 4.9e-324;  // a subnormal
+  // The window starts 2 samples before the trigger: the trigger fires 2 samples after the push.
+  CompensationExport c = bruce::test::minimalExport(std::move(u));
   c.trigger.threshold = 0.006;
   c.trigger.debounce = 3;
   c.trigger.holdoff = 40;
   c.trigger.rearm_quiet = 4;
-  c.trigger_delay = 2;
-  c.P = Eigen::MatrixXd::Zero(3, 2);
-  c.D = Eigen::MatrixXd::Zero(3, 2);
-  c.trial.window = n * c.dt;
-  c.model_hash = "fnv1a64:0123456789abcdef";
-  c.version = "test";
   return c;
 }
 

@@ -3,6 +3,7 @@
 #include "bruce/ilc/pd_law.hpp"
 #include "bruce/ilc/trainer.hpp"
 #include "bruce/scenario/config.hpp"
+#include "ilc_fixtures.hpp"
 #include "test_support.hpp"
 #include "trial_record_check.hpp"
 
@@ -21,10 +22,7 @@ scenario::SimConfig config() {
 }
 ilc::TrainerOptions shortOptions() {
   ilc::TrainerOptions o;
-  o.trial.settle = 3.0;
-  o.trial.warmup = 0.5;
-  o.trial.window = 0.3;
-  o.trial.tail = 0.2;
+  o.trial = test::shortTrial();
   o.iterations = 0;
   o.markov_length = 300;
   return o;

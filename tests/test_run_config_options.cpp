@@ -132,11 +132,7 @@ TEST(RunConfigOptions, CvodeAtolZeroIsRtolOverHundred) {
 
 TEST(RunConfigOptions, ReplayRunsTheExportedTrial) {
   ilc::CompensationExport c;
-  c.trial.settle = 2.5;
-  c.trial.warmup = 0.25;
-  c.trial.pre_push = 0.125;
-  c.trial.window = 0.75;
-  c.trial.tail = 0.5;
+  c.trial = {2.5, 0.25, 0.125, 0.75, 0.5};  // settle, warm-up, pre-push, window, tail
   c.error_signal = "reference";
   c.k_dcm = 2.0;
   c.lead = 3;

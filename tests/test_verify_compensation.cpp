@@ -7,6 +7,7 @@
 // - bad input exits 2 and writes nothing.
 #include "bruce/common/atomic_file.hpp"
 #include "bruce/ilc/compensation_file.hpp"
+#include "ilc_fixtures.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -25,18 +26,9 @@ namespace {
 /// A short export: 1 s settle, 0.2 s warm-up, push 0.05 s later, 0.3 s window + 0.1 s tail.
 std::string writeExport(const std::string& dir, double fx) {
   std::filesystem::create_directories(dir);
-  ilc::CompensationExport c;
-  c.trial.settle = 1.0;
-  c.trial.warmup = 0.2;
-  c.trial.pre_push = 0.05;
-  c.trial.window = 0.3;
-  c.trial.tail = 0.1;
-  c.u = Eigen::MatrixXd::Zero(300, 3);
+  ilc::CompensationExport c = test::minimalExport(Eigen::MatrixXd::Constant(300, 3, 0.0));
   c.u.col(0).setConstant(fx);
-  c.dt = 1e-3;
-  c.trigger_delay = 2;
-  c.window_start_relative_to_trigger = -2e-3;
-  c.P = c.D = Eigen::MatrixXd::Zero(3, 2);
+  c.trial = {1.0, 0.2, 0.05, 0.3, 0.1};
   c.config = test::standConfig();
   c.rtol = 1e-4;
   c.model_hash = "fnv1a64:0000000000000000";
