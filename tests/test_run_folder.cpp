@@ -55,6 +55,34 @@ std::string writeConfig(const std::string& dir, const std::string& name, const s
   return path;
 }
 
+// `bruce ARGS` refused as bad input: exit 2, the output naming `what` (the option or the file).
+// Returns the run's result.
+Result expectRefused(const std::string& args, const std::string& what) {
+  Result r = run(args);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(what), std::string::npos) << r.out;
+  return r;
+}
+
+// `bruce ARGS --out OUT` that finishes: exit 0, manifest.json written. Returns the summary.
+nlohmann::json finishedRun(const std::string& args, const std::string& out) {
+  const Result r = run(args + " --out " + out);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
+  return readJson(out + "/summary.json");
+}
+
+// `bruce ARGS --out OUT` that ends in a fall: exit 1, a result and not an error (the folder is
+// complete: manifest.json), summary.json's failure block of kind "fall". Returns the summary.
+nlohmann::json fallenRun(const std::string& args, const std::string& out) {
+  const Result r = run(args + " --out " + out);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
+  nlohmann::json s = readJson(out + "/summary.json");
+  EXPECT_EQ(s.at("failure").at("kind"), "fall");
+  return s;
+}
+
 TEST(RunFolder, IntegrationFailureLeavesOnlyItsSummaryWithTheFailure) {
   const std::string d = bruce::test::tempDir("run_folder_exit3");
   // 20 internal steps of at most 1 us cannot cover one 1 ms control tick: CVODE gives up
@@ -79,9 +107,7 @@ TEST(RunFolder, IntegrationFailureLeavesOnlyItsSummaryWithTheFailure) {
     EXPECT_LE(f.at("time_s").get<double>(), 20e-6 + 1e-12);
     EXPECT_NE(f.at("message").get<std::string>().find("CVODE"), std::string::npos);
     // A reader refuses the failed run's folder and writes nothing into it.
-    const Result v = run("view " + out + " --html");
-    EXPECT_EQ(v.code, 2) << v.out;
-    EXPECT_NE(v.out.find("manifest.json"), std::string::npos) << v.out;
+    const Result v = expectRefused("view " + out + " --html", "manifest.json");
     EXPECT_NE(v.out.find("the run failed"), std::string::npos) << v.out;
     EXPECT_EQ(filesBelow(out), std::set<std::string>{"summary.json"});
   }
@@ -89,15 +115,11 @@ TEST(RunFolder, IntegrationFailureLeavesOnlyItsSummaryWithTheFailure) {
 
 TEST(RunFolder, BadOptionLeavesNothing) {
   const std::string d = bruce::test::tempDir("run_folder_exit2");
-  const Result r = run("simulate --duration -1 --out " + d + "/fresh");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--duration"), std::string::npos) << r.out;
+  expectRefused("simulate --duration -1 --out " + d + "/fresh", "--duration");
   EXPECT_FALSE(fs::exists(d + "/fresh"));
   // Refused after parsing (the duration shorter than the settling and the push): still nothing.
   fs::create_directories(d + "/existing");
-  const Result r2 = run("simulate --duration 1.2 --out " + d + "/existing");
-  EXPECT_EQ(r2.code, 2) << r2.out;
-  EXPECT_NE(r2.out.find("--duration"), std::string::npos) << r2.out;
+  expectRefused("simulate --duration 1.2 --out " + d + "/existing", "--duration");
   EXPECT_TRUE(fs::is_directory(d + "/existing"));
   EXPECT_TRUE(fs::is_empty(d + "/existing"));
 }
@@ -105,8 +127,8 @@ TEST(RunFolder, BadOptionLeavesNothing) {
 TEST(RunFolder, FinishedRunListsEveryFileAndReadersRequireIt) {
   const std::string d = bruce::test::tempDir("run_folder_ok");
   const std::string out = d + "/ok";
-  const Result r = run("simulate --no-push --duration 1.3 --out " + out);
-  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json s = finishedRun("simulate --no-push --duration 1.3", out);
+  EXPECT_FALSE(s.contains("failure"));  // it stood
   const nlohmann::json m = readJson(out + "/manifest.json");
   EXPECT_EQ(m.at("command"), "simulate");
   EXPECT_EQ(m.at("exit_code"), 0);
@@ -116,8 +138,7 @@ TEST(RunFolder, FinishedRunListsEveryFileAndReadersRequireIt) {
   std::set<std::string> present = filesBelow(out);
   present.erase("manifest.json");
   EXPECT_EQ(listed, present);
-  EXPECT_TRUE(present.count("summary.json") && present.count("states.csv")) << r.out;
-  EXPECT_FALSE(readJson(out + "/summary.json").contains("failure"));  // it stood
+  EXPECT_TRUE(present.count("summary.json") && present.count("states.csv"));
 
   // The complete folder is read.
   const Result ok = run("view " + out + " --html --out " + d + "/replay.html");
@@ -125,31 +146,22 @@ TEST(RunFolder, FinishedRunListsEveryFileAndReadersRequireIt) {
   // An interrupted run: no manifest -> refused.
   fs::copy(out, d + "/interrupted", fs::copy_options::recursive);
   fs::remove(d + "/interrupted/manifest.json");
-  const Result v = run("view " + d + "/interrupted --html");
-  EXPECT_EQ(v.code, 2) << v.out;
-  EXPECT_NE(v.out.find("manifest.json"), std::string::npos) << v.out;
+  expectRefused("view " + d + "/interrupted --html", "manifest.json");
   EXPECT_FALSE(fs::exists(d + "/interrupted/replay.html"));
   // A listed file gone -> refused, naming it.
   fs::copy(out, d + "/truncated", fs::copy_options::recursive);
   fs::remove(d + "/truncated/trajectory.csv");
-  const Result t = run("view " + d + "/truncated --html");
-  EXPECT_EQ(t.code, 2) << t.out;
-  EXPECT_NE(t.out.find("trajectory.csv"), std::string::npos) << t.out;
+  expectRefused("view " + d + "/truncated --html", "trajectory.csv");
 }
 
 TEST(RunFolder, FallIsAResultWithItsFailureInTheSummary) {
   const std::string d = bruce::test::tempDir("run_folder_fall");
   // Started pitched 0.6 rad forward with the PD holding the joints: the robot falls.
   const std::string cfg = writeConfig(d, "pitched.yaml", "", "  base_rpy: [0, 0.6, 0]\n");
-  const std::string out = d + "/fall";
-  const Result r = run("simulate -c " + cfg + " --no-push --duration 2.5 --out " + out);
-  ASSERT_EQ(r.code, 1) << r.out;
-  const nlohmann::json s = readJson(out + "/summary.json");
+  const nlohmann::json s = fallenRun("simulate -c " + cfg + " --no-push --duration 2.5", d + "/fall");
   ASSERT_TRUE(s.at("metrics").at("fell").get<bool>());
   const nlohmann::json& f = s.at("failure");
-  EXPECT_EQ(f.at("kind"), "fall");
   EXPECT_DOUBLE_EQ(f.at("time_s").get<double>(), s.at("metrics").at("fell_time").get<double>());
-  EXPECT_TRUE(fs::exists(out + "/manifest.json"));  // a result, not an error: the folder is complete
 }
 
 // The last time of a CSV's first column (the trial's rows end at the tick the fall rule stopped it).
@@ -165,11 +177,8 @@ TEST(RunFolder, PushFallNamesTheControllerAndTheTimeInTheSummary) {
   const std::string d = bruce::test::tempDir("run_folder_push_fall");
   const std::string out = d + "/push";
   // 2000 N for the default 8 ms (16 N s, 80 times the paper's push): no controller recovers.
-  const Result r = run("push --controller qp --force 2000 --out " + out);
-  ASSERT_EQ(r.code, 1) << r.out;
-  const nlohmann::json s = readJson(out + "/summary.json");
+  const nlohmann::json s = fallenRun("push --controller qp --force 2000", out);
   const nlohmann::json& f = s.at("failure");
-  EXPECT_EQ(f.at("kind"), "fall");
   EXPECT_EQ(f.at("controller"), "qp");
   EXPECT_EQ(f.at("controllers"), nlohmann::json::array({"qp"}));
   nlohmann::json trial = f;  // the trial's own block: the same, without the names
@@ -180,42 +189,30 @@ TEST(RunFolder, PushFallNamesTheControllerAndTheTimeInTheSummary) {
   const double t_fall = f.at("time_s").get<double>();
   EXPECT_GT(t_fall, t_push);
   EXPECT_DOUBLE_EQ(t_fall, lastTime(out + "/trial_qp.csv"));  // the trial stops at the fall
-  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
 }
 
 TEST(RunFolder, VerifyFallIsAFailureBlockNotAString) {
   const std::string d = bruce::test::tempDir("run_folder_verify_fall");
-  const std::string out = d + "/verify";
-  const Result r = run("verify --force 10000 --out " + out);
-  ASSERT_EQ(r.code, 1) << r.out;
-  const nlohmann::json s = readJson(out + "/summary.json");
+  const nlohmann::json s = fallenRun("verify --force 10000", d + "/verify");
   ASSERT_TRUE(s.at("result").at("fell").get<bool>());
   const nlohmann::json& f = s.at("failure");
-  EXPECT_EQ(f.at("kind"), "fall");
   EXPECT_EQ(s.at("result").at("failure"), f);
   EXPECT_GT(f.at("time_s").get<double>(), s.at("push").at("start_s").get<double>());
-  EXPECT_TRUE(fs::exists(out + "/manifest.json"));
 }
 
 TEST(RunFolder, RecordWritesASummaryAndItsFall) {
   const std::string d = bruce::test::tempDir("run_folder_record_fall");
   const std::string ok = d + "/hanging";
-  const Result h = run("record -e hanging --duration 0.3 --out " + ok);
-  ASSERT_EQ(h.code, 0) << h.out;
-  const nlohmann::json hs = readJson(ok + "/summary.json");
+  const nlohmann::json hs = finishedRun("record -e hanging --duration 0.3", ok);
   EXPECT_FALSE(hs.at("fell").get<bool>());
   EXPECT_TRUE(hs.at("failure").is_null());
   EXPECT_EQ(hs.at("outputs").at("log"), "hanging.csv");
-  EXPECT_TRUE(fs::exists(ok + "/manifest.json"));
   // A 60 N m multisine on every leg joint of the standing robot throws it over.
   const std::string out = d + "/standing";
-  const Result r = run("record -e standing --amplitude 60 --duration 0.8 --seed 3 --out " + out);
-  ASSERT_EQ(r.code, 1) << r.out;
-  const nlohmann::json s = readJson(out + "/summary.json");
+  const nlohmann::json s = fallenRun("record -e standing --amplitude 60 --duration 0.8 --seed 3", out);
   EXPECT_EQ(s.at("seed"), 3);
   ASSERT_TRUE(s.at("fell").get<bool>());
   const nlohmann::json& f = s.at("failure");
-  EXPECT_EQ(f.at("kind"), "fall");
   EXPECT_GT(f.at("time_s").get<double>(), 0.0);
   EXPECT_LT(f.at("time_s").get<double>(), 0.8);
   EXPECT_TRUE(fs::exists(out + "/standing.csv"));  // the log is the result, fall included
