@@ -5,6 +5,9 @@
 //                  scenario layer's settled-snapshot step (scenario/run.hpp): under the caller's
 //                  controller (settle(): the simulation continues from there) or as the commands
 //                  hand over to theirs (settleUnderPd(): verify's and the ILC trainer's snapshot);
+//   SensedStandingRobot  the StandingRobot under a controller behind robot sensing (the sensor
+//                  model, the estimator and the actuator model in the loop), taking over from a
+//                  settled state as the ILC trainer does;
 //   HangingRobot   the robot of a plant file (default data/bruce/plant.yaml) on a fixed base,
 //                  contacts off, at rest in a pose (legs straight and the held joints at their
 //                  servos' positions unless told otherwise).
@@ -13,6 +16,8 @@
 #include "bruce/model/plant_params.hpp"
 #include "bruce/model/simulation.hpp"
 #include "bruce/scenario/config.hpp"
+#include "bruce/scenario/controllers.hpp"
+#include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 #include "test_support.hpp"
 
@@ -61,6 +66,35 @@ struct StandingRobot {
   const model::Snapshot& settleUnderPd(double duration) {
     snapshot = scenario::settledSnapshot(*plant, cfg, duration);
     return snapshot;
+  }
+};
+
+struct SensedStandingRobot {
+  StandingRobot robot{true};
+  std::unique_ptr<Controller> inner;                   ///< after takeOver(): the controller by name
+  std::unique_ptr<scenario::SensedController> sensed;  ///< after takeOver(): `inner` behind the loop
+
+  /// Robot sensing with the noises' seed `seed`: the plant rebuilt for it (scenario::makePlant), in
+  /// the configured stance, the push cleared.
+  explicit SensedStandingRobot(unsigned long seed) {
+    robot.cfg.sensing.mode = "robot";
+    robot.cfg.sensing.seed = seed;
+    robot.plant = scenario::makePlant(robot.cfg);
+    scenario::placeStanding(*robot.plant, robot.cfg);
+    scenario::clearPush(*robot.plant);
+  }
+
+  /// The simulation at the configured control period under `controller` behind the sensed loop,
+  /// restored to `settled` without its controller state (the loop starts from the truth), then
+  /// `warmup` [s] run. The simulation continues from there.
+  void takeOver(const std::string& controller, model::Snapshot settled, double warmup) {
+    robot.sim = std::make_unique<model::Simulation>(*robot.plant, robot.cfg.integrator, robot.cfg.control_dt);
+    inner = scenario::makeController(controller, robot.cfg);
+    sensed = std::make_unique<scenario::SensedController>(robot.cfg, *robot.plant, inner.get());
+    robot.sim->setController(sensed->get());
+    settled.controller_state.clear();
+    robot.sim->restore(settled);
+    robot.sim->runUntil(robot.sim->time() + warmup);
   }
 };
 

@@ -179,25 +179,10 @@ namespace {
 
 // The robot under the sensed loop: settled under the oracle PD, the loop takes over (as the
 // trainer does), then `warmup` [s], the snapshot, a push 30 ms later.
-struct SensedStanding {
-  test::StandingRobot robot{true};
-  std::unique_ptr<Controller> inner;
-  std::unique_ptr<scenario::SensedController> sensed;
+struct SensedStanding : test::SensedStandingRobot {
   model::Snapshot snap;
-  explicit SensedStanding(const std::string& controller, double warmup = 0.1) {
-    robot.cfg.sensing.mode = "robot";
-    robot.cfg.sensing.seed = 3;
-    robot.plant = scenario::makePlant(robot.cfg);
-    scenario::placeStanding(*robot.plant, robot.cfg);
-    scenario::clearPush(*robot.plant);
-    model::Snapshot settled = robot.settleUnderPd(0.3);
-    robot.sim = std::make_unique<model::Simulation>(*robot.plant, robot.cfg.integrator, robot.cfg.control_dt);
-    inner = scenario::makeController(controller, robot.cfg);
-    sensed = std::make_unique<scenario::SensedController>(robot.cfg, *robot.plant, inner.get());
-    robot.sim->setController(sensed->get());
-    settled.controller_state.clear();
-    robot.sim->restore(settled);
-    robot.sim->runUntil(robot.sim->time() + warmup);
+  explicit SensedStanding(const std::string& controller, double warmup = 0.1) : SensedStandingRobot(3) {
+    takeOver(controller, robot.settleUnderPd(0.3), warmup);
     snap = robot.sim->snapshot();
     model::PushParams push = robot.cfg.push;
     push.enabled = true;

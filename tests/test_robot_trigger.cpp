@@ -35,24 +35,9 @@ const model::Snapshot& settledUnderPd() {
 
 // The robot of the default run under CF-CIC with robot sensing (seed `seed`), taking over from the
 // settled PD as the trainer does and running TrialSpec::warmup.
-struct SensedCic {
-  test::StandingRobot robot{true};
-  std::unique_ptr<Controller> inner;
-  std::unique_ptr<scenario::SensedController> sensed;
-  explicit SensedCic(unsigned long seed) {
-    robot.cfg.sensing.mode = "robot";
-    robot.cfg.sensing.seed = seed;
-    robot.plant = scenario::makePlant(robot.cfg);
-    scenario::placeStanding(*robot.plant, robot.cfg);
-    scenario::clearPush(*robot.plant);
-    robot.sim = std::make_unique<model::Simulation>(*robot.plant, robot.cfg.integrator, robot.cfg.control_dt);
-    inner = scenario::makeController("cic", robot.cfg);
-    sensed = std::make_unique<scenario::SensedController>(robot.cfg, *robot.plant, inner.get());
-    robot.sim->setController(sensed->get());
-    model::Snapshot settled = settledUnderPd();
-    settled.controller_state.clear();
-    robot.sim->restore(settled);
-    robot.sim->runUntil(robot.sim->time() + ilc::TrialSpec{}.warmup);
+struct SensedCic : test::SensedStandingRobot {
+  explicit SensedCic(unsigned long seed) : SensedStandingRobot(seed) {
+    takeOver("cic", settledUnderPd(), ilc::TrialSpec{}.warmup);
   }
   // Runs `seconds` feeding each tick's estimated trigger quantity to every player given.
   void run(double seconds, std::initializer_list<ilc::CompensationPlayer*> players) {
