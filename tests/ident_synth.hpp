@@ -52,6 +52,19 @@ inline identification::RecordOptions noiseFreeHanging(const std::vector<std::str
   return o;
 }
 
+/// noiseFreeHanging on the one joint `joint`, the truth plant's parameters of that joint changed by
+/// `change(JointParams&)` (RecordOptions::modify).
+template <class Change>
+inline identification::RecordOptions noiseFreeHangingWith(const std::string& joint, double duration,
+                                                          double settle, unsigned long seed, Change change) {
+  identification::RecordOptions o = noiseFreeHanging({joint}, duration, settle, seed);
+  o.modify = [joint, change](model::PlantParams& p) {
+    for (auto& j : p.joints)
+      if (j.name == joint) change(j);
+  };
+  return o;
+}
+
 inline identification::MotorLog synthLog(const std::vector<SynthJoint>& joints, double duration,
                                          const identification::SensorOptions& sensor, unsigned long seed,
                                          double v_s = 0.5) {

@@ -200,11 +200,9 @@ TEST(IdentLink, NotIdentifiableWithoutLinkColumnsOrFixedBase) {
 TEST(IdentLink, MotorCoulombFrictionRecoveredAndWritten) {
   // The plant's motor-side Coulomb friction (F_c tanh(theta_dot / v_s)) in the recorder's truth,
   // identified back from a noise-free hanging log and written into plant.yaml.
-  RecordOptions o = bruce::test::noiseFreeHanging({"knee_pitch_r"}, 2.0, 0.2, 5);
-  o.modify = [](bruce::model::PlantParams& p) {
-    for (auto& j : p.joints)
-      if (j.name == "knee_pitch_r") j.motor_coulomb = 0.05, j.motor_coulomb_velocity = 0.5;
-  };
+  const RecordOptions o = bruce::test::noiseFreeHangingWith(
+      "knee_pitch_r", 2.0, 0.2, 5,
+      [](bruce::model::JointParams& j) { j.motor_coulomb = 0.05, j.motor_coulomb_velocity = 0.5; });
   const Recording r = record(o);
   EXPECT_EQ(r.truth.find("knee_pitch_r")->motor_coulomb, 0.05);
   const MotorLog log = readMotorLog(write("coulomb.csv", r.csv));

@@ -110,11 +110,9 @@ TEST(IdentLog, RefusesMalformedLogs) {
 
 TEST(IdentLog, RecorderRoundTripAndIdentification) {
   // One second of the hanging experiment on one knee, noise-free, through CSV and back.
-  RecordOptions o = bruce::test::noiseFreeHanging({"knee_pitch_r"}, 1.5, 0.2, 9);
-  o.modify = [](bruce::model::PlantParams& p) {
-    for (auto& j : p.joints)
-      if (j.name == "knee_pitch_r") j.stiffness = 180.0, j.motor_damping = 0.03;
-  };
+  const RecordOptions o = bruce::test::noiseFreeHangingWith(
+      "knee_pitch_r", 1.5, 0.2, 9,
+      [](bruce::model::JointParams& j) { j.stiffness = 180.0, j.motor_damping = 0.03; });
   const Recording r = record(o);
   EXPECT_FALSE(r.truth.floating_base);
   const std::string p = write("rec.csv", r.csv);
