@@ -125,10 +125,23 @@ def check(name, ok, detail):
     return ok
 
 
-def test_html(bruce, work):
+def find_chromium():
+    """The headless browser, or None (with the skip message printed)."""
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if not chromium:
         print("skipped: chromium not installed (scripts/install-deps.sh --scenario)")
+    return chromium
+
+
+def screenshot(chromium, page, shot, size, fragment, work):
+    """Headless Chromium's screenshot of the page from disk (a file:// URL, no server) at size "W,H"."""
+    run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", f"--window-size={size}",
+         f"--screenshot={shot}", f"file://{os.path.abspath(page)}{fragment}"], cwd=work, timeout=120)
+
+
+def test_html(bruce, work):
+    chromium = find_chromium()
+    if not chromium:
         return SKIP
     out = simulated_run(bruce, work)
     run([bruce, "view", out, "--html"], cwd=work)
@@ -136,9 +149,8 @@ def test_html(bruce, work):
     shot = os.path.join(work, "replay.png")
     if os.path.exists(shot):
         os.remove(shot)
-    # Paused at the push (1.5 s + 4 ms): the arrow is drawn. No server: a file:// URL.
-    run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=900,650",
-         f"--screenshot={shot}", f"file://{os.path.abspath(page)}#t=1.504&paused"], cwd=work, timeout=120)
+    # Paused at the push (1.5 s + 4 ms): the arrow is drawn.
+    screenshot(chromium, page, shot, "900,650", "#t=1.504&paused", work)
     w, h, rows = read_png(shot)
     rows = rows[45:]  # below the control bar and its colour key
     h -= 45
@@ -153,8 +165,7 @@ def test_html(bruce, work):
     ok &= check("push arrow pixels", push > 100, str(push))
     # After the push window the arrow is gone, the robot is still there.
     shot2 = os.path.join(work, "replay_late.png")
-    run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=900,650",
-         f"--screenshot={shot2}", f"file://{os.path.abspath(page)}#t=1.9&paused"], cwd=work, timeout=120)
+    screenshot(chromium, page, shot2, "900,650", "#t=1.9&paused", work)
     rows2 = read_png(shot2)[2][45:]
     ok &= check("no arrow after the push", census(rows2, PUSH, 30)[0] < 20, str(census(rows2, PUSH, 30)[0]))
     ok &= check("robot after the push", census(rows2, ROBOT, 30)[0] > 3000, str(census(rows2, ROBOT, 30)[0]))
@@ -162,9 +173,8 @@ def test_html(bruce, work):
 
 
 def test_report(bruce, work):
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    chromium = find_chromium()
     if not chromium:
-        print("skipped: chromium not installed (scripts/install-deps.sh --scenario)")
         return SKIP
     out = simulated_run(bruce, work)
     page = os.path.join(out, "report.html")
@@ -173,8 +183,7 @@ def test_report(bruce, work):
     shot = os.path.join(work, "report.png")
     if os.path.exists(shot):
         os.remove(shot)
-    run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1000,1400",
-         f"--screenshot={shot}", f"file://{os.path.abspath(page)}"], cwd=work, timeout=120)
+    screenshot(chromium, page, shot, "1000,1400", "", work)
     w, h, rows = read_png(shot)
     # The figure's first two series (svg_plot.cpp's kColours), the push marker, and dark text
     # (the title and the summary table) below the figure.
