@@ -17,6 +17,7 @@
 #include <cmath>
 #include <exception>
 #include <future>
+#include <initializer_list>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -238,11 +239,7 @@ TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, 
   tr.zmp_meas = Eigen::MatrixXd::Zero(Ne, 2);
   tr.zmp_des = Eigen::MatrixXd::Zero(Ne, 2);
   const std::size_t cap = static_cast<std::size_t>(std::lround((t_end - I.snap.t) / cfg_.control_dt)) + 2;
-  tr.t.reserve(cap);
-  tr.com_e.reserve(cap);
-  tr.zmp_e_x.reserve(cap);
-  tr.com_z.reserve(cap);
-  tr.com_rate.reserve(cap);
+  for (std::vector<double>* v : {&tr.t, &tr.com_e, &tr.zmp_e_x, &tr.com_z, &tr.com_rate}) v->reserve(cap);
   tr.com_rate_xy.reserve(cap);
   R.sim.restore(I.snap);
   R.cic.resetCounters();
