@@ -226,8 +226,10 @@ void writeCompensation(const std::string& dir, const CompensationExport& c) {
   writeFileAtomic(dir + "/compensation.json", compensationJson(c).dump(2) + "\n");
 }
 
-CompensationExport readCompensation(const std::string& dir) {
-  const std::string jpath = dir + "/compensation.json";
+namespace {
+
+// The JSON of `jpath`, refused when it is a folder, unreadable, not JSON or repeats a key.
+nlohmann::json readJsonNoRepeats(const std::string& jpath) {
   refuseFolder(jpath, "a compensation file");
   std::ifstream in(jpath, std::ios::binary);
   if (!in) throw InputError(jpath, "", "cannot read the file");
@@ -250,73 +252,41 @@ CompensationExport readCompensation(const std::string& dir) {
     throw InputError(jpath, "", std::string("not valid JSON: ") + e.what());
   }
   if (!repeated.empty()) throw InputError(jpath, repeated, "is given twice in one object");
-  const Fields f(root, jpath);
-  if (f.string("format") != kCompensationFormat)
-    throw InputError(jpath, "format", std::string("must be \"") + kCompensationFormat + "\"");
-  const long long version = f.integer("format_version", 1, 1000);
-  if (version != kCompensationFormatVersion && version != kCompensationFormatVersionAdapted)
-    throw InputError(jpath, "format_version", "unsupported (this build reads versions 1 and 2)");
-  if ((version == kCompensationFormatVersionAdapted) != root.contains("adaptation"))
-    throw InputError(jpath, "adaptation",
-                     version == kCompensationFormatVersionAdapted ? "missing (format_version 2 has it)"
-                                                                  : "only format_version 2 has it");
-  if (f.string("units.force") != "N") throw InputError(jpath, "units.force", "must be \"N\"");
-  if (f.string("units.time") != "s") throw InputError(jpath, "units.time", "must be \"s\"");
-  if (f.string("units.trigger_quantity") != "m/s")
-    throw InputError(jpath, "units.trigger_quantity", "must be \"m/s\"");
-  CompensationExport c;
-  c.dt = f.positive("sample_time_s");
-  const long long n = f.integer("samples", 1, 100000000);
-  c.window_start_relative_to_trigger = f.number("window_start_relative_to_trigger_s");
-  const double off = c.window_start_relative_to_trigger / c.dt;
-  if (std::abs(off - std::round(off)) > 1e-6)
-    throw InputError(jpath, "window_start_relative_to_trigger_s", "must be a multiple of sample_time_s");
-  c.window_start_relative_to_push = f.number("window_start_relative_to_push_s");
-  if (f.string("trigger.quantity") != kTriggerQuantity)
-    throw InputError(jpath, "trigger.quantity", std::string("must be \"") + kTriggerQuantity + "\"");
-  if (f.string("trigger.comparison") != ">") throw InputError(jpath, "trigger.comparison", "must be \">\"");
-  c.trigger.threshold = f.number("trigger.threshold_m_per_s");
-  if (!(c.trigger.threshold >= 0)) throw InputError(jpath, "trigger.threshold_m_per_s", "must be >= 0");
-  c.trigger.debounce = static_cast<int>(f.integer("trigger.debounce_samples", 1, 1000000));
-  c.trigger.holdoff = static_cast<int>(f.integer("trigger.holdoff_samples", 0, 100000000));
-  c.trigger.rearm_quiet = static_cast<int>(f.integer("trigger.rearm_quiet_samples", 1, 1000000));
-  c.trigger_delay = static_cast<int>(f.integer("trigger.delay_samples_in_training", 0, 1000000));
-  if (version == kCompensationFormatVersionAdapted) {
-    Adaptation& a = c.adaptation;
-    a.enabled = true;
-    const std::string mode = f.string("adaptation.mode");
-    if (mode != "rotate" && mode != "project")
-      throw InputError(jpath, "adaptation.mode", "must be \"rotate\" or \"project\"");
-    a.mode = mode == "rotate" ? Adaptation::Mode::Rotate : Adaptation::Mode::Project;
-    a.baseline_samples =
-        static_cast<int>(f.integer("adaptation.baseline_samples", 1, Adaptation::kMaxBaseline));
-    a.estimate_samples = static_cast<int>(f.integer("adaptation.estimate_samples", 0, 1000000));
-    const Eigen::Vector2d r = f.pair("adaptation.reference_rate_change_m_per_s");
-    const Eigen::Vector2d range = f.pair("adaptation.scale_range");
-    a.ref_x = r.x();
-    a.ref_y = r.y();
-    if (a.ref_x * a.ref_x + a.ref_y * a.ref_y <= 0)
-      throw InputError(jpath, "adaptation.reference_rate_change_m_per_s", "must not be zero");
-    a.scale_min = range.x();
-    a.scale_max = range.y();
-    if (!(a.scale_min <= a.scale_max)) throw InputError(jpath, "adaptation.scale_range", "needs min <= max");
-    a.max_angle = f.number("adaptation.max_angle_rad");
-    if (!(a.max_angle >= 0)) throw InputError(jpath, "adaptation.max_angle_rad", "must be >= 0");
-    const nlohmann::json& along = f.at("adaptation.series_along_reference_only");
-    if (!along.is_boolean())
-      throw InputError(jpath, "adaptation.series_along_reference_only", "must be true or false");
-    a.along_only = along.get<bool>();
-  }
-  c.law = f.string("gains.law");
-  c.error_signal = f.string("gains.error_signal");
-  c.lead = static_cast<int>(f.integer("gains.lead_samples", 0, 1000000));
-  c.gamma = f.number("gains.gamma");
-  c.d_fraction = f.number("gains.d_fraction");
-  c.k_dcm = f.number("gains.k_dcm");
-  c.P = f.matrix("gains.P_l_N_per_m", 3, 2);
-  c.D = f.matrix("gains.D_l_N_per_m", 3, 2);
-  c.q_order = static_cast<int>(f.integer("q_filter.order", 0, 8));
-  c.q_cutoff = f.number("q_filter.cutoff_hz");
+  return root;
+}
+
+// The "adaptation" block of format version 2.
+Adaptation readAdaptation(const Fields& f, const std::string& jpath) {
+  Adaptation a;
+  a.enabled = true;
+  const std::string mode = f.string("adaptation.mode");
+  if (mode != "rotate" && mode != "project")
+    throw InputError(jpath, "adaptation.mode", "must be \"rotate\" or \"project\"");
+  a.mode = mode == "rotate" ? Adaptation::Mode::Rotate : Adaptation::Mode::Project;
+  a.baseline_samples =
+      static_cast<int>(f.integer("adaptation.baseline_samples", 1, Adaptation::kMaxBaseline));
+  a.estimate_samples = static_cast<int>(f.integer("adaptation.estimate_samples", 0, 1000000));
+  const Eigen::Vector2d r = f.pair("adaptation.reference_rate_change_m_per_s");
+  const Eigen::Vector2d range = f.pair("adaptation.scale_range");
+  a.ref_x = r.x();
+  a.ref_y = r.y();
+  if (a.ref_x * a.ref_x + a.ref_y * a.ref_y <= 0)
+    throw InputError(jpath, "adaptation.reference_rate_change_m_per_s", "must not be zero");
+  a.scale_min = range.x();
+  a.scale_max = range.y();
+  if (!(a.scale_min <= a.scale_max)) throw InputError(jpath, "adaptation.scale_range", "needs min <= max");
+  a.max_angle = f.number("adaptation.max_angle_rad");
+  if (!(a.max_angle >= 0)) throw InputError(jpath, "adaptation.max_angle_rad", "must be >= 0");
+  const nlohmann::json& along = f.at("adaptation.series_along_reference_only");
+  if (!along.is_boolean())
+    throw InputError(jpath, "adaptation.series_along_reference_only", "must be true or false");
+  a.along_only = along.get<bool>();
+  return a;
+}
+
+// The "setup" block (the trial replayed and the integrator's tolerance), checked against the
+// samples `n` of the window.
+void readSetup(const Fields& f, const std::string& jpath, long long n, CompensationExport& c) {
   c.config = f.string("setup.config");
   c.trial.settle = f.number("setup.settle_s");
   c.trial.warmup = f.number("setup.warmup_s");
@@ -337,6 +307,10 @@ CompensationExport readCompensation(const std::string& dir) {
   if (c.rtol > 0.1) throw InputError(jpath, "setup.rtol", "must be at most 0.1");
   if (std::abs(c.trial.window / c.dt - static_cast<double>(n)) > 0.5)
     throw InputError(jpath, "setup.window_s", "must be samples x sample_time_s");
+}
+
+// Where the export comes from: the model's hash and files, the version, the seed, the training.
+void readProvenance(const Fields& f, const std::string& jpath, CompensationExport& c) {
   c.model_hash = f.string("model.hash");
   {
     const std::string& h = c.model_hash;
@@ -357,10 +331,11 @@ CompensationExport readCompensation(const std::string& dir) {
   }
   c.training = f.at("training");
   if (!c.training.is_object()) throw InputError(jpath, "training", "must be an object");
-  const std::string csv_name = f.string("csv");
-  if (csv_name.empty() || csv_name.find('/') != std::string::npos)
-    throw InputError(jpath, "csv", "must be a file name in the same folder");
+}
 
+// The `n` x 3 samples of the table `csv_name` beside `jpath` (rows at `dt`), refused row by row.
+Eigen::MatrixXd readRows(const std::string& dir, const std::string& csv_name, const std::string& jpath,
+                         long long n, double dt) {
   const std::string cpath = dir + "/" + csv_name;
   refuseFolder(cpath, "a compensation table");
   std::ifstream cin(cpath, std::ios::binary);
@@ -394,7 +369,7 @@ CompensationExport readCompensation(const std::string& dir) {
         throw InputError(cpath, where + ", " + names[col], "not a finite number: '" + cell + "'");
       pos = comma + 1;
     }
-    const double t = static_cast<double>(k) * c.dt;
+    const double t = static_cast<double>(k) * dt;
     if (std::abs(v[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
       throw InputError(cpath, where + ", " + names[0], "must be row index x sample_time_s (" + g17(t) + ")");
     rows_read.insert(rows_read.end(), {v[1], v[2], v[3]});
@@ -403,7 +378,63 @@ CompensationExport readCompensation(const std::string& dir) {
   if (k != n)
     throw InputError(cpath, "",
                      std::to_string(k) + " rows, but 'samples' in " + jpath + " says " + std::to_string(n));
-  c.u = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(rows_read.data(), n, 3);
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(rows_read.data(), n, 3);
+}
+
+}  // namespace
+
+CompensationExport readCompensation(const std::string& dir) {
+  const std::string jpath = dir + "/compensation.json";
+  const nlohmann::json root = readJsonNoRepeats(jpath);
+  const Fields f(root, jpath);
+  if (f.string("format") != kCompensationFormat)
+    throw InputError(jpath, "format", std::string("must be \"") + kCompensationFormat + "\"");
+  const long long version = f.integer("format_version", 1, 1000);
+  if (version != kCompensationFormatVersion && version != kCompensationFormatVersionAdapted)
+    throw InputError(jpath, "format_version", "unsupported (this build reads versions 1 and 2)");
+  if ((version == kCompensationFormatVersionAdapted) != root.contains("adaptation"))
+    throw InputError(jpath, "adaptation",
+                     version == kCompensationFormatVersionAdapted ? "missing (format_version 2 has it)"
+                                                                  : "only format_version 2 has it");
+  if (f.string("units.force") != "N") throw InputError(jpath, "units.force", "must be \"N\"");
+  if (f.string("units.time") != "s") throw InputError(jpath, "units.time", "must be \"s\"");
+  if (f.string("units.trigger_quantity") != "m/s")
+    throw InputError(jpath, "units.trigger_quantity", "must be \"m/s\"");
+  CompensationExport c;
+  c.dt = f.positive("sample_time_s");
+  const long long n = f.integer("samples", 1, 100000000);
+  c.window_start_relative_to_trigger = f.number("window_start_relative_to_trigger_s");
+  const double off = c.window_start_relative_to_trigger / c.dt;
+  if (std::abs(off - std::round(off)) > 1e-6)
+    throw InputError(jpath, "window_start_relative_to_trigger_s", "must be a multiple of sample_time_s");
+  c.window_start_relative_to_push = f.number("window_start_relative_to_push_s");
+  if (f.string("trigger.quantity") != kTriggerQuantity)
+    throw InputError(jpath, "trigger.quantity", std::string("must be \"") + kTriggerQuantity + "\"");
+  if (f.string("trigger.comparison") != ">") throw InputError(jpath, "trigger.comparison", "must be \">\"");
+  c.trigger.threshold = f.number("trigger.threshold_m_per_s");
+  if (!(c.trigger.threshold >= 0)) throw InputError(jpath, "trigger.threshold_m_per_s", "must be >= 0");
+  c.trigger.debounce = static_cast<int>(f.integer("trigger.debounce_samples", 1, 1000000));
+  c.trigger.holdoff = static_cast<int>(f.integer("trigger.holdoff_samples", 0, 100000000));
+  c.trigger.rearm_quiet = static_cast<int>(f.integer("trigger.rearm_quiet_samples", 1, 1000000));
+  c.trigger_delay = static_cast<int>(f.integer("trigger.delay_samples_in_training", 0, 1000000));
+  if (version == kCompensationFormatVersionAdapted) c.adaptation = readAdaptation(f, jpath);
+  c.law = f.string("gains.law");
+  c.error_signal = f.string("gains.error_signal");
+  c.lead = static_cast<int>(f.integer("gains.lead_samples", 0, 1000000));
+  c.gamma = f.number("gains.gamma");
+  c.d_fraction = f.number("gains.d_fraction");
+  c.k_dcm = f.number("gains.k_dcm");
+  c.P = f.matrix("gains.P_l_N_per_m", 3, 2);
+  c.D = f.matrix("gains.D_l_N_per_m", 3, 2);
+  c.q_order = static_cast<int>(f.integer("q_filter.order", 0, 8));
+  c.q_cutoff = f.number("q_filter.cutoff_hz");
+  readSetup(f, jpath, n, c);
+  readProvenance(f, jpath, c);
+  const std::string csv_name = f.string("csv");
+  if (csv_name.empty() || csv_name.find('/') != std::string::npos)
+    throw InputError(jpath, "csv", "must be a file name in the same folder");
+
+  c.u = readRows(dir, csv_name, jpath, n, c.dt);
   return c;
 }
 
