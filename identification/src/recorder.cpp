@@ -112,12 +112,11 @@ Eigen::VectorXd hangingPose(const std::vector<std::string>& jn, const model::Pla
   return q0;
 }
 
-Recording record(const RecordOptions& o, const std::function<void(double)>& progress) {
-  if (o.digits < 4 || o.digits > 17) throw InputError("", "digits", "must be in [4, 17]");
-  const auto w0 = std::chrono::steady_clock::now();
-  Recording rec;
-  scenario::SimConfig cfg;
-  if (o.experiment == Experiment::Standing) cfg = scenario::loadSimConfig(o.config);
+namespace {
+
+// The recorded plant's parameters (the truth file): the configuration's or o.plant, on a fixed base
+// with the contacts off for the hanging experiment, then o.modify.
+model::PlantParams truthParams(const RecordOptions& o, const scenario::SimConfig& cfg) {
   model::PlantParams pp = o.experiment == Experiment::Standing && o.plant.empty()
                               ? cfg.plant_params
                               : model::loadPlantParams(o.plant);
@@ -126,22 +125,19 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
     pp.contact.enabled = false;
   }
   if (o.modify) o.modify(pp);
-  rec.truth = pp;
-  if (o.sensing.robot()) {
-    if (o.experiment != Experiment::Standing)
-      throw InputError("", "--sensing",
-                       "robot sensing needs the standing experiment (the state estimator "
-                       "assumes a floating base on the ground)");
-    // The actuator model enforces the hip differential (the truth file keeps the plant's limits).
-    scenario::liftDifferentialLimits(pp, model::loadSensingParams(o.sensing.params).actuators);
-  }
-  model::Plant plant(o.experiment == Experiment::Standing && o.urdf.empty() ? cfg.urdf : o.urdf, pp);
+  return pp;
+}
+
+// The actuator indices of the logged joints (every actuator when `joints` is empty); each must be
+// elastic in `pp`.
+std::vector<int> loggedActuators(const model::Plant& plant, const model::PlantParams& pp,
+                                 const std::vector<std::string>& joints) {
   const auto& an = plant.actuatorNames();
-  std::vector<int> logged;  // actuator indices
-  if (o.joints.empty()) {
+  std::vector<int> logged;
+  if (joints.empty()) {
     for (int a = 0; a < plant.numActuators(); ++a) logged.push_back(a);
   } else {
-    for (const auto& j : o.joints) {
+    for (const auto& j : joints) {
       const auto it = std::find(an.begin(), an.end(), j);
       if (it == an.end())
         throw InputError("", "--joint", "'" + j + "' is not an actuated joint of the plant");
@@ -154,6 +150,56 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
       throw InputError(pp.source, "joints." + an[static_cast<std::size_t>(a)],
                        "logged joints must be elastic");
   }
+  return logged;
+}
+
+// The log's comment lines (docs/logs.md: the experiment, the seed, the sensor model, the
+// excitation) and its column header.
+void writeLogHeader(std::ostream& csv, const RecordOptions& o, const SensorModel& sensor,
+                    const ExcitationOptions& eo, const std::vector<int>& logged,
+                    const std::vector<std::string>& an) {
+  const model::ActuatorSensorParams& A = o.sensor.actuator;
+  csv << "# bruce-log: 1\n# experiment: " << (o.experiment == Experiment::Hanging ? "hanging" : "standing")
+      << "\n# seed: " << o.seed << "\n# onboard_filter: " << A.filter_alpha << "\n# sensor: noise "
+      << (o.sensor.noise ? "on" : "off") << ", quantise " << (o.sensor.quantise ? "on" : "off")
+      << ", motor_step " << sensor.motorStep() << " rad (" << A.encoder_bits << "-bit encoder, gear "
+      << A.gear_ratio << "), link_step " << o.sensor.link_step << " rad, sigma_dtheta " << A.sigma_rate
+      << " rad/s, sigma_current " << A.sigma_current << " A, torque_constant " << A.torque_constant
+      << " N m/A, sigma_q " << o.sensor.sigma_q << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
+      << (o.sensing.robot() ? "# sensing: robot, seed " + std::to_string(o.sensing.seed) + "\n"
+                            : std::string())
+      << "# excitation: multisine amplitude " << eo.amplitude << " N m, " << eo.f_min << "-" << eo.f_max
+      << " Hz, " << eo.components << " components\n";
+  csv << "time[s]";
+  for (const int a : logged) {
+    const std::string& n = an[static_cast<std::size_t>(a)];
+    csv << ",theta_" << n << "[rad],dtheta_" << n << "[rad/s],tau_" << n << "[N m]";
+    if (o.link_columns) csv << ",q_" << n << "[rad],dq_" << n << "[rad/s]";
+  }
+  csv << "\n";
+}
+
+}  // namespace
+
+Recording record(const RecordOptions& o, const std::function<void(double)>& progress) {
+  if (o.digits < 4 || o.digits > 17) throw InputError("", "digits", "must be in [4, 17]");
+  const auto w0 = std::chrono::steady_clock::now();
+  Recording rec;
+  scenario::SimConfig cfg;
+  if (o.experiment == Experiment::Standing) cfg = scenario::loadSimConfig(o.config);
+  model::PlantParams pp = truthParams(o, cfg);
+  rec.truth = pp;
+  if (o.sensing.robot()) {
+    if (o.experiment != Experiment::Standing)
+      throw InputError("", "--sensing",
+                       "robot sensing needs the standing experiment (the state estimator "
+                       "assumes a floating base on the ground)");
+    // The actuator model enforces the hip differential (the truth file keeps the plant's limits).
+    scenario::liftDifferentialLimits(pp, model::loadSensingParams(o.sensing.params).actuators);
+  }
+  model::Plant plant(o.experiment == Experiment::Standing && o.urdf.empty() ? cfg.urdf : o.urdf, pp);
+  const auto& an = plant.actuatorNames();
+  const std::vector<int> logged = loggedActuators(plant, pp, o.joints);
   if (o.experiment == Experiment::Standing) {
     cfg.push.enabled = false;
     scenario::placeStanding(plant, cfg);
@@ -189,26 +235,8 @@ Recording record(const RecordOptions& o, const std::function<void(double)>& prog
 
   const int nl = static_cast<int>(logged.size());
   SensorModel sensor(o.sensor, nl, o.seed);
-  const model::ActuatorSensorParams& A = o.sensor.actuator;
   std::ostringstream csv;
-  csv << "# bruce-log: 1\n# experiment: " << (o.experiment == Experiment::Hanging ? "hanging" : "standing")
-      << "\n# seed: " << o.seed << "\n# onboard_filter: " << A.filter_alpha << "\n# sensor: noise "
-      << (o.sensor.noise ? "on" : "off") << ", quantise " << (o.sensor.quantise ? "on" : "off")
-      << ", motor_step " << sensor.motorStep() << " rad (" << A.encoder_bits << "-bit encoder, gear "
-      << A.gear_ratio << "), link_step " << o.sensor.link_step << " rad, sigma_dtheta " << A.sigma_rate
-      << " rad/s, sigma_current " << A.sigma_current << " A, torque_constant " << A.torque_constant
-      << " N m/A, sigma_q " << o.sensor.sigma_q << " rad, sigma_dq " << o.sensor.sigma_dq << " rad/s\n"
-      << (o.sensing.robot() ? "# sensing: robot, seed " + std::to_string(o.sensing.seed) + "\n"
-                            : std::string())
-      << "# excitation: multisine amplitude " << eo.amplitude << " N m, " << eo.f_min << "-" << eo.f_max
-      << " Hz, " << eo.components << " components\n";
-  csv << "time[s]";
-  for (const int a : logged) {
-    const std::string& n = an[static_cast<std::size_t>(a)];
-    csv << ",theta_" << n << "[rad],dtheta_" << n << "[rad/s],tau_" << n << "[N m]";
-    if (o.link_columns) csv << ",q_" << n << "[rad],dq_" << n << "[rad/s]";
-  }
-  csv << "\n";
+  writeLogHeader(csv, o, sensor, eo, logged, an);
   Eigen::VectorXd th(nl), w(nl), tq(nl), q(nl), dq(nl), mth, mw, mt, mq, mdq;
   Observation prev = sim.observation();
   const double t_start = prev.t;
