@@ -222,6 +222,74 @@ std::string scaledPlant(const std::string& base, const std::vector<std::pair<std
   return out.c_str();
 }
 
+namespace {
+
+// The model-error axes (plant.*): the command must take --plant, the fixed options must give the
+// base plant.yaml, and every axis must scale a number in it.
+void checkPlantAxes(const Reader& r, const OptionLookup& lookup, Campaign& c) {
+  bool plant_axes = false;
+  for (const auto& a : c.axes) plant_axes = plant_axes || isPlantAxis(a.name);
+  if (!plant_axes) return;
+  if (lookup(c.command, "plant") != OptionKind::Value)
+    r.fail("axes", "'" + c.command + "' has no --plant option for the model-error axes (plant.*)");
+  for (const auto& [n, v] : c.options)
+    if (n == "plant") c.base_plant = v;
+  if (c.base_plant.empty())
+    r.fail("options.plant", "the model-error axes (plant.*) scale this plant.yaml: give it");
+  std::vector<std::pair<std::string, double>> unit;
+  for (const auto& a : c.axes)
+    if (isPlantAxis(a.name)) unit.emplace_back(a.name.substr(6), 1.0);
+  try {
+    scaledPlant(c.base_plant, unit);
+  } catch (const InputError& e) {
+    r.fail(e.field().empty() ? "options.plant" : "axes.plant." + e.field(), e.what());
+  }
+}
+
+// The units block: a unit per fixed option or axis (`seen`), copied onto the axes.
+void readUnits(const Reader& r, const YAML::Node& u, const std::set<std::string>& seen, Campaign& c) {
+  if (!u.IsMap()) r.fail("units", "must be a map of option: unit");
+  for (const auto& kv : u) {
+    const std::string name = kv.first.as<std::string>();
+    if (!seen.count(name)) r.fail("units." + name, "is neither a fixed option nor an axis");
+    c.units[name] = r.scalar(kv.second, "units." + name);
+  }
+  for (auto& a : c.axes)
+    if (c.units.count(a.name)) {
+      if (!a.unit.empty()) r.fail("units." + a.name, "the axis gives its unit already");
+      a.unit = c.units[a.name];
+    }
+}
+
+// The map block: which axes make the map's x, y and series (y may name a summary column).
+MapSpec readMap(const Reader& r, const YAML::Node& m, const Campaign& c) {
+  MapSpec map;
+  if (!m.IsMap()) r.fail("map", "must be a map (x, y, series, title)");
+  r.onlyKeys(m, "map", {"x", "y", "series", "title"});
+  auto axisName = [&](const char* k, bool required) {
+    const std::string key = std::string("map.") + k;
+    if (!m[k]) {
+      if (required) r.fail(key, "is required");
+      return std::string();
+    }
+    const std::string v = r.scalar(m[k], key);
+    for (const auto& a : c.axes)
+      if (a.name == v) return v;
+    // y may name a column of the table instead: a value map (MapSpec::valueMap).
+    if (std::string(k) == "y" && v.rfind("summary.", 0) == 0 && v.size() > 8) return v;
+    r.fail(key,
+           "'" + v + "' is not an axis" + (std::string(k) == "y" ? " (nor a summary.<key> column)" : ""));
+  };
+  map.x = axisName("x", true);
+  map.y = axisName("y", true);
+  map.series = axisName("series", false);
+  if (map.x == map.y) r.fail("map.y", "must differ from map.x");
+  map.title = m["title"] ? r.scalar(m["title"], "map.title") : c.name;
+  return map;
+}
+
+}  // namespace
+
 Campaign loadCampaign(const std::string& path, const OptionLookup& lookup) {
   Reader r{path};
   std::ifstream in(path, std::ios::binary);
@@ -297,65 +365,14 @@ Campaign loadCampaign(const std::string& path, const OptionLookup& lookup) {
       r.fail("axes." + name, fmt::format("more than {} cases", kMaxCases));
     total *= c.axes.back().values.size();
   }
-  bool plant_axes = false;
-  for (const auto& a : c.axes) plant_axes = plant_axes || isPlantAxis(a.name);
-  if (plant_axes) {
-    if (lookup(c.command, "plant") != OptionKind::Value)
-      r.fail("axes", "'" + c.command + "' has no --plant option for the model-error axes (plant.*)");
-    for (const auto& [n, v] : c.options)
-      if (n == "plant") c.base_plant = v;
-    if (c.base_plant.empty())
-      r.fail("options.plant", "the model-error axes (plant.*) scale this plant.yaml: give it");
-    std::vector<std::pair<std::string, double>> unit;
-    for (const auto& a : c.axes)
-      if (isPlantAxis(a.name)) unit.emplace_back(a.name.substr(6), 1.0);
-    try {
-      scaledPlant(c.base_plant, unit);
-    } catch (const InputError& e) {
-      r.fail(e.field().empty() ? "options.plant" : "axes.plant." + e.field(), e.what());
-    }
-  }
+  checkPlantAxes(r, lookup, c);
   if (root["case_seed"]) {
     c.case_seed_option = r.scalar(root["case_seed"], "case_seed");
     if (checkOption("case_seed", c.case_seed_option) != OptionKind::Value)
       r.fail("case_seed", "must name an option that takes a value (e.g. seed)");
   }
-  if (const YAML::Node u = root["units"]) {
-    if (!u.IsMap()) r.fail("units", "must be a map of option: unit");
-    for (const auto& kv : u) {
-      const std::string name = kv.first.as<std::string>();
-      if (!seen.count(name)) r.fail("units." + name, "is neither a fixed option nor an axis");
-      c.units[name] = r.scalar(kv.second, "units." + name);
-    }
-    for (auto& a : c.axes)
-      if (c.units.count(a.name)) {
-        if (!a.unit.empty()) r.fail("units." + a.name, "the axis gives its unit already");
-        a.unit = c.units[a.name];
-      }
-  }
-  if (const YAML::Node m = root["map"]) {
-    if (!m.IsMap()) r.fail("map", "must be a map (x, y, series, title)");
-    r.onlyKeys(m, "map", {"x", "y", "series", "title"});
-    auto axisName = [&](const char* k, bool required) {
-      const std::string key = std::string("map.") + k;
-      if (!m[k]) {
-        if (required) r.fail(key, "is required");
-        return std::string();
-      }
-      const std::string v = r.scalar(m[k], key);
-      for (const auto& a : c.axes)
-        if (a.name == v) return v;
-      // y may name a column of the table instead: a value map (MapSpec::valueMap).
-      if (std::string(k) == "y" && v.rfind("summary.", 0) == 0 && v.size() > 8) return v;
-      r.fail(key,
-             "'" + v + "' is not an axis" + (std::string(k) == "y" ? " (nor a summary.<key> column)" : ""));
-    };
-    c.map.x = axisName("x", true);
-    c.map.y = axisName("y", true);
-    c.map.series = axisName("series", false);
-    if (c.map.x == c.map.y) r.fail("map.y", "must differ from map.x");
-    c.map.title = m["title"] ? r.scalar(m["title"], "map.title") : c.name;
-  }
+  if (const YAML::Node u = root["units"]) readUnits(r, u, seen, c);
+  if (const YAML::Node m = root["map"]) c.map = readMap(r, m, c);
   return c;
 }
 
