@@ -27,6 +27,81 @@ std::string num(double v) {
   return b;
 }
 
+/// Where a panel's plot area lies [px] and the data ranges it shows.
+struct PanelFrame {
+  int left, y_top, pw, ph;
+  double x0, x1, y0, y1;
+  double X(double x) const { return left + (x - x0) / (x1 - x0) * pw; }
+  double Y(double y) const { return y_top + ph - (y - y0) / (y1 - y0) * ph; }
+};
+
+// The panel's grid lines and tick labels: about 5 on y, 8 on x.
+void drawTicks(std::ostream& o, const PanelFrame& f) {
+  const int left = f.left, pw = f.pw, y_top = f.y_top, ph = f.ph;
+  const double x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1;
+  auto X = [&](double x) { return f.X(x); };
+  auto Y = [&](double y) { return f.Y(y); };
+  const double ys = niceStep(y1 - y0, 5);
+  for (double t = std::ceil(y0 / ys) * ys; t <= y1; t += ys) {
+    o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << Y(t) << "\" y2=\"" << Y(t)
+      << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\"" << Y(t) + 4 << "\" text-anchor=\"end\">"
+      << num(t) << "</text>\n";
+  }
+  const double xs = niceStep(x1 - x0, 8);
+  for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
+    o << "<line y1=\"" << y_top << "\" y2=\"" << y_top + ph << "\" x1=\"" << X(t) << "\" x2=\"" << X(t)
+      << "\" stroke=\"#eee\"/>\n<text x=\"" << X(t) << "\" y=\"" << y_top + ph + 16
+      << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
+  }
+}
+
+// The series as one SVG path ("M x,y L x,y ..."), the pen lifted at every non-finite sample.
+std::string seriesPath(const Series& s, const PanelFrame& f) {
+  const int pw = f.pw;
+  auto X = [&](double x) { return f.X(x); };
+  auto Y = [&](double y) { return f.Y(y); };
+  std::ostringstream path;
+  bool pen = false;
+  // At most ~2 points per pixel column: a series longer than that is cut into buckets of
+  // `stride` samples and each bucket drawn by its smallest and its largest value, in their
+  // order, so no peak is dropped (a NaN in a bucket breaks the line there).
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(pw));
+  auto point = [&](std::size_t i) {
+    path << (pen ? " L" : " M") << X(s.x[i]) << "," << Y(s.y[i]);
+    pen = true;
+  };
+  if (n <= static_cast<std::size_t>(2 * pw)) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+        pen = false;
+        continue;
+      }
+      point(i);
+    }
+  } else {
+    for (std::size_t b = 0; b < n; b += stride) {
+      const std::size_t e = std::min(n, b + stride);
+      std::size_t lo = n, hi = n;
+      for (std::size_t i = b; i < e; ++i) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+          if (lo != n) point(std::min(lo, hi)), point(std::max(lo, hi));
+          lo = hi = n;
+          pen = false;
+          continue;
+        }
+        if (lo == n || s.y[i] < s.y[lo]) lo = i;
+        if (hi == n || s.y[i] > s.y[hi]) hi = i;
+      }
+      if (lo != n) {
+        point(std::min(lo, hi));
+        if (hi != lo) point(std::max(lo, hi));
+      }
+    }
+  }
+  return path.str();
+}
+
 }  // namespace
 
 std::string xmlEscape(const std::string& s) {
@@ -90,24 +165,13 @@ std::string renderSvg(const Figure& fig) {
     const double pad = 0.05 * (y1 - y0);
     y0 -= pad;
     y1 += pad;
-    auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
-    auto Y = [&](double y) { return y_top + ph - (y - y0) / (y1 - y0) * ph; };
+    const PanelFrame f{left, y_top, pw, ph, x0, x1, y0, y1};
+    auto X = [&](double x) { return f.X(x); };
     o << "<rect x=\"" << left << "\" y=\"" << y_top << "\" width=\"" << pw << "\" height=\"" << ph
       << "\" fill=\"none\" stroke=\"#333\"/>\n";
     o << "<text x=\"" << left << "\" y=\"" << y_top - 8 << "\" font-size=\"13\">" << xmlEscape(p.title)
       << "</text>\n";
-    const double ys = niceStep(y1 - y0, 5);
-    for (double t = std::ceil(y0 / ys) * ys; t <= y1; t += ys) {
-      o << "<line x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << Y(t) << "\" y2=\"" << Y(t)
-        << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\"" << Y(t) + 4
-        << "\" text-anchor=\"end\">" << num(t) << "</text>\n";
-    }
-    const double xs = niceStep(x1 - x0, 8);
-    for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
-      o << "<line y1=\"" << y_top << "\" y2=\"" << y_top + ph << "\" x1=\"" << X(t) << "\" x2=\"" << X(t)
-        << "\" stroke=\"#eee\"/>\n<text x=\"" << X(t) << "\" y=\"" << y_top + ph + 16
-        << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
-    }
+    drawTicks(o, f);
     // A panel's own x label, or the figure's under the last shared panel when a panel with its own
     // axis comes last (else the figure's goes at the bottom).
     const bool own_last = !fig.panels.back().x_label.empty();
@@ -130,46 +194,8 @@ std::string renderSvg(const Figure& fig) {
     for (std::size_t si = 0; si < p.series.size(); ++si) {
       const Series& s = p.series[si];
       const char* col = kColours[si % 8];
-      std::ostringstream path;
-      bool pen = false;
-      // At most ~2 points per pixel column: a series longer than that is cut into buckets of
-      // `stride` samples and each bucket drawn by its smallest and its largest value, in their
-      // order, so no peak is dropped (a NaN in a bucket breaks the line there).
-      const std::size_t n = std::min(s.x.size(), s.y.size());
-      const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(pw));
-      auto point = [&](std::size_t i) {
-        path << (pen ? " L" : " M") << X(s.x[i]) << "," << Y(s.y[i]);
-        pen = true;
-      };
-      if (n <= static_cast<std::size_t>(2 * pw)) {
-        for (std::size_t i = 0; i < n; ++i) {
-          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-            pen = false;
-            continue;
-          }
-          point(i);
-        }
-      } else {
-        for (std::size_t b = 0; b < n; b += stride) {
-          const std::size_t e = std::min(n, b + stride);
-          std::size_t lo = n, hi = n;
-          for (std::size_t i = b; i < e; ++i) {
-            if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-              if (lo != n) point(std::min(lo, hi)), point(std::max(lo, hi));
-              lo = hi = n;
-              pen = false;
-              continue;
-            }
-            if (lo == n || s.y[i] < s.y[lo]) lo = i;
-            if (hi == n || s.y[i] > s.y[hi]) hi = i;
-          }
-          if (lo != n) {
-            point(std::min(lo, hi));
-            if (hi != lo) point(std::max(lo, hi));
-          }
-        }
-      }
-      o << "<path d=\"" << path.str() << "\" fill=\"none\" stroke=\"" << col << "\" stroke-width=\""
+      const std::string path = seriesPath(s, f);
+      o << "<path d=\"" << path << "\" fill=\"none\" stroke=\"" << col << "\" stroke-width=\""
         << (s.dashed ? "2" : "1.4") << "\"" << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
       const int ly = y_top + 16 + static_cast<int>(si) * 18;
       o << "<line x1=\"" << left + pw + 12 << "\" x2=\"" << left + pw + 36 << "\" y1=\"" << ly - 4
