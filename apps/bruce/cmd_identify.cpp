@@ -44,12 +44,11 @@ void checkOutputsBeforeFit(const IdentifyRequest& a) {
 
 }  // namespace
 
-IdentifyOutcome identifyStage(const IdentifyRequest& a) {
+namespace {
+
+// The fit's options from the request, validated (exit 2 naming the option).
+identification::IdentifyOptions identifyOptions(const IdentifyRequest& a) {
   namespace id = bruce::identification;
-  const auto w0 = std::chrono::steady_clock::now();
-  const model::PlantParams nominal = model::loadPlantParams(a.plant);
-  std::optional<model::PlantParams> truth;
-  if (!a.truth.empty()) truth = model::loadPlantParams(a.truth);
   id::IdentifyOptions o = a.options;
   if (!(o.segment > 0)) throw InputError("", "--segment", "must be positive");
   if (!(o.holdout >= 0 && o.holdout < 0.9)) throw InputError("", "--holdout", "must be in [0, 0.9)");
@@ -66,6 +65,12 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   else
     throw InputError("", "--friction", "must be smooth, sharp, stribeck or auto (got '" + a.friction + "')");
   o.link.urdf = a.urdf;
+  return o;
+}
+
+// The logs, read in order; at least one joint must have link-side columns.
+std::vector<identification::MotorLog> readLogs(const IdentifyRequest& a) {
+  namespace id = bruce::identification;
   const bool tty = stderrIsTerminal() || plainProgress();
   std::vector<id::MotorLog> logs;
   for (const std::string& f : a.logs) {
@@ -79,19 +84,11 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
     throw InputError(a.logs.front(), "q_<joint>",
                      "no joint has link-side columns (q_J[rad], dq_J[rad/s]); the motor-side fit needs q(t) "
                      "(docs/logs.md)");
-  checkOutputsBeforeFit(a);
-  const double read_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  Progress progress("identify", 0, "");
-  const id::IdentifyResult r =
-      id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
-        progress.setTotal(total);
-        progress.update(done, joint);
-      });
-  progress.finish();
+  return logs;
+}
 
-  nlohmann::json j;
-  j["command"] = "identify";
-  j["version"] = kVersion;
+// report.json's "inputs": every log with its fingerprint, the nominal and the truth plant.
+nlohmann::json inputsJson(const IdentifyRequest& a, const std::vector<identification::MotorLog>& logs) {
   nlohmann::json in = nlohmann::json::array();
   for (std::size_t i = 0; i < logs.size(); ++i) {
     nlohmann::json li = {{"file", a.logs[i]},
@@ -102,35 +99,42 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
     if (auto it = logs[i].meta.find("seed"); it != logs[i].meta.end()) li["seed"] = it->second;
     in.push_back(li);
   }
-  j["inputs"] = {
+  return {
       {"logs", in}, {"plant", a.plant}, {"plant_fingerprint", fileFingerprint(a.plant)}, {"truth", a.truth}};
-  j["options"] = {{"segment_s", o.segment},
-                  {"holdout_fraction", o.holdout},
-                  {"substeps", o.substeps},
-                  {"smooth_sign_velocity", o.v_s},
-                  {"use_onboard_filter", o.use_filter},
-                  {"friction", a.friction},
-                  {"huber_sigmas", o.huber},
-                  {"continuity_weight", o.continuity_weight},
-                  {"max_relative_sigma", o.max_relative_sigma},
-                  {"bootstrap",
-                   {{"method", "linearised circular block bootstrap over segments"},
-                    {"block_s", o.bootstrap_block},
-                    {"replicates", o.bootstrap_replicates},
-                    {"seed", o.bootstrap_seed}}},
-                  {"threads", o.threads},
-                  {"warm_start", o.warm_start},
-                  {"link_damping",
-                   {{"urdf", o.link.urdf},
-                    {"zero_phase_cutoff_hz", o.link.cutoff_hz},
-                    {"filter", "2nd-order Butterworth forward-backward, 5-point central differences"},
-                    {"trim_s", o.link.trim},
-                    {"decimate", o.link.decimate},
-                    {"max_relative_sigma", o.link.max_relative_sigma}}}};
-  std::ostringstream md;
+}
+
+// report.json's "options": the fit's settings as used.
+nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::string& friction) {
+  return {{"segment_s", o.segment},
+          {"holdout_fraction", o.holdout},
+          {"substeps", o.substeps},
+          {"smooth_sign_velocity", o.v_s},
+          {"use_onboard_filter", o.use_filter},
+          {"friction", friction},
+          {"huber_sigmas", o.huber},
+          {"continuity_weight", o.continuity_weight},
+          {"max_relative_sigma", o.max_relative_sigma},
+          {"bootstrap",
+           {{"method", "linearised circular block bootstrap over segments"},
+            {"block_s", o.bootstrap_block},
+            {"replicates", o.bootstrap_replicates},
+            {"seed", o.bootstrap_seed}}},
+          {"threads", o.threads},
+          {"warm_start", o.warm_start},
+          {"link_damping",
+           {{"urdf", o.link.urdf},
+            {"zero_phase_cutoff_hz", o.link.cutoff_hz},
+            {"filter", "2nd-order Butterworth forward-backward, 5-point central differences"},
+            {"trim_s", o.link.trim},
+            {"decimate", o.link.decimate},
+            {"max_relative_sigma", o.link.max_relative_sigma}}}};
+}
+
+// report.md's head: the logs, what the columns mean, the table's header.
+void reportHead(std::ostream& md, const std::vector<std::string>& logs) {
   md << "# Identification report\n\n"
      << "Logs: ";
-  for (std::size_t i = 0; i < a.logs.size(); ++i) md << (i ? ", " : "") << "`" << a.logs[i] << "`";
+  for (std::size_t i = 0; i < logs.size(); ++i) md << (i ? ", " : "") << "`" << logs[i] << "`";
   md << ". Estimates +- 2 sigma (sigma: the largest of the Ceres covariance, the segment sandwich and the "
         "segment block bootstrap, with the spread over the friction laws added); "
         "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a "
@@ -143,120 +147,117 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
         "NRMSE "
         "defl. | NRMSE rate | cond |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
-  nlohmann::json joints = nlohmann::json::array();
-  bool all_identified = true;
-  int fitted = 0;
-  for (const id::JointResult& jr : r.joints) {
-    nlohmann::json jj = {{"joint", jr.joint}, {"fitted", jr.fitted}, {"message", jr.message}};
-    md << "| " << jr.joint;
-    if (jr.fitted) ++fitted;
-    const model::JointParams* tj = truth ? truth->find(jr.joint) : nullptr;
-    const double nan = std::nan("");
-    const double tv[5] = {tj ? tj->stiffness : nan, tj ? tj->motor_damping : nan,
-                          tj ? tj->motor_inertia : nan, tj ? tj->motor_coulomb : nan, tj ? 0.0 : nan};
-    nlohmann::json params = nlohmann::json::object();
-    for (int i = 0; i < 5; ++i) {
-      const id::ParamEstimate& p = jr.params[static_cast<std::size_t>(i)];
-      nlohmann::json pj = {{"unit", p.unit}, {"identifiable", jr.fitted && p.identifiable}};
-      if (jr.fitted && p.identifiable) {
-        pj["value"] = p.value;
-        pj["sigma"] = p.sigma;
-        pj["sigma_model"] = p.sigma_model;
-        pj["sigma_robust"] = p.sigma_robust;
-        pj["sigma_bootstrap"] = p.sigma_bootstrap;
-        pj["sigma_friction_law"] = p.sigma_law;
-        pj["ci_2sigma"] = {p.value - 2 * p.sigma, p.value + 2 * p.sigma};
-        md << " | " << fmt::format("{:.5g} +- {:.2g}", p.value, 2 * p.sigma);
-      } else {
-        pj["value"] = nullptr;
-        md << " | n/i";
-        if (i <= 2) all_identified = false;
-      }
-      if (std::isfinite(tv[i])) {
-        pj["truth"] = tv[i];
-        if (jr.fitted && p.identifiable) {
-          pj["error"] = p.value - tv[i];
-          pj["z"] = p.sigma > 0 ? (p.value - tv[i]) / p.sigma : 0.0;
-        }
-      }
-      params[p.name] = pj;
-    }
-    md << " | "
-       << (jr.link_damping.identifiable
-               ? fmt::format("{:.3g} +- {:.2g}", jr.link_damping.value, 2 * jr.link_damping.sigma)
-               : std::string("n/i"));
-    {
-      const id::LinkDampingEstimate& n = jr.link_damping;
-      nlohmann::json nj = {
-          {"unit", "N m s/rad"}, {"identifiable", n.identifiable}, {"attempted", n.attempted}};
-      nj["value"] = n.identifiable ? nlohmann::json(n.value) : nlohmann::json(nullptr);
-      if (n.attempted) {
-        nj["estimate_unconstrained"] = n.raw_value;
-        nj["sigma"] = n.sigma;
-        nj["sigma_model"] = n.sigma_model;
-        nj["sigma_robust"] = n.sigma_robust;
-        nj["stiffness_used"] = n.stiffness_fixed ? nlohmann::json(n.stiffness_used) : nlohmann::json(nullptr);
-        nj["link_side_stiffness"] = n.link_stiffness;
-        nj["link_side_stiffness_sigma"] = n.link_stiffness_sigma;
-        nj["rms_link_rate"] = n.rms_rate;
-        nj["rms_inverse_dynamics_torque"] = n.rms_id_torque;
-        nj["rms_residual"] = n.rms_residual;
-        nj["samples"] = n.samples;
-      }
-      if (tj) {
-        nj["truth"] = tj->link_damping;
-        if (n.attempted && n.sigma > 0) nj["z"] = (n.raw_value - tj->link_damping) / n.sigma;
-      }
-      if (!n.message.empty()) nj["message"] = n.message;
-      params["link_damping"] = nj;
-    }
-    jj["parameters"] = params;
-    if (jr.fitted) {
-      nlohmann::json corr = nlohmann::json::array();
-      for (int x = 0; x < 5; ++x) {
-        nlohmann::json row = nlohmann::json::array();
-        for (int y = 0; y < 5; ++y)
-          row.push_back(jr.params[static_cast<std::size_t>(x)].identifiable &&
-                                jr.params[static_cast<std::size_t>(y)].identifiable
-                            ? jsonNumber(jr.correlation(x, y))
-                            : nlohmann::json(nullptr));
-        corr.push_back(row);
-      }
-      jj["correlation"] = corr;
-      jj["correlation_order"] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
-                                 "spring_offset"};
-      jj["condition_number"] = jr.condition_number;
-      jj["covariance_full_rank"] = jr.covariance_ok;
-      jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
-      jj["holdout"] = {{"seconds", jr.holdout_seconds},
-                       {"nrmse_deflection", jr.nrmse_deflection},
-                       {"nrmse_rate", jr.nrmse_rate}};
-      nlohmann::json cands = nlohmann::json::array();
-      for (const auto& c : jr.friction_candidates)
-        cands.push_back({{"law", c.law},
-                         {"converged", c.converged},
-                         {"nrmse_deflection", c.nrmse_deflection},
-                         {"nrmse_rate", c.nrmse_rate},
-                         {"aic", c.aic},
-                         {"stiffness", c.stiffness}});
-      jj["friction"] = {
-          {"law", jr.friction_law}, {"smooth_sign_velocity", jr.smooth_sign_velocity}, {"candidates", cands}};
-      if (jr.friction_law == "stribeck")
-        jj["friction"]["stribeck"] = {{"breakaway_excess_N_m", jr.stribeck_excess},
-                                      {"velocity_rad_s", jr.stribeck_velocity}};
-      jj["solver"] = {{"converged", jr.converged},   {"termination", jr.termination},
-                      {"iterations", jr.iterations}, {"final_cost", jr.final_cost},
-                      {"segments", jr.segments},     {"samples", jr.samples},
-                      {"wall_time_s", jr.wall_time}};
-      md << fmt::format(" | {:.4f} | {:.4f} | {:.3g} |\n", jr.nrmse_deflection, jr.nrmse_rate,
-                        jr.condition_number);
-      if (!jr.converged) all_identified = false;
+}
+
+// The motor-side parameters of one joint (value, sigmas, interval, truth and error when given),
+// their cells appended to the report's row; a parameter of K, D, J not identified clears
+// `all_identified`.
+nlohmann::json motorParamsJson(const identification::JointResult& jr, const model::JointParams* tj,
+                               std::ostream& md, bool& all_identified) {
+  namespace id = bruce::identification;
+  const double nan = std::nan("");
+  const double tv[5] = {tj ? tj->stiffness : nan, tj ? tj->motor_damping : nan, tj ? tj->motor_inertia : nan,
+                        tj ? tj->motor_coulomb : nan, tj ? 0.0 : nan};
+  nlohmann::json params = nlohmann::json::object();
+  for (int i = 0; i < 5; ++i) {
+    const id::ParamEstimate& p = jr.params[static_cast<std::size_t>(i)];
+    nlohmann::json pj = {{"unit", p.unit}, {"identifiable", jr.fitted && p.identifiable}};
+    if (jr.fitted && p.identifiable) {
+      pj["value"] = p.value;
+      pj["sigma"] = p.sigma;
+      pj["sigma_model"] = p.sigma_model;
+      pj["sigma_robust"] = p.sigma_robust;
+      pj["sigma_bootstrap"] = p.sigma_bootstrap;
+      pj["sigma_friction_law"] = p.sigma_law;
+      pj["ci_2sigma"] = {p.value - 2 * p.sigma, p.value + 2 * p.sigma};
+      md << " | " << fmt::format("{:.5g} +- {:.2g}", p.value, 2 * p.sigma);
     } else {
-      md << " | - | - | - |\n";
-      all_identified = false;
+      pj["value"] = nullptr;
+      md << " | n/i";
+      if (i <= 2) all_identified = false;
     }
-    joints.push_back(jj);
+    if (std::isfinite(tv[i])) {
+      pj["truth"] = tv[i];
+      if (jr.fitted && p.identifiable) {
+        pj["error"] = p.value - tv[i];
+        pj["z"] = p.sigma > 0 ? (p.value - tv[i]) / p.sigma : 0.0;
+      }
+    }
+    params[p.name] = pj;
   }
+  return params;
+}
+
+// The link damping N of one joint (attempted, value, sigmas, the balance's figures, truth).
+nlohmann::json linkDampingJson(const identification::LinkDampingEstimate& n, const model::JointParams* tj) {
+  nlohmann::json nj = {{"unit", "N m s/rad"}, {"identifiable", n.identifiable}, {"attempted", n.attempted}};
+  nj["value"] = n.identifiable ? nlohmann::json(n.value) : nlohmann::json(nullptr);
+  if (n.attempted) {
+    nj["estimate_unconstrained"] = n.raw_value;
+    nj["sigma"] = n.sigma;
+    nj["sigma_model"] = n.sigma_model;
+    nj["sigma_robust"] = n.sigma_robust;
+    nj["stiffness_used"] = n.stiffness_fixed ? nlohmann::json(n.stiffness_used) : nlohmann::json(nullptr);
+    nj["link_side_stiffness"] = n.link_stiffness;
+    nj["link_side_stiffness_sigma"] = n.link_stiffness_sigma;
+    nj["rms_link_rate"] = n.rms_rate;
+    nj["rms_inverse_dynamics_torque"] = n.rms_id_torque;
+    nj["rms_residual"] = n.rms_residual;
+    nj["samples"] = n.samples;
+  }
+  if (tj) {
+    nj["truth"] = tj->link_damping;
+    if (n.attempted && n.sigma > 0) nj["z"] = (n.raw_value - tj->link_damping) / n.sigma;
+  }
+  if (!n.message.empty()) nj["message"] = n.message;
+  return nj;
+}
+
+// What report.json says of a fitted joint beyond its parameters: correlations, conditioning,
+// noise levels, held-out NRMSE, the friction laws tried, the solver.
+void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
+  nlohmann::json corr = nlohmann::json::array();
+  for (int x = 0; x < 5; ++x) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int y = 0; y < 5; ++y)
+      row.push_back(jr.params[static_cast<std::size_t>(x)].identifiable &&
+                            jr.params[static_cast<std::size_t>(y)].identifiable
+                        ? jsonNumber(jr.correlation(x, y))
+                        : nlohmann::json(nullptr));
+    corr.push_back(row);
+  }
+  jj["correlation"] = corr;
+  jj["correlation_order"] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
+                             "spring_offset"};
+  jj["condition_number"] = jr.condition_number;
+  jj["covariance_full_rank"] = jr.covariance_ok;
+  jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
+  jj["holdout"] = {{"seconds", jr.holdout_seconds},
+                   {"nrmse_deflection", jr.nrmse_deflection},
+                   {"nrmse_rate", jr.nrmse_rate}};
+  nlohmann::json cands = nlohmann::json::array();
+  for (const auto& c : jr.friction_candidates)
+    cands.push_back({{"law", c.law},
+                     {"converged", c.converged},
+                     {"nrmse_deflection", c.nrmse_deflection},
+                     {"nrmse_rate", c.nrmse_rate},
+                     {"aic", c.aic},
+                     {"stiffness", c.stiffness}});
+  jj["friction"] = {
+      {"law", jr.friction_law}, {"smooth_sign_velocity", jr.smooth_sign_velocity}, {"candidates", cands}};
+  if (jr.friction_law == "stribeck")
+    jj["friction"]["stribeck"] = {{"breakaway_excess_N_m", jr.stribeck_excess},
+                                  {"velocity_rad_s", jr.stribeck_velocity}};
+  jj["solver"] = {{"converged", jr.converged},   {"termination", jr.termination},
+                  {"iterations", jr.iterations}, {"final_cost", jr.final_cost},
+                  {"segments", jr.segments},     {"samples", jr.samples},
+                  {"wall_time_s", jr.wall_time}};
+}
+
+// report.md after the table: the friction law and the solver of each fitted joint, then every
+// joint's messages.
+void reportNotes(std::ostream& md, const identification::IdentifyResult& r) {
+  namespace id = bruce::identification;
   md << "\nFriction law and solver per joint (held-out NRMSE deflection / rate and AIC of each law tried; "
         "the kept law is the converged one with the lowest AIC):\n";
   for (const id::JointResult& jr : r.joints) {
@@ -276,6 +277,62 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
     if (!jr.message.empty()) md << "\n- " << jr.joint << ": " << jr.message;
     if (!jr.link_damping.message.empty()) md << "\n- " << jr.joint << ": " << jr.link_damping.message;
   }
+}
+
+}  // namespace
+
+IdentifyOutcome identifyStage(const IdentifyRequest& a) {
+  namespace id = bruce::identification;
+  const auto w0 = std::chrono::steady_clock::now();
+  const model::PlantParams nominal = model::loadPlantParams(a.plant);
+  std::optional<model::PlantParams> truth;
+  if (!a.truth.empty()) truth = model::loadPlantParams(a.truth);
+  const id::IdentifyOptions o = identifyOptions(a);
+  const std::vector<id::MotorLog> logs = readLogs(a);
+  checkOutputsBeforeFit(a);
+  const double read_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  Progress progress("identify", 0, "");
+  const id::IdentifyResult r =
+      id::identify(logs, nominal, o, [&](int done, int total, const std::string& joint) {
+        progress.setTotal(total);
+        progress.update(done, joint);
+      });
+  progress.finish();
+
+  nlohmann::json j;
+  j["command"] = "identify";
+  j["version"] = kVersion;
+  j["inputs"] = inputsJson(a, logs);
+  j["options"] = optionsJson(o, a.friction);
+  std::ostringstream md;
+  reportHead(md, a.logs);
+  nlohmann::json joints = nlohmann::json::array();
+  bool all_identified = true;
+  int fitted = 0;
+  for (const id::JointResult& jr : r.joints) {
+    nlohmann::json jj = {{"joint", jr.joint}, {"fitted", jr.fitted}, {"message", jr.message}};
+    md << "| " << jr.joint;
+    if (jr.fitted) ++fitted;
+    const model::JointParams* tj = truth ? truth->find(jr.joint) : nullptr;
+    nlohmann::json params = motorParamsJson(jr, tj, md, all_identified);
+    md << " | "
+       << (jr.link_damping.identifiable
+               ? fmt::format("{:.3g} +- {:.2g}", jr.link_damping.value, 2 * jr.link_damping.sigma)
+               : std::string("n/i"));
+    params["link_damping"] = linkDampingJson(jr.link_damping, tj);
+    jj["parameters"] = params;
+    if (jr.fitted) {
+      addFitJson(jr, jj);
+      md << fmt::format(" | {:.4f} | {:.4f} | {:.3g} |\n", jr.nrmse_deflection, jr.nrmse_rate,
+                        jr.condition_number);
+      if (!jr.converged) all_identified = false;
+    } else {
+      md << " | - | - | - |\n";
+      all_identified = false;
+    }
+    joints.push_back(jj);
+  }
+  reportNotes(md, r);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   md << fmt::format(
       "\n\nTiming: reading {:.2f} s, fit {:.2f} s (of which link damping {:.2f} s), total {:.2f} s wall.\n",
