@@ -18,6 +18,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "push_options.hpp"
 #include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "states_file.hpp"
@@ -209,8 +210,8 @@ std::string trialCsv(const Trial& tr) {
   return o.str();
 }
 
-int runPush(const PushArgs& a) {
-  scenario::SimConfig cfg = loadSimConfig(a.sim);
+// The options push checks itself before it runs (exit 2 naming the option).
+void checkPushArgs(const PushArgs& a) {
   if (a.pushes < 1) throw InputError("", "--pushes", "must be at least 1");
   if (!(a.settle >= 0) || !(a.pre > 0) || !(a.window > 0))
     throw InputError("", "--settle/--pre/--window", "must be positive");
@@ -222,28 +223,11 @@ int runPush(const PushArgs& a) {
     if (a.force != 0 || a.direction || a.impulse)
       throw InputError("", "--push-force", "cannot be combined with --force, --direction or --impulse");
   }
-  std::vector<std::string> types;
-  std::vector<std::string> names = scenario::controllerNames();
-  std::optional<ilc::CompensationExport> comp;
-  if (!a.compensation.empty()) {  // CF-IL-CIC: the export, played by the triggered player
-    comp = ilc::readCompensation(a.compensation);
-    if (std::abs(comp->dt - cfg.control_dt) > 1e-12)
-      throw InputError(
-          a.compensation + "/compensation.json", "sample_time_s",
-          fmt::format("{} s differs from the config's control_dt {} s", comp->dt, cfg.control_dt));
-    names.push_back("ilc");
-  }
-  if (a.compare)
-    types = names;
-  else {
-    if (std::find(names.begin(), names.end(), a.controller) == names.end())
-      throw InputError("", "--controller",
-                       "unknown controller '" + a.controller + "' (pd, qp, cic; ilc with --compensation)");
-    types = {a.controller};
-  }
-  auto plant = scenario::makePlant(cfg);
-  // Settle once under the joint PD with the settling damping; every trial restores this.
-  const model::Snapshot snap = scenario::settledSnapshot(*plant, cfg, a.settle);
+}
+
+// The push of every trial: the configuration's, with the command's force, direction, impulse
+// overrides, `a.pre` after the snapshot, a.pushes of them a.interval apart.
+model::PushParams pushOf(const PushArgs& a, const scenario::SimConfig& cfg, const model::Snapshot& snap) {
   model::PushParams push = cfg.push;
   push.enabled = true;
   if (a.force != 0) push.force_W = Eigen::Vector3d(a.force, 0, 0);
@@ -252,25 +236,51 @@ int runPush(const PushArgs& a) {
   }
   if (a.direction || a.impulse) {  // campaigns: the push as a direction and an impulse
     const double amp = a.impulse ? *a.impulse / push.duration : push.force_W.norm();
-    const double deg = a.direction ? *a.direction : 0.0;
-    const double rad = deg * 3.14159265358979323846 / 180.0;
-    push.force_W = Eigen::Vector3d(amp * std::cos(rad), amp * std::sin(rad), 0);
+    push.force_W = groundForce(amp, a.direction ? *a.direction : 0.0);
   }
   push.start = snap.t + a.pre;
   push.count = a.pushes;
   push.interval = a.interval;
-  const double t_end = push.start + (a.pushes - 1) * a.interval + a.window;
+  return push;
+}
 
-  const bool tty = stderrIsTerminal() || plainProgress();
-  std::vector<Trial> trials;
-  Progress progress("push", static_cast<double>(types.size()), "");
-  for (const auto& type : types) {
-    progress.update(static_cast<double>(trials.size()), "trial " + type);
-    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end, comp ? &*comp : nullptr));
+// The summary's failure block: the first trial in time that fell or failed, with every one's name.
+nlohmann::json firstFailureJson(const std::vector<Trial>& trials) {
+  const Trial* first_failed = nullptr;
+  for (const auto& tr : trials)
+    if (!tr.failure_block.is_null() &&
+        (first_failed == nullptr ||
+         tr.failure_block.value("time_s", 0.0) < first_failed->failure_block.value("time_s", 0.0)))
+      first_failed = &tr;
+  if (first_failed == nullptr) return nullptr;
+  nlohmann::json f = first_failed->failure_block;
+  f["controller"] = first_failed->name;
+  nlohmann::json which = nlohmann::json::array();
+  for (const auto& tr : trials)
+    if (!tr.failure_block.is_null()) which.push_back(tr.name);
+  f["controllers"] = which;
+  return f;
+}
+
+// When the ilc trial's player started its windows, each against the push before it.
+nlohmann::json playerWindowsJson(const Trial& tr, const model::PushParams& push, int pushes) {
+  nlohmann::json after = nlohmann::json::array();  // each window's start after the push before it
+  for (double t : tr.trigger_times) {
+    const double k = std::floor((t - push.start) / push.interval + 1e-9);
+    after.push_back(
+        {{"time_s", t},
+         {"push", k >= 0 && k < pushes ? nlohmann::json(static_cast<int>(k)) : nlohmann::json(nullptr)},
+         {"after_push_s",
+          k >= 0 ? nlohmann::json(t - push.start - k * push.interval) : nlohmann::json(nullptr)}});
   }
-  progress.update(static_cast<double>(trials.size()));
-  progress.finish();
+  return after;
+}
 
+// summary.json without the largest impulses: the inputs, the definitions, the failure, each
+// controller's metrics and counters.
+nlohmann::json pushSummary(const PushArgs& a, const scenario::SimConfig& cfg, const model::PushParams& push,
+                           const std::optional<ilc::CompensationExport>& comp,
+                           const std::vector<Trial>& trials) {
   nlohmann::json j = summaryHead("push", a.sim, cfg);
   j["inputs"].update(
       {{"settle_s", a.settle},
@@ -296,20 +306,7 @@ int runPush(const PushArgs& a) {
       "windows of the RMS of each window's 10 largest local peaks of |ZMP error|; margin: signed distance "
       "of the ZMP to the edge of the loaded contact points' hull";
   // A trial that fell or failed: the summary's own failure block names it (the first in time).
-  const Trial* first_failed = nullptr;
-  for (const auto& tr : trials)
-    if (!tr.failure_block.is_null() &&
-        (first_failed == nullptr ||
-         tr.failure_block.value("time_s", 0.0) < first_failed->failure_block.value("time_s", 0.0)))
-      first_failed = &tr;
-  if (first_failed != nullptr) {
-    j["failure"] = first_failed->failure_block;
-    j["failure"]["controller"] = first_failed->name;
-    nlohmann::json which = nlohmann::json::array();
-    for (const auto& tr : trials)
-      if (!tr.failure_block.is_null()) which.push_back(tr.name);
-    j["failure"]["controllers"] = which;
-  }
+  if (const nlohmann::json f = firstFailureJson(trials); !f.is_null()) j["failure"] = f;
   for (const auto& tr : trials) {
     j["controllers"][tr.name] = metricsJson(tr);
     j["controllers"][tr.name]["counters"] = tr.counters;
@@ -317,92 +314,81 @@ int runPush(const PushArgs& a) {
       j["controllers"][tr.name]["zmp_rms_all_pushes_m"] = tr.zmp_rms_run;
       j["controllers"][tr.name]["zmp_peak_rms_all_pushes_m"] = tr.zmp_peak_rms_run;
     }
-    if (tr.name == "ilc") {
-      nlohmann::json after = nlohmann::json::array();  // each window's start after the push before it
-      for (double t : tr.trigger_times) {
-        const double k = std::floor((t - push.start) / push.interval + 1e-9);
-        after.push_back(
-            {{"time_s", t},
-             {"push", k >= 0 && k < a.pushes ? nlohmann::json(static_cast<int>(k)) : nlohmann::json(nullptr)},
-             {"after_push_s",
-              k >= 0 ? nlohmann::json(t - push.start - k * push.interval) : nlohmann::json(nullptr)}});
-      }
-      j["controllers"][tr.name]["player_windows"] = after;
-    }
+    if (tr.name == "ilc") j["controllers"][tr.name]["player_windows"] = playerWindowsJson(tr, push, a.pushes);
   }
+  return j;
+}
 
-  // Largest impulse recovered, by bisection on the amplitude (duration fixed). Every probe is a
-  // `bruce push` case of its own, run by the campaign's runner into OUT/max_impulse/<controller>/
-  // (command_cases.hpp).
-  if (a.max_impulse) {
-    std::vector<std::string> fixed = {"push"};
-    const std::vector<std::string> sim = simOptionArgs(a.sim);
-    fixed.insert(fixed.end(), sim.begin(), sim.end());
-    fixed.insert(fixed.end(),
-                 {"--settle", exactNumber(a.settle), "--pre", exactNumber(a.pre), "--window", "3"});
-    struct Bisection {
-      double lo = 0, hi = 0;
-      std::string error;
-    };
-    std::vector<Bisection> found(types.size());
-    auto bisect = [&](std::size_t t) {
-      const std::string& type = types[t];
-      Bisection& b = found[t];
-      try {
-        CommandSweep sweep;
-        sweep.name = "push --max-impulse " + type;
-        sweep.command = "push";
-        sweep.axes = {{"push-force", "list", "N", {}}};
-        sweep.outcome_exit_codes = {0, 1, 3};  // fell and an integration failure are "not recovered"
-        SequentialCases probes(a.out + "/max_impulse/" + type, sweep);
-        double amp = push.force_W.norm();
-        const Eigen::Vector3d dir = push.force_W.normalized();
-        auto recovers = [&](double f) {
-          const Eigen::Vector3d force = f * dir;
-          CommandCase k;
-          k.values = {exactNumber(force.x()) + "," + exactNumber(force.y()) + "," + exactNumber(force.z())};
-          k.args = fixed;
-          k.args.insert(k.args.end(), {"--controller", type, "--push-force", k.values[0]});
-          if (comp) k.args.insert(k.args.end(), {"--compensation", a.compensation});
-          int code = 0;
-          probes.run(k, code);
-          return code == 0;
-        };
-        // Bracket: double until it falls (at most 2^6 times the default).
-        for (int i = 0; i < 7; ++i, amp *= 2) {
-          if (recovers(amp))
-            b.lo = amp;
-          else {
-            b.hi = amp;
-            break;
-          }
+// The largest impulse recovered, by bisection on the amplitude (duration fixed). Every probe is a
+// `bruce push` case of its own, run by the campaign's runner into OUT/max_impulse/<controller>/
+// (command_cases.hpp). Adds each controller's max_impulse_recovered_Ns and max_impulse_first_failure_Ns to
+// `j`.
+void addMaxImpulses(const PushArgs& a, const std::vector<std::string>& types, const model::PushParams& push,
+                    const std::optional<ilc::CompensationExport>& comp, bool tty, nlohmann::json& j) {
+  std::vector<std::string> fixed = {"push"};
+  const std::vector<std::string> sim = simOptionArgs(a.sim);
+  fixed.insert(fixed.end(), sim.begin(), sim.end());
+  fixed.insert(fixed.end(),
+               {"--settle", exactNumber(a.settle), "--pre", exactNumber(a.pre), "--window", "3"});
+  struct Bisection {
+    double lo = 0, hi = 0;
+    std::string error;
+  };
+  std::vector<Bisection> found(types.size());
+  auto bisect = [&](std::size_t t) {
+    const std::string& type = types[t];
+    Bisection& b = found[t];
+    try {
+      CommandSweep sweep;
+      sweep.name = "push --max-impulse " + type;
+      sweep.command = "push";
+      sweep.axes = {{"push-force", "list", "N", {}}};
+      sweep.outcome_exit_codes = {0, 1, 3};  // fell and an integration failure are "not recovered"
+      SequentialCases probes(a.out + "/max_impulse/" + type, sweep);
+      double amp = push.force_W.norm();
+      const Eigen::Vector3d dir = push.force_W.normalized();
+      auto recovers = [&](double f) {
+        const Eigen::Vector3d force = f * dir;
+        CommandCase k;
+        k.values = {exactNumber(force.x()) + "," + exactNumber(force.y()) + "," + exactNumber(force.z())};
+        k.args = fixed;
+        k.args.insert(k.args.end(), {"--controller", type, "--push-force", k.values[0]});
+        if (comp) k.args.insert(k.args.end(), {"--compensation", a.compensation});
+        int code = 0;
+        probes.run(k, code);
+        return code == 0;
+      };
+      // Bracket: double until it falls (at most 2^6 times the default).
+      for (int i = 0; i < 7; ++i, amp *= 2) {
+        if (recovers(amp))
+          b.lo = amp;
+        else {
+          b.hi = amp;
+          break;
         }
-        if (b.hi > 0)
-          for (int iters = 0; iters < 8; ++iters) {
-            const double mid = 0.5 * (b.lo + b.hi);
-            (recovers(mid) ? b.lo : b.hi) = mid;
-          }
-      } catch (const std::exception& e) {
-        b.error = e.what();
       }
-    };
-    for (std::size_t t = 0; t < types.size(); ++t) bisect(t);
-    for (std::size_t t = 0; t < types.size(); ++t) {
-      const Bisection& b = found[t];
-      if (!b.error.empty()) throw std::runtime_error("push --max-impulse: " + b.error);
-      j["controllers"][types[t]]["max_impulse_recovered_Ns"] = b.lo * push.duration;
-      j["controllers"][types[t]]["max_impulse_first_failure_Ns"] =
-          b.hi > 0 ? nlohmann::json(b.hi * push.duration) : nlohmann::json(nullptr);
-      if (tty)
-        std::cerr << fmt::format("push: {} recovers up to {:.3f} N s\n", types[t], b.lo * push.duration);
+      if (b.hi > 0)
+        for (int iters = 0; iters < 8; ++iters) {
+          const double mid = 0.5 * (b.lo + b.hi);
+          (recovers(mid) ? b.lo : b.hi) = mid;
+        }
+    } catch (const std::exception& e) {
+      b.error = e.what();
     }
+  };
+  for (std::size_t t = 0; t < types.size(); ++t) bisect(t);
+  for (std::size_t t = 0; t < types.size(); ++t) {
+    const Bisection& b = found[t];
+    if (!b.error.empty()) throw std::runtime_error("push --max-impulse: " + b.error);
+    j["controllers"][types[t]]["max_impulse_recovered_Ns"] = b.lo * push.duration;
+    j["controllers"][types[t]]["max_impulse_first_failure_Ns"] =
+        b.hi > 0 ? nlohmann::json(b.hi * push.duration) : nlohmann::json(nullptr);
+    if (tty) std::cerr << fmt::format("push: {} recovers up to {:.3f} N s\n", types[t], b.lo * push.duration);
   }
+}
 
-  ensureDirectory(a.out);
-  for (const auto& tr : trials) {
-    writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
-    writeFileAtomic(a.out + "/trial_" + tr.name + "_states.csv", tr.states);
-  }
+// figure.svg: every trial's CoM and ZMP error from the (first) push on.
+Figure pushFigure(const PushArgs& a, const model::PushParams& push, const std::vector<Trial>& trials) {
   Figure fig;
   fig.title = fmt::format("bruce push: {:.2f} N s at t = {:g} s{}", push.impulse().norm(), push.start,
                           a.pushes > 1 ? fmt::format(" (x{} every {:g} s)", a.pushes, a.interval) : "");
@@ -420,9 +406,12 @@ int runPush(const PushArgs& a) {
     pz.series.push_back(sz);
   }
   fig.panels = {pc, pz};
-  writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
-  writeJsonAtomic(a.out + "/summary.json", j);
+  return fig;
+}
 
+// The table on stdout: one row per controller.
+void printPush(const PushArgs& a, const model::PushParams& push, const std::vector<Trial>& trials,
+               const nlohmann::json& j) {
   std::cout << fmt::format("push: {:.3f} N s on {} (settled {:g} s, controller takes over {:g} s before)\n",
                            push.impulse().norm(), push.link, a.settle, a.pre);
   std::cout << fmt::format("{:<6} {:>6} {:>12} {:>12} {:>11} {:>12} {:>14} {:>12}{}\n", "ctrl", "fell",
@@ -443,6 +432,58 @@ int runPush(const PushArgs& a) {
                              1e3 * m.min_zmp_margin, mi);
   }
   std::cout << "  -> " << a.out << "/summary.json, trial_*.csv, figure.svg\n";
+}
+
+int runPush(const PushArgs& a) {
+  scenario::SimConfig cfg = loadSimConfig(a.sim);
+  checkPushArgs(a);
+  std::vector<std::string> types;
+  std::vector<std::string> names = scenario::controllerNames();
+  std::optional<ilc::CompensationExport> comp;
+  if (!a.compensation.empty()) {  // CF-IL-CIC: the export, played by the triggered player
+    comp = ilc::readCompensation(a.compensation);
+    if (std::abs(comp->dt - cfg.control_dt) > 1e-12)
+      throw InputError(
+          a.compensation + "/compensation.json", "sample_time_s",
+          fmt::format("{} s differs from the config's control_dt {} s", comp->dt, cfg.control_dt));
+    names.push_back("ilc");
+  }
+  if (a.compare)
+    types = names;
+  else {
+    if (std::find(names.begin(), names.end(), a.controller) == names.end())
+      throw InputError("", "--controller",
+                       "unknown controller '" + a.controller + "' (pd, qp, cic; ilc with --compensation)");
+    types = {a.controller};
+  }
+  auto plant = scenario::makePlant(cfg);
+  // Settle once under the joint PD with the settling damping; every trial restores this.
+  const model::Snapshot snap = scenario::settledSnapshot(*plant, cfg, a.settle);
+  const model::PushParams push = pushOf(a, cfg, snap);
+  const double t_end = push.start + (a.pushes - 1) * a.interval + a.window;
+
+  const bool tty = stderrIsTerminal() || plainProgress();
+  std::vector<Trial> trials;
+  Progress progress("push", static_cast<double>(types.size()), "");
+  for (const auto& type : types) {
+    progress.update(static_cast<double>(trials.size()), "trial " + type);
+    trials.push_back(runTrial(*plant, cfg, snap, type, push, t_end, comp ? &*comp : nullptr));
+  }
+  progress.update(static_cast<double>(trials.size()));
+  progress.finish();
+
+  nlohmann::json j = pushSummary(a, cfg, push, comp, trials);
+  if (a.max_impulse) addMaxImpulses(a, types, push, comp, tty, j);
+  ensureDirectory(a.out);
+  for (const auto& tr : trials) {
+    writeFileAtomic(a.out + "/trial_" + tr.name + ".csv", trialCsv(tr));
+    writeFileAtomic(a.out + "/trial_" + tr.name + "_states.csv", tr.states);
+  }
+  const Figure fig = pushFigure(a, push, trials);
+  writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
+  writeJsonAtomic(a.out + "/summary.json", j);
+
+  printPush(a, push, trials, j);
   for (const auto& tr : trials)
     if (tr.integration_failed) return 3;  // the summary (with its failure block) stays
   for (const auto& tr : trials)
@@ -481,13 +522,7 @@ Action addPush(CLI::App& app) {
   sub->add_option("--window", args->window, "recovery window after the (last) push [s]")
       ->check(positiveAtMost(3600))
       ->capture_default_str();
-  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
-      ->check(finiteIn(-1e6, 1e6));
-  sub->add_option("--direction", args->direction,
-                  "push direction in the ground plane [deg from +x towards +y] (campaigns; default +x)")
-      ->check(finiteIn(-360, 360));
-  sub->add_option("--impulse", args->impulse, "push impulse [N s], its duration the config's (campaigns)")
-      ->check(finiteIn(0, 1e4));
+  addPushOverrides(sub, args->force, args->direction, args->impulse);
   sub->add_option("--push-force", args->push_force,
                   "the push force x,y,z [N] itself, its duration the config's (--max-impulse's probes)")
       ->delimiter(',')
