@@ -18,6 +18,7 @@
 #include "option_checks.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "push_options.hpp"
 #include "run_folder.hpp"
 #include "sim_options.hpp"
 #include "stages.hpp"
@@ -109,10 +110,7 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   spec.push = sh.cfg.push;
   spec.push.enabled = c.force_x != 0;
   spec.push.force_W = Eigen::Vector3d(c.force_x, 0, 0);
-  if (c.direction_deg) {
-    const double rad = *c.direction_deg * 3.14159265358979323846 / 180.0;
-    spec.push.force_W = Eigen::Vector3d(c.force_x * std::cos(rad), c.force_x * std::sin(rad), 0);
-  }
+  if (c.direction_deg) spec.push.force_W = groundForce(c.force_x, *c.direction_deg);
   spec.push.start = sh.snap.t + sh.a.pre;
   spec.push.count = 1;
   r.t_push = spec.push.start;
@@ -521,71 +519,14 @@ std::vector<CaseResult> verifySweep(const VerifyArgs& a, const std::vector<Case>
   return results;
 }
 
-int runVerify(const VerifyArgs& given) {
-  check(given);
-  VerifyArgs a = given;
-  std::optional<ilc::CompensationExport> comp;
-  if (!a.compensation.empty()) comp = loadCompensation(a);
-  Shared sh;
-  sh.a = a;
-  sh.cfg = loadSimConfig(a.sim);
-  if (!a.formulation.empty()) {
-    control::PscOptions& po = sh.cfg.controller.psc.options;
-    po.formulation = a.formulation == "tank"       ? control::PscFormulation::Tank
-                     : a.formulation == "headroom" ? control::PscFormulation::Headroom
-                                                   : control::PscFormulation::MinNorm;
-  }
-  if (comp) {
-    if (std::abs(comp->dt - sh.cfg.control_dt) > 1e-12)
-      throw InputError(
-          a.compensation + "/compensation.json", "sample_time_s",
-          fmt::format("{} s differs from the config's control_dt {} s", comp->dt, sh.cfg.control_dt));
-    sh.play.u = comp->u;
-    sh.play.triggered = a.playback != "time-indexed";
-    sh.play.rule = comp->trigger;
-    sh.play.start_offset = comp->startOffset();
-  }
-  const std::string& own = a.plant_controller.empty() ? sh.cfg.controller.psc.plant : a.plant_controller;
-  sh.ctrl_params = own.empty() ? sh.cfg.plant_params : model::loadPlantParams(own);
-  if (!a.plant_controller.empty()) sh.cfg.controller.psc.plant = a.plant_controller;
-  auto plant = scenario::makePlant(sh.cfg);
-  if (static_cast<int>(sh.ctrl_params.actuators.size()) != plant->numActuators())
-    throw InputError(sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant,
-                     "actuators",
-                     "the controller's model has a different number of actuators than the simulator");
-  // The sweep's cases settle in their own processes (verifySweep).
-  if (!a.sweep) sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
-  const double f_cfg =
-      a.impulse ? *a.impulse / sh.cfg.push.duration : (a.force != 0 ? a.force : sh.cfg.push.force_W.x());
-  const bool tty = stderrIsTerminal() || plainProgress();
-
-  nlohmann::json j;
-  j["command"] = a.sweep ? "verify --sweep" : "verify";
-  j["version"] = kVersion;
-  j["seed"] = sh.cfg.seed;
-  j["sensing"] = sensingJson(sh.cfg);
-  j["inputs"] = inputsJson(sh);
-  j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
-
-  if (!a.sweep) {
-    const Case c{"single",
-                 "single",
-                 f_cfg,
-                 a.k_scale,
-                 a.d_scale,
-                 a.j_scale,
-                 a.audit_rtol ? *a.audit_rtol : sh.cfg.integrator.cvode.rtol,
-                 comp.has_value(),
-                 a.direction};
-    const CaseResult r = runCase(*plant, sh, c, true);
-    double imp_psc = 0, imp_cic = 0;
-    if (comp) {
-      const auto& s = r.s;
-      j["compensation"] = {
-          {"folder", a.compensation},
+// summary.json's "compensation" of a run with --compensation: the export, how it played, its energy.
+nlohmann::json compensationSummary(const VerifyArgs& a, const Shared& sh, const ilc::CompensationExport& comp,
+                                   const CaseResult& r) {
+  const auto& s = r.s;
+  return {{"folder", a.compensation},
           {"fingerprint", fileFingerprint(a.compensation + "/compensation.csv")},
-          {"trained_in_loop", trainedLoop(*comp)},
-          {"samples", comp->u.rows()},
+          {"trained_in_loop", trainedLoop(comp)},
+          {"samples", comp.u.rows()},
           {"playback", sh.play.triggered ? "triggered" : "time-indexed"},
           {"player_windows", r.player_triggers},
           {"trigger_sample_after_push",
@@ -601,70 +542,97 @@ int runVerify(const VerifyArgs& given) {
            "through_motors: sum theta_dot^T tau_c dt before the cancellation; a step drives V up when its "
            "share "
            "is positive"}};
-      if (!a.no_improvement)
-        j["improvement"] = improvementJson(sh.cfg, *comp, sh.play.triggered, imp_psc, imp_cic);
-    }
-    j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
-    if (a.direction) {  // the amplitude along the direction (force_x_N is then its size)
-      j["push"]["direction_deg"] = *a.direction;
-      j["push"]["force_N"] = {c.force_x * std::cos(*a.direction * 3.14159265358979323846 / 180.0),
-                              c.force_x * std::sin(*a.direction * 3.14159265358979323846 / 180.0), 0.0};
-    }
-    j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
-    j["injected_J"] = a.inject;
-    if (a.audit_rtol) j["inputs"]["audit_rtol"] = *a.audit_rtol;
-    j["result"] = resultJson(r);
-    if (!r.failure_block.is_null()) j["failure"] = r.failure_block;
-    ensureDirectory(a.out);
-    writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows, comp.has_value()));
-    writeStates(a.out + "/states.csv", *plant, sh.cfg.plant, r.obs, r.push_force);  // for bruce view
-    writeFileAtomic(a.out + "/figure.svg", figureOf(r));
-    writeJsonAtomic(a.out + "/summary.json", j);
-    const auto& s = r.s;
-    std::cout << fmt::format("verify: PSC, {:.3f} N s, {} steps, {}\n", r.impulse, s.steps,
-                             r.recovered() ? "recovered" : ("did not recover: " + r.failure));
-    std::cout << "  " << s.verdict << '\n';
-    std::cout << fmt::format(
-        "  max R {:.3g} J ({:.2f} % of the push energy {:.3g} J), max R_model {:.3g} J ({:.2f} %)\n", s.max_R,
-        100 * s.max_R / r.energy_ref, r.energy_ref, s.max_R_model, 100 * s.max_R_model / r.energy_ref);
-    std::cout << fmt::format(
-        "  balance: V_N - V_0 = {:.4g} = -{:.4g} (W) + {:.4g} (ext) + {:.4g} (push on DCM) + {:.4g} (sat) + "
-        "{:.4g} "
-        "(dead zone) + {:.4g} (jump) + {:.4g} (model) J\n",
-        s.VN - s.V0, s.E_diss, s.E_ext, s.E_push_dcm, s.E_sat, s.E_deadzone, s.E_jump, s.E_model);
-    if (comp) std::cout << fmt::format("           + {:.4g} (compensation, E_comp) J\n", s.E_comp);
-    if (comp) {
-      std::cout << fmt::format(
-          "  compensation ({}, trained with {}): {:.4g} J through the motors, {:.4g} J not cancelled "
-          "(E_comp), "
-          "{:.4g} J injected on {} steps driving V up\n",
-          sh.play.triggered ? "triggered" : "time-indexed", trainedLoop(*comp), s.E_comp_gross, s.E_comp,
-          s.E_comp_injected, s.comp_up_steps);
-      if (!a.no_improvement)
-        std::cout << fmt::format("  improvement: {} without PSC, {} with PSC (retention {})\n",
-                                 percent(imp_cic), percent(imp_psc),
-                                 imp_cic != 0 ? percent(imp_psc / imp_cic) : "n/a");
-    }
-    if (r.formulation != control::PscFormulation::MinNorm)
-      std::cout << fmt::format("  formulation {}: {} steps with a cap or motor limit active\n",
-                               control::pscFormulationName(r.formulation), r.pc.limited);
-    if (r.formulation == control::PscFormulation::Tank)
-      std::cout << fmt::format(
-          "  tank: paid {:.4g} J (E_tank), lowest {:.4g} J, last {:.4g} J, filled {:.4g} J; max R on V + T "
-          "{:.3g} J "
-          "({:.2f} % of the push energy)\n",
-          s.E_tank, s.tank_min, s.tank_final, s.tank_filled, s.max_R_tank, 100 * s.max_R_tank / r.energy_ref);
-    std::cout << "  flags:";
-    for (int b = 0; b < scenario::kNumAuditFlags; ++b)
-      std::cout << ' ' << scenario::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
-    std::cout << "\n  -> " << a.out << "/summary.json, verify.csv, figure.svg\n";
-    if (r.integration_failed) return 3;
-    // A fall is not a pass: the audit's verdict covers the energy balance, not the recovery.
-    if (r.fell) std::cout << "  the robot FELL: exit 1 whatever the audit says\n";
-    return s.violated || r.fell ? 1 : 0;
-  }
+}
 
-  // Sweep: every case is a `bruce verify` of its own, run by the campaign's runner into
+// The single run's lines on stdout: the verdict, the largest residuals, the balance, the
+// compensation and the formulation's figures, the flags.
+void printSingle(const VerifyArgs& a, const Shared& sh, const std::optional<ilc::CompensationExport>& comp,
+                 const CaseResult& r, double imp_psc, double imp_cic) {
+  const auto& s = r.s;
+  std::cout << fmt::format("verify: PSC, {:.3f} N s, {} steps, {}\n", r.impulse, s.steps,
+                           r.recovered() ? "recovered" : ("did not recover: " + r.failure));
+  std::cout << "  " << s.verdict << '\n';
+  std::cout << fmt::format(
+      "  max R {:.3g} J ({:.2f} % of the push energy {:.3g} J), max R_model {:.3g} J ({:.2f} %)\n", s.max_R,
+      100 * s.max_R / r.energy_ref, r.energy_ref, s.max_R_model, 100 * s.max_R_model / r.energy_ref);
+  std::cout << fmt::format(
+      "  balance: V_N - V_0 = {:.4g} = -{:.4g} (W) + {:.4g} (ext) + {:.4g} (push on DCM) + {:.4g} (sat) + "
+      "{:.4g} "
+      "(dead zone) + {:.4g} (jump) + {:.4g} (model) J\n",
+      s.VN - s.V0, s.E_diss, s.E_ext, s.E_push_dcm, s.E_sat, s.E_deadzone, s.E_jump, s.E_model);
+  if (comp) std::cout << fmt::format("           + {:.4g} (compensation, E_comp) J\n", s.E_comp);
+  if (comp) {
+    std::cout << fmt::format(
+        "  compensation ({}, trained with {}): {:.4g} J through the motors, {:.4g} J not cancelled "
+        "(E_comp), "
+        "{:.4g} J injected on {} steps driving V up\n",
+        sh.play.triggered ? "triggered" : "time-indexed", trainedLoop(*comp), s.E_comp_gross, s.E_comp,
+        s.E_comp_injected, s.comp_up_steps);
+    if (!a.no_improvement)
+      std::cout << fmt::format("  improvement: {} without PSC, {} with PSC (retention {})\n",
+                               percent(imp_cic), percent(imp_psc),
+                               imp_cic != 0 ? percent(imp_psc / imp_cic) : "n/a");
+  }
+  if (r.formulation != control::PscFormulation::MinNorm)
+    std::cout << fmt::format("  formulation {}: {} steps with a cap or motor limit active\n",
+                             control::pscFormulationName(r.formulation), r.pc.limited);
+  if (r.formulation == control::PscFormulation::Tank)
+    std::cout << fmt::format(
+        "  tank: paid {:.4g} J (E_tank), lowest {:.4g} J, last {:.4g} J, filled {:.4g} J; max R on V + T "
+        "{:.3g} J "
+        "({:.2f} % of the push energy)\n",
+        s.E_tank, s.tank_min, s.tank_final, s.tank_filled, s.max_R_tank, 100 * s.max_R_tank / r.energy_ref);
+  std::cout << "  flags:";
+  for (int b = 0; b < scenario::kNumAuditFlags; ++b)
+    std::cout << ' ' << scenario::auditFlagName(b) << '=' << s.flag_steps[static_cast<std::size_t>(b)];
+  std::cout << "\n  -> " << a.out << "/summary.json, verify.csv, figure.svg\n";
+}
+
+// One audited run from the settled snapshot (`f_cfg` the push amplitude): its folder and its lines.
+int verifySingle(const VerifyArgs& a, const Shared& sh, model::Plant& plant,
+                 const std::optional<ilc::CompensationExport>& comp, double f_cfg, nlohmann::json& j) {
+  const Case c{"single",
+               "single",
+               f_cfg,
+               a.k_scale,
+               a.d_scale,
+               a.j_scale,
+               a.audit_rtol ? *a.audit_rtol : sh.cfg.integrator.cvode.rtol,
+               comp.has_value(),
+               a.direction};
+  const CaseResult r = runCase(plant, sh, c, true);
+  double imp_psc = 0, imp_cic = 0;
+  if (comp) {
+    j["compensation"] = compensationSummary(a, sh, *comp, r);
+    if (!a.no_improvement)
+      j["improvement"] = improvementJson(sh.cfg, *comp, sh.play.triggered, imp_psc, imp_cic);
+  }
+  j["push"] = {{"force_x_N", c.force_x}, {"impulse_Ns", r.impulse}, {"start_s", r.t_push}};
+  if (a.direction) {  // the amplitude along the direction (force_x_N is then its size)
+    j["push"]["direction_deg"] = *a.direction;
+    const Eigen::Vector3d f = groundForce(c.force_x, *a.direction);
+    j["push"]["force_N"] = {f.x(), f.y(), 0.0};
+  }
+  j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
+  j["injected_J"] = a.inject;
+  if (a.audit_rtol) j["inputs"]["audit_rtol"] = *a.audit_rtol;
+  j["result"] = resultJson(r);
+  if (!r.failure_block.is_null()) j["failure"] = r.failure_block;
+  ensureDirectory(a.out);
+  writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows, comp.has_value()));
+  writeStates(a.out + "/states.csv", plant, sh.cfg.plant, r.obs, r.push_force);  // for bruce view
+  writeFileAtomic(a.out + "/figure.svg", figureOf(r));
+  writeJsonAtomic(a.out + "/summary.json", j);
+  printSingle(a, sh, comp, r, imp_psc, imp_cic);
+  if (r.integration_failed) return 3;
+  // A fall is not a pass: the audit's verdict covers the energy balance, not the recovery.
+  if (r.fell) std::cout << "  the robot FELL: exit 1 whatever the audit says\n";
+  return r.s.violated || r.fell ? 1 : 0;
+}
+
+// --sweep: the ladder of cases, each a run of its own; sweep.json, sweep.csv and the table.
+int verifySweepRun(const VerifyArgs& a, const Shared& sh, bool tty, nlohmann::json& j) {
+  // Every case is a `bruce verify` of its own, run by the campaign's runner into
   // OUT/campaign/cases/cNNNN (command_cases.hpp), jobs at a time; the table is read back from them.
   const std::vector<Case> cases = sweepCases(sh);
   const int jobs = std::min<int>(a.jobs, static_cast<int>(cases.size()));
@@ -731,6 +699,56 @@ int runVerify(const VerifyArgs& given) {
   return 0;
 }
 
+int runVerify(const VerifyArgs& given) {
+  check(given);
+  VerifyArgs a = given;
+  std::optional<ilc::CompensationExport> comp;
+  if (!a.compensation.empty()) comp = loadCompensation(a);
+  Shared sh;
+  sh.a = a;
+  sh.cfg = loadSimConfig(a.sim);
+  if (!a.formulation.empty()) {
+    control::PscOptions& po = sh.cfg.controller.psc.options;
+    po.formulation = a.formulation == "tank"       ? control::PscFormulation::Tank
+                     : a.formulation == "headroom" ? control::PscFormulation::Headroom
+                                                   : control::PscFormulation::MinNorm;
+  }
+  if (comp) {
+    if (std::abs(comp->dt - sh.cfg.control_dt) > 1e-12)
+      throw InputError(
+          a.compensation + "/compensation.json", "sample_time_s",
+          fmt::format("{} s differs from the config's control_dt {} s", comp->dt, sh.cfg.control_dt));
+    sh.play.u = comp->u;
+    sh.play.triggered = a.playback != "time-indexed";
+    sh.play.rule = comp->trigger;
+    sh.play.start_offset = comp->startOffset();
+  }
+  const std::string& own = a.plant_controller.empty() ? sh.cfg.controller.psc.plant : a.plant_controller;
+  sh.ctrl_params = own.empty() ? sh.cfg.plant_params : model::loadPlantParams(own);
+  if (!a.plant_controller.empty()) sh.cfg.controller.psc.plant = a.plant_controller;
+  auto plant = scenario::makePlant(sh.cfg);
+  if (static_cast<int>(sh.ctrl_params.actuators.size()) != plant->numActuators())
+    throw InputError(sh.cfg.controller.psc.plant.empty() ? sh.cfg.plant : sh.cfg.controller.psc.plant,
+                     "actuators",
+                     "the controller's model has a different number of actuators than the simulator");
+  // The sweep's cases settle in their own processes (verifySweep).
+  if (!a.sweep) sh.snap = scenario::settledSnapshot(*plant, sh.cfg, a.settle);
+  const double f_cfg =
+      a.impulse ? *a.impulse / sh.cfg.push.duration : (a.force != 0 ? a.force : sh.cfg.push.force_W.x());
+  const bool tty = stderrIsTerminal() || plainProgress();
+
+  nlohmann::json j;
+  j["command"] = a.sweep ? "verify --sweep" : "verify";
+  j["version"] = kVersion;
+  j["seed"] = sh.cfg.seed;
+  j["sensing"] = sensingJson(sh.cfg);
+  j["inputs"] = inputsJson(sh);
+  j["wording"] = "results say 'no violation in N steps at tolerance t'; the audit is numerical, not a proof";
+
+  if (!a.sweep) return verifySingle(a, sh, *plant, comp, f_cfg, j);
+  return verifySweepRun(a, sh, tty, j);
+}
+
 }  // namespace
 
 Action addVerify(CLI::App& app) {
@@ -751,13 +769,7 @@ Action addVerify(CLI::App& app) {
   CLI::Option* window = sub->add_option("--window", args->window, "audited window after the push [s]")
                             ->check(positiveAtMost(3600))
                             ->capture_default_str();
-  sub->add_option("--force", args->force, "push amplitude along +x [N] (default: the config's)")
-      ->check(finiteIn(-1e6, 1e6));
-  sub->add_option("--direction", args->direction,
-                  "push direction in the ground plane [deg from +x towards +y] (campaigns; default +x)")
-      ->check(finiteIn(-360, 360));
-  sub->add_option("--impulse", args->impulse, "push impulse [N s], its duration the config's (campaigns)")
-      ->check(finiteIn(0, 1e4));
+  addPushOverrides(sub, args->force, args->direction, args->impulse);
   sub->add_option("--tol-step", args->tol_step, "per-step tolerance on rho, fraction of the push energy")
       ->check(positiveAtMost(1e3))
       ->capture_default_str();
