@@ -37,8 +37,9 @@ struct SimulateArgs {
   std::string controller;
 };
 
-int runSimulate(const SimulateArgs& a) {
-  scenario::SimConfig cfg = loadSimConfig(a.sim);
+// The command's overrides of the configuration (--rigid, --no-push, --duration, --controller);
+// the duration must outlast the settling and the push.
+void applySimulateArgs(const SimulateArgs& a, scenario::SimConfig& cfg) {
   if (a.rigid) cfg.rigid = true;
   if (a.no_push) cfg.push.enabled = false;
   if (a.duration > 0) {
@@ -53,6 +54,83 @@ int runSimulate(const SimulateArgs& a) {
                                    p.enabled ? " and the push" : "", need, a.sim.config, cfg.duration));
   }
   if (!a.controller.empty()) cfg.controller.type = a.controller;
+}
+
+// trajectory.csv's header: the base, the CoM, the ZMP, the contact forces, the energy, then the
+// joint angles, motor angles and torques by name.
+void trajectoryHeader(std::ostream& csv, const model::Plant& plant) {
+  const auto& jn = plant.jointNames();
+  const auto& an = plant.actuatorNames();
+  csv << "t[s],base_x[m],base_y[m],base_z[m],tilt[rad],com_x[m],com_y[m],com_z[m],com_vx[m/s],"
+         "com_vy[m/s],com_vz[m/s],zmp_x[m],zmp_y[m],zmp_valid[-],fz_r_toe[N],fz_r_heel[N],"
+         "fz_l_toe[N],fz_l_heel[N],energy[J]";
+  for (const auto& n : jn) csv << ",q_" << n << "[rad]";
+  for (const auto& n : an) csv << ",theta_" << n << "[rad]";
+  for (const auto& n : an) csv << ",tau_" << n << "[N m]";
+  csv << "\n";
+}
+
+// One row of trajectory.csv at the tick `o` (`tau` the torques held over it).
+void trajectoryRow(std::ostream& csv, const Observation& o, double tilt, model::Plant& plant,
+                   const Eigen::VectorXd& tau) {
+  csv << o.t << ',' << o.base_pos_W.x() << ',' << o.base_pos_W.y() << ',' << o.base_pos_W.z() << ',' << tilt
+      << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ',' << o.com_vel_W.x() << ','
+      << o.com_vel_W.y() << ',' << o.com_vel_W.z() << ',' << (o.zmp_valid ? o.zmp_W.x() : std::nan("")) << ','
+      << (o.zmp_valid ? o.zmp_W.y() : std::nan("")) << ',' << (o.zmp_valid ? 1 : 0);
+  for (const auto& f : o.contact_force_W) csv << ',' << f.z();
+  csv << ',' << plant.totalEnergy();
+  for (Eigen::Index i = 0; i < o.joint_pos.size(); ++i) csv << ',' << o.joint_pos[i];
+  for (Eigen::Index i = 0; i < o.motor_pos.size(); ++i) csv << ',' << o.motor_pos[i];
+  for (Eigen::Index i = 0; i < tau.size(); ++i) csv << ',' << tau[i];
+  csv << "\n";
+}
+
+// summary.json's inputs beyond summaryHead's: the model, the integrator, the timing, the
+// controller, the push.
+nlohmann::json simulateInputs(const scenario::SimConfig& cfg, double t_push) {
+  return {{"urdf", cfg.urdf},
+          {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
+          {"rigid", cfg.rigid},
+          {"integrator", model::toString(cfg.integrator.type)},
+          {"rtol", cfg.integrator.cvode.rtol},
+          {"atol", cfg.integrator.cvode.atol},
+          {"jacobian", cfg.integrator.cvode.use_system_jacobian ? "analytic" : "difference"},
+          {"duration", cfg.duration},
+          {"settle", cfg.settle},
+          {"settle_damping", cfg.settle_damping},
+          {"control_dt", cfg.control_dt},
+          {"com_height", cfg.com_height},
+          {"controller",
+           {{"type", cfg.controller.type}, {"kp", cfg.controller.pd.kp}, {"kd", cfg.controller.pd.kd}}},
+          {"push",
+           {{"enabled", cfg.push.enabled},
+            {"link", cfg.push.link},
+            {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
+            {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
+            {"start_time", t_push},
+            {"duration", cfg.push.duration},
+            {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
+            {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}};
+}
+
+// figure.svg: the CoM and the ZMP displacements from the settled stance, the pushes marked.
+Figure simulateFigure(const scenario::SimConfig& cfg, double t_push, const Series& com_dx,
+                      const Series& com_dy, const Series& zmp_x, const Series& zmp_y) {
+  Figure fig;
+  fig.title = std::string("bruce simulate: ") + (cfg.controller.type) + ", " +
+              model::toString(cfg.integrator.type) +
+              (cfg.push.enabled ? ", push at t = " + fmt::format("{:g}", t_push) + " s" : "");
+  fig.x_label = "t [s]";
+  if (cfg.push.enabled)
+    for (int k = 0; k < cfg.push.count; ++k) fig.markers.push_back({t_push + k * cfg.push.interval, "push"});
+  fig.panels.push_back({"CoM displacement from the settled stance", "[mm]", {com_dx, com_dy}});
+  fig.panels.push_back({"ZMP displacement from the settled stance", "[mm]", {zmp_x, zmp_y}});
+  return fig;
+}
+
+int runSimulate(const SimulateArgs& a) {
+  scenario::SimConfig cfg = loadSimConfig(a.sim);
+  applySimulateArgs(a, cfg);
 
   auto plant = scenario::makePlant(cfg);
   scenario::placeStanding(*plant, cfg);
@@ -69,17 +147,9 @@ int runSimulate(const SimulateArgs& a) {
   const Observation o0 = sim.observation();  // after settling (a copy: the reference moves)
   StateLog states(*plant, cfg.plant);        // states.csv: every tick, for `bruce view`
   const double com_z0 = o0.com_W.z();
-  const auto& jn = plant->jointNames();
-  const auto& an = plant->actuatorNames();
   std::ostringstream csv;
   csv.precision(10);
-  csv << "t[s],base_x[m],base_y[m],base_z[m],tilt[rad],com_x[m],com_y[m],com_z[m],com_vx[m/s],"
-         "com_vy[m/s],com_vz[m/s],zmp_x[m],zmp_y[m],zmp_valid[-],fz_r_toe[N],fz_r_heel[N],"
-         "fz_l_toe[N],fz_l_heel[N],energy[J]";
-  for (const auto& n : jn) csv << ",q_" << n << "[rad]";
-  for (const auto& n : an) csv << ",theta_" << n << "[rad]";
-  for (const auto& n : an) csv << ",tau_" << n << "[N m]";
-  csv << "\n";
+  trajectoryHeader(csv, *plant);
 
   const double t_push = plant->push().start;
   bool fell = false;
@@ -125,17 +195,7 @@ int runSimulate(const SimulateArgs& a) {
     zmp_y.y.push_back(o.zmp_valid ? 1e3 * (o.zmp_W.y() - o0.zmp_W.y()) : std::nan(""));
     states.add(o, plant->push().forceAt(o.t));
     if (row++ % cfg.decimate == 0) {
-      csv << o.t << ',' << o.base_pos_W.x() << ',' << o.base_pos_W.y() << ',' << o.base_pos_W.z() << ','
-          << tilt << ',' << o.com_W.x() << ',' << o.com_W.y() << ',' << o.com_W.z() << ',' << o.com_vel_W.x()
-          << ',' << o.com_vel_W.y() << ',' << o.com_vel_W.z() << ','
-          << (o.zmp_valid ? o.zmp_W.x() : std::nan("")) << ',' << (o.zmp_valid ? o.zmp_W.y() : std::nan(""))
-          << ',' << (o.zmp_valid ? 1 : 0);
-      for (const auto& f : o.contact_force_W) csv << ',' << f.z();
-      csv << ',' << plant->totalEnergy();
-      for (Eigen::Index i = 0; i < o.joint_pos.size(); ++i) csv << ',' << o.joint_pos[i];
-      for (Eigen::Index i = 0; i < o.motor_pos.size(); ++i) csv << ',' << o.motor_pos[i];
-      for (Eigen::Index i = 0; i < tau.size(); ++i) csv << ',' << tau[i];
-      csv << "\n";
+      trajectoryRow(csv, o, tilt, *plant, tau);
     }
     progress.update(o.t - cfg.settle);
   };
@@ -151,30 +211,7 @@ int runSimulate(const SimulateArgs& a) {
   const double run_time = cfg.duration - cfg.settle;
 
   nlohmann::json j = summaryHead("simulate", a.sim, cfg);
-  j["inputs"].update(
-      {{"urdf", cfg.urdf},
-       {"urdf_fingerprint", fileFingerprint(cfg.urdf)},
-       {"rigid", cfg.rigid},
-       {"integrator", model::toString(cfg.integrator.type)},
-       {"rtol", cfg.integrator.cvode.rtol},
-       {"atol", cfg.integrator.cvode.atol},
-       {"jacobian", cfg.integrator.cvode.use_system_jacobian ? "analytic" : "difference"},
-       {"duration", cfg.duration},
-       {"settle", cfg.settle},
-       {"settle_damping", cfg.settle_damping},
-       {"control_dt", cfg.control_dt},
-       {"com_height", cfg.com_height},
-       {"controller",
-        {{"type", cfg.controller.type}, {"kp", cfg.controller.pd.kp}, {"kd", cfg.controller.pd.kd}}},
-       {"push",
-        {{"enabled", cfg.push.enabled},
-         {"link", cfg.push.link},
-         {"point", {cfg.push.point.x(), cfg.push.point.y(), cfg.push.point.z()}},
-         {"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
-         {"start_time", t_push},
-         {"duration", cfg.push.duration},
-         {"shape", cfg.push.shape == model::PushParams::Shape::Rectangular ? "rectangular" : "half_sine"},
-         {"impulse", cfg.push.enabled ? cfg.push.force_W.norm() * cfg.push.duration : 0.0}}}});
+  j["inputs"].update(simulateInputs(cfg, t_push));
   j["counters"] = countersJson(c);
   j["metrics"] = {
       {"fell", fell},
@@ -196,15 +233,7 @@ int runSimulate(const SimulateArgs& a) {
   writeFileAtomic(a.out + "/trajectory.csv", csv.str());
   states.write(a.out + "/states.csv");
   writeJsonAtomic(a.out + "/summary.json", j);
-  Figure fig;
-  fig.title = std::string("bruce simulate: ") + (cfg.controller.type) + ", " +
-              model::toString(cfg.integrator.type) +
-              (cfg.push.enabled ? ", push at t = " + fmt::format("{:g}", t_push) + " s" : "");
-  fig.x_label = "t [s]";
-  if (cfg.push.enabled)
-    for (int k = 0; k < cfg.push.count; ++k) fig.markers.push_back({t_push + k * cfg.push.interval, "push"});
-  fig.panels.push_back({"CoM displacement from the settled stance", "[mm]", {com_dx, com_dy}});
-  fig.panels.push_back({"ZMP displacement from the settled stance", "[mm]", {zmp_x, zmp_y}});
+  const Figure fig = simulateFigure(cfg, t_push, com_dx, com_dy, zmp_x, zmp_y);
   writeFileAtomic(a.out + "/figure.svg", renderSvg(fig));
   std::cout << fmt::format(
       "simulate: {:g} s (after {:g} s settling) with {} (rtol {:g}) in {:.2f} s wall (x{:.1f} real time); "
