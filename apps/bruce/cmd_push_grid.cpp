@@ -207,6 +207,61 @@ bool worse(double played, double none, double none_along, double tol) {
   return played - none > tol * none_along;
 }
 
+// One case of summary.json: the scores without and with the compensation, the player's state,
+// whether it was worse (`w` CoM, `wz` ZMP) or fell.
+nlohmann::json caseJson(const ilc::GridCase& c, bool w, bool wz) {
+  return {{"impulse_Ns", c.impulse},
+          {"direction_deg", c.direction_deg},
+          {"com_along_peak_none_m", c.none.com_along_peak},
+          {"com_along_peak_played_m", c.played.com_along_peak},
+          {"com_along_ess_none_m", c.none.com_along_ess},
+          {"improvement_along", jsonNumber(c.improvement_along)},
+          {"com_across_peak_none_m", c.none.com_across_peak},
+          {"com_across_peak_played_m", c.played.com_across_peak},
+          {"zmp_along_peak_none_m", c.none.zmp_along_peak},
+          {"zmp_along_peak_played_m", c.played.zmp_along_peak},
+          {"zmp_across_peak_none_m", c.none.zmp_across_peak},
+          {"zmp_across_peak_played_m", c.played.zmp_across_peak},
+          {"settling_none_s", jsonNumber(c.none.com_along_settling)},
+          {"settling_played_s", jsonNumber(c.played.com_along_settling)},
+          {"fired", c.fired},
+          {"trigger_sample", c.trigger_sample},
+          {"played", c.adaptation_valid},
+          {"scale", c.adaptation_scale},
+          {"angle_deg", c.adaptation_angle_deg},
+          {"com_worse_on_some_axis", w},
+          {"zmp_worse_on_some_axis", wz},
+          {"fell", c.none.fell || c.played.fell}};
+}
+
+// figure.svg: per impulse over the directions, the CoM improvement along the push and the
+// played / none ratios across it and of the ZMP.
+Figure gridFigure(const GridRequest& a, const std::vector<ilc::GridCase>& g) {
+  Figure fig;
+  fig.title = fmt::format("bruce push-grid: {} on {}", a.compensation, a.sim.plant);
+  fig.x_label = "push direction [deg from +x]";
+  Panel imp{"CoM peak improvement along the push (0: no compensation)", "[%]", {}};
+  Panel across{"CoM peak across the push, played / none", "[-]", {}};
+  Panel zmp{"ZMP peak along the push, played / none", "[-]", {}};
+  for (double J : a.impulses) {
+    Series s{fmt::format("{:g} N s", J), {}, {}}, r = s, z = s;
+    for (const auto& c : g)
+      if (c.impulse == J) {
+        s.x.push_back(c.direction_deg);
+        s.y.push_back(100 * c.improvement_along);
+        r.x.push_back(c.direction_deg);
+        r.y.push_back(c.com_across_ratio);
+        z.x.push_back(c.direction_deg);
+        z.y.push_back(c.zmp_along_ratio);
+      }
+    imp.series.push_back(s);
+    across.series.push_back(r);
+    zmp.series.push_back(z);
+  }
+  fig.panels = {imp, across, zmp};
+  return fig;
+}
+
 int runGrid(const GridRequest& a) {
   const auto w0 = std::chrono::steady_clock::now();
   if (a.impulses.empty()) throw InputError("", "--impulses", "needs at least one impulse");
@@ -242,28 +297,7 @@ int runGrid(const GridRequest& a) {
     n_fell += c.none.fell || c.played.fell;
     sum += c.improvement_along;
     min_imp = std::min(min_imp, c.improvement_along);
-    cases.push_back({{"impulse_Ns", c.impulse},
-                     {"direction_deg", c.direction_deg},
-                     {"com_along_peak_none_m", c.none.com_along_peak},
-                     {"com_along_peak_played_m", c.played.com_along_peak},
-                     {"com_along_ess_none_m", c.none.com_along_ess},
-                     {"improvement_along", jsonNumber(c.improvement_along)},
-                     {"com_across_peak_none_m", c.none.com_across_peak},
-                     {"com_across_peak_played_m", c.played.com_across_peak},
-                     {"zmp_along_peak_none_m", c.none.zmp_along_peak},
-                     {"zmp_along_peak_played_m", c.played.zmp_along_peak},
-                     {"zmp_across_peak_none_m", c.none.zmp_across_peak},
-                     {"zmp_across_peak_played_m", c.played.zmp_across_peak},
-                     {"settling_none_s", jsonNumber(c.none.com_along_settling)},
-                     {"settling_played_s", jsonNumber(c.played.com_along_settling)},
-                     {"fired", c.fired},
-                     {"trigger_sample", c.trigger_sample},
-                     {"played", c.adaptation_valid},
-                     {"scale", c.adaptation_scale},
-                     {"angle_deg", c.adaptation_angle_deg},
-                     {"com_worse_on_some_axis", w},
-                     {"zmp_worse_on_some_axis", wz},
-                     {"fell", c.none.fell || c.played.fell}});
+    cases.push_back(caseJson(c, w, wz));
   }
   const double mean = sum / static_cast<double>(g.size());
   nlohmann::json j = summaryHead("push-grid", a.sim, l.cfg);
@@ -294,28 +328,7 @@ int runGrid(const GridRequest& a) {
   j["cases"] = cases;
   j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
 
-  Figure fig;
-  fig.title = fmt::format("bruce push-grid: {} on {}", a.compensation, a.sim.plant);
-  fig.x_label = "push direction [deg from +x]";
-  Panel imp{"CoM peak improvement along the push (0: no compensation)", "[%]", {}};
-  Panel across{"CoM peak across the push, played / none", "[-]", {}};
-  Panel zmp{"ZMP peak along the push, played / none", "[-]", {}};
-  for (double J : a.impulses) {
-    Series s{fmt::format("{:g} N s", J), {}, {}}, r = s, z = s;
-    for (const auto& c : g)
-      if (c.impulse == J) {
-        s.x.push_back(c.direction_deg);
-        s.y.push_back(100 * c.improvement_along);
-        r.x.push_back(c.direction_deg);
-        r.y.push_back(c.com_across_ratio);
-        z.x.push_back(c.direction_deg);
-        z.y.push_back(c.zmp_along_ratio);
-      }
-    imp.series.push_back(s);
-    across.series.push_back(r);
-    zmp.series.push_back(z);
-  }
-  fig.panels = {imp, across, zmp};
+  const Figure fig = gridFigure(a, g);
 
   ensureDirectory(a.out);
   writeFileAtomic(a.out + "/push_grid.csv", gridCsv(g));
