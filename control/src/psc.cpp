@@ -18,96 +18,6 @@ const char* pscFormulationName(PscFormulation f) noexcept {
   return "min_norm";
 }
 
-namespace {
-
-// The step's slip, spring, nominal and link-damping powers added into `st` (over the `na` motors);
-// |theta_dot|^2 added to th2 and the model's dissipation rate (motor damping with K_DM, link
-// damping) [W] to w_model.
-void addJointPowers(const Observation& obs, const PscActuators& model, const PscOptions& opt,
-                    const Eigen::VectorXd& tau_cic, Eigen::Index na, PscStep& st, double& th2,
-                    double& w_model) noexcept {
-  // Slip power: every contact's v^T f (fixed feet: zero).
-  for (int k = 0; k < kNumContacts; ++k) {
-    const auto kk = static_cast<std::size_t>(k);
-    st.p_slip += obs.contact_vel_W[kk].dot(obs.contact_force_W[kk]);
-  }
-  // Spring power with the controller's K: link side q_dot^T K (theta - q), motor side
-  // -theta_dot^T K (theta - q); the nominal torque's power; the link damping demand.
-  for (Eigen::Index a = 0; a < na; ++a) {
-    const int j = obs.actuator_joint[a];
-    const double qd = obs.joint_vel[j], thd = obs.motor_vel[a];
-    const double defl = obs.motor_pos[a] - obs.joint_pos[j];
-    st.p_spring += (qd - thd) * model.stiffness[a] * defl;
-    st.p_nominal += thd * tau_cic[a];
-    st.p_dj += opt.k_dj * qd * qd;
-    th2 += thd * thd;
-    w_model += (model.motor_damping[a] + opt.k_dm) * thd * thd + model.link_damping[a] * qd * qd;
-  }
-}
-
-// The DCM storage's powers into `st` (when p_vn) and its error, returned: p_E = p_d - p,
-// p_E_dot = -(c_dot + b c_ddot), c_ddot from the measured contact forces (the push is unknown to
-// the controller: a model error while it acts).
-Eigen::Vector3d addDcmPowers(const Observation& obs, const CicController& nominal, const PscOptions& opt,
-                             PscStep& st) noexcept {
-  const double b = nominal.b();
-  const double m = obs.mass;
-  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();
-  for (const auto& f : obs.contact_force_W) f_sum += f;
-  const Eigen::Vector3d c_ddot =
-      m > 0 ? Eigen::Vector3d(f_sum / m - Eigen::Vector3d(0, 0, opt.cic.gravity)) : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d p = obs.com_W + b * obs.com_vel_W;
-  const Eigen::Vector3d p_E = nominal.dcmReference() - p;
-  const Eigen::Vector3d p_E_dot = -(obs.com_vel_W + b * c_ddot);
-  if (st.p_vn) {
-    st.p_dcm = p_E.dot(opt.k_cm * p_E_dot);
-    st.p_cd = p_E.dot(opt.k_cd * p_E);
-  }
-  return p_E;
-}
-
-// The torques sent: the nominal, the motor damping K_DM and the PSC term (Headroom: `alloc` when it
-// acts; else `scale` theta_dot), each clipped to its motor's limit; the delivered and the
-// saturation power into `st`.
-void sendTorques(const Observation& obs, const PscActuators& model, const PscOptions& opt,
-                 const Eigen::VectorXd& tau_cic, const Eigen::VectorXd& alloc, bool headroom, bool act,
-                 double scale, Eigen::VectorXd& tau_cmd, Eigen::Ref<Eigen::VectorXd> tau,
-                 PscStep& st) noexcept {
-  const Eigen::Index na = tau.size();
-  double delivered = 0, sat = 0;
-  for (Eigen::Index a = 0; a < na; ++a) {
-    const double thd = obs.motor_vel[a];
-    const double t_psc = headroom ? (act ? alloc[a] : 0.0) : scale * thd;
-    const double cmd = tau_cic[a] - opt.k_dm * thd + t_psc;
-    tau_cmd[a] = cmd;
-    double out = cmd;
-    const double lim = model.torque_limit[a];
-    if (lim > 0 && std::abs(out) > lim) {
-      out = std::copysign(lim, out);
-      st.saturated = true;
-    }
-    tau[a] = out;
-    delivered += thd * t_psc;
-    sat += thd * (out - cmd);
-  }
-  st.power_saturation = sat;
-  st.power_delivered = delivered + sat;
-}
-
-// The step into the counters.
-void countStep(PscCounters& c, const PscStep& st, double dt) noexcept {
-  ++c.steps;
-  if (st.dead_zone) ++c.dead_zone;
-  if (st.saturated) ++c.saturated;
-  if (st.limited) ++c.limited;
-  if (st.p_vn_switched) ++c.p_vn_switches;
-  if (st.infeasible_force) ++c.infeasible_force;
-  c.energy_demanded += st.tau_f * dt;
-  c.energy_delivered += st.power_delivered * dt;
-}
-
-}  // namespace
-
 PscController::PscController(const PscActuators& model, const PscOptions& options)
     : model_(model), opt_(options), cic_(options.cic) {}
 
@@ -198,13 +108,43 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
 
   PscStep st;
   st.p_comp = opt_.nominal_cic ? nominal_->compensationPower() : 0.0;
+  // Slip power: every contact's v^T f (fixed feet: zero).
+  for (int k = 0; k < kNumContacts; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    st.p_slip += obs.contact_vel_W[kk].dot(obs.contact_force_W[kk]);
+  }
+  // Spring power with the controller's K: link side q_dot^T K (theta - q), motor side
+  // -theta_dot^T K (theta - q); the nominal torque's power; the link damping demand.
   double th2 = 0, w_model = 0;
-  addJointPowers(obs, model_, opt_, tau_cic_, na, st, th2, w_model);
+  for (Eigen::Index a = 0; a < na; ++a) {
+    const int j = obs.actuator_joint[a];
+    const double qd = obs.joint_vel[j], thd = obs.motor_vel[a];
+    const double defl = obs.motor_pos[a] - obs.joint_pos[j];
+    st.p_spring += (qd - thd) * model_.stiffness[a] * defl;
+    st.p_nominal += thd * tau_cic_[a];
+    st.p_dj += opt_.k_dj * qd * qd;
+    th2 += thd * thd;
+    w_model += (model_.motor_damping[a] + opt_.k_dm) * thd * thd + model_.link_damping[a] * qd * qd;
+  }
   const bool tank = opt_.formulation == PscFormulation::Tank;
   st.theta_dot_norm = std::sqrt(th2);
   st.dead_zone = !(st.theta_dot_norm >= opt_.dead_zone);
   st.p_vn = tank || !st.dead_zone;
-  const Eigen::Vector3d p_E = addDcmPowers(obs, *nominal_, opt_, st);
+  // DCM storage: p_E = p_d - p, p_E_dot = -(c_dot + b c_ddot), c_ddot from the measured
+  // contact forces (the push is unknown to the controller: a model error while it acts).
+  const double b = nominal_->b();
+  const double m = obs.mass;
+  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();
+  for (const auto& f : obs.contact_force_W) f_sum += f;
+  const Eigen::Vector3d c_ddot =
+      m > 0 ? Eigen::Vector3d(f_sum / m - Eigen::Vector3d(0, 0, opt_.cic.gravity)) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d p = obs.com_W + b * obs.com_vel_W;
+  const Eigen::Vector3d p_E = nominal_->dcmReference() - p;
+  const Eigen::Vector3d p_E_dot = -(obs.com_vel_W + b * c_ddot);
+  if (st.p_vn) {
+    st.p_dcm = p_E.dot(opt_.k_cm * p_E_dot);
+    st.p_cd = p_E.dot(opt_.k_cd * p_E);
+  }
   st.tau_f = -(st.p_slip + st.p_spring + st.p_nominal + st.p_dcm + st.p_cd) - st.p_dj;
 
   // Tank: the exact booking of the previous step (k) at this tick (k + 1). What entered V beyond
@@ -269,7 +209,24 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
       st.saturated = true;
     }
   }
-  sendTorques(obs, model_, opt_, tau_cic_, alloc_, headroom, act, scale, tau_cmd_, tau, st);
+  double delivered = 0, sat = 0;
+  for (Eigen::Index a = 0; a < na; ++a) {
+    const double thd = obs.motor_vel[a];
+    const double t_psc = headroom ? (act ? alloc_[a] : 0.0) : scale * thd;
+    const double cmd = tau_cic_[a] - opt_.k_dm * thd + t_psc;
+    tau_cmd_[a] = cmd;
+    double out = cmd;
+    const double lim = model_.torque_limit[a];
+    if (lim > 0 && std::abs(out) > lim) {
+      out = std::copysign(lim, out);
+      st.saturated = true;
+    }
+    tau[a] = out;
+    delivered += thd * t_psc;
+    sat += thd * (out - cmd);
+  }
+  st.power_saturation = sat;
+  st.power_delivered = delivered + sat;
   st.limited = st.saturated;
   if (tank) {
     // Flagged only what the tank cannot pay: the brake could not reach its target (saturation) or
@@ -291,7 +248,14 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
 
   first_ = false;
   last_t_ = obs.t;
-  countStep(counters_, st, dt);
+  ++counters_.steps;
+  if (st.dead_zone) ++counters_.dead_zone;
+  if (st.saturated) ++counters_.saturated;
+  if (st.limited) ++counters_.limited;
+  if (st.p_vn_switched) ++counters_.p_vn_switches;
+  if (st.infeasible_force) ++counters_.infeasible_force;
+  counters_.energy_demanded += st.tau_f * dt;
+  counters_.energy_delivered += st.power_delivered * dt;
   step_ = st;
 }
 
