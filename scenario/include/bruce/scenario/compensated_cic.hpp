@@ -33,6 +33,9 @@ class CompensatedCic final : public Controller {
   void reset(const Observation& first) override;
   void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override;
   const char* name() const noexcept override { return "cic+ilc"; }
+  /// CF-CIC's: its link-bias rows need the observation's dynamics (without them CF-CIC runs the
+  /// bare (14), whose CoM settles elsewhere: the drift of the repeated impacts, RESULTS.md).
+  bool needsDynamics() const noexcept override { return cic_.needsDynamics(); }
   const control::CicController& cic() const noexcept { return cic_; }
   const ilc::CompensationPlayer& player() const noexcept { return player_; }
 
