@@ -7,6 +7,7 @@
 // in-process with the request the subcommand would build from its options, into DIR/identify,
 // DIR/train, DIR/evaluate; the summary takes its figures from the stages' typed results.
 #include "bruce/common/error.hpp"
+#include "bruce/identification/recorder.hpp"
 #include "bruce/model/plant_params.hpp"
 #include "bruce/scenario/config.hpp"
 #include "bruce/version.hpp"
@@ -25,6 +26,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <thread>
@@ -56,6 +58,9 @@ struct PipelineArgs {
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
+
+/// [s] CPU time of the process so far, every thread's (the stages' profile under --record).
+double cpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 /// Prints what the stage is and runs it, timed. A stage that finished (exit 0 or 1) leaves a
 /// finished run folder of its own (run_folder.hpp), as the subcommand `command` would.
@@ -130,6 +135,7 @@ struct PipelineRun {
   TrainOutcome tr;
   EvaluateOutcome ev;
   double w_id = 0, w_tr = 0, w_ev = 0;
+  double c_rec = 0, c_id = 0, c_tr = 0, c_ev = 0;  ///< CPU time [s] of each stage, every thread's
 };
 
 /// identify the log, train on the standing plant with the identified joints, evaluate on the truth.
@@ -148,7 +154,9 @@ PipelineRun runStages(const PipelineArgs& a) {
     xr.sensing = a.sim.sensing;
     xr.sensing_seed = a.sim.sensing_seed;
     xr.out = p.d_rec;
+    const double c0 = cpuSeconds();
     p.rec = recordExperiments(xr);
+    p.c_rec = cpuSeconds() - c0;
     finishRunFolder(p.d_rec, "record", p.rec.exit_code);
     ir.logs = p.rec.logs;
     ir.truth = a.sim.plant;
@@ -158,8 +166,10 @@ PipelineRun runStages(const PipelineArgs& a) {
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ir.options.threads = jobs;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
+  double c0 = cpuSeconds();
   p.id = runStage("identify " + (a.record ? std::string("the recorded logs") : a.log), "identify",
                   identifyStage, ir, p.w_id);
+  p.c_id = cpuSeconds() - c0;
 
   TrainRequest tq;
   tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol, a.sim.sensing, a.sim.sensing_seed};
@@ -168,7 +178,9 @@ PipelineRun runStages(const PipelineArgs& a) {
   tq.trigger = a.trigger;
   tq.trainer.threads = jobs;
   tq.out = p.d_tr;
+  c0 = cpuSeconds();
   p.tr = runStage("train on the identified model", "train", trainNamingOptions, tq, p.w_tr);
+  p.c_tr = cpuSeconds() - c0;
 
   EvaluateRequest eq;
   eq.compensation = p.d_tr;
@@ -181,7 +193,9 @@ PipelineRun runStages(const PipelineArgs& a) {
   eq.seed = a.seed;
   eq.jobs = jobs;
   eq.out = p.d_ev;
+  c0 = cpuSeconds();
   p.ev = runStage("evaluate on " + a.sim.plant, "evaluate", evaluateStage, eq, p.w_ev);
+  p.c_ev = cpuSeconds() - c0;
   if (a.impulse_pushes > 0 && p.tr.exit_code == 0) {  // the fall check on the plant evaluate ran on
     std::cout << "\npipeline: " << a.impulse_pushes << " pushes of random impulse at random times on "
               << a.sim.plant << "\n";
@@ -223,11 +237,21 @@ nlohmann::json summaryJson(const PipelineArgs& a, const PipelineRun& p, const Pi
     s["inputs"]["truth_config"] = a.truth_config;
     s["inputs"]["record"] = a.record;
     if (a.record) {
-      s["inputs"]["record_experiments"] = {{"hanging_s", a.experiments.hanging_s},
-                                           {"standing_s", a.experiments.standing_s},
-                                           {"seed", a.experiments.seed}};
+      const model::IntegratorOptions recorder = identification::RecordOptions{}.integrator;
+      s["inputs"]["record_experiments"] = {
+          {"hanging_s", a.experiments.hanging_s},
+          {"standing_s", a.experiments.standing_s},
+          {"seed", a.experiments.seed},
+          {"integrator", a.experiments.integrator.value_or(model::toString(recorder.type))},
+          {"rtol", a.experiments.rtol.value_or(recorder.cvode.rtol)}};
       s["stages"]["record"] = {
           {"folder", p.d_rec}, {"exit_code", p.rec.exit_code}, {"wall_s", p.rec.wall}, {"logs", p.rec.logs}};
+      // the stages' CPU time beside their wall (the across-truth pipeline's profile; the nominal
+      // summary keeps its keys)
+      s["stages"]["record"]["cpu_s"] = p.c_rec;
+      s["stages"]["identify"]["cpu_s"] = p.c_id;
+      s["stages"]["train"]["cpu_s"] = p.c_tr;
+      s["stages"]["evaluate"]["cpu_s"] = p.c_ev;
       s["identified_vs_truth"] = identifiedVsTruth(p.id.result, model::loadPlantParams(a.sim.plant));
     }
   }
@@ -359,6 +383,7 @@ Action addPipeline(CLI::App& app) {
   sub->add_option("--record-seed", args->experiments.seed, "--record: excitation phases and log noise")
       ->check(integerIn(0, 1LL << 62))
       ->capture_default_str();
+  addRecordIntegratorOptions(sub, args->experiments);
   sub->add_option("--impulse-pushes", args->impulse_pushes,
                   "fall check: N pushes of random impulse (0.1-0.3 N s) at random times on the truth, "
                   "each without compensation, time-indexed and triggered (seed --seed; 0: none)")
@@ -368,10 +393,12 @@ Action addPipeline(CLI::App& app) {
       sub->add_option("--truth-config", args->truth_config,
                       "run configuration of the evaluation on the truth, e.g. its sensing (default: the "
                       "training's --config)");
-  sub->add_flag("--hardware", args->hardware,
-                "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
-                "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
-                "--sensing robot, each unless given");
+  sub->add_flag(
+      "--hardware", args->hardware,
+      "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
+      "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
+      "--sensing robot --integrator ros34pw2 --record-integrator ros34pw2 --record-rtol 1e-4, each unless "
+      "given");
   sub->footer(
       "Exit code: 0 done, 1 training diverged, the random-push check failed or a compensated "
       "--impulse-pushes trial fell, 2 bad input.");
@@ -380,6 +407,7 @@ Action addPipeline(CLI::App& app) {
   return [args, plant, truth, truth_config] {
     if (args->hardware) {
       args->record = true;
+      setHardwareIntegrators(args->sim, args->experiments);
       if (plant->count() == 0 && truth->count() == 0) args->sim.plant = hardwarePlant();
       if (truth_config->count() == 0) args->truth_config = hardwareConfig();
       if (!args->sim.sensing) args->sim.sensing = "robot";

@@ -14,6 +14,36 @@ namespace bruce::app {
 std::string hardwarePlant() { return dataPath("bruce/plant_hardware.yaml"); }
 std::string hardwareConfig() { return dataPath("configs/stand_push_hardware.yaml"); }
 
+void setHardwareIntegrators(SimOptions& stages, ExperimentsRequest& experiments) {
+  if (!stages.integrator) stages.integrator = kHardwareIntegrator;
+  if (!experiments.integrator) experiments.integrator = kHardwareIntegrator;
+  if (!experiments.rtol) experiments.rtol = kHardwareRecordRtol;
+}
+
+void addRecordIntegratorOptions(CLI::App* sub, ExperimentsRequest& r) {
+  std::string names;
+  for (const auto& n : scenario::integratorNames()) names += (names.empty() ? "" : " | ") + n;
+  sub->add_option_function<std::string>(
+      "--record-integrator",
+      [&r](const std::string& v) {
+        model::IntegratorOptions check;
+        scenario::setIntegrator(check, v, "", "--record-integrator");  // at parse time
+        r.integrator = v;
+      },
+      "--record: the experiments' integrator, " + names + " (default: cvode; with --hardware " +
+          kHardwareIntegrator + ")");
+  sub->add_option_function<double>(
+      "--record-rtol",
+      [&r](double v) {
+        model::IntegratorOptions check;
+        scenario::setRtol(check, v, "", "--record-rtol");
+        r.rtol = v;
+      },
+      fmt::format(
+          "--record: the experiments' relative tolerance, in (0, 0.1] (default: 1e-6; with --hardware {:g})",
+          kHardwareRecordRtol));
+}
+
 ExperimentsOutcome recordExperiments(const ExperimentsRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   ExperimentsOutcome o;
@@ -27,6 +57,8 @@ ExperimentsOutcome recordExperiments(const ExperimentsRequest& r) {
     q.sim.plant = r.truth;
     q.sim.sensing = sensing;
     q.sim.sensing_seed = r.sensing_seed;
+    q.sim.integrator = r.integrator;
+    q.sim.rtol = r.rtol;
     std::cout << "\npipeline: record " << experiment << " " << duration << " s on " << r.truth << "\n"
               << std::flush;
     const RecordOutcome ro = recordStage(q);

@@ -16,6 +16,7 @@
 #include "bruce/model/plant_params.hpp"
 #include "sim_options.hpp"
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -32,7 +33,11 @@ struct ExperimentsRequest {
   std::string config;  ///< its run configuration: sensing (the sensors' figures), stance, PD gains
   std::optional<std::string> sensing;         ///< --sensing: the standing experiment's loop
   std::optional<unsigned long> sensing_seed;  ///< --sensing-seed
-  double hanging_s = 20.0;                    ///< [s] recorded, all ten leg joints
+  /// --record-integrator, --record-rtol: the experiments' integrator (unset: the recorder's, CVODE
+  /// at rtol 1e-6; `--hardware` sets ROS34PW2, docs/hardware_truth.md "Wall time")
+  std::optional<std::string> integrator;
+  std::optional<double> rtol;
+  double hanging_s = 20.0;  ///< [s] recorded, all ten leg joints
   /// [s] recorded, all ten leg joints; 0 = not run (the default: on the hardware-like truth the
   /// standing experiment falls about 1 s in, whatever the excitation: RESULTS.md)
   double standing_s = 0.0;
@@ -45,6 +50,17 @@ struct ExperimentsOutcome {
   std::vector<std::string> logs;
   double wall = 0;  ///< [s]
 };
+
+/// `--hardware`'s integrators, each unless given (docs/hardware_truth.md, "Wall time"): the truth's
+/// sharp friction and dead band make CVODE take short steps, so every stage runs ROS34PW2, and the
+/// experiments at rtol 1e-4 (their logs are as close to CVODE at rtol 1e-8 as CVODE's at 1e-6).
+inline constexpr const char* kHardwareIntegrator = "ros34pw2";
+inline constexpr double kHardwareRecordRtol = 1e-4;
+void setHardwareIntegrators(SimOptions& stages, ExperimentsRequest& experiments);
+
+/// Adds --record-integrator and --record-rtol (checked while parsing, as --integrator and --rtol)
+/// bound to r.integrator and r.rtol.
+void addRecordIntegratorOptions(CLI::App* sub, ExperimentsRequest& r);
 
 /// Records the two experiments on r.truth (exit codes as `bruce record`'s).
 ExperimentsOutcome recordExperiments(const ExperimentsRequest& r);
