@@ -176,9 +176,12 @@ def write_table(rows, path):
 def write_svg(rows, path):
     """Three horizontal bar panels per row: improvement [%], transfer gap [points], settling change [s]."""
     W, row_h, left, top = 900, 26, 270, 40
-    panels = [("improvement on the truth [%]", lambda r: 100 * r["improvement_time_indexed"], "#3a6ea5"),
-              ("transfer gap [points]", lambda r: 100 * (r["transfer_gap"] or 0), "#c0504d"),
-              ("settling change [s]", lambda r: r["settling_change_s"] or 0, "#9bbb59")]
+    def scaled(key, k):
+        return lambda r: None if r[key] is None else k * r[key]
+
+    panels = [("improvement on the truth [%]", scaled("improvement_time_indexed", 100), "#3a6ea5"),
+              ("transfer gap [points]", scaled("transfer_gap", 100), "#c0504d"),
+              ("settling change [s]", scaled("settling_change_s", 1), "#9bbb59")]
     pw = (W - left - 20) / len(panels)
     H = top + row_h * len(rows) + 40
     s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
@@ -190,7 +193,8 @@ def write_svg(rows, path):
         s.append(f'<text x="{left - 6}" y="{y + 17}" text-anchor="end">{r["difference"]}</text>')
     for p, (title, val, colour) in enumerate(panels):
         x0 = left + p * pw
-        vals = [val(r) for r in rows]
+        raw = [val(r) for r in rows]  # None: not settled (no change to draw)
+        vals = [0.0 if v is None else v for v in raw]
         lo, hi = min(0.0, min(vals)), max(0.0, max(vals))
         span = (hi - lo) or 1.0
         zx = x0 + 10 + (0 - lo) / span * (pw - 60)
@@ -198,6 +202,9 @@ def write_svg(rows, path):
         s.append(f'<line x1="{zx:.1f}" y1="{top}" x2="{zx:.1f}" y2="{top + row_h * len(rows)}" stroke="#444"/>')
         for i, v in enumerate(vals):
             y = top + row_h * i + 4
+            if raw[i] is None:
+                s.append(f'<text x="{zx + 3:.1f}" y="{y + 13}" font-size="10">n/a (not settled)</text>')
+                continue
             x1 = x0 + 10 + (v - lo) / span * (pw - 60)
             s.append(f'<rect x="{min(zx, x1):.1f}" y="{y}" width="{abs(x1 - zx):.1f}" height="{row_h - 8}" '
                      f'fill="{colour}"/>')
