@@ -28,6 +28,9 @@ struct PushEvaluation {
   bool fired = false;       ///< the player's trigger fired during the trial
   long trigger_sample = 0;  ///< window sample of its first trigger (negative: before the push tick)
   long triggers = 0;        ///< windows the player started during the trial
+  /// With an adapting export: the last window's estimate (player.hpp, Adaptation).
+  bool adaptation_known = false, adaptation_valid = false;
+  double adaptation_scale = 0, adaptation_angle = 0;  ///< [-, rad]
   TrialRecord baseline_trial, time_trial, triggered_trial;
 };
 
@@ -41,6 +44,18 @@ struct TriggerNoise {
 /// The three trials for one push at snapshot + push_delay.
 PushEvaluation evaluatePush(Trainer& trainer, const CompensationExport& c, double push_delay,
                             const TriggerNoise& noise = {});
+
+/// One push of evaluatePushes().
+struct PushRequest {
+  double push_delay = 0;  ///< [s] after the snapshot
+  TriggerNoise noise;
+};
+
+/// evaluatePush() for every push, their 3 x n trials run together on the trainer's rigs
+/// (Trainer::trialsWith, TrainerOptions::threads): the evaluations in the order of `pushes`, each
+/// bit-identical to evaluatePush() of that push alone, whatever the thread count.
+std::vector<PushEvaluation> evaluatePushes(Trainer& trainer, const CompensationExport& c,
+                                           const std::vector<PushRequest>& pushes);
 
 /// Trainer options that repeat the export's training setup (iterations 0, no estimate).
 TrainerOptions replayOptions(const CompensationExport& c);

@@ -38,6 +38,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bruce::ilc {
@@ -95,6 +96,8 @@ struct TrialRecord {
   /// |c_dot_xy| of each tick's observation as the controller saw it (the player's trigger
   /// quantity): the truth's, or under robot sensing the estimate's.
   std::vector<double> com_rate;
+  /// The same observation's (c_dot_x, c_dot_y) [m/s]: what a direction-adapting player is fed.
+  std::vector<Eigen::Vector2d> com_rate_xy;
   double t_push = 0;    ///< push start [s] (simulation time)
   long push_tick = 0;   ///< first tick at or after the push start (window sample 0)
   long first_tick = 0;  ///< tick of t[0]
@@ -111,6 +114,13 @@ struct TrialRecord {
 /// tick index relative to the push tick (window sample i) and the observation compute() will
 /// see; returns f_GD^c [N] for that tick.
 using CompensationSource = std::function<Eigen::Vector3d(long i, const Observation& obs)>;
+
+/// One trial of Trainer::trialsWith(): its compensation source (called by this trial only, so it
+/// may keep state, e.g. a player) and the push start after the snapshot [s].
+struct TrialJob {
+  CompensationSource source;
+  double push_delay = 0;
+};
 
 struct IterationRow {
   int j = 0;
@@ -168,9 +178,18 @@ class Trainer {
   /// (each its own plant built from the same config and restored from the same snapshot): the
   /// records in the order of `us`, each bit-identical to trial(us[k]) whatever the thread count.
   std::vector<TrialRecord> trials(const std::vector<Eigen::MatrixXd>& us);
+  /// Independent trials with their own sources and push times, on the rigs of trials(): the
+  /// records in the order of `jobs`, each bit-identical to trialWith(source, push_delay) whatever
+  /// the thread count (`bruce evaluate` runs its baseline, time-indexed and triggered trials so).
+  std::vector<TrialRecord> trialsWith(const std::vector<TrialJob>& jobs);
   /// Push-recovery row of a trial (the metrics of bruce train's iterations).
   static IterationRow metrics(const TrialRecord& tr, int j = 0);
   double prePush() const { return opt_.trial.pre_push; }
+  /// The push of the following trials: its force [N] (world frame, rectangular amplitude; the
+  /// duration and point stay the config's). The constructor sets the config's push.
+  void setPushForce(const Eigen::Vector3d& force_W);
+  Eigen::Vector3d pushForce() const;
+  double pushDuration() const;
   double controlDt() const { return cfg_.control_dt; }
   int windowSamples() const { return N_; }
   int lead() const { return lead_; }
@@ -187,6 +206,10 @@ class Trainer {
   std::function<void(int, int)> trial_progress_;
   void prepare();
   TrialRecord runTrial(const CompensationSource& source, double push_start, long push_tick);
+  /// Push start [s] and push tick of a push at snapshot + push_delay.
+  std::pair<double, long> pushAt(double push_delay) const;
+  /// run(rig, k) for k in [0, count) on up to TrainerOptions::threads rigs (trials(), trialsWith()).
+  void onRigs(std::size_t count, const std::function<void(const Rig&, std::size_t)>& run);
   TrialRecord runTrialOn(const Rig& rig, const CompensationSource& source, double push_start, long push_tick);
   // run()'s stages, in order:
   /// The Markov blocks from the perturbation trials (one per axis, at window sample k0; pert
