@@ -61,6 +61,7 @@ namespace {
 using bruce::bench::cpuModel;
 using bruce::bench::loadAverage;
 using bruce::bench::nproc;
+using bruce::bench::threadCpuTime;
 using bruce::bench::utcNow;
 
 using bruce::model::IntegratorOptions;
@@ -95,6 +96,7 @@ struct Variant {
 struct TickLoopResult {
   double t_begin = 0, t_reached = 0;
   double wall = 0;  ///< [s] spent inside Simulation::step() only
+  double cpu = 0;   ///< [s] this thread's CPU time inside Simulation::step() (load-robust)
   bool budget_hit = false;
   bool failed = false;
   std::string error;
@@ -102,6 +104,7 @@ struct TickLoopResult {
   double max_time_lead = 0;     ///< max (plant time - tick time) after a tick [s]
   double simulated() const { return t_reached - t_begin; }
   double rtf() const { return wall > 0 ? simulated() / wall : 0.0; }
+  double rtfCpu() const { return cpu > 0 ? simulated() / cpu : 0.0; }
 };
 
 /// Ticks from the current state until t_end (or until the budget is spent). on_tick runs after
@@ -116,7 +119,9 @@ TickLoopResult tickLoop(Simulation& sim, double t0, double t_end, double budget,
   try {
     while (t0 + static_cast<double>(sim.tick()) * dt < t_end - 1e-9 * dt) {
       const auto a = Clock::now();
+      const double c = threadCpuTime();
       sim.step();
+      r.cpu += threadCpuTime() - c;
       r.wall += std::chrono::duration<double>(Clock::now() - a).count();
       const double t_tick = t0 + static_cast<double>(sim.tick()) * dt;
       r.max_time_lead = std::max(r.max_time_lead, sim.time() - t_tick);
@@ -148,11 +153,13 @@ struct PushTrial {
   Variant v;
   TickLoopResult run;
   double wall_min = 0, wall_max = 0;  ///< over repeats (equal to run.wall if one)
+  double cpu_min = 0;                 ///< CPU time inside step(), minimum over repeats
   int repeats = 1;
   bool push_reached = false;
   double peak_dev = std::numeric_limits<double>::quiet_NaN();       ///< [m] horizontal, after the push
   double final_com_err = std::numeric_limits<double>::quiet_NaN();  ///< [m] at the last tick reached
   double max_com_err = std::numeric_limits<double>::quiet_NaN();    ///< [m] over the trial
+  double max_zmp_err = std::numeric_limits<double>::quiet_NaN();    ///< [m] over the trial
   Eigen::Vector3d final_com = Eigen::Vector3d::Zero();
 };
 
@@ -166,8 +173,14 @@ struct Setup {
   double settle_rtol = 1e-8;
 };
 
-PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const std::vector<Eigen::Vector3d>* ref_com,
-                       std::vector<Eigen::Vector3d>* com_out, bool instrument = false) {
+/// The per-tick CoM and ZMP of a trial (the reference's, against which the rows are scored).
+struct Track {
+  std::vector<Eigen::Vector3d> com;
+  std::vector<Eigen::Vector2d> zmp;  ///< NaN where the observation has no valid ZMP
+};
+
+PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const Track* ref, Track* out,
+                       bool instrument = false) {
   PushTrial T;
   T.v = v;
   Plant& plant = *S.plant;
@@ -180,7 +193,8 @@ PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const std::vec
   double peak = 0;
   double max_err = 0, final_err = std::numeric_limits<double>::quiet_NaN();
   std::size_t i = 0;
-  if (com_out) com_out->clear();
+  if (out) *out = Track{};
+  double max_zmp_err = 0;
   if (instrument) {
     CALLGRIND_START_INSTRUMENTATION;
   }
@@ -192,9 +206,20 @@ PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const std::vec
       T.push_reached = true;
     }
     if (T.push_reached) peak = std::max(peak, (c - com_at_push).head<2>().norm());
-    if (com_out) com_out->push_back(c);
-    if (ref_com && i < ref_com->size()) {
-      final_err = (c - (*ref_com)[i]).norm();
+    // The ZMP of the observation the controller was given at this tick (the state at its start;
+    // the same lag in every row and the reference), from the contact forces.
+    const bruce::Observation& o = sim.observation();
+    const Eigen::Vector2d z = o.zmp_valid
+                                  ? Eigen::Vector2d(o.zmp_W)
+                                  : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (out) {
+      out->com.push_back(c);
+      out->zmp.push_back(z);
+    }
+    if (ref && i < ref->zmp.size() && z.allFinite() && ref->zmp[i].allFinite())
+      max_zmp_err = std::max(max_zmp_err, (z - ref->zmp[i]).norm());
+    if (ref && i < ref->com.size()) {
+      final_err = (c - ref->com[i]).norm();
       max_err = std::max(max_err, final_err);
     }
     T.final_com = c;
@@ -205,11 +230,13 @@ PushTrial runPushTrial(Setup& S, const Variant& v, double budget, const std::vec
     CALLGRIND_STOP_INSTRUMENTATION;
   }
   if (T.push_reached) T.peak_dev = peak;
-  if (ref_com && i > 0) {
+  if (ref && i > 0) {
     T.final_com_err = final_err;
     T.max_com_err = max_err;
+    T.max_zmp_err = max_zmp_err;
   }
   T.wall_min = T.wall_max = T.run.wall;
+  T.cpu_min = T.run.cpu;
   return T;
 }
 
@@ -264,14 +291,16 @@ std::string fmtOrDash(double x, const char* f) {
 }
 
 std::string jacName(const IntegratorOptions& o) {
-  if (o.type == IntegratorType::Ros34pw2) return "analytic";
+  if (o.type == IntegratorType::Ros34pw2 || o.type == IntegratorType::LinearlyImplicitEuler)
+    return "analytic";
   if (o.type != IntegratorType::Cvode) return "internal";
   return o.cvode.use_system_jacobian ? "analytic" : "diff-quot";
 }
 std::string luName(const IntegratorOptions& o) {
   if (o.type == IntegratorType::Cvode) return o.cvode.eigen_lu ? "Eigen" : "SUNDIALS";
   if (o.type == IntegratorType::CPodes) return "LAPACK";
-  if (o.type == IntegratorType::Ros34pw2) return o.cvode.schur ? "Eigen (Schur)" : "Eigen";
+  if (o.type == IntegratorType::Ros34pw2 || o.type == IntegratorType::LinearlyImplicitEuler)
+    return o.cvode.schur ? "Eigen (Schur)" : "Eigen";
   return "-";
 }
 bool isSimbody(const IntegratorOptions& o) {
@@ -286,6 +315,8 @@ nlohmann::json toJson(const TickLoopResult& r) {
           {"simulated_s", r.simulated()},
           {"wall_time_s", r.wall},
           {"real_time_factor", r.rtf()},
+          {"cpu_time_s", r.cpu},
+          {"real_time_factor_cpu", r.rtfCpu()},
           {"budget_hit", r.budget_hit},
           {"failed", r.failed},
           {"error", r.error},
@@ -331,6 +362,8 @@ struct Args {
   std::string callgrind;                         ///< "integrator:rtol[:aba]" of the trial to instrument
   bool articulated = false;                      ///< also CVODE and ROS34PW2 with Plant::rhsArticulated
   std::vector<double> nonlin_coefs;              ///< also CVODE with these Newton convergence coefficients
+  bool interleave = false;                       ///< repeats in rounds over all rows (a loaded machine)
+  std::vector<double> lie_dts;                   ///< fixed steps of the linearly implicit Euler rows [s]
 };
 
 bool wanted(const Args& a, IntegratorType t) {
@@ -347,7 +380,7 @@ struct BenchRun {
   std::string load_start, load_end;
   bruce::model::PushParams push;
   std::string push_note;
-  std::vector<Eigen::Vector3d> ref_com;  ///< CoM of the reference at every tick
+  Track ref_track;  ///< CoM and ZMP of the reference at every tick
   std::optional<PushTrial> ref;
   std::vector<PushTrial> trials;
   std::vector<EnergyTrial> energy;
@@ -430,7 +463,7 @@ struct BenchRun {
     if (!a.no_reference) {
       std::cerr << "bench: reference (cvode rtol " << a.ref_rtol << ") ..." << std::endl;
       // The reference gets a larger budget: every other row's accuracy depends on it.
-      ref = runPushTrial(S, ref_v, 5.0 * a.budget, nullptr, &ref_com);
+      ref = runPushTrial(S, ref_v, 5.0 * a.budget, nullptr, &ref_track);
     }
   }
 
@@ -456,6 +489,15 @@ struct BenchRun {
       if (wanted(a, IntegratorType::Ros34pw2))
         for (double rt : a.ros_rtols) variants.push_back(aba(makeVariant(IntegratorType::Ros34pw2, rt)));
     }
+    // The fixed-step linearly implicit Euler (the semi-implicit scheme of MuJoCo-class engines)
+    // on the articulated-body RHS: the baseline rows of the work-precision figure (rtol unused).
+    for (double h : a.lie_dts) {
+      Variant v = makeVariant(IntegratorType::LinearlyImplicitEuler, 1e-4);
+      v.opt.cvode.max_step = h;
+      v.opt.articulated_rhs = true;
+      v.name = fmt::format("lieuler {:g} ms (ABA RHS)", 1e3 * h);
+      variants.push_back(v);
+    }
     if (wanted(a, IntegratorType::Cvode))
       for (double c : a.nonlin_coefs)
         for (double rt : rtols) {
@@ -470,6 +512,7 @@ struct BenchRun {
         variants.push_back(makeVariant(IntegratorType::Cvode, rt, true, false));
       }
 
+    std::vector<bool> repeatable;
     for (const Variant& v : variants) {
       std::cerr << fmt::format("bench: {} rtol {:g} ...", v.name, v.opt.cvode.rtol) << std::flush;
       const bool instrument =
@@ -477,22 +520,36 @@ struct BenchRun {
           a.callgrind == fmt::format("{}:{:g}{}", bruce::model::toString(v.opt.type), v.opt.cvode.rtol,
                                      v.opt.articulated_rhs ? ":aba" : "") &&
           v.opt.cvode.use_system_jacobian && v.opt.cvode.eigen_lu && v.opt.cvode.nonlin_conv_coef == 0;
-      PushTrial T = runPushTrial(S, v, a.budget, &ref_com, nullptr, instrument);
+      PushTrial T = runPushTrial(S, v, a.budget, &ref_track, nullptr, instrument);
       // Cheap trials are repeated: the machine is shared, the minimum is the least disturbed.
-      const bool repeatable = !isSimbody(v.opt) && !T.run.budget_hit && !T.run.failed && T.run.wall < 20.0;
-      if (repeatable) {
-        for (int k = 1; k < a.repeat; ++k) {
-          PushTrial T2 = runPushTrial(S, v, a.budget, &ref_com, nullptr);
-          T.wall_min = std::min(T.wall_min, T2.run.wall);
-          T.wall_max = std::max(T.wall_max, T2.run.wall);
-          ++T.repeats;
-        }
-        T.run.wall = T.wall_min;
-      }
+      repeatable.push_back(!isSimbody(v.opt) && !T.run.budget_hit && !T.run.failed && T.run.wall < 20.0);
+      if (repeatable.back() && !a.interleave)
+        for (int k = 1; k < a.repeat; ++k) repeatOnce(T);
       std::cerr << fmt::format(" {:.2f} s wall, x{:.3f} real time {}\n", T.run.wall, T.run.rtf(),
                                noteOf(T.run));
       trials.push_back(std::move(T));
     }
+    // --interleave: the repeats in rounds over all rows, so that a change of the machine's load
+    // during the run reaches every row alike rather than the rows that happened to run then.
+    if (a.interleave)
+      for (int k = 1; k < a.repeat; ++k) {
+        std::cerr << fmt::format("bench: round {} of {} ...", k + 1, a.repeat) << std::flush;
+        for (std::size_t i = 0; i < trials.size(); ++i)
+          if (repeatable[i]) repeatOnce(trials[i]);
+        std::cerr << "\n";
+      }
+  }
+
+  /// One more run of a repeatable trial: its wall and CPU times become the minima (the counters and
+  /// errors are the same: every run is deterministic).
+  void repeatOnce(PushTrial& T) {
+    PushTrial T2 = runPushTrial(S, T.v, a.budget, &ref_track, nullptr);
+    T.wall_min = std::min(T.wall_min, T2.run.wall);
+    T.wall_max = std::max(T.wall_max, T2.run.wall);
+    T.cpu_min = std::min(T.cpu_min, T2.run.cpu);
+    ++T.repeats;
+    T.run.wall = T.wall_min;
+    T.run.cpu = T.cpu_min;
   }
 
   /// Energy drift of the passive robot for every integrator and rtol.
@@ -603,19 +660,26 @@ struct BenchRun {
     }
     const double ratio = best->run.rtf() / cv6->run.rtf();
     const bool met = best->run.rtf() >= 10.0 && ratio >= 5.0;
+    const double ratio_cpu = best->run.rtfCpu() / cv6->run.rtfCpu();
     ratios_md << fmt::format(
-        "- ROS34PW2 rtol {:g} (max CoM err {:.2e} mm) / CVODE rtol 1e-6 ({:.2e} mm) = **{:.2f}x**\n",
-        best->v.opt.cvode.rtol, 1e3 * best->max_com_err, 1e3 * cv6->max_com_err, ratio);
+        "- {} rtol {:g} (max CoM err {:.2e} mm) / CVODE rtol 1e-6 ({:.2e} mm) = **{:.2f}x** (CPU time: "
+        "{:.2f}x)\n",
+        best->v.name, best->v.opt.cvode.rtol, 1e3 * best->max_com_err, 1e3 * cv6->max_com_err, ratio,
+        ratio_cpu);
     jtargets.push_back(
         {{"target", "ROS34PW2 at CoM error <= CVODE rtol 1e-6: RTF >= 10 and >= 5x CVODE 1e-6"},
          {"ros_rtol", best->v.opt.cvode.rtol},
+         {"row", best->v.name},
          {"rtf", best->run.rtf()},
+         {"rtf_cpu", best->run.rtfCpu()},
          {"over_cvode_1e-6", ratio},
+         {"over_cvode_1e-6_cpu", ratio_cpu},
          {"met", met}});
     targets_md << fmt::format(
         "- ROS34PW2 at a CoM error <= CVODE rtol 1e-6's: RTF >= 10 and >= 5x CVODE: measured RTF {:.2f}, "
-        "{:.2f}x (rtol {:g}) -> **{}**\n",
-        best->run.rtf(), ratio, best->v.opt.cvode.rtol, met ? "met" : "NOT met");
+        "{:.2f}x ({}, rtol {:g}) -> **{}** (CPU time: RTF {:.2f}, {:.2f}x)\n",
+        best->run.rtf(), ratio, best->v.name, best->v.opt.cvode.rtol, met ? "met" : "NOT met",
+        best->run.rtfCpu(), ratio_cpu);
   }
 
   /// The Markdown report on stdout.
@@ -623,10 +687,11 @@ struct BenchRun {
     // --- Markdown ------------------------------------------------------------------------------
     std::cout
         << "## Standard trial (2 s, settled robot, default push, elastic legs)\n\n"
-        << "| run | rtol | Jacobian | LU | sim. t [s] | wall [s] | RTF | steps | RHS | RHS (Jac) | Jac | "
-           "lin. setups | Newton it. | Newton fail | err. fail | peak dev. [mm] | final CoM err [mm] | "
-           "max CoM err [mm] | note |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        << "| run | rtol | Jacobian | LU | sim. t [s] | wall [s] | RTF | CPU [s] | RTF (CPU) | steps | RHS | "
+           "RHS (Jac) | Jac | lin. setups | Newton it. | Newton fail | err. fail | peak dev. [mm] | final "
+           "CoM "
+           "err [mm] | max CoM err [mm] | max ZMP err [mm] | note |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     auto row = [&](const PushTrial& T) {
       const bool sb = isSimbody(T.v.opt);
       const SimulationCounters& c = T.run.counters;
@@ -638,17 +703,21 @@ struct BenchRun {
         note += fmt::format("{}state up to {:.3g} ms past the tick", note.empty() ? "" : "; ",
                             1e3 * T.run.max_time_lead);
       std::cout << fmt::format(
-          "| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | "
-          "{} | {} | {} | {} |\n",
+          "| {} | {:g} | {} | {} | {:.3f} | {:.2f} | {:.3f} | {:.2f} | {:.3f} | {} | {} | {} | {} | {} | {} "
+          "| "
+          "{} | {} | {} | {} | {} | {} | {} |\n",
           T.v.name, T.v.opt.cvode.rtol, jacName(T.v.opt), luName(T.v.opt), T.run.simulated(), T.run.wall,
-          T.run.rtf(), c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb), cnt(c.jacobian_evals, !sb),
-          cnt(c.linear_setups, !sb), c.newton_iterations, c.newton_failures, c.error_test_failures,
-          fmtOrDash(1e3 * T.peak_dev, "{:.3f}"), fmtOrDash(1e3 * T.final_com_err, "{:.2e}"),
-          fmtOrDash(1e3 * T.max_com_err, "{:.2e}"), note);
+          T.run.rtf(), T.run.cpu, T.run.rtfCpu(), c.steps, c.rhs_evals, cnt(c.rhs_evals_jacobian, !sb),
+          cnt(c.jacobian_evals, !sb), cnt(c.linear_setups, !sb), c.newton_iterations, c.newton_failures,
+          c.error_test_failures, fmtOrDash(1e3 * T.peak_dev, "{:.3f}"),
+          fmtOrDash(1e3 * T.final_com_err, "{:.2e}"), fmtOrDash(1e3 * T.max_com_err, "{:.2e}"),
+          fmtOrDash(1e3 * T.max_zmp_err, "{:.2e}"), note);
     };
     if (ref) row(*ref);
     for (const PushTrial& T : trials) row(T);
-    std::cout << "\nRTF = simulated time / wall time inside Simulation::step(). CoM errors are against the "
+    std::cout << "\nRTF = simulated time / wall time inside Simulation::step(); RTF (CPU) the same over "
+                 "the thread's CPU time there (what the row costs without the other processes' time "
+                 "slices; equal to RTF on an idle machine). CoM errors are against the "
                  "reference "
                  "at the same tick. n/a: Simbody's Integrator interface does not expose the count.\n\n";
 
@@ -722,6 +791,7 @@ struct BenchRun {
         t["peak_com_deviation_m"] = jsonNum(T.peak_dev);
         t["final_com_error_m"] = jsonNum(T.final_com_err);
         t["max_com_error_m"] = jsonNum(T.max_com_err);
+        t["max_zmp_error_m"] = jsonNum(T.max_zmp_err);
         t["final_com_m"] = {T.final_com.x(), T.final_com.y(), T.final_com.z()};
         t["note"] = noteOf(T.run);
         return t;
@@ -799,6 +869,14 @@ int main(int argc, char** argv) {
   app.add_option("--nonlin-conv-coefs", a.nonlin_coefs,
                  "also run CVODE with these Newton convergence coefficients (CVODE's default 0.1)")
       ->delimiter(',');
+  app.add_option("--lie-dts", a.lie_dts,
+                 "also run the fixed-step linearly implicit Euler method with these steps [s] (each divides "
+                 "the control period), on the articulated-body RHS")
+      ->delimiter(',')
+      ->check(CLI::Range(1e-7, 1e-3));
+  app.add_flag("--interleave", a.interleave,
+               "run the repeats in rounds over all rows instead of back to back per row (a machine "
+               "whose load changes during the run)");
   app.add_option("--callgrind", a.callgrind,
                  "instrument this trial only, e.g. cvode:1e-06 (run under valgrind --tool=callgrind "
                  "--instr-atstart=no)");

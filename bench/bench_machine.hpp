@@ -1,6 +1,6 @@
 #pragma once
 // The machine a benchmark ran on, for its report: CPU model, CPUs this process may use, load
-// average and the UTC time (BENCHMARKS.md records them beside every figure).
+// average and the UTC time (BENCHMARKS.md records them beside every figure); the thread's CPU time.
 #include <sched.h>
 
 #include <ctime>
@@ -48,6 +48,15 @@ inline std::string utcNow() {
   char buf[64];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
+}
+
+/// This thread's CPU time [s]. On a machine shared with other processes the wall time of a
+/// single-threaded loop includes the time slices the others got; this does not (on an idle machine
+/// the two agree), so a real-time factor over it is the load-robust figure beside the wall one.
+inline double threadCpuTime() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 }  // namespace bruce::bench

@@ -171,6 +171,7 @@ struct Row {
   std::string name;
   double dt = 0;
   double wall = std::numeric_limits<double>::infinity();          ///< [s], minimum over repeats
+  double cpu = std::numeric_limits<double>::infinity();           ///< [s] thread CPU time, minimum
   double max_com_err = std::numeric_limits<double>::quiet_NaN();  ///< [m] against the reference
   double peak_dev = 0;                                            ///< [m] horizontal CoM, after the push
   bool finite = true;
@@ -191,7 +192,9 @@ Row trial(const Options& o, Peer& P, const std::string& name, mjtIntegrator inte
     restore(P, d);
     P.m->opt.integrator = integ;
     const auto t0 = Clock::now();
+    const double c0 = bruce::bench::threadCpuTime();
     runTicks(o, P, d, dt, n, true, &com);
+    r.cpu = std::min(r.cpu, bruce::bench::threadCpuTime() - c0);
     r.wall = std::min(r.wall, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   mj_deleteData(d);
@@ -259,17 +262,19 @@ int main(int argc, char** argv) {
       load_end, bruce::bench::utcNow(), o.urdf, o.plant, P.act.size(), P.m->nv, o.settle, setup_wall, o.trial,
       o.kp, o.kd, 1e3 * o.tick, o.force, 1e3 * o.push_duration, o.push_at, o.ref_dt, ref_row.wall,
       1e3 * ref_row.peak_dev);
-  std::cout << "| run | step [s] | wall [s] | RTF | peak dev. [mm] | max CoM err [mm] "
-               "|\n|---|---|---|---|---|---|\n";
+  std::cout << "| run | step [s] | wall [s] | RTF | CPU [s] | RTF (CPU) | peak dev. [mm] | max CoM err [mm] "
+               "|\n|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
-    std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.1f} | {} | {} |\n", r.name, r.dt, r.wall,
-                             o.trial / r.wall,
+    std::cout << fmt::format("| {} | {:g} | {:.3f} | {:.1f} | {:.3f} | {:.1f} | {} | {} |\n", r.name, r.dt,
+                             r.wall, o.trial / r.wall, r.cpu, o.trial / r.cpu,
                              r.finite ? fmt::format("{:.3f}", 1e3 * r.peak_dev) : "non-finite",
                              std::isfinite(r.max_com_err) ? fmt::format("{:.2e}", 1e3 * r.max_com_err) : "-");
   std::cout
       << "\nRTF = simulated time / wall time of the tick loop (PD, push wrench, mj_step, the CoM per tick); "
          "wall = minimum of "
-      << o.repeat << " runs.\n";
+      << o.repeat
+      << " runs; RTF (CPU) the same over the thread's CPU time (without the other processes' time "
+         "slices on a shared machine).\n";
 
   if (!o.json.empty()) {
     nlohmann::json j;
@@ -292,6 +297,8 @@ int main(int argc, char** argv) {
                              {"run",
                               {{"wall_time_s", r.wall},
                                {"real_time_factor", o.trial / r.wall},
+                               {"cpu_time_s", r.cpu},
+                               {"real_time_factor_cpu", o.trial / r.cpu},
                                {"failed", !r.finite},
                                {"budget_hit", false}}}});
     bruce::writeFileAtomic(o.json, j.dump(2) + "\n");

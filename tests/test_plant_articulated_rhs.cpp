@@ -62,7 +62,9 @@ TEST(ArticulatedRhs, EqualsSimbodysAtRandomStates) {
     p.setMotorTorques(tau);
     p.setSettleDamping(trial % 3 == 0 ? 2.0 : 0.0);
     const double t = 0.5;
-    Eigen::VectorXd ref(n), aba(n);
+    // NaN-filled outputs: a slot an evaluation leaves unwritten (the free base's unused q of
+    // Simbody's Euler-angle mode) must fail the comparison, not pass on whatever memory held.
+    Eigen::VectorXd ref = Eigen::VectorXd::Constant(n, std::nan("")), aba = ref;
     ASSERT_EQ(p.rhs(t, y.data(), ref.data()), 0);
     ASSERT_EQ(p.rhsArticulated(t, y.data(), aba.data()), 0);
     p.setState(y);

@@ -200,3 +200,93 @@ TEST(Rosenbrock, PlantAgreesWithTightCvode) {
   EXPECT_GT(c.jacobian_evals, 0);
   EXPECT_LT(c.jacobian_evals, c.steps);  // the W-method reuses its Jacobian
 }
+
+// The fixed-step linearly implicit Euler method of the same solver (RosenbrockMethod::
+// LinearlyImplicitEuler, the benchmarks' MuJoCo-class baseline).
+namespace {
+RosenbrockOptions euler(double h, int jacobian_max_age = 1) {
+  RosenbrockOptions o;
+  o.method = bruce::ode::RosenbrockMethod::LinearlyImplicitEuler;
+  o.fixed_step = h;
+  o.jacobian_max_age = jacobian_max_age;
+  return o;
+}
+}  // namespace
+
+TEST(LinearlyImplicitEuler, IsBackwardEulerOnALinearSystem) {
+  // On a linear system with the exact Jacobian one step is backward Euler: y_1 = (I - h A)^-1 y_0,
+  // here in closed form for the 2 x 2 mass-spring (through the Schur complement of x).
+  const double k = 1e4, c = 3.0, h = 1e-3;
+  MassSpring ms(k, c);
+  RosenbrockSolver rw(ms, euler(h));
+  std::vector<double> y = {1.0, 0.5};
+  rw.reset(0.0, y.data());
+  double x = 1.0, v = 0.5;
+  for (int n = 1; n <= 50; ++n) {
+    ASSERT_EQ(rw.advance(n * h, y.data()), 0) << rw.errorMessage();
+    // (I - h A) (x1, v1) = (x, v), A = [[0, 1], [-k, -c]]: x1 - h v1 = x, h k x1 + (1 + h c) v1 = v.
+    const double det = (1 + h * c) + h * h * k;
+    const double x1 = ((1 + h * c) * x + h * v) / det, v1 = (v - h * k * x) / det;
+    x = x1;
+    v = v1;
+    EXPECT_NEAR(y[0], x, 1e-12) << "step " << n;
+    EXPECT_NEAR(y[1], v, 1e-12) << "step " << n;
+  }
+  // One RHS and no error test per step; the step size is fixed, so one factorisation.
+  EXPECT_EQ(rw.counters().steps, 50);
+  EXPECT_EQ(rw.counters().rejected, 0);
+  EXPECT_EQ(rw.counters().rhs_evals, 50);
+  EXPECT_EQ(rw.counters().factorizations, rw.counters().jacobian_evals);
+}
+
+TEST(LinearlyImplicitEuler, FirstOrderOnProtheroRobinson) {
+  ProtheroRobinson pr(-1.0);
+  double e[3];
+  for (int i = 0; i < 3; ++i) e[i] = errorAt(pr, euler(0.01 / (1 << i)), {0.0}, 1.0, std::sin(1.0));
+  const double p = 0.5 * (std::log2(e[0] / e[1]) + std::log2(e[1] / e[2]));
+  EXPECT_GT(p, 0.9);
+  EXPECT_LT(p, 1.1);
+}
+
+TEST(LinearlyImplicitEuler, SplitsAnIntervalIntoEqualSteps) {
+  // 1 ms in steps of at most 0.3 ms: four equal steps of 0.25 ms, ending exactly at 1 ms.
+  MassSpring ms(100.0, 0.5);
+  RosenbrockSolver rw(ms, euler(3e-4));
+  std::vector<double> y = {1.0, 0.0};
+  rw.reset(0.0, y.data());
+  ASSERT_EQ(rw.advance(1e-3, y.data()), 0);
+  EXPECT_EQ(rw.time(), 1e-3);
+  EXPECT_EQ(rw.counters().steps, 4);
+  EXPECT_DOUBLE_EQ(rw.counters().last_step, 2.5e-4);
+}
+
+TEST(LinearlyImplicitEuler, NeedsAFixedStep) {
+  MassSpring ms(100.0, 0.5);
+  EXPECT_THROW(RosenbrockSolver(ms, euler(0.0)), std::invalid_argument);
+}
+
+TEST(LinearlyImplicitEuler, PlantConvergesToTightCvodeAtFirstOrder) {
+  // The standing robot under the PD (0.3 s): halving the fixed step from 0.1 ms to 50 us about
+  // halves the CoM error against CVODE at rtol 1e-9 (order 1; 1.5..2.5 allows the asymptotic
+  // spread).
+  const auto ref = standingCom(IntegratorType::Cvode, 1e-9);
+  auto lie = [&](double h) {
+    bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(bruce::test::standConfig());
+    auto p = bruce::scenario::makePlant(cfg);
+    bruce::scenario::placeStanding(*p, cfg);
+    IntegratorOptions o;
+    o.type = IntegratorType::LinearlyImplicitEuler;
+    o.cvode.max_step = h;
+    Simulation sim(*p, o);
+    bruce::control::JointPd pd;
+    sim.setController(&pd);
+    std::vector<Eigen::Vector3d> com;
+    sim.runUntil(0.3, [&](const bruce::Observation&, const Eigen::VectorXd&) { com.push_back(p->com()); });
+    EXPECT_EQ(sim.counters().steps, static_cast<long>(std::lround(0.3 / h)));
+    return maxDiff(ref, com);
+  };
+  const double e1 = lie(1e-4), e2 = lie(5e-5);
+  std::printf("linearly implicit Euler: max CoM difference %.3g m (0.1 ms), %.3g m (50 us)\n", e1, e2);
+  EXPECT_GT(e1 / e2, 1.5);
+  EXPECT_LT(e1 / e2, 2.5);
+}

@@ -314,7 +314,10 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
     }
   }
 
-  // q_dot = N(q) u (closed form, as in the Jacobian), the motor states.
+  // q_dot = N(q) u (closed form, as in the Jacobian), the motor states. Every slot first: a free
+  // base in Euler-angle mode keeps Simbody's unused seventh q, whose rate is zero (it was left
+  // unwritten, so an integrator's uninitialised buffer reached the state).
+  for (int i = 0; i < nq; ++i) qd[i] = 0.0;
   for (const JointInfo& j : P.joints) qd[j.q] = u[j.u];
   if (P.base_nq == 7) {
     const int a0 = P.base_q, w0 = P.base_u;

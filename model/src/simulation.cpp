@@ -21,6 +21,8 @@ const char* toString(IntegratorType t) {
       return "cpodes";
     case IntegratorType::Ros34pw2:
       return "ros34pw2";
+    case IntegratorType::LinearlyImplicitEuler:
+      return "lieuler";
   }
   return "?";
 }
@@ -30,7 +32,8 @@ IntegratorType integratorFromString(const std::string& s) {
   if (s == "rkm" || s == "rungekuttamerson") return IntegratorType::RungeKuttaMerson;
   if (s == "cpodes") return IntegratorType::CPodes;
   if (s == "ros34pw2") return IntegratorType::Ros34pw2;
-  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes, ros34pw2)");
+  if (s == "lieuler") return IntegratorType::LinearlyImplicitEuler;
+  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes, ros34pw2, lieuler)");
 }
 
 namespace {
@@ -85,6 +88,9 @@ struct Simulation::Impl {
   Impl(Plant& p, const IntegratorOptions& o, double d) : plant(p), opt(o), dt(d) {}
 
   double tickTime(long kk) const { return t0 + static_cast<double>(kk) * dt; }
+  bool usesRosenbrockSolver() const {
+    return opt.type == IntegratorType::Ros34pw2 || opt.type == IntegratorType::LinearlyImplicitEuler;
+  }
 
   void observe() {
     plant.observe(obs);
@@ -116,7 +122,7 @@ struct Simulation::Impl {
       // CVODE's counters restart with CVodeReInit: keep the totals.
       accumulated += cvode->counters();
       cvode->reset(t, y.data());
-    } else if (opt.type == IntegratorType::Ros34pw2) {
+    } else if (usesRosenbrockSolver()) {
       if (!rosw) {
         ode = std::make_unique<PlantOde>(plant, /*jac=*/true, opt.articulated_rhs);
         ode::RosenbrockOptions ro;
@@ -127,6 +133,10 @@ struct Simulation::Impl {
         ro.max_num_steps = co.max_num_steps;
         if (co.jacobian_every > 0) ro.jacobian_max_age = co.jacobian_every;
         ro.schur = co.schur;
+        if (opt.type == IntegratorType::LinearlyImplicitEuler) {
+          ro.method = ode::RosenbrockMethod::LinearlyImplicitEuler;
+          ro.fixed_step = co.max_step > 0 ? co.max_step : dt;
+        }
         rosw = std::make_unique<ode::RosenbrockSolver>(*ode, ro);
       }
       rosw->reset(t, y.data());
@@ -191,12 +201,13 @@ struct Simulation::Impl {
       }
       plant.setTime(t_end);
       plant.setState(y);
-    } else if (opt.type == IntegratorType::Ros34pw2) {
+    } else if (usesRosenbrockSolver()) {
       restart_next = false;
       const int flag = rosw->advance(t_end, y.data());
       if (flag < 0) {
         std::ostringstream os;
-        os << "ROS34PW2 failed at t = " << rosw->time() << " s: " << rosw->errorMessage();
+        os << (opt.type == IntegratorType::Ros34pw2 ? "ROS34PW2" : "linearly implicit Euler")
+           << " failed at t = " << rosw->time() << " s: " << rosw->errorMessage();
         throw SimulationError(os.str(), toString(opt.type), rosw->time(), flag);
       }
       plant.setTime(t_end);

@@ -42,9 +42,23 @@ struct Tableau {
 ///                                   + d_i h f_t],
 /// with A = alpha Gamma^-1, C = diag(1/gamma) - Gamma^-1, m = b Gamma^-1, d_i = sum_j Gamma_ij.
 struct Coefficients {
+  int stages = kStages;
   double gamma = 0;
   double a[kStages][kStages] = {}, C[kStages][kStages] = {};
   double c[kStages] = {}, d[kStages] = {}, m[kStages] = {}, e[kStages] = {};  // e = m - m^
+  /// The linearly implicit Euler method in the same form: one stage, gamma = 1, m = 1, d = 1.
+  static Coefficients euler() {
+    Coefficients k;
+    k.stages = 1;
+    k.gamma = 1.0;
+    for (int i = 0; i < kStages; ++i) {
+      k.c[i] = k.d[i] = k.m[i] = k.e[i] = 0;
+      for (int j = 0; j < kStages; ++j) k.a[i][j] = k.C[i][j] = 0;
+    }
+    k.d[0] = 1.0;
+    k.m[0] = 1.0;
+    return k;
+  }
   Coefficients() {
     const Tableau T;
     gamma = T.gamma;
@@ -101,8 +115,15 @@ struct RosenbrockSolver::Impl {
   RosenbrockCounters cnt;
   std::string message;
 
-  Impl(OdeSystem& s, const RosenbrockOptions& o) : sys(s), opt(o), n(s.size()) {
+  Impl(OdeSystem& s, const RosenbrockOptions& o)
+      : sys(s),
+        opt(o),
+        K(o.method == RosenbrockMethod::LinearlyImplicitEuler ? Coefficients::euler() : Coefficients()),
+        n(s.size()) {
     if (!sys.hasJacobian()) throw std::invalid_argument("RosenbrockSolver: the system has no Jacobian");
+    if (!(opt.fixed_step >= 0)) throw std::invalid_argument("RosenbrockSolver: fixed_step must be >= 0");
+    if (opt.method == RosenbrockMethod::LinearlyImplicitEuler && !(opt.fixed_step > 0))
+      throw std::invalid_argument("RosenbrockSolver: the linearly implicit Euler method needs a fixed_step");
     y.setZero(n);
     ynew.setZero(n);
     Y.setZero(n);
@@ -181,7 +202,7 @@ struct RosenbrockSolver::Impl {
     // for the W-method with A = J h_lu / h.
     if (std::abs(h - h_lu) > 1e-9 * h && !factorize(h)) return 1;
     const double hg = h * K.gamma;
-    for (int i = 0; i < kStages; ++i) {
+    for (int i = 0; i < K.stages; ++i) {
       if (i == 0) {
         F = f0;
       } else {
@@ -198,9 +219,13 @@ struct RosenbrockSolver::Impl {
     }
     ynew = y;
     err.setZero();
-    for (int i = 0; i < kStages; ++i) {
+    for (int i = 0; i < K.stages; ++i) {
       ynew.noalias() += K.m[i] * u[i];
       err.noalias() += K.e[i] * u[i];
+    }
+    if (opt.fixed_step > 0) {  // no error test: only a finite result is required
+      norm = 0;
+      return ynew.allFinite() ? 0 : 1;
     }
     double s = 0;
     for (int i = 0; i < n; ++i) {
@@ -248,10 +273,16 @@ struct RosenbrockSolver::Impl {
       double h = h_next;
       if (opt.max_step > 0) h = std::min(h, opt.max_step);
       const double rest = tout - t;
-      if (h >= rest * (1 - 1e-12))
+      if (opt.fixed_step > 0) {
+        // Fixed steps: the rest of the interval in equal steps of at most fixed_step (for a
+        // step that divides the interval, exactly fixed_step up to rounding).
+        const double k = std::ceil(rest / opt.fixed_step * (1 - 1e-9));
+        h = k <= 1 ? rest : rest / k;
+      } else if (h >= rest * (1 - 1e-12)) {
         h = rest;
-      else if (2 * h > rest)
+      } else if (2 * h > rest) {
         h = 0.5 * rest;
+      }
       if (h < 1e-14 * std::max(1.0, std::abs(t))) {
         message = "step size too small at t = " + std::to_string(t);
         return -5;
@@ -261,6 +292,10 @@ struct RosenbrockSolver::Impl {
       if (r < 0) {
         message = "the right-hand side failed unrecoverably at t = " + std::to_string(t);
         return -3;
+      }
+      if (r > 0 && opt.fixed_step > 0) {
+        message = "a fixed step failed (non-finite state or singular matrix) at t = " + std::to_string(t);
+        return -6;
       }
       if (r > 0 || norm > 1.0) {
         ++cnt.rejected;

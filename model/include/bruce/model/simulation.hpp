@@ -27,7 +27,10 @@ namespace bruce::model {
 
 /// Ros34pw2: the project's one-step Rosenbrock-W method (bruce/ode/rosenbrock.hpp) on the
 /// analytic Jacobian; jacobian_every is then the number of steps a Jacobian is reused.
-enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes, Ros34pw2 };
+/// LinearlyImplicitEuler ("lieuler"): the same solver's fixed-step linearly implicit Euler, order 1
+/// with no error control, steps of cvode.max_step (0: one step per control tick); a baseline of
+/// the benchmarks (the semi-implicit scheme of MuJoCo-class engines), not an accurate integrator.
+enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes, Ros34pw2, LinearlyImplicitEuler };
 /// CVODE at a control tick (where the zero-order-hold torques jump): Never keeps the multistep
 /// history (stop time only); Always restarts at order 1 with the last step size; Auto restarts
 /// only when the last step was under a quarter of the control period and the Jacobian is the
@@ -41,7 +44,8 @@ IntegratorType integratorFromString(const std::string& s);  // throws std::inval
 ///   cvode.rtol       every integrator's relative tolerance (Simbody: setAccuracy)
 ///   cvode.atol       CVODE and ROS34PW2: absolute tolerance on positions [m, rad] (velocities
 ///                    100x: Plant::absTolScale); 0 = rtol / 100
-///   cvode.max_step   every integrator's maximum step [s]; 0 = unlimited
+///   cvode.max_step   every integrator's maximum step [s]; 0 = unlimited (lieuler: its fixed
+///                    step, 0 = the control period)
 ///   cvode.use_system_jacobian  CVODE: Plant::approximateJacobian instead of difference quotients
 ///   cvode.jacobian_every, cvode.schur  also ROS34PW2's Jacobian age and Schur elimination
 struct IntegratorOptions {

@@ -11,6 +11,11 @@
 // eliminated by a Schur complement, so only the rest (I - h g J_SS - (h g)^2 J_SP J_PS) is
 // factorised; J_SP J_PS is formed once per Jacobian, so a new step size costs one small LU.
 //
+// The same machinery also integrates by the linearly implicit Euler method (one stage,
+// (I - h J) k = h f(t, y), y_1 = y + k; order 1, no error estimate) at a fixed step
+// (RosenbrockOptions::method, fixed_step): the semi-implicit scheme of MuJoCo-class engines, kept
+// as a baseline for the benchmarks (BENCHMARKS.md), not as an accurate integrator.
+//
 // Example:
 //   bruce::ode::RosenbrockSolver rw(sys, {});  // rtol 1e-4, atol 1e-6
 //   rw.reset(0.0, y0);
@@ -24,8 +29,18 @@
 
 namespace bruce::ode {
 
+/// Which one-step linearly implicit method RosenbrockSolver integrates with.
+enum class RosenbrockMethod {
+  Ros34pw2,              ///< order 3, 4 stages, embedded order-2 error estimate, adaptive step
+  LinearlyImplicitEuler  ///< order 1, 1 stage, no error estimate: needs fixed_step > 0
+};
+
 /// ROS34PW2 settings; every field has its default here.
 struct BRUCE_ODE_API RosenbrockOptions {
+  RosenbrockMethod method = RosenbrockMethod::Ros34pw2;
+  /// > 0: every step this long (an interval advance() cannot cover in whole steps is split into
+  /// equal ones no longer than this), no error test; 0: the step-size controller (ROS34PW2 only).
+  double fixed_step = 0.0;
   double rtol = 1e-4;           ///< relative tolerance of the embedded error estimate
   double atol = 1e-6;           ///< absolute tolerance (scaled per state by OdeSystem::absTolScale)
   double max_step = 0.0;        ///< [s]; 0 = unlimited
@@ -42,7 +57,7 @@ struct BRUCE_ODE_API RosenbrockOptions {
 struct BRUCE_ODE_API RosenbrockCounters {
   long steps = 0;           ///< accepted steps
   long rejected = 0;        ///< steps rejected by the error test (or a failed RHS)
-  long rhs_evals = 0;       ///< f calls (4 per attempted step)
+  long rhs_evals = 0;       ///< f calls (ROS34PW2: 4 per attempted step; Euler: 1)
   long jacobian_evals = 0;  ///< OdeSystem::jacobian calls
   long factorizations = 0;  ///< LU factorisations of W (or its Schur complement)
   long schur_factorizations = 0;
@@ -51,7 +66,8 @@ struct BRUCE_ODE_API RosenbrockCounters {
 
 class BRUCE_ODE_API RosenbrockSolver {
  public:
-  /// system must implement jacobian() (hasJacobian()); throws std::invalid_argument otherwise.
+  /// system must implement jacobian() (hasJacobian()); throws std::invalid_argument otherwise, and
+  /// for the linearly implicit Euler method without a fixed_step.
   RosenbrockSolver(OdeSystem& system, const RosenbrockOptions& options);
   ~RosenbrockSolver();
   RosenbrockSolver(const RosenbrockSolver&) = delete;
