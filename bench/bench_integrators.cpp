@@ -490,12 +490,13 @@ struct BenchRun {
         for (double rt : a.ros_rtols) variants.push_back(aba(makeVariant(IntegratorType::Ros34pw2, rt)));
     }
     // The fixed-step linearly implicit Euler (the semi-implicit scheme of MuJoCo-class engines)
-    // on the articulated-body RHS: the baseline rows of the work-precision figure (rtol unused).
+    // on the articulated-body RHS: the baseline rows of the work-precision figure (rtol unused:
+    // the rows carry their step there, as bench_vs_mujoco's do).
     for (double h : a.lie_dts) {
-      Variant v = makeVariant(IntegratorType::LinearlyImplicitEuler, 1e-4);
+      Variant v = makeVariant(IntegratorType::LinearlyImplicitEuler, h);  // the rtol column: the step
       v.opt.cvode.max_step = h;
       v.opt.articulated_rhs = true;
-      v.name = fmt::format("lieuler {:g} ms (ABA RHS)", 1e3 * h);
+      v.name = "lieuler (ABA RHS)";
       variants.push_back(v);
     }
     if (wanted(a, IntegratorType::Cvode))
@@ -717,7 +718,8 @@ struct BenchRun {
     for (const PushTrial& T : trials) row(T);
     std::cout << "\nRTF = simulated time / wall time inside Simulation::step(); RTF (CPU) the same over "
                  "the thread's CPU time there (what the row costs without the other processes' time "
-                 "slices; equal to RTF on an idle machine). CoM errors are against the "
+                 "slices; equal to RTF on an idle machine). lieuler rows: the rtol column is the fixed step "
+                 "[s]. CoM errors are against the "
                  "reference "
                  "at the same tick. n/a: Simbody's Integrator interface does not expose the count.\n\n";
 

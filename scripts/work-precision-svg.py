@@ -3,21 +3,24 @@
 against each program's reference (log) over wall time (log), one polyline per integrator, each
 point labelled with its rtol (bench_integrators) or its step in seconds (bench_vs_mujoco).
 
-usage: scripts/work-precision-svg.py RUN.json [RUN.json ...] OUT.svg
+usage: scripts/work-precision-svg.py [--cpu] [--zmp] RUN.json [RUN.json ...] OUT.svg
+  --cpu  over the CPU time of the trial (run.cpu_time_s; the load-robust figure on a shared machine)
+  --zmp  the max ZMP error instead of the CoM's (bench_integrators only)
 """
 import json
 import math
 import sys
 
 
-def main(srcs, dst):
+def main(srcs, dst, cpu=False, zmp=False):
     runs = [json.load(open(s)) for s in srcs]
     src = ", ".join(srcs)
     j = runs[0]
     series = {}
     for t in [t for r in runs for t in r["trials"]]:
-        err, wall = t["max_com_error_m"], t["run"]["wall_time_s"]
-        if t["run"]["failed"] or t["run"]["budget_hit"] or err <= 0 or wall <= 0:
+        err = t.get("max_zmp_error_m" if zmp else "max_com_error_m")
+        wall = t["run"].get("cpu_time_s") if cpu else t["run"]["wall_time_s"]
+        if err is None or wall is None or t["run"]["failed"] or t["run"]["budget_hit"] or err <= 0 or wall <= 0:
             continue
         series.setdefault(t["name"], []).append((wall, 1e3 * err, t["rtol"]))
     pts = [p for s in series.values() for p in s]
@@ -39,9 +42,9 @@ def main(srcs, dst):
         y = Y(10 ** d)
         out.append(f'<line x1="{L}" y1="{y:.1f}" x2="{W - R}" y2="{y:.1f}" stroke="#ddd"/>')
         out.append(f'<text x="{L - 5}" y="{y + 4:.1f}" text-anchor="end">1e{d}</text>')
-    out.append(f'<text x="{(L + W - R) / 2}" y="{H - 12}" text-anchor="middle">wall time of the 2 s trial [s]</text>')
+    out.append(f'<text x="{(L + W - R) / 2}" y="{H - 12}" text-anchor="middle">{"CPU" if cpu else "wall"} time of the 2 s trial [s]</text>')
     out.append(f'<text x="15" y="{(T + H - B) / 2}" text-anchor="middle" transform="rotate(-90 15 {(T + H - B) / 2})">'
-               'max CoM error vs reference [mm]</text>')
+               f'max {"ZMP" if zmp else "CoM"} error vs reference [mm]</text>')
     colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
     for k, (name, s) in enumerate(sorted(series.items())):
         c = colours[k % len(colours)]
@@ -59,6 +62,8 @@ def main(srcs, dst):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
+    flags = [a for a in sys.argv[1:] if a.startswith("--")]
+    files = [a for a in sys.argv[1:] if not a.startswith("--")]
+    if len(files) < 2 or any(f not in ("--cpu", "--zmp") for f in flags):
         sys.exit(__doc__)
-    main(sys.argv[1:-1], sys.argv[-1])
+    main(files[:-1], files[-1], cpu="--cpu" in flags, zmp="--zmp" in flags)

@@ -42,8 +42,9 @@ double relErr(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 }  // namespace
 
-TEST(ArticulatedRhs, EqualsSimbodysAtRandomStates) {
-  PlantParams pp = bruceParams();
+namespace {
+/// rhsArticulated against rhs at 20 seeded random loaded states of the plant `pp`.
+void expectEqualAtRandomStates(const PlantParams& pp) {
   Plant p(bruce::test::urdf(), pp);
   ASSERT_TRUE(p.hasArticulatedRhs());
   PushParams push;
@@ -74,12 +75,25 @@ TEST(ArticulatedRhs, EqualsSimbodysAtRandomStates) {
     // the largest (the contacts' stiff forces make them of order 1e2..1e4).
     EXPECT_LT(relErr(aba.head(nq), ref.head(nq)), 1e-13) << "trial " << trial;
     EXPECT_LT(relErr(aba.segment(nq, nu), ref.segment(nq, nu)), 1e-10) << "trial " << trial;
-    EXPECT_LT(relErr(aba.tail(p.nz()), ref.tail(p.nz())), 1e-12) << "trial " << trial;
+    if (p.nz() > 0) {  // the rigid plant has no motor states
+      EXPECT_LT(relErr(aba.tail(p.nz()), ref.tail(p.nz())), 1e-12) << "trial " << trial;
+    }
     for (int i = 0; i < nu; ++i)
       EXPECT_NEAR(aba[nq + i], ref[nq + i], 1e-10 * std::max(1.0, std::abs(ref[nq + i])))
           << "u " << i << " trial " << trial;
   }
   EXPECT_GE(loaded_states, 10);  // the contact forces were exercised
+}
+}  // namespace
+
+TEST(ArticulatedRhs, EqualsSimbodysAtRandomStates) { expectEqualAtRandomStates(bruceParams()); }
+
+TEST(ArticulatedRhs, EqualsSimbodysOnTheRigidPlant) {
+  // The bundled rigid configuration (data/configs/stand_push_rigid.yaml): no motor states, the
+  // torque on the link.
+  PlantParams pp = bruceParams();
+  pp.makeRigid();
+  expectEqualAtRandomStates(pp);
 }
 
 TEST(ArticulatedRhs, SimulationWithItFollowsSimbodysTrajectory) {

@@ -157,13 +157,10 @@ TEST(Rosenbrock, AdaptiveStepMeetsTheToleranceOnAStiffSpring) {
 namespace {
 using namespace bruce::model;
 /// CoM at every tick of 0.3 s of the standing robot (landing on its contacts, PD holding).
-std::vector<Eigen::Vector3d> standingCom(IntegratorType type, double rtol, SimulationCounters* c = nullptr) {
+std::vector<Eigen::Vector3d> standingCom(const IntegratorOptions& o, SimulationCounters* c = nullptr) {
   bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(bruce::test::standConfig());
   auto p = bruce::scenario::makePlant(cfg);
   bruce::scenario::placeStanding(*p, cfg);
-  IntegratorOptions o;
-  o.type = type;
-  o.cvode.rtol = rtol;
   Simulation sim(*p, o);
   bruce::control::JointPd pd;
   sim.setController(&pd);
@@ -171,6 +168,12 @@ std::vector<Eigen::Vector3d> standingCom(IntegratorType type, double rtol, Simul
   sim.runUntil(0.3, [&](const bruce::Observation&, const Eigen::VectorXd&) { com.push_back(p->com()); });
   if (c) *c = sim.counters();
   return com;
+}
+std::vector<Eigen::Vector3d> standingCom(IntegratorType type, double rtol, SimulationCounters* c = nullptr) {
+  IntegratorOptions o;
+  o.type = type;
+  o.cvode.rtol = rtol;
+  return standingCom(o, c);
 }
 double maxDiff(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
   double m = 0;
@@ -271,18 +274,12 @@ TEST(LinearlyImplicitEuler, PlantConvergesToTightCvodeAtFirstOrder) {
   // spread).
   const auto ref = standingCom(IntegratorType::Cvode, 1e-9);
   auto lie = [&](double h) {
-    bruce::scenario::SimConfig cfg = bruce::scenario::loadSimConfig(bruce::test::standConfig());
-    auto p = bruce::scenario::makePlant(cfg);
-    bruce::scenario::placeStanding(*p, cfg);
     IntegratorOptions o;
     o.type = IntegratorType::LinearlyImplicitEuler;
     o.cvode.max_step = h;
-    Simulation sim(*p, o);
-    bruce::control::JointPd pd;
-    sim.setController(&pd);
-    std::vector<Eigen::Vector3d> com;
-    sim.runUntil(0.3, [&](const bruce::Observation&, const Eigen::VectorXd&) { com.push_back(p->com()); });
-    EXPECT_EQ(sim.counters().steps, static_cast<long>(std::lround(0.3 / h)));
+    SimulationCounters c;
+    const auto com = standingCom(o, &c);
+    EXPECT_EQ(c.steps, static_cast<long>(std::lround(0.3 / h)));
     return maxDiff(ref, com);
   };
   const double e1 = lie(1e-4), e2 = lie(5e-5);
