@@ -16,6 +16,7 @@ simulation:
 integrator:
   type: cvode
   rtol: 1.0e-4
+  rhs: articulated    # the O(n) articulated-body RHS on Eigen (docs/integrators.md); simbody: Simbody's realisation
 controller:
   type: pd
   kp: 60.0
