@@ -2,7 +2,7 @@
 """Largest impulse per push direction, by bisection, for the verified loop and plain CF-CIC.
 
     scripts/largest-impulse.py BRUCE OUT [--directions 8] [--lo 0.1] [--hi 1.2] [--steps 7]
-                               [--settle 2] [--pre 0.5] [--window 3] [--jobs 2]
+                               [--settle 2] [--pre 0.5] [--window 2] [--jobs 2]
                                [--loops verified,psc,cic] [--formulation tank] [-- extra options]
 
 Per direction (0, 360/n, ... deg from +x towards +y) and loop, bisects the impulse [N s] between
@@ -31,7 +31,10 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
 import time
+
+CACHE = {}  # (loop run, direction, impulse) -> [done event, row]
 
 
 def probe(args, loop, direction, impulse, extra):
@@ -93,10 +96,20 @@ def bisect(args, loop, direction, extra, rows, lock):
     run_loop = "verified" if loop == "psc" else loop  # psc reads the verify runs' fall flag
 
     def ok(x):
-        row = probe(args, run_loop, direction, x, extra)
+        # verified and psc read the same verify runs: a probe one of them ran is not run again.
+        key = (run_loop, direction, x)
         with lock:
-            rows.append(row)
-        return success(loop, row), row
+            mine = key not in CACHE
+            if mine:
+                CACHE[key] = [threading.Event(), None]
+        entry = CACHE[key]
+        if mine:
+            entry[1] = probe(args, run_loop, direction, x, extra)
+            with lock:
+                rows.append(entry[1])
+            entry[0].set()
+        entry[0].wait()
+        return success(loop, entry[1]), entry[1]
 
     good, row = ok(args.lo)
     if not good:
@@ -190,7 +203,7 @@ def main():
     ap.add_argument("--steps", type=int, default=7)
     ap.add_argument("--settle", type=float, default=2.0)
     ap.add_argument("--pre", type=float, default=0.5)
-    ap.add_argument("--window", type=float, default=3.0)
+    ap.add_argument("--window", type=float, default=2.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--loops", default="verified,psc,cic")
     ap.add_argument("--formulation", default="tank")
@@ -206,7 +219,6 @@ def main():
     if os.path.exists(args.out) and os.listdir(args.out):
         ap.error(f"{args.out} is not empty")
     os.makedirs(os.path.join(args.out, "probes"), exist_ok=True)
-    import threading
     lock = threading.Lock()
     rows = []
     dirs = [360.0 * k / args.directions for k in range(args.directions)]
