@@ -7,7 +7,9 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -292,6 +294,38 @@ TEST(CampaignPlan, EveryCommandsLineIsCheckedByItsOwnParserWithoutCrashing) {
     const std::string err =
         runBruce("campaign plan " + f + " --out " + (d / ("out" + std::to_string(i))).string(), rc);
     EXPECT_EQ(rc, 0) << files[i] << err;
+  }
+  fs::remove_all(d);
+}
+
+TEST(CampaignPlan, TheCommandsFlagsArePassedWithoutAValue) {
+  // `skip-model: true` (evaluate) and `compare: true` (push) are CLI11 flags bound to a bool: the
+  // case's command line must carry `--skip-model` alone. The option lookup read CLI11's type size,
+  // which is 1 for such flags, and wrote `--skip-model true`, which the parser refuses: every
+  // bundled campaign with a flag failed to plan.
+  const fs::path d = tempDir("flags");
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"command: evaluate\noptions: {compensation: out/train, skip-model: true}\naxes: {seed: [1, 2]}\n",
+       "--skip-model"},
+      {"command: push\noptions: {compare: true}\naxes: {impulse: [0.1, 0.2]}\n", "--compare"}};
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string f = writeText(d / ("f" + std::to_string(i) + ".yaml"), files[i].first);
+    const fs::path out = d / ("out" + std::to_string(i));
+    int rc = 0;
+    const std::string err = runBruce("campaign plan " + f + " --out " + out.string(), rc);
+    ASSERT_EQ(rc, 0) << files[i].first << err;
+    std::ifstream in(out / "cases.jsonl");
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      const nlohmann::json c = nlohmann::json::parse(line);
+      const std::vector<std::string> args = c.at("args").get<std::vector<std::string>>();
+      const auto it = std::find(args.begin(), args.end(), files[i].second);
+      ASSERT_NE(it, args.end()) << line;
+      EXPECT_TRUE(it + 1 == args.end() || (*(it + 1) != "true" && (it + 1)->rfind("--", 0) == 0)) << line;
+      ++n;
+    }
+    EXPECT_EQ(n, 2);
   }
   fs::remove_all(d);
 }

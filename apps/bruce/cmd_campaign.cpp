@@ -56,7 +56,9 @@ OptionKind lookupOption(const std::string& command, const std::string& option) {
   if (!sub) return OptionKind::Unknown;
   const CLI::Option* o = sub->get_option_no_throw("--" + option);
   if (!o) return OptionKind::Unknown;
-  return o->get_type_size_max() == 0 ? OptionKind::Flag : OptionKind::Value;
+  // A flag expects no argument (CLI11 keeps type_size 1 for a flag bound to a bool, so ask the
+  // expected count: with the type size, `skip-model: true` became `--skip-model true`, refused).
+  return o->get_expected_max() == 0 ? OptionKind::Flag : OptionKind::Value;
 }
 
 std::string checkArguments(const std::vector<std::string>& args) {
