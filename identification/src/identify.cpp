@@ -122,39 +122,90 @@ struct SegmentCore {
   }
 };
 
-/// A segment with a successor: the core's residuals plus the continuity defect
-/// (x_end - x0_next) * weight, parameter blocks (p, x0, [f,] x0_next).
+/// d huberTransform(r) / dr: 1 inside the threshold, c / |huberTransform(r)| outside.
+inline double huberSlope(double r, double c) {
+  if (c <= 0) return 1.0;
+  const double ar = std::abs(r);
+  if (ar <= c) return 1.0;
+  return c / std::sqrt(2.0 * c * ar - c * c);
+}
+
+/// One segment's residuals (SegmentCore's) with the analytic Jacobian: forward sensitivities of
+/// the RK4 map (rk4SampleSens, motor_model.hpp) instead of automatic differentiation (the profile's
+/// Jets; docs/identification.md "Wall time"). With a successor, the continuity defect
+/// (x_end - x0_next) * weight follows the samples. Parameter blocks (p, x0, [f,] [x0_next]);
+/// N = 7 directions, or 9 with the Stribeck block f. Residual-only evaluations run SegmentCore
+/// on doubles, as before.
+template <int N>
 class SegmentCost final : public ceres::CostFunction {
  public:
-  SegmentCost(const SegmentCore& core, double c_th, double c_w, bool stribeck)
-      : n_(core.n), c_th_(c_th), c_w_(c_w), nb_(stribeck ? 3 : 2) {
-    const int nr = static_cast<int>(2 * core.n + 2);
-    if (stribeck)
-      core_.reset(
-          new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2, 2>(new SegmentCore(core), nr));
-    else
-      core_.reset(
-          new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(new SegmentCore(core), nr));
-    set_num_residuals(nr);
-    if (stribeck)
-      mutable_parameter_block_sizes()->assign({kNp, 2, 2, 2});
-    else
-      mutable_parameter_block_sizes()->assign({kNp, 2, 2});
+  SegmentCost(const SegmentCore& core, double c_th, double c_w) : core_(core), c_th_(c_th), c_w_(c_w) {
+    set_num_residuals(static_cast<int>(2 * core.n + (core.next ? 2 : 0)));
+    std::vector<int32_t>& b = *mutable_parameter_block_sizes();
+    b = {kNp, 2};
+    if (N == 9) b.push_back(2);
+    if (core.next) b.push_back(2);
   }
   bool Evaluate(double const* const* x, double* r, double** jac) const override {
-    double* jc[3] = {jac ? jac[0] : nullptr, jac ? jac[1] : nullptr, jac && nb_ == 3 ? jac[2] : nullptr};
-    if (!core_->Evaluate(x, r, jac ? jc : nullptr)) return false;
-    const long e = 2 * n_;
-    const double* xn = x[nb_];
-    r[e] = (r[e] - xn[0]) * c_th_;
-    r[e + 1] = (r[e + 1] - xn[1]) * c_w_;
-    if (jac) {
-      if (jac[0])
-        for (int c = 0; c < kNp; ++c) jac[0][e * kNp + c] *= c_th_, jac[0][(e + 1) * kNp + c] *= c_w_;
-      for (int b = 1; b < nb_; ++b)
-        if (jac[b])
-          for (int c = 0; c < 2; ++c) jac[b][e * 2 + c] *= c_th_, jac[b][(e + 1) * 2 + c] *= c_w_;
-      if (double* jn = jac[nb_]) {
+    constexpr int nb = N == 9 ? 3 : 2;  // blocks of the core; the next state is block nb
+    const long e = 2 * core_.n;
+    if (!jac) {
+      if (!core_.run(x[0], x[1], N == 9 ? x[2] : static_cast<const double*>(nullptr), r)) return false;
+      if (core_.next) r[e] = (r[e] - x[nb][0]) * c_th_, r[e + 1] = (r[e + 1] - x[nb][1]) * c_w_;
+      return true;
+    }
+    const double* p = x[0];
+    if (!(p[0] > 1e-3 && p[1] > 1e-3 && p[2] > 1e-3)) return false;  // K, D, J > 0
+    const Weights& wt = *core_.wt;
+    const Series& d = *core_.d;
+    const MotorParams<double> mp = unscale(p, wt.scale);
+    StribeckParams<double> sp{0.0, 1.0};
+    if (N == 9) {
+      const double* f = x[2];
+      if (!(f[1] > 0.02)) return false;  // v_st > 0
+      sp = StribeckParams<double>{f[0] * wt.fscale[0], f[1] * wt.fscale[1]};
+    }
+    // Column scale of each direction: the parameters are scaled, the states are not.
+    std::array<double, N> sc{};
+    for (int c = 0; c < kNp; ++c) sc[static_cast<std::size_t>(c)] = wt.scale[static_cast<std::size_t>(c)];
+    sc[5] = sc[6] = 1.0;
+    if constexpr (N == 9) sc[7] = wt.fscale[0], sc[8] = wt.fscale[1];
+    double* jp = jac[0];
+    double* jx = jac[1];
+    double* jf = N == 9 ? jac[2] : nullptr;
+    // One row of the Jacobian: g * (d x_j / dz), scaled.
+    auto row = [&](long rr, double g, const std::array<double, N>& sv) {
+      if (jp)
+        for (int c = 0; c < kNp; ++c)
+          jp[rr * kNp + c] = g * sv[static_cast<std::size_t>(c)] * sc[static_cast<std::size_t>(c)];
+      if (jx) jx[rr * 2] = g * sv[5], jx[rr * 2 + 1] = g * sv[6];
+      if constexpr (N == 9)
+        if (jf) jf[rr * 2] = g * sv[7] * sc[7], jf[rr * 2 + 1] = g * sv[8] * sc[8];
+    };
+    const int sub = substepsFor(d, wt);
+    MotorSensitivity<N> m;
+    m.start(x[1][0], x[1][1]);
+    const StribeckParams<double>* stp = N == 9 ? &sp : nullptr;
+    for (long k = 0; k < core_.n; ++k) {
+      const auto i = static_cast<std::size_t>(core_.s + k);
+      const double rt = (m.x[0] - d.th[i]) / wt.s_th, rw = (m.x[1] - d.w[i]) / wt.s_w;
+      r[2 * k] = huberTransform(rt, wt.huber);
+      r[2 * k + 1] = huberTransform(rw, wt.huber);
+      row(2 * k, huberSlope(rt, wt.huber) / wt.s_th, m.sth);
+      row(2 * k + 1, huberSlope(rw, wt.huber) / wt.s_w, m.sw);
+      if (k + 1 < core_.n || core_.next) {
+        rk4SampleSens<N>(mp, wt.v_s, d.tau[i], d.q[i], d.dq[i], d.q[i + 1], d.dq[i + 1], d.hk[i], sub, m,
+                         stp);
+        if (!std::isfinite(m.x[0]) || !std::isfinite(m.x[1])) return false;  // an unstable trial step
+      }
+    }
+    if (core_.next) {
+      const double* xn = x[nb];
+      r[e] = (m.x[0] - xn[0]) * c_th_;
+      r[e + 1] = (m.x[1] - xn[1]) * c_w_;
+      row(e, c_th_, m.sth);
+      row(e + 1, c_w_, m.sw);
+      if (double* jn = jac[nb]) {
         std::fill(jn, jn + (e + 2) * 2, 0.0);
         jn[e * 2] = -c_th_;
         jn[(e + 1) * 2 + 1] = -c_w_;
@@ -164,10 +215,8 @@ class SegmentCost final : public ceres::CostFunction {
   }
 
  private:
-  long n_;
+  SegmentCore core_;
   double c_th_, c_w_;
-  int nb_;  ///< blocks the core sees (2, or 3 with the Stribeck block); the next state is block nb_
-  std::unique_ptr<ceres::CostFunction> core_;
 };
 
 /// The link angle and rate at every sample: where the link stream has no sample (a lower rate,
@@ -429,23 +478,16 @@ struct ShootingProblem {
     const bool st = wt.stribeck;
     for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
       Seg& g = segs[i];
-      if (g.next >= 0 && stride == 1) {
-        auto* c =
-            new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w, st);
-        double* xn = segs[static_cast<std::size_t>(g.next)].x0.data();
-        if (st)
-          prob.AddResidualBlock(c, nullptr, {p.data(), g.x0.data(), f.data(), xn});
-        else
-          prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data(), xn);
-      } else if (st) {
-        auto* c = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2, 2>(
-            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
-        prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data(), f.data());
-      } else {
-        auto* c = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
-            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
-        prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data());
-      }
+      const bool next = g.next >= 0 && stride == 1;
+      const SegmentCore core{g.s, &wt, g.a, g.n, next};
+      const double c_th = wt.cont / wt.s_th, c_w = wt.cont / wt.s_w;
+      std::vector<double*> blocks{p.data(), g.x0.data()};
+      if (st) blocks.push_back(f.data());
+      if (next) blocks.push_back(segs[static_cast<std::size_t>(g.next)].x0.data());
+      if (st)
+        prob.AddResidualBlock(new SegmentCost<9>(core, c_th, c_w), nullptr, blocks);
+      else
+        prob.AddResidualBlock(new SegmentCost<7>(core, c_th, c_w), nullptr, blocks);
     }
     // Positivity: K, D, J > 0 is enforced by the cost functions (a trial step leaving the domain
     // is an invalid step, which shrinks the trust region), not by Ceres bounds: bounds make
@@ -677,12 +719,32 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
   const int nc = jac.num_cols;
   // The information matrix H = J^T J is sparse (an arrow: the joint parameters couple to every
   // segment state, the states only to their neighbours through continuity).
+  // Rows of one residual block share their columns: their products are summed in a small dense
+  // block first, one triplet per entry of each block (a triplet per product was 81 per row).
   std::vector<Eigen::Triplet<double>> trip;
-  for (int r = 0; r < jac.num_rows; ++r)
-    for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
-      for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
-        trip.emplace_back(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)],
-                          jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)]);
+  {
+    std::vector<int> cols;
+    Eigen::MatrixXd acc;
+    auto flush = [&] {
+      for (std::size_t a = 0; a < cols.size(); ++a)
+        for (std::size_t b = 0; b < cols.size(); ++b)
+          trip.emplace_back(cols[a], cols[b],
+                            acc(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
+    };
+    for (int r = 0; r < jac.num_rows; ++r) {
+      const auto r0 = static_cast<std::size_t>(jac.rows[static_cast<std::size_t>(r)]);
+      const auto r1 = static_cast<std::size_t>(jac.rows[static_cast<std::size_t>(r) + 1]);
+      if (!std::equal(cols.begin(), cols.end(), jac.cols.begin() + static_cast<long>(r0),
+                      jac.cols.begin() + static_cast<long>(r1))) {
+        flush();
+        cols.assign(jac.cols.begin() + static_cast<long>(r0), jac.cols.begin() + static_cast<long>(r1));
+        acc.setZero(static_cast<Eigen::Index>(cols.size()), static_cast<Eigen::Index>(cols.size()));
+      }
+      const Eigen::Map<const Eigen::VectorXd> v(jac.values.data() + r0, static_cast<Eigen::Index>(r1 - r0));
+      acc.noalias() += v * v.transpose();
+    }
+    flush();
+  }
   Eigen::SparseMatrix<double> H(nc, nc);
   H.setFromTriplets(trip.begin(), trip.end());
   info.finite = std::all_of(resid.begin(), resid.end(), [](double v) { return std::isfinite(v); }) &&

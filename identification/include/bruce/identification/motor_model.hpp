@@ -82,4 +82,104 @@ inline void rk4Sample(const MotorParams<T>& p, double v_s, double tau, double q0
   }
 }
 
+/// Forward sensitivities of one sample period (the analytic Jacobian of rk4Sample, used by the fit
+/// instead of automatic differentiation): the state x = (theta, theta_dot) and its derivatives
+/// dx/dz for N directions z = (K, D, J, F_c, delta, theta_0, theta_dot_0[, F_s, v_st]) in
+/// physical units (N = 7, or 9 with the Stribeck part). x and the values are computed exactly as
+/// rk4Sample<double> computes them; the derivative columns are the RK4 scheme differentiated (not
+/// the ODE's sensitivity equation integrated separately), so they are the exact derivatives of
+/// the discrete map. Initialise with MotorSensitivity::start.
+template <int N>
+struct MotorSensitivity {
+  static_assert(N == 7 || N == 9,
+                "7 directions (K, D, J, F_c, delta, theta_0, theta_dot_0) or 9 (+ F_s, v_st)");
+  std::array<double, 2> x{};
+  std::array<double, N> sth{}, sw{};  ///< d theta / dz, d theta_dot / dz
+  /// The state at a segment's start: its own initial state, so dx/dx0 = I and dx/dp = 0.
+  void start(double theta, double dtheta) {
+    x = {theta, dtheta};
+    sth.fill(0.0), sw.fill(0.0);
+    sth[5] = 1.0, sw[6] = 1.0;
+  }
+};
+
+namespace detail {
+
+/// motorAccel<double> and its derivative along every direction of the stage state (th, w) with
+/// sensitivities (sth, sw): out = a_th sth + a_w sw + a_z.
+template <int N>
+inline double motorAccelSens(const MotorParams<double>& p, double v_s, double tau, double q, double th,
+                             double dth, const std::array<double, N>& sth, const std::array<double, N>& sw,
+                             const StribeckParams<double>* st, std::array<double, N>& out) {
+  using std::exp;
+  using std::tanh;
+  const double sgn = tanh(dth / v_s);
+  double fr = p.Fc * sgn;
+  const double dsgn = (1.0 - sgn * sgn) / v_s;  // d sgn / d theta_dot
+  double dfr_dw = p.Fc * dsgn, dfr_dfs = 0, dfr_dvst = 0;
+  if (st) {
+    const double u = dth / st->vst;
+    const double e = exp(-(u * u));
+    fr += st->Fs * e * sgn;
+    const double de_dw = -2.0 * u * e / st->vst, de_dvst = 2.0 * u * u * e / st->vst;
+    dfr_dw += st->Fs * (e * dsgn + sgn * de_dw);
+    dfr_dfs = e * sgn;
+    dfr_dvst = st->Fs * sgn * de_dvst;
+  }
+  const double defl = th - q - p.delta;
+  const double acc = (tau - p.D * dth - fr - p.K * (th - q - p.delta)) / p.J;
+  const double ij = 1.0 / p.J;
+  const double a_th = -p.K * ij, a_w = -(p.D + dfr_dw) * ij;
+  for (int z = 0; z < N; ++z) out[z] = a_th * sth[z] + a_w * sw[z];
+  out[0] -= defl * ij;
+  out[1] -= dth * ij;
+  out[2] -= acc * ij;
+  out[3] -= sgn * ij;
+  out[4] += p.K * ij;
+  if constexpr (N == 9) {
+    out[7] -= dfr_dfs * ij;
+    out[8] -= dfr_dvst * ij;
+  }
+  return acc;
+}
+
+}  // namespace detail
+
+/// rk4Sample with forward sensitivities (MotorSensitivity): the same state update, bit for bit, and
+/// its derivatives. `st` must be given exactly when N == 9.
+template <int N>
+inline void rk4SampleSens(const MotorParams<double>& p, double v_s, double tau, double q0, double dq0,
+                          double q1, double dq1, double h, int substeps, MotorSensitivity<N>& m,
+                          const StribeckParams<double>* st = nullptr) {
+  using A = std::array<double, N>;
+  const double hs = h / substeps;
+  double qa, qm, qb, dummy;
+  hermite(q0, dq0, q1, dq1, h, 0.0, qa, dummy);
+  A d1, d2, d3, d4, s2, s3, s4, w2, w3, w4;
+  for (int i = 0; i < substeps; ++i) {
+    const double s0 = static_cast<double>(i) / substeps;
+    hermite(q0, dq0, q1, dq1, h, s0 + 0.5 / substeps, qm, dummy);
+    hermite(q0, dq0, q1, dq1, h, s0 + 1.0 / substeps, qb, dummy);
+    const double th = m.x[0], w = m.x[1];
+    const double k1x = w, k1v = detail::motorAccelSens<N>(p, v_s, tau, qa, th, w, m.sth, m.sw, st, d1);
+    const double hh = 0.5 * hs;
+    for (int z = 0; z < N; ++z) s2[z] = m.sth[z] + hh * m.sw[z], w2[z] = m.sw[z] + hh * d1[z];
+    const double k2x = w + 0.5 * hs * k1v,
+                 k2v = detail::motorAccelSens<N>(p, v_s, tau, qm, th + 0.5 * hs * k1x, k2x, s2, w2, st, d2);
+    for (int z = 0; z < N; ++z) s3[z] = m.sth[z] + hh * w2[z], w3[z] = m.sw[z] + hh * d2[z];
+    const double k3x = w + 0.5 * hs * k2v,
+                 k3v = detail::motorAccelSens<N>(p, v_s, tau, qm, th + 0.5 * hs * k2x, k3x, s3, w3, st, d3);
+    for (int z = 0; z < N; ++z) s4[z] = m.sth[z] + hs * w3[z], w4[z] = m.sw[z] + hs * d3[z];
+    const double k4x = w + hs * k3v,
+                 k4v = detail::motorAccelSens<N>(p, v_s, tau, qb, th + hs * k3x, k4x, s4, w4, st, d4);
+    m.x[0] = th + (hs / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+    m.x[1] = w + (hs / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    for (int z = 0; z < N; ++z) {
+      m.sth[z] += (hs / 6.0) * (m.sw[z] + 2.0 * w2[z] + 2.0 * w3[z] + w4[z]);
+      m.sw[z] += (hs / 6.0) * (d1[z] + 2.0 * d2[z] + 2.0 * d3[z] + d4[z]);
+    }
+    qa = qb;
+  }
+}
+
 }  // namespace bruce::identification
