@@ -120,6 +120,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
                     {"seed", o.bootstrap_seed}}},
                   {"threads", o.threads},
                   {"warm_start", o.warm_start},
+                  {"select_law_on_subsample", o.select_on_subsample},
                   {"link_damping",
                    {{"urdf", o.link.urdf},
                     {"zero_phase_cutoff_hz", o.link.cutoff_hz},
@@ -235,6 +236,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
       for (const auto& c : jr.friction_candidates)
         cands.push_back({{"law", c.law},
                          {"converged", c.converged},
+                         {"first_pass_only", c.subsample},
                          {"nrmse_deflection", c.nrmse_deflection},
                          {"nrmse_rate", c.nrmse_rate},
                          {"aic", c.aic},
@@ -350,6 +352,10 @@ Action addIdentify(CLI::App& app) {
   sub->add_flag("--warm-start", args->options.warm_start,
                 "--friction auto: start the sharp and Stribeck fits from the smooth fit's solution (faster; "
                 "moves their optima, docs/identification.md)");
+  sub->add_flag(
+      "!--select-on-full-fits", args->options.select_on_subsample,
+      "--friction auto: fit every law on the whole log and choose on those fits (about 3x the time; "
+      "default: choose on first-pass fits, then fit the chosen law)");
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(

@@ -597,21 +597,32 @@ std::string notConvergedMessage(const std::string& joint, const ceres::Solver::S
                             : "");
 }
 
-/// The two-pass solve: pass 1 on a spread subset of the segments (about 24) for starting values
-/// and noise levels; pass 2 on every segment with continuity; F_c fixed at 0 and solved again
-/// when it ends negative. Fills iterations, converged, final cost, noise levels and values.
+/// Pass 1 of the two-pass solve: a spread subset of the segments (about 24), each alone, for
+/// starting values and the noise levels (the residual MAD of that subset). Sets iterations.
+ceres::Solver::Summary firstPass(ShootingProblem& sp, const ceres::Solver::Options& so, JointResult& res) {
+  ceres::Solver::Summary sum;
+  const int stride = std::max(1, static_cast<int>(sp.segs.size() / 24));
+  {
+    ceres::Problem problem;
+    sp.build(problem, stride);
+    ceres::Solve(so, &problem, &sum);
+    res.iterations = static_cast<int>(sum.iterations.size());
+    sp.residualStd(stride);
+  }
+  return sum;
+}
+
+/// The two-pass solve: pass 1 (firstPass); pass 2 on every segment with continuity; F_c fixed at
+/// 0 and solved again when it ends negative. Fills iterations, converged, final cost, noise
+/// levels and values.
 ceres::Solver::Summary solveTwoPass(ShootingProblem& sp, const ceres::Solver::Options& so,
                                     const IdentifyOptions& o, JointResult& res) {
   ceres::Solver::Summary sum;
-  const int stride = std::max(1, static_cast<int>(sp.segs.size() / 24));
-  auto problem = std::make_unique<ceres::Problem>();
   if (o.two_pass) {
-    sp.build(*problem, stride);
-    ceres::Solve(so, problem.get(), &sum);
-    res.iterations = static_cast<int>(sum.iterations.size());
-    sp.residualStd(stride);
+    firstPass(sp, so, res);
     sp.resetStates();
   }
+  auto problem = std::make_unique<ceres::Problem>();
   std::array<double, kNp>& p = sp.p;
   p[3] = std::max(p[3], 0.0);
   // Pass 2: every segment, continuity on.
@@ -958,8 +969,43 @@ struct WarmStart {
   double s_th = 0, s_w = 0;
 };
 
+/// Held-out figures of the current estimate: the NRMSE of the free run over each log's held-out
+/// end (with the validation traces when asked) and the information criterion of predictions over
+/// the segment length.
+void heldOutFigures(const std::vector<Series>& ss, const ShootingProblem& sp, const IdentifyOptions& o,
+                    bool traces, JointResult& res) {
+  const Weights& wt = sp.wt;
+  const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
+  StribeckParams<double> sb{};
+  const StribeckParams<double>* stp = sp.stribeck(sb);
+  double sd = 0, sw = 0, vd = 0, vw = 0;
+  for (const Series& s : ss) {
+    JointResult::Trace* tr = nullptr;
+    if (traces) tr = &res.validation.emplace_back();
+    holdoutNrmse(s, est, stp, wt, sd, sw, vd, vw, res.holdout_samples, tr);
+    res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
+  }
+  res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
+  res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
+  // Information criterion on the held-out part from predictions over the segment length, each
+  // started from the measured (raw) state: the free run over the whole held-out part (the NRMSE
+  // above) drifts with the initial error and ranks the friction laws by that drift.
+  double pt = 0, pw = 0;
+  long pn = 0;
+  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, o.segment, pt, pw, pn);
+  if (pn > 0) {
+    const double n = static_cast<double>(pn);
+    res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
+              2.0 * (kNp + (wt.stribeck ? 2 : 0));
+  }
+}
+
+/// The fit of one joint with one law. `first_pass_only` (FrictionLaw::Auto's selection on a
+/// subsample): the first pass alone, on its spread subset of segments, and the held-out figures
+/// of its estimate; no second pass, covariance or validation traces.
 JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
-                     const IdentifyOptions& o, const WarmStart* warm = nullptr, WarmStart* keep = nullptr) {
+                     const IdentifyOptions& o, const WarmStart* warm = nullptr, WarmStart* keep = nullptr,
+                     bool first_pass_only = false) {
   const auto w0 = std::chrono::steady_clock::now();
   JointResult res;
   res.joint = name;
@@ -996,6 +1042,36 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     wt.s_w = warm->s_w;
     po.two_pass = false;
   }
+  if (first_pass_only) {
+    ceres::Solver::Summary sum = firstPass(sp, so, res);
+    if (sp.p[3] < 0) {
+      // As the full fit does: F_c fixed at its bound and solved again (an F_c clipped without the
+      // others following would rank the law by a point off its constrained optimum).
+      const int it = res.iterations;
+      sp.p[3] = 0;
+      sp.fix_fc = true;
+      sum = firstPass(sp, so, res);
+      sp.fix_fc = false;
+      res.iterations += it;
+    }
+    res.converged = sum.termination_type == ceres::CONVERGENCE;
+    res.termination = terminationName(sum);
+    res.fitted = sum.IsSolutionUsable() &&
+                 std::all_of(sp.p.begin(), sp.p.end(), [](double v) { return std::isfinite(v); });
+    if (res.fitted) {
+      const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
+      const double vals[kNp] = {est.K, est.D, est.J, est.Fc, est.delta};
+      for (int i = 0; i < kNp; ++i) {
+        res.params[static_cast<std::size_t>(i)].value = vals[i];
+        res.params[static_cast<std::size_t>(i)].identifiable = true;
+      }
+      if (wt.stribeck)
+        res.stribeck_excess = sp.f[0] * wt.fscale[0], res.stribeck_velocity = sp.f[1] * wt.fscale[1];
+      heldOutFigures(ss, sp, o, false, res);
+    }
+    res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    return res;
+  }
   solveTwoPass(sp, so, po, res);
   const bool p_finite = std::all_of(sp.p.begin(), sp.p.end(), [](double v) { return std::isfinite(v); });
   if (res.fitted && (!p_finite || !std::isfinite(res.final_cost))) {
@@ -1030,29 +1106,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     res.stribeck_excess = sp.f[0] * wt.fscale[0];
     res.stribeck_velocity = sp.f[1] * wt.fscale[1];
   }
-  // Held-out NRMSE.
-  const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
-  StribeckParams<double> sb{};
-  const StribeckParams<double>* stp = sp.stribeck(sb);
-  double sd = 0, sw = 0, vd = 0, vw = 0;
-  for (const Series& s : ss) {
-    res.validation.emplace_back();
-    holdoutNrmse(s, est, stp, wt, sd, sw, vd, vw, res.holdout_samples, &res.validation.back());
-    res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
-  }
-  res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
-  res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
-  // Information criterion on the held-out part from predictions over the segment length, each
-  // started from the measured (raw) state: the free run over the whole held-out part (the NRMSE
-  // above) drifts with the initial error and ranks the friction laws by that drift.
-  double pt = 0, pw = 0;
-  long pn = 0;
-  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, o.segment, pt, pw, pn);
-  if (pn > 0) {
-    const double n = static_cast<double>(pn);
-    res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
-              2.0 * (kNp + (wt.stribeck ? 2 : 0));
-  }
+  heldOutFigures(ss, sp, o, true, res);
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return res;
 }
@@ -1066,37 +1120,48 @@ std::vector<FrictionLaw> lawsFor(FrictionLaw asked) {
 /// The fit with one friction law.
 JointResult fitLaw(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
                    const IdentifyOptions& o, FrictionLaw law, const WarmStart* warm = nullptr,
-                   WarmStart* keep = nullptr) {
+                   WarmStart* keep = nullptr, bool first_pass_only = false) {
   IdentifyOptions lo = o;
   lo.friction = law;
   // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
   if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
-  JointResult r = fitJoint(name, ss, nom, lo, warm, keep);
+  JointResult r = fitJoint(name, ss, nom, lo, warm, keep, first_pass_only);
   r.friction_law = law == FrictionLaw::Sharp ? "sharp" : law == FrictionLaw::Stribeck ? "stribeck" : "smooth";
   return r;
 }
 
-/// The kept fit among the laws tried (with FrictionLaw::Auto every law, in lawsFor's order): the
-/// converged one with the lowest held-out information criterion, with the candidates listed and
-/// the spread over the laws added to its sigma.
-JointResult selectLaw(const std::vector<JointResult>& tried) {
-  // Model selection on the held-out data: the converged law with the lowest information criterion
-  // (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5).
+/// A law's selection score: its held-out information criterion when it converged. A Stribeck fit
+/// whose breakaway excess came out negative has no Stribeck effect (static friction above the
+/// Coulomb level): its F_c and D mean something else, so it is not a candidate.
+double lawScore(const JointResult& r) {
+  const bool physical = r.friction_law != "stribeck" || r.stribeck_excess >= 0;
+  return r.fitted && r.converged && physical ? r.aic : 1e300;
+}
+
+/// Model selection on the held-out data: the converged law with the lowest information criterion
+/// (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5); the first law when none
+/// converged.
+std::size_t bestLaw(const std::vector<JointResult>& tried) {
   std::size_t best = 0;
-  // A Stribeck fit whose breakaway excess came out negative has no Stribeck effect (static
-  // friction above the Coulomb level): its F_c and D mean something else, so it is not a candidate.
-  auto score = [](const JointResult& r) {
-    const bool physical = r.friction_law != "stribeck" || r.stribeck_excess >= 0;
-    return r.fitted && r.converged && physical ? r.aic : 1e300;
-  };
   for (std::size_t i = 1; i < tried.size(); ++i)
-    if (score(tried[i]) < score(tried[best])) best = i;
-  JointResult r = tried[best];
-  double wall = 0;
+    if (lawScore(tried[i]) < lawScore(tried[best])) best = i;
+  return best;
+}
+
+/// The kept fit `kept` among the laws tried (with FrictionLaw::Auto every law, in lawsFor's order;
+/// `tried[best]` is the kept law's entry), with the candidates listed and the spread over the laws
+/// added to its sigma. `subsample`: `tried` are first-pass fits (FrictionLaw::Auto's selection on
+/// a subsample) and `kept` the full fit of the chosen law; the spread is then measured between the
+/// first-pass estimates, which share the subsample.
+JointResult withLaws(JointResult kept, const std::vector<JointResult>& tried, std::size_t best,
+                     bool subsample) {
+  JointResult r = std::move(kept);
+  double wall = subsample ? r.wall_time : 0.0;
   for (const JointResult& t : tried) {
     JointResult::Candidate c;
     c.law = t.friction_law;
     c.converged = t.fitted && t.converged;
+    c.subsample = subsample;
     c.nrmse_deflection = t.nrmse_deflection;
     c.nrmse_rate = t.nrmse_rate;
     c.aic = t.aic;
@@ -1113,18 +1178,20 @@ JointResult selectLaw(const std::vector<JointResult>& tried) {
   // Akaike weights w_l = exp(-(AIC_l - AIC_min) / 2) of the converged laws give the spread
   // sigma_law^2 = sum_l w_l (theta_l - theta_kept)^2, added to the kept law's sigma in quadrature.
   // Laws the held-out data clearly reject have weight ~0; it matters when they cannot tell.
-  if (tried.size() > 1 && score(tried[best]) < 1e300) {
+  const JointResult& ref = tried[best];
+  if (tried.size() > 1 && lawScore(ref) < 1e300) {
     double wsum = 0;
     std::vector<double> w(tried.size(), 0.0);
     for (std::size_t l = 0; l < tried.size(); ++l)
-      if (score(tried[l]) < 1e300) w[l] = std::exp(-0.5 * (tried[l].aic - tried[best].aic)), wsum += w[l];
+      if (lawScore(tried[l]) < 1e300) w[l] = std::exp(-0.5 * (tried[l].aic - ref.aic)), wsum += w[l];
     for (int i = 0; i < kNp; ++i) {
       ParamEstimate& pe = r.params[static_cast<std::size_t>(i)];
       if (!pe.identifiable) continue;
+      const double center = ref.params[static_cast<std::size_t>(i)].value;
       double v = 0;
       for (std::size_t l = 0; l < tried.size(); ++l)
         if (w[l] > 0 && tried[l].params[static_cast<std::size_t>(i)].identifiable) {
-          const double d = tried[l].params[static_cast<std::size_t>(i)].value - pe.value;
+          const double d = tried[l].params[static_cast<std::size_t>(i)].value - center;
           v += w[l] / wsum * d * d;
         }
       pe.sigma_law = std::sqrt(v);
@@ -1183,6 +1250,9 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   const std::size_t nl = laws.size();
   IdentifyOptions jo = o;
   jo.threads = 1;
+  // FrictionLaw::Auto by default selects the law from first-pass fits (subsample) and fits only
+  // that one fully (IdentifyOptions::select_on_subsample).
+  const bool subsample = nl > 1 && o.select_on_subsample && !o.warm_start;
   struct JointWork {
     std::vector<Series> ss;
     std::vector<JointResult> tried;
@@ -1205,7 +1275,15 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   auto finishTask = [&](std::size_t k) {
     JointWork& w = jw[k];
     if (--w.remaining > 0) return;
-    out.joints[k] = w.skip ? std::move(w.direct) : selectLaw(w.tried);
+    if (w.skip) {
+      out.joints[k] = std::move(w.direct);
+    } else {
+      const std::size_t best = bestLaw(w.tried);
+      // Selection on a subsample: only the chosen law is fitted on the whole log.
+      out.joints[k] = subsample ? withLaws(fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[best]),
+                                           w.tried, best, true)
+                                : withLaws(w.tried[best], w.tried, best, false);
+    }
     w.ss.clear();
     const int d = ++done;
     std::lock_guard<std::mutex> lock(mu);
@@ -1244,8 +1322,8 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
       w.signalled = true;
       w.prepared.set_value();  // the signals are ready for the other laws' tasks
     }
-    w.tried[0] =
-        fitLaw(name, w.ss, nominal.find(name), jo, laws[0], nullptr, jo.warm_start ? &w.warm : nullptr);
+    w.tried[0] = fitLaw(name, w.ss, nominal.find(name), jo, laws[0], nullptr,
+                        jo.warm_start ? &w.warm : nullptr, subsample);
     if (!w.signalled) {
       w.signalled = true;
       w.prepared.set_value();  // the signals and the warm start are ready for the other laws' tasks
@@ -1268,7 +1346,7 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
           w.ready.wait();
           if (!w.skip)
             w.tried[l] = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l],
-                                jo.warm_start ? &w.warm : nullptr);
+                                jo.warm_start ? &w.warm : nullptr, nullptr, subsample);
         }
         finishTask(k);
       } catch (...) {

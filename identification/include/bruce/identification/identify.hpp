@@ -71,6 +71,11 @@ struct IdentifyOptions {
   /// default): each law from its own start. Off by default because it moves the sharp and Stribeck
   /// optima and with them the kept law (docs/identification.md, "Wall time").
   bool warm_start = false;
+  /// FrictionLaw::Auto: choose the law by the held-out information criterion of first-pass fits
+  /// (each law on the spread subset of segments of the first pass) and fit only the chosen law on
+  /// the whole log (the default: about a third of the time); false: every law fitted fully and the
+  /// choice made on the full fits (docs/identification.md, "Wall time").
+  bool select_on_subsample = true;
   double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
   double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
   double offset_scale = 0.01;        ///< [rad] scale of delta
@@ -133,6 +138,7 @@ struct JointResult {
   struct Candidate {
     std::string law;
     bool converged = false;
+    bool subsample = false;  ///< a first-pass fit (IdentifyOptions::select_on_subsample), not a full one
     double nrmse_deflection = 0, nrmse_rate = 0, aic = 0, stiffness = 0;
     std::array<double, 5> values{};      ///< K, D, J, F_c, delta of this law's fit
     std::array<bool, 5> identifiable{};  ///< of this law's fit
