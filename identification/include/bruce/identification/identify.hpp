@@ -9,8 +9,8 @@
 // continuity residual ties each segment's end to the next one's start. Parameters are scaled by
 // their nominal values; K, D, J > 0 and F_c >= 0 are bounds. Residuals are normalised by the
 // noise level of each channel (re-estimated after a first pass) and passed through a Huber
-// function per sample (robust loss). Derivatives: Ceres automatic differentiation through the
-// RK4 integrator of motor_model.hpp.
+// function per sample (robust loss). Derivatives: the forward sensitivities of the RK4
+// integrator of motor_model.hpp (rk4SampleSens).
 //
 // On-board filter: the motor columns are y_k = (1 - a) y_{k-1} + a x_k of the raw signal x. The
 // measurement model is y = F(x_model) + F(noise); with white raw noise the exact whitened

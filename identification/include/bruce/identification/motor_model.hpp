@@ -1,6 +1,7 @@
 #pragma once
-// The motor side of one series-elastic joint, templated on the scalar so Ceres differentiates it
-// by automatic differentiation (never through Simbody, whose types stay in model/):
+// The motor side of one series-elastic joint, templated on the scalar (double, or Ceres Jets in the
+// tests), with its forward sensitivities for the fit (rk4SampleSens; never through Simbody, whose
+// types stay in model/):
 //
 //   J theta_dd + D theta_d + F_c tanh(theta_d / v_s) + K (theta - q - delta) = tau_m
 //
