@@ -2,12 +2,13 @@
 // with the default options, against baselines in the same run: one thread instead of two, a
 // single pass instead of the default two (noise re-estimation) and, with --friction auto, the sharp
 // and Stribeck fits warm-started from the smooth one (IdentifyOptions::warm_start) instead of each
-// law from its own start.
+// law from its own start, and every law fitted on the whole log (select_on_subsample off) instead
+// of the law chosen on first-pass fits.
 // The log: by default a synthetic motor-side log through the realistic sensor model
 // (tests/ident_synth.hpp, seed 5); with --log a recorded one (e.g. `bruce record -e hanging
 // --duration 60 --seed 101`), with --truth its truth plant for the K errors.
 // Usage: bench_identify [--repeat N] [--friction smooth|sharp|stribeck|auto] [--log CSV --truth YAML]
-//        [--only default,warm,1thread,single]
+//        [--only default,warm,1thread,single,fullsel]
 #include "bruce/identification/identify.hpp"
 #include "ident_synth.hpp"
 
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
     const char* name;
     IdentifyOptions opt;
   };
-  std::vector<Variant> variants(4);
+  std::vector<Variant> variants(5);
   variants[0] = {"default", "default (2 threads, 2 passes)", {}};
   variants[1] = {"warm", "warm start (auto)", {}};
   variants[1].opt.warm_start = true;
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
   variants[2].opt.threads = 1;
   variants[3] = {"single", "single pass", {}};
   variants[3].opt.two_pass = false;
+  variants[4] = {"fullsel", "every law fitted fully (auto)", {}};
+  variants[4].opt.select_on_subsample = false;
   for (auto& v : variants) v.opt.friction = law;
   std::printf("%zu joints x %.1f s (%ld samples per joint), friction %s, min wall of %d runs\n",
               log.joints.size(), log.time.size() > 1 ? log.time(log.time.size() - 1) - log.time(0) : 0.0,
@@ -71,7 +74,7 @@ int main(int argc, char** argv) {
               "all_converged");
   double base = 0;
   for (std::size_t v = 0; v < variants.size(); ++v) {
-    if (v == 1 && law != FrictionLaw::Auto) continue;
+    if ((v == 1 || v == 4) && law != FrictionLaw::Auto) continue;
     if (!only.empty() && only.find(variants[v].key) == std::string::npos) continue;
     double best = 1e300, cpu = 0, worst = 0;
     bool conv = true;

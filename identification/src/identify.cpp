@@ -1279,10 +1279,31 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
       out.joints[k] = std::move(w.direct);
     } else {
       const std::size_t best = bestLaw(w.tried);
-      // Selection on a subsample: only the chosen law is fitted on the whole log.
-      out.joints[k] = subsample ? withLaws(fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[best]),
-                                           w.tried, best, true)
-                                : withLaws(w.tried[best], w.tried, best, false);
+      if (subsample) {
+        // Selection on a subsample: only the chosen law is fitted on the whole log; if that fit
+        // does not converge, the next law by the first-pass criterion (among those whose first
+        // pass converged), as the selection on full fits would have kept a converged law.
+        std::vector<std::size_t> order(nl);
+        for (std::size_t l = 0; l < nl; ++l) order[l] = l;
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+          return lawScore(w.tried[a]) < lawScore(w.tried[b]);
+        });
+        JointResult kept;
+        std::size_t used = best;
+        double spent = 0;
+        for (const std::size_t l : order) {
+          if (l != best && lawScore(w.tried[l]) >= 1e300) break;
+          JointResult f = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l]);
+          spent += f.wall_time;
+          const bool ok = f.fitted && f.converged;
+          if (l == best || ok) kept = std::move(f), used = l;
+          if (ok) break;
+        }
+        kept.wall_time = spent;
+        out.joints[k] = withLaws(std::move(kept), w.tried, used, true);
+      } else {
+        out.joints[k] = withLaws(w.tried[best], w.tried, best, false);
+      }
     }
     w.ss.clear();
     const int d = ++done;
