@@ -121,6 +121,7 @@ nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::
             {"seed", o.bootstrap_seed}}},
           {"threads", o.threads},
           {"warm_start", o.warm_start},
+          {"select_law_on_subsample", o.select_on_subsample},
           {"link_damping",
            {{"urdf", o.link.urdf},
             {"zero_phase_cutoff_hz", o.link.cutoff_hz},
@@ -239,6 +240,7 @@ void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
   for (const auto& c : jr.friction_candidates)
     cands.push_back({{"law", c.law},
                      {"converged", c.converged},
+                     {"first_pass_only", c.subsample},
                      {"nrmse_deflection", c.nrmse_deflection},
                      {"nrmse_rate", c.nrmse_rate},
                      {"aic", c.aic},
@@ -407,6 +409,10 @@ Action addIdentify(CLI::App& app) {
   sub->add_flag("--warm-start", args->options.warm_start,
                 "--friction auto: start the sharp and Stribeck fits from the smooth fit's solution (faster; "
                 "moves their optima, docs/identification.md)");
+  sub->add_flag("--select-on-subsample", args->options.select_on_subsample,
+                "--friction auto: choose the law on first-pass fits and fit only the chosen one on the whole "
+                "log (about 3x faster on a 60 s log; lower interval coverage under a friction mismatch, "
+                "docs/identification.md; default: every law fitted on the whole log)");
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(

@@ -122,39 +122,90 @@ struct SegmentCore {
   }
 };
 
-/// A segment with a successor: the core's residuals plus the continuity defect
-/// (x_end - x0_next) * weight, parameter blocks (p, x0, [f,] x0_next).
+/// d huberTransform(r) / dr: 1 inside the threshold, c / |huberTransform(r)| outside.
+inline double huberSlope(double r, double c) {
+  if (c <= 0) return 1.0;
+  const double ar = std::abs(r);
+  if (ar <= c) return 1.0;
+  return c / std::sqrt(2.0 * c * ar - c * c);
+}
+
+/// One segment's residuals (SegmentCore's) with the analytic Jacobian: forward sensitivities of
+/// the RK4 map (rk4SampleSens, motor_model.hpp) instead of automatic differentiation (the profile's
+/// Jets; docs/identification.md "Wall time"). With a successor, the continuity defect
+/// (x_end - x0_next) * weight follows the samples. Parameter blocks (p, x0, [f,] [x0_next]);
+/// N = 7 directions, or 9 with the Stribeck block f. Residual-only evaluations run SegmentCore
+/// on doubles, as before.
+template <int N>
 class SegmentCost final : public ceres::CostFunction {
  public:
-  SegmentCost(const SegmentCore& core, double c_th, double c_w, bool stribeck)
-      : n_(core.n), c_th_(c_th), c_w_(c_w), nb_(stribeck ? 3 : 2) {
-    const int nr = static_cast<int>(2 * core.n + 2);
-    if (stribeck)
-      core_.reset(
-          new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2, 2>(new SegmentCore(core), nr));
-    else
-      core_.reset(
-          new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(new SegmentCore(core), nr));
-    set_num_residuals(nr);
-    if (stribeck)
-      mutable_parameter_block_sizes()->assign({kNp, 2, 2, 2});
-    else
-      mutable_parameter_block_sizes()->assign({kNp, 2, 2});
+  SegmentCost(const SegmentCore& core, double c_th, double c_w) : core_(core), c_th_(c_th), c_w_(c_w) {
+    set_num_residuals(static_cast<int>(2 * core.n + (core.next ? 2 : 0)));
+    std::vector<int32_t>& b = *mutable_parameter_block_sizes();
+    b = {kNp, 2};
+    if (N == 9) b.push_back(2);
+    if (core.next) b.push_back(2);
   }
   bool Evaluate(double const* const* x, double* r, double** jac) const override {
-    double* jc[3] = {jac ? jac[0] : nullptr, jac ? jac[1] : nullptr, jac && nb_ == 3 ? jac[2] : nullptr};
-    if (!core_->Evaluate(x, r, jac ? jc : nullptr)) return false;
-    const long e = 2 * n_;
-    const double* xn = x[nb_];
-    r[e] = (r[e] - xn[0]) * c_th_;
-    r[e + 1] = (r[e + 1] - xn[1]) * c_w_;
-    if (jac) {
-      if (jac[0])
-        for (int c = 0; c < kNp; ++c) jac[0][e * kNp + c] *= c_th_, jac[0][(e + 1) * kNp + c] *= c_w_;
-      for (int b = 1; b < nb_; ++b)
-        if (jac[b])
-          for (int c = 0; c < 2; ++c) jac[b][e * 2 + c] *= c_th_, jac[b][(e + 1) * 2 + c] *= c_w_;
-      if (double* jn = jac[nb_]) {
+    constexpr int nb = N == 9 ? 3 : 2;  // blocks of the core; the next state is block nb
+    const long e = 2 * core_.n;
+    if (!jac) {
+      if (!core_.run(x[0], x[1], N == 9 ? x[2] : static_cast<const double*>(nullptr), r)) return false;
+      if (core_.next) r[e] = (r[e] - x[nb][0]) * c_th_, r[e + 1] = (r[e + 1] - x[nb][1]) * c_w_;
+      return true;
+    }
+    const double* p = x[0];
+    if (!(p[0] > 1e-3 && p[1] > 1e-3 && p[2] > 1e-3)) return false;  // K, D, J > 0
+    const Weights& wt = *core_.wt;
+    const Series& d = *core_.d;
+    const MotorParams<double> mp = unscale(p, wt.scale);
+    StribeckParams<double> sp{0.0, 1.0};
+    if (N == 9) {
+      const double* f = x[2];
+      if (!(f[1] > 0.02)) return false;  // v_st > 0
+      sp = StribeckParams<double>{f[0] * wt.fscale[0], f[1] * wt.fscale[1]};
+    }
+    // Column scale of each direction: the parameters are scaled, the states are not.
+    std::array<double, N> sc{};
+    for (int c = 0; c < kNp; ++c) sc[static_cast<std::size_t>(c)] = wt.scale[static_cast<std::size_t>(c)];
+    sc[5] = sc[6] = 1.0;
+    if constexpr (N == 9) sc[7] = wt.fscale[0], sc[8] = wt.fscale[1];
+    double* jp = jac[0];
+    double* jx = jac[1];
+    double* jf = N == 9 ? jac[2] : nullptr;
+    // One row of the Jacobian: g * (d x_j / dz), scaled.
+    auto row = [&](long rr, double g, const std::array<double, N>& sv) {
+      if (jp)
+        for (int c = 0; c < kNp; ++c)
+          jp[rr * kNp + c] = g * sv[static_cast<std::size_t>(c)] * sc[static_cast<std::size_t>(c)];
+      if (jx) jx[rr * 2] = g * sv[5], jx[rr * 2 + 1] = g * sv[6];
+      if constexpr (N == 9)
+        if (jf) jf[rr * 2] = g * sv[7] * sc[7], jf[rr * 2 + 1] = g * sv[8] * sc[8];
+    };
+    const int sub = substepsFor(d, wt);
+    MotorSensitivity<N> m;
+    m.start(x[1][0], x[1][1]);
+    const StribeckParams<double>* stp = N == 9 ? &sp : nullptr;
+    for (long k = 0; k < core_.n; ++k) {
+      const auto i = static_cast<std::size_t>(core_.s + k);
+      const double rt = (m.x[0] - d.th[i]) / wt.s_th, rw = (m.x[1] - d.w[i]) / wt.s_w;
+      r[2 * k] = huberTransform(rt, wt.huber);
+      r[2 * k + 1] = huberTransform(rw, wt.huber);
+      row(2 * k, huberSlope(rt, wt.huber) / wt.s_th, m.sth);
+      row(2 * k + 1, huberSlope(rw, wt.huber) / wt.s_w, m.sw);
+      if (k + 1 < core_.n || core_.next) {
+        rk4SampleSens<N>(mp, wt.v_s, d.tau[i], d.q[i], d.dq[i], d.q[i + 1], d.dq[i + 1], d.hk[i], sub, m,
+                         stp);
+        if (!std::isfinite(m.x[0]) || !std::isfinite(m.x[1])) return false;  // an unstable trial step
+      }
+    }
+    if (core_.next) {
+      const double* xn = x[nb];
+      r[e] = (m.x[0] - xn[0]) * c_th_;
+      r[e + 1] = (m.x[1] - xn[1]) * c_w_;
+      row(e, c_th_, m.sth);
+      row(e + 1, c_w_, m.sw);
+      if (double* jn = jac[nb]) {
         std::fill(jn, jn + (e + 2) * 2, 0.0);
         jn[e * 2] = -c_th_;
         jn[(e + 1) * 2 + 1] = -c_w_;
@@ -164,10 +215,8 @@ class SegmentCost final : public ceres::CostFunction {
   }
 
  private:
-  long n_;
+  SegmentCore core_;
   double c_th_, c_w_;
-  int nb_;  ///< blocks the core sees (2, or 3 with the Stribeck block); the next state is block nb_
-  std::unique_ptr<ceres::CostFunction> core_;
 };
 
 /// The link angle and rate at every sample: where the link stream has no sample (a lower rate,
@@ -429,23 +478,16 @@ struct ShootingProblem {
     const bool st = wt.stribeck;
     for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
       Seg& g = segs[i];
-      if (g.next >= 0 && stride == 1) {
-        auto* c =
-            new SegmentCost(SegmentCore{g.s, &wt, g.a, g.n, true}, wt.cont / wt.s_th, wt.cont / wt.s_w, st);
-        double* xn = segs[static_cast<std::size_t>(g.next)].x0.data();
-        if (st)
-          prob.AddResidualBlock(c, nullptr, {p.data(), g.x0.data(), f.data(), xn});
-        else
-          prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data(), xn);
-      } else if (st) {
-        auto* c = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2, 2>(
-            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
-        prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data(), f.data());
-      } else {
-        auto* c = new ceres::AutoDiffCostFunction<SegmentCore, ceres::DYNAMIC, kNp, 2>(
-            new SegmentCore{g.s, &wt, g.a, g.n, false}, static_cast<int>(2 * g.n));
-        prob.AddResidualBlock(c, nullptr, p.data(), g.x0.data());
-      }
+      const bool next = g.next >= 0 && stride == 1;
+      const SegmentCore core{g.s, &wt, g.a, g.n, next};
+      const double c_th = wt.cont / wt.s_th, c_w = wt.cont / wt.s_w;
+      std::vector<double*> blocks{p.data(), g.x0.data()};
+      if (st) blocks.push_back(f.data());
+      if (next) blocks.push_back(segs[static_cast<std::size_t>(g.next)].x0.data());
+      if (st)
+        prob.AddResidualBlock(new SegmentCost<9>(core, c_th, c_w), nullptr, blocks);
+      else
+        prob.AddResidualBlock(new SegmentCost<7>(core, c_th, c_w), nullptr, blocks);
     }
     // Positivity: K, D, J > 0 is enforced by the cost functions (a trial step leaving the domain
     // is an invalid step, which shrinks the trust region), not by Ceres bounds: bounds make
@@ -555,21 +597,32 @@ std::string notConvergedMessage(const std::string& joint, const ceres::Solver::S
                             : "");
 }
 
-/// The two-pass solve: pass 1 on a spread subset of the segments (about 24) for starting values
-/// and noise levels; pass 2 on every segment with continuity; F_c fixed at 0 and solved again
-/// when it ends negative. Fills iterations, converged, final cost, noise levels and values.
+/// Pass 1 of the two-pass solve: a spread subset of the segments (about 24), each alone, for
+/// starting values and the noise levels (the residual MAD of that subset). Sets iterations.
+ceres::Solver::Summary firstPass(ShootingProblem& sp, const ceres::Solver::Options& so, JointResult& res) {
+  ceres::Solver::Summary sum;
+  const int stride = std::max(1, static_cast<int>(sp.segs.size() / 24));
+  {
+    ceres::Problem problem;
+    sp.build(problem, stride);
+    ceres::Solve(so, &problem, &sum);
+    res.iterations = static_cast<int>(sum.iterations.size());
+    sp.residualStd(stride);
+  }
+  return sum;
+}
+
+/// The two-pass solve: pass 1 (firstPass); pass 2 on every segment with continuity; F_c fixed at
+/// 0 and solved again when it ends negative. Fills iterations, converged, final cost, noise
+/// levels and values.
 ceres::Solver::Summary solveTwoPass(ShootingProblem& sp, const ceres::Solver::Options& so,
                                     const IdentifyOptions& o, JointResult& res) {
   ceres::Solver::Summary sum;
-  const int stride = std::max(1, static_cast<int>(sp.segs.size() / 24));
-  auto problem = std::make_unique<ceres::Problem>();
   if (o.two_pass) {
-    sp.build(*problem, stride);
-    ceres::Solve(so, problem.get(), &sum);
-    res.iterations = static_cast<int>(sum.iterations.size());
-    sp.residualStd(stride);
+    firstPass(sp, so, res);
     sp.resetStates();
   }
+  auto problem = std::make_unique<ceres::Problem>();
   std::array<double, kNp>& p = sp.p;
   p[3] = std::max(p[3], 0.0);
   // Pass 2: every segment, continuity on.
@@ -677,12 +730,32 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
   const int nc = jac.num_cols;
   // The information matrix H = J^T J is sparse (an arrow: the joint parameters couple to every
   // segment state, the states only to their neighbours through continuity).
+  // Rows of one residual block share their columns: their products are summed in a small dense
+  // block first, one triplet per entry of each block (a triplet per product was 81 per row).
   std::vector<Eigen::Triplet<double>> trip;
-  for (int r = 0; r < jac.num_rows; ++r)
-    for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
-      for (int b = jac.rows[static_cast<std::size_t>(r)]; b < jac.rows[static_cast<std::size_t>(r) + 1]; ++b)
-        trip.emplace_back(jac.cols[static_cast<std::size_t>(a)], jac.cols[static_cast<std::size_t>(b)],
-                          jac.values[static_cast<std::size_t>(a)] * jac.values[static_cast<std::size_t>(b)]);
+  {
+    std::vector<int> cols;
+    Eigen::MatrixXd acc;
+    auto flush = [&] {
+      for (std::size_t a = 0; a < cols.size(); ++a)
+        for (std::size_t b = 0; b < cols.size(); ++b)
+          trip.emplace_back(cols[a], cols[b],
+                            acc(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
+    };
+    for (int r = 0; r < jac.num_rows; ++r) {
+      const auto r0 = static_cast<std::size_t>(jac.rows[static_cast<std::size_t>(r)]);
+      const auto r1 = static_cast<std::size_t>(jac.rows[static_cast<std::size_t>(r) + 1]);
+      if (!std::equal(cols.begin(), cols.end(), jac.cols.begin() + static_cast<long>(r0),
+                      jac.cols.begin() + static_cast<long>(r1))) {
+        flush();
+        cols.assign(jac.cols.begin() + static_cast<long>(r0), jac.cols.begin() + static_cast<long>(r1));
+        acc.setZero(static_cast<Eigen::Index>(cols.size()), static_cast<Eigen::Index>(cols.size()));
+      }
+      const Eigen::Map<const Eigen::VectorXd> v(jac.values.data() + r0, static_cast<Eigen::Index>(r1 - r0));
+      acc.noalias() += v * v.transpose();
+    }
+    flush();
+  }
   Eigen::SparseMatrix<double> H(nc, nc);
   H.setFromTriplets(trip.begin(), trip.end());
   info.finite = std::all_of(resid.begin(), resid.end(), [](double v) { return std::isfinite(v); }) &&
@@ -896,8 +969,43 @@ struct WarmStart {
   double s_th = 0, s_w = 0;
 };
 
+/// Held-out figures of the current estimate: the NRMSE of the free run over each log's held-out
+/// end (with the validation traces when asked) and the information criterion of predictions over
+/// the segment length.
+void heldOutFigures(const std::vector<Series>& ss, const ShootingProblem& sp, const IdentifyOptions& o,
+                    bool traces, JointResult& res) {
+  const Weights& wt = sp.wt;
+  const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
+  StribeckParams<double> sb{};
+  const StribeckParams<double>* stp = sp.stribeck(sb);
+  double sd = 0, sw = 0, vd = 0, vw = 0;
+  for (const Series& s : ss) {
+    JointResult::Trace* tr = nullptr;
+    if (traces) tr = &res.validation.emplace_back();
+    holdoutNrmse(s, est, stp, wt, sd, sw, vd, vw, res.holdout_samples, tr);
+    res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
+  }
+  res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
+  res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
+  // Information criterion on the held-out part from predictions over the segment length, each
+  // started from the measured (raw) state: the free run over the whole held-out part (the NRMSE
+  // above) drifts with the initial error and ranks the friction laws by that drift.
+  double pt = 0, pw = 0;
+  long pn = 0;
+  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, o.segment, pt, pw, pn);
+  if (pn > 0) {
+    const double n = static_cast<double>(pn);
+    res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
+              2.0 * (kNp + (wt.stribeck ? 2 : 0));
+  }
+}
+
+/// The fit of one joint with one law. `first_pass_only` (FrictionLaw::Auto's selection on a
+/// subsample): the first pass alone, on its spread subset of segments, and the held-out figures
+/// of its estimate; no second pass, covariance or validation traces.
 JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
-                     const IdentifyOptions& o, const WarmStart* warm = nullptr, WarmStart* keep = nullptr) {
+                     const IdentifyOptions& o, const WarmStart* warm = nullptr, WarmStart* keep = nullptr,
+                     bool first_pass_only = false) {
   const auto w0 = std::chrono::steady_clock::now();
   JointResult res;
   res.joint = name;
@@ -934,6 +1042,36 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     wt.s_w = warm->s_w;
     po.two_pass = false;
   }
+  if (first_pass_only) {
+    ceres::Solver::Summary sum = firstPass(sp, so, res);
+    if (sp.p[3] < 0) {
+      // As the full fit does: F_c fixed at its bound and solved again (an F_c clipped without the
+      // others following would rank the law by a point off its constrained optimum).
+      const int it = res.iterations;
+      sp.p[3] = 0;
+      sp.fix_fc = true;
+      sum = firstPass(sp, so, res);
+      sp.fix_fc = false;
+      res.iterations += it;
+    }
+    res.converged = sum.termination_type == ceres::CONVERGENCE;
+    res.termination = terminationName(sum);
+    res.fitted = sum.IsSolutionUsable() &&
+                 std::all_of(sp.p.begin(), sp.p.end(), [](double v) { return std::isfinite(v); });
+    if (res.fitted) {
+      const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
+      const double vals[kNp] = {est.K, est.D, est.J, est.Fc, est.delta};
+      for (int i = 0; i < kNp; ++i) {
+        res.params[static_cast<std::size_t>(i)].value = vals[i];
+        res.params[static_cast<std::size_t>(i)].identifiable = true;
+      }
+      if (wt.stribeck)
+        res.stribeck_excess = sp.f[0] * wt.fscale[0], res.stribeck_velocity = sp.f[1] * wt.fscale[1];
+      heldOutFigures(ss, sp, o, false, res);
+    }
+    res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    return res;
+  }
   solveTwoPass(sp, so, po, res);
   const bool p_finite = std::all_of(sp.p.begin(), sp.p.end(), [](double v) { return std::isfinite(v); });
   if (res.fitted && (!p_finite || !std::isfinite(res.final_cost))) {
@@ -968,29 +1106,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     res.stribeck_excess = sp.f[0] * wt.fscale[0];
     res.stribeck_velocity = sp.f[1] * wt.fscale[1];
   }
-  // Held-out NRMSE.
-  const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
-  StribeckParams<double> sb{};
-  const StribeckParams<double>* stp = sp.stribeck(sb);
-  double sd = 0, sw = 0, vd = 0, vw = 0;
-  for (const Series& s : ss) {
-    res.validation.emplace_back();
-    holdoutNrmse(s, est, stp, wt, sd, sw, vd, vw, res.holdout_samples, &res.validation.back());
-    res.holdout_seconds += static_cast<double>(s.size() - s.fit_end) * s.h;
-  }
-  res.nrmse_deflection = vd > 0 ? std::sqrt(sd / vd) : 0.0;
-  res.nrmse_rate = vw > 0 ? std::sqrt(sw / vw) : 0.0;
-  // Information criterion on the held-out part from predictions over the segment length, each
-  // started from the measured (raw) state: the free run over the whole held-out part (the NRMSE
-  // above) drifts with the initial error and ranks the friction laws by that drift.
-  double pt = 0, pw = 0;
-  long pn = 0;
-  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, o.segment, pt, pw, pn);
-  if (pn > 0) {
-    const double n = static_cast<double>(pn);
-    res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
-              2.0 * (kNp + (wt.stribeck ? 2 : 0));
-  }
+  heldOutFigures(ss, sp, o, true, res);
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return res;
 }
@@ -1004,37 +1120,48 @@ std::vector<FrictionLaw> lawsFor(FrictionLaw asked) {
 /// The fit with one friction law.
 JointResult fitLaw(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
                    const IdentifyOptions& o, FrictionLaw law, const WarmStart* warm = nullptr,
-                   WarmStart* keep = nullptr) {
+                   WarmStart* keep = nullptr, bool first_pass_only = false) {
   IdentifyOptions lo = o;
   lo.friction = law;
   // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
   if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
-  JointResult r = fitJoint(name, ss, nom, lo, warm, keep);
+  JointResult r = fitJoint(name, ss, nom, lo, warm, keep, first_pass_only);
   r.friction_law = law == FrictionLaw::Sharp ? "sharp" : law == FrictionLaw::Stribeck ? "stribeck" : "smooth";
   return r;
 }
 
-/// The kept fit among the laws tried (with FrictionLaw::Auto every law, in lawsFor's order): the
-/// converged one with the lowest held-out information criterion, with the candidates listed and
-/// the spread over the laws added to its sigma.
-JointResult selectLaw(const std::vector<JointResult>& tried) {
-  // Model selection on the held-out data: the converged law with the lowest information criterion
-  // (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5).
+/// A law's selection score: its held-out information criterion when it converged. A Stribeck fit
+/// whose breakaway excess came out negative has no Stribeck effect (static friction above the
+/// Coulomb level): its F_c and D mean something else, so it is not a candidate.
+double lawScore(const JointResult& r) {
+  const bool physical = r.friction_law != "stribeck" || r.stribeck_excess >= 0;
+  return r.fitted && r.converged && physical ? r.aic : 1e300;
+}
+
+/// Model selection on the held-out data: the converged law with the lowest information criterion
+/// (n ln(SSE / n) per channel + 2 k; Stribeck has k = 7, the others 5); the first law when none
+/// converged.
+std::size_t bestLaw(const std::vector<JointResult>& tried) {
   std::size_t best = 0;
-  // A Stribeck fit whose breakaway excess came out negative has no Stribeck effect (static
-  // friction above the Coulomb level): its F_c and D mean something else, so it is not a candidate.
-  auto score = [](const JointResult& r) {
-    const bool physical = r.friction_law != "stribeck" || r.stribeck_excess >= 0;
-    return r.fitted && r.converged && physical ? r.aic : 1e300;
-  };
   for (std::size_t i = 1; i < tried.size(); ++i)
-    if (score(tried[i]) < score(tried[best])) best = i;
-  JointResult r = tried[best];
-  double wall = 0;
+    if (lawScore(tried[i]) < lawScore(tried[best])) best = i;
+  return best;
+}
+
+/// The kept fit `kept` among the laws tried (with FrictionLaw::Auto every law, in lawsFor's order;
+/// `tried[best]` is the kept law's entry), with the candidates listed and the spread over the laws
+/// added to its sigma. `subsample`: `tried` are first-pass fits (FrictionLaw::Auto's selection on
+/// a subsample) and `kept` the full fit of the chosen law; the spread is then measured between the
+/// first-pass estimates, which share the subsample.
+JointResult withLaws(JointResult kept, const std::vector<JointResult>& tried, std::size_t best,
+                     bool subsample) {
+  JointResult r = std::move(kept);
+  double wall = subsample ? r.wall_time : 0.0;
   for (const JointResult& t : tried) {
     JointResult::Candidate c;
     c.law = t.friction_law;
     c.converged = t.fitted && t.converged;
+    c.subsample = subsample;
     c.nrmse_deflection = t.nrmse_deflection;
     c.nrmse_rate = t.nrmse_rate;
     c.aic = t.aic;
@@ -1051,18 +1178,20 @@ JointResult selectLaw(const std::vector<JointResult>& tried) {
   // Akaike weights w_l = exp(-(AIC_l - AIC_min) / 2) of the converged laws give the spread
   // sigma_law^2 = sum_l w_l (theta_l - theta_kept)^2, added to the kept law's sigma in quadrature.
   // Laws the held-out data clearly reject have weight ~0; it matters when they cannot tell.
-  if (tried.size() > 1 && score(tried[best]) < 1e300) {
+  const JointResult& ref = tried[best];
+  if (tried.size() > 1 && lawScore(ref) < 1e300) {
     double wsum = 0;
     std::vector<double> w(tried.size(), 0.0);
     for (std::size_t l = 0; l < tried.size(); ++l)
-      if (score(tried[l]) < 1e300) w[l] = std::exp(-0.5 * (tried[l].aic - tried[best].aic)), wsum += w[l];
+      if (lawScore(tried[l]) < 1e300) w[l] = std::exp(-0.5 * (tried[l].aic - ref.aic)), wsum += w[l];
     for (int i = 0; i < kNp; ++i) {
       ParamEstimate& pe = r.params[static_cast<std::size_t>(i)];
       if (!pe.identifiable) continue;
+      const double center = ref.params[static_cast<std::size_t>(i)].value;
       double v = 0;
       for (std::size_t l = 0; l < tried.size(); ++l)
         if (w[l] > 0 && tried[l].params[static_cast<std::size_t>(i)].identifiable) {
-          const double d = tried[l].params[static_cast<std::size_t>(i)].value - pe.value;
+          const double d = tried[l].params[static_cast<std::size_t>(i)].value - center;
           v += w[l] / wsum * d * d;
         }
       pe.sigma_law = std::sqrt(v);
@@ -1121,6 +1250,9 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   const std::size_t nl = laws.size();
   IdentifyOptions jo = o;
   jo.threads = 1;
+  // FrictionLaw::Auto by default selects the law from first-pass fits (subsample) and fits only
+  // that one fully (IdentifyOptions::select_on_subsample).
+  const bool subsample = nl > 1 && o.select_on_subsample && !o.warm_start;
   struct JointWork {
     std::vector<Series> ss;
     std::vector<JointResult> tried;
@@ -1143,7 +1275,36 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   auto finishTask = [&](std::size_t k) {
     JointWork& w = jw[k];
     if (--w.remaining > 0) return;
-    out.joints[k] = w.skip ? std::move(w.direct) : selectLaw(w.tried);
+    if (w.skip) {
+      out.joints[k] = std::move(w.direct);
+    } else {
+      const std::size_t best = bestLaw(w.tried);
+      if (subsample) {
+        // Selection on a subsample: only the chosen law is fitted on the whole log; if that fit
+        // does not converge, the next law by the first-pass criterion (among those whose first
+        // pass converged), as the selection on full fits would have kept a converged law.
+        std::vector<std::size_t> order(nl);
+        for (std::size_t l = 0; l < nl; ++l) order[l] = l;
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+          return lawScore(w.tried[a]) < lawScore(w.tried[b]);
+        });
+        JointResult kept;
+        std::size_t used = best;
+        double spent = 0;
+        for (const std::size_t l : order) {
+          if (l != best && lawScore(w.tried[l]) >= 1e300) break;
+          JointResult f = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l]);
+          spent += f.wall_time;
+          const bool ok = f.fitted && f.converged;
+          if (l == best || ok) kept = std::move(f), used = l;
+          if (ok) break;
+        }
+        kept.wall_time = spent;
+        out.joints[k] = withLaws(std::move(kept), w.tried, used, true);
+      } else {
+        out.joints[k] = withLaws(w.tried[best], w.tried, best, false);
+      }
+    }
     w.ss.clear();
     const int d = ++done;
     std::lock_guard<std::mutex> lock(mu);
@@ -1182,8 +1343,8 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
       w.signalled = true;
       w.prepared.set_value();  // the signals are ready for the other laws' tasks
     }
-    w.tried[0] =
-        fitLaw(name, w.ss, nominal.find(name), jo, laws[0], nullptr, jo.warm_start ? &w.warm : nullptr);
+    w.tried[0] = fitLaw(name, w.ss, nominal.find(name), jo, laws[0], nullptr,
+                        jo.warm_start ? &w.warm : nullptr, subsample);
     if (!w.signalled) {
       w.signalled = true;
       w.prepared.set_value();  // the signals and the warm start are ready for the other laws' tasks
@@ -1206,7 +1367,7 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
           w.ready.wait();
           if (!w.skip)
             w.tried[l] = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l],
-                                jo.warm_start ? &w.warm : nullptr);
+                                jo.warm_start ? &w.warm : nullptr, nullptr, subsample);
         }
         finishTask(k);
       } catch (...) {

@@ -9,8 +9,8 @@
 // continuity residual ties each segment's end to the next one's start. Parameters are scaled by
 // their nominal values; K, D, J > 0 and F_c >= 0 are bounds. Residuals are normalised by the
 // noise level of each channel (re-estimated after a first pass) and passed through a Huber
-// function per sample (robust loss). Derivatives: Ceres automatic differentiation through the
-// RK4 integrator of motor_model.hpp.
+// function per sample (robust loss). Derivatives: the forward sensitivities of the RK4
+// integrator of motor_model.hpp (rk4SampleSens).
 //
 // On-board filter: the motor columns are y_k = (1 - a) y_{k-1} + a x_k of the raw signal x. The
 // measurement model is y = F(x_model) + F(noise); with white raw noise the exact whitened
@@ -71,6 +71,12 @@ struct IdentifyOptions {
   /// default): each law from its own start. Off by default because it moves the sharp and Stribeck
   /// optima and with them the kept law (docs/identification.md, "Wall time").
   bool warm_start = false;
+  /// FrictionLaw::Auto: choose the law by the held-out information criterion of first-pass fits
+  /// (each law on the spread subset of segments of the first pass) and fit only the chosen law on
+  /// the whole log (about a third of the time, `--select-on-subsample`); false (the default): every
+  /// law fitted fully and the choice made on the full fits. Off by default: on mismatched rig logs
+  /// it lowers the 3-sigma coverage (docs/identification.md, "Wall time").
+  bool select_on_subsample = false;
   double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
   double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
   double offset_scale = 0.01;        ///< [rad] scale of delta
@@ -133,6 +139,7 @@ struct JointResult {
   struct Candidate {
     std::string law;
     bool converged = false;
+    bool subsample = false;  ///< a first-pass fit (IdentifyOptions::select_on_subsample), not a full one
     double nrmse_deflection = 0, nrmse_rate = 0, aic = 0, stiffness = 0;
     std::array<double, 5> values{};      ///< K, D, J, F_c, delta of this law's fit
     std::array<bool, 5> identifiable{};  ///< of this law's fit
