@@ -101,10 +101,11 @@ ArticulatedModel* buildArticulatedModel(Plant::Impl& P) {
     const SimTK::MassProperties mp = mb.getBodyMassProperties(P.state);
     B.m = mp.getMass();
     B.c = toE(mp.getMassCenter());
-    const SimTK::Mat33 Io = mp.getInertia().toMat33();  // about the body origin
+    // About the body origin, from the moments and products (as plant_tree.cpp: GCC 12 with the
+    // sanitizers reports a false -Warray-bounds inside SimTK's Inertia::toMat33()).
+    const SimTK::Vec3 mom = mp.getInertia().getMoments(), prod = mp.getInertia().getProducts();
     Eigen::Matrix3d I3;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) I3(i, j) = Io(i, j);
+    I3 << mom[0], prod[0], prod[1], prod[0], mom[1], prod[2], prod[1], prod[2], mom[2];
     B.I.topLeftCorner<3, 3>() = I3;
     B.I.topRightCorner<3, 3>() = B.m * skew(B.c);
     B.I.bottomLeftCorner<3, 3>() = B.m * skew(B.c).transpose();
