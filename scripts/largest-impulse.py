@@ -3,12 +3,16 @@
 
     scripts/largest-impulse.py BRUCE OUT [--directions 8] [--lo 0.1] [--hi 1.2] [--steps 7]
                                [--settle 2] [--pre 0.5] [--window 2] [--jobs 2]
-                               [--loops verified,psc,cic] [--formulation tank] [-- extra options]
+                               [--loops verified,inside,psc,cic] [--formulation tank] [-- extra options]
 
 Per direction (0, 360/n, ... deg from +x towards +y) and loop, bisects the impulse [N s] between
 --lo (must succeed) and --hi (must fail; doubled up to 3 times if it does not) in --steps halvings:
 
   verified  `bruce verify --formulation F`: success = exit 0 ("no violation in N steps" and recovered)
+  inside    the same runs: recovered with no violation inside the law's assumptions (summary.json's
+            `inside_assumptions.violated` false; a run without a sliding contact has no such block and
+            counts by its verdict): the violating windows that hold a sliding contact are the class
+            "outside the law's assumptions: slip" (docs/psc.md section 10), counted in probes.csv
   psc       the same runs' `summary.result.fell` false: the PSC loop recovers, violation or not
   cic       `bruce push --controller cic`: success = exit 0 (recovered)
 
@@ -56,7 +60,8 @@ def probe(args, loop, direction, impulse, extra):
         sys.exit(f"largest-impulse: {' '.join(cmd)} exited {r.returncode}: {r.stderr.strip()[-400:]}")
     row = {"loop": loop, "direction_deg": direction, "impulse_Ns": impulse, "exit_code": r.returncode,
            "fell": "", "violated": "", "verdict": "", "saturated_steps": "", "dead_zone_steps": "",
-           "steps": "", "limited_steps": "", "tank_min_J": "", "fell_time_s": "", "wall_s": f"{wall:.2f}"}
+           "steps": "", "limited_steps": "", "tank_min_J": "", "fell_time_s": "", "violated_inside": "",
+           "slip_violations": "", "slip_worst_window_J": "", "wall_s": f"{wall:.2f}"}
     summ = os.path.join(out, "summary.json")
     if os.path.exists(summ):
         with open(summ) as f:
@@ -74,6 +79,11 @@ def probe(args, loop, direction, impulse, extra):
             row["dead_zone_steps"] = fs.get("dead_zone", "")
             row["limited_steps"] = s.get("controller", {}).get("limited_steps", "")
             row["tank_min_J"] = s.get("tank", {}).get("min_J", "")
+            inside = res.get("inside_assumptions")
+            row["violated_inside"] = int(bool(inside["violated"])) if inside else row["violated"]
+            slip = res.get("outside_assumptions", {}).get("slip")
+            row["slip_violations"] = slip["violations"] if slip else 0
+            row["slip_worst_window_J"] = slip["worst_window_rho_J"] if slip else ""
             fail = res.get("failure") or {}
             if isinstance(fail, dict):
                 row["fell_time_s"] = fail.get("time_s", "")
@@ -88,12 +98,14 @@ def probe(args, loop, direction, impulse, extra):
 def success(loop, row):
     if loop == "psc":
         return row["exit_code"] in (0, 1) and row["fell"] == 0
+    if loop == "inside":
+        return row["exit_code"] in (0, 1) and row["fell"] == 0 and row["violated_inside"] == 0
     return row["exit_code"] == 0
 
 
 def bisect(args, loop, direction, extra, rows, lock):
     """Largest success, first failure and the failing row's description for one loop and direction."""
-    run_loop = "verified" if loop == "psc" else loop  # psc reads the verify runs' fall flag
+    run_loop = "verified" if loop in ("psc", "inside") else loop  # psc, inside read the verify runs
 
     def ok(x):
         # verified and psc read the same verify runs: a probe one of them ran is not run again.
@@ -138,8 +150,11 @@ def describe(loop, row):
         return "integration failure"
     if row["fell"] == 1:
         return "fell"
+    if loop == "inside" and row["violated_inside"] == 1:
+        return "violated inside the assumptions (recovered): " + str(row["verdict"])[:80]
     if row["violated"] == 1:
-        return "violated (recovered): " + str(row["verdict"])[:80]
+        slip = f"; {row['slip_violations']} outside the assumptions (slip)" if row["slip_violations"] else ""
+        return "violated (recovered): " + str(row["verdict"])[:80] + slip
     return "exit %d" % row["exit_code"]
 
 
@@ -153,9 +168,10 @@ def svg(path, table, loops, title):
         return L + (W - L - R) * (d / 360.0)
     def Y(v):
         return H - B - (H - T - B) * (v / ymax)
-    colors = {"verified": "#1b9e77", "psc": "#7570b3", "cic": "#d95f02"}
-    names = {"verified": "PSC tank, verified (no violation, recovered)", "psc": "PSC tank, recovered",
-             "cic": "plain CF-CIC, recovered"}
+    colors = {"verified": "#1b9e77", "inside": "#66a61e", "psc": "#7570b3", "cic": "#d95f02"}
+    names = {"verified": "PSC tank, verified (no violation, recovered)",
+             "inside": "PSC tank, verified inside, the law's assumptions (no slip), recovered",
+             "psc": "PSC tank, recovered", "cic": "plain CF-CIC, recovered"}
     s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" '
          'font-size="12">', f'<rect width="{W}" height="{H}" fill="white"/>',
          f'<text x="{W / 2:.0f}" y="22" text-anchor="middle" font-size="14">{title}</text>']
@@ -205,7 +221,7 @@ def main():
     ap.add_argument("--pre", type=float, default=0.5)
     ap.add_argument("--window", type=float, default=2.0)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--loops", default="verified,psc,cic")
+    ap.add_argument("--loops", default="verified,inside,psc,cic")
     ap.add_argument("--formulation", default="tank")
     args = ap.parse_args(argv)
     if not os.access(args.bruce, os.X_OK):
@@ -214,8 +230,8 @@ def main():
         ap.error("--directions >= 1, 0 < --lo < --hi, --steps >= 0, --jobs >= 1")
     loops = [x for x in args.loops.split(",") if x]
     for lp in loops:
-        if lp not in ("verified", "psc", "cic"):
-            ap.error(f"--loops: unknown loop '{lp}' (verified, psc, cic)")
+        if lp not in ("verified", "inside", "psc", "cic"):
+            ap.error(f"--loops: unknown loop '{lp}' (verified, inside, psc, cic)")
     if os.path.exists(args.out) and os.listdir(args.out):
         ap.error(f"{args.out} is not empty")
     os.makedirs(os.path.join(args.out, "probes"), exist_ok=True)

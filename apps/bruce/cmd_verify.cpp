@@ -58,6 +58,7 @@ struct VerifyArgs {
   std::optional<double> direction;   // [deg from +x towards +y] in the ground plane (campaigns)
   std::optional<double> impulse;     // [N s]: the push amplitude is impulse / the config's duration
   bool no_improvement = false;       // --compensation: leave out the improvement trials (regions)
+  int audit_substeps = 1;            // > 1: sample the contacts' power within each step (a measurement)
   bool sweep = false;
   int jobs = 2;
   std::string compensation;  // an export folder (bruce train / pipeline): CF-IL-CIC under PSC
@@ -137,6 +138,7 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   spec.inject = sh.a.inject;
   spec.inject_at = sh.a.inject != 0 && sh.a.inject_time >= 0 ? spec.push.start + sh.a.inject_time : -1;
   spec.keep_rows = keep_rows;
+  spec.audit_substeps = sh.a.audit_substeps;
   if (c.compensation) spec.compensation = sh.play;
   scenario::AuditedPscRun run = scenario::runAuditedPsc(plant, sh.snap, spec);
   r.s = run.summary;
@@ -157,6 +159,41 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   r.push_tick = run.push_tick;
   r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return r;
+}
+
+/// The class outside the law's assumptions (slip) and the verdict inside them (docs/psc.md section 10):
+/// written when a contact slid in the run (so the outputs of runs without slip are unchanged).
+void addAssumptionClasses(const scenario::AuditSummary& s, double energy_ref, nlohmann::json& j) {
+  if (s.flag_steps[3] == 0) return;  // kFlagSlip = 1 << 3
+  j["outside_assumptions"]["slip"] = {
+      {"violations", s.violations_slip},
+      {"steps", s.flag_steps[3]},
+      {"worst_window_rho_J", s.violations_slip > 0 ? s.worst_rho_slip : 0.0},
+      {"worst_window_time_s", s.violations_slip > 0 ? s.worst_rho_slip_time : 0.0},
+      {"rho_on_slip_steps_J", s.E_model_slip},
+      {"contact_energy_on_slip_steps_J", s.E_contact_slip},
+      {"definition",
+       "violating steps whose window holds a sliding contact (a point loaded above 1 N moving tangentially "
+       "faster than 1 mm/s): the law assumes contacts that hold. rho_on_slip_steps: the residual summed over "
+       "the slip steps; contact_energy: the trapezoid at the ticks of sum v_k^T f_k over them"}};
+  if (s.contacts_sampled) {
+    j["outside_assumptions"]["slip"]["contact_energy_subtick_J"] = s.E_contact_subtick;
+    j["subtick"] = {{"violations", s.violations_subtick_corrected},
+                    {"worst_window_rho_J", s.worst_rho_subtick_corrected},
+                    {"definition",
+                     "--audit-substeps: the step criterion on rho less the sub-tick parts of the contact "
+                     "power and of the "
+                     "plant's dissipation (their trapezoid over the sub-steps minus the one at the ticks)"}};
+  }
+  j["inside_assumptions"] = {
+      {"violated", s.violated_inside},
+      {"violations", s.violations_inside},
+      {"trial_violated", s.trial_violated_inside},
+      {"max_R_model_J", s.max_R_model_inside},
+      {"max_R_model_percent_of_push_energy", 100 * s.max_R_model_inside / energy_ref},
+      {"definition",
+       "the verdict without the slip class: violating steps whose window holds no "
+       "sliding contact; the trial on the running sum of rho over the steps without slip"}};
 }
 
 nlohmann::json summaryJson(const CaseResult& r) {
@@ -226,6 +263,7 @@ nlohmann::json summaryJson(const CaseResult& r) {
 /// summaryJson() with the compensation's term in the balance (--compensation).
 nlohmann::json resultJson(const CaseResult& r) {
   nlohmann::json j = summaryJson(r);
+  addAssumptionClasses(r.s, r.energy_ref, j);
   const control::PscFormulation form = r.formulation;
   if (form != control::PscFormulation::MinNorm) {
     j["formulation"] = control::pscFormulationName(form);
@@ -261,14 +299,15 @@ nlohmann::json resultJson(const CaseResult& r) {
   return j;
 }
 
-std::string rowsCsv(const std::vector<scenario::AuditRow>& rows, bool compensation) {
+std::string rowsCsv(const std::vector<scenario::AuditRow>& rows, bool compensation, bool contacts_sampled) {
   std::ostringstream o;
   o.precision(12);
   o << "t[s],V[J],W[W],r[J],R[J],rho[J],R_model[J],rho_window[J],H[J],P_ext[W],e_sat[J],e_deadzone[J],e_jump["
        "J],"
        "e_push_dcm[J],dead_zone,"
        "saturation,infeasible_force,slip,p_vn_switch,push,violation"
-    << (compensation ? ",p_comp[W],e_comp[J],comp_drives_V_up\n" : "\n");
+    << (compensation ? ",p_comp[W],e_comp[J],comp_drives_V_up" : "")
+    << (contacts_sampled ? ",e_slip_tick[J],e_slip_fine[J],e_wphys_tick[J],e_wphys_fine[J]\n" : "\n");
   for (const auto& r : rows) {
     o << r.t << ',' << r.V << ',' << r.W << ',' << r.r << ',' << r.R << ',' << r.rho << ',' << r.R_model
       << ',' << r.rho_window << ',' << r.H << ',' << r.P_ext << ',' << r.e_sat << ',' << r.e_dz << ','
@@ -276,6 +315,8 @@ std::string rowsCsv(const std::vector<scenario::AuditRow>& rows, bool compensati
     for (int b = 0; b < scenario::kNumAuditFlags; ++b) o << ',' << ((r.flags >> b) & 1u);
     o << ',' << (r.violation ? 1 : 0);
     if (compensation) o << ',' << r.p_comp << ',' << r.e_comp << ',' << (r.e_comp > 0 ? 1 : 0);
+    if (contacts_sampled)
+      o << ',' << r.e_slip_tick << ',' << r.e_slip_fine << ',' << r.e_wphys_tick << ',' << r.e_wphys_fine;
     o << '\n';
   }
   return o.str();
@@ -327,6 +368,8 @@ void check(const VerifyArgs& a) {
     throw InputError("", "--playback", "needs --compensation");
   if (!a.compensation.empty() && a.sweep)
     throw InputError("", "--compensation", "cannot be combined with --sweep");
+  if (a.audit_substeps > 1 && a.sweep)
+    throw InputError("", "--audit-substeps", "cannot be combined with --sweep");
   if (a.audit_rtol && a.sweep) throw InputError("", "--audit-rtol", "cannot be combined with --sweep");
   if ((a.direction || a.impulse) && a.sweep)
     throw InputError("", "--direction/--impulse", "cannot be combined with --sweep");
@@ -616,10 +659,11 @@ int verifySingle(const VerifyArgs& a, const Shared& sh, model::Plant& plant,
   j["model_scale"] = {{"K", a.k_scale}, {"D", a.d_scale}, {"J", a.j_scale}};
   j["injected_J"] = a.inject;
   if (a.audit_rtol) j["inputs"]["audit_rtol"] = *a.audit_rtol;
+  if (a.audit_substeps > 1) j["inputs"]["audit_substeps"] = a.audit_substeps;
   j["result"] = resultJson(r);
   if (!r.failure_block.is_null()) j["failure"] = r.failure_block;
   ensureDirectory(a.out);
-  writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows, comp.has_value()));
+  writeFileAtomic(a.out + "/verify.csv", rowsCsv(r.rows, comp.has_value(), a.audit_substeps > 1));
   writeStates(a.out + "/states.csv", plant, sh.cfg.plant, r.obs, r.push_force);  // for bruce view
   writeFileAtomic(a.out + "/figure.svg", figureOf(r));
   writeJsonAtomic(a.out + "/summary.json", j);
@@ -808,6 +852,10 @@ Action addVerify(CLI::App& app) {
   sub->add_option("--audit-rtol", args->audit_rtol,
                   "the integrator's rtol from the hand-over on (the settle keeps --rtol; --sweep's cases)")
       ->check(positiveAtMost(1));
+  sub->add_option("--audit-substeps", args->audit_substeps,
+                  "a measurement: step the simulator n times per control period (torques held) and sample "
+                  "the contacts' power at each sub-step (verify.csv: e_slip_tick, e_slip_fine)")
+      ->check(integerIn(1, 1000));
   sub->add_flag("--sweep", args->sweep,
                 "impulses, model mismatch and integrator tolerances (sweep.csv/json)");
   sub->add_option("--jobs,-j", args->jobs, "parallel runs of --sweep")

@@ -82,6 +82,8 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
   }
   T.v_base = v;
   T.w_base = w;
+  double p_unused = 0;
+  samplePowers(o, p_unused, T.w_phys);  // the plant's own part of W (sampleContacts() compares it)
   if (!design_.passive) {
     const Eigen::Vector3d p_E = design_.p_d - (o.com_W + design_.b * o.com_vel_W);
     T.s_cm = 0.5 * p_E.dot(design_.gains.k_cm * p_E);
@@ -91,6 +93,7 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
   T.H = plant_.totalEnergy();
   for (int k = 0; k < kNumContacts; ++k) {
     const auto kk = static_cast<std::size_t>(k);
+    T.p_slip += o.contact_vel_W[kk].dot(o.contact_force_W[kk]);
     if (o.contact_force_W[kk].z() > opt_.slip_min_fz &&
         o.contact_vel_W[kk].head<2>().norm() > opt_.slip_speed)
       T.slip = true;
@@ -99,10 +102,46 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
   return T;
 }
 
+void LyapunovAudit::samplePowers(const Observation& o, double& p_slip, double& w_phys) const {
+  p_slip = 0;
+  for (int k = 0; k < kNumContacts; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    p_slip += o.contact_vel_W[kk].dot(o.contact_force_W[kk]);
+  }
+  w_phys = 0;
+  for (Eigen::Index j = 0; j < o.joint_vel.size(); ++j)
+    w_phys += joint_damping_[static_cast<std::size_t>(j)] * o.joint_vel[j] * o.joint_vel[j];
+  for (Eigen::Index a = 0; a < o.motor_vel.size(); ++a) {
+    if (J_[a] <= 0) continue;
+    const double thd = o.motor_vel[a];
+    w_phys += D_[a] * thd * thd;
+    if (Fc_[a] > 0) w_phys += Fc_[a] * std::tanh(thd / Vc_[a]) * thd;
+  }
+}
+
+void LyapunovAudit::sampleContacts() {
+  if (!started_) begin();
+  const double t = plant_.time();
+  double p = 0, w = 0;
+  plant_.observe(obs_);
+  samplePowers(obs_, p, w);
+  slip_fine_ += 0.5 * (slip_fine_p_ + p) * (t - slip_fine_t_);
+  wphys_fine_ += 0.5 * (wphys_fine_p_ + w) * (t - slip_fine_t_);
+  slip_fine_t_ = t;
+  slip_fine_p_ = p;
+  wphys_fine_p_ = w;
+  slip_sampled_ = true;
+}
+
 void LyapunovAudit::begin() {
   prev_ = evaluate();
+  slip_fine_ = wphys_fine_ = 0;
+  slip_fine_t_ = prev_.t;
+  slip_fine_p_ = prev_.p_slip;
+  slip_sampled_ = false;
+  wphys_fine_p_ = prev_.w_phys;
   started_ = true;
-  R_ = R_model_ = R_tank_ = 0;
+  R_ = R_model_ = R_tank_ = R_model_inside_ = 0;
   seen_ = 0;
   pending_ = Pending{};
   rows_.clear();
@@ -112,6 +151,7 @@ void LyapunovAudit::begin() {
   sum_.tol_trial_J = opt_.tol_trial * opt_.energy_ref;
   sum_.H0 = prev_.H;
   sum_.max_R = sum_.max_R_model = sum_.max_R_tank = -INFINITY;
+  sum_.max_R_model_inside = 0;
 }
 
 void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
@@ -135,6 +175,18 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   row.H = prev_.H;
   row.P_ext = dt > 0 ? e_ext / dt : 0.0;
   row.r = (next.V(m) - prev_.V(m)) + e_diss - e_ext + injected;
+  row.e_slip_tick = 0.5 * (prev_.p_slip + next.p_slip) * dt;
+  row.e_slip_fine = row.e_slip_tick;
+  if (slip_sampled_) {
+    row.e_slip_fine = slip_fine_ + 0.5 * (slip_fine_p_ + next.p_slip) * (next.t - slip_fine_t_);
+    row.e_wphys_tick = 0.5 * (prev_.w_phys + next.w_phys) * dt;
+    row.e_wphys_fine = wphys_fine_ + 0.5 * (wphys_fine_p_ + next.w_phys) * (next.t - slip_fine_t_);
+  }
+  wphys_fine_p_ = next.w_phys;
+  slip_fine_ = wphys_fine_ = 0;
+  slip_fine_t_ = next.t;
+  slip_fine_p_ = next.p_slip;
+  slip_sampled_ = false;
   unsigned f = 0;
   if (c.dead_zone) f |= kFlagDeadZone;
   if (c.saturated) f |= kFlagSaturation;
@@ -228,8 +280,9 @@ void LyapunovAudit::finishRow(AuditRow row, double dt, double e_diss, double e_e
     window_steps_ = std::max(1L, std::lround(opt_.window / (dt > 0 ? dt : 1e-3)));
     ring_rho_.assign(static_cast<std::size_t>(window_steps_), 0.0);
     ring_flags_.assign(static_cast<std::size_t>(window_steps_), 0u);
+    ring_rho_c_.assign(static_cast<std::size_t>(window_steps_), 0.0);
     window_flag_count_ = {};
-    window_sum_ = 0;
+    window_sum_ = window_sum_c_ = 0;
     sum_.window_steps = window_steps_;
   }
   const auto slot = static_cast<std::size_t>(static_cast<long>(rows_.size()) % window_steps_);
@@ -240,6 +293,9 @@ void LyapunovAudit::finishRow(AuditRow row, double dt, double e_diss, double e_e
   }
   ring_rho_[slot] = row.rho;
   ring_flags_[slot] = f;
+  const double rho_c = row.rho - (row.e_slip_fine - row.e_slip_tick) + (row.e_wphys_fine - row.e_wphys_tick);
+  window_sum_c_ += rho_c - ring_rho_c_[slot];
+  ring_rho_c_[slot] = rho_c;
   unsigned wf = 0;
   for (int b = 0; b < kNumAuditFlags; ++b)
     if (window_flag_count_[static_cast<std::size_t>(b)] > 0) wf |= 1u << b;
@@ -256,7 +312,31 @@ void LyapunovAudit::finishRow(AuditRow row, double dt, double e_diss, double e_e
     if (wf == 0) ++s.violations_unflagged;
     for (int b = 0; b < kNumAuditFlags; ++b)
       if (wf & (1u << b)) ++s.violations_by_flag[static_cast<std::size_t>(b)];
+    if (wf & kFlagSlip) {
+      if (s.violations_slip == 0 || row.rho_window > s.worst_rho_slip) {
+        s.worst_rho_slip = row.rho_window;
+        s.worst_rho_slip_time = row.t;
+      }
+      ++s.violations_slip;
+    } else {
+      ++s.violations_inside;
+    }
   }
+  if (f & kFlagSlip) {
+    s.E_model_slip += row.rho;
+    s.E_contact_slip += row.e_slip_tick;
+    s.E_contact_subtick += row.e_slip_fine - row.e_slip_tick;
+  } else {
+    R_model_inside_ += row.rho;
+    if (R_model_inside_ > s.max_R_model_inside) {
+      s.max_R_model_inside = R_model_inside_;
+      s.max_R_model_inside_time = row.t;
+    }
+  }
+  if (window_sum_c_ > s.tol_step_J) ++s.violations_subtick_corrected;
+  if (rows_.empty() || window_sum_c_ > s.worst_rho_subtick_corrected)
+    s.worst_rho_subtick_corrected = window_sum_c_;
+  if (row.e_slip_fine != row.e_slip_tick || row.e_wphys_fine != row.e_wphys_tick) s.contacts_sampled = true;
   if (row.R > s.max_R) {
     s.max_R = row.R;
     s.max_R_time = row.t;
@@ -295,7 +375,9 @@ AuditSummary LyapunovAudit::summary() const {
   AuditSummary s = sum_;
   s.trial_violated = s.steps > 0 && s.max_R_model > s.tol_trial_J;
   s.violated = s.violations > 0 || s.trial_violated;
-  char buf[512];
+  s.trial_violated_inside = s.steps > 0 && s.max_R_model_inside > s.tol_trial_J;
+  s.violated_inside = s.violations_inside > 0 || s.trial_violated_inside;
+  char buf[1024];
   if (!s.violated)
     std::snprintf(buf, sizeof buf,
                   "no violation in %ld steps at tolerance %.3g J per %ld-step window, %.3g J per trial",
@@ -307,6 +389,25 @@ AuditSummary LyapunovAudit::summary() const {
                   s.violations, s.steps, s.window_steps, s.tol_step_J, s.violations_unflagged,
                   s.violations - s.violations_unflagged, s.max_R_model, s.tol_trial_J);
   s.verdict = buf;
+  // The class outside the law's assumptions, when it holds violations (else the verdict is unchanged).
+  if (s.violated && (s.violations_slip > 0 || s.trial_violated != s.trial_violated_inside)) {
+    const long slip_steps = s.flag_steps[3];  // kFlagSlip = 1 << 3
+    char inside[256];
+    if (s.violated_inside)
+      std::snprintf(inside, sizeof inside, "violated: %ld steps, max running model residual %.3g J",
+                    s.violations_inside, s.max_R_model_inside);
+    else
+      std::snprintf(inside, sizeof inside, "no violation (max running model residual %.3g J)",
+                    s.max_R_model_inside);
+    std::snprintf(
+        buf, sizeof buf,
+        "; outside the law's assumptions: slip, %ld of these steps (a sliding contact in the window; the "
+        "largest windowed residual %.3g J; %.3g J of residual on the %ld slip steps); inside the "
+        "assumptions: %s",
+        s.violations_slip, s.violations_slip > 0 ? s.worst_rho_slip : 0.0, s.E_model_slip, slip_steps,
+        inside);
+    s.verdict += buf;
+  }
   return s;
 }
 

@@ -3,6 +3,7 @@
 #include "bruce/scenario/robot_sensing.hpp"
 #include "bruce/scenario/run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -46,31 +47,58 @@ class CompensatedPsc final : public Controller {
   bool fired_ = false;
 };
 
+/// The controller computed every n-th simulator tick, its torques held in between (audit_substeps).
+class HeldOverSubsteps final : public Controller {
+ public:
+  HeldOverSubsteps(Controller& inner, int n) : inner_(inner), n_(n) {}
+  void reset(const Observation& first) override {
+    inner_.reset(first);
+    held_ = Eigen::VectorXd::Zero(first.motor_vel.size());
+    i_ = 0;
+  }
+  void compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> tau) noexcept override {
+    if (i_ % n_ == 0) inner_.compute(obs, held_);
+    tau = held_;
+    ++i_;
+  }
+  const char* name() const noexcept override { return inner_.name(); }
+  bool needsDynamics() const noexcept override { return inner_.needsDynamics(); }
+
+ private:
+  Controller& inner_;
+  int n_;
+  long i_ = 0;
+  Eigen::VectorXd held_;
+};
+
 }  // namespace
 
 AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, const AuditedPscSpec& spec) {
   AuditedPscRun r;
   plant.setPush(spec.push);
   control::PscController psc(spec.actuators, spec.options);
-  model::Simulation sim(plant, spec.integrator, spec.control_dt);
+  const int sub = std::max(1, spec.audit_substeps);
+  model::Simulation sim(plant, spec.integrator, spec.control_dt / sub);
   std::unique_ptr<CompensatedPsc> comp;
   if (spec.compensation.u.size() > 0)
     comp = std::make_unique<CompensatedPsc>(psc, spec.compensation, spec.push.start, spec.control_dt);
   SensedController sensed(spec.sensing, spec.urdf, plant,
                           comp ? static_cast<Controller*>(comp.get()) : static_cast<Controller*>(&psc));
-  sim.setController(sensed.get());
+  std::unique_ptr<HeldOverSubsteps> held;
+  if (sub > 1 && sensed.get()) held = std::make_unique<HeldOverSubsteps>(*sensed.get(), sub);
+  sim.setController(held ? static_cast<Controller*>(held.get()) : sensed.get());
   model::Snapshot s = snap;
   s.controller_state.clear();
-  s.tick = std::lround((s.t - s.t0) / spec.control_dt);  // the same tick unless the period differs
+  s.tick = std::lround((s.t - s.t0) / (spec.control_dt / sub));  // the same tick unless the period differs
   sim.restore(s);
   LyapunovAudit audit(plant, AuditDesign::of(psc), spec.audit);
   audit.begin();
   const double dt = spec.control_dt;
   const long inject_tick = spec.inject != 0 && spec.inject_at >= 0
-                               ? sim.tick() + std::lround((spec.inject_at - sim.time()) / dt)
+                               ? sim.tick() / sub + std::lround((spec.inject_at - sim.time()) / dt)
                                : -1;
   const double com_z_start = sim.observation().com_W.z();
-  r.push_tick = sim.tick() + static_cast<long>(std::ceil((spec.push.start - sim.time()) / dt - 1e-9));
+  r.push_tick = sim.tick() / sub + static_cast<long>(std::ceil((spec.push.start - sim.time()) / dt - 1e-9));
   auto keep = [&] {
     if (!spec.keep_rows) return;
     r.obs.push_back(sim.observation());
@@ -78,8 +106,12 @@ AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, co
   };
   try {
     while (sim.time() < spec.t_end - 1e-9 * dt) {
-      const long k = sim.tick();
+      const long k = sim.tick() / sub;
       sim.step();
+      for (int i = 1; i < sub; ++i) {
+        audit.sampleContacts();
+        sim.step();
+      }
       if (comp && r.trigger_tick < 0 && comp->player().triggers() > 0) r.trigger_tick = k;
       audit.afterStep(psc.lastStep(), k == inject_tick ? spec.inject : 0.0);
       keep();

@@ -96,6 +96,14 @@ struct AuditRow {
   /// Tank formulation: the tank's energy at t_k and what it paid for the step [J] (the flagged
   /// e_sat / e_dz are then only what it could not pay).
   double tank = 0, e_tank = 0;
+  /// The contacts' energy over the step [J]: the trapezoid of P_slip at the two ticks (what the law can
+  /// book) and, if the run samples the contacts within the step (sampleContacts()), the finer trapezoid
+  /// of the sub-steps (else equal to the first). Their difference is the contact power's quadrature
+  /// error, a part of rho that no law acting at the ticks can see.
+  double e_slip_tick = 0, e_slip_fine = 0;
+  /// The same for the plant's own dissipation in W (link, servo and motor friction: the true-parameter
+  /// part of W, without the law's design terms, which the law books with the same trapezoid) [J].
+  double e_wphys_tick = 0, e_wphys_fine = 0;
   unsigned flags = 0;
   bool violation = false;
 };
@@ -129,6 +137,25 @@ struct AuditSummary {
   // Tank formulation: E_tank (paid by the tank, a term of the balance), the tank's lowest and last
   // level, what the dissipation stored in it, and docs/theory.md's R on V + T (W less the stored part).
   double E_tank = 0, tank_min = 0, tank_final = 0, tank_filled = 0, max_R_tank = 0, max_R_tank_time = 0;
+  // Outside the law's assumptions: slip (docs/psc.md section 10). The law assumes contacts that hold;
+  // a violating step whose window holds a sliding contact (flag slip) is its own class, counted and
+  // sized here, never dropped: violations_slip (= violations_by_flag[slip]), its largest windowed
+  // residual, the residual and the contacts' energy (tick trapezoid of sum v_k^T f_k) summed over the
+  // slip steps, and, if the run sampled the contacts within the steps, the part of the slip steps'
+  // residual that is the contact power's sub-tick variation (fine - tick).
+  long violations_slip = 0;
+  double worst_rho_slip = 0, worst_rho_slip_time = 0;
+  double E_model_slip = 0, E_contact_slip = 0, E_contact_subtick = 0;
+  // Inside the assumptions: the violating steps whose window holds no slip, and the trial criterion on
+  // the running sum of rho over the steps without slip.
+  long violations_inside = 0;
+  double max_R_model_inside = 0, max_R_model_inside_time = 0;
+  bool trial_violated_inside = false, violated_inside = false;
+  // With the contacts sampled (sampleContacts()): the step criterion on rho less the sub-tick parts of
+  // the contact power and of the plant's dissipation (what a law and an audit at the ticks cannot see).
+  bool contacts_sampled = false;
+  long violations_subtick_corrected = 0;
+  double worst_rho_subtick_corrected = 0;
   std::string verdict;
 };
 
@@ -143,6 +170,10 @@ class LyapunovAudit {
   /// step's energy exactly when it knows its end): the last step stays open and is not counted.
   /// `injected` [J] is added to r_k (for negative controls only).
   void afterStep(const control::PscStep& control, double injected = 0.0);
+  /// Optional, a measurement: within a control step, at each sub-step the simulator took with the
+  /// torques held, sample the truth's contact power (the trapezoid of the samples is the row's
+  /// e_slip_fine). Not called: e_slip_fine = e_slip_tick.
+  void sampleContacts();
   const std::vector<AuditRow>& rows() const { return rows_; }
   AuditSummary summary() const;
   const AuditDesign& design() const { return design_; }
@@ -158,6 +189,8 @@ class LyapunovAudit {
     double c_cd = 0;    ///< p_E^T K_CD p_E [W]
     double H = 0;
     bool slip = false;
+    double w_phys = 0;  ///< the plant's own dissipation in W (true link, servo, motor friction) [W]
+    double p_slip = 0;  ///< every contact's power sum v_k^T f_k on the robot [W] (the law's P_slip)
     Eigen::Vector3d push_vel = Eigen::Vector3d::Zero();
     double V(bool p_vn) const { return v_base + (p_vn ? s_cm : 0.0); }
     double W(bool p_vn) const { return w_base + (p_vn ? c_cd : 0.0); }
@@ -179,6 +212,11 @@ class LyapunovAudit {
   Eigen::VectorXd J_, D_, K_;          ///< per actuator (0 for rigid)
   Eigen::VectorXd Fc_, Vc_;            ///< motor Coulomb friction F_c tanh(theta_dot / v_c) (0: none)
   Terms prev_;
+  double slip_fine_ = 0, slip_fine_t_ = 0, slip_fine_p_ = 0;  ///< sampleContacts(): the sum, last sample
+  double wphys_fine_ = 0, wphys_fine_p_ = 0;
+  bool slip_sampled_ = false;
+  /// At the plant's current state: sum v_k^T f_k [W] and the true-parameter dissipation [W].
+  void samplePowers(const Observation& o, double& p_slip, double& w_phys) const;
   bool prev_mode_ = true;
   bool started_ = false;
   double R_ = 0, R_model_ = 0, R_tank_ = 0;
@@ -196,6 +234,8 @@ class LyapunovAudit {
   std::vector<unsigned> ring_flags_;
   std::array<long, kNumAuditFlags> window_flag_count_{};
   double window_sum_ = 0;
+  std::vector<double> ring_rho_c_;  ///< rho less the sub-tick parts (contacts sampled)
+  double window_sum_c_ = 0, R_model_inside_ = 0;
   long window_steps_ = 0;
   std::vector<AuditRow> rows_;
   AuditSummary sum_;

@@ -36,6 +36,11 @@ struct AuditedPscSpec {
   double inject = 0;                    ///< [J] added to r_k at inject_at (negative control only)
   double inject_at = -1;                ///< [s] absolute; < 0: never
   bool keep_rows = false;               ///< keep every AuditRow (the CSV of `bruce verify`)
+  /// A measurement (docs/psc.md section 10): > 1 steps the simulator at control_dt / n with the
+  /// controller's torques held over the control period and samples the truth's contact power at
+  /// every sub-step (LyapunovAudit::sampleContacts). The law and the audit still act at control_dt;
+  /// the integrator's stop times differ, so the run is not bit-identical to n = 1.
+  int audit_substeps = 1;
   /// What the PSC sees (robot: the sensed loop of robot_sensing.hpp around it; the audit stays on
   /// the simulator's truth and the law's own step) and the URDF of its dynamics model.
   SensingConfig sensing;
