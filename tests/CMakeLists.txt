@@ -49,6 +49,8 @@ add_dependencies(test_manufacturer_urdf bruce)
 add_dependencies(test_campaign_plan bruce)
 add_dependencies(test_progress_lines bruce)
 add_dependencies(test_scenario_campaign_slurm bruce)
+add_dependencies(test_psc_slip_class bruce)
+add_dependencies(test_scenario_psc_slip_subtick bruce)
 # The collect test reads the HDF5 table back with libhdf5 itself.
 target_link_libraries(test_campaign_collect PRIVATE HDF5::HDF5)
 

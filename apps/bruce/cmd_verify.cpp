@@ -162,22 +162,25 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
 }
 
 /// The class outside the law's assumptions (slip) and the verdict inside them (docs/psc.md section 10):
-/// written when a contact slid in the run (so the outputs of runs without slip are unchanged).
+/// written when a contact did not hold in the run (so the outputs of runs without it are unchanged).
 void addAssumptionClasses(const scenario::AuditSummary& s, double energy_ref, nlohmann::json& j) {
   if (s.flag_steps[3] == 0) return;  // kFlagSlip = 1 << 3
   j["outside_assumptions"]["slip"] = {
       {"violations", s.violations_slip},
       {"steps", s.flag_steps[3]},
+      {"window_steps", s.slip_window_steps},
       {"worst_window_rho_J", s.violations_slip > 0 ? s.worst_rho_slip : 0.0},
       {"worst_window_time_s", s.violations_slip > 0 ? s.worst_rho_slip_time : 0.0},
-      {"rho_on_slip_steps_J", s.E_model_slip},
-      {"contact_energy_on_slip_steps_J", s.E_contact_slip},
+      {"rho_on_window_steps_J", s.E_model_slip},
+      {"contact_energy_on_window_steps_J", s.E_contact_slip},
       {"definition",
-       "violating steps whose window holds a sliding contact (a point loaded above 1 N moving tangentially "
-       "faster than 1 mm/s): the law assumes contacts that hold. rho_on_slip_steps: the residual summed over "
-       "the slip steps; contact_energy: the trapezoid at the ticks of sum v_k^T f_k over them"}};
+       "violating steps whose window holds a contact that does not hold (flag slip: a point loaded above 1 N "
+       "moving tangentially faster than 1 mm/s, or a point loading or unloading over the step): the law "
+       "assumes contacts that hold. steps: the flagged steps; window_steps: the steps whose window holds "
+       "one, over which rho_on_window_steps sums the residual and contact_energy the trapezoid at the ticks "
+       "of sum v_k^T f_k"}};
   if (s.contacts_sampled) {
-    j["outside_assumptions"]["slip"]["contact_energy_subtick_J"] = s.E_contact_subtick;
+    j["outside_assumptions"]["slip"]["contact_energy_subtick_on_window_steps_J"] = s.E_contact_subtick;
     j["subtick"] = {{"violations", s.violations_subtick_corrected},
                     {"worst_window_rho_J", s.worst_rho_subtick_corrected},
                     {"definition",

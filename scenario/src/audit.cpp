@@ -94,6 +94,7 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
   for (int k = 0; k < kNumContacts; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     T.p_slip += o.contact_vel_W[kk].dot(o.contact_force_W[kk]);
+    if (o.contact_force_W[kk].z() > opt_.slip_min_fz) T.loaded |= 1u << k;
     if (o.contact_force_W[kk].z() > opt_.slip_min_fz &&
         o.contact_vel_W[kk].head<2>().norm() > opt_.slip_speed)
       T.slip = true;
@@ -191,7 +192,9 @@ void LyapunovAudit::afterStep(const control::PscStep& c, double injected) {
   if (c.dead_zone) f |= kFlagDeadZone;
   if (c.saturated) f |= kFlagSaturation;
   if (c.infeasible_force) f |= kFlagInfeasibleForce;
-  if (prev_.slip || next.slip) f |= kFlagSlip;
+  // The law assumes contacts that hold: a loaded point sliding at either tick, or a point that loads
+  // (touches down) or unloads (lifts off) over the step, breaks it.
+  if (prev_.slip || next.slip || prev_.loaded != next.loaded) f |= kFlagSlip;
   if (c.p_vn_switched) f |= kFlagPvnSwitch;
   if (push.enabled && (push.forceAt(prev_.t).squaredNorm() > 0 || F.squaredNorm() > 0)) f |= kFlagPush;
   row.flags = f;
@@ -322,7 +325,10 @@ void LyapunovAudit::finishRow(AuditRow row, double dt, double e_diss, double e_e
       ++s.violations_inside;
     }
   }
-  if (f & kFlagSlip) {
+  // The class's steps: those whose window holds a contact that does not hold (the impact's residual
+  // alternates in sign over the steps after it: the window keeps them together).
+  if (wf & kFlagSlip) {
+    ++s.slip_window_steps;
     s.E_model_slip += row.rho;
     s.E_contact_slip += row.e_slip_tick;
     s.E_contact_subtick += row.e_slip_fine - row.e_slip_tick;
@@ -401,11 +407,12 @@ AuditSummary LyapunovAudit::summary() const {
                     s.max_R_model_inside);
     std::snprintf(
         buf, sizeof buf,
-        "; outside the law's assumptions: slip, %ld of these steps (a sliding contact in the window; the "
-        "largest windowed residual %.3g J; %.3g J of residual on the %ld slip steps); inside the "
-        "assumptions: %s",
-        s.violations_slip, s.violations_slip > 0 ? s.worst_rho_slip : 0.0, s.E_model_slip, slip_steps,
-        inside);
+        "; outside the law's assumptions: slip, %ld of these steps (a contact sliding, touching down or "
+        "lifting off in the window; the largest windowed residual %.3g J; %.3g J of residual on the %ld "
+        "steps "
+        "of such windows, %ld flagged); inside the assumptions: %s",
+        s.violations_slip, s.violations_slip > 0 ? s.worst_rho_slip : 0.0, s.E_model_slip,
+        s.slip_window_steps, slip_steps, inside);
     s.verdict += buf;
   }
   return s;

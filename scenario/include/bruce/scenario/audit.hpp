@@ -72,7 +72,7 @@ enum AuditFlag : unsigned {
   kFlagDeadZone = 1u,
   kFlagSaturation = 2u,
   kFlagInfeasibleForce = 4u,
-  kFlagSlip = 8u,
+  kFlagSlip = 8u,  ///< a contact that does not hold: a loaded point sliding, or a point loading or unloading
   kFlagPvnSwitch = 16u,
   kFlagPush = 32u,
 };
@@ -141,13 +141,14 @@ struct AuditSummary {
   // a violating step whose window holds a sliding contact (flag slip) is its own class, counted and
   // sized here, never dropped: violations_slip (= violations_by_flag[slip]), its largest windowed
   // residual, the residual and the contacts' energy (tick trapezoid of sum v_k^T f_k) summed over the
-  // slip steps, and, if the run sampled the contacts within the steps, the part of the slip steps'
-  // residual that is the contact power's sub-tick variation (fine - tick).
+  // steps whose window holds the flag, and, if the run sampled the contacts within the steps, the part
+  // of that residual that is the contact power's sub-tick variation (fine - tick).
   long violations_slip = 0;
+  long slip_window_steps = 0;  ///< steps whose window holds the slip flag (the sums below run over them)
   double worst_rho_slip = 0, worst_rho_slip_time = 0;
   double E_model_slip = 0, E_contact_slip = 0, E_contact_subtick = 0;
   // Inside the assumptions: the violating steps whose window holds no slip, and the trial criterion on
-  // the running sum of rho over the steps without slip.
+  // the running sum of rho over the steps whose window holds no slip.
   long violations_inside = 0;
   double max_R_model_inside = 0, max_R_model_inside_time = 0;
   bool trial_violated_inside = false, violated_inside = false;
@@ -189,8 +190,9 @@ class LyapunovAudit {
     double c_cd = 0;    ///< p_E^T K_CD p_E [W]
     double H = 0;
     bool slip = false;
-    double w_phys = 0;  ///< the plant's own dissipation in W (true link, servo, motor friction) [W]
-    double p_slip = 0;  ///< every contact's power sum v_k^T f_k on the robot [W] (the law's P_slip)
+    unsigned loaded = 0;  ///< bit k: contact point k loaded above slip_min_fz
+    double w_phys = 0;    ///< the plant's own dissipation in W (true link, servo, motor friction) [W]
+    double p_slip = 0;    ///< every contact's power sum v_k^T f_k on the robot [W] (the law's P_slip)
     Eigen::Vector3d push_vel = Eigen::Vector3d::Zero();
     double V(bool p_vn) const { return v_base + (p_vn ? s_cm : 0.0); }
     double W(bool p_vn) const { return w_base + (p_vn ? c_cd : 0.0); }
