@@ -98,8 +98,10 @@ TEST(PscSlipClass, CountsAndEnergiesAreTheRowsOwn) {
   EXPECT_NEAR(slip.at("rho_on_window_steps_J").get<double>(), rho_slip, 1e-12 * rows.size());
   const nlohmann::json& in = res.at("inside_assumptions");
   EXPECT_EQ(in.at("violations").get<long>(), inside);
-  EXPECT_NEAR(in.at("max_R_model_J").get<double>(), max_R_inside, 1e-12 * rows.size());
-  EXPECT_EQ(in.at("violated").get<bool>(), inside > 0 || max_R_inside > tol_trial);
+  EXPECT_NEAR(in.at("max_R_model_on_steps_outside_the_windows_J").get<double>(), max_R_inside,
+              1e-12 * rows.size());
+  EXPECT_EQ(in.at("trial_violated_on_steps_outside_the_windows").get<bool>(), max_R_inside > tol_trial);
+  EXPECT_EQ(in.at("violated").get<bool>(), inside > 0);
   // Every window of the class exceeds the tolerance; the largest is its worst.
   EXPECT_GT(slip.at("worst_window_rho_J").get<double>(), tol_step);
   // Nothing is dropped: the strict count is the sum of the two classes, and both are in the verdict.

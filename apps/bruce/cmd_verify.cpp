@@ -163,7 +163,7 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
 
 /// The class outside the law's assumptions (slip) and the verdict inside them (docs/psc.md section 10):
 /// written when a contact did not hold in the run (so the outputs of runs without it are unchanged).
-void addAssumptionClasses(const scenario::AuditSummary& s, double energy_ref, nlohmann::json& j) {
+void addAssumptionClasses(const scenario::AuditSummary& s, nlohmann::json& j) {
   if (s.flag_steps[3] == 0) return;  // kFlagSlip = 1 << 3
   j["outside_assumptions"]["slip"] = {
       {"violations", s.violations_slip},
@@ -191,12 +191,13 @@ void addAssumptionClasses(const scenario::AuditSummary& s, double energy_ref, nl
   j["inside_assumptions"] = {
       {"violated", s.violated_inside},
       {"violations", s.violations_inside},
-      {"trial_violated", s.trial_violated_inside},
-      {"max_R_model_J", s.max_R_model_inside},
-      {"max_R_model_percent_of_push_energy", 100 * s.max_R_model_inside / energy_ref},
+      {"trial_violated_on_steps_outside_the_windows", s.trial_violated_inside},
+      {"max_R_model_on_steps_outside_the_windows_J", s.max_R_model_inside},
       {"definition",
-       "the verdict without the slip class: violating steps whose window holds no "
-       "sliding contact; the trial on the running sum of rho over the steps without slip"}};
+       "the step criterion without the slip class: violated when a violating step's window holds no slip "
+       "flag. The trial criterion is not split (an impact's residual alternates in sign over the steps after "
+       "it): the result's trial_violated is the whole run's; the running sum of rho over the steps whose "
+       "window holds no flag is given for information"}};
 }
 
 nlohmann::json summaryJson(const CaseResult& r) {
@@ -266,7 +267,7 @@ nlohmann::json summaryJson(const CaseResult& r) {
 /// summaryJson() with the compensation's term in the balance (--compensation).
 nlohmann::json resultJson(const CaseResult& r) {
   nlohmann::json j = summaryJson(r);
-  addAssumptionClasses(r.s, r.energy_ref, j);
+  addAssumptionClasses(r.s, j);
   const control::PscFormulation form = r.formulation;
   if (form != control::PscFormulation::MinNorm) {
     j["formulation"] = control::pscFormulationName(form);

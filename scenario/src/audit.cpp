@@ -382,7 +382,10 @@ AuditSummary LyapunovAudit::summary() const {
   s.trial_violated = s.steps > 0 && s.max_R_model > s.tol_trial_J;
   s.violated = s.violations > 0 || s.trial_violated;
   s.trial_violated_inside = s.steps > 0 && s.max_R_model_inside > s.tol_trial_J;
-  s.violated_inside = s.violations_inside > 0 || s.trial_violated_inside;
+  // The trial criterion is not split: a running sum cannot be cut by steps (an impact's residual
+  // alternates in sign over the steps after it, and dropping some of them biases the rest); the inside
+  // verdict is the step criterion, the trial is reported whole (and on the steps outside the windows).
+  s.violated_inside = s.violations_inside > 0;
   char buf[1024];
   if (!s.violated)
     std::snprintf(buf, sizeof buf,
@@ -396,15 +399,14 @@ AuditSummary LyapunovAudit::summary() const {
                   s.violations - s.violations_unflagged, s.max_R_model, s.tol_trial_J);
   s.verdict = buf;
   // The class outside the law's assumptions, when it holds violations (else the verdict is unchanged).
-  if (s.violated && (s.violations_slip > 0 || s.trial_violated != s.trial_violated_inside)) {
+  if (s.violated && s.violations_slip > 0) {
     const long slip_steps = s.flag_steps[3];  // kFlagSlip = 1 << 3
     char inside[256];
     if (s.violated_inside)
-      std::snprintf(inside, sizeof inside, "violated: %ld steps, max running model residual %.3g J",
-                    s.violations_inside, s.max_R_model_inside);
+      std::snprintf(inside, sizeof inside, "violated: %ld steps; the trial as above", s.violations_inside);
     else
-      std::snprintf(inside, sizeof inside, "no violation (max running model residual %.3g J)",
-                    s.max_R_model_inside);
+      std::snprintf(inside, sizeof inside, "no violating window%s",
+                    s.trial_violated ? "; the trial as above" : "");
     std::snprintf(
         buf, sizeof buf,
         "; outside the law's assumptions: slip, %ld of these steps (a contact sliding, touching down or "

@@ -147,8 +147,9 @@ struct AuditSummary {
   long slip_window_steps = 0;  ///< steps whose window holds the slip flag (the sums below run over them)
   double worst_rho_slip = 0, worst_rho_slip_time = 0;
   double E_model_slip = 0, E_contact_slip = 0, E_contact_subtick = 0;
-  // Inside the assumptions: the violating steps whose window holds no slip, and the trial criterion on
-  // the running sum of rho over the steps whose window holds no slip.
+  // Inside the assumptions: the violating steps whose window holds no slip flag; violated_inside is the
+  // step criterion on them (the trial criterion is not split, trial_violated is the whole run's). For
+  // information, the running sum of rho over the steps whose window holds no flag.
   long violations_inside = 0;
   double max_R_model_inside = 0, max_R_model_inside_time = 0;
   bool trial_violated_inside = false, violated_inside = false;
