@@ -9,10 +9,11 @@ Per direction (0, 360/n, ... deg from +x towards +y) and loop, bisects the impul
 --lo (must succeed) and --hi (must fail; doubled up to 3 times if it does not) in --steps halvings:
 
   verified  `bruce verify --formulation F`: success = exit 0 ("no violation in N steps" and recovered)
-  inside    the same runs: recovered with no violation inside the law's assumptions (summary.json's
-            `inside_assumptions.violated` false; a run without a sliding contact has no such block and
-            counts by its verdict): the violating windows that hold a sliding contact are the class
-            "outside the law's assumptions: slip" (docs/psc.md section 10), counted in probes.csv
+  inside    the same runs: recovered with no violating window inside the law's assumptions: the
+            windows that hold a contact sliding, touching down or lifting off are the class "outside
+            the law's assumptions: slip" (docs/psc.md section 10; summary.json's
+            `inside_assumptions.violated`; a run without such a contact has no block: its violating
+            steps count). The trial criterion is not split: probes.csv gives it (trial_violated)
   psc       the same runs' `summary.result.fell` false: the PSC loop recovers, violation or not
   cic       `bruce push --controller cic`: success = exit 0 (recovered)
 
@@ -61,6 +62,7 @@ def probe(args, loop, direction, impulse, extra):
     row = {"loop": loop, "direction_deg": direction, "impulse_Ns": impulse, "exit_code": r.returncode,
            "fell": "", "violated": "", "verdict": "", "saturated_steps": "", "dead_zone_steps": "",
            "steps": "", "limited_steps": "", "tank_min_J": "", "fell_time_s": "", "violated_inside": "",
+           "trial_violated": "", "max_R_model_percent": "",
            "slip_violations": "", "slip_worst_window_J": "", "wall_s": f"{wall:.2f}"}
     summ = os.path.join(out, "summary.json")
     if os.path.exists(summ):
@@ -79,8 +81,16 @@ def probe(args, loop, direction, impulse, extra):
             row["dead_zone_steps"] = fs.get("dead_zone", "")
             row["limited_steps"] = s.get("controller", {}).get("limited_steps", "")
             row["tank_min_J"] = s.get("tank", {}).get("min_J", "")
+            # Inside the assumptions: the step criterion without the slip class (the trial criterion
+            # is not split; a run without a contact event has no such block: its violating steps).
             inside = res.get("inside_assumptions")
-            row["violated_inside"] = int(bool(inside["violated"])) if inside else row["violated"]
+            if inside:
+                row["violated_inside"] = int(bool(inside["violated"]))
+            else:
+                v = res["verdict"]
+                row["violated_inside"] = int(v.startswith("violated: ") and not v.startswith("violated: 0 of"))
+            row["trial_violated"] = int(bool(res.get("trial_violated", False)))
+            row["max_R_model_percent"] = res.get("max_R_model_percent_of_push_energy", "")
             slip = res.get("outside_assumptions", {}).get("slip")
             row["slip_violations"] = slip["violations"] if slip else 0
             row["slip_worst_window_J"] = slip["worst_window_rho_J"] if slip else ""
