@@ -25,7 +25,8 @@ Writes OUT/probes.csv (every run: loop, direction, impulse, exit code, fell, vio
 saturation and dead-zone counts of verify, wall time), OUT/largest_impulse.csv (per direction and
 loop: largest success, first failure, what the first failure was), OUT/largest_impulse.svg and
 OUT/run.json (command, options, machine load before and after, wall time). Probe folders keep
-summary.json only. Runs are deterministic: the same options give the same tables (wall times aside).
+summary.json only. `--from-csv A.csv B.csv ...` runs nothing: it merges the largest_impulse.csv of earlier
+runs (a later file's loop replaces an earlier one's) into OUT/largest_impulse.{csv,svg}. Runs are deterministic: the same options give the same tables (wall times aside).
 """
 import argparse
 import concurrent.futures as cf
@@ -233,7 +234,35 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--loops", default="verified,inside,psc,cic")
     ap.add_argument("--formulation", default="tank")
+    ap.add_argument("--from-csv", nargs="+", default=None)
     args = ap.parse_args(argv)
+    if args.from_csv:
+        table, loops, dirs = {}, [], []
+        for name in args.from_csv:
+            with open(name) as f:
+                for r in csv.DictReader(f):
+                    d, lp = float(r["direction[deg]"]), r["loop"]
+                    ff = r["first_failure[N s]"]
+                    table[(d, lp)] = (float(r["largest_recovered[N s]"]), float(ff) if ff else math.nan,
+                                      r["first_failure_was"])
+                    if lp not in loops:
+                        loops.append(lp)
+                    if d not in dirs:
+                        dirs.append(d)
+        order = [x for x in ("verified", "inside", "psc", "cic") if x in loops]
+        os.makedirs(args.out, exist_ok=True)
+        with open(os.path.join(args.out, "largest_impulse.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["direction[deg]", "loop", "largest_recovered[N s]", "first_failure[N s]",
+                        "first_failure_was"])
+            for d in sorted(dirs):
+                for lp in order:
+                    lo, hi, what = table[(d, lp)]
+                    w.writerow([f"{d:g}", lp, f"{lo:.6g}", "" if math.isnan(hi) else f"{hi:.6g}", what])
+        svg(os.path.join(args.out, "largest_impulse.svg"), table, order,
+            f"Largest impulse against push direction (bisection, {args.steps} halvings; settle {args.settle:g} s, "
+            f"window {args.window:g} s)")
+        return
     if not os.access(args.bruce, os.X_OK):
         ap.error(f"{args.bruce} is not an executable")
     if args.directions < 1 or not (0 < args.lo < args.hi) or args.steps < 0 or args.jobs < 1:
