@@ -215,6 +215,17 @@ def svg(path, table, loops, title):
         f.write("\n".join(s) + "\n")
 
 
+def write_table(path, table, dirs, loops):
+    """OUT/largest_impulse.csv: per direction and loop, the largest success and the first failure."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["direction[deg]", "loop", "largest_recovered[N s]", "first_failure[N s]", "first_failure_was"])
+        for d in dirs:
+            for lp in loops:
+                lo, hi, what = table[(d, lp)]
+                w.writerow([f"{d:g}", lp, f"{lo:.6g}", "" if math.isnan(hi) else f"{hi:.6g}", what])
+
+
 def main():
     argv = sys.argv[1:]
     extra = []
@@ -251,14 +262,7 @@ def main():
                         dirs.append(d)
         order = [x for x in ("verified", "inside", "psc", "cic") if x in loops]
         os.makedirs(args.out, exist_ok=True)
-        with open(os.path.join(args.out, "largest_impulse.csv"), "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["direction[deg]", "loop", "largest_recovered[N s]", "first_failure[N s]",
-                        "first_failure_was"])
-            for d in sorted(dirs):
-                for lp in order:
-                    lo, hi, what = table[(d, lp)]
-                    w.writerow([f"{d:g}", lp, f"{lo:.6g}", "" if math.isnan(hi) else f"{hi:.6g}", what])
+        write_table(os.path.join(args.out, "largest_impulse.csv"), table, sorted(dirs), order)
         svg(os.path.join(args.out, "largest_impulse.svg"), table, order,
             f"Largest impulse against push direction (bisection, {args.steps} halvings; settle {args.settle:g} s, "
             f"window {args.window:g} s)")
@@ -295,13 +299,7 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
-    with open(os.path.join(args.out, "largest_impulse.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["direction[deg]", "loop", "largest_recovered[N s]", "first_failure[N s]", "first_failure_was"])
-        for d in dirs:
-            for lp in loops:
-                lo, hi, what = table[(d, lp)]
-                w.writerow([f"{d:g}", lp, f"{lo:.6g}", "" if math.isnan(hi) else f"{hi:.6g}", what])
+    write_table(os.path.join(args.out, "largest_impulse.csv"), table, dirs, loops)
     svg(os.path.join(args.out, "largest_impulse.svg"), table, loops,
         f"Largest impulse against push direction (bisection, {args.steps} halvings; settle {args.settle:g} s, "
         f"window {args.window:g} s)")
