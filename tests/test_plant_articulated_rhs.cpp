@@ -1,6 +1,7 @@
 // The right-hand side by the articulated-body algorithm (Plant::rhsArticulated) against
 // Simbody's realisation (Plant::rhs), the reference it must reproduce; and the Jacobian's
-// closed-form kinematic map N(q) against difference quotients of Simbody's q_dot.
+// closed-form kinematic map N(q) against difference quotients of Simbody's q_dot; and the
+// per-tick observation from the same model (Plant::observeArticulated) against Plant::observe.
 #include "bruce/model/plant.hpp"
 #include "bruce/model/simulation.hpp"
 #include "fixtures.hpp"
@@ -114,6 +115,67 @@ TEST(ArticulatedRhs, SimulationWithItFollowsSimbodysTrajectory) {
   };
   const Eigen::Vector3d a = run(true), b = run(false);
   EXPECT_LT((a - b).norm(), 1e-8);
+}
+
+namespace {
+/// observeArticulated against observe (Simbody's realisation and calcStationJacobian) at 20
+/// seeded random loaded states: every kinematic entry to 1e-12 (lengths of order 1 m, speeds of
+/// order 1 m/s), the contact forces, which multiply the sinking depth by a stiffness of 2e6
+/// N/m^1.5, to 1e-10 of the largest; the joint and motor entries are copies (exact).
+void expectEqualObservations(const PlantParams& pp) {
+  Plant p(bruce::test::urdf(), pp);
+  ASSERT_TRUE(p.hasArticulatedRhs());
+  std::mt19937 rng(20261216);
+  bruce::Observation ref = p.makeObservation(), aba = p.makeObservation();
+  int loaded_states = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    p.setState(randomState(p, rng, trial % 4 == 0 ? -0.01 : 0.001));
+    p.setTime(0.1 * trial);
+    p.observe(ref);
+    aba.contact_jacobian[0].setConstant(std::nan(""));  // an unwritten entry must fail
+    p.observeArticulated(aba);
+    if (ref.normal_force_total > 1.0) ++loaded_states;
+    const std::string at = "trial " + std::to_string(trial);
+    EXPECT_EQ(aba.t, ref.t) << at;
+    EXPECT_LT((aba.base_pos_W - ref.base_pos_W).cwiseAbs().maxCoeff(), 1e-12) << at;
+    EXPECT_LT((aba.base_R_W - ref.base_R_W).cwiseAbs().maxCoeff(), 1e-12) << at;
+    EXPECT_LT(aba.base_quat_W.angularDistance(ref.base_quat_W), 1e-12) << at;
+    EXPECT_LT((aba.base_omega_W - ref.base_omega_W).cwiseAbs().maxCoeff(), 1e-12) << at;
+    EXPECT_LT((aba.base_vel_W - ref.base_vel_W).cwiseAbs().maxCoeff(), 1e-12) << at;
+    EXPECT_LT((aba.com_W - ref.com_W).cwiseAbs().maxCoeff(), 1e-12) << at;
+    EXPECT_LT((aba.com_vel_W - ref.com_vel_W).cwiseAbs().maxCoeff(), 1e-12) << at;
+    EXPECT_EQ(aba.joint_pos, ref.joint_pos) << at;
+    EXPECT_EQ(aba.joint_vel, ref.joint_vel) << at;
+    EXPECT_EQ(aba.motor_pos, ref.motor_pos) << at;
+    EXPECT_EQ(aba.motor_vel, ref.motor_vel) << at;
+    EXPECT_EQ(aba.u, ref.u) << at;
+    double fmax = 1.0;
+    for (int k = 0; k < bruce::kNumContacts; ++k)
+      fmax = std::max(fmax, ref.contact_force_W[k].cwiseAbs().maxCoeff());
+    for (int k = 0; k < bruce::kNumContacts; ++k) {
+      const std::string atk = at + " contact " + std::to_string(k);
+      EXPECT_LT((aba.contact_pos_W[k] - ref.contact_pos_W[k]).cwiseAbs().maxCoeff(), 1e-12) << atk;
+      EXPECT_LT((aba.contact_vel_W[k] - ref.contact_vel_W[k]).cwiseAbs().maxCoeff(), 1e-12) << atk;
+      EXPECT_LT((aba.contact_force_W[k] - ref.contact_force_W[k]).cwiseAbs().maxCoeff(), 1e-10 * fmax) << atk;
+      ASSERT_TRUE(aba.contact_jacobian[k].allFinite()) << atk;
+      EXPECT_LT((aba.contact_jacobian[k] - ref.contact_jacobian[k]).cwiseAbs().maxCoeff(), 1e-12) << atk;
+    }
+    EXPECT_NEAR(aba.normal_force_total, ref.normal_force_total, 1e-10 * fmax) << at;
+    EXPECT_EQ(aba.zmp_valid, ref.zmp_valid) << at;
+    if (ref.zmp_valid) {
+      EXPECT_LT((aba.zmp_W - ref.zmp_W).cwiseAbs().maxCoeff(), 1e-10) << at;
+    }
+  }
+  EXPECT_GE(loaded_states, 10);
+}
+}  // namespace
+
+TEST(ArticulatedObservation, EqualsSimbodysAtRandomStates) { expectEqualObservations(bruceParams()); }
+
+TEST(ArticulatedObservation, EqualsSimbodysOnTheRigidPlant) {
+  PlantParams pp = bruceParams();
+  pp.makeRigid();
+  expectEqualObservations(pp);
 }
 
 TEST(ClosedFormN, JacobianKinematicBlockIsTheDerivativeOfSimbodysQdot) {

@@ -76,6 +76,8 @@ struct ArticulatedModel {
   std::vector<Vec6> v, c, a, pA, fx, U;
   std::vector<double> D, uu;
   Eigen::LLT<Mat6> llt;
+  std::vector<double> y;  ///< observeArticulated's copy of the Simbody state
+  double mass = 0;        ///< sum of the body masses
 };
 
 void ArticulatedModelDeleter::operator()(ArticulatedModel* m) const { delete m; }
@@ -155,7 +157,69 @@ ArticulatedModel* buildArticulatedModel(Plant::Impl& P) {
   A->U.resize(n);
   A->D.resize(n);
   A->uu.resize(n);
+  A->y.resize(static_cast<std::size_t>(P.nq + P.nu + P.nz));
+  for (const ArticulatedModel::Body& B : A->bodies) A->mass += B.m;
   return A;
+}
+
+/// Pose, spatial velocity (body coordinates) and velocity-product acceleration of body i from
+/// q and u, its parent's already done (pass 1 of the articulated-body algorithm; the per-tick
+/// observation reads the same kinematics).
+static void bodyKinematics(const Plant::Impl& P, ArticulatedModel& A, std::size_t i, const double* q,
+                           const double* u) {
+  const ArticulatedModel::Body& B = A.bodies[i];
+  Eigen::Matrix3d R_PB;
+  Eigen::Vector3d p_PB;
+  double qdi = 0;
+  if (B.free) {
+    const int a0 = P.base_q;
+    if (P.base_nq == 7) {
+      Eigen::Quaterniond quat(q[a0], q[a0 + 1], q[a0 + 2], q[a0 + 3]);
+      quat.normalize();
+      R_PB = quat.toRotationMatrix();
+      p_PB = Eigen::Vector3d(q[a0 + 4], q[a0 + 5], q[a0 + 6]);
+    } else {  // body-fixed x-y-z Euler angles
+      R_PB = (Eigen::AngleAxisd(q[a0], Eigen::Vector3d::UnitX()) *
+              Eigen::AngleAxisd(q[a0 + 1], Eigen::Vector3d::UnitY()) *
+              Eigen::AngleAxisd(q[a0 + 2], Eigen::Vector3d::UnitZ()))
+                 .toRotationMatrix();
+      p_PB = Eigen::Vector3d(q[a0 + 3], q[a0 + 4], q[a0 + 5]);
+    }
+  } else if (B.weld) {
+    R_PB = B.R_PF * B.R_BM.transpose();
+    p_PB = B.p_PF - R_PB * B.p_BM;
+  } else {
+    const double cq = std::cos(q[B.q]), sq = std::sin(q[B.q]);
+    Eigen::Matrix3d Rz;
+    Rz << cq, -sq, 0, sq, cq, 0, 0, 0, 1;
+    const Eigen::Matrix3d R_PM = B.R_PF * Rz;
+    R_PB = R_PM * B.R_BM.transpose();
+    p_PB = B.p_PF - R_PB * B.p_BM;
+    qdi = u[B.u];
+  }
+  if (B.parent < 0) {
+    A.R[i] = R_PB;
+    A.p[i] = p_PB;
+  } else {
+    const auto pi = static_cast<std::size_t>(B.parent);
+    A.R[i] = A.R[pi] * R_PB;
+    A.p[i] = A.p[pi] + A.R[pi] * p_PB;
+  }
+  A.X[i] = plucker(R_PB, p_PB);
+  if (B.free) {
+    const int w0 = P.base_u;
+    const Eigen::Matrix3d RT = A.R[i].transpose();
+    A.v[i].head<3>() = RT * Eigen::Vector3d(u[w0], u[w0 + 1], u[w0 + 2]);
+    A.v[i].tail<3>() = RT * Eigen::Vector3d(u[w0 + 3], u[w0 + 4], u[w0 + 5]);
+    A.c[i].setZero();
+  } else if (B.weld) {
+    A.v[i].setZero();
+    A.c[i].setZero();
+  } else {
+    const Vec6 vJ = B.S * qdi;
+    A.v[i] = (B.parent < 0 ? Vec6::Zero() : Vec6(A.X[i] * A.v[static_cast<std::size_t>(B.parent)])) + vJ;
+    A.c[i] = crossMotion(A.v[i], vJ);
+  }
 }
 
 bool Plant::hasArticulatedRhs() const { return impl_->aba != nullptr; }
@@ -180,58 +244,7 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
   // Pass 1, outward: poses, velocities, velocity-product accelerations, external forces.
   for (std::size_t i = 0; i < nb; ++i) {
     const ArticulatedModel::Body& B = A.bodies[i];
-    Eigen::Matrix3d R_PB;
-    Eigen::Vector3d p_PB;
-    double qdi = 0;
-    if (B.free) {
-      const int a0 = P.base_q;
-      if (P.base_nq == 7) {
-        Eigen::Quaterniond quat(q[a0], q[a0 + 1], q[a0 + 2], q[a0 + 3]);
-        quat.normalize();
-        R_PB = quat.toRotationMatrix();
-        p_PB = Eigen::Vector3d(q[a0 + 4], q[a0 + 5], q[a0 + 6]);
-      } else {  // body-fixed x-y-z Euler angles
-        R_PB = (Eigen::AngleAxisd(q[a0], Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(q[a0 + 1], Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(q[a0 + 2], Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-        p_PB = Eigen::Vector3d(q[a0 + 3], q[a0 + 4], q[a0 + 5]);
-      }
-    } else if (B.weld) {
-      R_PB = B.R_PF * B.R_BM.transpose();
-      p_PB = B.p_PF - R_PB * B.p_BM;
-    } else {
-      const double cq = std::cos(q[B.q]), sq = std::sin(q[B.q]);
-      Eigen::Matrix3d Rz;
-      Rz << cq, -sq, 0, sq, cq, 0, 0, 0, 1;
-      const Eigen::Matrix3d R_PM = B.R_PF * Rz;
-      R_PB = R_PM * B.R_BM.transpose();
-      p_PB = B.p_PF - R_PB * B.p_BM;
-      qdi = u[B.u];
-    }
-    if (B.parent < 0) {
-      A.R[i] = R_PB;
-      A.p[i] = p_PB;
-    } else {
-      const auto pi = static_cast<std::size_t>(B.parent);
-      A.R[i] = A.R[pi] * R_PB;
-      A.p[i] = A.p[pi] + A.R[pi] * p_PB;
-    }
-    A.X[i] = plucker(R_PB, p_PB);
-    if (B.free) {
-      const int w0 = P.base_u;
-      const Eigen::Matrix3d RT = A.R[i].transpose();
-      A.v[i].head<3>() = RT * Eigen::Vector3d(u[w0], u[w0 + 1], u[w0 + 2]);
-      A.v[i].tail<3>() = RT * Eigen::Vector3d(u[w0 + 3], u[w0 + 4], u[w0 + 5]);
-      A.c[i].setZero();
-    } else if (B.weld) {
-      A.v[i].setZero();
-      A.c[i].setZero();
-    } else {
-      const Vec6 vJ = B.S * qdi;
-      A.v[i] = (B.parent < 0 ? Vec6::Zero() : Vec6(A.X[i] * A.v[static_cast<std::size_t>(B.parent)])) + vJ;
-      A.c[i] = crossMotion(A.v[i], vJ);
-    }
+    bodyKinematics(P, A, i, q, u);
     // External forces in body coordinates: gravity at the mass centre.
     const Eigen::Matrix3d RT = A.R[i].transpose();
     const Eigen::Vector3d fg = B.m * (RT * g);
@@ -346,6 +359,74 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
     zd[i + 1] = motorAcceleration(P, j, z[i], z[i + 1], q[j.q]);
   }
   return 0;
+}
+
+void Plant::observeArticulated(Observation& o) {
+  Impl& P = *impl_;
+  if (!P.aba) {
+    observe(o);
+    return;
+  }
+  ArticulatedModel& A = *P.aba;
+  const SimTK::Vector& Y = P.state.getY();
+  for (int i = 0; i < Y.size(); ++i) A.y[static_cast<std::size_t>(i)] = Y[i];
+  const double* q = A.y.data();
+  const double* u = q + P.nq;
+  const double* z = u + P.nu;
+  const std::size_t nb = A.bodies.size();
+  for (std::size_t i = 0; i < nb; ++i) bodyKinematics(P, A, i, q, u);
+  o.t = P.state.getTime();
+  o.has_dynamics = false;
+  // Point velocity in ground of station s (body coordinates) on body i.
+  auto stationVelocity = [&](std::size_t i, const Eigen::Vector3d& s) -> Eigen::Vector3d {
+    return A.R[i] * (A.v[i].tail<3>() + A.v[i].head<3>().cross(s));
+  };
+  const auto b0 = static_cast<std::size_t>(static_cast<int>(P.base) - 1);
+  o.base_pos_W = A.p[b0];
+  o.base_R_W = A.R[b0];
+  o.base_quat_W = Eigen::Quaterniond(o.base_R_W);
+  o.base_omega_W = A.R[b0] * A.v[b0].head<3>();
+  o.base_vel_W = A.R[b0] * A.v[b0].tail<3>();
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero(), mv = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < nb; ++i) {
+    const ArticulatedModel::Body& B = A.bodies[i];
+    mc += B.m * (A.p[i] + A.R[i] * B.c);
+    mv += B.m * stationVelocity(i, B.c);
+  }
+  o.com_W = mc / A.mass;
+  o.com_vel_W = mv / A.mass;
+  fillJointObservation(P, o, q, u, z);
+  for (int k = 0; k < kNumContacts; ++k) {
+    const ContactInfo& c = P.contacts[static_cast<std::size_t>(k)];
+    const auto bi = static_cast<std::size_t>(static_cast<int>(c.mobod) - 1);
+    const Eigen::Vector3d s = toE(c.station);
+    auto& pk = o.contact_pos_W[static_cast<std::size_t>(k)];
+    auto& vk = o.contact_vel_W[static_cast<std::size_t>(k)];
+    pk = A.p[bi] + A.R[bi] * s;
+    vk = stationVelocity(bi, s);
+    o.contact_force_W[static_cast<std::size_t>(k)] = P.law.force(pk, vk);
+    // v_k = J_k u: the columns of the joints between the body and the root.
+    auto& Jk = o.contact_jacobian[static_cast<std::size_t>(k)];
+    Jk.setZero();
+    for (int i = static_cast<int>(bi); i >= 0; i = A.bodies[static_cast<std::size_t>(i)].parent) {
+      const auto ii = static_cast<std::size_t>(i);
+      const ArticulatedModel::Body& B = A.bodies[ii];
+      const Eigen::Vector3d r = pk - A.p[ii];  // from the body's origin to the point, ground
+      if (B.free) {
+        const int w0 = P.base_u;
+        // u = (angular velocity, origin velocity) in ground: v = v_o + w x r.
+        Jk.block<3, 3>(0, w0) = -skew(r);
+        Jk.block<3, 3>(0, w0 + 3).setIdentity();
+      } else if (!B.weld) {
+        const Eigen::Vector3d w = A.R[ii] * B.S.head<3>();
+        Jk.col(B.u) = A.R[ii] * B.S.tail<3>() + w.cross(r);
+      }
+    }
+  }
+  o.normal_force_total = 0;
+  for (const auto& f : o.contact_force_W) o.normal_force_total += f.z();
+  o.zmp_valid = zmpFromContactForces(o.contact_pos_W, o.contact_force_W, o.zmp_W,
+                                     0.02 * P.total_mass * P.params.gravity);
 }
 
 }  // namespace bruce::model

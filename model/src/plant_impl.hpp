@@ -118,6 +118,28 @@ inline double motorAcceleration(const Plant::Impl& P, const JointInfo& j, double
   return (P.tau[j.actuator] - friction - springTorque(j.par, th - qj)) / j.par.motor_inertia;
 }
 
+/// The observation's joint, motor and u entries from q, u and the global z (anything indexable:
+/// Simbody's state vectors, or pointers into a y = (q, u, z) copy).
+template <class Q, class U, class Z>
+void fillJointObservation(const Plant::Impl& P, Observation& o, const Q& q, const U& u, const Z& z) {
+  for (std::size_t i = 0; i < P.joints.size(); ++i) {
+    o.joint_pos[static_cast<Eigen::Index>(i)] = q[P.joints[i].q];
+    o.joint_vel[static_cast<Eigen::Index>(i)] = u[P.joints[i].u];
+  }
+  for (std::size_t a = 0; a < P.actuator_joint.size(); ++a) {
+    const JointInfo& j = P.joints[static_cast<std::size_t>(P.actuator_joint[a])];
+    const auto ai = static_cast<Eigen::Index>(a);
+    if (j.elastic >= 0) {
+      o.motor_pos[ai] = z[P.z_offset + 2 * j.elastic];
+      o.motor_vel[ai] = z[P.z_offset + 2 * j.elastic + 1];
+    } else {
+      o.motor_pos[ai] = q[j.q];
+      o.motor_vel[ai] = u[j.u];
+    }
+  }
+  for (int i = 0; i < P.nu; ++i) o.u[i] = u[i];
+}
+
 /// N(q) (nq x nu) and N^-1(q) (nu x nq) of the plant's mobilisers in closed form (plant_jacobian.cpp);
 /// closedFormNMatches() says whether they reproduce Simbody's for this model.
 void closedFormN(const Plant::Impl& P, const SimTK::State& s, Eigen::MatrixXd& N, Eigen::MatrixXd& Ninv);

@@ -51,25 +51,7 @@ void Plant::observe(Observation& o) {
   o.base_vel_W = toE(base.getBodyOriginVelocity(s));
   o.com_W = toE(P.matter.calcSystemMassCenterLocationInGround(s));
   o.com_vel_W = toE(P.matter.calcSystemMassCenterVelocityInGround(s));
-  const SimTK::Vector& q = s.getQ();
-  const SimTK::Vector& u = s.getU();
-  const SimTK::Vector& z = s.getZ();
-  for (std::size_t i = 0; i < P.joints.size(); ++i) {
-    o.joint_pos[static_cast<Eigen::Index>(i)] = q[P.joints[i].q];
-    o.joint_vel[static_cast<Eigen::Index>(i)] = u[P.joints[i].u];
-  }
-  for (std::size_t a = 0; a < P.actuator_joint.size(); ++a) {
-    const JointInfo& j = P.joints[static_cast<std::size_t>(P.actuator_joint[a])];
-    const auto ai = static_cast<Eigen::Index>(a);
-    if (j.elastic >= 0) {
-      o.motor_pos[ai] = z[P.z_offset + 2 * j.elastic];
-      o.motor_vel[ai] = z[P.z_offset + 2 * j.elastic + 1];
-    } else {
-      o.motor_pos[ai] = q[j.q];
-      o.motor_vel[ai] = u[j.u];
-    }
-  }
-  for (int i = 0; i < P.nu; ++i) o.u[i] = u[i];
+  fillJointObservation(P, o, s.getQ(), s.getU(), s.getZ());
   P.matter.calcStationJacobian(s, P.jac_bodies, P.jac_stations, P.JS_sim);
   for (int k = 0; k < kNumContacts; ++k) {
     const ContactInfo& c = P.contacts[static_cast<std::size_t>(k)];

@@ -93,7 +93,12 @@ struct Simulation::Impl {
   }
 
   void observe() {
-    plant.observe(obs);
+    // With the articulated-body RHS the observation comes from the same Eigen model (equal to
+    // Simbody's to rounding): the Simbody realisation and station Jacobians were a third of a tick.
+    if (opt.articulated_rhs)
+      plant.observeArticulated(obs);
+    else
+      plant.observe(obs);
     const SimTK::Vector& Y = plant.impl().state.getY();
     obs_y.resize(static_cast<std::size_t>(Y.size()));
     for (int i = 0; i < Y.size(); ++i) obs_y[static_cast<std::size_t>(i)] = Y[i];

@@ -123,6 +123,11 @@ class Plant {
   /// Everything a controller may see, from the current state. `obs` must come from
   /// makeObservation() (sizes fixed) so that this call allocates nothing.
   void observe(Observation& obs);
+  /// The same observation from the articulated-body model's kinematics (Eigen; plant_aba.cpp),
+  /// a fast path used by Simulation with the articulated-body RHS: equal to observe() to
+  /// rounding (tests/test_plant_articulated_rhs.cpp), not bit for bit. Falls back to
+  /// observe() when hasArticulatedRhs() is false. Allocates nothing (obs from makeObservation()).
+  void observeArticulated(Observation& obs);
   Observation makeObservation();
   /// Also the mass matrix, bias forces and J_dot u (Observation::has_dynamics); no allocation
   /// once obs came from makeObservation().
