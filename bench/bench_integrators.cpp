@@ -291,7 +291,8 @@ std::string fmtOrDash(double x, const char* f) {
 }
 
 std::string jacName(const IntegratorOptions& o) {
-  if (o.type == IntegratorType::Ros34pw2 || o.type == IntegratorType::LinearlyImplicitEuler)
+  if (o.type == IntegratorType::Ros34pw2 || o.type == IntegratorType::Ros2 ||
+      o.type == IntegratorType::LinearlyImplicitEuler)
     return "analytic";
   if (o.type != IntegratorType::Cvode) return "internal";
   return o.cvode.use_system_jacobian ? "analytic" : "diff-quot";
@@ -299,7 +300,8 @@ std::string jacName(const IntegratorOptions& o) {
 std::string luName(const IntegratorOptions& o) {
   if (o.type == IntegratorType::Cvode) return o.cvode.eigen_lu ? "Eigen" : "SUNDIALS";
   if (o.type == IntegratorType::CPodes) return "LAPACK";
-  if (o.type == IntegratorType::Ros34pw2 || o.type == IntegratorType::LinearlyImplicitEuler)
+  if (o.type == IntegratorType::Ros34pw2 || o.type == IntegratorType::Ros2 ||
+      o.type == IntegratorType::LinearlyImplicitEuler)
     return o.cvode.schur ? "Eigen (Schur)" : "Eigen";
   return "-";
 }
@@ -359,6 +361,7 @@ struct Args {
   bool no_reference = false;
   std::vector<double> rtols = {1e-4, 1e-6};
   std::vector<double> ros_rtols = {1e-4, 1e-5};  ///< ROS34PW2's own settings
+  std::vector<double> ros2_rtols;                ///< ROS2's (none by default)
   std::string callgrind;                         ///< "integrator:rtol[:aba]" of the trial to instrument
   bool articulated = false;                      ///< also CVODE and ROS34PW2 with Plant::rhsArticulated
   std::vector<double> nonlin_coefs;              ///< also CVODE with these Newton convergence coefficients
@@ -478,6 +481,8 @@ struct BenchRun {
         if (wanted(a, t)) variants.push_back(makeVariant(t, rt));
     if (wanted(a, IntegratorType::Ros34pw2))
       for (double rt : a.ros_rtols) variants.push_back(makeVariant(IntegratorType::Ros34pw2, rt));
+    if (wanted(a, IntegratorType::Ros2))
+      for (double rt : a.ros2_rtols) variants.push_back(makeVariant(IntegratorType::Ros2, rt));
     if (a.articulated) {
       auto aba = [](Variant v) {
         v.opt.articulated_rhs = true;
@@ -488,6 +493,8 @@ struct BenchRun {
         for (double rt : rtols) variants.push_back(aba(makeVariant(IntegratorType::Cvode, rt)));
       if (wanted(a, IntegratorType::Ros34pw2))
         for (double rt : a.ros_rtols) variants.push_back(aba(makeVariant(IntegratorType::Ros34pw2, rt)));
+      if (wanted(a, IntegratorType::Ros2))
+        for (double rt : a.ros2_rtols) variants.push_back(aba(makeVariant(IntegratorType::Ros2, rt)));
     }
     // The fixed-step linearly implicit Euler (the semi-implicit scheme of MuJoCo-class engines)
     // on the articulated-body RHS: the baseline rows of the work-precision figure (rtol unused:
@@ -849,7 +856,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", a.json, "write the figures as JSON to this file");
   app.add_option("--only", a.only, "integrators to run (cvode, rkm, cpodes); default all")
       ->delimiter(',')
-      ->check(CLI::IsMember({"cvode", "rkm", "cpodes", "ros34pw2"}));
+      ->check(CLI::IsMember({"cvode", "rkm", "cpodes", "ros34pw2", "ros2"}));
   app.add_option("--repeat", a.repeat, "repeats of each cheap CVODE trial (min wall reported)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -862,6 +869,8 @@ int main(int argc, char** argv) {
   app.add_option("--ros-rtols", a.ros_rtols, "relative tolerances of the ROS34PW2 trials")
       ->delimiter(',')
       ->capture_default_str();
+  app.add_option("--ros2-rtols", a.ros2_rtols, "relative tolerances of the ROS2 trials (none by default)")
+      ->delimiter(',');
   app.add_flag("--no-baselines", a.no_baselines,
                "skip CVODE's difference-quotient Jacobian and SUNDIALS-LU runs");
   app.add_flag("--no-reference", a.no_reference, "skip the reference run (no accuracy columns)");

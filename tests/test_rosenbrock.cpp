@@ -287,3 +287,82 @@ TEST(LinearlyImplicitEuler, PlantConvergesToTightCvodeAtFirstOrder) {
   EXPECT_GT(e1 / e2, 1.5);
   EXPECT_LT(e1 / e2, 2.5);
 }
+
+// ROS2 (RosenbrockMethod::Ros2, Verwer et al. 1999): the two-stage method of the same solver.
+namespace {
+RosenbrockOptions ros2(RosenbrockOptions o) {
+  o.method = bruce::ode::RosenbrockMethod::Ros2;
+  return o;
+}
+double ros2Order(OdeSystem& sys, std::vector<double> y0, double T, double exact, double h, int age = 1) {
+  double e[3];
+  for (int i = 0; i < 3; ++i) e[i] = errorAt(sys, ros2(fixedStep(h / (1 << i), age)), y0, T, exact);
+  const double p = 0.5 * (std::log2(e[0] / e[1]) + std::log2(e[1] / e[2]));
+  std::printf("ROS2 errors %.3g %.3g %.3g: observed order %.3f\n", e[0], e[1], e[2], p);
+  return p;
+}
+}  // namespace
+
+TEST(Ros2, SecondOrderOnProtheroRobinsonNonStiff) {
+  // From h = 0.02 (at 0.1 the errors are not yet asymptotic: observed 1.78, rising with 1/h).
+  ProtheroRobinson pr(-1.0);
+  const double p = ros2Order(pr, {0.0}, 1.0, std::sin(1.0), 0.02);
+  EXPECT_GT(p, 1.8);
+  EXPECT_LT(p, 2.3);
+}
+
+TEST(Ros2, SecondOrderWithAWrongJacobian) {
+  // Order 2 for any W (Verwer et al. 1999): a Jacobian 0.7 x the true one, never refreshed,
+  // keeps order 2, not only "at least 1".
+  MassSpring ms(100.0, 0.5, 0.7);
+  const double p = ros2Order(ms, {1.0, 0.0}, 1.0, ms.exact(1.0), 0.01, 1000);
+  EXPECT_GT(p, 1.8);
+  EXPECT_LT(p, 2.3);
+}
+
+TEST(Ros2, StiffProtheroRobinsonStaysOnTheSmoothSolution) {
+  // L-stable (gamma = 1 + 1/sqrt 2): lambda h = -1e4 is damped, the smooth solution's error falls.
+  ProtheroRobinson pr(-1e5);
+  const double e1 = errorAt(pr, ros2(fixedStep(0.1)), {0.0}, 1.0, std::sin(1.0));
+  const double e2 = errorAt(pr, ros2(fixedStep(0.01)), {0.0}, 1.0, std::sin(1.0));
+  EXPECT_LT(e1, 1e-2);
+  EXPECT_LT(e2, e1);
+}
+
+TEST(Ros2, AdaptiveStepMeetsTheToleranceOnAStiffSpring) {
+  // The embedded order-1 estimate drives the step: the error tracks rtol, two RHS per step.
+  MassSpring ms(1e6, 20.0);
+  double last_err = 1;
+  for (double rtol : {1e-3, 1e-5}) {
+    RosenbrockOptions o;
+    o.rtol = rtol;
+    o.atol = rtol * 1e-2;
+    RosenbrockSolver rw(ms, ros2(o));
+    std::vector<double> y = {1.0, 0.0};
+    rw.reset(0.0, y.data());
+    double max_err = 0;
+    for (int k = 1; k <= 20; ++k) {
+      ASSERT_EQ(rw.advance(1e-3 * k, y.data()), 0) << rw.errorMessage();
+      EXPECT_EQ(rw.time(), 1e-3 * k);
+      max_err = std::max(max_err, std::abs(y[0] - ms.exact(1e-3 * k)));
+    }
+    std::printf("ROS2 rtol %g: max error %.3g, %ld steps\n", rtol, max_err, rw.counters().steps);
+    EXPECT_LT(max_err, 1e3 * rtol) << "rtol " << rtol;
+    EXPECT_LT(max_err, last_err);
+    last_err = max_err;
+    const auto c = rw.counters();
+    EXPECT_GE(c.rhs_evals, 2 * c.steps);
+    EXPECT_LE(c.rhs_evals, 2 * (c.steps + c.rejected));
+  }
+}
+
+TEST(Ros2, PlantAgreesWithTightCvode) {
+  const auto ref = standingCom(IntegratorType::Cvode, 1e-9);
+  const auto r5 = standingCom(IntegratorType::Ros2, 1e-5);
+  const auto r3 = standingCom(IntegratorType::Ros2, 1e-3);
+  ASSERT_EQ(ref.size(), r5.size());
+  const double e5 = maxDiff(ref, r5), e3 = maxDiff(ref, r3);
+  std::printf("ROS2: max CoM difference to CVODE 1e-9: %.3g m (rtol 1e-5), %.3g m (rtol 1e-3)\n", e5, e3);
+  EXPECT_LT(e5, 1e-5);  // as ROS34PW2 at 1e-6: a wide bound on ~0.4 m positions
+  EXPECT_LT(e5, e3);
+}

@@ -23,6 +23,8 @@ const char* toString(IntegratorType t) {
       return "ros34pw2";
     case IntegratorType::LinearlyImplicitEuler:
       return "lieuler";
+    case IntegratorType::Ros2:
+      return "ros2";
   }
   return "?";
 }
@@ -33,7 +35,8 @@ IntegratorType integratorFromString(const std::string& s) {
   if (s == "cpodes") return IntegratorType::CPodes;
   if (s == "ros34pw2") return IntegratorType::Ros34pw2;
   if (s == "lieuler") return IntegratorType::LinearlyImplicitEuler;
-  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes, ros34pw2, lieuler)");
+  if (s == "ros2") return IntegratorType::Ros2;
+  throw std::invalid_argument("unknown integrator '" + s + "' (cvode, rkm, cpodes, ros34pw2, ros2, lieuler)");
 }
 
 namespace {
@@ -89,7 +92,8 @@ struct Simulation::Impl {
 
   double tickTime(long kk) const { return t0 + static_cast<double>(kk) * dt; }
   bool usesRosenbrockSolver() const {
-    return opt.type == IntegratorType::Ros34pw2 || opt.type == IntegratorType::LinearlyImplicitEuler;
+    return opt.type == IntegratorType::Ros34pw2 || opt.type == IntegratorType::Ros2 ||
+           opt.type == IntegratorType::LinearlyImplicitEuler;
   }
 
   void observe() {
@@ -138,6 +142,7 @@ struct Simulation::Impl {
         ro.max_num_steps = co.max_num_steps;
         if (co.jacobian_every > 0) ro.jacobian_max_age = co.jacobian_every;
         ro.schur = co.schur;
+        if (opt.type == IntegratorType::Ros2) ro.method = ode::RosenbrockMethod::Ros2;
         if (opt.type == IntegratorType::LinearlyImplicitEuler) {
           ro.method = ode::RosenbrockMethod::LinearlyImplicitEuler;
           ro.fixed_step = co.max_step > 0 ? co.max_step : dt;
@@ -211,7 +216,9 @@ struct Simulation::Impl {
       const int flag = rosw->advance(t_end, y.data());
       if (flag < 0) {
         std::ostringstream os;
-        os << (opt.type == IntegratorType::Ros34pw2 ? "ROS34PW2" : "linearly implicit Euler")
+        os << (opt.type == IntegratorType::Ros34pw2 ? "ROS34PW2"
+               : opt.type == IntegratorType::Ros2   ? "ROS2"
+                                                    : "linearly implicit Euler")
            << " failed at t = " << rosw->time() << " s: " << rosw->errorMessage();
         throw SimulationError(os.str(), toString(opt.type), rosw->time(), flag);
       }

@@ -163,7 +163,7 @@ const std::vector<std::pair<std::string, control::QpAlgorithm>>& qpSolverNames()
 }
 
 const std::vector<std::string>& integratorNames() {
-  static const std::vector<std::string> names = {"cvode", "rkm", "cpodes", "ros34pw2", "lieuler"};
+  static const std::vector<std::string> names = {"cvode", "rkm", "cpodes", "ros34pw2", "lieuler", "ros2"};
   return names;
 }
 

@@ -15,11 +15,13 @@ namespace {
 
 constexpr int kStages = 4;
 
-/// ROS34PW2 in the form of Rang and Angermann (2005): stage i solves
+/// A Rosenbrock(-W) method in the form of Rang and Angermann (2005): stage i solves
 ///   (I - h gamma J) k_i = h f(t + alpha_i h, y + sum_j alpha_ij k_j) + h J sum_j gamma_ij k_j
 ///                         + gamma_i h^2 f_t,
-/// y_1 = y + sum_i b_i k_i, embedded y^_1 = y + sum_i b^_i k_i.
+/// y_1 = y + sum_i b_i k_i, embedded y^_1 = y + sum_i b^_i k_i. The default is ROS34PW2.
 struct Tableau {
+  int stages = kStages;
+  double err_exponent = 1.0 / 3.0;  ///< 1 / (1 + the embedded solution's order)
   double gamma = 4.3586652150845900e-01;
   double alpha[kStages][kStages] = {{0, 0, 0, 0},
                                     {8.7173304301691801e-01, 0, 0, 0},
@@ -34,6 +36,28 @@ struct Tableau {
                        4.3586652150845900e-01};
   double bhat[kStages] = {3.7810903145819369e-01, -9.6042292212423178e-02, 5.0000000000000000e-01,
                           2.1793326075422950e-01};
+
+  /// ROS2 (Verwer, Spee, Blom and Hundsdorfer, "A second-order Rosenbrock method applied to
+  /// photochemical dispersion problems", SIAM J. Sci. Comput. 20, 1999): two stages, gamma =
+  /// 1 + 1/sqrt(2) (L-stable), order 2 for any W. Their form (I - gamma h J) k1 = f(y),
+  /// (I - gamma h J) k2 = f(y + h k1) - 2 k1, y_1 = y + h (3/2 k1 + 1/2 k2) is the form above with
+  /// alpha_21 = 1, gamma_21 = -2 gamma, b = (1/2, 1/2). The embedded solution y^ = y + k_1 (a
+  /// linearly implicit Euler step with gamma) is of order 1.
+  static Tableau ros2() {
+    Tableau T;
+    T.stages = 2;
+    T.err_exponent = 1.0 / 2.0;
+    T.gamma = 1.0 + 1.0 / std::sqrt(2.0);
+    for (int i = 0; i < kStages; ++i) {
+      T.b[i] = T.bhat[i] = 0;
+      for (int j = 0; j < kStages; ++j) T.alpha[i][j] = T.gam[i][j] = 0;
+    }
+    T.alpha[1][0] = 1.0;
+    T.gam[1][0] = -2.0 * T.gamma;
+    T.b[0] = T.b[1] = 0.5;
+    T.bhat[0] = 1.0;
+    return T;
+  }
 };
 
 /// The same method in the variables u_i = sum_{j<=i} Gamma_ij k_j (Hairer and Wanner, Solving
@@ -44,6 +68,7 @@ struct Tableau {
 struct Coefficients {
   int stages = kStages;
   double gamma = 0;
+  double err_exponent = 1.0 / 3.0;
   double a[kStages][kStages] = {}, C[kStages][kStages] = {};
   double c[kStages] = {}, d[kStages] = {}, m[kStages] = {}, e[kStages] = {};  // e = m - m^
   /// The linearly implicit Euler method in the same form: one stage, gamma = 1, m = 1, d = 1.
@@ -59,8 +84,10 @@ struct Coefficients {
     k.m[0] = 1.0;
     return k;
   }
-  Coefficients() {
-    const Tableau T;
+  Coefficients() = default;
+  explicit Coefficients(const Tableau& T) {
+    stages = T.stages;
+    err_exponent = T.err_exponent;
     gamma = T.gamma;
     Eigen::Matrix4d G = Eigen::Matrix4d::Zero(), Al = Eigen::Matrix4d::Zero();
     for (int i = 0; i < kStages; ++i)
@@ -118,7 +145,9 @@ struct RosenbrockSolver::Impl {
   Impl(OdeSystem& s, const RosenbrockOptions& o)
       : sys(s),
         opt(o),
-        K(o.method == RosenbrockMethod::LinearlyImplicitEuler ? Coefficients::euler() : Coefficients()),
+        K(o.method == RosenbrockMethod::LinearlyImplicitEuler ? Coefficients::euler()
+          : o.method == RosenbrockMethod::Ros2                ? Coefficients(Tableau::ros2())
+                                                              : Coefficients(Tableau())),
         n(s.size()) {
     if (!sys.hasJacobian()) throw std::invalid_argument("RosenbrockSolver: the system has no Jacobian");
     if (!(opt.fixed_step >= 0)) throw std::invalid_argument("RosenbrockSolver: fixed_step must be >= 0");
@@ -301,13 +330,13 @@ struct RosenbrockSolver::Impl {
         ++cnt.rejected;
         // An old Jacobian may be why: refresh it before cutting the step further.
         if (!jacobian_fresh) jacobian_age = opt.jacobian_max_age;
-        const double fac = r > 0 ? 0.25 : std::max(opt.fac_min, opt.safety * std::pow(norm, -1.0 / 3.0));
+        const double fac = r > 0 ? 0.25 : std::max(opt.fac_min, opt.safety * std::pow(norm, -K.err_exponent));
         h_next = h * std::min(fac, 0.9);
         last_rejected = true;
         continue;
       }
       // Accept.
-      const double fac = norm > 0 ? opt.safety * std::pow(norm, -1.0 / 3.0) : opt.fac_max;
+      const double fac = norm > 0 ? opt.safety * std::pow(norm, -K.err_exponent) : opt.fac_max;
       double grow = std::min(last_rejected ? 1.0 : opt.fac_max, std::max(opt.fac_min, fac));
       const bool clipped = h < h_next;  // cut by the end of the interval: keep the proposal
       h_next = clipped ? std::max(h_next, h * grow) : h * grow;

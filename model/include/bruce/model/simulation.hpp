@@ -30,7 +30,9 @@ namespace bruce::model {
 /// LinearlyImplicitEuler ("lieuler"): the same solver's fixed-step linearly implicit Euler, order 1
 /// with no error control, steps of cvode.max_step (0: one step per control tick); a baseline of
 /// the benchmarks (the semi-implicit scheme of MuJoCo-class engines), not an accurate integrator.
-enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes, Ros34pw2, LinearlyImplicitEuler };
+/// Ros2 ("ros2"): the same solver's two-stage order-2 Rosenbrock-W method (Verwer et al. 1999),
+/// half ROS34PW2's right-hand sides per step, for loose tolerances.
+enum class IntegratorType { Cvode, RungeKuttaMerson, CPodes, Ros34pw2, LinearlyImplicitEuler, Ros2 };
 /// CVODE at a control tick (where the zero-order-hold torques jump): Never keeps the multistep
 /// history (stop time only); Always restarts at order 1 with the last step size; Auto restarts
 /// only when the last step was under a quarter of the control period and the Jacobian is the

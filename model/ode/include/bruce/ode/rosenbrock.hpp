@@ -11,6 +11,10 @@
 // eliminated by a Schur complement, so only the rest (I - h g J_SS - (h g)^2 J_SP J_PS) is
 // factorised; J_SP J_PS is formed once per Jacobian, so a new step size costs one small LU.
 //
+// ROS2 (Verwer et al. 1999; RosenbrockOptions::method) is the same solver with two stages: order 2
+// for any W, L-stable, an embedded order-1 solution; half the right-hand sides of ROS34PW2 per step,
+// for loose tolerances.
+//
 // The same machinery also integrates by the linearly implicit Euler method (one stage,
 // (I - h J) k = h f(t, y), y_1 = y + k; order 1, no error estimate) at a fixed step
 // (RosenbrockOptions::method, fixed_step): the semi-implicit scheme of MuJoCo-class engines, kept
@@ -32,6 +36,7 @@ namespace bruce::ode {
 /// Which one-step linearly implicit method RosenbrockSolver integrates with.
 enum class RosenbrockMethod {
   Ros34pw2,              ///< order 3, 4 stages, embedded order-2 error estimate, adaptive step
+  Ros2,                  ///< order 2, 2 stages (Verwer et al. 1999), embedded order 1, adaptive step
   LinearlyImplicitEuler  ///< order 1, 1 stage, no error estimate: needs fixed_step > 0
 };
 
@@ -48,7 +53,7 @@ struct BRUCE_ODE_API RosenbrockOptions {
   long max_num_steps = 500000;  ///< steps (accepted + rejected) per advance() call
   int jacobian_max_age = 20;    ///< accepted steps a Jacobian is reused for (1 = every step)
   bool schur = true;            ///< eliminate OdeSystem::eliminableStates() before the LU
-  double safety = 0.9;          ///< step-size controller: h_new = h safety err^(-1/3), ...
+  double safety = 0.9;          ///< step-size controller: h_new = h safety err^(-1/3) (ROS2: ^(-1/2)), ...
   double fac_min = 0.2;         ///< ... clamped to [fac_min, fac_max] h
   double fac_max = 4.0;
 };
@@ -57,7 +62,7 @@ struct BRUCE_ODE_API RosenbrockOptions {
 struct BRUCE_ODE_API RosenbrockCounters {
   long steps = 0;           ///< accepted steps
   long rejected = 0;        ///< steps rejected by the error test (or a failed RHS)
-  long rhs_evals = 0;       ///< f calls (ROS34PW2: 4 per attempted step; Euler: 1)
+  long rhs_evals = 0;       ///< f calls (ROS34PW2: 4 per attempted step; ROS2: 2; Euler: 1)
   long jacobian_evals = 0;  ///< OdeSystem::jacobian calls
   long factorizations = 0;  ///< LU factorisations of W (or its Schur complement)
   long schur_factorizations = 0;
