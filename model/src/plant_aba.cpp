@@ -42,15 +42,43 @@ Vec6 crossForce(const Vec6& v, const Vec6& f) {
   return r;
 }
 
-/// Plücker transform from parent to body coordinates, B's origin at r in the parent, E = R_PB^T.
-Mat6 plucker(const Eigen::Matrix3d& R_PB, const Eigen::Vector3d& r) {
-  Mat6 X = Mat6::Zero();
-  const Eigen::Matrix3d E = R_PB.transpose();
-  X.topLeftCorner<3, 3>() = E;
-  X.bottomRightCorner<3, 3>() = E;
-  X.bottomLeftCorner<3, 3>() = -E * skew(r);
-  return X;
-}
+/// Plücker transform from parent to body coordinates, X = [E 0; -E r~ E], B's origin at r in the
+/// parent, E = R_PB^T; kept as (E, r) and applied block-wise (Featherstone, sec. 2.8), not as a
+/// 6 x 6 matrix.
+struct Xform {
+  Eigen::Matrix3d E;
+  Eigen::Vector3d r;
+  /// X m (a motion vector from parent to body coordinates).
+  Vec6 motion(const Vec6& m) const {
+    Vec6 o;
+    o.head<3>().noalias() = E * m.head<3>();
+    o.tail<3>().noalias() = E * (m.tail<3>() - r.cross(m.head<3>()));
+    return o;
+  }
+  /// X^T f (a force from body to parent coordinates).
+  Vec6 forceToParent(const Vec6& f) const {
+    Vec6 o;
+    const Eigen::Vector3d fl = E.transpose() * f.tail<3>();
+    o.head<3>() = E.transpose() * f.head<3>() + r.cross(fl);
+    o.tail<3>() = fl;
+    return o;
+  }
+  /// X^T I X of a symmetric spatial inertia I = [A B; B^T C] (body to parent coordinates):
+  /// rotated, I' = E^T I E block-wise, then shifted, T^T I' T with T = [1 0; -r~ 1].
+  void addInertiaToParent(const Mat6& I, Mat6& out) const {
+    const Eigen::Matrix3d ET = E.transpose();
+    const Eigen::Matrix3d A = ET * I.topLeftCorner<3, 3>() * E;
+    const Eigen::Matrix3d B = ET * I.topRightCorner<3, 3>() * E;
+    const Eigen::Matrix3d C = ET * I.bottomRightCorner<3, 3>() * E;
+    const Eigen::Matrix3d rx = skew(r);
+    const Eigen::Matrix3d Crx = C * rx;
+    const Eigen::Matrix3d BrC = B + rx * C;  // top right of the result
+    out.topLeftCorner<3, 3>() += A - B * rx + rx * B.transpose() - rx * Crx;
+    out.topRightCorner<3, 3>() += BrC;
+    out.bottomLeftCorner<3, 3>() += BrC.transpose();
+    out.bottomRightCorner<3, 3>() += C;
+  }
+};
 
 }  // namespace
 
@@ -72,7 +100,8 @@ struct ArticulatedModel {
   // Workspaces.
   std::vector<Eigen::Matrix3d> R;  ///< R_GB
   std::vector<Eigen::Vector3d> p;  ///< B's origin in ground
-  std::vector<Mat6> X, IA;
+  std::vector<Xform> X;
+  std::vector<Mat6> IA;
   std::vector<Vec6> v, c, a, pA, fx, U;
   std::vector<double> D, uu;
   Eigen::LLT<Mat6> llt;
@@ -205,7 +234,8 @@ static void bodyKinematics(const Plant::Impl& P, ArticulatedModel& A, std::size_
     A.R[i] = A.R[pi] * R_PB;
     A.p[i] = A.p[pi] + A.R[pi] * p_PB;
   }
-  A.X[i] = plucker(R_PB, p_PB);
+  A.X[i].E = R_PB.transpose();
+  A.X[i].r = p_PB;
   if (B.free) {
     const int w0 = P.base_u;
     const Eigen::Matrix3d RT = A.R[i].transpose();
@@ -217,7 +247,7 @@ static void bodyKinematics(const Plant::Impl& P, ArticulatedModel& A, std::size_
     A.c[i].setZero();
   } else {
     const Vec6 vJ = B.S * qdi;
-    A.v[i] = (B.parent < 0 ? Vec6::Zero() : Vec6(A.X[i] * A.v[static_cast<std::size_t>(B.parent)])) + vJ;
+    A.v[i] = (B.parent < 0 ? Vec6::Zero() : A.X[i].motion(A.v[static_cast<std::size_t>(B.parent)])) + vJ;
     A.c[i] = crossMotion(A.v[i], vJ);
   }
 }
@@ -289,8 +319,8 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
     const Mat6 Ia = A.IA[k] - A.U[k] * A.U[k].transpose() / A.D[k];
     const Vec6 pa = A.pA[k] + Ia * A.c[k] + A.U[k] * (A.uu[k] / A.D[k]);
     const auto pi = static_cast<std::size_t>(B.parent);
-    A.IA[pi].noalias() += A.X[k].transpose() * Ia * A.X[k];
-    A.pA[pi].noalias() += A.X[k].transpose() * pa;
+    A.X[k].addInertiaToParent(Ia, A.IA[pi]);
+    A.pA[pi] += A.X[k].forceToParent(pa);
   }
 
   // Pass 3, outward: accelerations.
@@ -321,7 +351,7 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
       A.a[i].setZero();
     } else {
       const Vec6 ap =
-          (B.parent < 0 ? Vec6::Zero() : Vec6(A.X[i] * A.a[static_cast<std::size_t>(B.parent)])) + A.c[i];
+          (B.parent < 0 ? Vec6::Zero() : A.X[i].motion(A.a[static_cast<std::size_t>(B.parent)])) + A.c[i];
       const double qdd = (A.uu[i] - A.U[i].dot(ap)) / A.D[i];
       A.a[i] = ap + B.S * qdd;
       ud[B.u] = qdd;
