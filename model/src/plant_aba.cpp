@@ -21,8 +21,16 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 Eigen::Matrix3d toE3(const SimTK::Rotation& R) { return toE(R); }
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  Eigen::Matrix3d m;  // element-wise: Eigen's comma initialiser is not inlined (a profile's 3 %)
+  m(0, 0) = 0;
+  m(0, 1) = -v.z();
+  m(0, 2) = v.y();
+  m(1, 0) = v.z();
+  m(1, 1) = 0;
+  m(1, 2) = -v.x();
+  m(2, 0) = -v.y();
+  m(2, 1) = v.x();
+  m(2, 2) = 0;
   return m;
 }
 
@@ -219,8 +227,11 @@ static void bodyKinematics(const Plant::Impl& P, ArticulatedModel& A, std::size_
     p_PB = B.p_PF - R_PB * B.p_BM;
   } else {
     const double cq = std::cos(q[B.q]), sq = std::sin(q[B.q]);
-    Eigen::Matrix3d Rz;
-    Rz << cq, -sq, 0, sq, cq, 0, 0, 0, 1;
+    Eigen::Matrix3d Rz = Eigen::Matrix3d::Identity();
+    Rz(0, 0) = cq;
+    Rz(0, 1) = -sq;
+    Rz(1, 0) = sq;
+    Rz(1, 1) = cq;
     const Eigen::Matrix3d R_PM = B.R_PF * Rz;
     R_PB = R_PM * B.R_BM.transpose();
     p_PB = B.p_PF - R_PB * B.p_BM;
