@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 using bruce::ode::OdeSystem;
@@ -70,8 +71,10 @@ class MassSpring : public OdeSystem {
 };
 
 /// Fixed steps h (error control off: a tolerance no step can fail) from t = 0 to T.
-RosenbrockOptions fixedStep(double h, int jacobian_max_age = 1) {
+RosenbrockOptions fixedStep(double h, int jacobian_max_age = 1,
+                            bruce::ode::RosenbrockMethod method = bruce::ode::RosenbrockMethod::Ros34pw2) {
   RosenbrockOptions o;
+  o.method = method;
   o.rtol = 1e30;
   o.atol = 1e30;
   o.first_step = h;
@@ -88,10 +91,11 @@ double errorAt(OdeSystem& sys, const RosenbrockOptions& o, std::vector<double> y
 }
 
 /// Observed order from the errors at h and h/2 (and h/4: the mean of the two estimates).
-double observedOrder(OdeSystem& sys, std::vector<double> y0, double T, double exact, double h, int age = 1) {
-  const double e1 = errorAt(sys, fixedStep(h, age), y0, T, exact);
-  const double e2 = errorAt(sys, fixedStep(h / 2, age), y0, T, exact);
-  const double e3 = errorAt(sys, fixedStep(h / 4, age), y0, T, exact);
+double observedOrder(OdeSystem& sys, std::vector<double> y0, double T, double exact, double h, int age = 1,
+                     bruce::ode::RosenbrockMethod method = bruce::ode::RosenbrockMethod::Ros34pw2) {
+  const double e1 = errorAt(sys, fixedStep(h, age, method), y0, T, exact);
+  const double e2 = errorAt(sys, fixedStep(h / 2, age, method), y0, T, exact);
+  const double e3 = errorAt(sys, fixedStep(h / 4, age, method), y0, T, exact);
   const double p = 0.5 * (std::log2(e1 / e2) + std::log2(e2 / e3));
   std::printf("errors %.3g %.3g %.3g: observed order %.3f\n", e1, e2, e3, p);
   return p;
@@ -295,11 +299,7 @@ RosenbrockOptions ros2(RosenbrockOptions o) {
   return o;
 }
 double ros2Order(OdeSystem& sys, std::vector<double> y0, double T, double exact, double h, int age = 1) {
-  double e[3];
-  for (int i = 0; i < 3; ++i) e[i] = errorAt(sys, ros2(fixedStep(h / (1 << i), age)), y0, T, exact);
-  const double p = 0.5 * (std::log2(e[0] / e[1]) + std::log2(e[1] / e[2]));
-  std::printf("ROS2 errors %.3g %.3g %.3g: observed order %.3f\n", e[0], e[1], e[2], p);
-  return p;
+  return observedOrder(sys, std::move(y0), T, exact, h, age, bruce::ode::RosenbrockMethod::Ros2);
 }
 }  // namespace
 
