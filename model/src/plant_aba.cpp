@@ -21,8 +21,16 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 Eigen::Matrix3d toE3(const SimTK::Rotation& R) { return toE(R); }
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  Eigen::Matrix3d m;  // element-wise: Eigen's comma initialiser is not inlined (a profile's 3 %)
+  m(0, 0) = 0;
+  m(0, 1) = -v.z();
+  m(0, 2) = v.y();
+  m(1, 0) = v.z();
+  m(1, 1) = 0;
+  m(1, 2) = -v.x();
+  m(2, 0) = -v.y();
+  m(2, 1) = v.x();
+  m(2, 2) = 0;
   return m;
 }
 
@@ -42,15 +50,43 @@ Vec6 crossForce(const Vec6& v, const Vec6& f) {
   return r;
 }
 
-/// Plücker transform from parent to body coordinates, B's origin at r in the parent, E = R_PB^T.
-Mat6 plucker(const Eigen::Matrix3d& R_PB, const Eigen::Vector3d& r) {
-  Mat6 X = Mat6::Zero();
-  const Eigen::Matrix3d E = R_PB.transpose();
-  X.topLeftCorner<3, 3>() = E;
-  X.bottomRightCorner<3, 3>() = E;
-  X.bottomLeftCorner<3, 3>() = -E * skew(r);
-  return X;
-}
+/// Plücker transform from parent to body coordinates, X = [E 0; -E r~ E], B's origin at r in the
+/// parent, E = R_PB^T; kept as (E, r) and applied block-wise (Featherstone, sec. 2.8), not as a
+/// 6 x 6 matrix.
+struct Xform {
+  Eigen::Matrix3d E;
+  Eigen::Vector3d r;
+  /// X m (a motion vector from parent to body coordinates).
+  Vec6 motion(const Vec6& m) const {
+    Vec6 o;
+    o.head<3>().noalias() = E * m.head<3>();
+    o.tail<3>().noalias() = E * (m.tail<3>() - r.cross(m.head<3>()));
+    return o;
+  }
+  /// X^T f (a force from body to parent coordinates).
+  Vec6 forceToParent(const Vec6& f) const {
+    Vec6 o;
+    const Eigen::Vector3d fl = E.transpose() * f.tail<3>();
+    o.head<3>() = E.transpose() * f.head<3>() + r.cross(fl);
+    o.tail<3>() = fl;
+    return o;
+  }
+  /// X^T I X of a symmetric spatial inertia I = [A B; B^T C] (body to parent coordinates):
+  /// rotated, I' = E^T I E block-wise, then shifted, T^T I' T with T = [1 0; -r~ 1].
+  void addInertiaToParent(const Mat6& I, Mat6& out) const {
+    const Eigen::Matrix3d ET = E.transpose();
+    const Eigen::Matrix3d A = ET * I.topLeftCorner<3, 3>() * E;
+    const Eigen::Matrix3d B = ET * I.topRightCorner<3, 3>() * E;
+    const Eigen::Matrix3d C = ET * I.bottomRightCorner<3, 3>() * E;
+    const Eigen::Matrix3d rx = skew(r);
+    const Eigen::Matrix3d Crx = C * rx;
+    const Eigen::Matrix3d BrC = B + rx * C;  // top right of the result
+    out.topLeftCorner<3, 3>() += A - B * rx + rx * B.transpose() - rx * Crx;
+    out.topRightCorner<3, 3>() += BrC;
+    out.bottomLeftCorner<3, 3>() += BrC.transpose();
+    out.bottomRightCorner<3, 3>() += C;
+  }
+};
 
 }  // namespace
 
@@ -72,10 +108,13 @@ struct ArticulatedModel {
   // Workspaces.
   std::vector<Eigen::Matrix3d> R;  ///< R_GB
   std::vector<Eigen::Vector3d> p;  ///< B's origin in ground
-  std::vector<Mat6> X, IA;
+  std::vector<Xform> X;
+  std::vector<Mat6> IA;
   std::vector<Vec6> v, c, a, pA, fx, U;
   std::vector<double> D, uu;
   Eigen::LLT<Mat6> llt;
+  std::vector<double> y;  ///< observeArticulated's copy of the Simbody state
+  double mass = 0;        ///< sum of the body masses
 };
 
 void ArticulatedModelDeleter::operator()(ArticulatedModel* m) const { delete m; }
@@ -155,7 +194,73 @@ ArticulatedModel* buildArticulatedModel(Plant::Impl& P) {
   A->U.resize(n);
   A->D.resize(n);
   A->uu.resize(n);
+  A->y.resize(static_cast<std::size_t>(P.nq + P.nu + P.nz));
+  for (const ArticulatedModel::Body& B : A->bodies) A->mass += B.m;
   return A;
+}
+
+/// Pose, spatial velocity (body coordinates) and velocity-product acceleration of body i from
+/// q and u, its parent's already done (pass 1 of the articulated-body algorithm; the per-tick
+/// observation reads the same kinematics).
+static void bodyKinematics(const Plant::Impl& P, ArticulatedModel& A, std::size_t i, const double* q,
+                           const double* u) {
+  const ArticulatedModel::Body& B = A.bodies[i];
+  Eigen::Matrix3d R_PB;
+  Eigen::Vector3d p_PB;
+  double qdi = 0;
+  if (B.free) {
+    const int a0 = P.base_q;
+    if (P.base_nq == 7) {
+      Eigen::Quaterniond quat(q[a0], q[a0 + 1], q[a0 + 2], q[a0 + 3]);
+      quat.normalize();
+      R_PB = quat.toRotationMatrix();
+      p_PB = Eigen::Vector3d(q[a0 + 4], q[a0 + 5], q[a0 + 6]);
+    } else {  // body-fixed x-y-z Euler angles
+      R_PB = (Eigen::AngleAxisd(q[a0], Eigen::Vector3d::UnitX()) *
+              Eigen::AngleAxisd(q[a0 + 1], Eigen::Vector3d::UnitY()) *
+              Eigen::AngleAxisd(q[a0 + 2], Eigen::Vector3d::UnitZ()))
+                 .toRotationMatrix();
+      p_PB = Eigen::Vector3d(q[a0 + 3], q[a0 + 4], q[a0 + 5]);
+    }
+  } else if (B.weld) {
+    R_PB = B.R_PF * B.R_BM.transpose();
+    p_PB = B.p_PF - R_PB * B.p_BM;
+  } else {
+    const double cq = std::cos(q[B.q]), sq = std::sin(q[B.q]);
+    Eigen::Matrix3d Rz = Eigen::Matrix3d::Identity();
+    Rz(0, 0) = cq;
+    Rz(0, 1) = -sq;
+    Rz(1, 0) = sq;
+    Rz(1, 1) = cq;
+    const Eigen::Matrix3d R_PM = B.R_PF * Rz;
+    R_PB = R_PM * B.R_BM.transpose();
+    p_PB = B.p_PF - R_PB * B.p_BM;
+    qdi = u[B.u];
+  }
+  if (B.parent < 0) {
+    A.R[i] = R_PB;
+    A.p[i] = p_PB;
+  } else {
+    const auto pi = static_cast<std::size_t>(B.parent);
+    A.R[i] = A.R[pi] * R_PB;
+    A.p[i] = A.p[pi] + A.R[pi] * p_PB;
+  }
+  A.X[i].E = R_PB.transpose();
+  A.X[i].r = p_PB;
+  if (B.free) {
+    const int w0 = P.base_u;
+    const Eigen::Matrix3d RT = A.R[i].transpose();
+    A.v[i].head<3>() = RT * Eigen::Vector3d(u[w0], u[w0 + 1], u[w0 + 2]);
+    A.v[i].tail<3>() = RT * Eigen::Vector3d(u[w0 + 3], u[w0 + 4], u[w0 + 5]);
+    A.c[i].setZero();
+  } else if (B.weld) {
+    A.v[i].setZero();
+    A.c[i].setZero();
+  } else {
+    const Vec6 vJ = B.S * qdi;
+    A.v[i] = (B.parent < 0 ? Vec6::Zero() : A.X[i].motion(A.v[static_cast<std::size_t>(B.parent)])) + vJ;
+    A.c[i] = crossMotion(A.v[i], vJ);
+  }
 }
 
 bool Plant::hasArticulatedRhs() const { return impl_->aba != nullptr; }
@@ -180,58 +285,7 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
   // Pass 1, outward: poses, velocities, velocity-product accelerations, external forces.
   for (std::size_t i = 0; i < nb; ++i) {
     const ArticulatedModel::Body& B = A.bodies[i];
-    Eigen::Matrix3d R_PB;
-    Eigen::Vector3d p_PB;
-    double qdi = 0;
-    if (B.free) {
-      const int a0 = P.base_q;
-      if (P.base_nq == 7) {
-        Eigen::Quaterniond quat(q[a0], q[a0 + 1], q[a0 + 2], q[a0 + 3]);
-        quat.normalize();
-        R_PB = quat.toRotationMatrix();
-        p_PB = Eigen::Vector3d(q[a0 + 4], q[a0 + 5], q[a0 + 6]);
-      } else {  // body-fixed x-y-z Euler angles
-        R_PB = (Eigen::AngleAxisd(q[a0], Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(q[a0 + 1], Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(q[a0 + 2], Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-        p_PB = Eigen::Vector3d(q[a0 + 3], q[a0 + 4], q[a0 + 5]);
-      }
-    } else if (B.weld) {
-      R_PB = B.R_PF * B.R_BM.transpose();
-      p_PB = B.p_PF - R_PB * B.p_BM;
-    } else {
-      const double cq = std::cos(q[B.q]), sq = std::sin(q[B.q]);
-      Eigen::Matrix3d Rz;
-      Rz << cq, -sq, 0, sq, cq, 0, 0, 0, 1;
-      const Eigen::Matrix3d R_PM = B.R_PF * Rz;
-      R_PB = R_PM * B.R_BM.transpose();
-      p_PB = B.p_PF - R_PB * B.p_BM;
-      qdi = u[B.u];
-    }
-    if (B.parent < 0) {
-      A.R[i] = R_PB;
-      A.p[i] = p_PB;
-    } else {
-      const auto pi = static_cast<std::size_t>(B.parent);
-      A.R[i] = A.R[pi] * R_PB;
-      A.p[i] = A.p[pi] + A.R[pi] * p_PB;
-    }
-    A.X[i] = plucker(R_PB, p_PB);
-    if (B.free) {
-      const int w0 = P.base_u;
-      const Eigen::Matrix3d RT = A.R[i].transpose();
-      A.v[i].head<3>() = RT * Eigen::Vector3d(u[w0], u[w0 + 1], u[w0 + 2]);
-      A.v[i].tail<3>() = RT * Eigen::Vector3d(u[w0 + 3], u[w0 + 4], u[w0 + 5]);
-      A.c[i].setZero();
-    } else if (B.weld) {
-      A.v[i].setZero();
-      A.c[i].setZero();
-    } else {
-      const Vec6 vJ = B.S * qdi;
-      A.v[i] = (B.parent < 0 ? Vec6::Zero() : Vec6(A.X[i] * A.v[static_cast<std::size_t>(B.parent)])) + vJ;
-      A.c[i] = crossMotion(A.v[i], vJ);
-    }
+    bodyKinematics(P, A, i, q, u);
     // External forces in body coordinates: gravity at the mass centre.
     const Eigen::Matrix3d RT = A.R[i].transpose();
     const Eigen::Vector3d fg = B.m * (RT * g);
@@ -276,8 +330,8 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
     const Mat6 Ia = A.IA[k] - A.U[k] * A.U[k].transpose() / A.D[k];
     const Vec6 pa = A.pA[k] + Ia * A.c[k] + A.U[k] * (A.uu[k] / A.D[k]);
     const auto pi = static_cast<std::size_t>(B.parent);
-    A.IA[pi].noalias() += A.X[k].transpose() * Ia * A.X[k];
-    A.pA[pi].noalias() += A.X[k].transpose() * pa;
+    A.X[k].addInertiaToParent(Ia, A.IA[pi]);
+    A.pA[pi] += A.X[k].forceToParent(pa);
   }
 
   // Pass 3, outward: accelerations.
@@ -308,7 +362,7 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
       A.a[i].setZero();
     } else {
       const Vec6 ap =
-          (B.parent < 0 ? Vec6::Zero() : Vec6(A.X[i] * A.a[static_cast<std::size_t>(B.parent)])) + A.c[i];
+          (B.parent < 0 ? Vec6::Zero() : A.X[i].motion(A.a[static_cast<std::size_t>(B.parent)])) + A.c[i];
       const double qdd = (A.uu[i] - A.U[i].dot(ap)) / A.D[i];
       A.a[i] = ap + B.S * qdd;
       ud[B.u] = qdd;
@@ -346,6 +400,74 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
     zd[i + 1] = motorAcceleration(P, j, z[i], z[i + 1], q[j.q]);
   }
   return 0;
+}
+
+void Plant::observeArticulated(Observation& o) {
+  Impl& P = *impl_;
+  if (!P.aba) {
+    observe(o);
+    return;
+  }
+  ArticulatedModel& A = *P.aba;
+  const SimTK::Vector& Y = P.state.getY();
+  for (int i = 0; i < Y.size(); ++i) A.y[static_cast<std::size_t>(i)] = Y[i];
+  const double* q = A.y.data();
+  const double* u = q + P.nq;
+  const double* z = u + P.nu;
+  const std::size_t nb = A.bodies.size();
+  for (std::size_t i = 0; i < nb; ++i) bodyKinematics(P, A, i, q, u);
+  o.t = P.state.getTime();
+  o.has_dynamics = false;
+  // Point velocity in ground of station s (body coordinates) on body i.
+  auto stationVelocity = [&](std::size_t i, const Eigen::Vector3d& s) -> Eigen::Vector3d {
+    return A.R[i] * (A.v[i].tail<3>() + A.v[i].head<3>().cross(s));
+  };
+  const auto b0 = static_cast<std::size_t>(static_cast<int>(P.base) - 1);
+  o.base_pos_W = A.p[b0];
+  o.base_R_W = A.R[b0];
+  o.base_quat_W = Eigen::Quaterniond(o.base_R_W);
+  o.base_omega_W = A.R[b0] * A.v[b0].head<3>();
+  o.base_vel_W = A.R[b0] * A.v[b0].tail<3>();
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero(), mv = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < nb; ++i) {
+    const ArticulatedModel::Body& B = A.bodies[i];
+    mc += B.m * (A.p[i] + A.R[i] * B.c);
+    mv += B.m * stationVelocity(i, B.c);
+  }
+  o.com_W = mc / A.mass;
+  o.com_vel_W = mv / A.mass;
+  fillJointObservation(P, o, q, u, z);
+  for (int k = 0; k < kNumContacts; ++k) {
+    const ContactInfo& c = P.contacts[static_cast<std::size_t>(k)];
+    const auto bi = static_cast<std::size_t>(static_cast<int>(c.mobod) - 1);
+    const Eigen::Vector3d s = toE(c.station);
+    auto& pk = o.contact_pos_W[static_cast<std::size_t>(k)];
+    auto& vk = o.contact_vel_W[static_cast<std::size_t>(k)];
+    pk = A.p[bi] + A.R[bi] * s;
+    vk = stationVelocity(bi, s);
+    o.contact_force_W[static_cast<std::size_t>(k)] = P.law.force(pk, vk);
+    // v_k = J_k u: the columns of the joints between the body and the root.
+    auto& Jk = o.contact_jacobian[static_cast<std::size_t>(k)];
+    Jk.setZero();
+    for (int i = static_cast<int>(bi); i >= 0; i = A.bodies[static_cast<std::size_t>(i)].parent) {
+      const auto ii = static_cast<std::size_t>(i);
+      const ArticulatedModel::Body& B = A.bodies[ii];
+      const Eigen::Vector3d r = pk - A.p[ii];  // from the body's origin to the point, ground
+      if (B.free) {
+        const int w0 = P.base_u;
+        // u = (angular velocity, origin velocity) in ground: v = v_o + w x r.
+        Jk.block<3, 3>(0, w0) = -skew(r);
+        Jk.block<3, 3>(0, w0 + 3).setIdentity();
+      } else if (!B.weld) {
+        const Eigen::Vector3d w = A.R[ii] * B.S.head<3>();
+        Jk.col(B.u) = A.R[ii] * B.S.tail<3>() + w.cross(r);
+      }
+    }
+  }
+  o.normal_force_total = 0;
+  for (const auto& f : o.contact_force_W) o.normal_force_total += f.z();
+  o.zmp_valid = zmpFromContactForces(o.contact_pos_W, o.contact_force_W, o.zmp_W,
+                                     0.02 * P.total_mass * P.params.gravity);
 }
 
 }  // namespace bruce::model
