@@ -64,6 +64,14 @@ identification::IdentifyOptions identifyOptions(const IdentifyRequest& a) {
     o.friction = id::FrictionLaw::Auto;
   else
     throw InputError("", "--friction", "must be smooth, sharp, stribeck or auto (got '" + a.friction + "')");
+  if (a.backlash == "off")
+    o.spring = id::SpringLaw::Linear;
+  else if (a.backlash == "fit")
+    o.spring = id::SpringLaw::DeadBand;
+  else if (a.backlash == "auto")
+    o.spring = id::SpringLaw::Auto;
+  else
+    throw InputError("", "--backlash", "must be off, fit or auto (got '" + a.backlash + "')");
   o.link.urdf = a.urdf;
   return o;
 }
@@ -104,31 +112,34 @@ nlohmann::json inputsJson(const IdentifyRequest& a, const std::vector<identifica
 }
 
 // report.json's "options": the fit's settings as used.
-nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::string& friction) {
-  return {{"segment_s", o.segment},
-          {"holdout_fraction", o.holdout},
-          {"substeps", o.substeps},
-          {"smooth_sign_velocity", o.v_s},
-          {"use_onboard_filter", o.use_filter},
-          {"friction", friction},
-          {"huber_sigmas", o.huber},
-          {"continuity_weight", o.continuity_weight},
-          {"max_relative_sigma", o.max_relative_sigma},
-          {"bootstrap",
-           {{"method", "linearised circular block bootstrap over segments"},
-            {"block_s", o.bootstrap_block},
-            {"replicates", o.bootstrap_replicates},
-            {"seed", o.bootstrap_seed}}},
-          {"threads", o.threads},
-          {"warm_start", o.warm_start},
-          {"select_law_on_subsample", o.select_on_subsample},
-          {"link_damping",
-           {{"urdf", o.link.urdf},
-            {"zero_phase_cutoff_hz", o.link.cutoff_hz},
-            {"filter", "2nd-order Butterworth forward-backward, 5-point central differences"},
-            {"trim_s", o.link.trim},
-            {"decimate", o.link.decimate},
-            {"max_relative_sigma", o.link.max_relative_sigma}}}};
+nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::string& friction,
+                           const std::string& backlash) {
+  nlohmann::json j = {{"segment_s", o.segment},
+                      {"holdout_fraction", o.holdout},
+                      {"substeps", o.substeps},
+                      {"smooth_sign_velocity", o.v_s},
+                      {"use_onboard_filter", o.use_filter},
+                      {"friction", friction},
+                      {"huber_sigmas", o.huber},
+                      {"continuity_weight", o.continuity_weight},
+                      {"max_relative_sigma", o.max_relative_sigma},
+                      {"bootstrap",
+                       {{"method", "linearised circular block bootstrap over segments"},
+                        {"block_s", o.bootstrap_block},
+                        {"replicates", o.bootstrap_replicates},
+                        {"seed", o.bootstrap_seed}}},
+                      {"threads", o.threads},
+                      {"warm_start", o.warm_start},
+                      {"select_law_on_subsample", o.select_on_subsample},
+                      {"link_damping",
+                       {{"urdf", o.link.urdf},
+                        {"zero_phase_cutoff_hz", o.link.cutoff_hz},
+                        {"filter", "2nd-order Butterworth forward-backward, 5-point central differences"},
+                        {"trim_s", o.link.trim},
+                        {"decimate", o.link.decimate},
+                        {"max_relative_sigma", o.link.max_relative_sigma}}}};
+  if (o.spring != identification::SpringLaw::Linear) j["backlash"] = backlash;  // (absent: off, as before)
+  return j;
 }
 
 // report.md's head: the logs, what the columns mean, the table's header.
@@ -237,7 +248,7 @@ void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
                    {"nrmse_deflection", jr.nrmse_deflection},
                    {"nrmse_rate", jr.nrmse_rate}};
   nlohmann::json cands = nlohmann::json::array();
-  for (const auto& c : jr.friction_candidates)
+  for (const auto& c : jr.friction_candidates) {
     cands.push_back({{"law", c.law},
                      {"converged", c.converged},
                      {"first_pass_only", c.subsample},
@@ -245,8 +256,11 @@ void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
                      {"nrmse_rate", c.nrmse_rate},
                      {"aic", c.aic},
                      {"stiffness", c.stiffness}});
+    if (c.dead_band) cands.back()["backlash_rad"] = c.backlash;  // a dead-band spring's fit
+  }
   jj["friction"] = {
       {"law", jr.friction_law}, {"smooth_sign_velocity", jr.smooth_sign_velocity}, {"candidates", cands}};
+  if (jr.dead_band) jj["backlash_rad"] = jr.backlash;  // the kept fit's spring has a dead band
   if (jr.friction_law == "stribeck")
     jj["friction"]["stribeck"] = {{"breakaway_excess_N_m", jr.stribeck_excess},
                                   {"velocity_rad_s", jr.stribeck_velocity}};
@@ -268,11 +282,15 @@ void reportNotes(std::ostream& md, const identification::IdentifyResult& r) {
        << (jr.friction_law == "stribeck" ? fmt::format(", breakaway excess F_s {:.4g} N m, v_st {:.3g} rad/s",
                                                        jr.stribeck_excess, jr.stribeck_velocity)
                                          : std::string())
-       << "); " << (jr.converged ? "converged" : "not converged") << " by " << jr.termination << " in "
+       << ")"
+       << (jr.dead_band ? fmt::format(", spring dead band {:.4g} mrad", 1e3 * jr.backlash) : std::string())
+       << "; " << (jr.converged ? "converged" : "not converged") << " by " << jr.termination << " in "
        << jr.iterations << " iterations";
     for (const auto& c : jr.friction_candidates)
-      md << fmt::format("; {} {:.4f} / {:.4f}, AIC {:.6g}{}", c.law, c.nrmse_deflection, c.nrmse_rate, c.aic,
-                        c.converged ? "" : " (not converged)");
+      md << fmt::format(
+          "; {}{} {:.4f} / {:.4f}, AIC {:.6g}{}", c.law,
+          c.dead_band ? fmt::format(" + dead band {:.3g} mrad", 1e3 * c.backlash) : std::string(),
+          c.nrmse_deflection, c.nrmse_rate, c.aic, c.converged ? "" : " (not converged)");
   }
   md << "\n";
   for (const id::JointResult& jr : r.joints) {
@@ -305,7 +323,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   j["command"] = "identify";
   j["version"] = kVersion;
   j["inputs"] = inputsJson(a, logs);
-  j["options"] = optionsJson(o, a.friction);
+  j["options"] = optionsJson(o, a.friction, a.backlash);
   std::ostringstream md;
   reportHead(md, a.logs);
   nlohmann::json joints = nlohmann::json::array();
@@ -405,6 +423,11 @@ Action addIdentify(CLI::App& app) {
   sub->add_option(
          "--friction", args->friction,
          "motor Coulomb friction law: smooth, sharp, stribeck or auto (all three, kept by held-out NRMSE)")
+      ->capture_default_str();
+  sub->add_option(
+         "--backlash", args->backlash,
+         "the spring's law: off (linear), fit (a dead band of fitted width: transmission backlash) or "
+         "auto (both, with every friction law; kept by the held-out AIC), docs/identification.md")
       ->capture_default_str();
   sub->add_flag("--warm-start", args->options.warm_start,
                 "--friction auto: start the sharp and Stribeck fits from the smooth fit's solution (faster; "

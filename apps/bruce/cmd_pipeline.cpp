@@ -52,6 +52,7 @@ struct PipelineArgs {
   ExperimentsRequest experiments;  ///< --record-hanging, --record-standing, --record-seed
   std::string truth_config;        ///< --truth-config: evaluate's run configuration ("": the training's)
   bool hardware = false;           ///< --hardware: the above set for the hardware-like truth
+  std::string backlash;            ///< identify's --backlash (empty: auto with --hardware, else off)
   int impulse_pushes = 0;          ///< --impulse-pushes: the fall check (random_impulses.hpp)
 };
 
@@ -163,6 +164,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   }
   ir.plant = a.standing;
   ir.out = p.d_id;
+  ir.backlash = !a.backlash.empty() ? a.backlash : a.hardware ? "auto" : "off";
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ir.options.threads = jobs;
   // (exit 1: some parameter not identifiable; plant.yaml keeps the nominal value)
@@ -399,6 +401,10 @@ Action addPipeline(CLI::App& app) {
       "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
       "--sensing robot --integrator ros34pw2 --record-integrator ros34pw2 --record-rtol 1e-4, each unless "
       "given");
+  sub->add_option(
+      "--backlash", args->backlash,
+      "identify's spring law: off, fit or auto (a dead band: backlash; default auto with --hardware, "
+      "else off)");
   sub->footer(
       "Exit code: 0 done, 1 training diverged, the random-push check failed or a compensated "
       "--impulse-pushes trial fell, 2 bad input.");

@@ -56,6 +56,7 @@ struct IdentifyRequest {
   identification::IdentifyOptions options;
   bool ignore_filter = false;
   std::string friction = "auto";  ///< smooth | sharp | auto (the command's default: both laws tried)
+  std::string backlash = "off";   ///< the spring: off (linear) | fit (a dead band) | auto (both tried)
 };
 
 struct IdentifyOutcome {

@@ -28,6 +28,7 @@ namespace {
 
 constexpr int kNp = 5;                          // K, D, J, F_c, delta
 constexpr double kStribeckVelocityScale = 0.1;  // [rad/s] scale of v_st
+constexpr double kDeadBandScale = 1e-3;         // [rad] scale of the dead band width b
 
 /// One log's signals for one joint, as the fit uses them (raw: inverse-filtered when asked).
 struct Series {
@@ -48,9 +49,22 @@ struct Weights {
   double v_s = 0.5;
   int substeps = 1;
   std::array<double, kNp> scale{};
-  bool stribeck = false;                    ///< the Stribeck law (third parameter block)
+  bool stribeck = false;                    ///< the Stribeck law (F_s, v_st in the extra block)
+  bool dead_band = false;                   ///< the spring's dead band (b last in the extra block)
   std::array<double, 2> fscale{0.05, 0.1};  ///< scales of F_s [N m] and v_st [rad/s]
+  /// Entries of the extra parameter block shared by every segment: (F_s, v_st) with the Stribeck
+  /// law, then b with the dead band; 0: no extra block.
+  int extra() const { return (stribeck ? 2 : 0) + (dead_band ? 1 : 0); }
 };
+
+/// The motor parameters of the scaled vector p and the extra block f (Weights::extra).
+template <typename T>
+MotorParams<T> motorParams(const T* p, const T* f, const Weights& wt) {
+  MotorParams<T> mp{p[0] * wt.scale[0], p[1] * wt.scale[1], p[2] * wt.scale[2], p[3] * wt.scale[3],
+                    p[4] * wt.scale[4]};
+  if (wt.dead_band) mp.backlash = f[wt.extra() - 1] * kDeadBandScale, mp.dead_band = true;
+  return mp;
+}
 
 /// RK4 steps per sample: `substeps` per millisecond of the log's period (at least one), so the
 /// step stays the same at 500 Hz - 2 kHz.
@@ -99,9 +113,9 @@ struct SegmentCore {
   template <typename T>
   bool run(const T* p, const T* x0, const T* f, T* r) const {
     if (!(p[0] > T(1e-3) && p[1] > T(1e-3) && p[2] > T(1e-3))) return false;  // K, D, J > 0
-    const MotorParams<T> mp = unscale(p, wt->scale);
+    const MotorParams<T> mp = motorParams(p, f, *wt);
     StribeckParams<T> sp{T(0), T(1)};
-    if (f) {
+    if (wt->stribeck) {
       if (!(f[1] > T(0.02))) return false;  // v_st > 0
       sp = StribeckParams<T>{f[0] * wt->fscale[0], f[1] * wt->fscale[1]};
     }
@@ -113,7 +127,7 @@ struct SegmentCore {
       r[2 * k + 1] = huberTransform(T((x[1] - d->w[i]) / wt->s_w), wt->huber);
       if (k + 1 < n || next) {
         rk4Sample(mp, wt->v_s, d->tau[i], d->q[i], d->dq[i], d->q[i + 1], d->dq[i + 1], d->hk[i], sub, x,
-                  f ? &sp : nullptr);
+                  wt->stribeck ? &sp : nullptr);
         if (!finite(x[0]) || !finite(x[1])) return false;  // a trial step made the model unstable
       }
     }
@@ -134,8 +148,8 @@ inline double huberSlope(double r, double c) {
 /// the RK4 map (rk4SampleSens, motor_model.hpp) instead of automatic differentiation (the profile's
 /// Jets; docs/identification.md "Wall time"). With a successor, the continuity defect
 /// (x_end - x0_next) * weight follows the samples. Parameter blocks (p, x0, [f,] [x0_next]);
-/// N = 7 directions, or 9 with the Stribeck block f. Residual-only evaluations run SegmentCore
-/// on doubles, as before.
+/// N = 7 directions, or 7 + the extra block f (Weights::extra: the Stribeck part 2, the dead band 1).
+/// Residual-only evaluations run SegmentCore on doubles, as before.
 template <int N>
 class SegmentCost final : public ceres::CostFunction {
  public:
@@ -143,14 +157,15 @@ class SegmentCost final : public ceres::CostFunction {
     set_num_residuals(static_cast<int>(2 * core.n + (core.next ? 2 : 0)));
     std::vector<int32_t>& b = *mutable_parameter_block_sizes();
     b = {kNp, 2};
-    if (N == 9) b.push_back(2);
+    if (kNe > 0) b.push_back(kNe);
     if (core.next) b.push_back(2);
   }
+  static constexpr int kNe = N - 7;  ///< entries of the extra block
   bool Evaluate(double const* const* x, double* r, double** jac) const override {
-    constexpr int nb = N == 9 ? 3 : 2;  // blocks of the core; the next state is block nb
+    constexpr int nb = kNe > 0 ? 3 : 2;  // blocks of the core; the next state is block nb
     const long e = 2 * core_.n;
     if (!jac) {
-      if (!core_.run(x[0], x[1], N == 9 ? x[2] : static_cast<const double*>(nullptr), r)) return false;
+      if (!core_.run(x[0], x[1], kNe > 0 ? x[2] : static_cast<const double*>(nullptr), r)) return false;
       if (core_.next) r[e] = (r[e] - x[nb][0]) * c_th_, r[e + 1] = (r[e + 1] - x[nb][1]) * c_w_;
       return true;
     }
@@ -158,9 +173,9 @@ class SegmentCost final : public ceres::CostFunction {
     if (!(p[0] > 1e-3 && p[1] > 1e-3 && p[2] > 1e-3)) return false;  // K, D, J > 0
     const Weights& wt = *core_.wt;
     const Series& d = *core_.d;
-    const MotorParams<double> mp = unscale(p, wt.scale);
+    const MotorParams<double> mp = motorParams(p, kNe > 0 ? x[2] : static_cast<const double*>(nullptr), wt);
     StribeckParams<double> sp{0.0, 1.0};
-    if (N == 9) {
+    if constexpr (MotorSensitivity<N>::kStribeck) {
       const double* f = x[2];
       if (!(f[1] > 0.02)) return false;  // v_st > 0
       sp = StribeckParams<double>{f[0] * wt.fscale[0], f[1] * wt.fscale[1]};
@@ -169,23 +184,26 @@ class SegmentCost final : public ceres::CostFunction {
     std::array<double, N> sc{};
     for (int c = 0; c < kNp; ++c) sc[static_cast<std::size_t>(c)] = wt.scale[static_cast<std::size_t>(c)];
     sc[5] = sc[6] = 1.0;
-    if constexpr (N == 9) sc[7] = wt.fscale[0], sc[8] = wt.fscale[1];
+    if constexpr (MotorSensitivity<N>::kStribeck) sc[7] = wt.fscale[0], sc[8] = wt.fscale[1];
+    if constexpr (MotorSensitivity<N>::kDeadBand) sc[N - 1] = kDeadBandScale;
     double* jp = jac[0];
     double* jx = jac[1];
-    double* jf = N == 9 ? jac[2] : nullptr;
+    double* jf = kNe > 0 ? jac[2] : nullptr;
     // One row of the Jacobian: g * (d x_j / dz), scaled.
     auto row = [&](long rr, double g, const std::array<double, N>& sv) {
       if (jp)
         for (int c = 0; c < kNp; ++c)
           jp[rr * kNp + c] = g * sv[static_cast<std::size_t>(c)] * sc[static_cast<std::size_t>(c)];
       if (jx) jx[rr * 2] = g * sv[5], jx[rr * 2 + 1] = g * sv[6];
-      if constexpr (N == 9)
-        if (jf) jf[rr * 2] = g * sv[7] * sc[7], jf[rr * 2 + 1] = g * sv[8] * sc[8];
+      if constexpr (kNe > 0)
+        if (jf)
+          for (int c = 0; c < kNe; ++c)
+            jf[rr * kNe + c] = g * sv[static_cast<std::size_t>(7 + c)] * sc[static_cast<std::size_t>(7 + c)];
     };
     const int sub = substepsFor(d, wt);
     MotorSensitivity<N> m;
     m.start(x[1][0], x[1][1]);
-    const StribeckParams<double>* stp = N == 9 ? &sp : nullptr;
+    const StribeckParams<double>* stp = MotorSensitivity<N>::kStribeck ? &sp : nullptr;
     for (long k = 0; k < core_.n; ++k) {
       const auto i = static_cast<std::size_t>(core_.s + k);
       const double rt = (m.x[0] - d.th[i]) / wt.s_th, rw = (m.x[1] - d.w[i]) / wt.s_w;
@@ -288,10 +306,15 @@ std::vector<Series> prepare(const MotorLog& log, const JointSeries& j, const Ide
   return out;
 }
 
-/// Equation-error least squares for a starting point: tau = J a + D w + F_c s(w) + K (th - q) + c.
-bool equationError(const std::vector<Series>& ss, double v_s, std::array<double, kNp>& out) {
+/// Equation-error least squares for a starting point: tau = J a + D w + F_c s(w) + K phi_b(th - q) + c,
+/// phi_b the dead band of width b (deadBand; b = 0: the linear spring). `sse` gets the residual sum of
+/// squares.
+bool equationError(const std::vector<Series>& ss, double v_s, std::array<double, kNp>& out, double b = 0,
+                   double* sse = nullptr) {
+  const double b_band = b;
   Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
-  Eigen::Matrix<double, 5, 1> b = Eigen::Matrix<double, 5, 1>::Zero();
+  Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+  double yy = 0;
   for (const Series& s : ss) {
     // The acceleration by a central difference over about +-1 ms whatever the rate: over +-1
     // sample at 2 kHz its noise (the inverse-filtered rate noise / h) would bias J towards 0
@@ -301,18 +324,20 @@ bool equationError(const std::vector<Series>& ss, double v_s, std::array<double,
       const auto u = static_cast<std::size_t>(k), um = static_cast<std::size_t>(m);
       Eigen::Matrix<double, 5, 1> phi;
       phi << (s.w[u + um] - s.w[u - um]) / (s.t[u + um] - s.t[u - um]), s.w[u], std::tanh(s.w[u] / v_s),
-          s.th[u] - s.q[u], 1.0;
+          b_band > 0 ? deadBand(s.th[u] - s.q[u], b_band) : s.th[u] - s.q[u], 1.0;
       const double y = 0.5 * (s.tau[u - 1] + s.tau[u]);
       A += phi * phi.transpose();
-      b += phi * y;
+      rhs += phi * y;
+      yy += y * y;
     }
   }
   const Eigen::Matrix<double, 5, 1> d = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
   const Eigen::Matrix<double, 5, 5> As = d.asDiagonal() * A * d.asDiagonal();
   Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(As);
   if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
-  const Eigen::Matrix<double, 5, 1> x = d.asDiagonal() * ldlt.solve(d.asDiagonal() * b);
+  const Eigen::Matrix<double, 5, 1> x = d.asDiagonal() * ldlt.solve(d.asDiagonal() * rhs);
   out = {x[3], x[1], x[0], x[2], x[3] != 0 ? -x[4] / x[3] : 0.0};
+  if (sse) *sse = yy - x.dot(rhs);  // the normal equations' residual sum of squares
   return x.allFinite();
 }
 
@@ -395,7 +420,23 @@ struct Start {
   std::array<double, kNp> nominal{}, start{};
 };
 
-Start startPoint(const std::vector<Series>& ss, const model::JointParams* nom, const IdentifyOptions& o) {
+/// The dead band's starting width: the equation-error fit on a grid of widths 0-10 mrad (0.25 mrad
+/// apart), the width with the least residual (its K, D, J, F_c, delta go to `ee`).
+double deadBandStart(const std::vector<Series>& ss, double v_s, std::array<double, kNp>& ee, bool& ok) {
+  double best = 1e300, b_best = 0;
+  ok = false;
+  for (int i = 0; i <= 40; ++i) {
+    const double b = 0.25e-3 * i;
+    std::array<double, kNp> x{};
+    double sse = 0;
+    if (!equationError(ss, v_s, x, b, &sse) || !(sse < best) || !(x[0] > 0)) continue;
+    best = sse, b_best = b, ee = x, ok = true;
+  }
+  return b_best;
+}
+
+Start startPoint(const std::vector<Series>& ss, const model::JointParams* nom, const IdentifyOptions& o,
+                 double* band_start = nullptr) {
   Start st;
   st.nominal = {nom && nom->stiffness > 0 ? nom->stiffness : 200.0,
                 nom && nom->motor_damping > 0 ? nom->motor_damping : 0.02,
@@ -404,7 +445,12 @@ Start startPoint(const std::vector<Series>& ss, const model::JointParams* nom, c
   std::array<double, kNp>& start = st.start;
   start = nominal;
   std::array<double, kNp> ee{};
-  if (equationError(ss, o.v_s, ee)) {
+  bool ee_ok = false;
+  if (band_start)
+    *band_start = deadBandStart(ss, o.v_s, ee, ee_ok);
+  else
+    ee_ok = equationError(ss, o.v_s, ee);
+  if (ee_ok) {
     for (int i = 0; i < 3; ++i)
       if (std::isfinite(ee[static_cast<std::size_t>(i)]) &&
           ee[static_cast<std::size_t>(i)] > 0.05 * nominal[static_cast<std::size_t>(i)] &&
@@ -461,7 +507,8 @@ std::vector<Seg> cutSegments(const std::vector<Series>& ss, double length, long&
 struct ShootingProblem {
   Weights wt;
   std::array<double, kNp> p{};
-  std::array<double, 2> f{0.0, 1.0};  ///< Stribeck F_s, v_st (scaled; used when wt.stribeck)
+  /// The extra block (Weights::extra), scaled: Stribeck F_s, v_st, then the dead band b.
+  std::array<double, 3> f{0.0, 1.0, 0.0};
   std::vector<Seg> segs;
   bool fix_fc = false;
 
@@ -472,22 +519,31 @@ struct ShootingProblem {
     return &buf;
   }
 
+  /// The motor parameters at the current estimate (with the dead band when the law has one).
+  MotorParams<double> motor() const { return motorParams(p.data(), f.data(), wt); }
+  /// The dead band width b [rad] at the current estimate (0 without one).
+  double backlash() const {
+    return wt.dead_band ? f[static_cast<std::size_t>(wt.extra() - 1)] * kDeadBandScale : 0;
+  }
+
   /// Every `stride`-th segment; stride 1: all of them with continuity, else each alone.
   void build(ceres::Problem& prob, int stride) {
     prob.AddParameterBlock(p.data(), kNp);
-    const bool st = wt.stribeck;
+    const int ne = wt.extra();
     for (std::size_t i = 0; i < segs.size(); i += static_cast<std::size_t>(stride)) {
       Seg& g = segs[i];
       const bool next = g.next >= 0 && stride == 1;
       const SegmentCore core{g.s, &wt, g.a, g.n, next};
       const double c_th = wt.cont / wt.s_th, c_w = wt.cont / wt.s_w;
       std::vector<double*> blocks{p.data(), g.x0.data()};
-      if (st) blocks.push_back(f.data());
+      if (ne > 0) blocks.push_back(f.data());
       if (next) blocks.push_back(segs[static_cast<std::size_t>(g.next)].x0.data());
-      if (st)
-        prob.AddResidualBlock(new SegmentCost<9>(core, c_th, c_w), nullptr, blocks);
-      else
-        prob.AddResidualBlock(new SegmentCost<7>(core, c_th, c_w), nullptr, blocks);
+      ceres::CostFunction* cost = nullptr;
+      if (ne == 0) cost = new SegmentCost<7>(core, c_th, c_w);
+      if (ne == 1) cost = new SegmentCost<8>(core, c_th, c_w);
+      if (ne == 2) cost = new SegmentCost<9>(core, c_th, c_w);
+      if (ne == 3) cost = new SegmentCost<10>(core, c_th, c_w);
+      prob.AddResidualBlock(cost, nullptr, blocks);
     }
     // Positivity: K, D, J > 0 is enforced by the cost functions (a trial step leaving the domain
     // is an invalid step, which shrinks the trust region), not by Ceres bounds: bounds make
@@ -500,7 +556,7 @@ struct ShootingProblem {
   /// Robust (MAD) noise level of each channel from the raw residuals of every `stride`-th segment.
   void residualStd(int stride) {
     std::vector<double> rt, rw;
-    const MotorParams<double> mp = unscale(p.data(), wt.scale);
+    const MotorParams<double> mp = motor();
     StribeckParams<double> sb{};
     const StribeckParams<double>* st = stribeck(sb);
     for (std::size_t gi = 0; gi < segs.size(); gi += static_cast<std::size_t>(stride)) {
@@ -722,8 +778,9 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
   eo.num_threads = so.num_threads;
   std::vector<double*> blocks{sp.p.data()};
   for (Seg& g : segs) blocks.push_back(g.x0.data());
-  // The Stribeck parameters are nuisance parameters: marginalised with the segment states.
-  if (sp.wt.stribeck) blocks.push_back(sp.f.data());
+  // The Stribeck parameters and the dead band are nuisance parameters: marginalised with the
+  // segment states.
+  if (sp.wt.extra() > 0) blocks.push_back(sp.f.data());
   eo.parameter_blocks = blocks;
   std::vector<double> resid;
   problem->Evaluate(eo, nullptr, &resid, nullptr, &jac);
@@ -975,7 +1032,7 @@ struct WarmStart {
 void heldOutFigures(const std::vector<Series>& ss, const ShootingProblem& sp, const IdentifyOptions& o,
                     bool traces, JointResult& res) {
   const Weights& wt = sp.wt;
-  const MotorParams<double> est = unscale(sp.p.data(), wt.scale);
+  const MotorParams<double> est = sp.motor();
   StribeckParams<double> sb{};
   const StribeckParams<double>* stp = sp.stribeck(sb);
   double sd = 0, sw = 0, vd = 0, vw = 0;
@@ -996,7 +1053,7 @@ void heldOutFigures(const std::vector<Series>& ss, const ShootingProblem& sp, co
   if (pn > 0) {
     const double n = static_cast<double>(pn);
     res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
-              2.0 * (kNp + (wt.stribeck ? 2 : 0));
+              2.0 * (kNp + wt.extra());
   }
 }
 
@@ -1013,9 +1070,11 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   for (int i = 0; i < kNp; ++i)
     res.params[static_cast<std::size_t>(i)].name = kNames[i],
     res.params[static_cast<std::size_t>(i)].unit = kUnits[i];
-  const Start st = startPoint(ss, nom, o);
   ShootingProblem sp;
   Weights& wt = sp.wt;
+  wt.dead_band = o.spring == SpringLaw::DeadBand;
+  double band0 = 0;
+  const Start st = startPoint(ss, nom, o, wt.dead_band ? &band0 : nullptr);
   wt.huber = o.huber;
   wt.cont = o.continuity_weight;
   wt.v_s = o.v_s;
@@ -1024,7 +1083,9 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   wt.stribeck = o.friction == FrictionLaw::Stribeck;
   wt.fscale = {o.friction_scale, kStribeckVelocityScale};
   // Breakaway excess and Stribeck velocity start at half the friction scale and half the scale.
-  sp.f = {0.5, 0.5};
+  sp.f = {0.5, 0.5, 0.0};
+  if (wt.dead_band) sp.f[static_cast<std::size_t>(wt.extra() - 1)] = band0 / kDeadBandScale;
+  res.dead_band = wt.dead_band;
   aprioriNoise(ss, wt);
   for (int i = 0; i < kNp; ++i)
     sp.p[static_cast<std::size_t>(i)] =
@@ -1067,6 +1128,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
       }
       if (wt.stribeck)
         res.stribeck_excess = sp.f[0] * wt.fscale[0], res.stribeck_velocity = sp.f[1] * wt.fscale[1];
+      res.backlash = sp.backlash();
       heldOutFigures(ss, sp, o, false, res);
     }
     res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -1106,23 +1168,40 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     res.stribeck_excess = sp.f[0] * wt.fscale[0];
     res.stribeck_velocity = sp.f[1] * wt.fscale[1];
   }
+  res.backlash = sp.backlash();
   heldOutFigures(ss, sp, o, true, res);
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return res;
 }
 
-/// The laws fitted for `asked`: FrictionLaw::Auto every law (the smooth one first), else that one.
-std::vector<FrictionLaw> lawsFor(FrictionLaw asked) {
-  if (asked == FrictionLaw::Auto) return {FrictionLaw::Smooth, FrictionLaw::Sharp, FrictionLaw::Stribeck};
-  return {asked};
+/// One model of the joint: a friction law and a spring law.
+struct Law {
+  FrictionLaw friction;
+  bool dead_band;
+};
+
+/// The laws fitted for `asked`: FrictionLaw::Auto every friction law (the smooth one first), else
+/// that one; each with the linear spring, the dead band or (SpringLaw::Auto) the linear spring and
+/// then the dead band.
+std::vector<Law> lawsFor(FrictionLaw asked, SpringLaw spring) {
+  std::vector<FrictionLaw> fl{asked};
+  if (asked == FrictionLaw::Auto) fl = {FrictionLaw::Smooth, FrictionLaw::Sharp, FrictionLaw::Stribeck};
+  std::vector<Law> out;
+  for (const bool band : {false, true}) {
+    if ((band && spring == SpringLaw::Linear) || (!band && spring == SpringLaw::DeadBand)) continue;
+    for (const FrictionLaw f : fl) out.push_back({f, band});
+  }
+  return out;
 }
 
-/// The fit with one friction law.
+/// The fit with one law.
 JointResult fitLaw(const std::string& name, const std::vector<Series>& ss, const model::JointParams* nom,
-                   const IdentifyOptions& o, FrictionLaw law, const WarmStart* warm = nullptr,
+                   const IdentifyOptions& o, Law model, const WarmStart* warm = nullptr,
                    WarmStart* keep = nullptr, bool first_pass_only = false) {
   IdentifyOptions lo = o;
+  const FrictionLaw law = model.friction;
   lo.friction = law;
+  lo.spring = model.dead_band ? SpringLaw::DeadBand : SpringLaw::Linear;
   // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
   if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
   JointResult r = fitJoint(name, ss, nom, lo, warm, keep, first_pass_only);
@@ -1133,8 +1212,10 @@ JointResult fitLaw(const std::string& name, const std::vector<Series>& ss, const
 /// A law's selection score: its held-out information criterion when it converged. A Stribeck fit
 /// whose breakaway excess came out negative has no Stribeck effect (static friction above the
 /// Coulomb level): its F_c and D mean something else, so it is not a candidate.
+/// A dead band fitted negative (a spring stiffer about zero) is no backlash: not a candidate either.
 double lawScore(const JointResult& r) {
-  const bool physical = r.friction_law != "stribeck" || r.stribeck_excess >= 0;
+  const bool physical =
+      (r.friction_law != "stribeck" || r.stribeck_excess >= 0) && (!r.dead_band || r.backlash > 0);
   return r.fitted && r.converged && physical ? r.aic : 1e300;
 }
 
@@ -1160,6 +1241,8 @@ JointResult withLaws(JointResult kept, const std::vector<JointResult>& tried, st
   for (const JointResult& t : tried) {
     JointResult::Candidate c;
     c.law = t.friction_law;
+    c.dead_band = t.dead_band;
+    c.backlash = t.backlash;
     c.converged = t.fitted && t.converged;
     c.subsample = subsample;
     c.nrmse_deflection = t.nrmse_deflection;
@@ -1246,7 +1329,7 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   // prepares its signals), then the other laws of each joint; a task of the second kind waits for
   // its joint's first (claimed earlier, so running or done). Every fit is a function of its
   // inputs alone: the results do not depend on the thread count or the order.
-  const std::vector<FrictionLaw> laws = lawsFor(o.friction);
+  const std::vector<Law> laws = lawsFor(o.friction, o.spring);
   const std::size_t nl = laws.size();
   IdentifyOptions jo = o;
   jo.threads = 1;
@@ -1424,6 +1507,7 @@ model::PlantParams applyResult(const model::PlantParams& nominal, const Identify
     for (auto& j : p.joints) {
       if (j.name != r.joint || j.mode != model::JointMode::Elastic) continue;
       if (r.params[0].identifiable) j.stiffness = r.params[0].value;
+      if (r.params[0].identifiable && r.dead_band) j.backlash = r.backlash;
       if (r.params[1].identifiable) j.motor_damping = r.params[1].value;
       if (r.params[2].identifiable) j.motor_inertia = r.params[2].value;
       if (r.params[3].identifiable) {

@@ -46,6 +46,14 @@ enum class FrictionLaw {
   Auto       ///< all three fitted; the converged one with the lowest held-out information criterion kept
 };
 
+/// Spring law of the fit (docs/identification.md, "Backlash"): K (theta - q - delta), or K times the
+/// deflection through a dead band of fitted total width b (transmission backlash).
+enum class SpringLaw {
+  Linear,    ///< K d (today's law)
+  DeadBand,  ///< K phi_b(d): no torque inside |d| < b / 2 (smoothed over 0.1 mrad), b fitted
+  Auto       ///< both fitted (with every friction law asked); the held-out information criterion chooses
+};
+
 struct IdentifyOptions {
   /// Multiple-shooting segment length [s]. Shorter (0.05) removes the bias that torque-from-current
   /// noise (process noise) gives long free runs, at ~3x the time (docs/identification.md).
@@ -58,6 +66,7 @@ struct IdentifyOptions {
   double v_s = 0.5;        ///< smooth-sign velocity of the Coulomb term [rad/s] (docs/identification.md)
   bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
   FrictionLaw friction = FrictionLaw::Smooth;  ///< Sharp / Stribeck / Auto override v_s, substeps
+  SpringLaw spring = SpringLaw::Linear;        ///< the spring's law (a dead band: backlash)
   double huber = 3.0;                          ///< Huber threshold in noise standard deviations; 0 = none
   double continuity_weight = 3.0;              ///< continuity residual std = channel noise std / weight
   int max_iterations = 200;                    ///< per pass (a safety net: fits end by a tolerance first)
@@ -131,13 +140,21 @@ struct JointResult {
   /// Stribeck law only: breakaway excess F_s [N m] and Stribeck velocity v_st [rad/s] (nuisance
   /// parameters: marginalised in the covariance of the five; not written to plant.yaml).
   double stribeck_excess = 0, stribeck_velocity = 0;
+  /// SpringLaw::DeadBand: the kept fit has a dead band, of total width `backlash` [rad] (a nuisance
+  /// parameter like F_s: marginalised in the covariance of the five; written to plant.yaml's
+  /// `backlash` with K).
+  bool dead_band = false;
+  double backlash = 0;
   long holdout_samples = 0;
   /// Held-out information criterion: sum over theta and theta_dot of n ln(SSE / n) + 2 k, the SSE
-  /// of predictions over the segment length from the measured state (k = 5; Stribeck 7).
+  /// of predictions over the segment length from the measured state (k = 5; Stribeck 7; +1 with a
+  /// dead band).
   double aic = 0;
   /// Every law tried (FrictionLaw::Auto: both), in the order tried.
   struct Candidate {
     std::string law;
+    bool dead_band = false;  ///< this fit's spring has a dead band, of width `backlash` [rad]
+    double backlash = 0;
     bool converged = false;
     bool subsample = false;  ///< a first-pass fit (IdentifyOptions::select_on_subsample), not a full one
     double nrmse_deflection = 0, nrmse_rate = 0, aic = 0, stiffness = 0;
@@ -167,7 +184,8 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
                         const std::function<void(int, int, const std::string&)>& progress = {});
 
 /// The nominal plant with every identifiable stiffness, motor damping, motor inertia, motor
-/// Coulomb friction (with its smooth-sign velocity) and link damping replaced (converged fits only).
+/// Coulomb friction (with its smooth-sign velocity), dead band (with an identifiable K) and link
+/// damping replaced (converged fits only).
 model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result);
 
 }  // namespace bruce::identification

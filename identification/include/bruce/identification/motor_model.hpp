@@ -3,11 +3,13 @@
 // tests), with its forward sensitivities for the fit (rk4SampleSens; never through Simbody, whose
 // types stay in model/):
 //
-//   J theta_dd + D theta_d + F_c tanh(theta_d / v_s) + K (theta - q - delta) = tau_m
+//   J theta_dd + D theta_d + F_c tanh(theta_d / v_s) + K phi_b(theta - q - delta) = tau_m
 //
-// driven by the link angle q(t) and the motor torque tau_m(t). tau_m is held over each sample
-// period (zero-order hold, as the 1 kHz loop applies it); q is the cubic Hermite interpolant of
-// the sampled q and dq. One sample period is integrated with `substeps` classical RK4 steps.
+// with phi_b(d) = d for a linear spring, or the smoothed dead band of total width b (transmission
+// backlash: deadBand below) when MotorParams::dead_band is set; driven by the link angle q(t) and the motor
+// torque tau_m(t). tau_m is held over each sample period (zero-order hold, as the 1 kHz loop applies it); q
+// is the cubic Hermite interpolant of the sampled q and dq. One sample period is integrated with `substeps`
+// classical RK4 steps.
 //
 // Example (double): MotorParams<double> p{250, 0.02, 0.00182, 0, 0};
 //   std::array<double,2> x{theta0, dtheta0};
@@ -19,12 +21,42 @@ namespace bruce::identification {
 
 template <typename T>
 struct MotorParams {
-  T K;      ///< stiffness [N m/rad]
-  T D;      ///< motor damping [N m s/rad]
-  T J;      ///< motor inertia [kg m^2]
-  T Fc;     ///< Coulomb friction [N m]
-  T delta;  ///< spring offset (encoder zero of theta against q) [rad]
+  T K;                     ///< stiffness [N m/rad]
+  T D;                     ///< motor damping [N m s/rad]
+  T J;                     ///< motor inertia [kg m^2]
+  T Fc;                    ///< Coulomb friction [N m]
+  T delta;                 ///< spring offset (encoder zero of theta against q) [rad]
+  T backlash = T(0);       ///< total width b of the spring's dead band [rad] (used when dead_band)
+  bool dead_band = false;  ///< false: a linear spring (bit for bit the law without backlash)
 };
+
+/// Smoothing width eps of the fit's dead band [rad]: |x| is sqrt(x^2 + eps^2) at the band's two
+/// corners, so the spring law and its derivatives are smooth for the solver. 0.1 mrad is 3 % of
+/// the 3 mrad band of the hardware-like truth and 2 encoder steps of the link side (17 bit).
+constexpr double kDeadBandSmoothing = 1e-4;
+
+/// The spring's effective deflection through a dead band of total width b: d - clamp(d, -b/2, b/2),
+/// with clamp(d, -a, a) = (|d + a| - |d - a|) / 2 and |x| smoothed by kDeadBandSmoothing. Exactly d
+/// at b = 0; the model's law (docs/hardware_truth.md) in the limit eps -> 0. A negative b is a
+/// spring stiffer about zero (the fit may cross it; such a fit is not kept).
+template <typename T>
+inline T deadBand(const T& d, const T& b) {
+  using std::sqrt;
+  const T a = 0.5 * b;
+  constexpr double e2 = kDeadBandSmoothing * kDeadBandSmoothing;
+  return d - 0.5 * (sqrt((d + a) * (d + a) + e2) - sqrt((d - a) * (d - a) + e2));
+}
+
+/// deadBand and its partial derivatives by d and by b.
+inline double deadBandSens(double d, double b, double& by_d, double& by_b) {
+  const double a = 0.5 * b;
+  constexpr double e2 = kDeadBandSmoothing * kDeadBandSmoothing;
+  const double s1 = std::sqrt((d + a) * (d + a) + e2), s2 = std::sqrt((d - a) * (d - a) + e2);
+  const double u1 = (d + a) / s1, u2 = (d - a) / s2;
+  by_d = 1.0 - 0.5 * (u1 - u2);
+  by_b = -0.25 * (u1 + u2);
+  return d - 0.5 * (s1 - s2);
+}
 
 /// Cubic Hermite interpolation on [0, h] at s in [0, 1].
 inline void hermite(double q0, double dq0, double q1, double dq1, double h, double s, double& q, double& dq) {
@@ -56,6 +88,7 @@ inline T motorAccel(const MotorParams<T>& p, double v_s, double tau, double q, c
     const T u = dth / st->vst;
     fr += st->Fs * exp(-(u * u)) * sgn;
   }
+  if (p.dead_band) return (tau - p.D * dth - fr - p.K * deadBand(T(th - q - p.delta), p.backlash)) / p.J;
   return (tau - p.D * dth - fr - p.K * (th - q - p.delta)) / p.J;
 }
 
@@ -85,15 +118,17 @@ inline void rk4Sample(const MotorParams<T>& p, double v_s, double tau, double q0
 
 /// Forward sensitivities of one sample period (the analytic Jacobian of rk4Sample, used by the fit
 /// instead of automatic differentiation): the state x = (theta, theta_dot) and its derivatives
-/// dx/dz for N directions z = (K, D, J, F_c, delta, theta_0, theta_dot_0[, F_s, v_st]) in
-/// physical units (N = 7, or 9 with the Stribeck part). x and the values are computed exactly as
-/// rk4Sample<double> computes them; the derivative columns are the RK4 scheme differentiated (not
-/// the ODE's sensitivity equation integrated separately), so they are the exact derivatives of
-/// the discrete map. Initialise with MotorSensitivity::start.
+/// dx/dz for N directions z = (K, D, J, F_c, delta, theta_0, theta_dot_0[, F_s, v_st][, b]) in
+/// physical units (N = 7; 9 with the Stribeck part; 8 with the dead band b; 10 with both). x and the values
+/// are computed exactly as rk4Sample<double> computes them; the derivative columns are the RK4 scheme
+/// differentiated (not the ODE's sensitivity equation integrated separately), so they are the exact
+/// derivatives of the discrete map. Initialise with MotorSensitivity::start.
 template <int N>
 struct MotorSensitivity {
-  static_assert(N == 7 || N == 9,
-                "7 directions (K, D, J, F_c, delta, theta_0, theta_dot_0) or 9 (+ F_s, v_st)");
+  static_assert(N >= 7 && N <= 10,
+                "7 directions (K, D, J, F_c, delta, theta_0, theta_dot_0), + F_s, v_st (9), + b (8, 10)");
+  static constexpr bool kStribeck = N == 9 || N == 10;  ///< directions 7, 8: F_s, v_st
+  static constexpr bool kDeadBand = N == 8 || N == 10;  ///< direction N - 1: the band width b
   std::array<double, 2> x{};
   std::array<double, N> sth{}, sw{};  ///< d theta / dz, d theta_dot / dz
   /// The state at a segment's start: its own initial state, so dx/dx0 = I and dx/dp = 0.
@@ -127,27 +162,31 @@ inline double motorAccelSens(const MotorParams<double>& p, double v_s, double ta
     dfr_dfs = e * sgn;
     dfr_dvst = st->Fs * sgn * de_dvst;
   }
-  const double defl = th - q - p.delta;
-  const double acc = (tau - p.D * dth - fr - p.K * (th - q - p.delta)) / p.J;
+  double defl = th - q - p.delta, slope = 1.0, by_b = 0.0;  // phi_b(d) and its partials
+  if constexpr (MotorSensitivity<N>::kDeadBand) defl = deadBandSens(defl, p.backlash, slope, by_b);
+  const double acc = MotorSensitivity<N>::kDeadBand ? (tau - p.D * dth - fr - p.K * defl) / p.J
+                                                    : (tau - p.D * dth - fr - p.K * (th - q - p.delta)) / p.J;
   const double ij = 1.0 / p.J;
-  const double a_th = -p.K * ij, a_w = -(p.D + dfr_dw) * ij;
+  const double a_th = -p.K * slope * ij, a_w = -(p.D + dfr_dw) * ij;
   for (int z = 0; z < N; ++z) out[z] = a_th * sth[z] + a_w * sw[z];
   out[0] -= defl * ij;
   out[1] -= dth * ij;
   out[2] -= acc * ij;
   out[3] -= sgn * ij;
-  out[4] += p.K * ij;
-  if constexpr (N == 9) {
+  out[4] += p.K * slope * ij;
+  if constexpr (MotorSensitivity<N>::kStribeck) {
     out[7] -= dfr_dfs * ij;
     out[8] -= dfr_dvst * ij;
   }
+  if constexpr (MotorSensitivity<N>::kDeadBand) out[N - 1] -= p.K * by_b * ij;
   return acc;
 }
 
 }  // namespace detail
 
 /// rk4Sample with forward sensitivities (MotorSensitivity): the same state update, bit for bit, and
-/// its derivatives. `st` must be given exactly when N == 9.
+/// its derivatives. `st` must be given exactly when N is 9 or 10 (the Stribeck part); `p.dead_band`
+/// must be set exactly when N is 8 or 10.
 template <int N>
 inline void rk4SampleSens(const MotorParams<double>& p, double v_s, double tau, double q0, double dq0,
                           double q1, double dq1, double h, int substeps, MotorSensitivity<N>& m,
