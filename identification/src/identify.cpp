@@ -1090,7 +1090,11 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
   for (int i = 0; i < kNp; ++i)
     sp.p[static_cast<std::size_t>(i)] =
         st.start[static_cast<std::size_t>(i)] / wt.scale[static_cast<std::size_t>(i)];
-  sp.segs = cutSegments(ss, o.segment, res.samples);
+  // A motor inside its dead band is held by no spring: it integrates the torque-from-current noise
+  // (process noise to an output-error fit), so the dead-band fits use shorter segments
+  // (IdentifyOptions::band_segment); the held-out predictions keep o.segment for every law.
+  const double seg_len = wt.dead_band && o.band_segment > 0 ? std::min(o.segment, o.band_segment) : o.segment;
+  sp.segs = cutSegments(ss, seg_len, res.samples);
   res.segments = static_cast<int>(sp.segs.size());
   const ceres::Solver::Options so = solverOptions(o);
   IdentifyOptions po = o;

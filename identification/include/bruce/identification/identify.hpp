@@ -67,10 +67,14 @@ struct IdentifyOptions {
   bool use_filter = true;  ///< false: ignore the on-board filter (ablation)
   FrictionLaw friction = FrictionLaw::Smooth;  ///< Sharp / Stribeck / Auto override v_s, substeps
   SpringLaw spring = SpringLaw::Linear;        ///< the spring's law (a dead band: backlash)
-  double huber = 3.0;                          ///< Huber threshold in noise standard deviations; 0 = none
-  double continuity_weight = 3.0;              ///< continuity residual std = channel noise std / weight
-  int max_iterations = 200;                    ///< per pass (a safety net: fits end by a tolerance first)
-  double function_tolerance = 1e-6;            ///< Ceres: stop when the cost changes by less (relative)
+  /// [s] segment length of the dead-band fits (at most `segment`; 0: `segment`): inside the band the
+  /// motor is held by no spring and integrates the torque noise, which long free runs do not model
+  /// (docs/identification.md, "Backlash"). The held-out criterion predicts over `segment` for every law.
+  double band_segment = 0.05;
+  double huber = 3.0;                 ///< Huber threshold in noise standard deviations; 0 = none
+  double continuity_weight = 3.0;     ///< continuity residual std = channel noise std / weight
+  int max_iterations = 200;           ///< per pass (a safety net: fits end by a tolerance first)
+  double function_tolerance = 1e-6;   ///< Ceres: stop when the cost changes by less (relative)
   double gradient_tolerance = 1e-10;  ///< Ceres: stop when the projected gradient is below (max norm)
   double parameter_tolerance = 1e-8;  ///< Ceres: stop when the step is below this times |x|
   int threads = 2;                    ///< joints fitted in parallel (one Ceres thread each)
