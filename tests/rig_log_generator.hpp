@@ -11,6 +11,8 @@
 // - friction: smooth (tanh, v_s 0.5 rad/s: the fit's law), sharp Coulomb (tanh with v_s 0.01
 //   rad/s, 50x sharper, integrated with steps short enough for its time constant) or Stribeck
 //   (a breakaway torque F_s > F_c decaying over v_st, on the sharp sign) plus viscous D;
+// - spring: linear, or with an exact (unsmoothed) dead band of width `backlash` (transmission
+//   backlash: no torque while |theta - q - delta| < backlash / 2);
 // - sensors: its own noise levels, encoder steps and sample rate; the on-board low-pass
 //   y_k = (1 - a) y_{k-1} + a x_k on the three motor columns as docs/logs.md describes;
 // - logs as rigs write them (RigOptions): a slower link stream with dropouts (empty cells),
@@ -42,6 +44,9 @@ struct RigJoint {
   double K = 250, D = 0.02, J = 0.00182, Fc = 0.05, delta = 0.0;
   RigFriction friction = RigFriction::Smooth;
   double Fs = 0.075, v_st = 0.1;  ///< Stribeck breakaway torque [N m] and velocity [rad/s]
+  /// Total width of the spring's dead band [rad] (0: a linear spring): the spring torque is
+  /// K (d -+ backlash / 2) outside the band, 0 inside, d = theta - q - delta.
+  double backlash = 0;
   // Link: I q_dd + N q_d + m g l sin(q) = K (theta - q - delta).
   double I = 0.01, mgl = 0.5, N = 0.004;
   // Excitation: tau = kp (theta_hold - theta_meas) - kd dtheta_meas + A chirp(t).
@@ -172,7 +177,11 @@ inline RigLog generateRigLog(const std::vector<RigJoint>& joints, const RigOptio
     double fth = 0, fw = 0, ftau = 0;  // on-board filter states
     const double hold = j.delta + q_c;
     auto deriv = [&](double tau, const std::array<double, 4>& x, std::array<double, 4>& dx) {
-      const double spring = j.K * (x[0] - x[2] - j.delta);
+      const double d = x[0] - x[2] - j.delta, hb = 0.5 * j.backlash;
+      const double spring = j.backlash <= 0 ? j.K * d
+                            : d > hb        ? j.K * (d - hb)
+                            : d < -hb       ? j.K * (d + hb)
+                                            : 0.0;
       dx[0] = x[1];
       dx[1] = (tau - j.D * x[1] - rigFriction(j, x[1]) - spring) / j.J;
       dx[2] = o.clamped ? 0.0 : x[3];

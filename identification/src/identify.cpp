@@ -15,6 +15,8 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <exception>
 #include <future>
 #include <memory>
@@ -1359,43 +1361,66 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   std::atomic<int> done{0};
   std::mutex mu;
   std::exception_ptr failure;
-  auto finishTask = [&](std::size_t k) {
-    JointWork& w = jw[k];
-    if (--w.remaining > 0) return;
-    if (w.skip) {
-      out.joints[k] = std::move(w.direct);
-    } else {
-      const std::size_t best = bestLaw(w.tried);
-      if (subsample) {
-        // Selection on a subsample: only the chosen law is fitted on the whole log; if that fit
-        // does not converge, the next law by the first-pass criterion (among those whose first
-        // pass converged), as the selection on full fits would have kept a converged law.
-        std::vector<std::size_t> order(nl);
-        for (std::size_t l = 0; l < nl; ++l) order[l] = l;
-        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-          return lawScore(w.tried[a]) < lawScore(w.tried[b]);
-        });
-        JointResult kept;
-        std::size_t used = best;
-        double spent = 0;
-        for (const std::size_t l : order) {
-          if (l != best && lawScore(w.tried[l]) >= 1e300) break;
-          JointResult f = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l]);
-          spent += f.wall_time;
-          const bool ok = f.fitted && f.converged;
-          if (l == best || ok) kept = std::move(f), used = l;
-          if (ok) break;
-        }
-        kept.wall_time = spent;
-        out.joints[k] = withLaws(std::move(kept), w.tried, used, true);
-      } else {
-        out.joints[k] = withLaws(w.tried[best], w.tried, best, false);
-      }
-    }
-    w.ss.clear();
+  // Selection on a subsample: the final fits (the chosen law of each joint on its whole log) are
+  // tasks of their own, queued when a joint's last first pass ends and taken by the next free
+  // worker before any further first pass, so the long fits run side by side on the workers
+  // instead of one after another inside the task that finished a joint's first passes.
+  std::deque<std::size_t> finals;                             // joints whose final fit is due (guarded by mu)
+  std::size_t finals_to_come = subsample ? names.size() : 0;  // joints not yet queued (mu)
+  bool aborted = false;                                       // a task failed: the waiting workers stop (mu)
+  std::condition_variable finals_cv;
+  auto finishJoint = [&](std::size_t k, JointResult r) {
+    out.joints[k] = std::move(r);
+    jw[k].ss.clear();
     const int d = ++done;
     std::lock_guard<std::mutex> lock(mu);
     if (progress) progress(d, static_cast<int>(names.size()), names[k]);
+  };
+  auto finishTask = [&](std::size_t k) {
+    JointWork& w = jw[k];
+    if (--w.remaining > 0) return;
+    if (subsample) {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        --finals_to_come;
+        if (!w.skip) finals.push_back(k);
+      }
+      finals_cv.notify_all();
+      if (w.skip) finishJoint(k, std::move(w.direct));
+      return;
+    }
+    if (w.skip) {
+      finishJoint(k, std::move(w.direct));
+    } else {
+      const std::size_t best = bestLaw(w.tried);
+      finishJoint(k, withLaws(w.tried[best], w.tried, best, false));
+    }
+  };
+  // The final fit of joint k (selection on a subsample).
+  auto finalFit = [&](std::size_t k) {
+    JointWork& w = jw[k];
+    const std::size_t best = bestLaw(w.tried);
+    // Only the chosen law is fitted on the whole log; if that fit does not converge, the next
+    // law by the first-pass criterion (among those whose first pass converged), as the
+    // selection on full fits would have kept a converged law.
+    std::vector<std::size_t> order(nl);
+    for (std::size_t l = 0; l < nl; ++l) order[l] = l;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return lawScore(w.tried[a]) < lawScore(w.tried[b]);
+    });
+    JointResult kept;
+    std::size_t used = best;
+    double spent = 0;
+    for (const std::size_t l : order) {
+      if (l != best && lawScore(w.tried[l]) >= 1e300) break;
+      JointResult f = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l]);
+      spent += f.wall_time;
+      const bool ok = f.fitted && f.converged;
+      if (l == best || ok) kept = std::move(f), used = l;
+      if (ok) break;
+    }
+    kept.wall_time = spent;
+    finishJoint(k, withLaws(std::move(kept), w.tried, used, true));
   };
   // Signals of joint k from every log, and its first law's fit (or why there is none).
   auto first = [&](std::size_t k) {
@@ -1437,8 +1462,36 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
       w.prepared.set_value();  // the signals and the warm start are ready for the other laws' tasks
     }
   };
+  // A queued final fit, if any (selection on a subsample).
+  auto takeFinal = [&](std::size_t& k, bool wait) {
+    std::unique_lock<std::mutex> lock(mu);
+    if (wait) finals_cv.wait(lock, [&] { return !finals.empty() || finals_to_come == 0 || aborted; });
+    if (finals.empty() || aborted) return false;
+    k = finals.front();
+    finals.pop_front();
+    return true;
+  };
+  auto runFinal = [&](std::size_t k) {
+    try {
+      finalFit(k);
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failure) failure = std::current_exception();
+        aborted = true;
+      }
+      finals_cv.notify_all();
+    }
+  };
   auto work = [&] {
-    for (std::size_t t = next++; t < tasks; t = next++) {
+    for (;;) {
+      std::size_t fk = 0;
+      if (subsample && takeFinal(fk, false)) {
+        runFinal(fk);
+        continue;
+      }
+      const std::size_t t = next++;
+      if (t >= tasks) break;
       const std::size_t k = t < names.size() ? t : (t - names.size()) / (nl - 1);
       const std::size_t l = t < names.size() ? 0 : 1 + (t - names.size()) % (nl - 1);
       JointWork& w = jw[k];
@@ -1458,10 +1511,16 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
         }
         finishTask(k);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          if (!failure) failure = std::current_exception();
+          aborted = true;
+        }
+        finals_cv.notify_all();
       }
     }
+    // Every first pass is taken: the final fits still due, as their joints' first passes end.
+    for (std::size_t fk = 0; subsample && takeFinal(fk, true);) runFinal(fk);
   };
   std::vector<std::thread> pool;
   for (int w = 1; w < workers; ++w) pool.emplace_back(work);
