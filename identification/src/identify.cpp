@@ -1051,7 +1051,8 @@ void heldOutFigures(const std::vector<Series>& ss, const ShootingProblem& sp, co
   // above) drifts with the initial error and ranks the friction laws by that drift.
   double pt = 0, pw = 0;
   long pn = 0;
-  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, o.segment, pt, pw, pn);
+  const double horizon = o.prediction_segment > 0 ? o.prediction_segment : o.segment;
+  for (const Series& s : ss) holdoutPredictionSse(s, est, stp, wt, horizon, pt, pw, pn);
   if (pn > 0) {
     const double n = static_cast<double>(pn);
     res.aic = n * std::log(std::max(pt, 1e-300) / n) + n * std::log(std::max(pw, 1e-300) / n) +
@@ -1208,6 +1209,8 @@ JointResult fitLaw(const std::string& name, const std::vector<Series>& ss, const
   const FrictionLaw law = model.friction;
   lo.friction = law;
   lo.spring = model.dead_band ? SpringLaw::DeadBand : SpringLaw::Linear;
+  if (lo.prediction_segment <= 0 && o.spring == SpringLaw::Auto && o.band_segment > 0)
+    lo.prediction_segment = std::min(o.segment, o.band_segment);
   // Sharp sign: v_s 0.02 rad/s with 4 RK4 sub-steps a sample (its time constant J v_s / F_c).
   if (law != FrictionLaw::Smooth) lo.v_s = 0.02, lo.substeps = std::max(lo.substeps, 4);
   JointResult r = fitJoint(name, ss, nom, lo, warm, keep, first_pass_only);

@@ -71,6 +71,11 @@ struct IdentifyOptions {
   /// motor is held by no spring and integrates the torque noise, which long free runs do not model
   /// (docs/identification.md, "Backlash"). The held-out criterion predicts over `segment` for every law.
   double band_segment = 0.05;
+  /// [s] horizon of the held-out predictions that rank the laws (0: `segment`, or with
+  /// SpringLaw::Auto the shorter of `segment` and `band_segment`, the same for every law: over a
+  /// longer horizon the torque noise a free motor integrates inside its band, which no model
+  /// predicts, would count against the dead band).
+  double prediction_segment = 0;
   double huber = 3.0;                 ///< Huber threshold in noise standard deviations; 0 = none
   double continuity_weight = 3.0;     ///< continuity residual std = channel noise std / weight
   int max_iterations = 200;           ///< per pass (a safety net: fits end by a tolerance first)
