@@ -11,7 +11,8 @@ model minus truth, both under the row's sensing) and the settling change. Where 
 on the truth only (nothing identifies it), the export is the nominal pipeline's; where it changes
 the hanging log the identification reads (K/D/J, the friction law, the backlash), the row
 re-identifies: `bruce pipeline --record --truth PLANT` (record on that truth with ROS34PW2 at rtol
-1e-4 as --hardware does, identify, train, evaluate); the sensing rows use an export trained under robot sensing (`bruce pipeline --sensing
+1e-4 as --hardware does, identify with the dead-band spring law offered (`--backlash auto`, as --hardware
+does), train, evaluate); the sensing rows use an export trained under robot sensing (`bruce pipeline --sensing
 robot`), since an oracle export's trigger rule fires on the estimator's noise. The row "all" is
 `bruce pipeline --hardware`. Writes OUT/ablation.json, OUT/ablation.md (the table of RESULTS.md)
 and OUT/ablation.svg (the figure); every run folder stays under OUT. --table-only rebuilds the
@@ -123,7 +124,8 @@ def main():
             d = os.path.join(out, name)
             if export == "reidentify":  # record on this truth, identify, train, evaluate
                 run([B, "pipeline", "--record", "--truth", plant, "--truth-config", cfg, "--out", d,
-                     "--record-integrator", "ros34pw2", "--record-rtol", "1e-4", "--random-push", "1"] + j,
+                     "--record-integrator", "ros34pw2", "--record-rtol", "1e-4", "--backlash", "auto",
+                     "--random-push", "1"] + j,
                     d + ".log")
                 continue
             if export == "hardware":

@@ -1474,16 +1474,20 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
     finals.pop_front();
     return true;
   };
+  // The first failure is kept (rethrown after the workers end); waiting workers stop.
+  auto fail = [&] {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+      aborted = true;
+    }
+    finals_cv.notify_all();
+  };
   auto runFinal = [&](std::size_t k) {
     try {
       finalFit(k);
     } catch (...) {
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
-        aborted = true;
-      }
-      finals_cv.notify_all();
+      fail();
     }
   };
   auto work = [&] {
@@ -1514,12 +1518,7 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
         }
         finishTask(k);
       } catch (...) {
-        {
-          std::lock_guard<std::mutex> lock(mu);
-          if (!failure) failure = std::current_exception();
-          aborted = true;
-        }
-        finals_cv.notify_all();
+        fail();
       }
     }
     // Every first pass is taken: the final fits still due, as their joints' first passes end.
