@@ -109,3 +109,29 @@ TEST(IdentFit, ConstantInputIsNotIdentifiable) {
   const auto out = applyResult(nom, all);
   EXPECT_EQ(out.find("knee_pitch_r")->motor_inertia, nom.find("knee_pitch_r")->motor_inertia);
 }
+
+// The law chosen on first-pass fits (select_on_subsample): the final fits are tasks of their own,
+// taken by whichever worker is free; the results must not depend on the worker count.
+TEST(IdentFit, SubsampleSelectionDoesNotDependOnTheWorkers) {
+  std::vector<bruce::test::SynthJoint> js = bruce::test::tenLegJoints();
+  js.resize(4);
+  const MotorLog log = bruce::test::synthLog(js, 3.0, bruce::test::noiseFree(), 5);
+  IdentifyOptions o;
+  o.friction = FrictionLaw::Auto;
+  o.select_on_subsample = true;
+  o.threads = 1;
+  const IdentifyResult one = identify({log}, nominal(), o);
+  o.threads = 3;
+  const IdentifyResult three = identify({log}, nominal(), o);
+  ASSERT_EQ(one.joints.size(), js.size());
+  ASSERT_EQ(three.joints.size(), js.size());
+  for (std::size_t k = 0; k < js.size(); ++k) {
+    EXPECT_EQ(one.joints[k].joint, js[k].name);
+    EXPECT_EQ(three.joints[k].joint, js[k].name);
+    EXPECT_EQ(one.joints[k].friction_law, three.joints[k].friction_law);
+    EXPECT_EQ(one.joints[k].iterations, three.joints[k].iterations);
+    for (std::size_t i = 0; i < 5; ++i)
+      EXPECT_EQ(one.joints[k].params[i].value, three.joints[k].params[i].value) << js[k].name << " " << i;
+    EXPECT_LT(relErr(three.joints[k].params[0].value, js[k].p.K), 0.005) << js[k].name;
+  }
+}
