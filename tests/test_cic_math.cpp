@@ -257,6 +257,38 @@ TEST(CicController, AntiWindupClampsTheIntegral) {
   EXPECT_EQ(cic.counters().steps, 5000);
 }
 
+// Conditional integration (CicOptions::hold_integral_while_compensated): the integral state does not
+// move on a tick with a non-zero ILC input and integrates c_E dt as before on a tick without one;
+// off (the default), a compensation does not stop it.
+TEST(CicController, IntegralHeldWhileACompensationPlays) {
+  bruce::Observation o = fakeObservation();
+  CicOptions opt;
+  opt.hold_integral_while_compensated = true;
+  CicController held(opt);
+  CicController free_(CicOptions{});
+  held.reset(o);
+  free_.reset(o);
+  o.com_W.x() -= 0.004;  // a persistent error, far from the anti-windup clamp
+  Eigen::VectorXd tau(10);
+  auto step = [&](CicController& c, int i) {
+    o.t = 1e-3 * i;
+    c.compute(o, tau);
+  };
+  for (int i = 0; i < 10; ++i) step(held, i), step(free_, i);
+  const Eigen::Vector3d before = held.integral();
+  ASSERT_EQ(before, free_.integral());
+  ASSERT_GT(std::abs(before.x()), 0.0);
+  held.setCompensation(Eigen::Vector3d(0.0, 0.0, 1e-9));  // any non-zero component
+  free_.setCompensation(Eigen::Vector3d(0.0, 0.0, 1e-9));
+  for (int i = 10; i < 110; ++i) step(held, i), step(free_, i);
+  EXPECT_EQ(held.integral(), before);  // bit for bit: not integrated
+  const Eigen::Vector3d cE = held.comErrors().c_E;
+  EXPECT_NEAR(free_.integral().x() - before.x(), 100 * 1e-3 * cE.x(), 1e-12);
+  held.setCompensation(Eigen::Vector3d::Zero());  // the window is over: integrates again
+  step(held, 110);
+  EXPECT_NEAR(held.integral().x() - before.x(), 1e-3 * cE.x(), 1e-15);
+}
+
 TEST(CicController, SaveRestoreRoundTrip) {
   bruce::Observation o = fakeObservation();
   CicController a;

@@ -172,12 +172,35 @@ TEST(CompensationExport, MissingOrBadFieldsNameFileAndField) {
       {"sw", "version", [](nlohmann::json& j) { j.erase("version"); }},
       {"window", "setup.window_s", [](nlohmann::json& j) { j["setup"]["window_s"] = 1.0; }},
       {"qorder", "q_filter.order", [](nlohmann::json& j) { j["q_filter"]["order"] = 12; }},
+      {"integral", "setup.cic_integral_held_while_compensated",
+       [](nlohmann::json& j) { j["setup"]["cic_integral_held_while_compensated"] = 1; }},
   };
   for (const Case& c : cases) {
     const InputError e = readError(c.tag, [&](nlohmann::json& j, const std::string&) { c.edit(j); });
     EXPECT_EQ(e.field(), c.field) << c.tag << ": " << e.what();
     EXPECT_NE(e.file().find("compensation.json"), std::string::npos) << c.tag;
   }
+}
+
+// The integral rule the export was trained with round-trips; an export written before the key
+// existed was trained with CF-CIC's integral free and is replayed so.
+TEST(CompensationExport, IntegralRuleRoundTripsAndDefaultsToFreeWhenAbsent) {
+  for (const bool held : {true, false}) {
+    const std::string dir = test::tempDir(held ? "export_integral_held" : "export_integral_free");
+    CompensationExport a = sample();
+    a.trial.hold_integral = held;
+    ilc::writeCompensation(dir, a);
+    EXPECT_EQ(ilc::readCompensation(dir).trial.hold_integral, held);
+  }
+  const std::string dir = test::tempDir("export_integral_absent");
+  CompensationExport a = sample();
+  a.trial.hold_integral = true;
+  ilc::writeCompensation(dir, a);
+  nlohmann::json j = nlohmann::json::parse(slurp(dir + "/compensation.json"));
+  ASSERT_TRUE(j["setup"].contains("cic_integral_held_while_compensated"));
+  j["setup"].erase("cic_integral_held_while_compensated");
+  spit(dir + "/compensation.json", j.dump(2));
+  EXPECT_FALSE(ilc::readCompensation(dir).trial.hold_integral);
 }
 
 TEST(CompensationExport, BadCsvNamesFileAndRow) {

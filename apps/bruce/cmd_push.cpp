@@ -82,7 +82,9 @@ Trial runTrial(model::Plant& plant, const scenario::SimConfig& cfg, const model:
     // before its push, after 1 s of CF-CIC): the hand-over transient would fire it
     // (compensated_cic.hpp).
     const double arm_delay = std::max(0.0, push.start - snap.t - 0.05);
-    auto c = std::make_unique<scenario::CompensatedCic>(control::CicOptions{}, comp->player(), arm_delay);
+    control::CicOptions o;  // the CF-CIC the export was trained with (its integral rule)
+    o.hold_integral_while_compensated = comp->trial.hold_integral;
+    auto c = std::make_unique<scenario::CompensatedCic>(o, comp->player(), arm_delay);
     ilc_ctrl = c.get();
     ctrl = std::move(c);
   } else {

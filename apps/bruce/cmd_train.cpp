@@ -126,6 +126,7 @@ nlohmann::json inputsJson(const TrainRequest& a, const scenario::SimConfig& cfg,
           {"pre_push_s", o.trial.pre_push},
           {"window_s", o.trial.window},
           {"tail_s", o.trial.tail},
+          {"cic_integral_held_while_compensated", o.trial.hold_integral},
           {"push",
            {{"force", {cfg.push.force_W.x(), cfg.push.force_W.y(), cfg.push.force_W.z()}},
             {"duration_s", cfg.push.duration},
@@ -454,6 +455,10 @@ Action addTrain(CLI::App& app) {
   sub->add_option("--tail", o.trial.tail, "recorded after the window, for the metrics [s]")
       ->check(finiteIn(0.1, 3600))
       ->capture_default_str();
+  sub->add_flag_callback(
+      "--free-integral", [args] { args->trainer.trial.hold_integral = false; },
+      "let CF-CIC's integral run while the compensation plays (before: the learned window then fights the "
+      "integral's wind-up and settling is longer; default: held, docs/ilc.md \"Settling\")");
   sub->add_option("--pre", o.trial.pre_push, "snapshot to push [s]")
       ->check(finiteIn(0, 3600))
       ->capture_default_str();

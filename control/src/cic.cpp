@@ -60,7 +60,7 @@ void CicController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
   if (first_tick_ || !(dt > 0) || dt > 10 * opt_.nominal_dt) dt = opt_.nominal_dt;
   first_tick_ = false;
   last_t_ = obs.t;
-  integral_ += err_.c_E * dt;
+  if (!(opt_.hold_integral_while_compensated && (f_comp_.array() != 0.0).any())) integral_ += err_.c_E * dt;
   bool clamped = false;
   for (int i = 0; i < 3; ++i) {
     if (opt_.ki[i] > 0) {

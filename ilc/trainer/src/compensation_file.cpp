@@ -200,7 +200,8 @@ nlohmann::json compensationJson(const CompensationExport& c) {
                 {"pre_push_s", c.trial.pre_push},
                 {"window_s", c.trial.window},
                 {"tail_s", c.trial.tail},
-                {"rtol", c.rtol}};
+                {"rtol", c.rtol},
+                {"cic_integral_held_while_compensated", c.trial.hold_integral}};
   if (c.adaptation.enabled) {
     const Adaptation& a = c.adaptation;
     j["adaptation"] = {{"mode", a.mode == Adaptation::Mode::Rotate ? "rotate" : "project"},
@@ -294,6 +295,14 @@ void readSetup(const Fields& f, const std::string& jpath, long long n, Compensat
   c.trial.window = f.positive("setup.window_s");
   c.trial.tail = f.number("setup.tail_s");
   c.rtol = f.positive("setup.rtol");
+  // Optional (exports before it was trained with the integral free).
+  c.trial.hold_integral = false;
+  if (f.at("setup").contains("cic_integral_held_while_compensated")) {
+    const nlohmann::json& h = f.at("setup.cic_integral_held_while_compensated");
+    if (!h.is_boolean())
+      throw InputError(jpath, "setup.cic_integral_held_while_compensated", "must be true or false");
+    c.trial.hold_integral = h.get<bool>();
+  }
   if (c.trial.settle < 0 || c.trial.warmup < 0 || c.trial.pre_push < 0 || c.trial.tail < 0.1)
     throw InputError(jpath, "setup", "settle_s, warmup_s, pre_push_s must be >= 0 and tail_s >= 0.1");
   // Upper bounds as for a run configuration (simulation times at most an hour, rtol at most 0.1):

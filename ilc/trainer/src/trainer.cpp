@@ -29,6 +29,13 @@ namespace {
 double seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
+/// The trials' CF-CIC: the paper's gains, the integral held while the compensation plays if the
+/// trial spec says so.
+control::CicOptions cicOptions(const TrialSpec& t) {
+  control::CicOptions o;
+  o.hold_integral_while_compensated = t.hold_integral;
+  return o;
+}
 }  // namespace
 
 struct Trainer::Impl {
@@ -91,6 +98,7 @@ void Trainer::prepare() {
   model::Snapshot s = scenario::settledSnapshot(*I.sim, opt_.trial.settle, cfg_.settle_damping);
   // Hand over to CF-CIC (reset from the settled state) and let its transient pass.
   s.controller_state.clear();
+  I.cic = control::CicController(cicOptions(opt_.trial));
   if (opt_.psc) I.psc = scenario::makePscAround(cfg_, I.cic);
   Controller* loop = I.psc ? static_cast<Controller*>(I.psc.get()) : static_cast<Controller*>(&I.cic);
   I.sensed = std::make_unique<scenario::SensedController>(cfg_, *I.plant, loop);
@@ -198,6 +206,7 @@ void Trainer::onRigs(std::size_t count, const std::function<void(const Rig&, std
         wk->plant = scenario::makePlant(cfg_);
         scenario::clearPush(*wk->plant);
         wk->sim = std::make_unique<model::Simulation>(*wk->plant, cfg_.integrator, cfg_.control_dt);
+        wk->cic = control::CicController(cicOptions(opt_.trial));
         if (opt_.psc) wk->psc = scenario::makePscAround(cfg_, wk->cic);
         Controller* loop =
             wk->psc ? static_cast<Controller*>(wk->psc.get()) : static_cast<Controller*>(&wk->cic);
@@ -254,6 +263,11 @@ TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, 
   // The compensation source (the trigger) sees what the controller sees: the truth, or under robot
   // sensing the estimator's latest Observation.
   const scenario::RobotSensingController* robot = R.sensed.robot();
+  // Error "dcm" under robot sensing: CF-CIC holds the DCM it estimates at p_d, so the truth's DCM
+  // rests at p_d plus the estimate's CoM bias; measured at the push tick (the truth's CoM minus the
+  // estimate's), the error's reference is moved by it, or the learning would fight the bias with a
+  // force it can hold only while the window plays (docs/ilc.md, "Settling"). Zero under the oracle.
+  Eigen::Vector2d bias = Eigen::Vector2d::Zero();
   auto setComp = [&](long tick, const Observation& o) {
     R.cic.setCompensation(source(tick - push_tick, robot ? robot->estimate() : o));
   };
@@ -267,6 +281,7 @@ TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, 
       if (i == 0) {
         com_ref = prev.com_W;
         if (prev.zmp_valid) zmp_ref = prev.zmp_W;
+        if (robot && opt_.dcm_estimate_bias) bias = (prev.com_W - robot->estimate().com_W).head<2>();
       }
       Eigen::Vector2d zd = zmp_ref;
       const bool have_d = R.cic.desiredZmp(zd);
@@ -279,7 +294,7 @@ TrialRecord Trainer::runTrialOn(const Rig& R, const CompensationSource& source, 
         if (reference) e = I.ref.row(i).transpose() - zm;
         if (dcm) {
           const Eigen::Vector2d p = (prev.com_W + R.cic.b() * prev.com_vel_W).head<2>();
-          const Eigen::Vector2d pd = R.cic.dcmReference().head<2>();
+          const Eigen::Vector2d pd = R.cic.dcmReference().head<2>() + bias;
           e = pd + (1.0 + opt_.k_dcm) * (p - pd) - zm;
         }
         e_raw.row(i) = e.transpose();

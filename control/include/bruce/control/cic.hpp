@@ -37,6 +37,12 @@ struct CicOptions {
   Eigen::Vector3d ki = Eigen::Vector3d(20.0, 30.0, 200.0);
   /// Anti-windup: |Ki int(c_E)| <= this per axis [N].
   Eigen::Vector3d integral_limit = Eigen::Vector3d(3.0, 3.0, 10.0);
+  /// Conditional integration: the integral state is held (not integrated) on every tick whose
+  /// ILC input f_GD^c is non-zero, i.e. while a learned window plays. The window owns the push's
+  /// transient, so the integral does not wind up on it and is left for the slow biases
+  /// (docs/ilc.md, "Settling: the integral and the learned window"). Without a compensation (the plain
+  /// CF-CIC) it changes nothing.
+  bool hold_integral_while_compensated = false;
   /// Torso orientation stiffness Kr about world x, y, z [N m/rad]. The manufacturer's body
   /// orientation gains ([1000, 1000, 200] 1/s^2) are accelerations: times BRUCE's locked-joint
   /// inertia about the CoM (0.12, 0.11, 0.046 kg m^2) they give (120, 110, 9). Half of that:

@@ -48,9 +48,12 @@ constexpr int kMaxLead = 100;
 struct TrainerOptions {
   std::string error = "dcm";  ///< reference | tracking | regulation | dcm
   double k_dcm = 1.5;         ///< error "dcm": DCM convergence gain
-  int lead = -1;              ///< relative degree used by the law; -1: auto (see above)
-  int iterations = 20;        ///< learning trials after the first (u = 0) one
-  TrialSpec trial;            ///< settle, warmup, pre_push, window, tail
+  /// error "dcm" under robot sensing: move p_d by the estimate's CoM bias at the push tick (the
+  /// truth's CoM minus the estimate's), where the truth's DCM rests (trainer.cpp).
+  bool dcm_estimate_bias = true;
+  int lead = -1;        ///< relative degree used by the law; -1: auto (see above)
+  int iterations = 20;  ///< learning trials after the first (u = 0) one
+  TrialSpec trial;      ///< settle, warmup, pre_push, window, tail
   /// Gains: if P and D are empty they are derived from the estimated P_1 (x, y inputs):
   /// L_0 = gamma pinv(P_1,xy), P_l = (1 - d_fraction) L_0, D_l = d_fraction L_0 (z row zero),
   /// so that rho(I - L_0 P_1) = 1 - gamma on the estimate.

@@ -12,6 +12,11 @@ struct TrialSpec {
   double pre_push = 0.05;  ///< [s] snapshot to push
   double window = 1.5;     ///< [s] learning window from the push
   double tail = 1.0;       ///< [s] recorded after the window (metrics only)
+  /// CF-CIC's integral held while the compensation plays (control::CicOptions::
+  /// hold_integral_while_compensated; docs/ilc.md, "Settling: the integral and the learned window"). Trained
+  /// so, the export says so (setup.cic_integral_held_while_compensated) and every replay runs its CF-CIC the
+  /// same way; an export without the key was trained with the integral free (false).
+  bool hold_integral = true;
 };
 
 }  // namespace bruce::ilc
