@@ -1,0 +1,58 @@
+// Scenario (label "scenario"; about 80 s on an idle 2-core machine): `bruce pipeline --hardware`,
+// the whole job across the hardware-like truth (docs/hardware_truth.md): record the hanging
+// experiment on data/bruce/plant_hardware.yaml through the sensor model, identify, train on the
+// identified model under robot sensing, export, evaluate on the truth with robot sensing, the IMU
+// mounted 1 deg off, the trigger and 5 random push times. Asserts issue 16's must-reach figures
+// that this job measures, each of which could fail:
+//   - the improvement of the peak CoM error on the truth, time-indexed and triggered, at least the
+//     paper's 16.85 %;
+//   - the random-push retention (triggered / time-indexed) at least 80 %;
+//   - no fall in any trial evaluate ran (the paper's push and the 5 random ones, each without
+//     compensation, time-indexed and triggered).
+// Not asserted, reported in RESULTS.md ("Across the reality gap"): settling on this truth (the
+// uncompensated robot's stiction leaves a slow oscillation about its steady state that the 5 %
+// band of the smaller compensated peak does not contain), the 20 random impulses of 0.1-0.3 N s
+// (`--impulse-pushes 20`) and the wall time (a benchmark, not a test).
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <string>
+
+namespace {
+nlohmann::json readJson(const std::string& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+}  // namespace
+
+TEST(ScenarioPipelineHardware, AcrossTheRealityGapReachesTheMustReachFigures) {
+  const std::string d = bruce::test::tempDir("pipeline_hardware");
+  const std::string s = bruce::test::source("");
+  // Every path explicit (the test runs from the source folder; --hardware fills the rest).
+  const bruce::test::Result r = bruce::test::run(
+      "pipeline --hardware --standing " + s + "data/bruce/plant.yaml --truth " + s +
+      "data/bruce/plant_hardware.yaml --config " + s + "data/configs/stand_push.yaml --truth-config " + s +
+      "data/configs/stand_push_hardware.yaml --random-push 5 --seed 1 --out " + d);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json p = readJson(d + "/summary.json");
+  const auto& res = p["result"];
+  EXPECT_GE(res["improvement_truth_time_indexed"].get<double>(), 0.1685) << r.out;
+  EXPECT_GE(res["improvement_truth_triggered"].get<double>(), 0.1685) << r.out;
+  EXPECT_GE(res["random_push_retention"].get<double>(), 0.8) << r.out;
+  // The job is the one across the truth: recorded on it, evaluated on it under robot sensing.
+  ASSERT_TRUE(p["stages"].contains("record")) << r.out;
+  EXPECT_EQ(p["stages"]["record"]["logs"].size(), 1u);
+  const nlohmann::json ev = readJson(d + "/evaluate/summary.json");
+  EXPECT_EQ(ev["sensing"]["mode"].get<std::string>(), "robot");
+  EXPECT_FALSE(ev["inputs"]["hash_match"].get<bool>());
+  // No fall in any trial on the truth.
+  for (const char* trial : {"baseline", "time_indexed", "triggered"}) {
+    EXPECT_FALSE(ev["truth"][trial]["fell"].get<bool>()) << trial;
+    ASSERT_EQ(ev["random_push"]["pushes"].size(), 5u);
+    for (const auto& push : ev["random_push"]["pushes"])
+      EXPECT_FALSE(push[trial]["fell"].get<bool>()) << trial << " at " << push["push_time_s"];
+  }
+}
