@@ -393,21 +393,22 @@ Action addPipeline(CLI::App& app) {
       sub->add_option("--truth-config", args->truth_config,
                       "run configuration of the evaluation on the truth, e.g. its sensing (default: the "
                       "training's --config)");
-  sub->add_flag(
-      "--hardware", args->hardware,
-      "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
-      "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
-      "--sensing robot --integrator ros34pw2 --record-integrator ros34pw2 --record-rtol 1e-4, each unless "
-      "given");
+  sub->add_flag("--hardware", args->hardware,
+                "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
+                "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
+                "--sensing robot --integrator ros34pw2 --rtol 1e-4 --record-integrator ros34pw2 "
+                "--record-rtol 1e-4, each unless "
+                "given");
   sub->footer(
       "Exit code: 0 done, 1 training diverged, the random-push check failed or a compensated "
       "--impulse-pushes trial fell, 2 bad input.");
   CLI::Option* plant = h.plant;
+  CLI::Option* rtol = h.rtol;
   CLI::Option* truth = sub->get_option("--truth");
-  return [args, plant, truth, truth_config] {
+  return [args, plant, rtol, truth, truth_config] {
     if (args->hardware) {
       args->record = true;
-      setHardwareIntegrators(args->sim, args->experiments);
+      setHardwareIntegrators(args->sim, args->experiments, rtol->count() > 0);
       if (plant->count() == 0 && truth->count() == 0) args->sim.plant = hardwarePlant();
       if (truth_config->count() == 0) args->truth_config = hardwareConfig();
       if (!args->sim.sensing) args->sim.sensing = "robot";

@@ -14,8 +14,9 @@ namespace bruce::app {
 std::string hardwarePlant() { return dataPath("bruce/plant_hardware.yaml"); }
 std::string hardwareConfig() { return dataPath("configs/stand_push_hardware.yaml"); }
 
-void setHardwareIntegrators(SimOptions& stages, ExperimentsRequest& experiments) {
+void setHardwareIntegrators(SimOptions& stages, ExperimentsRequest& experiments, bool rtol_given) {
   if (!stages.integrator) stages.integrator = kHardwareIntegrator;
+  if (!rtol_given) stages.rtol = kHardwareStageRtol;
   if (!experiments.integrator) experiments.integrator = kHardwareIntegrator;
   if (!experiments.rtol) experiments.rtol = kHardwareRecordRtol;
 }

@@ -56,7 +56,12 @@ struct ExperimentsOutcome {
 /// experiments at rtol 1e-4 (their logs are as close to CVODE at rtol 1e-8 as CVODE's at 1e-6).
 inline constexpr const char* kHardwareIntegrator = "ros34pw2";
 inline constexpr double kHardwareRecordRtol = 1e-4;
-void setHardwareIntegrators(SimOptions& stages, ExperimentsRequest& experiments);
+/// The train and evaluate stages' tolerance under `--hardware` (the hardware config's own, unless
+/// --rtol is given): under robot sensing the ILC figures agree with rtol 1e-5 to 0.3 points at 0.4x
+/// the evaluation's CPU time (docs/hardware_truth.md, "Wall time").
+inline constexpr double kHardwareStageRtol = 1e-4;
+/// Sets the integrators; the stages' rtol too unless `rtol_given`.
+void setHardwareIntegrators(SimOptions& stages, ExperimentsRequest& experiments, bool rtol_given = true);
 
 /// Adds --record-integrator and --record-rtol (checked while parsing, as --integrator and --rtol)
 /// bound to r.integrator and r.rtol.
