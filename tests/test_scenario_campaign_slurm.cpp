@@ -87,7 +87,7 @@ TEST_F(SlurmCampaign, ArrayWithDependentCollectEqualsTheLocalRunByteForByte) {
   const fs::path file = dir / "push40.yaml";
   std::ofstream(file) << R"(name: push40
 command: push
-options: {settle: 1, pre: 0.2, window: 0.8}
+options: {settle: 3, pre: 0.2, window: 0.8}
 axes:
   controller: [pd, cic]
   direction: {from: 0, to: 270, step: 90, unit: deg}
@@ -126,7 +126,9 @@ map: {x: direction, y: impulse, series: controller}
     if (!staged) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_TRUE(staged) << "case 7 never started";
-  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  // Mid-run: a case (3 s of settling at about RTF 20 since the articulated observation) runs for
+  // about 0.2 s after it stages; 150 ms was enough while a case took 0.5 s, not after.
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
   ::kill(runner, SIGKILL);
   int status = 0;
   ::waitpid(runner, &status, 0);
