@@ -12,7 +12,7 @@
 What may differ and is masked before comparing (nothing else is):
   - wall-clock figures: JSON keys that contain "wall", the timing block of
     identify's report (keys under "timing" and per-joint "wall_time_s"), CSV columns named wall*,
-    the "Timing:" line of report.md;
+    the "Timing:" line of report.md, and the same keys' cells in report.html's tables;
   - version strings (JSON key "version", "0.1.0+<git>" anywhere);
   - the output folder itself where a summary records its absolute path.
 Every other byte of summary.json, the CSVs, the exports, the YAML files and the figures must match.
@@ -70,6 +70,21 @@ def mask_csv(text):
     return out.getvalue()
 
 
+HTML_CELL_RE = re.compile(r'(<td class="k">([^<]*)</td><td>)([^<]*)(</td>)')
+
+
+def mask_html(text):
+    """report.html shows summary.json's keys as dotted rows: mask the same keys mask_json does."""
+
+    def cell(m):
+        parts = m.group(2).split(".")
+        if any(is_wall_key(p) for p in parts):
+            return m.group(1) + "&lt;masked&gt;" + m.group(4)
+        return m.group(0)
+
+    return HTML_CELL_RE.sub(cell, text)
+
+
 def normalise(path, root):
     with open(path, "rb") as f:
         data = f.read()
@@ -84,6 +99,8 @@ def normalise(path, root):
         return mask_csv(text)
     if path.endswith(".md"):
         return "\n".join(l for l in text.split("\n") if not l.startswith("Timing:"))
+    if path.endswith(".html"):
+        return mask_html(text)
     return text
 
 
