@@ -25,6 +25,7 @@ struct RigTally {
   int params = 0, covered = 0;      ///< truth within 3 sigma
   int covered_sandwich = 0;         ///< ... of the larger of sigma_model and sigma_robust alone (before)
   int covered_no_law = 0;           ///< ... of the bootstrap-inclusive sigma without the law spread
+  int covered_no_input = 0;         ///< ... of the sigma without the input-noise spread (sigma_input)
   double worst_k = 0;               ///< worst relative K error
   double worst_other = 0;           ///< worst relative D, J, F_c error
   double worst_k_hip_knee = 0;      ///< worst relative K error without the ankle
@@ -55,6 +56,8 @@ inline void tallyRigFit(const std::vector<RigJoint>& truth, const identification
       const double s_nolaw = std::max(s_sand, p.sigma_bootstrap);
       if (p.identifiable && std::abs(p.value - tv[i]) <= 3.0 * s_sand) ++t.covered_sandwich;
       if (p.identifiable && std::abs(p.value - tv[i]) <= 3.0 * s_nolaw) ++t.covered_no_law;
+      if (p.identifiable && std::abs(p.value - tv[i]) <= 3.0 * std::hypot(s_nolaw, p.sigma_law))
+        ++t.covered_no_input;
       if (i == 0 && tj.name.rfind("ankle", 0) != 0) t.worst_k_hip_knee = std::max(t.worst_k_hip_knee, rel);
       if (i == 0)
         t.worst_k = std::max(t.worst_k, rel);
@@ -62,8 +65,11 @@ inline void tallyRigFit(const std::vector<RigJoint>& truth, const identification
         t.worst_other = std::max(t.worst_other, rel);
       if (i > 0 && tj.name.rfind("ankle", 0) != 0)
         t.worst_other_hip_knee = std::max(t.worst_other_hip_knee, rel);
-      line += fmt::format(" | {} {:.4g}/{:.4g} ({:+.2f} %, z {:+.1f}{})", p.name, p.value, tv[i],
-                          100 * (p.value / tv[i] - 1), z, p.identifiable ? "" : ", n/i");
+      line += fmt::format(
+          " | {} {:.4g}/{:.4g} ({:+.2f} %, z {:+.1f}{}; sigma {:.3g}: model {:.3g} sandwich {:.3g} "
+          "bootstrap {:.3g} input {:.3g} law {:.3g})",
+          p.name, p.value, tv[i], 100 * (p.value / tv[i] - 1), z, p.identifiable ? "" : ", n/i", p.sigma,
+          p.sigma_model, p.sigma_robust, p.sigma_bootstrap, p.sigma_input, p.sigma_law);
     }
     line += fmt::format(" | nrmse {:.4f}/{:.4f} {}", jr.nrmse_deflection, jr.nrmse_rate, jr.friction_law);
     for (const auto& c : jr.friction_candidates)

@@ -18,6 +18,7 @@ RigRun fitTwentyLogs() {
   identification::IdentifyOptions io;
   io.friction = identification::FrictionLaw::Auto;
   io.segment = 0.05;
+  io.input_noise_replicates = 16;
   RigRun r;
   for (unsigned long seed = 1; seed <= 20; ++seed) {
     const RigFriction f = seed <= 10   ? RigFriction::Smooth
@@ -28,10 +29,10 @@ RigRun fitTwentyLogs() {
   for (const RigTally* t : {&r.matched, &r.mismatched})
     std::printf(
         "%s: converged %d / %d, worst K %.2f %% (hip/knee %.2f %%), worst D/J/F_c %.1f %%, 3-sigma "
-        "coverage %d / %d (sandwich alone %d, with the bootstrap %d)\n",
+        "coverage %d / %d (sandwich alone %d, with the bootstrap %d, all but the input-noise spread %d)\n",
         t == &r.matched ? "matched friction" : "mismatched friction", t->converged, t->joints,
         100 * t->worst_k, 100 * t->worst_k_hip_knee, 100 * t->worst_other, t->covered, t->params,
-        t->covered_sandwich, t->covered_no_law);
+        t->covered_sandwich, t->covered_no_law, t->covered_no_input);
   return r;
 }
 

@@ -139,6 +139,10 @@ nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::
                         {"decimate", o.link.decimate},
                         {"max_relative_sigma", o.link.max_relative_sigma}}}};
   if (o.spring != identification::SpringLaw::Linear) j["backlash"] = backlash;  // (absent: off, as before)
+  if (o.input_noise_replicates > 0)                                             // (absent: off, as before)
+    j["input_noise"] = {{"method", "linearised parametric bootstrap of the torque and link-angle noise"},
+                        {"replicates", o.input_noise_replicates},
+                        {"seed", o.input_noise_seed}};
   return j;
 }
 
@@ -181,6 +185,7 @@ nlohmann::json motorParamsJson(const identification::JointResult& jr, const mode
       pj["sigma_robust"] = p.sigma_robust;
       pj["sigma_bootstrap"] = p.sigma_bootstrap;
       pj["sigma_friction_law"] = p.sigma_law;
+      if (p.sigma_input > 0) pj["sigma_input"] = p.sigma_input;
       pj["ci_2sigma"] = {p.value - 2 * p.sigma, p.value + 2 * p.sigma};
       md << " | " << fmt::format("{:.5g} +- {:.2g}", p.value, 2 * p.sigma);
     } else {
@@ -244,6 +249,9 @@ void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
   jj["condition_number"] = jr.condition_number;
   jj["covariance_full_rank"] = jr.covariance_ok;
   jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
+  if (jr.sigma_tau > 0 || jr.sigma_q > 0)
+    jj["noise_sigma"]["inputs"] = {
+        {"tau_nm", jr.sigma_tau}, {"q_rad", jr.sigma_q}, {"dq_rad_s", jr.sigma_dq}};
   jj["holdout"] = {{"seconds", jr.holdout_seconds},
                    {"nrmse_deflection", jr.nrmse_deflection},
                    {"nrmse_rate", jr.nrmse_rate}};
@@ -436,6 +444,12 @@ Action addIdentify(CLI::App& app) {
                 "--friction auto: choose the law on first-pass fits and fit only the chosen one on the whole "
                 "log (about 3x faster on a 60 s log; lower interval coverage under a friction mismatch, "
                 "docs/identification.md; default: every law fitted on the whole log)");
+  sub->add_option(
+         "--input-noise-replicates", args->options.input_noise_replicates,
+         "replicates of the input-noise parametric bootstrap (sigma_input: the torque and link-angle "
+         "noise's spread of the estimate, docs/identification.md \"Input noise\"); 0: off")
+      ->check(integerIn(0, 1000))
+      ->capture_default_str();
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(

@@ -723,6 +723,9 @@ struct Information {
       Eigen::Matrix<double, kNp, 1>::Zero();  ///< eigenvalues of S, clipped at 0
   /// Influence of each segment on the (scaled) joint parameters, H^-1 J_c^T r_c (sandwich only).
   std::vector<Eigen::Matrix<double, kNp, 1>> y;
+  /// The joint parameters' columns of H^-1 (every parameter block, in information()'s order);
+  /// empty where H is not positive definite.
+  Eigen::MatrixXd X;
 };
 
 /// Linearised circular block bootstrap over segments: each replicate draws blocks of `block`
@@ -873,10 +876,123 @@ Information information(ShootingProblem& sp, const ceres::Solver::Options& so) {
     }
     info.sand_ok = Csand.allFinite() && row == jac.num_rows;
     info.y = std::move(y);
+    info.X = std::move(X);
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNp, kNp>> es(S);
   info.lam = es.eigenvalues().cwiseMax(0.0);
   return info;
+}
+
+/// The joint parameters' part of the Gauss-Newton step of `sp` at its current point,
+/// -X^T J^T r, with X = H^-1's parameter columns of a factorisation made elsewhere (information():
+/// the same problem, the same block order). Zero when the evaluation fails.
+Eigen::Matrix<double, kNp, 1> gaussNewtonShift(ShootingProblem& sp, const Eigen::MatrixXd& X,
+                                               const ceres::Solver::Options& so, bool& ok) {
+  Eigen::Matrix<double, kNp, 1> d = Eigen::Matrix<double, kNp, 1>::Zero();
+  ceres::Problem problem;
+  sp.build(problem, 1);
+  ceres::Problem::EvaluateOptions eo;
+  eo.num_threads = so.num_threads;
+  std::vector<double*> blocks{sp.p.data()};
+  for (Seg& g : sp.segs) blocks.push_back(g.x0.data());
+  if (sp.wt.extra() > 0) blocks.push_back(sp.f.data());
+  eo.parameter_blocks = blocks;
+  std::vector<double> resid;
+  ceres::CRSMatrix jac;
+  ok = problem.Evaluate(eo, nullptr, &resid, nullptr, &jac) && jac.num_cols == X.rows();
+  if (!ok) return d;
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(jac.num_cols);
+  for (int r = 0; r < jac.num_rows; ++r)
+    for (int a = jac.rows[static_cast<std::size_t>(r)]; a < jac.rows[static_cast<std::size_t>(r) + 1]; ++a)
+      g[jac.cols[static_cast<std::size_t>(a)]] +=
+          jac.values[static_cast<std::size_t>(a)] * resid[static_cast<std::size_t>(r)];
+  d = -(X.transpose() * g);
+  ok = d.allFinite();
+  return ok ? d : Eigen::Matrix<double, kNp, 1>::Zero().eval();
+}
+
+/// Robust noise level of a signal from its fourth differences over [4, end) (white noise: variance
+/// 70 sigma^2; a band-limited signal's fourth difference is (omega h)^4 of it, small below
+/// a tenth of the sample rate), as 1.4826 MAD / sqrt(70).
+double fourthDifferenceNoise(const std::vector<const std::vector<double>*>& xs,
+                             const std::vector<long>& ends) {
+  std::vector<double> d;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const std::vector<double>& x = *xs[i];
+    for (long k = 4; k < ends[i]; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      d.push_back(std::abs(x[u] - 4 * x[u - 1] + 6 * x[u - 2] - 4 * x[u - 3] + x[u - 4]));
+    }
+  }
+  return d.empty() ? 0.0 : 1.4826 * median(d) / std::sqrt(70.0);
+}
+
+/// Standard normal draws from a mt19937_64 by Box-Muller on 53-bit uniforms (the same on every
+/// platform, unlike std::normal_distribution).
+struct NormalDraws {
+  std::mt19937_64 rng;
+  bool have = false;
+  double spare = 0;
+  explicit NormalDraws(unsigned long seed) : rng(seed) {}
+  double uniform() { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
+  double operator()() {
+    if (have) return have = false, spare;
+    const double r = std::sqrt(-2.0 * std::log(uniform())), a = 2.0 * M_PI * uniform();
+    spare = r * std::sin(a), have = true;
+    return r * std::cos(a);
+  }
+};
+
+/// Input-noise spread (IdentifyOptions::input_noise_replicates, docs/identification.md "Input
+/// noise"): the torque and the link angle are inputs of the output-error model, and their noise
+/// moves its optimum through the model's noise gain, which depends on the parameters. A
+/// parametric bootstrap of that noise, linearised: each replicate adds one more independent
+/// realisation (white, levels from the log's fourth differences) to the torque, link angle and
+/// rate and takes the Gauss-Newton step of the refit from the solution (H^-1 of the solution);
+/// the standard deviation of the steps (scaled parameters) is returned. `ok` false when an
+/// evaluation failed. (The mean step, a simulation-extrapolation estimate of the bias, is not
+/// used: docs/identification.md.)
+Eigen::Matrix<double, kNp, 1> inputNoiseSpread(const std::vector<Series>& ss, ShootingProblem& sp,
+                                               const Information& info, const IdentifyOptions& o,
+                                               const ceres::Solver::Options& so, JointResult& res, bool& ok) {
+  using V = Eigen::Matrix<double, kNp, 1>;
+  V sd = V::Zero();
+  ok = false;
+  const int R = o.input_noise_replicates;
+  if (R < 2 || info.X.size() == 0) return sd;
+  std::vector<const std::vector<double>*> tau, q, dq;
+  std::vector<long> ends;
+  for (const Series& s : ss)
+    tau.push_back(&s.tau), q.push_back(&s.q), dq.push_back(&s.dq), ends.push_back(s.fit_end);
+  res.sigma_tau = fourthDifferenceNoise(tau, ends);
+  res.sigma_q = fourthDifferenceNoise(q, ends);
+  res.sigma_dq = fourthDifferenceNoise(dq, ends);
+  const V base = gaussNewtonShift(sp, info.X, so, ok);
+  if (!ok) return sd;
+  NormalDraws g(o.input_noise_seed);
+  std::vector<V> d;
+  V mean = V::Zero();
+  for (int r = 0; r < R; ++r) {
+    std::vector<Series> pert = ss;
+    for (Series& s : pert)
+      for (std::size_t k = 0; k < s.tau.size(); ++k) {
+        s.tau[k] += res.sigma_tau * g();
+        s.q[k] += res.sigma_q * g();
+        s.dq[k] += res.sigma_dq * g();
+      }
+    ShootingProblem sq = sp;
+    for (Seg& seg : sq.segs) seg.s = &pert[static_cast<std::size_t>(seg.s - ss.data())];
+    bool rok = false;
+    const V step = gaussNewtonShift(sq, info.X, so, rok);
+    if (!rok) return ok = false, V::Zero();
+    d.push_back(step - base);
+    mean += d.back();
+  }
+  mean /= static_cast<double>(R);
+  for (const V& v : d) sd += (v - mean).cwiseAbs2();
+  sd = (sd / static_cast<double>(R - 1)).cwiseSqrt();
+  ok = sd.allFinite();
+  return ok ? sd : V::Zero().eval();
 }
 
 /// A linear surrogate problem with exactly this information: r = Lambda^1/2 V^T (p - p_hat).
@@ -927,7 +1043,8 @@ bool covarianceOf(const Eigen::Matrix<double, kNp, kNp>& S, const std::vector<in
 /// Which parameters the data determine, their sigmas (the larger of the white-noise and the
 /// sandwich one), the correlation matrix and its condition number; the message lists the rest.
 void identifiability(const Information& info, const std::vector<Seg>& segs, const std::array<double, kNp>& p,
-                     const Weights& wt, const IdentifyOptions& o, JointResult& res) {
+                     const Weights& wt, const IdentifyOptions& o,
+                     const Eigen::Matrix<double, kNp, 1>* sd_input, JointResult& res) {
   const Eigen::Matrix<double, kNp, kNp>& S = info.S;
   std::vector<int> all{0, 1, 2, 3, 4};
   Eigen::MatrixXd C;
@@ -990,7 +1107,8 @@ void identifiability(const Information& info, const std::vector<Seg>& segs, cons
         full ? std::sqrt(std::max(0.0, Csand(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
     pe.sigma_bootstrap =
         full ? std::sqrt(std::max(0.0, Cboot(i, i))) * wt.scale[static_cast<std::size_t>(i)] : 0.0;
-    pe.sigma = std::max({pe.sigma_model, pe.sigma_robust, pe.sigma_bootstrap});
+    pe.sigma_input = sd_input ? (*sd_input)[i] * wt.scale[static_cast<std::size_t>(i)] : 0.0;
+    pe.sigma = std::max({pe.sigma_model, pe.sigma_robust, pe.sigma_bootstrap, pe.sigma_input});
     // The robust sigma may exceed the limit where the white-noise one did not.
     if (pe.sigma > o.max_relative_sigma * wt.scale[static_cast<std::size_t>(i)])
       pe.identifiable = false, pe.sigma = 0;
@@ -1170,7 +1288,11 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     return res;
   }
-  identifiability(info, sp.segs, sp.p, wt, o, res);
+  bool input_ok = false;
+  const Eigen::Matrix<double, kNp, 1> sd_input = o.input_noise_replicates > 1
+                                                     ? inputNoiseSpread(ss, sp, info, o, so, res, input_ok)
+                                                     : Eigen::Matrix<double, kNp, 1>::Zero().eval();
+  identifiability(info, sp.segs, sp.p, wt, o, input_ok ? &sd_input : nullptr, res);
   if (wt.stribeck) {
     res.stribeck_excess = sp.f[0] * wt.fscale[0];
     res.stribeck_velocity = sp.f[1] * wt.fscale[1];

@@ -103,6 +103,14 @@ struct IdentifyOptions {
   double bootstrap_block = 1.0;
   int bootstrap_replicates = 400;
   unsigned long bootstrap_seed = 15;
+  /// Input-noise spread (sigma_input, docs/identification.md "Input noise"): the measured torque
+  /// and link angle are inputs of the output-error model, and their noise moves the estimate in a
+  /// way the residual-based sigmas do not see (through the model's noise gain: along the K-J ridge
+  /// of a joint whose spring barely deflects). A parametric bootstrap of that noise: replicates
+  /// that each add one more realisation (white, levels from the log's fourth differences) and take
+  /// the Gauss-Newton step of the refit; the spread of the steps is sigma_input. 0: off.
+  int input_noise_replicates = 0;
+  unsigned long input_noise_seed = 15;
   std::vector<std::string> joints;  ///< only these joints (empty: every joint in the logs)
   /// Link damping N from the link-side balance (link_damping.hpp); `link.urdf` empty: not attempted.
   LinkDampingOptions link;
@@ -112,13 +120,16 @@ struct ParamEstimate {
   std::string name;  ///< stiffness, motor_damping, motor_inertia, coulomb_friction, spring_offset
   std::string unit;
   double value = 0;
-  /// Standard deviation reported: the largest of sigma_model, sigma_robust and sigma_bootstrap,
-  /// with sigma_law added in quadrature.
+  /// Standard deviation reported: the largest of sigma_model, sigma_robust, sigma_bootstrap and
+  /// sigma_input, with sigma_law added in quadrature.
   double sigma = 0;
   double sigma_model = 0;      ///< from ceres::Covariance (white residuals assumed)
   double sigma_robust = 0;     ///< sandwich over segments (coloured residuals), 0 if not computed
   double sigma_bootstrap = 0;  ///< linearised circular block bootstrap over segments, 0 if not computed
   double sigma_law = 0;        ///< spread over the friction laws by their Akaike weights (FrictionLaw::Auto)
+  /// Spread of the estimate over replicates of the input noise (IdentifyOptions::
+  /// input_noise_replicates), 0 if not computed.
+  double sigma_input = 0;
   bool identifiable = false;
 };
 
@@ -135,6 +146,9 @@ struct JointResult {
   double condition_number = 0;               ///< of the correlation matrix (identifiable subset)
   bool covariance_ok = false;                ///< ceres::Covariance::Compute succeeded on all five
   double sigma_theta = 0, sigma_dtheta = 0;  ///< estimated raw noise std [rad, rad/s]
+  /// Input noise levels estimated from the log (IdentifyOptions::input_noise_replicates > 0):
+  /// raw torque [N m], link angle [rad] and rate [rad/s]; 0 when not estimated.
+  double sigma_tau = 0, sigma_q = 0, sigma_dq = 0;
   double nrmse_deflection = 0;  ///< held-out NRMSE of theta - q (free-run model, filtered as logged)
   double nrmse_rate = 0;        ///< held-out NRMSE of theta_dot
   double holdout_seconds = 0;
