@@ -61,3 +61,44 @@ TEST(IdentRig, DeadBandSpringLogRecoversStiffnessAndBand) {
     EXPECT_NEAR(b.backlash / tj.backlash, 1.0, 0.1) << "the band within 10 %";
   }
 }
+
+TEST(IdentRig, InputNoiseLevelsAndSpreadAlongTheHangingAnklesRidge) {
+  // The input-noise bootstrap (IdentifyOptions::input_noise_replicates) on a smooth-law rig log.
+  // Its noise levels come from the log's fourth differences: they must be the generator's, which
+  // the fit never sees (torque: its measurement noise plus the PD's white response to the noisy
+  // rate it is fed, sqrt(n_tau^2 + (kd n_dtheta)^2); link angle: noise plus the encoder's
+  // quantisation step^2 / 12; tolerances a few times the MAD estimator's 1 % spread on 12 000
+  // samples). The spread it gives follows the K-J ridge: the hanging ankle, whose spring barely
+  // deflects, gets a K spread the residual-based segment bootstrap misses, the hip almost none.
+  const unsigned long seed = 1;
+  const std::vector<RigJoint> truth = rigJoints(seed, RigFriction::Smooth);
+  const RigOptions ro;
+  const RigLog rl = generateRigLog(truth, ro, seed);
+  identification::IdentifyOptions io;
+  io.segment = 0.05;
+  io.input_noise_replicates = 16;
+  const identification::IdentifyResult r = identification::identify({rigLogThroughCsv(rl, "input_noise")},
+                                                                    model::loadPlantParams(plantYaml()), io);
+  ASSERT_EQ(r.joints.size(), 3u);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const identification::JointResult& j = r.joints[k];
+    ASSERT_TRUE(j.fitted && j.converged) << j.joint;
+    const double s_tau = std::hypot(ro.n_tau, truth[k].kd * ro.n_dtheta);
+    const double s_q = std::sqrt(ro.n_q * ro.n_q + ro.link_step * ro.link_step / 12.0);
+    EXPECT_NEAR(j.sigma_tau / s_tau, 1.0, 0.05) << j.joint;
+    EXPECT_NEAR(j.sigma_q / s_q, 1.0, 0.10) << j.joint;
+    EXPECT_NEAR(j.sigma_dq / ro.n_dq, 1.0, 0.05) << j.joint;
+    for (const identification::ParamEstimate& p : j.params) {
+      if (p.identifiable) {
+        EXPECT_GT(p.sigma_input, 0.0) << j.joint << " " << p.name;
+      }
+    }
+  }
+  const identification::ParamEstimate& hip_k = r.joints[0].params[0];
+  const identification::ParamEstimate& ankle_k = r.joints[2].params[0];
+  EXPECT_GT(ankle_k.sigma_input, ankle_k.sigma_bootstrap);
+  EXPECT_GT(ankle_k.sigma_input / ankle_k.value, 10 * hip_k.sigma_input / hip_k.value);
+  EXPECT_GE(ankle_k.sigma, ankle_k.sigma_input);
+  // Off by default: the sigmas are those of before.
+  EXPECT_EQ(identification::IdentifyOptions{}.input_noise_replicates, 0);
+}

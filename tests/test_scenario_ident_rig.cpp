@@ -49,12 +49,12 @@ TEST(IdentRigScenario, TwentySeededLogsConvergeHipKneeStiffness) {
 }
 
 // Issue 15's full acceptance targets. NOT REACHED yet (RESULTS.md, issue 15): the hanging ankle's K
-// (its spring barely deflects below the coupled mode the 40 Hz chirp does not reach; up to 15 %
-// with the matched law, 59 % under Stribeck friction), D/J/F_c within 10 % under mismatch (knee
-// F_c +15 % where the sharp law wins the held-out criterion on a Stribeck log), and the 3-sigma
-// coverage (215 / 240 = 90 % with the block bootstrap and the law spread; the ankle's bias is
-// not covered). Disabled so that CI's scenario suite runs; run it with
-// --gtest_also_run_disabled_tests.
+// (its spring barely deflects below the coupled mode the 40 Hz chirp does not reach, and the noise
+// on the fit's inputs, torque and link angle, moves it along the K-J ridge: up to 15 % with the
+// matched law, 59 % under Stribeck friction), D/J/F_c within 10 % under mismatch (knee F_c +15 %
+// where the sharp law wins the held-out criterion on a Stribeck log), and the 3-sigma coverage
+// (225 / 240 = 93.8 % with the input-noise bootstrap; 215 without it; the misses are biases).
+// Disabled so that CI's scenario suite runs; run it with --gtest_also_run_disabled_tests.
 TEST(IdentRigScenario, DISABLED_TwentySeededLogsIssue15Targets) {
   const RigRun r = fitTwentyLogs();
   EXPECT_LT(r.matched.worst_k, 0.01);
@@ -91,4 +91,24 @@ TEST(IdentRigScenario, HangingAnkleStiffnessWithExcitationAboveTheCoupledMode) {
   std::printf("hanging ankle: worst K error %.2f %% (chirp to 40 Hz), %.2f %% (to 150 Hz)\n", 100 * worst_40,
               100 * worst);
   EXPECT_LT(worst, 0.01);
+}
+
+// The diagnosis of the remaining bias (docs/identification.md, "Input noise"): the same ten
+// matched-law seeds with the inputs of the output-error model noise-free (no torque-from-current
+// noise, no link-encoder noise or quantisation, no link-rate noise; the motor encoder, its rate
+// noise and the on-board filter kept). The hanging ankle's K then meets issue 15's 1 % too: what
+// biases it on the full rig logs is the noise on the model's inputs, not the fit's model.
+TEST(IdentRigScenario, WithoutInputNoiseTheHangingAnkleMeetsTheTargets) {
+  identification::IdentifyOptions io;
+  io.segment = 0.05;
+  RigOptions ro;
+  ro.n_tau = 0, ro.n_q = 0, ro.n_dq = 0, ro.link_step = 1e-12;
+  RigTally t;
+  for (unsigned long seed = 1; seed <= 10; ++seed) fitRigLog(seed, RigFriction::Smooth, ro, io, t);
+  std::printf(
+      "noise-free inputs: converged %d / %d, worst K %.2f %%, worst D/J/F_c %.2f %%, covered %d / %d\n",
+      t.converged, t.joints, 100 * t.worst_k, 100 * t.worst_other, t.covered, t.params);
+  EXPECT_EQ(t.converged, t.joints);
+  EXPECT_LT(t.worst_k, 0.01);
+  EXPECT_LT(t.worst_other, 0.10);
 }
