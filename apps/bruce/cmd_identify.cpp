@@ -147,12 +147,14 @@ nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::
 }
 
 // report.md's head: the logs, what the columns mean, the table's header.
-void reportHead(std::ostream& md, const std::vector<std::string>& logs) {
+void reportHead(std::ostream& md, const std::vector<std::string>& logs, bool input_noise) {
   md << "# Identification report\n\n"
      << "Logs: ";
   for (std::size_t i = 0; i < logs.size(); ++i) md << (i ? ", " : "") << "`" << logs[i] << "`";
   md << ". Estimates +- 2 sigma (sigma: the largest of the Ceres covariance, the segment sandwich and the "
-        "segment block bootstrap, with the spread over the friction laws added); "
+        "segment block bootstrap"
+     << (input_noise ? " (and the input-noise bootstrap)" : "")
+     << ", with the spread over the friction laws added); "
         "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a "
         "joint whose fit "
         "did not converge, listed below). "
@@ -333,7 +335,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   j["inputs"] = inputsJson(a, logs);
   j["options"] = optionsJson(o, a.friction, a.backlash);
   std::ostringstream md;
-  reportHead(md, a.logs);
+  reportHead(md, a.logs, a.options.input_noise_replicates > 0);
   nlohmann::json joints = nlohmann::json::array();
   bool all_identified = true;
   int fitted = 0;
@@ -447,8 +449,13 @@ Action addIdentify(CLI::App& app) {
   sub->add_option(
          "--input-noise-replicates", args->options.input_noise_replicates,
          "replicates of the input-noise parametric bootstrap (sigma_input: the torque and link-angle "
-         "noise's spread of the estimate, docs/identification.md \"Input noise\"); 0: off")
+         "noise's spread of the estimate, docs/identification.md \"Input noise\"); 0: off, else at least 2")
       ->check(integerIn(0, 1000))
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            return s == "1" ? "must be 0 (off) or at least 2 (a spread needs two replicates), got 1" : "";
+          },
+          ""))
       ->capture_default_str();
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
