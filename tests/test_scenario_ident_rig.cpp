@@ -14,11 +14,12 @@ struct RigRun {
   RigTally matched, mismatched;
 };
 
-RigRun fitTwentyLogs() {
+/// `input_noise_replicates`: the input-noise bootstrap's (0: off; it changes the sigmas only).
+RigRun fitTwentyLogs(int input_noise_replicates) {
   identification::IdentifyOptions io;
   io.friction = identification::FrictionLaw::Auto;
   io.segment = 0.05;
-  io.input_noise_replicates = 16;
+  io.input_noise_replicates = input_noise_replicates;
   RigRun r;
   for (unsigned long seed = 1; seed <= 20; ++seed) {
     const RigFriction f = seed <= 10   ? RigFriction::Smooth
@@ -40,8 +41,10 @@ RigRun fitTwentyLogs() {
 
 // What holds today: every fit converges, and the hip pitch and knee stiffness meet issue 15's
 // bounds (1 % with the fit's friction law, 3 % without).
+// (Without the input-noise bootstrap, which changes no estimate: its replicates would double the
+// test's time.)
 TEST(IdentRigScenario, TwentySeededLogsConvergeHipKneeStiffness) {
-  const RigRun r = fitTwentyLogs();
+  const RigRun r = fitTwentyLogs(0);
   EXPECT_EQ(r.matched.converged, r.matched.joints);
   EXPECT_EQ(r.mismatched.converged, r.mismatched.joints);
   EXPECT_LT(r.matched.worst_k_hip_knee, 0.01);
@@ -56,7 +59,7 @@ TEST(IdentRigScenario, TwentySeededLogsConvergeHipKneeStiffness) {
 // (225 / 240 = 93.8 % with the input-noise bootstrap; 215 without it; the misses are biases).
 // Disabled so that CI's scenario suite runs; run it with --gtest_also_run_disabled_tests.
 TEST(IdentRigScenario, DISABLED_TwentySeededLogsIssue15Targets) {
-  const RigRun r = fitTwentyLogs();
+  const RigRun r = fitTwentyLogs(16);
   EXPECT_LT(r.matched.worst_k, 0.01);
   EXPECT_LT(r.mismatched.worst_k, 0.03);
   EXPECT_LT(std::max(r.matched.worst_other, r.mismatched.worst_other), 0.10);
