@@ -41,8 +41,9 @@ RigRun fitTwentyLogs(int input_noise_replicates) {
 
 // What holds today: every fit converges, and the hip pitch and knee stiffness meet issue 15's
 // bounds (1 % with the fit's friction law, 3 % without).
-// (Without the input-noise bootstrap, which changes no estimate: its replicates would double the
-// test's time.)
+// (Without the input-noise bootstrap, which changes no estimate: 16 replicates made one rig log's
+// fit 4.3 -> 6.6 s in the same default-suite run, and this test runs near its 600 s limit when
+// the machine is loaded.)
 TEST(IdentRigScenario, TwentySeededLogsConvergeHipKneeStiffness) {
   const RigRun r = fitTwentyLogs(0);
   EXPECT_EQ(r.matched.converged, r.matched.joints);
