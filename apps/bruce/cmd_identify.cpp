@@ -139,16 +139,22 @@ nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::
                         {"decimate", o.link.decimate},
                         {"max_relative_sigma", o.link.max_relative_sigma}}}};
   if (o.spring != identification::SpringLaw::Linear) j["backlash"] = backlash;  // (absent: off, as before)
+  if (o.input_noise_replicates > 0)                                             // (absent: off, as before)
+    j["input_noise"] = {{"method", "linearised parametric bootstrap of the torque and link-angle noise"},
+                        {"replicates", o.input_noise_replicates},
+                        {"seed", o.input_noise_seed}};
   return j;
 }
 
 // report.md's head: the logs, what the columns mean, the table's header.
-void reportHead(std::ostream& md, const std::vector<std::string>& logs) {
+void reportHead(std::ostream& md, const std::vector<std::string>& logs, bool input_noise) {
   md << "# Identification report\n\n"
      << "Logs: ";
   for (std::size_t i = 0; i < logs.size(); ++i) md << (i ? ", " : "") << "`" << logs[i] << "`";
   md << ". Estimates +- 2 sigma (sigma: the largest of the Ceres covariance, the segment sandwich and the "
-        "segment block bootstrap, with the spread over the friction laws added); "
+        "segment block bootstrap"
+     << (input_noise ? " (and the input-noise bootstrap)" : "")
+     << ", with the spread over the friction laws added); "
         "\"n/i\": not identifiable from this excitation (the plant file keeps the nominal value; so does a "
         "joint whose fit "
         "did not converge, listed below). "
@@ -181,6 +187,7 @@ nlohmann::json motorParamsJson(const identification::JointResult& jr, const mode
       pj["sigma_robust"] = p.sigma_robust;
       pj["sigma_bootstrap"] = p.sigma_bootstrap;
       pj["sigma_friction_law"] = p.sigma_law;
+      if (p.sigma_input > 0) pj["sigma_input"] = p.sigma_input;
       pj["ci_2sigma"] = {p.value - 2 * p.sigma, p.value + 2 * p.sigma};
       md << " | " << fmt::format("{:.5g} +- {:.2g}", p.value, 2 * p.sigma);
     } else {
@@ -244,6 +251,9 @@ void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
   jj["condition_number"] = jr.condition_number;
   jj["covariance_full_rank"] = jr.covariance_ok;
   jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
+  if (jr.sigma_tau > 0 || jr.sigma_q > 0)
+    jj["noise_sigma"]["inputs"] = {
+        {"tau_nm", jr.sigma_tau}, {"q_rad", jr.sigma_q}, {"dq_rad_s", jr.sigma_dq}};
   jj["holdout"] = {{"seconds", jr.holdout_seconds},
                    {"nrmse_deflection", jr.nrmse_deflection},
                    {"nrmse_rate", jr.nrmse_rate}};
@@ -325,7 +335,7 @@ IdentifyOutcome identifyStage(const IdentifyRequest& a) {
   j["inputs"] = inputsJson(a, logs);
   j["options"] = optionsJson(o, a.friction, a.backlash);
   std::ostringstream md;
-  reportHead(md, a.logs);
+  reportHead(md, a.logs, a.options.input_noise_replicates > 0);
   nlohmann::json joints = nlohmann::json::array();
   bool all_identified = true;
   int fitted = 0;
@@ -436,6 +446,17 @@ Action addIdentify(CLI::App& app) {
                 "--friction auto: choose the law on first-pass fits and fit only the chosen one on the whole "
                 "log (about 3x faster on a 60 s log; lower interval coverage under a friction mismatch, "
                 "docs/identification.md; default: every law fitted on the whole log)");
+  sub->add_option(
+         "--input-noise-replicates", args->options.input_noise_replicates,
+         "replicates of the input-noise parametric bootstrap (sigma_input: the torque and link-angle "
+         "noise's spread of the estimate, docs/identification.md \"Input noise\"); 0: off, else at least 2")
+      ->check(integerIn(0, 1000))
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            return s == "1" ? "must be 0 (off) or at least 2 (a spread needs two replicates), got 1" : "";
+          },
+          ""))
+      ->capture_default_str();
   sub->add_flag("--ignore-filter", args->ignore_filter,
                 "treat the on-board filtered columns as raw (ablation: biased)");
   sub->footer(
