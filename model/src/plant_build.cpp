@@ -40,16 +40,18 @@ SimTK::Transform toTransform(const urdf::Pose& p) {
   return SimTK::Transform(SimTK::Rotation(q), SimTK::Vec3(p.position.x, p.position.y, p.position.z));
 }
 
-/// Mass properties of a URDF link about its own origin, in its own frame.
-SimTK::MassProperties linkMassProps(const urdf::Link& link) {
+/// Mass properties of a URDF link about its own origin, in its own frame, with its mass and inertia
+/// times `scale` (plant.yaml's link_mass_scale; 1 = the URDF's).
+SimTK::MassProperties linkMassProps(const urdf::Link& link, double scale) {
   if (!link.inertial) return SimTK::MassProperties(0, SimTK::Vec3(0), SimTK::Inertia(0));
   const urdf::Inertial& in = *link.inertial;
   const SimTK::Transform X_LI = toTransform(in.origin);
-  const SimTK::Inertia I_I(SimTK::Vec3(in.ixx, in.iyy, in.izz), SimTK::Vec3(in.ixy, in.ixz, in.iyz));
+  const SimTK::Inertia I_I =
+      SimTK::Inertia(SimTK::Vec3(in.ixx, in.iyy, in.izz), SimTK::Vec3(in.ixy, in.ixz, in.iyz)) * scale;
   const SimTK::Inertia I_L_com = I_I.reexpress(~X_LI.R());
   const SimTK::Vec3 com = X_LI.p();
-  const SimTK::Inertia I_L_o = I_L_com.shiftFromMassCenter(com, in.mass);
-  return SimTK::MassProperties(in.mass, com, I_L_o);
+  const SimTK::Inertia I_L_o = I_L_com.shiftFromMassCenter(com, in.mass * scale);
+  return SimTK::MassProperties(in.mass * scale, com, I_L_o);
 }
 
 /// Sum of two mass properties expressed in the same frame about its origin.
@@ -110,7 +112,7 @@ using MovableJoints = std::vector<std::pair<urdf::JointConstSharedPtr, SimTK::Tr
 void gatherWelded(Plant::Impl& P, const UrdfSource& src, const urdf::LinkConstSharedPtr& l,
                   const SimTK::Transform& X_BL, SimTK::MassProperties& mp, MovableJoints& movable) {
   P.frames[l->name] = {SimTK::MobilizedBodyIndex(), X_BL};
-  mp = addMass(mp, linkMassProps(*l).calcTransformedMassProps(~X_BL));
+  mp = addMass(mp, linkMassProps(*l, P.params.link_mass_scale).calcTransformedMassProps(~X_BL));
   // Point masses of plant.yaml's `payloads` on this link (none by default).
   for (const Payload& py : P.params.payloads)
     if (py.link == l->name) {

@@ -175,6 +175,7 @@ PlantParams loadPlantParams(const std::string& path) {
     }
     pl->finish();
   }
+  p.link_mass_scale = root.positive("link_mass_scale", p.link_mass_scale, 10.0);
   root.finish();
   return p;
 }
@@ -225,6 +226,7 @@ void savePlantParams(const PlantParams& p, const std::string& path) {
       os << "  " << py.name << ": {link: " << py.link << ", mass: " << py.mass << ", position: ["
          << py.position.x() << ", " << py.position.y() << ", " << py.position.z() << "]}\n";
   }
+  if (p.link_mass_scale != 1.0) os << "link_mass_scale: " << p.link_mass_scale << "\n";  // only when used
   writeFileAtomic(path, os.str());
 }
 

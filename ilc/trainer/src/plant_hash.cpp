@@ -49,6 +49,8 @@ std::string canonicalPlantText(const model::PlantParams& p) {
   for (const auto& py : p.payloads)
     s += "payload " + py.name + " " + py.link + " " + hex(py.mass) + " " + hex(py.position.x()) + " " +
          hex(py.position.y()) + " " + hex(py.position.z()) + "\n";
+  if (p.link_mass_scale != 1.0)  // only when used: every plant without it keeps its hash
+    s += "link_mass_scale " + hex(p.link_mass_scale) + "\n";
   return s;
 }
 

@@ -118,6 +118,9 @@ struct PlantParams {
   std::vector<std::string> actuators;  ///< actuated joints in controller torque order
   ContactParams contact;
   std::vector<Payload> payloads;  ///< point masses the URDF does not carry (none by default)
+  /// Every URDF link's mass and inertia times this factor (centres of mass unchanged; payloads are
+  /// not scaled): a mass error of the simulated robot as one number a campaign can scale. 1 = the URDF.
+  double link_mass_scale = 1.0;
 
   const JointParams* find(const std::string& joint) const;
   /// Every elastic joint becomes rigid (the motor torque acts on the link directly).
