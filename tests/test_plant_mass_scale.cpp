@@ -3,6 +3,7 @@
 // total mass is s times the URDF's, the CoM of the same pose does not move, the link-side mass
 // matrix is s times the nominal one (every term of M(q) is linear in the masses and inertias;
 // the motor inertias J are not link masses and stay), and a plant without the key keeps its hash.
+#include "bruce/common/atomic_file.hpp"
 #include "bruce/common/error.hpp"
 #include "bruce/ilc/plant_hash.hpp"
 #include "bruce/model/plant.hpp"
@@ -90,8 +91,7 @@ TEST(PlantMassScale, FileKeyRoundTripAndHash) {
   EXPECT_EQ(bruce::ilc::plantHash(back), bruce::ilc::plantHash(scaled));
   // The nominal plant writes no key (files without it stay as they were).
   savePlantParams(nominal, path);
-  std::ifstream in(path);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = bruce::readFile(path);
   std::remove(path.c_str());
   EXPECT_EQ(text.find("link_mass_scale"), std::string::npos);
 }
@@ -101,8 +101,7 @@ TEST(PlantMassScale, BadValueNamesTheKey) {
       (std::filesystem::temp_directory_path() / ("mass_scale_bad_" + std::to_string(::getpid()) + ".yaml"))
           .string();
   for (const char* v : {"0", "-1", "20"}) {
-    std::ifstream src(bruce::test::plantYaml());
-    std::string text((std::istreambuf_iterator<char>(src)), std::istreambuf_iterator<char>());
+    std::string text = bruce::readFile(bruce::test::plantYaml());
     text += std::string("link_mass_scale: ") + v + "\n";
     std::ofstream(path) << text;
     try {

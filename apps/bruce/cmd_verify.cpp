@@ -91,6 +91,7 @@ struct CaseResult {
   std::vector<Eigen::Vector3d> push_force;
   long player_triggers = 0, trigger_tick = -1, push_tick = 0;
   control::PscFormulation formulation = control::PscFormulation::MinNorm;
+  bool tank_spring = false;  // tank with the spring energy in the storage (docs/psc.md section 11)
   bool recovered() const { return !fell && !integration_failed; }
 };
 
@@ -154,6 +155,7 @@ CaseResult runCase(model::Plant& plant, const Shared& sh, const Case& c, bool ke
   r.obs = std::move(run.obs);
   r.push_force = std::move(run.push_force);
   r.formulation = spec.options.formulation;
+  r.tank_spring = spec.options.tank_spring_storage;
   r.player_triggers = run.player_triggers;
   r.trigger_tick = run.trigger_tick;
   r.push_tick = run.push_tick;
@@ -293,6 +295,11 @@ nlohmann::json resultJson(const CaseResult& r) {
         {"definition",
          "E_tank: what the tank paid for undelivered power (E_sat, E_deadzone: the unpaid rest, flagged); "
          "R on V + T: docs/theory.md's residual with the tank in the storage and its fill out of W"}};
+    if (r.tank_spring)
+      j["tank"]["storage"] =
+          "V + U_spring + T: the springs' true energy in V, the tank books the motors' measured work (no "
+          "model "
+          "K)";
   }
   if (!r.c.compensation) return j;
   auto& b = j["energy_balance"];
@@ -415,6 +422,7 @@ nlohmann::json inputsJson(const Shared& sh) {
       q["tank_initial_J"] = p.tank_initial;
       q["tank_max_J"] = p.tank_max;
       q["tank_fill"] = p.tank_fill;
+      if (p.tank_spring_storage) q["tank_spring_storage"] = true;
     }
   }
   return j;
@@ -757,9 +765,11 @@ int runVerify(const VerifyArgs& given) {
   sh.cfg = loadSimConfig(a.sim);
   if (!a.formulation.empty()) {
     control::PscOptions& po = sh.cfg.controller.psc.options;
-    po.formulation = a.formulation == "tank"       ? control::PscFormulation::Tank
+    po.formulation = a.formulation == "tank" || a.formulation == "tank_spring" ? control::PscFormulation::Tank
                      : a.formulation == "headroom" ? control::PscFormulation::Headroom
                                                    : control::PscFormulation::MinNorm;
+    po.tank_spring_storage =
+        a.formulation == "tank_spring" || (a.formulation == "tank" && po.tank_spring_storage);
   }
   if (comp) {
     if (std::abs(comp->dt - sh.cfg.control_dt) > 1e-12)
@@ -851,8 +861,9 @@ Action addVerify(CLI::App& app) {
       "region)");
   sub->add_option(
          "--formulation", args->formulation,
-         "the PSC's formulation (docs/psc.md section 7; default: controller.psc.formulation, min_norm)")
-      ->check(CLI::IsMember({"min_norm", "headroom", "tank"}));
+         "the PSC's formulation (docs/psc.md section 7; tank_spring: the tank with the spring energy in its "
+         "storage, section 11; default: controller.psc.formulation, min_norm)")
+      ->check(CLI::IsMember({"min_norm", "headroom", "tank", "tank_spring"}));
   sub->add_option("--audit-rtol", args->audit_rtol,
                   "the integrator's rtol from the hand-over on (the settle keeps --rtol; --sweep's cases)")
       ->check(positiveAtMost(1));

@@ -166,7 +166,10 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
     }
     st.tank_before = tank_;
     if (!first_) {
-      st.tank_booked = work - (u_spring - u_spring_prev_) + (s_dcm - s_dcm_prev_) + 0.5 * (g + g_prev_) * dt;
+      // With the spring energy in the storage (tank_spring_storage) its change is not booked: what
+      // enters V + U_spring is the held torque's work and the rest, without the model's K.
+      const double du = opt_.tank_spring_storage ? 0.0 : u_spring - u_spring_prev_;
+      st.tank_booked = work - du + (s_dcm - s_dcm_prev_) + 0.5 * (g + g_prev_) * dt;
       st.tank_paid = std::min(st.tank_booked, tank_);
       st.tank_unpaid = st.tank_booked - st.tank_paid;
       tank_ -= st.tank_paid;
@@ -188,8 +191,11 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
     // Delivering nothing would leave about -tau_f dt to the tank over this step (first order): brake
     // only when that would take it below tank_min, to the power that keeps it there.
     avail = tank_ - opt_.tank_min;
-    must = -st.tau_f * dt > avail;
-    if (must) target = st.tau_f + avail / dt;
+    // The power that keeps the storage level: tau_f cancels the spring power for V; V + U_spring
+    // (tank_spring_storage) holds the spring, so its demand is tau_f without that cancellation.
+    const double demand = opt_.tank_spring_storage ? st.tau_f + st.p_spring : st.tau_f;
+    must = -demand * dt > avail;
+    if (must) target = demand + avail / dt;
     act = must && !st.dead_zone;
     st.dead_zone = must && st.dead_zone;
     (void)avail;

@@ -73,7 +73,7 @@ LyapunovAudit::Terms LyapunovAudit::evaluate() {
     const double thd = o.motor_vel[a];
     const double qd = o.joint_vel[o.actuator_joint[a]];
     v += 0.5 * J_[a] * thd * thd;
-    if (design_.passive) {
+    if (design_.passive || design_.gains.tank_spring_storage) {  // the storage holds the true springs
       const double defl = o.motor_pos[a] - o.joint_pos[o.actuator_joint[a]];
       v += 0.5 * K_[a] * defl * defl;
     }

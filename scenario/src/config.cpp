@@ -111,6 +111,7 @@ SimConfig loadSimConfig(const std::string& path) {
       po.tank_max = ps->number("tank_max", po.tank_max, 0.0, 1e3);
       po.tank_min = ps->number("tank_min", po.tank_min, 0.0, 1e3);
       po.tank_fill = ps->number("tank_fill", po.tank_fill, 0.0, 1.0);
+      po.tank_spring_storage = ps->boolean("tank_spring_storage", po.tank_spring_storage);
       if (po.tank_initial > po.tank_max) ps->fail("tank_initial", "must not exceed tank_max");
       ps->finish();
     }

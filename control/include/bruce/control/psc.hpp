@@ -81,6 +81,11 @@ struct PscOptions {
   double tank_min = 1e-3;      ///< Tank: the law brakes to keep T above this [J] (margin of the look-ahead)
   /// Tank: fraction of the model's dissipation stored in T (< 1: a margin for errors in D and N).
   double tank_fill = 0.5;
+  /// Tank: the storage holds the spring energy, V + U_spring + T (docs/psc.md section 11). The booking
+  /// of a step is then the held torque's measured work, the DCM storage change and the trapezoid of
+  /// the slip and design terms: no model stiffness anywhere in the tank (the spring power is not
+  /// cancelled, its energy is stored). false: the paper's V, the springs cancelled with the model's K.
+  bool tank_spring_storage = false;
 };
 
 /// What the last compute() did (for the audit and logs).
