@@ -192,8 +192,10 @@ void PscController::compute(const Observation& obs, Eigen::Ref<Eigen::VectorXd> 
     // only when that would take it below tank_min, to the power that keeps it there.
     avail = tank_ - opt_.tank_min;
     // The power that keeps the storage level: tau_f cancels the spring power for V; V + U_spring
-    // (tank_spring_storage) holds the spring, so its demand is tau_f without that cancellation.
-    const double demand = opt_.tank_spring_storage ? st.tau_f + st.p_spring : st.tau_f;
+    // (tank_spring_storage) holds the spring, so its demand is tau_f without that cancellation (summed
+    // without the spring term, so that no model K enters, not even by rounding).
+    const double demand =
+        opt_.tank_spring_storage ? -(st.p_slip + st.p_nominal + st.p_dcm + st.p_cd) - st.p_dj : st.tau_f;
     must = -demand * dt > avail;
     if (must) target = demand + avail / dt;
     act = must && !st.dead_zone;
