@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """The PSC region of a `bruce verify` campaign as a Markdown table of cell letters.
 
-    scripts/psc-region-table.py CAMPAIGN_DIR      (after `bruce campaign collect CAMPAIGN_DIR`)
+    scripts/psc-region-table.py CAMPAIGN_DIR [SERIES]     (after `bruce campaign collect CAMPAIGN_DIR`)
 
-Reads CAMPAIGN_DIR/table.csv; one row per direction, one column per k-scale, the impulses left to right
+Reads CAMPAIGN_DIR/table.csv; one row per direction, one column per value of the SERIES axis (default
+k-scale; e.g. plant.link_mass_scale), the impulses left to right
 (a case not run is '.'). Per cell, from summary.json's result (docs/psc.md sections 9 and 10):
   o  no violation, recovered
   s  violated only by the class outside the law's assumptions (a contact sliding, touching down or lifting
@@ -36,15 +37,19 @@ def letter(r):
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3):
         sys.exit(__doc__)
+    series = sys.argv[2] if len(sys.argv) == 3 else "k-scale"
+    label = "K x" if series == "k-scale" else series + " ="
     with open(os.path.join(sys.argv[1], "table.csv")) as f:
         rows = list(csv.DictReader(f))
-    ks = sorted({float(r["k-scale"]) for r in rows})
+    if rows and series not in rows[0]:
+        sys.exit(f"psc-region-table: {sys.argv[1]}/table.csv has no column {series}")
+    ks = sorted({float(r[series]) for r in rows})
     ds = sorted({float(r["direction[deg]"]) for r in rows})
     imps = sorted({float(r["impulse[N s]"]) for r in rows})
-    cell = {(float(r["k-scale"]), float(r["direction[deg]"]), float(r["impulse[N s]"])): letter(r) for r in rows}
-    print("| direction [deg] | " + " | ".join(f"K x {k:g}" for k in ks) + " |")
+    cell = {(float(r[series]), float(r["direction[deg]"]), float(r["impulse[N s]"])): letter(r) for r in rows}
+    print("| direction [deg] | " + " | ".join(f"{label} {k:g}" for k in ks) + " |")
     print("|---|" + "---|" * len(ks))
     for d in ds:
         print(f"| {d:g} | " + " | ".join("`" + " ".join(cell.get((k, d, i), ".") for i in imps) + "`" for k in ks)
