@@ -1,7 +1,7 @@
 // bench_verify (Google Benchmark): the cost of the Lyapunov audit. The same PSC run (settled
 // BRUCE, stand_push.yaml, default 0.2 N s push 0.1 s after the hand-over, 1 s simulated) with
-// and without LyapunovAudit::afterStep at every tick, for the min_norm law and the tank formulation
-// (docs/psc.md section 7). Target: audited / plain <= 2 (issue 17: <= 1.5).
+// and without LyapunovAudit::afterStep at every tick, for the min_norm law, the tank formulation
+// (docs/psc.md section 7) and the tank with the springs in its storage (section 11.2). Target: audited / plain <= 2 (issue 17: <= 1.5).
 //
 // Usage: bench_verify [--benchmark_repetitions=N] [google benchmark flags]
 //        (run from the repository root: it reads data/configs/stand_push.yaml)
@@ -36,7 +36,8 @@ Setup& setup() {
 }
 
 void run(benchmark::State& state, bool audited,
-         control::PscFormulation formulation = control::PscFormulation::MinNorm) {
+         control::PscFormulation formulation = control::PscFormulation::MinNorm,
+         bool spring_storage = false) {
   Setup& S = setup();
   model::PushParams push = scenario::SimConfig::defaultPush();
   push.start = S.snap.t + 0.1;
@@ -45,6 +46,7 @@ void run(benchmark::State& state, bool audited,
   for (auto _ : state) {
     control::PscOptions opt;
     opt.formulation = formulation;
+    opt.tank_spring_storage = spring_storage;
     control::PscController psc(S.act, opt);
     model::Simulation sim(*S.plant, S.cfg.integrator, S.cfg.control_dt);
     sim.setController(&psc);
@@ -71,6 +73,10 @@ void BM_PscRun(benchmark::State& state) { run(state, false); }
 void BM_PscRunAudited(benchmark::State& state) { run(state, true); }
 void BM_PscTankRun(benchmark::State& state) { run(state, false, control::PscFormulation::Tank); }
 void BM_PscTankRunAudited(benchmark::State& state) { run(state, true, control::PscFormulation::Tank); }
+void BM_PscTankSpringRun(benchmark::State& state) { run(state, false, control::PscFormulation::Tank, true); }
+void BM_PscTankSpringRunAudited(benchmark::State& state) {
+  run(state, true, control::PscFormulation::Tank, true);
+}
 
 }  // namespace
 
@@ -78,4 +84,6 @@ BENCHMARK(BM_PscRun)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PscRunAudited)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PscTankRun)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PscTankRunAudited)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PscTankSpringRun)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PscTankSpringRunAudited)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();
