@@ -4,6 +4,8 @@
 #include "bruce/estimation/contact_kf.hpp"
 
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <random>
@@ -120,4 +122,89 @@ TEST(ContactKf, SwingPointsDoNotAnchorTheBase) {
   kf.update(r, w, none);
   EXPECT_EQ((kf.state() - x).norm(), 0.0);
   EXPECT_NEAR(kf.velocity().x(), 0.01, 1e-15);
+}
+
+namespace {
+/// The textbook dense update of the filter's stated model, written independently of the filter:
+/// all 7 rows per stance point (each point's velocity row separately), gain through S^-1, Joseph
+/// form for the covariance.
+void denseJosephUpdate(const ContactKfOptions& o, ContactKF::StateVec& x, ContactKF::StateMat& P,
+                       const std::array<Eigen::Vector3d, 4>& r, const std::array<Eigen::Vector3d, 4>& w,
+                       const std::array<bool, 4>& stance) {
+  constexpr int N = ContactKF::N;
+  int m = 0;
+  for (bool s : stance) m += s ? 7 : 0;
+  if (m == 0) return;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, N);
+  Eigen::VectorXd z(m), R(m);
+  int row = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (!stance[static_cast<std::size_t>(k)]) continue;
+    const int s = 6 + 3 * k;
+    for (int i = 0; i < 3; ++i) {
+      H(row, s + i) = 1, H(row, i) = -1;
+      z[row] = r[static_cast<std::size_t>(k)][i] - (x[s + i] - x[i]);
+      R[row++] = o.sigma_kin_pos * o.sigma_kin_pos;
+      H(row, 3 + i) = 1;
+      z[row] = -w[static_cast<std::size_t>(k)][i] - x[3 + i];
+      R[row++] = o.sigma_kin_vel * o.sigma_kin_vel;
+    }
+    H(row, s + 2) = 1;
+    z[row] = o.ground_height - x[s + 2];
+    R[row++] = o.sigma_height * o.sigma_height;
+  }
+  const Eigen::MatrixXd S = H * P * H.transpose() + Eigen::MatrixXd(R.asDiagonal());
+  const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
+  x += K * z;
+  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(N, N) - K * H;
+  P = IKH * P * IKH.transpose() + K * R.asDiagonal() * K.transpose();
+}
+}  // namespace
+
+TEST(ContactKf, StructuredUpdateEqualsTheDenseJosephUpdate) {
+  // The filter's structured update (sparse rows, merged velocity rows, P - W^T W) against the dense
+  // Joseph-form update of the same model, from the same prior, for every stance pattern, on priors
+  // made dense by predicts and updates under random stance patterns.
+  const ContactKfOptions o;
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::bernoulli_distribution coin(0.6);
+  auto g3 = [&] { return Eigen::Vector3d(n01(rng), n01(rng), n01(rng)); };
+  ContactKF kf(o);
+  std::array<Eigen::Vector3d, 4> r, w;
+  for (int k = 0; k < 4; ++k)
+    r[static_cast<std::size_t>(k)] = Eigen::Vector3d(0.05, 0.08, -0.4) + 0.01 * g3();
+  kf.reset(Eigen::Vector3d(0, 0, 0.4), Eigen::Vector3d::Zero(), r);
+  double worst_x = 0, worst_P = 0;
+  for (int trial = 0; trial < 64; ++trial) {
+    // Mix the prior: a few ticks under a random stance pattern (a swing point's variance grows).
+    for (int i = 0; i < 5; ++i) {
+      std::array<bool, 4> st{};
+      for (auto& s : st) s = coin(rng);
+      kf.predict(0.5 * g3(), 1e-3, st);
+      for (std::size_t k = 0; k < 4; ++k)
+        r[k] = kf.state().segment<3>(6 + 3 * k) - kf.position() + 2e-3 * g3();
+      for (auto& x : w) x = -kf.velocity() + 0.05 * g3();
+      kf.update(r, w, st);
+    }
+    const std::array<bool, 4> st = {(trial & 1) != 0, (trial & 2) != 0, (trial & 4) != 0, (trial & 8) != 0};
+    for (std::size_t k = 0; k < 4; ++k) r[k] = kf.state().segment<3>(6 + 3 * k) - kf.position() + 2e-3 * g3();
+    for (auto& x : w) x = -kf.velocity() + 0.05 * g3();
+    ContactKF::StateVec x_ref = kf.state();
+    ContactKF::StateMat P_ref = kf.covariance();
+    denseJosephUpdate(o, x_ref, P_ref, r, w, st);
+    const ContactKF::StateVec x0 = kf.state();
+    kf.update(r, w, st);
+    // Errors relative to the update's own size (the state's change) and to the prior's scale.
+    const double dx = std::max((x_ref - x0).norm(), 1e-300);
+    worst_x = std::max(worst_x, (kf.state() - x_ref).norm() / dx);
+    worst_P = std::max(worst_P, (kf.covariance() - P_ref).norm() / P_ref.norm());
+    EXPECT_EQ((kf.covariance() - kf.covariance().transpose()).norm(), 0.0) << "P stays exactly symmetric";
+  }
+  // Two exact forms of one posterior differ by rounding only, amplified by the prior's spread
+  // (swing variances up to 1e-2 m^2 beside stance ones of 1e-6 m^2: a condition of about 1e4).
+  // Measured: 5e-12 and 3e-13; a wrong noise (the merged velocity rows' sv^2 without the / n) shows as 0.7
+  // and 1e-2.
+  EXPECT_LT(worst_x, 1e-9);
+  EXPECT_LT(worst_P, 1e-11);
 }

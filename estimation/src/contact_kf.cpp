@@ -1,5 +1,7 @@
 #include "bruce/estimation/contact_kf.hpp"
 
+#include <cmath>
+
 namespace bruce::estimation {
 
 void ContactKF::reset(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
@@ -47,40 +49,82 @@ void ContactKF::predict(const Eigen::Vector3d& a_W, double dt, const std::array<
 
 void ContactKF::update(const std::array<Eigen::Vector3d, 4>& r, const std::array<Eigen::Vector3d, 4>& w,
                        const std::array<bool, 4>& stance) noexcept {
-  H_.setZero();
-  z_.setZero();
-  R_.setOnes();
-  bool any = false;
+  // The rows of the stance points: s_k - p = r_k (3) and s_k.z = ground (1); then one velocity
+  // measurement v = mean_k(-w_k) with noise sv^2 / n.
+  const double rp = opt_.sigma_kin_pos * opt_.sigma_kin_pos, rh = opt_.sigma_height * opt_.sigma_height;
+  int m = 0, n = 0;
+  Eigen::Vector3d wsum = Eigen::Vector3d::Zero();
   for (int k = 0; k < 4; ++k) {
-    if (!stance[static_cast<std::size_t>(k)]) continue;  // zero rows, zero residual: no effect
-    any = true;
-    const int row = 7 * k;
+    if (!stance[static_cast<std::size_t>(k)]) continue;  // a point in swing is not measured
     const int s = 6 + 3 * k;
     const Eigen::Vector3d& rk = r[static_cast<std::size_t>(k)];
-    const Eigen::Vector3d& wk = w[static_cast<std::size_t>(k)];
-    for (int i = 0; i < 3; ++i) {
-      H_(row + i, i) = -1, H_(row + i, s + i) = 1;
-      z_[row + i] = rk[i] - (x_[s + i] - x_[i]);
-      R_[row + i] = opt_.sigma_kin_pos * opt_.sigma_kin_pos;
-      H_(row + 3 + i, 3 + i) = 1;
-      z_[row + 3 + i] = -wk[i] - x_[3 + i];
-      R_[row + 3 + i] = opt_.sigma_kin_vel * opt_.sigma_kin_vel;
+    for (int i = 0; i < 3; ++i, ++m) {
+      a_[static_cast<std::size_t>(m)] = s + i, b_[static_cast<std::size_t>(m)] = i;
+      z_[m] = rk[i] - (x_[s + i] - x_[i]);
+      r_[m] = rp;
     }
-    H_(row + 6, s + 2) = 1;
-    z_[row + 6] = opt_.ground_height - x_[s + 2];
-    R_[row + 6] = opt_.sigma_height * opt_.sigma_height;
+    a_[static_cast<std::size_t>(m)] = s + 2, b_[static_cast<std::size_t>(m)] = -1;
+    z_[m] = opt_.ground_height - x_[s + 2];
+    r_[m] = rh;
+    ++m;
+    wsum -= w[static_cast<std::size_t>(k)];
+    ++n;
   }
-  if (!any) return;
-  S_.noalias() = H_ * P_ * H_.transpose();
-  S_.diagonal() += R_;
-  llt_.compute(S_);
-  if (llt_.info() != Eigen::Success) return;  // keep the prediction (never happens with R > 0)
-  // K = P H^T S^-1  <=>  S K^T = H P.
-  K_.transpose() = llt_.solve(H_ * P_);
-  x_.noalias() += K_ * z_;
-  const StateMat IKH = StateMat::Identity() - K_ * H_;
-  const StateMat P = IKH * P_ * IKH.transpose() + K_ * R_.asDiagonal() * K_.transpose();
-  P_ = 0.5 * (P + P.transpose());
+  if (n == 0) return;
+  const double rv = opt_.sigma_kin_vel * opt_.sigma_kin_vel / n;
+  for (int i = 0; i < 3; ++i, ++m) {
+    a_[static_cast<std::size_t>(m)] = 3 + i, b_[static_cast<std::size_t>(m)] = -1;
+    z_[m] = wsum[i] / n - x_[3 + i];
+    r_[m] = rv;
+  }
+  // H P: row j = P.row(a_j) - P.row(b_j).
+  for (int j = 0; j < m; ++j) {
+    const int a = a_[static_cast<std::size_t>(j)], b = b_[static_cast<std::size_t>(j)];
+    if (b < 0)
+      W_.row(j) = P_.row(a);
+    else
+      W_.row(j) = P_.row(a) - P_.row(b);
+  }
+  // S = (H P) H^T + R, lower triangle: S(j, l) = HP(j, a_l) - HP(j, b_l), l <= j.
+  for (int j = 0; j < m; ++j)
+    for (int l = 0; l <= j; ++l) {
+      const int a = a_[static_cast<std::size_t>(l)], b = b_[static_cast<std::size_t>(l)];
+      L_(j, l) = b < 0 ? W_(j, a) : W_(j, a) - W_(j, b);
+    }
+  for (int j = 0; j < m; ++j) L_(j, j) += r_[j];
+  // Cholesky S = L L^T in place (lower); a non-positive pivot keeps the prediction (never happens
+  // with R > 0 and P positive semi-definite).
+  for (int j = 0; j < m; ++j) {
+    double d = L_(j, j);
+    for (int c = 0; c < j; ++c) d -= L_(j, c) * L_(j, c);
+    if (!(d > 0)) return;
+    const double ljj = std::sqrt(d);
+    L_(j, j) = ljj;
+    for (int i = j + 1; i < m; ++i) {
+      double v = L_(i, j);
+      for (int c = 0; c < j; ++c) v -= L_(i, c) * L_(j, c);
+      L_(i, j) = v / ljj;
+    }
+  }
+  // Forward substitution: W = L^-1 (H P), e = L^-1 z (e in z_).
+  for (int j = 0; j < m; ++j) {
+    for (int c = 0; c < j; ++c) {
+      W_.row(j) -= L_(j, c) * W_.row(c);
+      z_[j] -= L_(j, c) * z_[c];
+    }
+    const double inv = 1.0 / L_(j, j);
+    W_.row(j) *= inv;
+    z_[j] *= inv;
+  }
+  // x += K z = (H P)^T S^-1 z = W^T e;  P -= K H P = W^T W (lower triangle, mirrored).
+  for (int j = 0; j < m; ++j) x_.noalias() += z_[j] * W_.row(j).transpose();
+  for (int c = 0; c < N; ++c)
+    for (int i = c; i < N; ++i) {
+      double v = 0;
+      for (int j = 0; j < m; ++j) v += W_(j, i) * W_(j, c);
+      P_(i, c) -= v;
+      P_(c, i) = P_(i, c);
+    }
 }
 
 }  // namespace bruce::estimation

@@ -6,6 +6,7 @@
 // Featherstone, Rigid Body Dynamics Algorithms (Springer, 2008), sec. 7.3 (articulated-body
 // algorithm) and 9.5 (a floating base): spatial vectors in body coordinates about the body
 // origin, (angular; linear).
+#include "bruce/model/articulated_dynamics.hpp"
 #include "plant_impl.hpp"
 
 #include <Eigen/Cholesky>
@@ -468,6 +469,103 @@ void Plant::observeArticulated(Observation& o) {
   for (const auto& f : o.contact_force_W) o.normal_force_total += f.z();
   o.zmp_valid = zmpFromContactForces(o.contact_pos_W, o.contact_force_W, o.zmp_W,
                                      0.02 * P.total_mass * P.params.gravity);
+}
+
+void observeDynamicsArticulated(Plant& plant, Observation& o) {
+  Plant::Impl& P = plant.impl();
+  if (!P.aba) {
+    plant.observeDynamics(o);
+    return;
+  }
+  ArticulatedModel& A = *P.aba;
+  const SimTK::Vector& Y = P.state.getY();
+  for (int i = 0; i < Y.size(); ++i) A.y[static_cast<std::size_t>(i)] = Y[i];
+  const double* q = A.y.data();
+  const double* u = q + P.nq;
+  const Eigen::Vector3d g(0, 0, -P.params.gravity);
+  const std::size_t nb = A.bodies.size();
+  const int w0 = P.base_u;
+  // Pass 1, outward (recursive Newton-Euler at u_dot = 0): poses, velocities, the accelerations
+  // J_dot u (the free root's: its angular part R^T w_dot = 0, its linear part R^T v_dot - w x v =
+  // -w x v, as in rhsArticulated's pass 3), and each body's force I a + v x* I v - f_gravity.
+  for (std::size_t i = 0; i < nb; ++i) {
+    const ArticulatedModel::Body& B = A.bodies[i];
+    bodyKinematics(P, A, i, q, u);
+    if (B.free) {
+      A.a[i].head<3>().setZero();
+      A.a[i].tail<3>() = -A.v[i].head<3>().cross(Eigen::Vector3d(A.v[i].tail<3>()));
+    } else if (B.weld) {
+      A.a[i].setZero();
+    } else {
+      A.a[i] =
+          (B.parent < 0 ? Vec6::Zero() : A.X[i].motion(A.a[static_cast<std::size_t>(B.parent)])) + A.c[i];
+    }
+    const Eigen::Vector3d fg = B.m * (A.R[i].transpose() * g);
+    Vec6 fgs;
+    fgs.head<3>() = B.c.cross(fg);
+    fgs.tail<3>() = fg;
+    A.pA[i] = B.I * A.a[i] + crossForce(A.v[i], B.I * A.v[i]) - fgs;
+    A.IA[i] = B.I;  // becomes the composite inertia in pass 2
+  }
+  // Pass 2, inward: the bias S^T f of each mobility; forces and composite inertias to the parent.
+  // The free root's S maps u = (w, v_origin) in ground to its body-coordinate velocity: diag(R^T, R^T).
+  for (std::size_t k = nb; k-- > 0;) {
+    const ArticulatedModel::Body& B = A.bodies[k];
+    if (B.free) {
+      const Eigen::Vector3d fa = A.R[k] * A.pA[k].head<3>(), fl = A.R[k] * A.pA[k].tail<3>();
+      for (int c = 0; c < 3; ++c) o.bias[w0 + c] = fa[c], o.bias[w0 + 3 + c] = fl[c];
+    } else if (!B.weld) {
+      o.bias[B.u] = B.S.dot(A.pA[k]);
+    }
+    if (B.parent < 0) continue;
+    const auto pi = static_cast<std::size_t>(B.parent);
+    A.pA[pi] += A.X[k].forceToParent(A.pA[k]);
+    A.X[k].addInertiaToParent(A.IA[k], A.IA[pi]);
+  }
+  // Composite-rigid-body algorithm: column u_i of M from F = Ic_i S_i carried to the root.
+  o.mass_matrix.setZero();
+  for (std::size_t i = 0; i < nb; ++i) {
+    const ArticulatedModel::Body& B = A.bodies[i];
+    if (B.free) {
+      Mat6 blk;
+      const Eigen::Matrix3d& R = A.R[i];
+      blk.topLeftCorner<3, 3>() = R * A.IA[i].topLeftCorner<3, 3>() * R.transpose();
+      blk.topRightCorner<3, 3>() = R * A.IA[i].topRightCorner<3, 3>() * R.transpose();
+      blk.bottomLeftCorner<3, 3>() = blk.topRightCorner<3, 3>().transpose();
+      blk.bottomRightCorner<3, 3>() = R * A.IA[i].bottomRightCorner<3, 3>() * R.transpose();
+      o.mass_matrix.block<6, 6>(w0, w0) = 0.5 * (blk + blk.transpose());  // exactly symmetric
+      continue;
+    }
+    if (B.weld) continue;
+    Vec6 F = A.IA[i] * B.S;
+    o.mass_matrix(B.u, B.u) = B.S.dot(F);
+    for (std::size_t j = i; A.bodies[j].parent >= 0;) {
+      F = A.X[j].forceToParent(F);
+      j = static_cast<std::size_t>(A.bodies[j].parent);
+      const ArticulatedModel::Body& Bj = A.bodies[j];
+      if (Bj.free) {
+        const Eigen::Vector3d fa = A.R[j] * F.head<3>(), fl = A.R[j] * F.tail<3>();
+        for (int c = 0; c < 3; ++c) {
+          o.mass_matrix(B.u, w0 + c) = o.mass_matrix(w0 + c, B.u) = fa[c];
+          o.mass_matrix(B.u, w0 + 3 + c) = o.mass_matrix(w0 + 3 + c, B.u) = fl[c];
+        }
+      } else if (!Bj.weld) {
+        o.mass_matrix(B.u, Bj.u) = o.mass_matrix(Bj.u, B.u) = Bj.S.dot(F);
+      }
+    }
+  }
+  // J_dot u of each contact station: its acceleration in ground at u_dot = 0,
+  // R ((a_lin + a_ang x s) + w x (v_lin + w x s)) in the body's coordinates.
+  for (int k = 0; k < kNumContacts; ++k) {
+    const ContactInfo& c = P.contacts[static_cast<std::size_t>(k)];
+    const auto bi = static_cast<std::size_t>(static_cast<int>(c.mobod) - 1);
+    const Eigen::Vector3d s = toE(c.station);
+    const Eigen::Vector3d w = A.v[bi].head<3>();
+    const Eigen::Vector3d vs = A.v[bi].tail<3>() + w.cross(s);
+    o.contact_bias_acc_W[static_cast<std::size_t>(k)] =
+        A.R[bi] * (A.a[bi].tail<3>() + A.a[bi].head<3>().cross(s) + w.cross(vs));
+  }
+  o.has_dynamics = true;
 }
 
 }  // namespace bruce::model

@@ -83,7 +83,8 @@ AuditedPscRun runAuditedPsc(model::Plant& plant, const model::Snapshot& snap, co
   if (spec.compensation.u.size() > 0)
     comp = std::make_unique<CompensatedPsc>(psc, spec.compensation, spec.push.start, spec.control_dt);
   SensedController sensed(spec.sensing, spec.urdf, plant,
-                          comp ? static_cast<Controller*>(comp.get()) : static_cast<Controller*>(&psc));
+                          comp ? static_cast<Controller*>(comp.get()) : static_cast<Controller*>(&psc),
+                          spec.integrator.articulated_rhs);
   std::unique_ptr<HeldOverSubsteps> held;
   if (sub > 1 && sensed.get()) held = std::make_unique<HeldOverSubsteps>(*sensed.get(), sub);
   sim.setController(held ? static_cast<Controller*>(held.get()) : sensed.get());

@@ -1,6 +1,7 @@
 #include "bruce/scenario/robot_sensing.hpp"
 
 #include "bruce/common/state_buffer.hpp"
+#include "bruce/model/articulated_dynamics.hpp"
 #include "bruce/model/plant_tree.hpp"
 
 #include <cmath>
@@ -70,10 +71,12 @@ void setStateFromObservation(Plant& model, const Observation& o, Eigen::VectorXd
 RobotSensingController::RobotSensingController(Plant& truth_plant, Controller& inner,
                                                const SensingParams& sensing,
                                                const estimation::EstimatorOptions& estimator,
-                                               unsigned long seed, Plant* dynamics_model)
+                                               unsigned long seed, Plant* dynamics_model,
+                                               bool articulated_dynamics)
     : plant_(truth_plant),
       inner_(inner),
       model_(dynamics_model),
+      articulated_dynamics_(articulated_dynamics),
       sensor_(sensing.sensors, seed),
       seed_(seed),
       estimator_(describeTree(truth_plant), estimator),
@@ -92,7 +95,10 @@ RobotSensingController::RobotSensingController(Plant& truth_plant, Controller& i
 void RobotSensingController::fillDynamics() noexcept {
   if (!model_) return;
   setStateFromObservation(*model_, est_obs_, y_);
-  model_->observeDynamics(model_obs_);
+  if (articulated_dynamics_)
+    observeDynamicsArticulated(*model_, model_obs_);
+  else
+    model_->observeDynamics(model_obs_);
   est_obs_.mass_matrix = model_obs_.mass_matrix;
   est_obs_.bias = model_obs_.bias;
   est_obs_.contact_bias_acc_W = model_obs_.contact_bias_acc_W;
@@ -212,16 +218,17 @@ void RobotSensingController::compute(const Observation& truth, Eigen::Ref<Eigen:
 }
 
 SensedController::SensedController(const SimConfig& cfg, Plant& plant, Controller* inner)
-    : SensedController(cfg.sensing, cfg.urdf, plant, inner) {}
+    : SensedController(cfg.sensing, cfg.urdf, plant, inner, cfg.integrator.articulated_rhs) {}
 
 SensedController::SensedController(const SensingConfig& cfg, const std::string& urdf, Plant& plant,
-                                   Controller* inner)
+                                   Controller* inner, bool articulated_dynamics)
     : inner_(inner) {
   if (!cfg.robot() || !inner) return;
   const SensingParams sensing = loadSensingParams(cfg.params);
   if (inner->needsDynamics()) model_ = std::make_unique<Plant>(urdf, plant.params());
-  loop_ = std::make_unique<RobotSensingController>(
-      plant, *inner, sensing, estimatorOptionsFor(plant, sensing.sensors), cfg.seed, model_.get());
+  loop_ = std::make_unique<RobotSensingController>(plant, *inner, sensing,
+                                                   estimatorOptionsFor(plant, sensing.sensors), cfg.seed,
+                                                   model_.get(), articulated_dynamics);
 }
 
 SensedController::~SensedController() = default;

@@ -13,11 +13,17 @@
 //   s_k - p = r_k        (r_k = R x_k(q): leg kinematics, noise sr)
 //   v      = -w_k        (w_k = omega x r_k + R J_k qdot: the point does not move, noise sv)
 //   s_k.z  = ground      (flat ground, noise sh)
-// Update: Kalman gain through a Cholesky factor of S, Joseph form for P. All matrices are fixed
-// size: no allocation, no exception.
+// Update (structured; the same posterior as the dense 28-row update to rounding,
+// tests/test_estimation_contact_kf.cpp): every row of H is a unit vector or a difference of two,
+// so H P and S = H P H^T + R are rows and entries of P added and subtracted, no products. The
+// stance points' velocity rows all measure v with the same noise: they enter as one 3-row
+// measurement of their mean with noise sv^2 / n (the same information). With S = L L^T (Cholesky)
+// and W = L^-1 H P: x+ = x + W^T L^-1 z and P+ = P - W^T W, formed on one triangle and mirrored,
+// so P stays exactly symmetric (with the optimal gain the Joseph form is this same expression;
+// its protection against a gain error is not needed when the gain is computed from the same S).
+// At most 4 x 4 + 3 = 19 rows; every array is fixed size: no allocation, no exception.
 #include "bruce/common/state_buffer.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 
@@ -44,7 +50,8 @@ struct ContactKfOptions {
 class ContactKF {
  public:
   static constexpr int N = 18;
-  static constexpr int M = 28;  ///< 7 rows per contact point
+  static constexpr int M = 28;   ///< 7 rows per contact point (the dense form of the model)
+  static constexpr int Mc = 19;  ///< rows of the structured update: 4 per point, 3 of velocity
   using StateVec = Eigen::Matrix<double, N, 1>;
   using StateMat = Eigen::Matrix<double, N, N>;
 
@@ -72,11 +79,11 @@ class ContactKF {
   ContactKfOptions opt_;
   StateVec x_ = StateVec::Zero();
   StateMat P_ = StateMat::Identity();
-  Eigen::Matrix<double, M, N> H_;
-  Eigen::Matrix<double, M, 1> z_, R_;
-  Eigen::Matrix<double, M, M> S_;
-  Eigen::Matrix<double, N, M> K_;
-  Eigen::LLT<Eigen::Matrix<double, M, M>> llt_;
+  // Per-update workspace of the structured update (row j of H is e_a[j] - e_b[j], b[j] < 0: e_a[j]).
+  std::array<int, Mc> a_{}, b_{};
+  Eigen::Matrix<double, Mc, 1> z_, r_;
+  Eigen::Matrix<double, Mc, N, Eigen::RowMajor> W_;  ///< H P, then L^-1 H P
+  Eigen::Matrix<double, Mc, Mc> L_;                  ///< S, then its Cholesky factor (lower)
 };
 
 }  // namespace bruce::estimation

@@ -39,10 +39,14 @@ void setStateFromObservation(model::Plant& model, const Observation& obs, Eigen:
 class RobotSensingController final : public Controller {
  public:
   /// truth_plant: the simulated robot (read for its applied torques); inner: the controller;
-  /// dynamics_model: required when inner.needsDynamics() (a plant of the controller's model).
+  /// dynamics_model: required when inner.needsDynamics() (a plant of the controller's model);
+  /// articulated_dynamics: evaluate that model's mass matrix, bias and J_dot u on its
+  /// articulated-body model (model/articulated_dynamics.hpp: equal to Simbody's to rounding, a
+  /// fraction of the cost) instead of Simbody's realisation - what a run whose configuration asks
+  /// for the articulated RHS (integrator.rhs: articulated) gets.
   RobotSensingController(model::Plant& truth_plant, Controller& inner, const model::SensingParams& sensing,
                          const estimation::EstimatorOptions& estimator, unsigned long seed,
-                         model::Plant* dynamics_model = nullptr);
+                         model::Plant* dynamics_model = nullptr, bool articulated_dynamics = false);
   /// Starts the sensors (re-seeded: every reset of a run draws the same noises), the estimator
   /// (from this packet) and the actuator model (its delay line filled with the applied torques),
   /// then resets the inner controller on the first estimate.
@@ -70,6 +74,7 @@ class RobotSensingController final : public Controller {
   model::Plant& plant_;
   Controller& inner_;
   model::Plant* model_;
+  bool articulated_dynamics_;
   SensorModel sensor_;
   unsigned long seed_;
   estimation::StateEstimator estimator_;
@@ -84,13 +89,14 @@ class RobotSensingController final : public Controller {
 /// inner controller itself (oracle, or no controller), or the robot-sensing loop around it (robot: the
 /// models' figures from sensing.params, the noises from sensing.seed, the estimator's options from the plant,
 /// and - when the inner controller needs the rigid-body dynamics - a second plant of the same URDF and
-/// parameters as the controller's model). `plant` must outlive this object; build it with makePlant(cfg),
+/// parameters as the controller's model, its dynamics on the articulated-body model when the run's
+/// integrator.rhs is articulated). `plant` must outlive this object; build it with makePlant(cfg),
 /// which lifts the hip limits the actuator model takes over.
 class SensedController {
  public:
   SensedController(const SimConfig& cfg, model::Plant& plant, Controller* inner);
   SensedController(const SensingConfig& sensing, const std::string& urdf, model::Plant& plant,
-                   Controller* inner);
+                   Controller* inner, bool articulated_dynamics = false);
   ~SensedController();
   SensedController(const SensedController&) = delete;
   SensedController& operator=(const SensedController&) = delete;
