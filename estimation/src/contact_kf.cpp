@@ -50,7 +50,8 @@ void ContactKF::predict(const Eigen::Vector3d& a_W, double dt, const std::array<
 void ContactKF::update(const std::array<Eigen::Vector3d, 4>& r, const std::array<Eigen::Vector3d, 4>& w,
                        const std::array<bool, 4>& stance) noexcept {
   // The rows of the stance points: s_k - p = r_k (3) and s_k.z = ground (1); then one velocity
-  // measurement v = mean_k(-w_k) with noise sv^2 / n.
+  // measurement v = mean_k(-w_k) with noise sv^2 / n. Row j measures y_j = x[a_j] - x[b_j]
+  // (b_j < 0: x[a_j]).
   const double rp = opt_.sigma_kin_pos * opt_.sigma_kin_pos, rh = opt_.sigma_height * opt_.sigma_height;
   int m = 0, n = 0;
   Eigen::Vector3d wsum = Eigen::Vector3d::Zero();
@@ -60,11 +61,11 @@ void ContactKF::update(const std::array<Eigen::Vector3d, 4>& r, const std::array
     const Eigen::Vector3d& rk = r[static_cast<std::size_t>(k)];
     for (int i = 0; i < 3; ++i, ++m) {
       a_[static_cast<std::size_t>(m)] = s + i, b_[static_cast<std::size_t>(m)] = i;
-      z_[m] = rk[i] - (x_[s + i] - x_[i]);
+      z_[m] = rk[i];
       r_[m] = rp;
     }
     a_[static_cast<std::size_t>(m)] = s + 2, b_[static_cast<std::size_t>(m)] = -1;
-    z_[m] = opt_.ground_height - x_[s + 2];
+    z_[m] = opt_.ground_height;
     r_[m] = rh;
     ++m;
     wsum -= w[static_cast<std::size_t>(k)];
@@ -74,57 +75,28 @@ void ContactKF::update(const std::array<Eigen::Vector3d, 4>& r, const std::array
   const double rv = opt_.sigma_kin_vel * opt_.sigma_kin_vel / n;
   for (int i = 0; i < 3; ++i, ++m) {
     a_[static_cast<std::size_t>(m)] = 3 + i, b_[static_cast<std::size_t>(m)] = -1;
-    z_[m] = wsum[i] / n - x_[3 + i];
+    z_[m] = wsum[i] / n;
     r_[m] = rv;
   }
-  // H P: row j = P.row(a_j) - P.row(b_j).
+  // P exactly symmetric (the prediction's two block passes leave it so only to rounding).
+  for (int c = 0; c < N; ++c)
+    for (int i = c + 1; i < N; ++i) P_(c, i) = P_(i, c);
+  // One scalar row at a time (R is diagonal: the same posterior as the joint update):
+  // m = P h (two columns of P), s = h^T m + r, x += m (y - h^T x) / s, P -= m m^T / s. Each
+  // entry of m m^T / s is formed as (m_i m_c) / s, so P stays exactly symmetric.
   for (int j = 0; j < m; ++j) {
     const int a = a_[static_cast<std::size_t>(j)], b = b_[static_cast<std::size_t>(j)];
     if (b < 0)
-      W_.row(j) = P_.row(a);
+      mv_ = P_.col(a);
     else
-      W_.row(j) = P_.row(a) - P_.row(b);
+      mv_ = P_.col(a) - P_.col(b);
+    const double sj = (b < 0 ? mv_[a] : mv_[a] - mv_[b]) + r_[j];
+    if (!(sj > 0)) continue;  // never with R > 0 and P positive semi-definite
+    const double inv = 1.0 / sj;
+    const double innovation = z_[j] - (b < 0 ? x_[a] : x_[a] - x_[b]);
+    x_.noalias() += (innovation * inv) * mv_;
+    for (int c = 0; c < N; ++c) P_.col(c) -= (mv_ * mv_[c]) * inv;
   }
-  // S = (H P) H^T + R, lower triangle: S(j, l) = HP(j, a_l) - HP(j, b_l), l <= j.
-  for (int j = 0; j < m; ++j)
-    for (int l = 0; l <= j; ++l) {
-      const int a = a_[static_cast<std::size_t>(l)], b = b_[static_cast<std::size_t>(l)];
-      L_(j, l) = b < 0 ? W_(j, a) : W_(j, a) - W_(j, b);
-    }
-  for (int j = 0; j < m; ++j) L_(j, j) += r_[j];
-  // Cholesky S = L L^T in place (lower); a non-positive pivot keeps the prediction (never happens
-  // with R > 0 and P positive semi-definite).
-  for (int j = 0; j < m; ++j) {
-    double d = L_(j, j);
-    for (int c = 0; c < j; ++c) d -= L_(j, c) * L_(j, c);
-    if (!(d > 0)) return;
-    const double ljj = std::sqrt(d);
-    L_(j, j) = ljj;
-    for (int i = j + 1; i < m; ++i) {
-      double v = L_(i, j);
-      for (int c = 0; c < j; ++c) v -= L_(i, c) * L_(j, c);
-      L_(i, j) = v / ljj;
-    }
-  }
-  // Forward substitution: W = L^-1 (H P), e = L^-1 z (e in z_).
-  for (int j = 0; j < m; ++j) {
-    for (int c = 0; c < j; ++c) {
-      W_.row(j) -= L_(j, c) * W_.row(c);
-      z_[j] -= L_(j, c) * z_[c];
-    }
-    const double inv = 1.0 / L_(j, j);
-    W_.row(j) *= inv;
-    z_[j] *= inv;
-  }
-  // x += K z = (H P)^T S^-1 z = W^T e;  P -= K H P = W^T W (lower triangle, mirrored).
-  for (int j = 0; j < m; ++j) x_.noalias() += z_[j] * W_.row(j).transpose();
-  for (int c = 0; c < N; ++c)
-    for (int i = c; i < N; ++i) {
-      double v = 0;
-      for (int j = 0; j < m; ++j) v += W_(j, i) * W_(j, c);
-      P_(i, c) -= v;
-      P_(c, i) = P_(i, c);
-    }
 }
 
 }  // namespace bruce::estimation

@@ -13,15 +13,14 @@
 //   s_k - p = r_k        (r_k = R x_k(q): leg kinematics, noise sr)
 //   v      = -w_k        (w_k = omega x r_k + R J_k qdot: the point does not move, noise sv)
 //   s_k.z  = ground      (flat ground, noise sh)
-// Update (structured; the same posterior as the dense 28-row update to rounding,
+// Update (structured; the same posterior as the dense 28-row Joseph-form update to rounding,
 // tests/test_estimation_contact_kf.cpp): every row of H is a unit vector or a difference of two,
-// so H P and S = H P H^T + R are rows and entries of P added and subtracted, no products. The
-// stance points' velocity rows all measure v with the same noise: they enter as one 3-row
-// measurement of their mean with noise sv^2 / n (the same information). With S = L L^T (Cholesky)
-// and W = L^-1 H P: x+ = x + W^T L^-1 z and P+ = P - W^T W, formed on one triangle and mirrored,
-// so P stays exactly symmetric (with the optimal gain the Joseph form is this same expression;
-// its protection against a gain error is not needed when the gain is computed from the same S).
-// At most 4 x 4 + 3 = 19 rows; every array is fixed size: no allocation, no exception.
+// and R is diagonal. The stance points' velocity rows all measure v with the same noise: they
+// enter as one 3-row measurement of their mean with noise sv^2 / n (the same information). The
+// rows (at most 4 x 4 + 3 = 19) are then taken one at a time, each a scalar update: P h is two
+// columns of P, no product with H, no matrix to factor; P -= m m^T / s (for the optimal gain the
+// Joseph form equals this expression) is formed so that P stays exactly symmetric. Every array
+// is fixed size: no allocation, no exception.
 #include "bruce/common/state_buffer.hpp"
 
 #include <Eigen/Core>
@@ -81,9 +80,8 @@ class ContactKF {
   StateMat P_ = StateMat::Identity();
   // Per-update workspace of the structured update (row j of H is e_a[j] - e_b[j], b[j] < 0: e_a[j]).
   std::array<int, Mc> a_{}, b_{};
-  Eigen::Matrix<double, Mc, 1> z_, r_;
-  Eigen::Matrix<double, Mc, N, Eigen::RowMajor> W_;  ///< H P, then L^-1 H P
-  Eigen::Matrix<double, Mc, Mc> L_;                  ///< S, then its Cholesky factor (lower)
+  Eigen::Matrix<double, Mc, 1> z_, r_;  ///< measured values, noise variances
+  StateVec mv_;                         ///< P h of the row being taken
 };
 
 }  // namespace bruce::estimation
