@@ -203,7 +203,7 @@ TEST(ContactKf, StructuredUpdateEqualsTheDenseJosephUpdate) {
   }
   // Two exact forms of one posterior differ by rounding only, amplified by the prior's spread
   // (swing variances up to 1e-2 m^2 beside stance ones of 1e-6 m^2: a condition of about 1e4).
-  // Measured: 5e-12 and 3e-13; a wrong noise (the merged velocity rows' sv^2 without the / n) shows as 0.7
+  // Measured: 4e-12 and 1e-13; a wrong noise (the merged velocity rows' sv^2 without the / n) shows as 0.7
   // and 1e-2.
   EXPECT_LT(worst_x, 1e-9);
   EXPECT_LT(worst_P, 1e-11);
