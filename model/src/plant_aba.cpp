@@ -403,6 +403,14 @@ int Plant::rhsArticulated(double t, const double* y, double* ydot) {
   return 0;
 }
 
+/// The plant's Simbody state y copied into the model's workspace (the per-tick observations read
+/// the current state); returns its q.
+static const double* copySimbodyState(const Plant::Impl& P, ArticulatedModel& A) {
+  const SimTK::Vector& Y = P.state.getY();
+  for (int i = 0; i < Y.size(); ++i) A.y[static_cast<std::size_t>(i)] = Y[i];
+  return A.y.data();
+}
+
 void Plant::observeArticulated(Observation& o) {
   Impl& P = *impl_;
   if (!P.aba) {
@@ -410,9 +418,7 @@ void Plant::observeArticulated(Observation& o) {
     return;
   }
   ArticulatedModel& A = *P.aba;
-  const SimTK::Vector& Y = P.state.getY();
-  for (int i = 0; i < Y.size(); ++i) A.y[static_cast<std::size_t>(i)] = Y[i];
-  const double* q = A.y.data();
+  const double* q = copySimbodyState(P, A);
   const double* u = q + P.nq;
   const double* z = u + P.nu;
   const std::size_t nb = A.bodies.size();
@@ -478,9 +484,7 @@ void observeDynamicsArticulated(Plant& plant, Observation& o) {
     return;
   }
   ArticulatedModel& A = *P.aba;
-  const SimTK::Vector& Y = P.state.getY();
-  for (int i = 0; i < Y.size(); ++i) A.y[static_cast<std::size_t>(i)] = Y[i];
-  const double* q = A.y.data();
+  const double* q = copySimbodyState(P, A);
   const double* u = q + P.nq;
   const Eigen::Vector3d g(0, 0, -P.params.gravity);
   const std::size_t nb = A.bodies.size();
