@@ -1,5 +1,7 @@
 #include "bruce/estimation/contact_kf.hpp"
 
+#include <cmath>
+
 namespace bruce::estimation {
 
 void ContactKF::reset(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
@@ -47,40 +49,54 @@ void ContactKF::predict(const Eigen::Vector3d& a_W, double dt, const std::array<
 
 void ContactKF::update(const std::array<Eigen::Vector3d, 4>& r, const std::array<Eigen::Vector3d, 4>& w,
                        const std::array<bool, 4>& stance) noexcept {
-  H_.setZero();
-  z_.setZero();
-  R_.setOnes();
-  bool any = false;
+  // The rows of the stance points: s_k - p = r_k (3) and s_k.z = ground (1); then one velocity
+  // measurement v = mean_k(-w_k) with noise sv^2 / n. Row j measures y_j = x[a_j] - x[b_j]
+  // (b_j < 0: x[a_j]).
+  const double rp = opt_.sigma_kin_pos * opt_.sigma_kin_pos, rh = opt_.sigma_height * opt_.sigma_height;
+  int m = 0, n = 0;
+  Eigen::Vector3d wsum = Eigen::Vector3d::Zero();
   for (int k = 0; k < 4; ++k) {
-    if (!stance[static_cast<std::size_t>(k)]) continue;  // zero rows, zero residual: no effect
-    any = true;
-    const int row = 7 * k;
+    if (!stance[static_cast<std::size_t>(k)]) continue;  // a point in swing is not measured
     const int s = 6 + 3 * k;
     const Eigen::Vector3d& rk = r[static_cast<std::size_t>(k)];
-    const Eigen::Vector3d& wk = w[static_cast<std::size_t>(k)];
-    for (int i = 0; i < 3; ++i) {
-      H_(row + i, i) = -1, H_(row + i, s + i) = 1;
-      z_[row + i] = rk[i] - (x_[s + i] - x_[i]);
-      R_[row + i] = opt_.sigma_kin_pos * opt_.sigma_kin_pos;
-      H_(row + 3 + i, 3 + i) = 1;
-      z_[row + 3 + i] = -wk[i] - x_[3 + i];
-      R_[row + 3 + i] = opt_.sigma_kin_vel * opt_.sigma_kin_vel;
+    for (int i = 0; i < 3; ++i, ++m) {
+      a_[static_cast<std::size_t>(m)] = s + i, b_[static_cast<std::size_t>(m)] = i;
+      z_[m] = rk[i];
+      r_[m] = rp;
     }
-    H_(row + 6, s + 2) = 1;
-    z_[row + 6] = opt_.ground_height - x_[s + 2];
-    R_[row + 6] = opt_.sigma_height * opt_.sigma_height;
+    a_[static_cast<std::size_t>(m)] = s + 2, b_[static_cast<std::size_t>(m)] = -1;
+    z_[m] = opt_.ground_height;
+    r_[m] = rh;
+    ++m;
+    wsum -= w[static_cast<std::size_t>(k)];
+    ++n;
   }
-  if (!any) return;
-  S_.noalias() = H_ * P_ * H_.transpose();
-  S_.diagonal() += R_;
-  llt_.compute(S_);
-  if (llt_.info() != Eigen::Success) return;  // keep the prediction (never happens with R > 0)
-  // K = P H^T S^-1  <=>  S K^T = H P.
-  K_.transpose() = llt_.solve(H_ * P_);
-  x_.noalias() += K_ * z_;
-  const StateMat IKH = StateMat::Identity() - K_ * H_;
-  const StateMat P = IKH * P_ * IKH.transpose() + K_ * R_.asDiagonal() * K_.transpose();
-  P_ = 0.5 * (P + P.transpose());
+  if (n == 0) return;
+  const double rv = opt_.sigma_kin_vel * opt_.sigma_kin_vel / n;
+  for (int i = 0; i < 3; ++i, ++m) {
+    a_[static_cast<std::size_t>(m)] = 3 + i, b_[static_cast<std::size_t>(m)] = -1;
+    z_[m] = wsum[i] / n;
+    r_[m] = rv;
+  }
+  // P exactly symmetric (the prediction's two block passes leave it so only to rounding).
+  for (int c = 0; c < N; ++c)
+    for (int i = c + 1; i < N; ++i) P_(c, i) = P_(i, c);
+  // One scalar row at a time (R is diagonal: the same posterior as the joint update):
+  // m = P h (two columns of P), s = h^T m + r, x += m (y - h^T x) / s, P -= m m^T / s. Each
+  // entry of m m^T / s is formed as (m_i m_c) / s, so P stays exactly symmetric.
+  for (int j = 0; j < m; ++j) {
+    const int a = a_[static_cast<std::size_t>(j)], b = b_[static_cast<std::size_t>(j)];
+    if (b < 0)
+      mv_ = P_.col(a);
+    else
+      mv_ = P_.col(a) - P_.col(b);
+    const double sj = (b < 0 ? mv_[a] : mv_[a] - mv_[b]) + r_[j];
+    if (!(sj > 0)) continue;  // never with R > 0 and P positive semi-definite
+    const double inv = 1.0 / sj;
+    const double innovation = z_[j] - (b < 0 ? x_[a] : x_[a] - x_[b]);
+    x_.noalias() += (innovation * inv) * mv_;
+    for (int c = 0; c < N; ++c) P_.col(c) -= (mv_ * mv_[c]) * inv;
+  }
 }
 
 }  // namespace bruce::estimation

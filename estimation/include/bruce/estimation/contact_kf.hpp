@@ -13,11 +13,16 @@
 //   s_k - p = r_k        (r_k = R x_k(q): leg kinematics, noise sr)
 //   v      = -w_k        (w_k = omega x r_k + R J_k qdot: the point does not move, noise sv)
 //   s_k.z  = ground      (flat ground, noise sh)
-// Update: Kalman gain through a Cholesky factor of S, Joseph form for P. All matrices are fixed
-// size: no allocation, no exception.
+// Update (structured; the same posterior as the dense 28-row Joseph-form update to rounding,
+// tests/test_estimation_contact_kf.cpp): every row of H is a unit vector or a difference of two,
+// and R is diagonal. The stance points' velocity rows all measure v with the same noise: they
+// enter as one 3-row measurement of their mean with noise sv^2 / n (the same information). The
+// rows (at most 4 x 4 + 3 = 19) are then taken one at a time, each a scalar update: P h is two
+// columns of P, no product with H, no matrix to factor; P -= m m^T / s (for the optimal gain the
+// Joseph form equals this expression) is formed so that P stays exactly symmetric. Every array
+// is fixed size: no allocation, no exception.
 #include "bruce/common/state_buffer.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 
@@ -44,7 +49,8 @@ struct ContactKfOptions {
 class ContactKF {
  public:
   static constexpr int N = 18;
-  static constexpr int M = 28;  ///< 7 rows per contact point
+  static constexpr int M = 28;   ///< 7 rows per contact point (the dense form of the model)
+  static constexpr int Mc = 19;  ///< rows of the structured update: 4 per point, 3 of velocity
   using StateVec = Eigen::Matrix<double, N, 1>;
   using StateMat = Eigen::Matrix<double, N, N>;
 
@@ -72,11 +78,10 @@ class ContactKF {
   ContactKfOptions opt_;
   StateVec x_ = StateVec::Zero();
   StateMat P_ = StateMat::Identity();
-  Eigen::Matrix<double, M, N> H_;
-  Eigen::Matrix<double, M, 1> z_, R_;
-  Eigen::Matrix<double, M, M> S_;
-  Eigen::Matrix<double, N, M> K_;
-  Eigen::LLT<Eigen::Matrix<double, M, M>> llt_;
+  // Per-update workspace of the structured update (row j of H is e_a[j] - e_b[j], b[j] < 0: e_a[j]).
+  std::array<int, Mc> a_{}, b_{};
+  Eigen::Matrix<double, Mc, 1> z_, r_;  ///< measured values, noise variances
+  StateVec mv_;                         ///< P h of the row being taken
 };
 
 }  // namespace bruce::estimation
