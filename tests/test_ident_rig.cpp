@@ -11,6 +11,9 @@ TEST(IdentRig, SmoothFrictionLogWithinTargets) {
   RigTally t;
   identification::IdentifyOptions io;
   io.segment = 0.05;
+  // The intervals of every fit, the hanging ankle's included: its spring's signature per sample (0.73
+  // here) withholds its K by default (test_ident_stiffness_signature.cpp; docs/identification.md).
+  io.max_sample_sigma = 0;
   fitRigLog(1, RigFriction::Smooth, RigOptions{}, io, t);
   EXPECT_EQ(t.converged, t.joints);
   EXPECT_LT(t.worst_k, 0.01);

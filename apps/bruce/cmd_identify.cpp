@@ -123,6 +123,7 @@ nlohmann::json optionsJson(const identification::IdentifyOptions& o, const std::
                       {"huber_sigmas", o.huber},
                       {"continuity_weight", o.continuity_weight},
                       {"max_relative_sigma", o.max_relative_sigma},
+                      {"max_sample_sigma", o.max_sample_sigma},
                       {"bootstrap",
                        {{"method", "linearised circular block bootstrap over segments"},
                         {"block_s", o.bootstrap_block},
@@ -242,6 +243,7 @@ void addFitJson(const identification::JointResult& jr, nlohmann::json& jj) {
   jj["correlation_order"] = {"stiffness", "motor_damping", "motor_inertia", "coulomb_friction",
                              "spring_offset"};
   jj["condition_number"] = jr.condition_number;
+  jj["stiffness_sample_sigma"] = jr.stiffness_sample_sigma;  // the spring's signature per sample
   jj["covariance_full_rank"] = jr.covariance_ok;
   jj["noise_sigma"] = {{"theta_rad", jr.sigma_theta}, {"dtheta_rad_s", jr.sigma_dtheta}};
   jj["holdout"] = {{"seconds", jr.holdout_seconds},

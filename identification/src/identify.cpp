@@ -1019,6 +1019,31 @@ void identifiability(const Information& info, const std::vector<Seg>& segs, cons
   }
 }
 
+/// Whether the data determine K beyond its interval (docs/identification.md, "The hanging ankles"):
+/// the spring's signature per sample s_1 = sigma_K,white sqrt(n) / K, n the measurement residuals. The
+/// white-noise sigma shrinks as 1 / sqrt(n) however weakly each sample sees the spring, so on a long log
+/// a spring that barely transmits torque (a light link that follows its motor, a deflection inside the
+/// dead band) gets a small interval; s_1 says how far a systematic misfit of one noise standard deviation
+/// per sample (a friction law or band corner the model lacks, the torque noise a free motor integrates)
+/// could move K. Above `max_sample_sigma` K is reported not identifiable, and with it the rest of the
+/// joint (conditional on a K the data did not determine).
+void stiffnessSignature(const IdentifyOptions& o, JointResult& res) {
+  const ParamEstimate& k = res.params[0];
+  if (!k.identifiable || !(k.sigma_model > 0) || !(k.value > 0) || res.samples <= 0) return;
+  res.stiffness_sample_sigma = k.sigma_model * std::sqrt(2.0 * static_cast<double>(res.samples)) / k.value;
+  if (o.max_sample_sigma <= 0 || res.stiffness_sample_sigma <= o.max_sample_sigma) return;
+  for (ParamEstimate& p : res.params) p.identifiable = false, p.sigma = 0;
+  const std::string m = fmt::format(
+      "stiffness not determined by this log: its spring's signature per sample is {:.3g} (the white-noise "
+      "sigma of K, {:.3g} N m/rad, times the square root of the {} residuals, over K {:.4g}; at most "
+      "{:.3g}): "
+      "the spring barely transmits torque here (a light link that follows its motor, or a deflection inside "
+      "the dead band), so a model error the size of the noise moves K by about that fraction; K and the rest "
+      "of this joint are not identifiable (excite it under load, docs/identification.md)",
+      res.stiffness_sample_sigma, k.sigma_model, 2 * res.samples, k.value, o.max_sample_sigma);
+  res.message = res.message.empty() ? m : res.message + "; " + m;
+}
+
 /// What a law's fit hands to the other laws of the same joint (IdentifyOptions::warm_start): its
 /// solution (scaled parameters), its segment states and its final noise levels.
 struct WarmStart {
@@ -1171,6 +1196,7 @@ JointResult fitJoint(const std::string& name, const std::vector<Series>& ss, con
     return res;
   }
   identifiability(info, sp.segs, sp.p, wt, o, res);
+  stiffnessSignature(o, res);
   if (wt.stribeck) {
     res.stribeck_excess = sp.f[0] * wt.fscale[0];
     res.stribeck_velocity = sp.f[1] * wt.fscale[1];
@@ -1345,6 +1371,21 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
   // FrictionLaw::Auto by default selects the law from first-pass fits (subsample) and fits only
   // that one fully (IdentifyOptions::select_on_subsample).
   const bool subsample = nl > 1 && o.select_on_subsample && !o.warm_start;
+  // SpringLaw::Auto with several friction laws: the spring law is chosen first, between the smooth law's
+  // linear and dead-band fits (the same held-out criterion), and the other friction laws are fitted
+  // with the chosen spring only (docs/identification.md, "Wall time"): on a log with a band the linear
+  // sharp and Stribeck fits, without one the dead-band fits on 5x the segments, are not made.
+  const std::size_t nfl = o.friction == FrictionLaw::Auto ? 3 : 1;
+  const bool spring_first =
+      o.spring == SpringLaw::Auto && nfl > 1 && nl == 2 * nfl && !subsample && !o.warm_start;
+  // The order in which each joint's laws are fitted: lawsFor's, or with spring_first the smooth law's
+  // dead-band fit second (index nfl), so that the choice of the spring is made before the rest.
+  std::vector<std::size_t> fit_order(nl);
+  for (std::size_t l = 0; l < nl; ++l) fit_order[l] = l;
+  if (spring_first) {
+    fit_order.erase(fit_order.begin() + static_cast<std::ptrdiff_t>(nfl));
+    fit_order.insert(fit_order.begin() + 1, nfl);
+  }
   struct JointWork {
     std::vector<Series> ss;
     std::vector<JointResult> tried;
@@ -1355,9 +1396,14 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
     bool signalled = false;
     std::shared_future<void> ready = prepared.get_future().share();
     std::atomic<std::size_t> remaining{0};
+    std::promise<void> spring_chosen;  // spring_first: set once the smooth law's two fits are done
+    bool chosen_signalled = false;
+    std::shared_future<void> chosen = spring_chosen.get_future().share();
+    bool band = false, choice = false;  // spring_first: the chosen spring (`choice`: one was chosen)
+    std::vector<char> skipped;          // laws not fitted (spring_first: the other spring)
   };
   std::vector<JointWork> jw(names.size());
-  for (JointWork& w : jw) w.tried.resize(nl), w.remaining = nl;
+  for (JointWork& w : jw) w.tried.resize(nl), w.skipped.assign(nl, 0), w.remaining = nl;
   const std::size_t tasks = names.size() * nl;
   const int workers = std::max(1, std::min(o.threads, static_cast<int>(tasks)));
   std::atomic<std::size_t> next{0};
@@ -1395,9 +1441,21 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
     if (w.skip) {
       finishJoint(k, std::move(w.direct));
     } else {
-      const std::size_t best = bestLaw(w.tried);
-      finishJoint(k, withLaws(w.tried[best], w.tried, best, false));
+      std::vector<JointResult> tried;
+      for (std::size_t l = 0; l < nl; ++l)
+        if (!w.skipped[l]) tried.push_back(std::move(w.tried[l]));
+      const std::size_t best = bestLaw(tried);
+      finishJoint(k, withLaws(tried[best], tried, best, false));
     }
+  };
+  // spring_first: the smooth law's linear (fit_order[0]) and dead-band (fit_order[1]) fits are done; the one
+  // with the better held-out criterion (lawScore) gives the spring of the other friction laws' fits.
+  // Neither usable: every law is fitted.
+  auto chooseSpring = [&](JointWork& w) {
+    const double lin = lawScore(w.tried[fit_order[0]]), band = lawScore(w.tried[fit_order[1]]);
+    if (lin < 1e300 || band < 1e300) w.choice = true, w.band = band < lin;
+    w.chosen_signalled = true;
+    w.spring_chosen.set_value();
   };
   // The final fit of joint k (selection on a subsample).
   auto finalFit = [&](std::size_t k) {
@@ -1499,8 +1557,11 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
       }
       const std::size_t t = next++;
       if (t >= tasks) break;
-      const std::size_t k = t < names.size() ? t : (t - names.size()) / (nl - 1);
-      const std::size_t l = t < names.size() ? 0 : 1 + (t - names.size()) % (nl - 1);
+      // Every joint's first law, then (spring_first) every joint's second, then the rest joint by joint.
+      const std::size_t nj = names.size(), lead = spring_first ? 2 : 1;
+      const std::size_t k = t < lead * nj ? t % nj : (t - lead * nj) / (nl - lead);
+      const std::size_t l = fit_order[t < lead * nj ? t / nj : lead + (t - lead * nj) % (nl - lead)];
+      const bool second = spring_first && l == fit_order[1];
       JointWork& w = jw[k];
       try {
         if (l == 0) {
@@ -1512,12 +1573,18 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
           }
         } else {
           w.ready.wait();
-          if (!w.skip)
+          if (spring_first && !second) {
+            w.chosen.wait();
+            if (w.choice && laws[l].dead_band != w.band) w.skipped[l] = 1;
+          }
+          if (!w.skip && !w.skipped[l])
             w.tried[l] = fitLaw(names[k], w.ss, nominal.find(names[k]), jo, laws[l],
                                 jo.warm_start ? &w.warm : nullptr, nullptr, subsample);
+          if (second) chooseSpring(w);
         }
         finishTask(k);
       } catch (...) {
+        if (second && !w.chosen_signalled) w.chosen_signalled = true, w.spring_chosen.set_value();
         fail();
       }
     }
@@ -1578,6 +1645,12 @@ model::PlantParams applyResult(const model::PlantParams& nominal, const Identify
       if (r.params[3].identifiable) {
         j.motor_coulomb = r.params[3].value;
         j.motor_coulomb_velocity = r.smooth_sign_velocity;
+        // The Stribeck law kept: the plant's law (F_c + (F_s - F_c) exp(-(w / v_st)^2)) tanh(w / v_s)
+        // is the fit's with F_s = F_c + the breakaway excess (docs/identification.md, "Friction law").
+        if (r.friction_law == "stribeck" && r.stribeck_excess >= 0 && r.stribeck_velocity > 0) {
+          j.motor_static_friction = r.params[3].value + r.stribeck_excess;
+          j.motor_stribeck_velocity = r.stribeck_velocity;
+        }
       }
     }
   }

@@ -96,8 +96,12 @@ struct IdentifyOptions {
   /// it lowers the 3-sigma coverage (docs/identification.md, "Wall time").
   bool select_on_subsample = false;
   double max_relative_sigma = 0.25;  ///< sigma / scale above which a parameter is not identifiable
-  double friction_scale = 0.05;      ///< [N m] scale of F_c (and its starting value = 0)
-  double offset_scale = 0.01;        ///< [rad] scale of delta
+  /// The spring's signature per sample (JointResult::stiffness_sample_sigma) above which K, and with it
+  /// every parameter of the joint, is not identifiable (docs/identification.md, "The hanging ankles");
+  /// 0: no such test.
+  double max_sample_sigma = 0.25;
+  double friction_scale = 0.05;  ///< [N m] scale of F_c (and its starting value = 0)
+  double offset_scale = 0.01;    ///< [rad] scale of delta
   /// Block bootstrap over segments (sigma_bootstrap, docs/identification.md): block length [s],
   /// replicates and the seed of its draws (recorded in report.json).
   double bootstrap_block = 1.0;
@@ -132,7 +136,12 @@ struct JointResult {
   std::string message;                  ///< why not fitted / not identifiable
   std::array<ParamEstimate, 5> params;  ///< K, D, J, F_c, delta
   Eigen::Matrix<double, 5, 5> correlation = Eigen::Matrix<double, 5, 5>::Identity();
-  double condition_number = 0;               ///< of the correlation matrix (identifiable subset)
+  double condition_number = 0;  ///< of the correlation matrix (identifiable subset)
+  /// The spring's signature per sample: the white-noise sigma of K times the square root of the number
+  /// of measurement residuals, over K (the relative sigma one sample would give). A model error that
+  /// leaves a systematic residual of one noise standard deviation in every sample can move K by about
+  /// this fraction; above IdentifyOptions::max_sample_sigma K is not identifiable (0: not computed).
+  double stiffness_sample_sigma = 0;
   bool covariance_ok = false;                ///< ceres::Covariance::Compute succeeded on all five
   double sigma_theta = 0, sigma_dtheta = 0;  ///< estimated raw noise std [rad, rad/s]
   double nrmse_deflection = 0;  ///< held-out NRMSE of theta - q (free-run model, filtered as logged)
@@ -147,7 +156,8 @@ struct JointResult {
   LinkDampingEstimate link_damping;     ///< N (link side)
   std::string friction_law = "smooth";  ///< the law of the kept fit
   /// Stribeck law only: breakaway excess F_s [N m] and Stribeck velocity v_st [rad/s] (nuisance
-  /// parameters: marginalised in the covariance of the five; not written to plant.yaml).
+  /// parameters: marginalised in the covariance of the five; written to plant.yaml with an identifiable
+  /// F_c as `motor_static_friction` F_c + F_s and `motor_stribeck_velocity` v_st).
   double stribeck_excess = 0, stribeck_velocity = 0;
   /// SpringLaw::DeadBand: the kept fit has a dead band, of total width `backlash` [rad] (a nuisance
   /// parameter like F_s: marginalised in the covariance of the five; written to plant.yaml's
@@ -193,7 +203,8 @@ IdentifyResult identify(const std::vector<MotorLog>& logs, const model::PlantPar
                         const std::function<void(int, int, const std::string&)>& progress = {});
 
 /// The nominal plant with every identifiable stiffness, motor damping, motor inertia, motor
-/// Coulomb friction (with its smooth-sign velocity), dead band (with an identifiable K) and link
+/// Coulomb friction (with its smooth-sign velocity and, for the Stribeck law, its static friction and
+/// Stribeck velocity), dead band (with an identifiable K) and link
 /// damping replaced (converged fits only).
 model::PlantParams applyResult(const model::PlantParams& nominal, const IdentifyResult& result);
 
