@@ -18,6 +18,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "bruce/model/plant_params.hpp"
+
 #include <fstream>
 #include <string>
 
@@ -42,6 +44,32 @@ TEST(ScenarioPipelineHardware, AcrossTheRealityGapReachesTheMustReachFigures) {
   EXPECT_GE(res["improvement_truth_time_indexed"].get<double>(), 0.1685) << r.out;
   EXPECT_GE(res["improvement_truth_triggered"].get<double>(), 0.1685) << r.out;
   EXPECT_GE(res["random_push_retention"].get<double>(), 0.8) << r.out;
+  // The hanging ankles' K is not determined by the hanging log (their spring's signature per sample is
+  // about 1, docs/identification.md): reported not identifiable, the nominal value kept; every hip
+  // and knee identified through the dead band within 3 % of the truth (measured +0.6 to +1.9 %).
+  for (const auto& j : p["identified_vs_truth"]) {
+    const std::string name = j["joint"].get<std::string>();
+    if (name.rfind("ankle", 0) == 0) {
+      EXPECT_TRUE(j["stiffness"]["value"].is_null()) << name;
+    } else {
+      ASSERT_TRUE(j["stiffness"]["value"].is_number()) << name;
+      EXPECT_NEAR(j["stiffness"]["error"].get<double>(), 0.0, 0.03) << name;
+    }
+  }
+  // Where the Stribeck law is kept (the truth's friction has a breakaway), the model gets its static
+  // friction and Stribeck velocity.
+  const nlohmann::json report = readJson(d + "/identify/report.json");
+  const bruce::model::PlantParams model = bruce::model::loadPlantParams(d + "/identify/plant.yaml");
+  int stribeck = 0;
+  for (const auto& j : report["joints"]) {
+    const bool kept =
+        j["friction"]["law"] == "stribeck" && j["parameters"]["coulomb_friction"]["identifiable"];
+    const bruce::model::JointParams* jp = model.find(j["joint"].get<std::string>());
+    ASSERT_TRUE(jp);
+    stribeck += kept ? 1 : 0;
+    EXPECT_EQ(jp->motor_static_friction > jp->motor_coulomb, kept) << jp->name;
+  }
+  EXPECT_GT(stribeck, 0);
   // The job is the one across the truth: recorded on it, evaluated on it under robot sensing.
   ASSERT_TRUE(p["stages"].contains("record")) << r.out;
   EXPECT_EQ(p["stages"]["record"]["logs"].size(), 1u);
