@@ -325,7 +325,7 @@ bool equationError(const std::vector<Series>& ss, double v_s, std::array<double,
     for (long k = m; k + m < s.fit_end; ++k) {
       const auto u = static_cast<std::size_t>(k), um = static_cast<std::size_t>(m);
       Eigen::Matrix<double, 5, 1> phi;
-      phi << (s.w[u + um] - s.w[u - um]) / (s.t[u + um] - s.t[u - um]), s.w[u], signTanh(s.w[u] / v_s),
+      phi << (s.w[u + um] - s.w[u - um]) / (s.t[u + um] - s.t[u - um]), s.w[u], std::tanh(s.w[u] / v_s),
           b_band > 0 ? deadBand(s.th[u] - s.q[u], b_band) : s.th[u] - s.q[u], 1.0;
       const double y = 0.5 * (s.tau[u - 1] + s.tau[u]);
       A += phi * phi.transpose();

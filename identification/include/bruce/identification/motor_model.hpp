@@ -77,29 +77,12 @@ struct StribeckParams {
   T vst;  ///< Stribeck velocity [rad/s]
 };
 
-/// The friction's sign function tanh(x) on doubles, from one exp: (1 - e) / (1 + e) with e = exp(-2|x|)
-/// for 0.25 <= |x| < 19.1, +-1 beyond (tanh(19.1) rounds to 1), std::tanh below (where 1 - e would
-/// cancel). Within 5e-16 relative of glibc's tanh (measured), at about a third of its cost (glibc's tanh,
-/// through expm1, was 40 % of a dead-band fit's profile; docs/identification.md "Wall time"). Other scalars
-/// (Jets): their tanh.
-inline double signTanh(double x) {
-  const double a = std::abs(x);
-  if (a >= 19.1) return std::copysign(1.0, x);
-  if (a < 0.25) return std::tanh(x);
-  const double e = std::exp(-2.0 * a);
-  return std::copysign((1.0 - e) / (1.0 + e), x);
-}
-template <typename T>
-inline T signTanh(const T& x) {
-  using std::tanh;
-  return tanh(x);
-}
-
 template <typename T>
 inline T motorAccel(const MotorParams<T>& p, double v_s, double tau, double q, const T& th, const T& dth,
                     const StribeckParams<T>* st = nullptr) {
   using std::exp;
-  const T sgn = signTanh(T(dth / v_s));
+  using std::tanh;
+  const T sgn = tanh(dth / v_s);
   T fr = p.Fc * sgn;
   if (st) {
     const T u = dth / st->vst;
@@ -165,7 +148,8 @@ inline double motorAccelSens(const MotorParams<double>& p, double v_s, double ta
                              double dth, const std::array<double, N>& sth, const std::array<double, N>& sw,
                              const StribeckParams<double>* st, std::array<double, N>& out) {
   using std::exp;
-  const double sgn = signTanh(dth / v_s);
+  using std::tanh;
+  const double sgn = tanh(dth / v_s);
   double fr = p.Fc * sgn;
   const double dsgn = (1.0 - sgn * sgn) / v_s;  // d sgn / d theta_dot
   double dfr_dw = p.Fc * dsgn, dfr_dfs = 0, dfr_dvst = 0;
