@@ -80,6 +80,9 @@ TEST(IdentRig, InputNoiseLevelsAndSpreadAlongTheHangingAnklesRidge) {
   identification::IdentifyOptions io;
   io.segment = 0.05;
   io.input_noise_replicates = 16;
+  // Every fit's interval is measured here, the hanging ankle's too, which the spring's signature
+  // per sample (max_sample_sigma) would otherwise withhold as not determined by this log.
+  io.max_sample_sigma = 0;
   const identification::IdentifyResult r = identification::identify({rigLogThroughCsv(rl, "input_noise")},
                                                                     model::loadPlantParams(plantYaml()), io);
   ASSERT_EQ(r.joints.size(), 3u);
