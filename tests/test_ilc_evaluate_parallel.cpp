@@ -97,3 +97,26 @@ TEST(IlcEvaluateParallel, PushEvaluationsAreBitIdenticalToSerial) {
     EXPECT_NE(s[1].baseline_trial.push_tick, s[0].baseline_trial.push_tick);
   }
 }
+
+// `bruce pipeline --impulse-pushes` settles one trainer and changes its push per row
+// (Trainer::setPushForce) instead of building a trainer per push: the push is not part of the settled
+// state, so a trainer that ran another push first and was then given this push's force evaluates it
+// bit for bit as a trainer built with that force in its config.
+TEST(IlcEvaluateParallel, ATrainerGivenAnotherPushEvaluatesItAsOneBuiltForIt) {
+  scenario::SimConfig cfg =
+      scenario::loadSimConfig(std::string(BRUCE_SOURCE_DIR) + "/data/configs/stand_push.yaml");
+  cfg.sensing.mode = "robot";
+  const Eigen::Vector3d other = 0.55 * cfg.push.force_W;  // 0.11 N s instead of 0.2
+  scenario::SimConfig cfg_other = cfg;
+  cfg_other.push.force_W = other;
+  ilc::Trainer reused(cfg, shortOptions(2)), built(cfg_other, shortOptions(2));
+  const ilc::CompensationExport c = exportFor(reused.windowSamples());
+  const ilc::PushEvaluation first = ilc::evaluatePush(reused, c, 0.0731);  // the config's push first
+  reused.setPushForce(other);
+  EXPECT_EQ(reused.pushForce(), built.pushForce());
+  const ilc::PushEvaluation a = ilc::evaluatePush(reused, c, 0.1234);
+  const ilc::PushEvaluation b = ilc::evaluatePush(built, c, 0.1234);
+  expectSameEvaluation(a, b, "reused trainer against one built for the push");
+  // Not vacuous: the two pushes differ in what they do to the robot.
+  EXPECT_GT(first.baseline.com_peak, 1.5 * a.baseline.com_peak);
+}

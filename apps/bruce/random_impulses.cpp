@@ -19,11 +19,13 @@ ImpulseCheckOutcome randomImpulses(const ImpulseCheckRequest& r, const ilc::Comp
   ImpulseCheckOutcome o;
   o.min_improvement_triggered = INFINITY;
   double sum = 0;
+  // One trainer for every push: it settles, hands over to CF-CIC and snapshots once (as evaluate's);
+  // the push is not part of the settled state (the trainer clears it before settling and sets it
+  // on every trial), so each push's trials are those of a trainer built for that push alone.
+  ilc::Trainer tt(r.cfg, opt);
+  const Eigen::Vector3d dir = r.cfg.push.force_W.normalized();
   for (std::size_t i = 0; i < delays.size(); ++i) {
-    scenario::SimConfig cfg = r.cfg;
-    const Eigen::Vector3d dir = cfg.push.force_W.normalized();
-    cfg.push.force_W = dir * (impulses[i] / cfg.push.duration);
-    ilc::Trainer tt(cfg, opt);  // settles, hands over to CF-CIC, snapshots (as evaluate's)
+    tt.setPushForce(dir * (impulses[i] / r.cfg.push.duration));
     const ilc::PushEvaluation e = ilc::evaluatePush(tt, c, delays[i]);
     ImpulseCheckRow row;
     row.delay = delays[i];
