@@ -1,4 +1,4 @@
-// Scenario (label "scenario"; about 80 s on an idle 2-core machine): `bruce pipeline --hardware`,
+// Scenario (label "scenario"; about 2 min on an idle 2-core machine): `bruce pipeline --hardware`,
 // the whole job across the hardware-like truth (docs/hardware_truth.md): record the hanging
 // experiment on data/bruce/plant_hardware.yaml through the sensor model, identify, train on the
 // identified model under robot sensing, export, evaluate on the truth with robot sensing, the IMU
@@ -8,11 +8,14 @@
 //     paper's 16.85 %;
 //   - the random-push retention (triggered / time-indexed) at least 80 %;
 //   - no fall in any trial evaluate ran (the paper's push and the 5 random ones, each without
-//     compensation, time-indexed and triggered).
-// Not asserted, reported in RESULTS.md ("Across the reality gap"): settling on this truth (the
-// uncompensated robot's stiction leaves a slow oscillation about its steady state that the 5 %
-// band of the smaller compensated peak does not contain), the 20 random impulses of 0.1-0.3 N s
-// (`--impulse-pushes 20`) and the wall time (a benchmark, not a test).
+//     compensation, time-indexed and triggered);
+//   - no fall in 20 pushes of random impulse (0.1-0.3 N s) at random times (`--impulse-pushes 20`),
+//     with or without compensation.
+// --hardware pushes the robot at rest (CF-CIC's 20 s warm-up, docs/hardware_truth.md "At rest
+// before the push"). Not asserted, reported in RESULTS.md ("Across the reality gap"): settling on
+// this truth (the compensated robot's slow return under CF-CIC's integral, 5 s time constant, does
+// not fit the 5 % band of its smaller peak within the 2.5 s record) and the wall time (a benchmark,
+// not a test).
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -35,7 +38,7 @@ TEST(ScenarioPipelineHardware, AcrossTheRealityGapReachesTheMustReachFigures) {
   const bruce::test::Result r = bruce::test::run(
       "pipeline --hardware --standing " + s + "data/bruce/plant.yaml --truth " + s +
       "data/bruce/plant_hardware.yaml --config " + s + "data/configs/stand_push.yaml --truth-config " + s +
-      "data/configs/stand_push_hardware.yaml --random-push 5 --seed 1 --out " + d);
+      "data/configs/stand_push_hardware.yaml --random-push 5 --seed 1 --impulse-pushes 20 --out " + d);
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json p = readJson(d + "/summary.json");
   const auto& res = p["result"];
@@ -54,5 +57,14 @@ TEST(ScenarioPipelineHardware, AcrossTheRealityGapReachesTheMustReachFigures) {
     ASSERT_EQ(ev["random_push"]["pushes"].size(), 5u);
     for (const auto& push : ev["random_push"]["pushes"])
       EXPECT_FALSE(push[trial]["fell"].get<bool>()) << trial << " at " << push["push_time_s"];
+  }
+  // No fall in the 20 pushes of 0.1-0.3 N s, each without compensation, time-indexed and triggered.
+  const auto& imp = p["impulse_pushes"];
+  ASSERT_EQ(imp["pushes"].size(), 20u) << r.out;
+  EXPECT_EQ(imp["falls_compensated"].get<int>(), 0) << r.out;
+  EXPECT_EQ(imp["falls_baseline"].get<int>(), 0) << r.out;
+  for (const auto& push : imp["pushes"]) {
+    EXPECT_GE(push["impulse_Ns"].get<double>(), 0.1);
+    EXPECT_LT(push["impulse_Ns"].get<double>(), 0.3);
   }
 }

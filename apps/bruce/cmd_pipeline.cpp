@@ -54,7 +54,16 @@ struct PipelineArgs {
   bool hardware = false;           ///< --hardware: the above set for the hardware-like truth
   std::string backlash;            ///< identify's --backlash (empty: auto with --hardware, else off)
   int impulse_pushes = 0;          ///< --impulse-pushes: the fall check (random_impulses.hpp)
+  /// --warmup: CF-CIC's run before the snapshot the pushes start from [s] (train's --warmup; the
+  /// export records it and every replay repeats it). Negative: the trainer's 1 s, with --hardware
+  /// kHardwareWarmup (docs/hardware_truth.md, "At rest before the push").
+  double warmup = -1;
 };
+
+/// [s] --hardware's CF-CIC warm-up: under the IMU mounting error CF-CIC's hand-over from the joint
+/// PD moves the CoM by about 4 mm over 15-20 s (its integral working off the estimate's bias), so
+/// a push 1 s after the hand-over finds the robot drifting (docs/hardware_truth.md).
+constexpr double kHardwareWarmup = 20.0;
 
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -177,6 +186,7 @@ PipelineRun runStages(const PipelineArgs& a) {
   tq.sim = {a.sim.config, a.standing, a.sim.integrator, a.sim.rtol, a.sim.sensing, a.sim.sensing_seed};
   tq.plant_elastic = p.id.plant_file;
   tq.trainer.iterations = a.iterations;
+  if (a.warmup >= 0) tq.trainer.trial.warmup = a.warmup;
   tq.trigger = a.trigger;
   tq.trainer.threads = jobs;
   tq.out = p.d_tr;
@@ -391,6 +401,11 @@ Action addPipeline(CLI::App& app) {
                   "each without compensation, time-indexed and triggered (seed --seed; 0: none)")
       ->check(integerIn(0, 10000))
       ->capture_default_str();
+  CLI::Option* warmup =
+      sub->add_option("--warmup", args->warmup,
+                      "as bruce train's: CF-CIC's run before the pushes' snapshot [s] (default 1; with "
+                      "--hardware 20: the robot at rest when pushed)")
+          ->check(finiteIn(0, 3600));
   CLI::Option* truth_config =
       sub->add_option("--truth-config", args->truth_config,
                       "run configuration of the evaluation on the truth, e.g. its sensing (default: the "
@@ -399,7 +414,7 @@ Action addPipeline(CLI::App& app) {
                 "across the hardware-like truth (docs/hardware_truth.md): --record --truth "
                 "data/bruce/plant_hardware.yaml --truth-config data/configs/stand_push_hardware.yaml "
                 "--sensing robot --integrator ros34pw2 --rtol 1e-4 --record-integrator ros34pw2 "
-                "--record-rtol 1e-4, each unless "
+                "--record-rtol 1e-4 --warmup 20, each unless "
                 "given");
   sub->add_option(
       "--backlash", args->backlash,
@@ -411,9 +426,10 @@ Action addPipeline(CLI::App& app) {
   CLI::Option* plant = h.plant;
   CLI::Option* rtol = h.rtol;
   CLI::Option* truth = sub->get_option("--truth");
-  return [args, plant, rtol, truth, truth_config] {
+  return [args, plant, rtol, truth, truth_config, warmup] {
     if (args->hardware) {
       args->record = true;
+      if (warmup->count() == 0) args->warmup = kHardwareWarmup;
       setHardwareIntegrators(args->sim, args->experiments, rtol->count() > 0);
       if (plant->count() == 0 && truth->count() == 0) args->sim.plant = hardwarePlant();
       if (truth_config->count() == 0) args->truth_config = hardwareConfig();
