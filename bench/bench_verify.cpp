@@ -1,7 +1,8 @@
 // bench_verify (Google Benchmark): the cost of the Lyapunov audit. The same PSC run (settled
 // BRUCE, stand_push.yaml, default 0.2 N s push 0.1 s after the hand-over, 1 s simulated) with
 // and without LyapunovAudit::afterStep at every tick, for the min_norm law, the tank formulation
-// (docs/psc.md section 7) and the tank with the springs in its storage (section 11.2). Target: audited / plain <= 2 (issue 17: <= 1.5).
+// (docs/psc.md section 7) and the tank with the springs in its storage (section 11.2). Target: audited /
+// plain <= 2 (issue 17: <= 1.5).
 //
 // Usage: bench_verify [--benchmark_repetitions=N] [google benchmark flags]
 //        (run from the repository root: it reads data/configs/stand_push.yaml)
