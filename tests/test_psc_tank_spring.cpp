@@ -101,3 +101,33 @@ TEST(PscTankSpring, WhatTheStandardTankChargesIsTheSpringEnergyError) {
     EXPECT_LT(worst, 1e-9 * (1.0 + u_range));  // rounding of sums over ~600 steps of mJ terms
   }
 }
+
+// The formulation's names (the configuration's controller.psc.formulation and `verify --formulation`
+// read them through one function): each of pscFormulationName's names sets its formulation and leaves
+// the storage flag as it was, "tank_spring" sets the tank and the flag, any other name changes nothing.
+TEST(PscFormulationNames, EachNameSetsItsFormulationAndNothingElse) {
+  for (const control::PscFormulation f :
+       {control::PscFormulation::MinNorm, control::PscFormulation::Headroom, control::PscFormulation::Tank}) {
+    for (const bool storage : {false, true}) {
+      control::PscOptions o;
+      o.formulation = f == control::PscFormulation::Tank ? control::PscFormulation::MinNorm
+                                                         : control::PscFormulation::Tank;
+      o.tank_spring_storage = storage;
+      ASSERT_TRUE(control::setPscFormulation(o, control::pscFormulationName(f)));
+      EXPECT_EQ(o.formulation, f);
+      EXPECT_EQ(o.tank_spring_storage, storage);
+    }
+  }
+  control::PscOptions o;
+  ASSERT_TRUE(control::setPscFormulation(o, "tank_spring"));
+  EXPECT_EQ(o.formulation, control::PscFormulation::Tank);
+  EXPECT_TRUE(o.tank_spring_storage);
+  control::PscOptions bad;
+  bad.formulation = control::PscFormulation::Headroom;
+  EXPECT_FALSE(control::setPscFormulation(bad, "Tank"));
+  EXPECT_EQ(bad.formulation, control::PscFormulation::Headroom);
+  EXPECT_FALSE(bad.tank_spring_storage);
+  const std::vector<std::string> names = control::pscFormulationNames();
+  EXPECT_EQ(names.size(), 4u);
+  for (const std::string& n : names) EXPECT_TRUE(control::setPscFormulation(bad, n)) << n;
+}

@@ -765,11 +765,7 @@ int runVerify(const VerifyArgs& given) {
   sh.cfg = loadSimConfig(a.sim);
   if (!a.formulation.empty()) {
     control::PscOptions& po = sh.cfg.controller.psc.options;
-    po.formulation = a.formulation == "tank" || a.formulation == "tank_spring" ? control::PscFormulation::Tank
-                     : a.formulation == "headroom" ? control::PscFormulation::Headroom
-                                                   : control::PscFormulation::MinNorm;
-    po.tank_spring_storage =
-        a.formulation == "tank_spring" || (a.formulation == "tank" && po.tank_spring_storage);
+    control::setPscFormulation(po, a.formulation);  // checked by the option's IsMember
   }
   if (comp) {
     if (std::abs(comp->dt - sh.cfg.control_dt) > 1e-12)
@@ -863,7 +859,7 @@ Action addVerify(CLI::App& app) {
          "--formulation", args->formulation,
          "the PSC's formulation (docs/psc.md section 7; tank_spring: the tank with the spring energy in its "
          "storage, section 11; default: controller.psc.formulation, min_norm)")
-      ->check(CLI::IsMember({"min_norm", "headroom", "tank", "tank_spring"}));
+      ->check(CLI::IsMember(control::pscFormulationNames()));
   sub->add_option("--audit-rtol", args->audit_rtol,
                   "the integrator's rtol from the hand-over on (the settle keeps --rtol; --sweep's cases)")
       ->check(positiveAtMost(1));

@@ -18,6 +18,22 @@ const char* pscFormulationName(PscFormulation f) noexcept {
   return "min_norm";
 }
 
+std::vector<std::string> pscFormulationNames() { return {"min_norm", "headroom", "tank", "tank_spring"}; }
+
+bool setPscFormulation(PscOptions& o, const std::string& name) {
+  if (name == "min_norm")
+    o.formulation = PscFormulation::MinNorm;
+  else if (name == "headroom")
+    o.formulation = PscFormulation::Headroom;
+  else if (name == "tank")
+    o.formulation = PscFormulation::Tank;
+  else if (name == "tank_spring")
+    o.formulation = PscFormulation::Tank, o.tank_spring_storage = true;
+  else
+    return false;
+  return true;
+}
+
 PscController::PscController(const PscActuators& model, const PscOptions& options)
     : model_(model), opt_(options), cic_(options.cic) {}
 

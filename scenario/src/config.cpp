@@ -103,15 +103,13 @@ SimConfig loadSimConfig(const std::string& path) {
       po.max_psc_gain = ps->number("max_psc_gain", po.max_psc_gain, 0.0, 1e3);
       po.nominal_cic = ps->boolean("nominal_cic", po.nominal_cic);
       const std::string form = ps->string("formulation", control::pscFormulationName(po.formulation),
-                                          {"min_norm", "headroom", "tank"});
-      po.formulation = form == "tank"       ? control::PscFormulation::Tank
-                       : form == "headroom" ? control::PscFormulation::Headroom
-                                            : control::PscFormulation::MinNorm;
+                                          control::pscFormulationNames());
       po.tank_initial = ps->number("tank_initial", po.tank_initial, 0.0, 1e3);
       po.tank_max = ps->number("tank_max", po.tank_max, 0.0, 1e3);
       po.tank_min = ps->number("tank_min", po.tank_min, 0.0, 1e3);
       po.tank_fill = ps->number("tank_fill", po.tank_fill, 0.0, 1.0);
       po.tank_spring_storage = ps->boolean("tank_spring_storage", po.tank_spring_storage);
+      control::setPscFormulation(po, form);  // after the key: "tank_spring" sets it
       if (po.tank_initial > po.tank_max) ps->fail("tank_initial", "must not exceed tank_max");
       ps->finish();
     }

@@ -25,6 +25,8 @@
 #include "bruce/control/cic.hpp"
 
 #include <Eigen/Core>
+#include <string>
+#include <vector>
 
 namespace bruce::control {
 
@@ -87,6 +89,15 @@ struct PscOptions {
   /// cancelled, its energy is stored). false: the paper's V, the springs cancelled with the model's K.
   bool tank_spring_storage = false;
 };
+
+/// The formulation names a configuration (controller.psc.formulation) or `verify --formulation` may
+/// give: pscFormulationName's three, and "tank_spring": Tank with PscOptions::tank_spring_storage
+/// (docs/psc.md section 11).
+std::vector<std::string> pscFormulationNames();
+/// Sets o.formulation from one of those names, and o.tank_spring_storage for "tank_spring" (the other
+/// names leave it as it was: a configuration's tank_spring_storage key keeps its meaning under
+/// "tank"). Returns false, o unchanged, for any other name.
+bool setPscFormulation(PscOptions& o, const std::string& name);
 
 /// What the last compute() did (for the audit and logs).
 struct PscStep {
